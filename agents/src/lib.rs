@@ -1,0 +1,14 @@
+//! hrigym-agents: predictors and learners trained with tch (libtorch) against hrigym-sim.
+//!
+//! Contract: libtorch runs single-threaded unless a caller asks otherwise ([`init_torch`]); on two
+//! shared cores OpenMP oversubscription made small networks ~10x slower, so parallelism comes from
+//! running environments in parallel instead.
+
+pub mod mlp;
+
+/// Sets libtorch's intra-op thread count (default 1) and returns the count in force.
+pub fn init_torch(threads: Option<i32>) -> i32 {
+    let n = threads.unwrap_or(1).max(1);
+    tch::set_num_threads(n);
+    tch::get_num_threads()
+}

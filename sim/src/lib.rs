@@ -1,0 +1,25 @@
+//! hrigym-sim: the MuJoCo world of hrigym.
+//!
+//! Layers (after dm_control): [`scene`] composes and compiles MJCF; [`world`] owns one model and
+//! data with typed [`handles`] resolved once; [`divergence`] turns instability into error values;
+//! [`render`] and [`video`] make headless images and MP4s. Higher layers (the synthetic human, the
+//! tasks, the environments) build on [`World`] and never look names up per step.
+
+pub mod divergence;
+pub mod error;
+pub mod handles;
+pub mod render;
+pub mod scene;
+pub mod showcase;
+pub mod video;
+pub mod world;
+
+pub use error::{SimError, SimResult};
+pub use render::{RenderOptions, Renderer};
+pub use world::World;
+
+/// The scene file shipped with hrigym, relative to the repository root.
+pub const DEFAULT_SCENE: &str = "assets/scene.xml";
+
+/// Re-export of the MuJoCo binding, for callers that need raw access.
+pub use mujoco_rs;

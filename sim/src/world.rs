@@ -1,0 +1,274 @@
+//! The world: one MuJoCo model and data with typed handles.
+//!
+//! Contract: a [`World`] owns an `MjData` over a shared `Arc<MjModel>` (many worlds may share one
+//! model across threads) and the scene's [`SceneHandles`], resolved once when it is built. It
+//! steps, resets (to the model's initial state or to a named keyframe) and reports divergence as
+//! a [`SimError::Diverged`] value, never a panic. Setters validate lengths and finiteness.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use mujoco_rs::prelude::*;
+
+use crate::divergence::{DivergenceGuard, DivergenceLimits};
+use crate::error::{SimError, SimResult};
+use crate::handles::SceneHandles;
+use crate::scene::load_model;
+
+/// A simulated hrigym scene.
+#[derive(Debug)]
+pub struct World {
+    model: Arc<MjModel>,
+    data: MjData<Arc<MjModel>>,
+    handles: Arc<SceneHandles>,
+    guard: DivergenceGuard,
+}
+
+fn check_vector(what: &'static str, values: &[f64], expected: usize) -> SimResult<()> {
+    if values.len() != expected {
+        return Err(SimError::BadInput {
+            what,
+            message: format!("expected {expected} values, got {}", values.len()),
+        });
+    }
+    if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+        return Err(SimError::BadInput {
+            what,
+            message: format!("element {i} is {}, expected a finite number", values[i]),
+        });
+    }
+    Ok(())
+}
+
+impl World {
+    /// Loads a scene file (with its mounts) and resolves its handles.
+    pub fn load(path: impl AsRef<Path>) -> SimResult<Self> {
+        let model = Arc::new(load_model(path)?);
+        let handles = Arc::new(SceneHandles::resolve(&model)?);
+        Ok(Self::with_handles(model, handles))
+    }
+
+    /// A world over an already compiled, shared model and its resolved handles.
+    pub fn with_handles(model: Arc<MjModel>, handles: Arc<SceneHandles>) -> Self {
+        let mut data = MjData::new(model.clone());
+        data.forward();
+        let mut guard = DivergenceGuard::new(DivergenceLimits::default());
+        guard.rearm(&data);
+        Self {
+            model,
+            data,
+            handles,
+            guard,
+        }
+    }
+
+    /// Sets the bounds of the divergence check.
+    pub fn set_divergence_limits(&mut self, limits: DivergenceLimits) {
+        self.guard.limits = limits;
+    }
+
+    /// The shared model.
+    pub fn model(&self) -> &Arc<MjModel> {
+        &self.model
+    }
+
+    /// The resolved handles.
+    pub fn handles(&self) -> &Arc<SceneHandles> {
+        &self.handles
+    }
+
+    /// Read access to MuJoCo's data.
+    pub fn data(&self) -> &MjData<Arc<MjModel>> {
+        &self.data
+    }
+
+    /// Write access to MuJoCo's data (for code that needs the raw state).
+    pub fn data_mut(&mut self) -> &mut MjData<Arc<MjModel>> {
+        &mut self.data
+    }
+
+    /// Simulation time in seconds.
+    pub fn time(&self) -> f64 {
+        self.data.ffi().time
+    }
+
+    /// Physics time step in seconds.
+    pub fn timestep(&self) -> f64 {
+        self.model.opt().timestep
+    }
+
+    /// One physics step, then the divergence check.
+    pub fn step(&mut self) -> SimResult<()> {
+        self.data.step();
+        self.guard.check(&self.data)
+    }
+
+    /// `n` physics steps; stops at the first divergence.
+    pub fn step_n(&mut self, n: usize) -> SimResult<()> {
+        for _ in 0..n {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    /// Resets to the model's initial state (`qpos0`, zero velocity and controls).
+    pub fn reset(&mut self) {
+        self.data.reset();
+        self.data.forward();
+        self.guard.rearm(&self.data);
+    }
+
+    /// The model's keyframe names.
+    pub fn keyframe_names(&self) -> Vec<String> {
+        (0..self.model.ffi().nkey as usize)
+            .filter_map(|k| {
+                self.model
+                    .id_to_name(MjtObjBase::mjOBJ_KEY, k)
+                    .map(str::to_string)
+            })
+            .collect()
+    }
+
+    /// Resets to the named keyframe.
+    pub fn reset_keyframe(&mut self, name: &str) -> SimResult<()> {
+        let key = self
+            .model
+            .name_to_id(MjtObjBase::mjOBJ_KEY, name)
+            .ok_or_else(|| SimError::UnknownKeyframe {
+                name: name.to_string(),
+                valid: self.keyframe_names(),
+            })?;
+        self.data
+            .reset_keyframe(key)
+            .map_err(|e| SimError::BadInput {
+                what: "keyframe",
+                message: e.to_string(),
+            })?;
+        self.data.forward();
+        self.guard.rearm(&self.data);
+        Ok(())
+    }
+
+    /// Arm joint angles (rad).
+    pub fn arm_qpos(&self) -> [f64; 7] {
+        let q = self.data.qpos();
+        self.handles.arm.map(|j| q[j.qpos])
+    }
+
+    /// Hand joint angles (rad), index, middle, ring, thumb.
+    pub fn hand_qpos(&self) -> [f64; 16] {
+        let q = self.data.qpos();
+        self.handles.hand.map(|j| q[j.qpos])
+    }
+
+    /// Sets the arm's joint-position targets (7 values, rad).
+    pub fn set_arm_targets(&mut self, targets: &[f64]) -> SimResult<()> {
+        check_vector("arm targets", targets, 7)?;
+        let arm = self.handles.arm;
+        let ctrl = self.data.ctrl_mut();
+        for (j, t) in arm.iter().zip(targets) {
+            ctrl[j.actuator] = *t;
+        }
+        Ok(())
+    }
+
+    /// Sets the hand's joint-position targets (16 values, rad).
+    pub fn set_hand_targets(&mut self, targets: &[f64]) -> SimResult<()> {
+        check_vector("hand targets", targets, 16)?;
+        let hand = self.handles.hand;
+        let ctrl = self.data.ctrl_mut();
+        for (j, t) in hand.iter().zip(targets) {
+            ctrl[j.actuator] = *t;
+        }
+        Ok(())
+    }
+
+    /// Directly sets arm and hand joint angles (for kinematic tests and resets); call
+    /// [`World::forward`] afterwards to update positions.
+    pub fn set_robot_qpos(&mut self, arm: &[f64], hand: &[f64]) -> SimResult<()> {
+        check_vector("arm qpos", arm, 7)?;
+        check_vector("hand qpos", hand, 16)?;
+        let (arm_h, hand_h) = (self.handles.arm, self.handles.hand);
+        let q = self.data.qpos_mut();
+        for (j, v) in arm_h.iter().zip(arm) {
+            q[j.qpos] = *v;
+        }
+        for (j, v) in hand_h.iter().zip(hand) {
+            q[j.qpos] = *v;
+        }
+        Ok(())
+    }
+
+    /// Recomputes positions, velocities and forces from the current state, without stepping.
+    pub fn forward(&mut self) {
+        self.data.forward();
+    }
+
+    /// World position of a site.
+    pub fn site_pos(&self, site: usize) -> [f64; 3] {
+        self.data.site_xpos()[site]
+    }
+
+    /// World orientation (row-major 3x3) of a site.
+    pub fn site_mat(&self, site: usize) -> [f64; 9] {
+        self.data.site_xmat()[site]
+    }
+
+    /// Fingertip positions: index, middle, ring, thumb.
+    pub fn fingertip_pos(&self) -> [[f64; 3]; 4] {
+        self.handles.fingertips.map(|s| self.site_pos(s))
+    }
+
+    /// Position and orientation (w, x, y, z) of cube `i` (0 small, 1 medium, 2 large).
+    pub fn cube_pose(&self, i: usize) -> SimResult<([f64; 3], [f64; 4])> {
+        let cube = self
+            .handles
+            .cubes
+            .get(i)
+            .ok_or_else(|| SimError::BadInput {
+                what: "cube index",
+                message: format!("{i} is out of range, expected 0..3"),
+            })?;
+        let q = &self.data.qpos()[cube.qpos..cube.qpos + 7];
+        Ok(([q[0], q[1], q[2]], [q[3], q[4], q[5], q[6]]))
+    }
+
+    /// Moves the human wrist's mocap target (position in m, orientation w x y z).
+    pub fn set_human_wrist_target(&mut self, pos: &[f64], quat: &[f64]) -> SimResult<()> {
+        check_vector("human wrist position", pos, 3)?;
+        check_vector("human wrist quaternion", quat, 4)?;
+        let norm = quat.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if norm < 1e-9 {
+            return Err(SimError::BadInput {
+                what: "human wrist quaternion",
+                message: "zero quaternion".into(),
+            });
+        }
+        let m = self.handles.human.mocap;
+        self.data.mocap_pos_mut()[m] = [pos[0], pos[1], pos[2]];
+        self.data.mocap_quat_mut()[m] = [
+            quat[0] / norm,
+            quat[1] / norm,
+            quat[2] / norm,
+            quat[3] / norm,
+        ];
+        Ok(())
+    }
+
+    /// Sets the human finger actuators' targets (20 values, rad, in
+    /// [`crate::handles::HUMAN_FINGER_ACTUATORS`] order).
+    pub fn set_human_finger_targets(&mut self, targets: &[f64]) -> SimResult<()> {
+        check_vector("human finger targets", targets, 20)?;
+        let acts = self.handles.human.finger_actuators;
+        let ctrl = self.data.ctrl_mut();
+        for (a, t) in acts.iter().zip(targets) {
+            ctrl[*a] = *t;
+        }
+        Ok(())
+    }
+
+    /// World positions of the 22 keypoint sites.
+    pub fn keypoints(&self) -> [[f64; 3]; 22] {
+        self.handles.human.keypoints.map(|s| self.site_pos(s))
+    }
+}

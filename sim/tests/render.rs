@@ -1,0 +1,74 @@
+//! Headless rendering: a real image comes back, bad cameras and sizes are errors.
+
+use std::path::PathBuf;
+
+use hrigym_sim::render::{RenderOptions, Renderer};
+use hrigym_sim::scene::load_model;
+
+fn scene() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../assets/scene.xml")
+}
+
+#[test]
+fn renders_a_nontrivial_image_from_every_camera() {
+    let model = load_model(scene()).unwrap();
+    let mut data = model.make_data();
+    data.forward();
+    for camera in ["front", "top", "side", "sensor"] {
+        let opts = RenderOptions {
+            width: 160,
+            height: 120,
+            camera: camera.into(),
+            ..Default::default()
+        };
+        let mut r = Renderer::new(&model, &opts).unwrap();
+        let rgb = r.render(&mut data).unwrap();
+        assert_eq!(rgb.len(), 160 * 120 * 3);
+        let mean = rgb.iter().map(|&v| f64::from(v)).sum::<f64>() / rgb.len() as f64;
+        let var = rgb
+            .iter()
+            .map(|&v| (f64::from(v) - mean).powi(2))
+            .sum::<f64>()
+            / rgb.len() as f64;
+        assert!(
+            var.sqrt() > 10.0,
+            "camera {camera}: image is nearly uniform (std {})",
+            var.sqrt()
+        );
+    }
+}
+
+#[test]
+fn unknown_camera_lists_valid_ones() {
+    let model = load_model(scene()).unwrap();
+    let opts = RenderOptions {
+        camera: "nope".into(),
+        ..Default::default()
+    };
+    let msg = Renderer::new(&model, &opts).unwrap_err().to_string();
+    for name in ["nope", "front", "top", "side", "sensor"] {
+        assert!(msg.contains(name), "{msg}");
+    }
+}
+
+#[test]
+fn oversized_image_is_rejected_before_gl() {
+    let model = load_model(scene()).unwrap();
+    let opts = RenderOptions {
+        width: 4000,
+        height: 3000,
+        ..Default::default()
+    };
+    let msg = Renderer::new(&model, &opts).unwrap_err().to_string();
+    assert!(msg.contains("4000x3000"), "{msg}");
+}
+
+#[test]
+fn shadows_off_changes_the_model_only_visually() {
+    let mut model = load_model(scene()).unwrap();
+    let mass: f64 = model.body_mass().iter().sum();
+    RenderOptions::default().apply_to_model(&mut model);
+    assert_eq!(model.vis().quality.shadowsize, 0);
+    assert!(model.mat_reflectance().iter().all(|&r| r == 0.0));
+    assert_eq!(model.body_mass().iter().sum::<f64>(), mass);
+}

@@ -1,0 +1,182 @@
+//! `hrigym bench`: speed against a baseline measured in the same invocation.
+//!
+//! `physics`: steps/s of the composed scene from Rust against MuJoCo's Python `mj_step` loop on the
+//! same compiled model (written to an MJB file, so both load exactly the same model), after the
+//! same keyframe reset. `render`: frames/s (a physics step, scene update and a 640x480 RGB read
+//! back per frame) against MuJoCo's Python `Renderer`. Medians over repeats, and their ratio.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::Arc;
+use std::time::Instant;
+
+use anyhow::{Context, bail};
+use hrigym_sim::World;
+use hrigym_sim::handles::SceneHandles;
+use hrigym_sim::render::{RenderOptions, Renderer};
+use hrigym_sim::scene::load_model;
+
+/// Arguments of `hrigym bench`.
+#[derive(Debug, clap::Args)]
+pub struct BenchArgs {
+    /// What to measure.
+    #[arg(value_enum)]
+    pub what: BenchKind,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Scene file.
+    #[arg(long, default_value = hrigym_sim::DEFAULT_SCENE)]
+    pub scene: PathBuf,
+    /// Steps (physics) or frames (render) per repeat.
+    #[arg(long)]
+    pub steps: Option<usize>,
+    /// Repeats; the median is reported.
+    #[arg(long, default_value_t = 5)]
+    pub repeats: usize,
+    /// Python interpreter with mujoco==3.17.0 (default: the project's .venv).
+    #[arg(long)]
+    pub python: Option<PathBuf>,
+}
+
+/// Benchmarks.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum BenchKind {
+    /// Physics steps per second, Rust against Python.
+    Physics,
+    /// Rendered frames per second at 640x480, Rust against Python.
+    Render,
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+fn project_root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn python_baseline(
+    python: &Path,
+    mjb: &Path,
+    mode: &str,
+    steps: usize,
+    repeats: usize,
+) -> anyhow::Result<f64> {
+    let script = project_root().join("scripts/bench_mujoco.py");
+    let out = Command::new(python)
+        .arg(&script)
+        .args(["--model"])
+        .arg(mjb)
+        .args([
+            "--mode",
+            mode,
+            "--steps",
+            &steps.to_string(),
+            "--repeats",
+            &repeats.to_string(),
+        ])
+        .output()
+        .with_context(|| {
+            format!(
+                "cannot run the Python baseline with '{}' (run scripts/setup.sh)",
+                python.display()
+            )
+        })?;
+    if !out.status.success() {
+        bail!(
+            "the Python baseline failed: {}",
+            String::from_utf8_lossy(&out.stderr).trim()
+        );
+    }
+    let v: serde_json::Value =
+        serde_json::from_slice(&out.stdout).context("the Python baseline printed no JSON")?;
+    v["median_per_s"]
+        .as_f64()
+        .context("the Python baseline's JSON has no median_per_s")
+}
+
+/// Runs the command.
+pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
+    anyhow::ensure!(args.repeats > 0, "--repeats must be at least 1");
+    let python = args
+        .python
+        .clone()
+        .unwrap_or_else(|| project_root().join(".venv/bin/python"));
+    let options = RenderOptions::default();
+    let mut model = load_model(&args.scene)?;
+    options.apply_to_model(&mut model);
+    let tmp = tempfile::Builder::new()
+        .prefix("hrigym-bench")
+        .suffix(".mjb")
+        .tempfile()?;
+    model
+        .save_to_file(tmp.path())
+        .map_err(|e| anyhow::anyhow!("saving the MJB: {e}"))?;
+    let model = Arc::new(model);
+    let handles = Arc::new(SceneHandles::resolve(&model)?);
+    let mut world = World::with_handles(model.clone(), handles);
+    let reset = |world: &mut World| -> anyhow::Result<()> {
+        if world.keyframe_names().iter().any(|k| k == "arm/home") {
+            world.reset_keyframe("arm/home")?;
+        }
+        Ok(())
+    };
+    reset(&mut world)?;
+    let (label, unit, steps, rust_rates) = match args.what {
+        BenchKind::Physics => {
+            let steps = args.steps.unwrap_or(5000);
+            world.step_n(200)?;
+            let mut rates = Vec::new();
+            for _ in 0..args.repeats {
+                let t0 = Instant::now();
+                world.step_n(steps)?;
+                rates.push(steps as f64 / t0.elapsed().as_secs_f64());
+            }
+            ("physics", "steps/s", steps, rates)
+        }
+        BenchKind::Render => {
+            let steps = args.steps.unwrap_or(60);
+            let mut renderer = Renderer::new(&model, &options)?;
+            renderer.render(world.data_mut())?;
+            let mut rates = Vec::new();
+            for _ in 0..args.repeats {
+                let t0 = Instant::now();
+                for _ in 0..steps {
+                    world.step()?;
+                    renderer.render(world.data_mut())?;
+                }
+                rates.push(steps as f64 / t0.elapsed().as_secs_f64());
+            }
+            ("render", "frames/s", steps, rates)
+        }
+    };
+    let rust = median(rust_rates.clone());
+    let py = python_baseline(&python, tmp.path(), label, steps, args.repeats)?;
+    let ratio = rust / py;
+    if args.json {
+        let v = serde_json::json!({
+            "bench": label, "unit": unit, "steps_per_repeat": steps, "repeats": args.repeats,
+            "scene": args.scene, "nq": model.ffi().nq, "nv": model.ffi().nv,
+            "rust_median": rust, "rust_all": rust_rates, "python_median": py, "ratio_rust_over_python": ratio,
+        });
+        println!("{v}");
+    } else {
+        println!(
+            "bench {label} ({} repeats x {steps}, medians; nq {}, nv {})",
+            args.repeats,
+            model.ffi().nq,
+            model.ffi().nv
+        );
+        println!("  rust   {rust:>12.1} {unit}");
+        println!("  python {py:>12.1} {unit}  (mujoco Python bindings, same MJB)");
+        println!("  ratio  {ratio:>12.3}  (rust / python)");
+    }
+    Ok(())
+}

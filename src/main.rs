@@ -1,0 +1,44 @@
+//! The hrigym command line: render scenes to video and benchmark the stack.
+//!
+//! Every subcommand reports failures as one clear message (file, name, expected value) and a
+//! non-zero exit status; nothing panics on bad input.
+
+mod bench;
+mod render_cmd;
+
+use clap::{Parser, Subcommand};
+
+/// hrigym: a physics-simulated human-robot interaction gym.
+#[derive(Debug, Parser)]
+#[command(name = "hrigym", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Render a scene (its showcase motion) to an H.264 MP4.
+    Render(render_cmd::RenderArgs),
+    /// Benchmarks against a baseline measured in the same run.
+    Bench(bench::BenchArgs),
+}
+
+fn main() -> std::process::ExitCode {
+    tracing_subscriber::fmt()
+        .with_env_filter(tracing_subscriber::EnvFilter::from_default_env())
+        .with_writer(std::io::stderr)
+        .init();
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Render(args) => render_cmd::run(&args),
+        Command::Bench(args) => bench::run(&args),
+    };
+    match result {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}

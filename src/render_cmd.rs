@@ -1,0 +1,104 @@
+//! `hrigym render`: simulate a scene's showcase motion and write an MP4.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use anyhow::Context;
+use hrigym_sim::World;
+use hrigym_sim::handles::SceneHandles;
+use hrigym_sim::render::{RenderOptions, Renderer};
+use hrigym_sim::scene::load_model;
+use hrigym_sim::showcase::Showcase;
+use hrigym_sim::video::{VideoWriter, check_writable};
+use indicatif::{ProgressBar, ProgressStyle};
+
+/// Arguments of `hrigym render`.
+#[derive(Debug, clap::Args)]
+pub struct RenderArgs {
+    /// MJCF scene file.
+    #[arg(long, default_value = hrigym_sim::DEFAULT_SCENE)]
+    pub scene: PathBuf,
+    /// Camera name.
+    #[arg(long, default_value = "front")]
+    pub camera: String,
+    /// Clip length in seconds of simulated time.
+    #[arg(long, default_value_t = 3.0)]
+    pub seconds: f64,
+    /// Frames per second.
+    #[arg(long, default_value_t = 30)]
+    pub fps: u32,
+    /// Image width.
+    #[arg(long, default_value_t = 640)]
+    pub width: u32,
+    /// Image height.
+    #[arg(long, default_value_t = 480)]
+    pub height: u32,
+    /// Output MP4 path.
+    #[arg(long, default_value = "out.mp4")]
+    pub out: PathBuf,
+    /// Render shadows (3-4x slower on CPU).
+    #[arg(long)]
+    pub shadows: bool,
+    /// Render reflections (slower on CPU).
+    #[arg(long)]
+    pub reflections: bool,
+}
+
+/// Runs the command.
+pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        args.seconds.is_finite() && args.seconds > 0.0,
+        "--seconds must be a positive number, got {}",
+        args.seconds
+    );
+    check_writable(&args.out)?;
+    let options = RenderOptions {
+        width: args.width,
+        height: args.height,
+        camera: args.camera.clone(),
+        shadows: args.shadows,
+        reflections: args.reflections,
+    };
+    let mut model = load_model(&args.scene)?;
+    options.apply_to_model(&mut model);
+    let model = Arc::new(model);
+    let handles = Arc::new(
+        SceneHandles::resolve(&model)
+            .with_context(|| format!("'{}' is not an hrigym scene", args.scene.display()))?,
+    );
+    let mut renderer = Renderer::new(&model, &options)?;
+    let mut world = World::with_handles(model, handles);
+    if world.keyframe_names().iter().any(|k| k == "arm/home") {
+        world.reset_keyframe("arm/home")?;
+    }
+    let frames = (args.seconds * f64::from(args.fps)).round() as u64;
+    let mut video = VideoWriter::create(&args.out, args.width, args.height, args.fps)?;
+    let bar = ProgressBar::new(frames).with_style(
+        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} frames ({per_sec}, eta {eta})")
+            .expect("static template"),
+    );
+    bar.set_message(format!("rendering {}", args.out.display()));
+    let showcase = Showcase;
+    for k in 0..frames {
+        let t_frame = k as f64 / f64::from(args.fps);
+        while world.time() < t_frame - 1e-9 {
+            let t = world.time();
+            showcase.apply(&mut world, t)?;
+            world.step()?;
+        }
+        let rgb = renderer.render(world.data_mut())?;
+        video.push(rgb)?;
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let n = video.frames();
+    let out = video.finish()?;
+    println!(
+        "wrote {} ({n} frames, {}x{} @ {} fps)",
+        out.display(),
+        args.width,
+        args.height,
+        args.fps
+    );
+    Ok(())
+}

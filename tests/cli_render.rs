@@ -1,0 +1,135 @@
+//! End to end: `hrigym render` writes an H.264 MP4 that ffprobe decodes with the right frame
+//! count; bad input fails with a clear message and leaves nothing behind.
+
+use std::path::Path;
+use std::process::Command;
+
+fn hrigym() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_hrigym"));
+    c.current_dir(env!("CARGO_MANIFEST_DIR"));
+    c
+}
+
+fn decoded_frames(path: &Path) -> (String, u64, String) {
+    let out = Command::new("ffprobe")
+        .args(["-v", "error", "-count_frames", "-select_streams", "v:0"])
+        .args([
+            "-show_entries",
+            "stream=codec_name,nb_read_frames,width,height",
+            "-of",
+            "csv=p=0",
+        ])
+        .arg(path)
+        .output()
+        .expect("ffprobe runs (scripts/setup.sh installs ffmpeg)");
+    assert!(
+        out.status.success(),
+        "ffprobe failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    let fields: Vec<&str> = text.trim().split(',').collect();
+    (
+        fields[0].to_string(),
+        fields[3].parse().unwrap(),
+        format!("{}x{}", fields[1], fields[2]),
+    )
+}
+
+#[test]
+fn render_writes_a_decodable_h264_mp4() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("clip.mp4");
+    let status = hrigym()
+        .args([
+            "render",
+            "--scene",
+            "assets/scene.xml",
+            "--camera",
+            "side",
+            "--seconds",
+            "1",
+            "--fps",
+            "20",
+        ])
+        .args(["--width", "320", "--height", "240", "--out"])
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let (codec, frames, size) = decoded_frames(&out);
+    assert_eq!(codec, "h264");
+    assert_eq!(frames, 20);
+    assert_eq!(size, "320x240");
+    // Only the video is left in the folder (no temporary file).
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+}
+
+fn fails_with(args: &[&str], needle: &str) {
+    let out = hrigym().args(args).output().unwrap();
+    assert!(!out.status.success(), "{args:?} succeeded");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains(needle),
+        "{args:?}: stderr lacks '{needle}': {err}"
+    );
+    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
+}
+
+#[test]
+fn unknown_camera_lists_the_valid_ones() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x.mp4");
+    fails_with(
+        &[
+            "render",
+            "--camera",
+            "fisheye",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        "front, top, side, sensor",
+    );
+    assert!(!out.exists());
+}
+
+#[test]
+fn unwritable_output_is_reported_before_rendering() {
+    fails_with(
+        &["render", "--out", "/no/such/folder/x.mp4"],
+        "/no/such/folder",
+    );
+}
+
+#[test]
+fn missing_and_malformed_scenes_name_the_file() {
+    fails_with(
+        &[
+            "render",
+            "--scene",
+            "/no/such.xml",
+            "--out",
+            "/tmp/hrigym-never.mp4",
+        ],
+        "/no/such.xml",
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.xml");
+    std::fs::write(
+        &bad,
+        "<mujoco><worldbody><geom size='x'/></worldbody></mujoco>",
+    )
+    .unwrap();
+    let out = dir.path().join("x.mp4");
+    fails_with(
+        &[
+            "render",
+            "--scene",
+            bad.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        "bad.xml",
+    );
+    assert!(!out.exists());
+}
