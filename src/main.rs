@@ -4,6 +4,7 @@
 //! non-zero exit status; nothing panics on bad input.
 
 mod bench;
+mod data_cmd;
 mod render_cmd;
 
 use clap::{Parser, Subcommand};
@@ -22,6 +23,8 @@ enum Command {
     Render(render_cmd::RenderArgs),
     /// Benchmarks against a baseline measured in the same run.
     Bench(bench::BenchArgs),
+    /// Generate and preprocess datasets.
+    Data(data_cmd::DataArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -33,6 +36,7 @@ fn main() -> std::process::ExitCode {
     let result = match cli.command {
         Command::Render(args) => render_cmd::run(&args),
         Command::Bench(args) => bench::run(&args),
+        Command::Data(args) => data_cmd::run(&args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -6,6 +6,10 @@ use std::sync::Arc;
 use anyhow::Context;
 use hrigym_sim::World;
 use hrigym_sim::handles::SceneHandles;
+use hrigym_sim::human::dataset::{DatasetConfig, grasp_movement, job_rng};
+use hrigym_sim::human::grasp::GraspMovement;
+use hrigym_sim::human::hand::HumanHand;
+use hrigym_sim::human::playback::Playback;
 use hrigym_sim::render::{RenderOptions, Renderer};
 use hrigym_sim::scene::load_model;
 use hrigym_sim::showcase::Showcase;
@@ -42,6 +46,79 @@ pub struct RenderArgs {
     /// Render reflections (slower on CPU).
     #[arg(long)]
     pub reflections: bool,
+    /// What moves: the scripted showcase, or a synthetic human reach-to-grasp.
+    #[arg(long, value_enum, default_value = "showcase")]
+    pub motion: MotionKind,
+    /// Grasp motion: participant index.
+    #[arg(long, default_value_t = 0)]
+    pub participant: usize,
+    /// Grasp motion: cube (0 small, 1 medium, 2 large).
+    #[arg(long, default_value_t = 1)]
+    pub cube: usize,
+    /// Grasp motion: goal index of the grasp layout.
+    #[arg(long, default_value_t = 1)]
+    pub goal: usize,
+    /// Grasp motion: seed.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+}
+
+/// Motions `hrigym render` can show.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum MotionKind {
+    /// Arm sway, hand closing, human reaching (exercises every actuator group).
+    Showcase,
+    /// A synthetic human reach-to-grasp of one cube (seed 001's movements).
+    Grasp,
+}
+
+/// Puts the chosen cube on the goal and the others out of the way; returns the playback.
+fn grasp_playback(args: &RenderArgs, world: &mut World) -> anyhow::Result<Playback<GraspMovement>> {
+    let cfg = DatasetConfig {
+        seed: args.seed,
+        ..Default::default()
+    };
+    anyhow::ensure!(args.cube < 3, "--cube must be 0, 1 or 2, got {}", args.cube);
+    anyhow::ensure!(
+        args.goal < cfg.grasp.goals.len(),
+        "--goal must be below {}, got {}",
+        cfg.grasp.goals.len(),
+        args.goal
+    );
+    let hand = HumanHand::new(world.model())?;
+    let mut rng = job_rng(args.seed, args.participant);
+    let movement = grasp_movement(
+        &cfg,
+        &hand,
+        world.data_mut(),
+        args.participant,
+        args.cube,
+        args.goal,
+        &mut rng,
+    );
+    let aside = [[-0.3, 0.3], [-0.3, -0.3]];
+    let mut k = 0;
+    for i in 0..3 {
+        let edge = cfg.sizes[i];
+        let pos = if i == args.cube {
+            cfg.grasp.cube_center(args.goal, edge)
+        } else {
+            k += 1;
+            [
+                aside[k - 1][0],
+                aside[k - 1][1],
+                cfg.grasp.table_height + 0.5 * edge,
+            ]
+        };
+        world.set_cube_pose(i, &pos, &[1.0, 0.0, 0.0, 0.0])?;
+    }
+    // Park the arm leaning back, out of the human's workspace.
+    let parked = [0.0, -0.6, 0.0, -1.3, 0.0, 0.6, 0.0];
+    world.set_robot_qpos(&parked, &[0.0; 16])?;
+    world.set_arm_targets(&parked)?;
+    let playback = Playback::new(world, movement, 0.0)?;
+    playback.place(world)?;
+    Ok(playback)
 }
 
 /// Runs the command.
@@ -79,11 +156,20 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     );
     bar.set_message(format!("rendering {}", args.out.display()));
     let showcase = Showcase;
+    let grasp = match args.motion {
+        MotionKind::Grasp => Some(grasp_playback(args, &mut world)?),
+        MotionKind::Showcase => None,
+    };
     for k in 0..frames {
         let t_frame = k as f64 / f64::from(args.fps);
         while world.time() < t_frame - 1e-9 {
-            let t = world.time();
-            showcase.apply(&mut world, t)?;
+            match &grasp {
+                Some(p) => p.apply(&mut world)?,
+                None => {
+                    let t = world.time();
+                    showcase.apply(&mut world, t)?;
+                }
+            }
             world.step()?;
         }
         let rgb = renderer.render(world.data_mut())?;

@@ -4,6 +4,7 @@
 //! shared cores OpenMP oversubscription made small networks ~10x slower, so parallelism comes from
 //! running environments in parallel instead.
 
+pub mod grasp_data;
 pub mod mlp;
 
 /// Sets libtorch's intra-op thread count (default 1) and returns the count in force.

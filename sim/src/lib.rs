@@ -8,6 +8,7 @@
 pub mod divergence;
 pub mod error;
 pub mod handles;
+pub mod human;
 pub mod render;
 pub mod scene;
 pub mod showcase;

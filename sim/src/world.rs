@@ -267,6 +267,25 @@ impl World {
         Ok(())
     }
 
+    /// Places cube `i` at `pos` with orientation `quat` (w, x, y, z), at rest.
+    pub fn set_cube_pose(&mut self, i: usize, pos: &[f64], quat: &[f64]) -> SimResult<()> {
+        check_vector("cube position", pos, 3)?;
+        check_vector("cube quaternion", quat, 4)?;
+        let cube = *self
+            .handles
+            .cubes
+            .get(i)
+            .ok_or_else(|| SimError::BadInput {
+                what: "cube index",
+                message: format!("{i} is out of range, expected 0..3"),
+            })?;
+        let q = self.data.qpos_mut();
+        q[cube.qpos..cube.qpos + 3].copy_from_slice(pos);
+        q[cube.qpos + 3..cube.qpos + 7].copy_from_slice(quat);
+        self.data.qvel_mut()[cube.dof..cube.dof + 6].fill(0.0);
+        Ok(())
+    }
+
     /// World positions of the 22 keypoint sites.
     pub fn keypoints(&self) -> [[f64; 3]; 22] {
         self.handles.human.keypoints.map(|s| self.site_pos(s))

@@ -1,0 +1,505 @@
+//! Synthetic datasets in the layout of the seed studies.
+//!
+//! Contract: [`generate`] writes a dataset folder atomically (into a temporary sibling that is
+//! renamed at the end; an existing non-empty output folder is an error). Grasp and handover data:
+//! one OpenPose-layout CSV per movement in `movements/` (sequence number, timestamp, then
+//! probability, x, y for each of the 22 keypoints, with a header naming them), `manifest.csv`
+//! (file, participant, object size, goal, seed), per movement a ground-truth CSV in metres in
+//! `truth/` (3-D wrist, aperture, phase per frame) and `truth/summary.csv` (movement time, MGA and
+//! its time, contact time, index of difficulty). Walking data: `paths/` CSVs of (t, x, y)
+//! detections and a manifest with the destination. The resolved config is saved as `config.toml`.
+//! Movement `m` draws only from its own generator stream `(seed, m)`, so the files are
+//! byte-identical for a seed whatever the thread count.
+
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use mujoco_rs::prelude::*;
+use mujoco_rs::wrappers::mj_model::traits::ModelType;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+
+use super::camera::{CameraConfig, Frame, SensorCamera, observe};
+use super::grasp::{GraspMovement, GraspTruth};
+use super::hand::HumanHand;
+use super::handover::HandoverMotion;
+use super::layout::{GraspLayout, HandoverLayout};
+use super::participant::Population;
+use super::profile::rotate;
+use super::state::Motion;
+use super::walk::{WalkLayout, walk};
+use crate::error::{SimError, SimResult};
+
+/// The 22 keypoint labels of seed 001's Table 4.1, in column order.
+pub const KEYPOINT_LABELS: [&str; 22] = [
+    "RWrist",
+    "RPalmBase",
+    "RThumb1CMC",
+    "RThumb2Knuckles",
+    "RThumb3IP",
+    "RThumb4FingerTip",
+    "RIndex1Knuckles",
+    "RIndex2PIP",
+    "RIndex3DIP",
+    "RIndex4FingerTip",
+    "RMiddle1Knuckles",
+    "RMiddle2PIP",
+    "RMiddle3DIP",
+    "RMiddle4FingerTip",
+    "RRing1Knuckles",
+    "RRing2PIP",
+    "RRing3DIP",
+    "RRing4FingerTip",
+    "RPinky1Knuckles",
+    "RPinky2PIP",
+    "RPinky3DIP",
+    "RPinky4FingerTip",
+];
+
+/// The header of a movement CSV: `sequence,timestamp,` then `<label>_p,<label>_x,<label>_y`.
+pub fn movement_header() -> Vec<String> {
+    let mut h = vec!["sequence".to_string(), "timestamp".to_string()];
+    for l in KEYPOINT_LABELS {
+        h.extend([format!("{l}_p"), format!("{l}_x"), format!("{l}_y")]);
+    }
+    h
+}
+
+/// What to generate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DatasetKind {
+    /// Reach-to-grasp of cubes on the table (seed 001's study).
+    Grasp,
+    /// Handover reaches carrying a cube to a location in front of the robot.
+    Handover,
+    /// Walking approaches to 9 destinations (seed 000's study).
+    Walk,
+}
+
+/// Dataset generation settings (saved as `config.toml` beside the data).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DatasetConfig {
+    /// Kind of dataset.
+    pub kind: DatasetKind,
+    /// Participants (default 8 for grasping; use 14 for walking as in seed 000).
+    pub participants: usize,
+    /// Movements per participant, goal and (for grasping) cube size.
+    pub per_goal: usize,
+    /// Master seed.
+    pub seed: u64,
+    /// Cube edges (m): small, medium, large.
+    pub sizes: Vec<f64>,
+    /// The population of participants.
+    pub population: Population,
+    /// Grasp layout.
+    pub grasp: GraspLayout,
+    /// Handover layout.
+    pub handover: HandoverLayout,
+    /// Walking layout.
+    pub walk: WalkLayout,
+    /// Camera and detector.
+    pub camera: CameraConfig,
+    /// Scene file providing the human hand and the sensor camera.
+    pub scene: PathBuf,
+}
+
+impl Default for DatasetConfig {
+    fn default() -> Self {
+        Self {
+            kind: DatasetKind::Grasp,
+            participants: 8,
+            per_goal: 10,
+            seed: 0,
+            sizes: vec![0.025, 0.055, 0.075],
+            population: Population::default(),
+            grasp: GraspLayout::default(),
+            handover: HandoverLayout::default(),
+            walk: WalkLayout::default(),
+            camera: CameraConfig::default(),
+            scene: PathBuf::from(crate::DEFAULT_SCENE),
+        }
+    }
+}
+
+/// One movement to generate.
+#[derive(Debug, Clone, Copy)]
+struct Job {
+    index: usize,
+    participant: usize,
+    size_index: usize,
+    goal: usize,
+    rep: usize,
+}
+
+/// Size label used in file names.
+pub fn size_label(i: usize) -> &'static str {
+    ["S", "M", "L", "XL"].get(i).copied().unwrap_or("X")
+}
+
+fn io_err(path: &Path, e: impl std::fmt::Display) -> SimError {
+    SimError::BadInput {
+        what: "dataset output",
+        message: format!("{}: {e}", path.display()),
+    }
+}
+
+/// What [`generate`] wrote.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct DatasetSummary {
+    /// Output folder.
+    pub dir: PathBuf,
+    /// Movements (or paths) written.
+    pub movements: usize,
+    /// Camera frames (or detections) written.
+    pub frames: usize,
+}
+
+/// The generator of movement `index` for a seed (its own stream).
+pub fn job_rng(seed: u64, index: usize) -> ChaCha8Rng {
+    let mut r = ChaCha8Rng::seed_from_u64(seed ^ 0x0da7_a5e7);
+    r.set_stream(1000 + index as u64);
+    r
+}
+
+fn write_movement_csv(path: &Path, frames: &[Frame]) -> SimResult<()> {
+    let mut w = csv::Writer::from_path(path).map_err(|e| io_err(path, e))?;
+    w.write_record(movement_header())
+        .map_err(|e| io_err(path, e))?;
+    for f in frames {
+        let mut rec = vec![f.seq.to_string(), format!("{:.6}", f.t)];
+        for p in &f.points {
+            rec.extend([
+                format!("{:.4}", p[0]),
+                format!("{:.3}", p[1]),
+                format!("{:.3}", p[2]),
+            ]);
+        }
+        w.write_record(&rec).map_err(|e| io_err(path, e))?;
+    }
+    w.flush().map_err(|e| io_err(path, e))
+}
+
+fn write_truth_csv(path: &Path, frames: &[Frame], motion: &impl Motion) -> SimResult<()> {
+    let mut w = csv::Writer::from_path(path).map_err(|e| io_err(path, e))?;
+    w.write_record([
+        "sequence",
+        "timestamp",
+        "wrist_x",
+        "wrist_y",
+        "wrist_z",
+        "aperture",
+        "phase",
+    ])
+    .map_err(|e| io_err(path, e))?;
+    for f in frames {
+        let s = motion.at(f.t.min(motion.end_time()));
+        w.write_record([
+            f.seq.to_string(),
+            format!("{:.6}", f.t),
+            format!("{:.6}", s.wrist[0]),
+            format!("{:.6}", s.wrist[1]),
+            format!("{:.6}", s.wrist[2]),
+            format!("{:.6}", s.aperture),
+            format!("{:.6}", s.phase),
+        ])
+        .map_err(|e| io_err(path, e))?;
+    }
+    w.flush().map_err(|e| io_err(path, e))
+}
+
+/// A grasp movement of a job (the same function the dataset and the tests use).
+pub fn grasp_movement<M: ModelType>(
+    cfg: &DatasetConfig,
+    hand: &HumanHand,
+    data: &mut MjData<M>,
+    participant: usize,
+    size_index: usize,
+    goal: usize,
+    rng: &mut ChaCha8Rng,
+) -> GraspMovement {
+    let p = cfg.population.participant(cfg.seed, participant);
+    let size = cfg.sizes[size_index];
+    let center = cfg.grasp.cube_center(goal, size);
+    let mid = rotate(cfg.grasp.grasp_quat, hand.tip_midpoint(data, size));
+    let wrist_goal = [center[0] - mid[0], center[1] - mid[1], center[2] - mid[2]];
+    let onset = cfg.camera.still_frames as f64 / cfg.camera.rate_hz;
+    GraspMovement::new(
+        &p,
+        goal,
+        cfg.grasp.start,
+        wrist_goal,
+        cfg.grasp.start_quat,
+        cfg.grasp.grasp_quat,
+        size,
+        onset,
+        cfg.grasp.end_before_contact,
+        rng,
+    )
+}
+
+fn validate(cfg: &DatasetConfig) -> SimResult<()> {
+    let bad = |what: &'static str, message: String| Err(SimError::BadInput { what, message });
+    if cfg.participants == 0 {
+        return bad("participants", "must be at least 1".into());
+    }
+    if cfg.per_goal == 0 {
+        return bad("per_goal", "must be at least 1".into());
+    }
+    if cfg.sizes.is_empty() || cfg.sizes.iter().any(|s| !(0.005..=0.2).contains(s)) {
+        return bad(
+            "sizes",
+            format!("{:?}: expected edges in 0.005..0.2 m", cfg.sizes),
+        );
+    }
+    let goals = match cfg.kind {
+        DatasetKind::Grasp => cfg.grasp.goals.len(),
+        DatasetKind::Handover => cfg.handover.goals.len(),
+        DatasetKind::Walk => cfg.walk.destinations.len(),
+    };
+    if goals == 0 {
+        return bad("goals", "the layout has no goals".into());
+    }
+    let positive = |v: f64| v.is_finite() && v > 0.0;
+    if !positive(cfg.camera.rate_hz) || !positive(cfg.walk.rate_hz) {
+        return bad("rate_hz", "must be positive".into());
+    }
+    Ok(())
+}
+
+/// Generates a dataset into `out`; see the module docs.
+pub fn generate(cfg: &DatasetConfig, out: &Path) -> SimResult<DatasetSummary> {
+    validate(cfg)?;
+    if out.exists()
+        && fs::read_dir(out)
+            .map(|mut d| d.next().is_some())
+            .unwrap_or(true)
+    {
+        return Err(io_err(out, "exists and is not empty; choose a new folder"));
+    }
+    let parent = out
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    fs::create_dir_all(parent).map_err(|e| io_err(parent, e))?;
+    let name = out
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "data".into());
+    let tmp = parent.join(format!(".{name}.partial-{}", std::process::id()));
+    let _ = fs::remove_dir_all(&tmp);
+    fs::create_dir_all(&tmp).map_err(|e| io_err(&tmp, e))?;
+    let result = match cfg.kind {
+        DatasetKind::Walk => generate_walk(cfg, &tmp),
+        DatasetKind::Grasp | DatasetKind::Handover => generate_hand(cfg, &tmp),
+    }
+    .and_then(|(movements, frames)| {
+        let toml = toml::to_string_pretty(cfg).map_err(|e| io_err(&tmp, e))?;
+        fs::write(tmp.join("config.toml"), toml).map_err(|e| io_err(&tmp, e))?;
+        Ok((movements, frames))
+    });
+    match result {
+        Ok((movements, frames)) => {
+            if out.exists() {
+                fs::remove_dir(out).map_err(|e| io_err(out, e))?;
+            }
+            fs::rename(&tmp, out).map_err(|e| io_err(out, e))?;
+            Ok(DatasetSummary {
+                dir: out.to_path_buf(),
+                movements,
+                frames,
+            })
+        }
+        Err(e) => {
+            let _ = fs::remove_dir_all(&tmp);
+            Err(e)
+        }
+    }
+}
+
+fn generate_hand(cfg: &DatasetConfig, dir: &Path) -> SimResult<(usize, usize)> {
+    let model = crate::scene::load_model(&cfg.scene)?;
+    let hand = HumanHand::new(&model)?;
+    let camera = {
+        let mut d = model.make_data();
+        d.forward();
+        SensorCamera::from_data(&d, &cfg.camera.camera, cfg.camera.width, cfg.camera.height)?
+    };
+    let (goals, sizes) = match cfg.kind {
+        DatasetKind::Grasp => (cfg.grasp.goals.len(), cfg.sizes.len()),
+        _ => (cfg.handover.goals.len(), cfg.sizes.len()),
+    };
+    let mut jobs = Vec::new();
+    for participant in 0..cfg.participants {
+        for size_index in 0..sizes {
+            for goal in 0..goals {
+                for rep in 0..cfg.per_goal {
+                    jobs.push(Job {
+                        index: jobs.len(),
+                        participant,
+                        size_index,
+                        goal,
+                        rep,
+                    });
+                }
+            }
+        }
+    }
+    for sub in ["movements", "truth"] {
+        fs::create_dir_all(dir.join(sub)).map_err(|e| io_err(dir, e))?;
+    }
+    let results: Vec<SimResult<(String, usize, Option<GraspTruth>)>> = jobs
+        .par_iter()
+        .map_init(
+            || model.make_data(),
+            |data, job| {
+                let mut rng = job_rng(cfg.seed, job.index);
+                let file = format!(
+                    "p{:02}_{}_g{}_{:03}.csv",
+                    job.participant,
+                    size_label(job.size_index),
+                    job.goal,
+                    job.rep
+                );
+                let (frames, truth) = match cfg.kind {
+                    DatasetKind::Grasp => {
+                        let m = grasp_movement(
+                            cfg,
+                            &hand,
+                            data,
+                            job.participant,
+                            job.size_index,
+                            job.goal,
+                            &mut rng,
+                        );
+                        let frames = observe(&hand, data, &camera, &m, &cfg.camera, &mut rng);
+                        write_truth_csv(&dir.join("truth").join(&file), &frames, &m)?;
+                        (frames, Some(m.truth))
+                    }
+                    _ => {
+                        let p = cfg.population.participant(cfg.seed, job.participant);
+                        let onset = cfg.camera.still_frames as f64 / cfg.camera.rate_hz;
+                        let m = HandoverMotion::new(
+                            &p,
+                            &cfg.handover,
+                            job.goal,
+                            cfg.sizes[job.size_index],
+                            onset,
+                            &mut rng,
+                        );
+                        let frames = observe(&hand, data, &camera, &m, &cfg.camera, &mut rng);
+                        write_truth_csv(&dir.join("truth").join(&file), &frames, &m)?;
+                        (frames, None)
+                    }
+                };
+                write_movement_csv(&dir.join("movements").join(&file), &frames)?;
+                Ok((file, frames.len(), truth))
+            },
+        )
+        .collect();
+    let manifest_path = dir.join("manifest.csv");
+    let mut manifest =
+        csv::Writer::from_path(&manifest_path).map_err(|e| io_err(&manifest_path, e))?;
+    manifest
+        .write_record(["file", "participant", "object_size", "goal", "seed"])
+        .map_err(|e| io_err(&manifest_path, e))?;
+    let summary_path = dir.join("truth").join("summary.csv");
+    let mut summary =
+        csv::Writer::from_path(&summary_path).map_err(|e| io_err(&summary_path, e))?;
+    summary
+        .write_record([
+            "file",
+            "movement_time",
+            "index_of_difficulty",
+            "mga",
+            "t_mga",
+            "onset",
+            "contact_time",
+        ])
+        .map_err(|e| io_err(&summary_path, e))?;
+    let mut frames_total = 0;
+    for (job, r) in jobs.iter().zip(results) {
+        let (file, n, truth) = r?;
+        frames_total += n;
+        manifest
+            .write_record([
+                format!("movements/{file}"),
+                job.participant.to_string(),
+                format!("{}", cfg.sizes[job.size_index]),
+                job.goal.to_string(),
+                cfg.seed.to_string(),
+            ])
+            .map_err(|e| io_err(&manifest_path, e))?;
+        if let Some(t) = truth {
+            summary
+                .write_record([
+                    file,
+                    format!("{:.6}", t.movement_time),
+                    format!("{:.6}", t.index_of_difficulty),
+                    format!("{:.6}", t.mga),
+                    format!("{:.6}", t.t_mga),
+                    format!("{:.6}", t.onset),
+                    format!("{:.6}", t.contact_time),
+                ])
+                .map_err(|e| io_err(&summary_path, e))?;
+        }
+    }
+    manifest.flush().map_err(|e| io_err(&manifest_path, e))?;
+    summary.flush().map_err(|e| io_err(&summary_path, e))?;
+    Ok((jobs.len(), frames_total))
+}
+
+fn generate_walk(cfg: &DatasetConfig, dir: &Path) -> SimResult<(usize, usize)> {
+    fs::create_dir_all(dir.join("paths")).map_err(|e| io_err(dir, e))?;
+    let manifest_path = dir.join("manifest.csv");
+    let mut manifest =
+        csv::Writer::from_path(&manifest_path).map_err(|e| io_err(&manifest_path, e))?;
+    manifest
+        .write_record([
+            "file",
+            "participant",
+            "destination",
+            "length",
+            "duration",
+            "seed",
+        ])
+        .map_err(|e| io_err(&manifest_path, e))?;
+    let mut index = 0;
+    let mut frames = 0;
+    for participant in 0..cfg.participants {
+        let p = cfg.population.participant(cfg.seed, participant);
+        for dest in 0..cfg.walk.destinations.len() {
+            for rep in 0..cfg.per_goal {
+                let mut rng = job_rng(cfg.seed, index);
+                index += 1;
+                let path = walk(&p, &cfg.walk, dest, &mut rng);
+                let file = format!("paths/p{participant:02}_d{dest}_{rep:03}.csv");
+                let full = dir.join(&file);
+                let mut f =
+                    std::io::BufWriter::new(fs::File::create(&full).map_err(|e| io_err(&full, e))?);
+                writeln!(f, "t,x,y").map_err(|e| io_err(&full, e))?;
+                for s in &path.samples {
+                    writeln!(f, "{:.4},{:.5},{:.5}", s[0], s[1], s[2])
+                        .map_err(|e| io_err(&full, e))?;
+                }
+                f.flush().map_err(|e| io_err(&full, e))?;
+                frames += path.samples.len();
+                manifest
+                    .write_record([
+                        file,
+                        participant.to_string(),
+                        dest.to_string(),
+                        format!("{:.4}", path.length),
+                        format!("{:.4}", path.duration),
+                        cfg.seed.to_string(),
+                    ])
+                    .map_err(|e| io_err(&manifest_path, e))?;
+            }
+        }
+    }
+    manifest.flush().map_err(|e| io_err(&manifest_path, e))?;
+    Ok((index, frames))
+}

@@ -1,0 +1,358 @@
+//! The synthetic human behaves like the people of the seed studies (facts and sources in
+//! ../shared/notes/human-motion.md): Fitts-law timing, early peak speed, MGA scaling and timing,
+//! OpenPose-like confidence, gaze leading the hand, walking paths; and it is deterministic.
+
+use std::path::PathBuf;
+
+use hrigym_sim::human::camera::{SensorCamera, observe};
+use hrigym_sim::human::dataset::{DatasetConfig, DatasetKind, generate, grasp_movement, job_rng};
+use hrigym_sim::human::gaze::{GazeConfig, gaze_trajectory};
+use hrigym_sim::human::grasp::GraspMovement;
+use hrigym_sim::human::hand::HumanHand;
+use hrigym_sim::human::walk::walk;
+use hrigym_sim::scene::load_model;
+
+fn scene() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../assets/scene.xml")
+}
+
+/// The study-sized set of movements: 8 participants x 3 sizes x 3 goals x 10.
+fn movements() -> Vec<GraspMovement> {
+    let model = load_model(scene()).unwrap();
+    let hand = HumanHand::new(&model).unwrap();
+    let mut data = model.make_data();
+    let cfg = DatasetConfig::default();
+    let mut out = Vec::new();
+    let mut index = 0;
+    for p in 0..cfg.participants {
+        for s in 0..3 {
+            for g in 0..cfg.grasp.goals.len() {
+                for _ in 0..cfg.per_goal {
+                    let mut rng = job_rng(cfg.seed, index);
+                    index += 1;
+                    out.push(grasp_movement(&cfg, &hand, &mut data, p, s, g, &mut rng));
+                }
+            }
+        }
+    }
+    out
+}
+
+fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len() as f64
+}
+
+fn linear_fit(x: &[f64], y: &[f64]) -> (f64, f64, f64) {
+    let (mx, my) = (mean(x), mean(y));
+    let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let sxx: f64 = x.iter().map(|a| (a - mx).powi(2)).sum();
+    let slope = sxy / sxx;
+    let icpt = my - slope * mx;
+    let ss_res: f64 = x
+        .iter()
+        .zip(y)
+        .map(|(a, b)| (b - (icpt + slope * a)).powi(2))
+        .sum();
+    let ss_tot: f64 = y.iter().map(|b| (b - my).powi(2)).sum();
+    (slope, icpt, 1.0 - ss_res / ss_tot)
+}
+
+#[test]
+fn peak_wrist_speed_comes_before_mid_movement() {
+    let ms = movements();
+    let mut fracs = Vec::new();
+    for m in &ms {
+        let (t0, mt) = (m.truth.onset, m.truth.movement_time);
+        // Speed from 1 ms samples, low-passed with a 100 ms moving average (tremor removed, as
+        // motion-capture analyses filter before finding the peak).
+        let dt = 0.001;
+        let n = (mt / dt) as usize;
+        let pos: Vec<[f64; 3]> = (0..=n)
+            .map(|i| m.transport.pos(t0 + i as f64 * dt))
+            .collect();
+        let speed: Vec<f64> = pos
+            .windows(2)
+            .map(|w| {
+                ((w[1][0] - w[0][0]).powi(2)
+                    + (w[1][1] - w[0][1]).powi(2)
+                    + (w[1][2] - w[0][2]).powi(2))
+                .sqrt()
+                    / dt
+            })
+            .collect();
+        let half = 50;
+        let smooth: Vec<f64> = (0..speed.len())
+            .map(|i| {
+                let (a, b) = (i.saturating_sub(half), (i + half + 1).min(speed.len()));
+                speed[a..b].iter().sum::<f64>() / (b - a) as f64
+            })
+            .collect();
+        let k = (0..smooth.len())
+            .max_by(|a, b| smooth[*a].total_cmp(&smooth[*b]))
+            .unwrap();
+        fracs.push((k as f64 + 0.5) * dt / mt);
+    }
+    let inside =
+        fracs.iter().filter(|f| (0.35..=0.55).contains(*f)).count() as f64 / fracs.len() as f64;
+    eprintln!(
+        "peak speed at {:.3} of MT on average; {:.1} % in 0.35..0.55",
+        mean(&fracs),
+        100.0 * inside
+    );
+    assert!((0.35..=0.55).contains(&mean(&fracs)));
+    assert!(inside > 0.95);
+}
+
+#[test]
+fn movement_time_follows_fitts_law() {
+    let ms = movements();
+    // Condition means (goal x size), as Fitts regressions are done.
+    let mut ids = Vec::new();
+    let mut mts = Vec::new();
+    for g in 0..3 {
+        for s in [0.025, 0.055, 0.075] {
+            let sel: Vec<&GraspMovement> = ms
+                .iter()
+                .filter(|m| m.truth.goal == g && m.truth.object_size == s)
+                .collect();
+            ids.push(mean(
+                &sel.iter()
+                    .map(|m| m.truth.index_of_difficulty)
+                    .collect::<Vec<_>>(),
+            ));
+            mts.push(mean(
+                &sel.iter()
+                    .map(|m| m.truth.movement_time)
+                    .collect::<Vec<_>>(),
+            ));
+        }
+    }
+    let (b, a, r2) = linear_fit(&ids, &mts);
+    eprintln!(
+        "Fitts: MT = {a:.3} + {b:.3} ID, R^2 = {r2:.3}; MT range {:.2}..{:.2} s",
+        mts.iter().cloned().fold(9.0, f64::min),
+        mts.iter().cloned().fold(0.0, f64::max)
+    );
+    assert!(r2 >= 0.8, "R^2 {r2}");
+    assert!(b > 0.0);
+    assert!(
+        mts.iter().all(|&t| (0.45..=1.1).contains(&t)),
+        "reach-to-grasp times {mts:?}"
+    );
+}
+
+#[test]
+fn maximum_grip_aperture_scales_with_size_and_comes_later_for_larger_cubes() {
+    let ms = movements();
+    let sizes: Vec<f64> = ms.iter().map(|m| m.truth.object_size).collect();
+    let mgas: Vec<f64> = ms.iter().map(|m| m.truth.mga).collect();
+    let (slope, icpt, _) = linear_fit(&sizes, &mgas);
+    eprintln!("MGA = {icpt:.4} + {slope:.3} size");
+    assert!((0.7..=0.95).contains(&slope), "slope {slope}");
+    assert!(
+        ms.iter().all(|m| m.truth.mga > m.truth.object_size),
+        "MGA is wider than the object"
+    );
+    let timing = |s: f64| {
+        mean(
+            &ms.iter()
+                .filter(|m| m.truth.object_size == s)
+                .map(|m| (m.truth.t_mga - m.truth.onset) / m.truth.movement_time)
+                .collect::<Vec<_>>(),
+        )
+    };
+    let (ts, tm, tl) = (timing(0.025), timing(0.055), timing(0.075));
+    eprintln!("MGA timing S {ts:.3} M {tm:.3} L {tl:.3} of MT");
+    for t in [ts, tm, tl] {
+        assert!((0.55..=0.8).contains(&t), "{t}");
+    }
+    assert!(ts < tm && tm < tl);
+}
+
+#[test]
+fn keypoint_confidence_is_openpose_like() {
+    let model = load_model(scene()).unwrap();
+    let hand = HumanHand::new(&model).unwrap();
+    let mut data = model.make_data();
+    data.forward();
+    let cfg = DatasetConfig::default();
+    let cam = SensorCamera::from_data(&data, "sensor", 640, 480).unwrap();
+    let (mut all, mut wrist_low, mut tip_low, mut n) = (Vec::new(), 0usize, 0usize, 0usize);
+    for i in 0..120 {
+        let mut rng = job_rng(1, i);
+        let m = grasp_movement(&cfg, &hand, &mut data, i % 8, i % 3, i % 3, &mut rng);
+        let frames = observe(&hand, &mut data, &cam, &m, &cfg.camera, &mut rng);
+        // 60 Hz with gaps only from dropped frames.
+        for w in frames.windows(2) {
+            let dt = w[1].t - w[0].t;
+            assert!(dt > 0.005 && dt < 0.2, "timestamp step {dt}");
+            assert!(w[1].seq > w[0].seq);
+        }
+        for f in &frames {
+            n += 1;
+            all.extend(f.points.iter().map(|p| p[0]));
+            wrist_low += usize::from(f.points[0][0] < 0.6);
+            tip_low += usize::from(f.points[5][0] < 0.6 || f.points[9][0] < 0.6);
+        }
+    }
+    let m = mean(&all);
+    eprintln!(
+        "mean confidence {m:.3}; below 0.6: wrist {:.3}, thumb or index tip {:.3}",
+        wrist_low as f64 / n as f64,
+        tip_low as f64 / n as f64
+    );
+    assert!((0.75..=0.85).contains(&m));
+    assert!(tip_low > 3 * wrist_low.max(1));
+}
+
+#[test]
+fn gaze_reaches_the_goal_before_the_hand() {
+    let cfg = GazeConfig::default();
+    let goals = [[0.2, 0.1, 0.76], [0.1, 0.0, 0.76], [0.0, -0.1, 0.76]];
+    let mut leads = Vec::new();
+    for i in 0..200 {
+        let mut rng = job_rng(3, i);
+        let goal = i % 3;
+        let onset = 0.15;
+        let g = gaze_trajectory(&cfg, [0.5, -0.06, 0.8], &goals, goal, onset, 1.0, &mut rng);
+        let first = g
+            .iter()
+            .find(|s| s.target == Some(goal))
+            .expect("gaze reaches the goal")
+            .t;
+        assert!(
+            g.last().unwrap().target == Some(goal),
+            "gaze ends on the goal"
+        );
+        leads.push(onset - first);
+    }
+    eprintln!(
+        "gaze arrives {:.3} s before the hand's onset on average",
+        mean(&leads)
+    );
+    assert!(leads.iter().all(|&l| l > 0.0));
+}
+
+#[test]
+fn walking_paths_match_the_digital_twin_study() {
+    let cfg = DatasetConfig::default();
+    let mut counts = Vec::new();
+    for p in 0..14 {
+        let part = cfg.population.participant(0, p);
+        for d in 0..9 {
+            let mut rng = job_rng(0, p * 9 + d);
+            let w = walk(&part, &cfg.walk, d, &mut rng);
+            assert!(w.length <= 6.6 + 0.5, "path length {}", w.length);
+            let dt = w.samples[1][0] - w.samples[0][0];
+            assert!((1.0 / 8.0..=1.0 / 7.0).contains(&dt), "rate {}", 1.0 / dt);
+            // Mostly straight: every detection within 0.5 m of the source-destination line.
+            let (s, e) = (w.samples[0], cfg.walk.destinations[d]);
+            let (ux, uy) = ((e[0] - s[1]) / w.length, (e[1] - s[2]) / w.length);
+            let off = w
+                .samples
+                .iter()
+                .map(|q| ((q[1] - s[1]) * uy - (q[2] - s[2]) * ux).abs())
+                .fold(0.0, f64::max);
+            assert!(off < 0.6, "path strays {off} m");
+            counts.push(w.samples.len() as f64);
+        }
+    }
+    eprintln!("detections per path: mean {:.1}", mean(&counts));
+}
+
+fn read_all(dir: &std::path::Path) -> Vec<(String, Vec<u8>)> {
+    let mut files = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                files.push((
+                    p.strip_prefix(dir).unwrap().display().to_string(),
+                    std::fs::read(&p).unwrap(),
+                ));
+            }
+        }
+    }
+    files.sort();
+    files
+}
+
+#[test]
+fn same_seed_gives_byte_identical_files_whatever_the_thread_count() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = DatasetConfig {
+        participants: 2,
+        per_goal: 2,
+        scene: scene(),
+        ..Default::default()
+    };
+    let run = |threads: usize, name: &str| {
+        let out = tmp.path().join(name);
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| generate(&cfg, &out)).unwrap();
+        read_all(&out)
+    };
+    let (a, b) = (run(1, "a"), run(2, "b"));
+    assert_eq!(a.len(), b.len());
+    assert!(a == b, "files differ between 1 and 2 threads");
+    let c = {
+        let out = tmp.path().join("c");
+        generate(
+            &DatasetConfig {
+                seed: 1,
+                ..cfg.clone()
+            },
+            &out,
+        )
+        .unwrap();
+        read_all(&out)
+    };
+    assert!(a != c, "another seed gives other data");
+    let walk_cfg = DatasetConfig {
+        kind: DatasetKind::Walk,
+        participants: 2,
+        per_goal: 1,
+        ..cfg.clone()
+    };
+    generate(&walk_cfg, &tmp.path().join("w1")).unwrap();
+    generate(&walk_cfg, &tmp.path().join("w2")).unwrap();
+    assert!(read_all(&tmp.path().join("w1")) == read_all(&tmp.path().join("w2")));
+}
+
+#[test]
+fn an_existing_output_folder_is_refused_and_nothing_partial_is_left() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("d");
+    std::fs::create_dir(&out).unwrap();
+    std::fs::write(out.join("keep.txt"), "x").unwrap();
+    let cfg = DatasetConfig {
+        participants: 1,
+        per_goal: 1,
+        scene: scene(),
+        ..Default::default()
+    };
+    assert!(
+        generate(&cfg, &out)
+            .unwrap_err()
+            .to_string()
+            .contains("not empty")
+    );
+    let bad = DatasetConfig {
+        scene: tmp.path().join("missing.xml"),
+        ..cfg
+    };
+    let out2 = tmp.path().join("e");
+    assert!(generate(&bad, &out2).is_err());
+    assert!(!out2.exists());
+    let leftovers: Vec<_> = std::fs::read_dir(tmp.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(leftovers.len(), 1, "{leftovers:?}");
+}
