@@ -152,9 +152,6 @@ pub struct SplitCounts {
 /// Kept trajectories, the files dropped as all-NaN, and the sorted object sizes.
 pub type Loaded = (Vec<Trajectory>, Vec<String>, Vec<f64>);
 
-/// Kept trajectories, the files dropped as all-NaN, and the sorted object sizes.
-pub type Loaded = (Vec<Trajectory>, Vec<String>, Vec<f64>);
-
 /// Reads, filters, fills and interpolates every trajectory of a dataset folder.
 pub fn load_trajectories(dir: &Path, cfg: &PreprocessConfig) -> Result<Loaded, DataError> {
     let manifest = read_manifest(dir)?;
