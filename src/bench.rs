@@ -46,6 +46,8 @@ pub enum BenchKind {
     Physics,
     /// Rendered frames per second at 640x480, Rust against Python.
     Render,
+    /// Generating and preprocessing the study-sized grasp dataset (720 movements).
+    Human,
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -102,9 +104,65 @@ fn python_baseline(
         .context("the Python baseline's JSON has no median_per_s")
 }
 
+/// `bench human`: wall time of `data generate` and `data preprocess` at the study's size.
+fn bench_human(args: &BenchArgs) -> anyhow::Result<()> {
+    use hrigym_agents::grasp_data::{PreprocessConfig, preprocess_dir};
+    use hrigym_sim::human::dataset::{DatasetConfig, generate};
+    let cfg = DatasetConfig {
+        scene: args.scene.clone(),
+        ..Default::default()
+    };
+    let (mut gen_s, mut pre_s) = (Vec::new(), Vec::new());
+    let mut last = None;
+    for r in 0..args.repeats {
+        let tmp = tempfile::tempdir()?;
+        let raw = tmp.path().join(format!("raw{r}"));
+        let t0 = Instant::now();
+        let s = generate(&cfg, &raw)?;
+        gen_s.push(t0.elapsed().as_secs_f64());
+        let t1 = Instant::now();
+        let p = preprocess_dir(&raw, &tmp.path().join("pre"), &PreprocessConfig::default())?;
+        pre_s.push(t1.elapsed().as_secs_f64());
+        last = Some((s.movements, s.frames, p.kept));
+    }
+    let (movements, frames, kept) = last.expect("at least one repeat");
+    let (g, p) = (median(gen_s.clone()), median(pre_s.clone()));
+    if args.json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "bench": "human", "repeats": args.repeats, "movements": movements, "frames": frames,
+                "kept_after_preprocessing": kept, "threads": rayon_threads(),
+                "generate_median_s": g, "generate_all_s": gen_s, "preprocess_median_s": p, "preprocess_all_s": pre_s,
+                "generate_ms_per_movement": 1e3 * g / movements as f64,
+            })
+        );
+    } else {
+        println!(
+            "bench human ({} repeats, medians; {movements} movements, {frames} frames)",
+            args.repeats
+        );
+        println!(
+            "  generate    {g:>8.3} s  ({:.3} ms a movement)",
+            1e3 * g / movements as f64
+        );
+        println!("  preprocess  {p:>8.3} s  ({kept} trajectories kept)");
+    }
+    Ok(())
+}
+
+fn rayon_threads() -> usize {
+    std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1)
+}
+
 /// Runs the command.
 pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     anyhow::ensure!(args.repeats > 0, "--repeats must be at least 1");
+    if matches!(args.what, BenchKind::Human) {
+        return bench_human(args);
+    }
     let python = args
         .python
         .clone()
@@ -156,6 +214,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             }
             ("render", "frames/s", steps, rates)
         }
+        BenchKind::Human => unreachable!("handled above"),
     };
     let rust = median(rust_rates.clone());
     let py = python_baseline(&python, tmp.path(), label, steps, args.repeats)?;

@@ -7,10 +7,10 @@
 //!   study's pixel rule holds: the smaller of the x and y distances between the two points is at
 //!   most 10 px. Otherwise the aperture is NaN; the frame itself stays.
 //! - [`trim`]: the movement starts at the 10th frame (the first 9 only serve the wrist-y s.d.).
-//! - [`fill_ends`] then [`interpolate`]: a NaN first or last aperture is replaced by a sample of
-//!   the real apertures of the same participant and size (or, with none, all participants' mean
-//!   for that size); every remaining NaN a_x (1 < x < n) is linearly interpolated between its
-//!   nearest real neighbours.
+//! - [`fill_ends`] then [`interpolate`]: a NaN first (last) aperture is replaced by a sample of
+//!   the real first (last) apertures of the same participant and size, or, where there is none
+//!   (the study's Figure 4.9), by all participants' mean for that size; every remaining NaN a_x
+//!   (1 < x < n) is linearly interpolated between its nearest real neighbours.
 
 use rand::Rng;
 
@@ -53,24 +53,32 @@ pub fn nan_share(features: &[Features]) -> f64 {
     features.iter().filter(|f| f[2].is_nan()).count() as f64 / features.len() as f64
 }
 
-/// Replaces a NaN first and last aperture with a draw from `pool` (or `fallback` if it is empty).
-pub fn fill_ends(features: &mut [Features], pool: &[f64], fallback: f64, rng: &mut impl Rng) {
+/// Replaces a NaN first aperture with a draw from `start_pool` and a NaN last aperture with a
+/// draw from `end_pool` (the real starting / ending apertures of the same participant and size);
+/// an empty pool falls back to `fallback` ([start mean, end mean] over all participants).
+pub fn fill_ends(
+    features: &mut [Features],
+    start_pool: &[f64],
+    end_pool: &[f64],
+    fallback: [f64; 2],
+    rng: &mut impl Rng,
+) {
     let n = features.len();
     if n == 0 {
         return;
     }
-    let draw = |rng: &mut dyn rand::RngCore| {
+    let mut draw = |pool: &[f64], fb: f64| {
         if pool.is_empty() {
-            fallback
+            fb
         } else {
             pool[rng.random_range(0..pool.len())]
         }
     };
     if features[0][2].is_nan() {
-        features[0][2] = draw(rng);
+        features[0][2] = draw(start_pool, fallback[0]);
     }
     if features[n - 1][2].is_nan() {
-        features[n - 1][2] = draw(rng);
+        features[n - 1][2] = draw(end_pool, fallback[1]);
     }
 }
 

@@ -196,35 +196,49 @@ pub fn load_trajectories(dir: &Path, cfg: &PreprocessConfig) -> Result<Loaded, D
             features,
         });
     }
-    // Pools of real apertures per (participant, class), and per-class means as the fallback.
-    let mut pools: BTreeMap<(String, usize), Vec<f64>> = BTreeMap::new();
+    // Pools of the real starting and ending apertures per (participant, class), and per-class
+    // means over all participants as the fallback (seed 001, Figure 4.9).
+    let nclass = sizes.len();
+    let mut pools: [BTreeMap<(String, usize), Vec<f64>>; 2] = [BTreeMap::new(), BTreeMap::new()];
     for t in &trajs {
-        pools
-            .entry((t.participant.clone(), t.class))
-            .or_default()
-            .extend(t.features.iter().map(|f| f[2]).filter(|a| !a.is_nan()));
+        let ends = [t.features[0][2], t.features[t.features.len() - 1][2]];
+        for (pool, v) in pools.iter_mut().zip(ends) {
+            if !v.is_nan() {
+                pool.entry((t.participant.clone(), t.class))
+                    .or_default()
+                    .push(v);
+            }
+        }
     }
-    let mut means = vec![0.0; sizes.len()];
-    for (c, m) in means.iter_mut().enumerate() {
-        let all: Vec<f64> = pools
-            .iter()
-            .filter(|((_, k), _)| *k == c)
-            .flat_map(|(_, v)| v.iter().copied())
-            .collect();
-        *m = if all.is_empty() {
-            0.0
-        } else {
-            all.iter().sum::<f64>() / all.len() as f64
-        };
-    }
+    let means: Vec<[f64; 2]> = (0..nclass)
+        .map(|c| {
+            [0, 1].map(|e| {
+                let all: Vec<f64> = pools[e]
+                    .iter()
+                    .filter(|((_, k), _)| *k == c)
+                    .flat_map(|(_, v)| v.iter().copied())
+                    .collect();
+                if all.is_empty() {
+                    f64::NAN
+                } else {
+                    all.iter().sum::<f64>() / all.len() as f64
+                }
+            })
+        })
+        .collect();
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
     for t in &mut trajs {
-        let pool = pools
-            .get(&(t.participant.clone(), t.class))
-            .cloned()
-            .unwrap_or_default();
-        fill_ends(&mut t.features, &pool, means[t.class], &mut rng);
+        let key = (t.participant.clone(), t.class);
+        let start = pools[0].get(&key).cloned().unwrap_or_default();
+        let end = pools[1].get(&key).cloned().unwrap_or_default();
+        fill_ends(&mut t.features, &start, &end, means[t.class], &mut rng);
         interpolate(&mut t.features);
+        if t.features.iter().any(|f| f[2].is_nan()) {
+            return Err(DataError::path(
+                &dir.join(&t.file),
+                "no real starting or ending aperture exists for its size in any participant, so its NaN end cannot be filled",
+            ));
+        }
     }
     Ok((trajs, dropped, sizes))
 }

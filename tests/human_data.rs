@@ -1,0 +1,136 @@
+//! End to end: the study-sized synthetic grasp dataset, generated and preprocessed through the
+//! command line, shows the study's separability (seed 001): object size is recognised from the
+//! aperture clearly better between small and large than among small, medium and large.
+
+use std::process::Command;
+
+use hrigym_agents::grasp_data::{PreprocessConfig, Trajectory, load_trajectories, split};
+
+fn hrigym(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_hrigym"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+/// Nearest-class-mean accuracy of the size class from the trajectory's maximum aperture.
+fn accuracy(trajs: &[Trajectory], classes: &[usize]) -> f64 {
+    let (train, test) = split(trajs, classes, 0.8, 0);
+    let feature = |t: &Trajectory| t.features.iter().map(|f| f[2]).fold(f64::MIN, f64::max);
+    let means: Vec<f64> = classes
+        .iter()
+        .map(|&c| {
+            let v: Vec<f64> = train
+                .iter()
+                .filter(|&&i| trajs[i].class == c)
+                .map(|&i| feature(&trajs[i]))
+                .collect();
+            v.iter().sum::<f64>() / v.len() as f64
+        })
+        .collect();
+    let correct = test
+        .iter()
+        .filter(|&&i| {
+            let f = feature(&trajs[i]);
+            let k = (0..classes.len())
+                .min_by(|a, b| (f - means[*a]).abs().total_cmp(&(f - means[*b]).abs()))
+                .unwrap();
+            classes[k] == trajs[i].class
+        })
+        .count();
+    correct as f64 / test.len() as f64
+}
+
+#[test]
+fn study_sized_dataset_separates_small_and_large_better_than_three_sizes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let raw = tmp.path().join("raw");
+    let out = hrigym(&[
+        "data",
+        "generate",
+        "--kind",
+        "grasp",
+        "--seed",
+        "0",
+        "--out",
+        raw.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("720 movements"));
+    let manifest = std::fs::read_to_string(raw.join("manifest.csv")).unwrap();
+    assert_eq!(manifest.lines().count(), 721);
+    assert!(raw.join("config.toml").is_file() && raw.join("truth/summary.csv").is_file());
+
+    let (trajs, dropped, _) = load_trajectories(&raw, &PreprocessConfig::default()).unwrap();
+    assert!(
+        dropped.len() <= 10,
+        "{} all-NaN trajectories",
+        dropped.len()
+    );
+    let three = accuracy(&trajs, &[0, 1, 2]);
+    let two = accuracy(&trajs, &[0, 2]);
+    eprintln!("size from maximum aperture: S/M/L {three:.3}, S/L {two:.3}");
+    assert!(two > 0.85, "S/L accuracy {two}");
+    assert!(
+        two > three + 0.1,
+        "S/L {two} is not clearly above S/M/L {three}"
+    );
+
+    let pre = tmp.path().join("pre");
+    let out = hrigym(&[
+        "data",
+        "preprocess",
+        raw.to_str().unwrap(),
+        "--out",
+        pre.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for f in [
+        "A_all_train.npz",
+        "A_aperture_test.npz",
+        "B_all_train.npz",
+        "B_aperture_test.npz",
+        "summary.json",
+        "scaling.json",
+        "config.toml",
+    ] {
+        assert!(pre.join(f).is_file(), "{f} missing");
+    }
+}
+
+#[test]
+fn data_commands_report_bad_input() {
+    let out = hrigym(&[
+        "data",
+        "preprocess",
+        "/no/such/dataset",
+        "--out",
+        "/tmp/hrigym-never",
+    ]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("/no/such/dataset") && !err.contains("panicked"),
+        "{err}"
+    );
+    let tmp = tempfile::tempdir().unwrap();
+    let out = hrigym(&[
+        "data",
+        "generate",
+        "--participants",
+        "0",
+        "--out",
+        tmp.path().join("x").to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("participants"));
+}
