@@ -94,8 +94,12 @@ pub fn run(args: &DataArgs) -> anyhow::Result<()> {
             cfg.seed = g.seed;
             let t0 = std::time::Instant::now();
             let s = generate(&cfg, &g.out)?;
+            let (unit, samples) = match cfg.kind {
+                DatasetKind::Walk => ("paths", "detections"),
+                _ => ("movements", "frames"),
+            };
             println!(
-                "wrote {} movements ({} frames) to {} in {:.2} s",
+                "wrote {} {unit} ({} {samples}) to {} in {:.2} s",
                 s.movements,
                 s.frames,
                 s.dir.display(),

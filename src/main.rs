@@ -33,6 +33,8 @@ fn main() -> std::process::ExitCode {
         .with_writer(std::io::stderr)
         .init();
     let cli = Cli::parse();
+    // libtorch single-threaded: parallelism comes from environments, not from OpenMP.
+    hrigym_agents::init_torch(None);
     let result = match cli.command {
         Command::Render(args) => render_cmd::run(&args),
         Command::Bench(args) => bench::run(&args),
