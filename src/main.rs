@@ -5,6 +5,7 @@
 
 mod bench;
 mod data_cmd;
+mod eval_cmd;
 mod render_cmd;
 
 use clap::{Parser, Subcommand};
@@ -25,6 +26,8 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Generate and preprocess datasets.
     Data(data_cmd::DataArgs),
+    /// Evaluate the prediction baselines on a dataset and write a report.
+    EvalPredictors(eval_cmd::EvalArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -39,6 +42,7 @@ fn main() -> std::process::ExitCode {
         Command::Render(args) => render_cmd::run(&args),
         Command::Bench(args) => bench::run(&args),
         Command::Data(args) => data_cmd::run(&args),
+        Command::EvalPredictors(args) => eval_cmd::run(&args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -4,8 +4,10 @@
 //! shared cores OpenMP oversubscription made small networks ~10x slower, so parallelism comes from
 //! running environments in parallel instead.
 
+pub mod eval;
 pub mod grasp_data;
 pub mod mlp;
+pub mod predict;
 
 /// Sets libtorch's intra-op thread count (default 1) and returns the count in force.
 pub fn init_torch(threads: Option<i32>) -> i32 {

@@ -1,0 +1,131 @@
+//! Writing an evaluation report: Markdown, CSV tables and the config that produced them.
+//!
+//! Contract: [`write_report`] writes `report.md`, `metrics.csv` (one row per method and
+//! fraction), `curve.csv` (accuracy on the sensitivity grid), `latency.csv`, `confusion.csv` and
+//! `config.toml` into a temporary folder beside `out` and renames it into place.
+
+use std::fmt::Write as _;
+use std::fs;
+use std::path::Path;
+
+use super::MethodReport;
+use crate::grasp_data::DataError;
+
+/// Writes the report; `config_toml` is the resolved configuration, `notes` free Markdown.
+pub fn write_report(
+    out: &Path,
+    title: &str,
+    reports: &[MethodReport],
+    config_toml: &str,
+    notes: &str,
+) -> Result<(), DataError> {
+    if out.exists()
+        && fs::read_dir(out)
+            .map(|mut d| d.next().is_some())
+            .unwrap_or(true)
+    {
+        return Err(DataError::path(
+            out,
+            "exists and is not empty; choose a new folder",
+        ));
+    }
+    let parent = out
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    fs::create_dir_all(parent).map_err(|e| DataError::path(parent, e))?;
+    let tmp = parent.join(format!(
+        ".{}.partial-{}",
+        out.file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default(),
+        std::process::id()
+    ));
+    let _ = fs::remove_dir_all(&tmp);
+    fs::create_dir_all(&tmp).map_err(|e| DataError::path(&tmp, e))?;
+    let w = |name: &str, text: &str| {
+        fs::write(tmp.join(name), text).map_err(|e| DataError::path(&tmp.join(name), e))
+    };
+
+    let mut md = format!("# {title}\n\n{notes}\n\n## Accuracy, availability and scores\n\n");
+    md.push_str("| method | observed | availability | accuracy | accuracy (made) | NLL | Brier | RMSE @h (m) |\n|---|---|---|---|---|---|---|---|\n");
+    let mut metrics =
+        String::from("method,fraction,availability,accuracy,accuracy_made,nll,brier,rmse\n");
+    for r in reports {
+        for a in &r.at {
+            let _ = writeln!(
+                md,
+                "| {} | {:.0} % | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
+                r.method,
+                100.0 * a.fraction,
+                a.availability,
+                a.accuracy,
+                a.accuracy_made,
+                a.nll,
+                a.brier,
+                a.rmse
+            );
+            let _ = writeln!(
+                metrics,
+                "{},{},{},{},{},{},{},{}",
+                r.method,
+                a.fraction,
+                a.availability,
+                a.accuracy,
+                a.accuracy_made,
+                a.nll,
+                a.brier,
+                a.rmse
+            );
+        }
+    }
+    md.push_str("\n## Sensitivity and latency\n\n| method | mean tau* | median tau* | share correct by 70 % | time left at tau* (s) | latency mean / p95 / max (us) |\n|---|---|---|---|---|---|\n");
+    let mut latency = String::from("method,mean_us,p95_us,max_us\n");
+    let mut curve = String::from("method,fraction,accuracy\n");
+    let mut confusion = String::from("method,fraction,true_goal,predicted,count\n");
+    for r in reports {
+        let _ = writeln!(
+            md,
+            "| {} | {:.3} | {:.3} | {:.3} | {:.2} | {:.1} / {:.1} / {:.1} |",
+            r.method,
+            r.tau_star_mean,
+            r.tau_star_median,
+            r.share_correct_by_70,
+            r.time_left_mean,
+            r.latency_us[0],
+            r.latency_us[1],
+            r.latency_us[2]
+        );
+        let _ = writeln!(
+            latency,
+            "{},{},{},{}",
+            r.method, r.latency_us[0], r.latency_us[1], r.latency_us[2]
+        );
+        for (tau, acc) in &r.curve {
+            let _ = writeln!(curve, "{},{tau},{acc}", r.method);
+        }
+        for a in &r.at {
+            for (g, row) in a.confusion.iter().enumerate() {
+                for (p, c) in row.iter().enumerate() {
+                    let pred = if p == row.len() - 1 {
+                        "none".to_string()
+                    } else {
+                        p.to_string()
+                    };
+                    let _ = writeln!(confusion, "{},{},{g},{pred},{c}", r.method, a.fraction);
+                }
+            }
+        }
+    }
+    md.push_str("\nConfusion matrices (rows: true goal; columns: predicted goal, then no prediction) are in `confusion.csv`; accuracy on the sensitivity grid in `curve.csv`.\n");
+    w("report.md", &md)?;
+    w("metrics.csv", &metrics)?;
+    w("latency.csv", &latency)?;
+    w("curve.csv", &curve)?;
+    w("confusion.csv", &confusion)?;
+    w("config.toml", config_toml)?;
+    if out.exists() {
+        fs::remove_dir(out).map_err(|e| DataError::path(out, e))?;
+    }
+    fs::rename(&tmp, out).map_err(|e| DataError::path(out, e))
+}

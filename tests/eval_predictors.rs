@@ -1,0 +1,127 @@
+//! End to end: `hrigym eval-predictors` on small generated datasets writes a complete report; on
+//! reaches the constant-acceleration filters beat linear extrapolation late in the movement; bad
+//! input is a clear error.
+
+use std::process::Command;
+
+fn hrigym(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_hrigym"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn ok(out: &std::process::Output) {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn reach_and_walk_reports_are_complete_and_shaped_like_the_seed() {
+    let tmp = tempfile::tempdir().unwrap();
+    let grasp = tmp.path().join("grasp");
+    ok(&hrigym(&[
+        "data",
+        "generate",
+        "--kind",
+        "grasp",
+        "--participants",
+        "4",
+        "--per-goal",
+        "3",
+        "--out",
+        grasp.to_str().unwrap(),
+    ]));
+    let rep = tmp.path().join("reach_report");
+    let out = hrigym(&[
+        "eval-predictors",
+        "--task",
+        "reach",
+        "--dataset",
+        grasp.to_str().unwrap(),
+        "--out",
+        rep.to_str().unwrap(),
+        "--json",
+    ]);
+    ok(&out);
+    for f in [
+        "report.md",
+        "metrics.csv",
+        "curve.csv",
+        "latency.csv",
+        "confusion.csv",
+        "config.toml",
+    ] {
+        assert!(rep.join(f).is_file(), "{f} missing");
+    }
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let acc = |method: &str, k: usize| {
+        json.as_array()
+            .unwrap()
+            .iter()
+            .find(|r| r["method"] == method)
+            .unwrap()["at"][k]["accuracy"]
+            .as_f64()
+            .unwrap()
+    };
+    for m in ["linear", "kalman-cv", "kalman-ca", "particle"] {
+        assert!(
+            acc(m, 2) >= acc(m, 0),
+            "{m}: accuracy does not rise with the observed fraction"
+        );
+    }
+    assert!(
+        acc("kalman-ca", 1) > acc("linear", 1),
+        "CA should beat linear extrapolation at 70 %"
+    );
+
+    let walk = tmp.path().join("walk");
+    ok(&hrigym(&[
+        "data",
+        "generate",
+        "--kind",
+        "walk",
+        "--participants",
+        "3",
+        "--per-goal",
+        "1",
+        "--out",
+        walk.to_str().unwrap(),
+    ]));
+    let rep = tmp.path().join("walk_report");
+    ok(&hrigym(&[
+        "eval-predictors",
+        "--task",
+        "walk",
+        "--dataset",
+        walk.to_str().unwrap(),
+        "--out",
+        rep.to_str().unwrap(),
+    ]));
+    let md = std::fs::read_to_string(rep.join("report.md")).unwrap();
+    assert!(md.contains("particle") && md.contains("27 trials"), "{md}");
+}
+
+#[test]
+fn a_folder_that_is_not_a_dataset_is_reported() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = hrigym(&[
+        "eval-predictors",
+        "--task",
+        "walk",
+        "--dataset",
+        tmp.path().to_str().unwrap(),
+        "--out",
+        tmp.path().join("r").to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("manifest.csv") && !err.contains("panicked"),
+        "{err}"
+    );
+}
