@@ -5,7 +5,8 @@
 #   vendor/mujoco/lib/libmujoco.so.3.17.0 (+ libmujoco.so)  from the PyPI wheel mujoco==3.17.0
 #   .venv/                                                  Python venv: CPU-only torch==2.13.0 (for tch 0.26),
 #                                                           mujoco==3.17.0 and numpy (benchmark baselines)
-#   Debian packages (only when missing): ffmpeg (H.264 encode + ffprobe), EGL/Mesa for headless rendering
+#   Debian packages (only when missing): ffmpeg (H.264 encode + ffprobe), EGL/Mesa for headless rendering,
+#                                           fontconfig + DejaVu fonts (text in the PNG plots)
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -24,7 +25,7 @@ die() { printf '[setup] error: %s\n' "$*" >&2; exit 1; }
 
 # --- Debian packages -------------------------------------------------------------------------------
 need_pkgs=()
-for pkg in ffmpeg libegl1 libegl-mesa0 libgl1-mesa-dri libgl1 python3-venv; do
+for pkg in ffmpeg libegl1 libegl-mesa0 libgl1-mesa-dri libgl1 libfontconfig1-dev fonts-dejavu-core python3-venv; do
   if ! dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed"; then
     need_pkgs+=("$pkg")
   fi

@@ -172,7 +172,8 @@ fn bench_predictors(args: &BenchArgs) -> anyhow::Result<()> {
         },
         &dir,
     )?;
-    let (trials, goals) = load_walk(&dir)?;
+    let split = load_walk(&dir)?;
+    let (trials, goals) = (&split.eval, &split.goals);
     let run = crate::eval_cmd::EvalRun::for_task(crate::eval_cmd::Task::Walk, 0);
     let mut pf = ParticleFilter::new(
         2,
@@ -183,12 +184,12 @@ fn bench_predictors(args: &BenchArgs) -> anyhow::Result<()> {
     );
     let mut per_traj = Vec::new();
     for _ in 0..args.repeats {
-        for t in &trials {
+        for t in trials {
             let t0 = Instant::now();
             pf.reset();
             for (time, z) in &t.samples {
                 pf.observe(*time, z)?;
-                std::hint::black_box(pf.predict(&goals));
+                std::hint::black_box(pf.predict(goals));
             }
             per_traj.push(t0.elapsed().as_secs_f64() * 1e3);
         }
@@ -197,10 +198,10 @@ fn bench_predictors(args: &BenchArgs) -> anyhow::Result<()> {
         trials.iter().map(|t| t.samples.len()).sum::<usize>() as f64 / trials.len() as f64;
     let pf_ms = median(per_traj.clone());
     let latencies: Vec<(String, [f64; 3])> = run
-        .predictors(2)
+        .predictors(2, &split.train)?
         .iter_mut()
         .map(|p| {
-            let r = evaluate(p.as_mut(), &trials, &goals, &run.eval);
+            let r = evaluate(p.as_mut(), trials, goals, &run.eval);
             (r.method, r.latency_us)
         })
         .collect();

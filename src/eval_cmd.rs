@@ -4,11 +4,15 @@ use std::path::PathBuf;
 
 use hrigym_agents::eval::data::{load_reach, load_walk};
 use hrigym_agents::eval::report::write_report;
-use hrigym_agents::eval::{EvalConfig, MethodReport, evaluate};
+use hrigym_agents::eval::{EvalConfig, MethodReport, Trial, evaluate};
 use hrigym_agents::predict::Predictor;
 use hrigym_agents::predict::kalman::{KalmanConfig, KalmanFilter, KalmanModel};
 use hrigym_agents::predict::linear::{LinearConfig, LinearExtrapolation};
 use hrigym_agents::predict::particle::{ParticleConfig, ParticleFilter};
+use hrigym_agents::predict::phase_ann::{PhaseAnn, PhaseAnnConfig};
+
+/// What the walking report says about its shape against seed 000's.
+const WALK_NOTE: &str = "\n\nSeed 000 found, at 50 / 70 / 90 % observed, PF 29 / 65 / 89 %, KF 25 / 43 / 83 % and linear extrapolation 12 / 28 / 40 %, all rising. On the synthetic walkers the destinations lie in three directions at three distances (4.4, 5.4, 6.3 m), so the heading is known early and the open question is where the walker stops. The walkers cruise at constant speed and only slow down in their last 1.2 s (about the last 10 % of the path), so a method can only locate the stop from the deceleration: the constant-velocity methods (linear, Kalman CV) keep predicting the farthest destination on the ray and stay near chance among distances (about 1/3) or fall as the fraction grows, while the acceleration-aware methods (Kalman CA, particle filter) gain at 90 % when the deceleration starts. The real walkers of the seed slowed down over a longer approach, which is why their filters reached 83-89 %.";
 
 /// Arguments of `hrigym eval-predictors`.
 #[derive(Debug, clap::Args)]
@@ -52,6 +56,8 @@ pub struct EvalRun {
     pub kalman_ca: KalmanConfig,
     /// Particle filter.
     pub particle: ParticleConfig,
+    /// ANN phase detector.
+    pub phase_ann: PhaseAnnConfig,
 }
 
 impl EvalRun {
@@ -89,6 +95,10 @@ impl EvalRun {
                     init_acceleration_sd: 0.5,
                     horizon: 4.0,
                     seed,
+                    ..Default::default()
+                },
+                phase_ann: PhaseAnnConfig {
+                    seed: seed as i64,
                     ..Default::default()
                 },
             },
@@ -129,41 +139,55 @@ impl EvalRun {
                     seed,
                     ..Default::default()
                 },
+                phase_ann: PhaseAnnConfig {
+                    seed: seed as i64,
+                    ..Default::default()
+                },
             },
         }
     }
 
-    /// The baseline predictors for `dim`-dimensional data.
-    pub fn predictors(&self, dim: usize) -> Vec<Box<dyn Predictor>> {
-        vec![
+    /// The baseline predictors for `dim`-dimensional data; the phase detector trains on `train`.
+    pub fn predictors(
+        &self,
+        dim: usize,
+        train: &[Trial],
+    ) -> anyhow::Result<Vec<Box<dyn Predictor>>> {
+        Ok(vec![
             Box::new(LinearExtrapolation::new(dim, self.linear.clone())),
             Box::new(KalmanFilter::new(dim, self.kalman_cv.clone())),
             Box::new(KalmanFilter::new(dim, self.kalman_ca.clone())),
             Box::new(ParticleFilter::new(dim, self.particle.clone())),
-        ]
+            Box::new(PhaseAnn::train(dim, train, self.phase_ann.clone())?),
+        ])
     }
 }
 
 /// Runs the command.
 pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
-    let (trials, goals) = match args.task {
+    let split = match args.task {
         Task::Walk => load_walk(&args.dataset)?,
         Task::Reach => load_reach(&args.dataset)?,
     };
+    let (trials, goals) = (&split.eval, &split.goals);
     let dim = goals[0].len();
     let cfg = EvalRun::for_task(args.task, args.seed);
     let reports: Vec<MethodReport> = cfg
-        .predictors(dim)
+        .predictors(dim, &split.train)?
         .iter_mut()
-        .map(|p| evaluate(p.as_mut(), &trials, &goals, &cfg.eval))
+        .map(|p| evaluate(p.as_mut(), trials, goals, &cfg.eval))
         .collect();
-    let notes = format!(
-        "Dataset `{}`: {} trials, {} goals (dimension {dim}); seed {}. Goal distributions: Gaussian scoring of the forecast stop point (linear, Kalman) or particles' stop points (particle filter).",
+    let mut notes = format!(
+        "Dataset `{}`: {} evaluation trials of the second half of the participants ({} training trials of the first half: goal calibration for reaches, the phase detector's training), {} goals (dimension {dim}); seed {}. Goal distributions: Gaussian scoring of the forecast stop point (linear, Kalman), the share of particles whose own stop point is nearest each goal (particle filter), or the nearest goal in the direction of movement once the homing phase is detected (phase ANN).",
         args.dataset.display(),
         trials.len(),
+        split.train.len(),
         goals.len(),
         args.seed
     );
+    if matches!(args.task, Task::Walk) {
+        notes.push_str(WALK_NOTE);
+    }
     let toml = toml::to_string_pretty(&cfg)?;
     write_report(
         &args.out,

@@ -103,7 +103,10 @@ fn reach_and_walk_reports_are_complete_and_shaped_like_the_seed() {
         rep.to_str().unwrap(),
     ]));
     let md = std::fs::read_to_string(rep.join("report.md")).unwrap();
-    assert!(md.contains("particle") && md.contains("27 trials"), "{md}");
+    assert!(
+        md.contains("phase-ann") && md.contains("18 evaluation trials"),
+        "{md}"
+    );
 }
 
 #[test]

@@ -1,15 +1,46 @@
 //! Loading evaluation trials from hrigym datasets.
 //!
-//! Contract: [`load_walk`] reads a walking dataset (`manifest.csv` with file and destination,
-//! `paths/*.csv` of t, x, y, and `config.toml` with the destinations). [`load_reach`] reads a
-//! grasp or handover dataset's ground-truth wrist paths (`truth/*.csv`, metres) from movement onset
-//! on; its goals are the mean final wrist positions per goal of the calibration participants
-//! (the first half), and the trials are the other participants' movements, so no trial's own
-//! end informs the goals. Errors name the file and line.
+//! Contract: both loaders split by participant: the first half (rounded up) is the training /
+//! calibration set, the rest the evaluation set, so nothing a method learns comes from the
+//! trials it is scored on. [`load_walk`] reads a walking dataset (`manifest.csv` with file,
+//! participant and destination, `paths/*.csv` of t, x, y, and `config.toml` with the
+//! destinations). [`load_reach`] reads a grasp or handover dataset's ground-truth wrist paths
+//! (`truth/*.csv`, metres) from movement onset on; its goals are the mean final wrist positions
+//! per goal of the training participants. Errors name the file and line.
 
 use std::path::Path;
 
 use super::Trial;
+
+/// Training and evaluation trials and the candidate goals.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Split {
+    /// Trials of the training participants.
+    pub train: Vec<Trial>,
+    /// Trials of the evaluation participants.
+    pub eval: Vec<Trial>,
+    /// Candidate goals.
+    pub goals: Vec<Vec<f64>>,
+}
+
+fn by_participant(
+    all: Vec<(usize, Trial)>,
+    dir: &Path,
+) -> Result<(Vec<Trial>, Vec<Trial>), DataError> {
+    let max_p = all.iter().map(|(p, _)| *p).max().unwrap_or(0);
+    let calib = max_p.div_ceil(2).max(1);
+    let (train, eval): (Vec<_>, Vec<_>) = all.into_iter().partition(|(p, _)| *p < calib);
+    if train.is_empty() || eval.is_empty() {
+        return Err(DataError::path(
+            dir,
+            "needs at least 2 participants (training and evaluation halves)",
+        ));
+    }
+    Ok((
+        train.into_iter().map(|(_, t)| t).collect(),
+        eval.into_iter().map(|(_, t)| t).collect(),
+    ))
+}
 use crate::grasp_data::DataError;
 
 fn read_rows(file: &Path, cols: &[&str]) -> Result<Vec<Vec<f64>>, DataError> {
@@ -92,8 +123,8 @@ fn parse_index(file: &Path, line: usize, v: &str) -> Result<usize, DataError> {
 }
 
 /// Walking trials and the 9 destinations.
-pub fn load_walk(dir: &Path) -> Result<(Vec<Trial>, Vec<Vec<f64>>), DataError> {
-    let rows = read_manifest(dir, &["file", "destination"])?;
+pub fn load_walk(dir: &Path) -> Result<Split, DataError> {
+    let rows = read_manifest(dir, &["file", "participant", "destination"])?;
     let goals: Vec<Vec<f64>> = config(dir)?
         .walk
         .destinations
@@ -101,9 +132,20 @@ pub fn load_walk(dir: &Path) -> Result<(Vec<Trial>, Vec<Vec<f64>>), DataError> {
         .map(|d| d.to_vec())
         .collect();
     let manifest = dir.join("manifest.csv");
-    let mut trials = Vec::new();
+    let mut all = Vec::new();
     for (i, r) in rows.iter().enumerate() {
-        let goal = parse_index(&manifest, i + 2, &r[1])?;
+        let p = parse_index(&manifest, i + 2, &r[1])?;
+        let goal = parse_index(&manifest, i + 2, &r[2])?;
+        if goal >= goals.len() {
+            return Err(DataError::at(
+                &manifest,
+                i + 2,
+                format!(
+                    "destination {goal} is not among the {} destinations",
+                    goals.len()
+                ),
+            ));
+        }
         let samples = read_rows(&dir.join(&r[0]), &["t", "x", "y"])?
             .into_iter()
             .map(|v| (v[0], vec![v[1], v[2]]))
@@ -114,28 +156,30 @@ pub fn load_walk(dir: &Path) -> Result<(Vec<Trial>, Vec<Vec<f64>>), DataError> {
                 "has fewer than 2 samples",
             ));
         }
-        trials.push(Trial {
-            id: r[0].clone(),
-            goal,
-            samples,
-        });
+        all.push((
+            p,
+            Trial {
+                id: r[0].clone(),
+                goal,
+                samples,
+            },
+        ));
     }
-    if trials.is_empty() {
+    if all.is_empty() {
         return Err(DataError::path(&manifest, "lists no paths"));
     }
-    Ok((trials, goals))
+    let (train, eval) = by_participant(all, dir)?;
+    Ok(Split { train, eval, goals })
 }
 
-/// Reach trials (evaluation participants) and calibrated goals.
-pub fn load_reach(dir: &Path) -> Result<(Vec<Trial>, Vec<Vec<f64>>), DataError> {
+/// Reach trials and goals calibrated on the training participants.
+pub fn load_reach(dir: &Path) -> Result<Split, DataError> {
     let rows = read_manifest(dir, &["file", "participant", "goal"])?;
     let manifest = dir.join("manifest.csv");
     let mut all = Vec::new();
-    let mut max_p = 0;
     for (i, r) in rows.iter().enumerate() {
         let p = parse_index(&manifest, i + 2, &r[1])?;
         let goal = parse_index(&manifest, i + 2, &r[2])?;
-        max_p = max_p.max(p);
         let name = Path::new(&r[0])
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
@@ -165,38 +209,28 @@ pub fn load_reach(dir: &Path) -> Result<(Vec<Trial>, Vec<Vec<f64>>), DataError> 
             },
         ));
     }
+    if all.is_empty() {
+        return Err(DataError::path(&manifest, "lists no movements"));
+    }
     let ngoals = all.iter().map(|(_, t)| t.goal + 1).max().unwrap_or(0);
-    let calib = max_p.div_ceil(2).max(1);
+    let (train, eval) = by_participant(all, dir)?;
     let mut goals = vec![vec![0.0; 3]; ngoals];
     let mut counts = vec![0usize; ngoals];
-    for (p, t) in &all {
-        if *p < calib {
-            let end = &t.samples[t.samples.len() - 1].1;
-            for k in 0..3 {
-                goals[t.goal][k] += end[k];
-            }
-            counts[t.goal] += 1;
+    for t in &train {
+        let end = &t.samples[t.samples.len() - 1].1;
+        for k in 0..3 {
+            goals[t.goal][k] += end[k];
         }
+        counts[t.goal] += 1;
     }
     for (g, c) in goals.iter_mut().zip(&counts) {
         if *c == 0 {
             return Err(DataError::path(
                 dir,
-                "a goal has no calibration movement (need at least 2 participants)",
+                "a goal has no movement among the training participants",
             ));
         }
         g.iter_mut().for_each(|v| *v /= *c as f64);
     }
-    let trials: Vec<Trial> = all
-        .into_iter()
-        .filter(|(p, _)| *p >= calib)
-        .map(|(_, t)| t)
-        .collect();
-    if trials.is_empty() {
-        return Err(DataError::path(
-            dir,
-            "no evaluation participants (need at least 2 participants)",
-        ));
-    }
-    Ok((trials, goals))
+    Ok(Split { train, eval, goals })
 }

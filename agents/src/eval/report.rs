@@ -2,7 +2,7 @@
 //!
 //! Contract: [`write_report`] writes `report.md`, `metrics.csv` (one row per method and
 //! fraction), `curve.csv` (accuracy on the sensitivity grid), `latency.csv`, `confusion.csv` and
-//! `config.toml` into a temporary folder beside `out` and renames it into place.
+//! `config.toml`, and the PNG plots `accuracy.png` and `latency.png`, into a temporary folder beside `out` and renames it into place.
 
 use std::fmt::Write as _;
 use std::fs;
@@ -117,6 +117,9 @@ pub fn write_report(
             }
         }
     }
+    md.push_str(
+        "\n![accuracy against observed fraction](accuracy.png)\n\n![update latency](latency.png)\n",
+    );
     md.push_str("\nConfusion matrices (rows: true goal; columns: predicted goal, then no prediction) are in `confusion.csv`; accuracy on the sensitivity grid in `curve.csv`.\n");
     w("report.md", &md)?;
     w("metrics.csv", &metrics)?;
@@ -124,6 +127,8 @@ pub fn write_report(
     w("curve.csv", &curve)?;
     w("confusion.csv", &confusion)?;
     w("config.toml", config_toml)?;
+    super::plots::accuracy_plot(&tmp.join("accuracy.png"), title, reports)?;
+    super::plots::latency_plot(&tmp.join("latency.png"), reports)?;
     if out.exists() {
         fs::remove_dir(out).map_err(|e| DataError::path(out, e))?;
     }

@@ -12,6 +12,7 @@
 pub mod kalman;
 pub mod linear;
 pub mod particle;
+pub mod phase_ann;
 
 /// Errors of the predictors.
 #[derive(Debug, thiserror::Error, PartialEq)]

@@ -1,0 +1,273 @@
+//! The ANN phase detector (seed 000's baseline): a small network that says, from the angle,
+//! speed and acceleration of the latest movement step, whether a movement is in its homing
+//! (final) phase; when it is, the prediction is the nearest goal in the direction of movement.
+//!
+//! Contract: [`PhaseAnn::train`] fits a tanh MLP (3 -> 16 -> 16 -> 1, sigmoid output, binary
+//! cross-entropy, Adam) on training trials, labelling each sample homing when the path already
+//! travelled is at least `homing_fraction` of the trial's whole path length; features are
+//! standardised with the training statistics. Before the detector fires the method makes no
+//! prediction (availability < 1). "In the direction of movement": among goals within
+//! `cone_deg` of the current heading, the nearest; the distribution puts `confidence` on it and
+//! spreads the rest evenly. Training is seeded (`tch::manual_seed`) and single-threaded.
+
+use tch::nn::{self, OptimizerConfig};
+use tch::{Device, Tensor};
+
+use super::{PredictError, Prediction, Predictor, check_obs};
+use crate::eval::Trial;
+use crate::mlp::Mlp;
+
+/// Settings of [`PhaseAnn`].
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PhaseAnnConfig {
+    /// Share of the path after which a sample counts as homing.
+    pub homing_fraction: f64,
+    /// Hidden width.
+    pub hidden: i64,
+    /// Training epochs (full batch).
+    pub epochs: usize,
+    /// Adam learning rate.
+    pub lr: f64,
+    /// Detector threshold on p(homing).
+    pub threshold: f64,
+    /// Half-angle of the direction cone (degrees).
+    pub cone_deg: f64,
+    /// Probability put on the chosen goal.
+    pub confidence: f64,
+    /// Seed of the weights.
+    pub seed: i64,
+}
+
+impl Default for PhaseAnnConfig {
+    fn default() -> Self {
+        Self {
+            homing_fraction: 0.75,
+            hidden: 16,
+            epochs: 400,
+            lr: 1e-2,
+            threshold: 0.5,
+            cone_deg: 30.0,
+            confidence: 0.9,
+            seed: 0,
+        }
+    }
+}
+
+/// The trained detector and its online state.
+#[derive(Debug)]
+pub struct PhaseAnn {
+    cfg: PhaseAnnConfig,
+    dim: usize,
+    _vs: nn::VarStore,
+    net: Mlp,
+    mean: [f64; 3],
+    sd: [f64; 3],
+    hist: Vec<(f64, Vec<f64>)>,
+    homing: bool,
+}
+
+/// Angle change (rad), speed and acceleration of the step ending at the last of three samples.
+fn step_features(s: &[(f64, Vec<f64>)]) -> Option<[f64; 3]> {
+    let n = s.len();
+    if n < 3 {
+        return None;
+    }
+    let (a, b, c) = (&s[n - 3], &s[n - 2], &s[n - 1]);
+    let d1: Vec<f64> = b.1.iter().zip(&a.1).map(|(x, y)| x - y).collect();
+    let d2: Vec<f64> = c.1.iter().zip(&b.1).map(|(x, y)| x - y).collect();
+    let n1 = d1.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let n2 = d2.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let (v1, v2) = (n1 / (b.0 - a.0), n2 / (c.0 - b.0));
+    let cos = if n1 * n2 > 0.0 {
+        d1.iter().zip(&d2).map(|(x, y)| x * y).sum::<f64>() / (n1 * n2)
+    } else {
+        1.0
+    };
+    Some([cos.clamp(-1.0, 1.0).acos(), v2, (v2 - v1) / (c.0 - b.0)])
+}
+
+impl PhaseAnn {
+    /// Trains the detector on `trials` (positions of dimension `dim`).
+    pub fn train(dim: usize, trials: &[Trial], cfg: PhaseAnnConfig) -> Result<Self, PredictError> {
+        let mut xs = Vec::new();
+        let mut ys = Vec::new();
+        for t in trials {
+            let s = &t.samples;
+            let mut arc = vec![0.0];
+            for w in s.windows(2) {
+                let d = w[1]
+                    .1
+                    .iter()
+                    .zip(&w[0].1)
+                    .map(|(x, y)| (x - y).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
+                arc.push(arc.last().copied().unwrap_or(0.0) + d);
+            }
+            let total = arc.last().copied().unwrap_or(0.0).max(1e-9);
+            for k in 3..=s.len() {
+                if let Some(f) = step_features(&s[..k]) {
+                    xs.push(f);
+                    ys.push(f64::from(u8::from(
+                        arc[k - 1] / total >= cfg.homing_fraction,
+                    )));
+                }
+            }
+        }
+        if xs.is_empty() {
+            return Err(PredictError::Bad(
+                "no training samples for the phase detector".into(),
+            ));
+        }
+        let n = xs.len() as f64;
+        let mut mean = [0.0; 3];
+        let mut sd = [0.0; 3];
+        for j in 0..3 {
+            mean[j] = xs.iter().map(|x| x[j]).sum::<f64>() / n;
+            sd[j] = (xs.iter().map(|x| (x[j] - mean[j]).powi(2)).sum::<f64>() / n)
+                .sqrt()
+                .max(1e-9);
+        }
+        let flat: Vec<f32> = xs
+            .iter()
+            .flat_map(|x| (0..3).map(move |j| ((x[j] - mean[j]) / sd[j]) as f32))
+            .collect();
+        let x = Tensor::from_slice(&flat).reshape([xs.len() as i64, 3]);
+        let y = Tensor::from_slice(&ys.iter().map(|v| *v as f32).collect::<Vec<f32>>())
+            .reshape([ys.len() as i64, 1]);
+        tch::manual_seed(cfg.seed);
+        let vs = nn::VarStore::new(Device::Cpu);
+        let net = Mlp::new(&vs.root(), &[3, cfg.hidden, cfg.hidden, 1]);
+        let mut opt = nn::Adam::default()
+            .build(&vs, cfg.lr)
+            .map_err(|e| PredictError::Bad(e.to_string()))?;
+        for _ in 0..cfg.epochs {
+            let loss = net.forward(&x).binary_cross_entropy_with_logits::<Tensor>(
+                &y,
+                None,
+                None,
+                tch::Reduction::Mean,
+            );
+            opt.backward_step(&loss);
+        }
+        Ok(Self {
+            cfg,
+            dim,
+            _vs: vs,
+            net,
+            mean,
+            sd,
+            hist: Vec::new(),
+            homing: false,
+        })
+    }
+
+    /// Probability that the latest step is in the homing phase.
+    pub fn p_homing(&self) -> Option<f64> {
+        let f = step_features(&self.hist)?;
+        let z: Vec<f32> = (0..3)
+            .map(|j| ((f[j] - self.mean[j]) / self.sd[j]) as f32)
+            .collect();
+        let out = tch::no_grad(|| {
+            self.net
+                .forward(&Tensor::from_slice(&z).reshape([1, 3]))
+                .sigmoid()
+        });
+        Some(out.double_value(&[0, 0]))
+    }
+}
+
+impl Predictor for PhaseAnn {
+    fn name(&self) -> &str {
+        "phase-ann"
+    }
+
+    fn reset(&mut self) {
+        self.hist.clear();
+        self.homing = false;
+    }
+
+    fn observe(&mut self, t: f64, z: &[f64]) -> Result<(), PredictError> {
+        check_obs(self.dim, self.hist.last().map(|h| h.0), t, z)?;
+        self.hist.push((t, z.to_vec()));
+        // Once homing, a reach stays homing.
+        if !self.homing {
+            self.homing = self.p_homing().is_some_and(|p| p >= self.cfg.threshold);
+        }
+        Ok(())
+    }
+
+    fn predict(&self, goals: &[Vec<f64>]) -> Option<Prediction> {
+        if !self.homing || goals.is_empty() || self.hist.len() < 2 {
+            return None;
+        }
+        let (b, c) = (
+            &self.hist[self.hist.len() - 2].1,
+            &self.hist[self.hist.len() - 1].1,
+        );
+        let heading: Vec<f64> = c.iter().zip(b).map(|(x, y)| x - y).collect();
+        let hn = heading.iter().map(|v| v * v).sum::<f64>().sqrt().max(1e-12);
+        let cone = self.cfg.cone_deg.to_radians().cos();
+        let scored: Vec<(usize, f64, f64)> = goals
+            .iter()
+            .enumerate()
+            .map(|(i, g)| {
+                let to: Vec<f64> = g.iter().zip(c).map(|(x, y)| x - y).collect();
+                let d = to.iter().map(|v| v * v).sum::<f64>().sqrt();
+                let cos = if d > 0.0 {
+                    to.iter().zip(&heading).map(|(x, y)| x * y).sum::<f64>() / (d * hn)
+                } else {
+                    1.0
+                };
+                (i, d, cos)
+            })
+            .collect();
+        let in_cone = scored
+            .iter()
+            .filter(|s| s.2 >= cone)
+            .min_by(|a, b| a.1.total_cmp(&b.1));
+        let best = in_cone
+            .or_else(|| scored.iter().max_by(|a, b| a.2.total_cmp(&b.2)))?
+            .0;
+        let k = goals.len() as f64;
+        let rest = if goals.len() > 1 {
+            (1.0 - self.cfg.confidence) / (k - 1.0)
+        } else {
+            0.0
+        };
+        let probs = (0..goals.len())
+            .map(|i| {
+                if i == best {
+                    if goals.len() > 1 {
+                        self.cfg.confidence
+                    } else {
+                        1.0
+                    }
+                } else {
+                    rest
+                }
+            })
+            .collect();
+        Some(Prediction {
+            endpoint: goals[best].clone(),
+            goals: probs,
+        })
+    }
+
+    fn forecast(&self, h: f64) -> Option<Vec<f64>> {
+        // The detector forecasts a straight continuation of the latest step.
+        let n = self.hist.len();
+        if n < 2 {
+            return None;
+        }
+        let (a, b) = (&self.hist[n - 2], &self.hist[n - 1]);
+        let dt = b.0 - a.0;
+        Some(
+            b.1.iter()
+                .zip(&a.1)
+                .map(|(x, y)| x + (x - y) / dt * h)
+                .collect(),
+        )
+    }
+}
