@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The main job (README): set up, build, generate the study-sized synthetic grasp dataset, run the
-# grasp study's preprocessing, render the scene and one synthetic reach-to-grasp episode to MP4,
+# grasp study's preprocessing, train and evaluate the prediction baselines, render the scene and one synthetic reach-to-grasp episode to MP4,
 # and write a short report. Everything goes to out/ (replaced on every run).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
@@ -12,6 +12,8 @@ mkdir -p out
 $BIN data generate --kind grasp --seed 0 --out out/grasp_raw
 $BIN data preprocess out/grasp_raw --out out/grasp_mdp
 $BIN data generate --kind walk --seed 0 --out out/walk_raw
+$BIN eval-predictors --task reach --dataset out/grasp_raw --out out/predict_reach
+$BIN eval-predictors --task walk --dataset out/walk_raw --out out/predict_walk
 $BIN render --scene assets/scene.xml --camera front --seconds 3 --fps 30 --width 640 --height 480 \
   --out out/scene.mp4
 $BIN render --motion grasp --cube 2 --goal 1 --camera sensor --seconds 2 --out out/grasp_episode.mp4
@@ -21,11 +23,14 @@ $BIN render --motion grasp --cube 2 --goal 1 --camera sensor --seconds 2 --out o
   echo "- grasp dataset: out/grasp_raw ($(($(wc -l < out/grasp_raw/manifest.csv) - 1)) movements, OpenPose CSV layout)"
   echo "- preprocessed MDP arrays: out/grasp_mdp (summary.json below)"
   echo "- walking dataset: out/walk_raw ($(($(wc -l < out/walk_raw/manifest.csv) - 1)) paths)"
+  echo "- predictor reports (the ANN phase detector is trained here): out/predict_reach/report.md, out/predict_walk/report.md"
   echo "- videos: out/scene.mp4 (showcase), out/grasp_episode.mp4 (synthetic reach-to-grasp, sensor camera)"
   echo
   echo '```json'
   cat out/grasp_mdp/summary.json
   echo '```'
+  echo
+  sed -n '/## Accuracy/,/## Sensitivity/p' out/predict_reach/report.md
 } > out/report.md
 echo "demo report: $(pwd)/out/report.md"
 echo "demo videos: $(pwd)/out/scene.mp4 $(pwd)/out/grasp_episode.mp4"

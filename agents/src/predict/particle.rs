@@ -2,7 +2,7 @@
 //!
 //! Contract: `particles` (1000-3000) states (p, v, a) per axis, initialised around the first
 //! observation (velocity from the second); the motion model integrates the acceleration, which
-//! takes a random walk (s.d. `accel_noise` per sqrt(s)); weights are the Gaussian likelihood of
+//! takes a bounded random walk (s.d. `accel_noise` per sqrt(s), clamped to `max_acceleration`); weights are the Gaussian likelihood of
 //! each observation (s.d. `r`); systematic resampling whenever the effective sample size falls
 //! under half the particles. The goal distribution is the share of particles whose own stop
 //! point ([`super::stop_point`]) lies nearest each goal, mixed with a small floor so no goal has
@@ -24,6 +24,9 @@ pub struct ParticleConfig {
     pub r: f64,
     /// Acceleration random walk s.d. (m/s^2 per sqrt(s)).
     pub accel_noise: f64,
+    /// Bound on each acceleration component (m/s^2): people do not accelerate without limit, and
+    /// an unbounded random walk lets a few particles run away.
+    pub max_acceleration: f64,
     /// Initial velocity s.d. around the first difference (m/s).
     pub init_velocity_sd: f64,
     /// Initial acceleration s.d. (m/s^2).
@@ -44,6 +47,7 @@ impl Default for ParticleConfig {
             particles: 2000,
             r: 0.05,
             accel_noise: 1.0,
+            max_acceleration: 3.0,
             init_velocity_sd: 0.3,
             init_acceleration_sd: 0.3,
             min_observations: 3,
@@ -118,7 +122,8 @@ impl ParticleFilter {
             let s = &mut self.states[3 * d * i..3 * d * (i + 1)];
             let mut d2 = 0.0;
             for k in 0..d {
-                s[2 * d + k] += sa * std.sample(&mut self.rng);
+                let amax = self.cfg.max_acceleration;
+                s[2 * d + k] = (s[2 * d + k] + sa * std.sample(&mut self.rng)).clamp(-amax, amax);
                 let a = s[2 * d + k];
                 s[k] += s[d + k] * dt + 0.5 * a * dt * dt;
                 s[d + k] += a * dt;
