@@ -241,7 +241,28 @@
   </worldbody>
 
   <equality>
-    <weld name="human_wrist" body1="human_wrist_target" body2="human_hand" solref="0.01 1" solimp="0.95 0.99 0.001"/>
+    <weld name="human_wrist" body1="human_wrist_target" body2="human_hand" solref="0.02 1" solimp="0.95 0.99 0.001"/>
+    <!-- The human's hold of a cube (handover tasks): a pinch from above, thumb and index tips on the
+         cube's two faces across the approach at an aperture equal to its edge, high on the cube (its
+         centre 0.35 edge below the tips' midpoint in the presenting pose), the other fingers tucked,
+         leaving the lower half free for the receiver, as givers do (hand frame; a test checks the
+         tips' midpoint against the hand kinematics). Activated and released by the task. -->
+    <weld name="human_holds_cube_small" body1="human_hand" body2="cube_small" active="false"
+          relpose="0.12358 0.03504 -0.05516 0.9171 0 0 -0.3987" solref="0.02 1"/>
+    <weld name="human_holds_cube_medium" body1="human_hand" body2="cube_medium" active="false"
+          relpose="0.14625 0.04801 -0.04457 0.9171 0 0 -0.3987" solref="0.02 1"/>
+    <weld name="human_holds_cube_large" body1="human_hand" body2="cube_large" active="false"
+          relpose="0.15892 0.05692 -0.03277 0.9171 0 0 -0.3987" solref="0.02 1"/>
+    <!-- Grasp assist of the robot (handover tasks): when thumb and two fingertips touch a cube the
+         task activates this weld, holding the cube over the palm (cube centre 5 cm off the palm face
+         10 cm along the fingers, between the index and middle fingers, so the ring finger stays clear
+         of the giver's hand; the palm frame is the last link's, 14 cm out). -->
+    <weld name="robot_holds_cube_small" body1="arm/link7" body2="cube_small" active="false"
+          relpose="0.05 0.022 0.24 1 0 0 0" solref="0.02 1"/>
+    <weld name="robot_holds_cube_medium" body1="arm/link7" body2="cube_medium" active="false"
+          relpose="0.05 0.022 0.24 1 0 0 0" solref="0.02 1"/>
+    <weld name="robot_holds_cube_large" body1="arm/link7" body2="cube_large" active="false"
+          relpose="0.05 0.022 0.24 1 0 0 0" solref="0.02 1"/>
   </equality>
 
   <actuator>

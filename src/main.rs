@@ -4,6 +4,7 @@
 //! non-zero exit status; nothing panics on bad input.
 
 mod bench;
+mod controllers_cmd;
 mod data_cmd;
 mod eval_cmd;
 mod render_cmd;
@@ -28,6 +29,8 @@ enum Command {
     Data(data_cmd::DataArgs),
     /// Evaluate the prediction baselines on a dataset and write a report.
     EvalPredictors(eval_cmd::EvalArgs),
+    /// Run the scripted controllers of a task over seeded episodes.
+    EvalControllers(controllers_cmd::ControllersArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -43,6 +46,7 @@ fn main() -> std::process::ExitCode {
         Command::Bench(args) => bench::run(&args),
         Command::Data(args) => data_cmd::run(&args),
         Command::EvalPredictors(args) => eval_cmd::run(&args),
+        Command::EvalControllers(args) => controllers_cmd::run(&args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

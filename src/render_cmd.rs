@@ -58,9 +58,63 @@ pub struct RenderArgs {
     /// Grasp motion: goal index of the grasp layout.
     #[arg(long, default_value_t = 1)]
     pub goal: usize,
-    /// Grasp motion: seed.
+    /// Grasp motion or task episode: seed.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Render a whole episode of this task (handover-h2r, handover-r2h) instead of a motion.
+    #[arg(long)]
+    pub task: Option<String>,
+    /// Scripted controller of the task episode (oracle, reactive).
+    #[arg(long, default_value = "oracle")]
+    pub controller: String,
+}
+
+/// Renders one task episode driven by a scripted controller; returns the frames written.
+fn render_episode(
+    args: &RenderArgs,
+    task: &str,
+    model: Arc<hrigym_sim::mujoco_rs::prelude::MjModel>,
+    handles: Arc<SceneHandles>,
+    renderer: &mut Renderer,
+    video: &mut VideoWriter,
+) -> anyhow::Result<String> {
+    use hrigym_sim::env::{Env, EnvConfig};
+    use hrigym_sim::task::controllers::make_controller;
+    use hrigym_sim::task::handover::HandoverConfig;
+    let mut env = Env::new(
+        model,
+        handles,
+        task,
+        HandoverConfig::default(),
+        EnvConfig::default(),
+    )?;
+    let mut ctl = make_controller(&args.controller, env.task())?;
+    env.reset(Some(args.seed))?;
+    let mut action = vec![0.0; env.action_len()];
+    let frame_dt = 1.0 / f64::from(args.fps);
+    let bar = ProgressBar::new_spinner();
+    bar.set_message(format!("rendering {task} episode (seed {})", args.seed));
+    let mut next_frame = 0.0;
+    loop {
+        while env.world().time() >= next_frame - 1e-9 {
+            video.push(renderer.render(env.world_mut().data_mut())?)?;
+            next_frame += frame_dt;
+            bar.tick();
+        }
+        let p = env.task().privileged(env.world());
+        ctl.act(env.world(), &p, &mut action);
+        let s = env.step(&action)?;
+        if s.terminated || s.truncated {
+            video.push(renderer.render(env.world_mut().data_mut())?)?;
+            bar.finish_and_clear();
+            let m = s.info.metrics;
+            return Ok(match (m.success, m.failure) {
+                (true, _) => format!("success at {:.2} s", m.execution_time.unwrap_or(f64::NAN)),
+                (false, Some(f)) => format!("failure: {f:?} at {:.2} s", s.info.time),
+                (false, None) => "ended".into(),
+            });
+        }
+    }
 }
 
 /// Motions `hrigym render` can show.
@@ -144,6 +198,19 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
             .with_context(|| format!("'{}' is not an hrigym scene", args.scene.display()))?,
     );
     let mut renderer = Renderer::new(&model, &options)?;
+    if let Some(task) = &args.task {
+        let mut video = VideoWriter::create(&args.out, args.width, args.height, args.fps)?;
+        let outcome = render_episode(args, task, model, handles, &mut renderer, &mut video)?;
+        let n = video.frames();
+        let out = video.finish()?;
+        println!(
+            "wrote {} ({n} frames, {task} with the {} controller, seed {}: {outcome})",
+            out.display(),
+            args.controller,
+            args.seed
+        );
+        return Ok(());
+    }
     let mut world = World::with_handles(model, handles);
     if world.keyframe_names().iter().any(|k| k == "arm/home") {
         world.reset_keyframe("arm/home")?;

@@ -183,6 +183,26 @@ pub struct HumanHandles {
     pub geoms: Vec<usize>,
 }
 
+/// Robot fingers in fingertip order: index, middle, ring, thumb (distal and medial bodies).
+pub const FINGER_BODIES: [[&str; 2]; 4] = [
+    ["hand/ff_distal", "hand/ff_medial"],
+    ["hand/mf_distal", "hand/mf_medial"],
+    ["hand/rf_distal", "hand/rf_medial"],
+    ["hand/th_distal", "hand/th_medial"],
+];
+/// Welds with which the human holds each cube (handover tasks).
+pub const HUMAN_HOLDS: [&str; 3] = [
+    "human_holds_cube_small",
+    "human_holds_cube_medium",
+    "human_holds_cube_large",
+];
+/// Grasp-assist welds of the robot for each cube (handover tasks).
+pub const ROBOT_HOLDS: [&str; 3] = [
+    "robot_holds_cube_small",
+    "robot_holds_cube_medium",
+    "robot_holds_cube_large",
+];
+
 /// Every handle of the hrigym scene.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SceneHandles {
@@ -202,6 +222,14 @@ pub struct SceneHandles {
     pub human: HumanHandles,
     /// Every robot geom (arm and hand).
     pub robot_geoms: Vec<usize>,
+    /// Geoms of each robot finger's distal and medial links: index, middle, ring, thumb.
+    pub finger_geoms: [Vec<usize>; 4],
+    /// Equality ids of the human's cube holds.
+    pub human_holds: [usize; 3],
+    /// Equality ids of the robot's grasp-assist welds.
+    pub robot_holds: [usize; 3],
+    /// Body id of the arm's last link (the grasp-assist welds' frame).
+    pub link7: usize,
 }
 
 fn find(
@@ -354,6 +382,46 @@ impl SceneHandles {
             "arm/base",
             "arm handles",
         )?;
+        let mut finger_geoms: [Vec<usize>; 4] = Default::default();
+        for (slot, bodies) in finger_geoms.iter_mut().zip(FINGER_BODIES) {
+            for b in bodies {
+                let id = find(model, MjtObjBase::mjOBJ_BODY, "body", b, "finger handles")?;
+                slot.extend(
+                    model
+                        .geom_bodyid()
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, g)| **g as usize == id)
+                        .map(|(i, _)| i),
+                );
+            }
+        }
+        let eq = |name: &str| {
+            find(
+                model,
+                MjtObjBase::mjOBJ_EQUALITY,
+                "equality",
+                name,
+                "handover welds",
+            )
+        };
+        let human_holds = [
+            eq(HUMAN_HOLDS[0])?,
+            eq(HUMAN_HOLDS[1])?,
+            eq(HUMAN_HOLDS[2])?,
+        ];
+        let robot_holds = [
+            eq(ROBOT_HOLDS[0])?,
+            eq(ROBOT_HOLDS[1])?,
+            eq(ROBOT_HOLDS[2])?,
+        ];
+        let link7 = find(
+            model,
+            MjtObjBase::mjOBJ_BODY,
+            "body",
+            "arm/link7",
+            "arm handles",
+        )?;
         Ok(Self {
             arm: arm.try_into().expect("7 arm joints"),
             flange_site: site(FLANGE_SITE, "arm handles")?,
@@ -371,6 +439,10 @@ impl SceneHandles {
                 geoms: subtree_geoms(model, root_body),
             },
             robot_geoms: subtree_geoms(model, arm_base),
+            finger_geoms,
+            human_holds,
+            robot_holds,
+            link7,
         })
     }
 }

@@ -2,16 +2,20 @@
 //!
 //! Layers (after dm_control): [`scene`] composes and compiles MJCF; [`world`] owns one model and
 //! data with typed [`handles`] resolved once; [`divergence`] turns instability into error values;
-//! [`render`] and [`video`] make headless images and MP4s. Higher layers (the synthetic human, the
+//! [`render`] and [`video`] make headless images and MP4s; [`human`] is the synthetic human;
+//! [`task`] holds the HRI tasks, [`env`] runs one in a world and [`vec_env`] a batch on threads. Higher layers (the synthetic human, the
 //! tasks, the environments) build on [`World`] and never look names up per step.
 
 pub mod divergence;
+pub mod env;
 pub mod error;
 pub mod handles;
 pub mod human;
 pub mod render;
 pub mod scene;
 pub mod showcase;
+pub mod task;
+pub mod vec_env;
 pub mod video;
 pub mod world;
 

@@ -286,6 +286,32 @@ impl World {
         Ok(())
     }
 
+    /// Activates or deactivates an equality constraint (a weld) by id.
+    pub fn set_equality(&mut self, eq: usize, active: bool) {
+        if let Some(slot) = self.data.eq_active_mut().get_mut(eq) {
+            *slot = active;
+        }
+    }
+
+    /// Whether an equality constraint is active.
+    pub fn equality_active(&self, eq: usize) -> bool {
+        self.data.eq_active().get(eq).copied().unwrap_or(false)
+    }
+
+    /// Contacts as (geom a, geom b, normal force in N).
+    pub fn contacts(&self) -> Vec<(usize, usize, f64)> {
+        (0..self.data.contact().len())
+            .map(|i| {
+                let c = &self.data.contact()[i];
+                (
+                    c.geom[0] as usize,
+                    c.geom[1] as usize,
+                    self.data.contact_force(i)[0].abs(),
+                )
+            })
+            .collect()
+    }
+
     /// World positions of the 22 keypoint sites.
     pub fn keypoints(&self) -> [[f64; 3]; 22] {
         self.handles.human.keypoints.map(|s| self.site_pos(s))

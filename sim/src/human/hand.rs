@@ -146,6 +146,20 @@ impl HumanHand {
         ((i - 1) as f64 + frac) / (TABLE - 1) as f64
     }
 
+    /// A pinch at `aperture` with the middle, ring and little fingers tucked into the palm (how a
+    /// giver holds a small object out of the receiver's way).
+    pub fn pinch_posture(&self, aperture: f64) -> [f64; 20] {
+        let mut q = self.posture(aperture);
+        for f in 0..3 {
+            let base = 8 + 4 * f;
+            q[base] = 0.0;
+            q[base + 1] = 1.5;
+            q[base + 2] = 1.8;
+            q[base + 3] = 1.2;
+        }
+        q
+    }
+
     /// Finger joint angles for a thumb-index aperture (m).
     pub fn posture(&self, aperture: f64) -> [f64; 20] {
         synergy(self.closure_for(aperture))

@@ -1,10 +1,10 @@
-//! Handover reach: carry a held cube to a handover location in front of the robot, present it,
-//! hold it still, and release it on a signal.
+//! Handover reach: carry a cube held in a pinch to a handover location in front of the robot,
+//! present it, hold it still, and release it on a signal.
 //!
 //! Contract: [`HandoverMotion::new`] is a pure function of (participant, goal, seed); the release
 //! is event-driven, so [`HandoverMotion::release_at`] sets the signal time afterwards (the task
 //! calls it when the robot holds the cube). Before the release the aperture equals the cube's
-//! edge; after it the hand opens in 0.35 s and withdraws 15 cm toward its start.
+//! edge; after it the hand opens 3.5 cm in 0.35 s, rises 3 cm and withdraws 15 cm toward its start.
 
 use rand::Rng;
 
@@ -97,10 +97,16 @@ impl Motion for HandoverMotion {
         let mut aperture = self.edge;
         if let Some(r) = self.truth.release.filter(|r| t > *r) {
             aperture = self.edge + 0.035 * min_jerk((t - r) / RELEASE_DURATION);
+            let at = self.transport.pos(r);
+            let raised = [
+                at[0],
+                at[1],
+                at[2] + 0.03 * min_jerk((t - r) / RELEASE_DURATION),
+            ];
             let w = min_jerk((t - r - RELEASE_DURATION) / WITHDRAW_DURATION);
             let d = super::profile::dist3(self.transport.goal, self.transport.start).max(0.15);
             let back = lerp3(self.transport.goal, self.transport.start, 0.15 / d);
-            wrist = lerp3(self.transport.pos(r), back, w);
+            wrist = lerp3(raised, [back[0], back[1], back[2] + 0.03], w);
         }
         HandState {
             t,

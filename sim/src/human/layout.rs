@@ -10,6 +10,11 @@ use super::profile::{axis_angle, quat_mul};
 /// hand kinematics (a test checks the axis).
 pub const GRASP_QUAT: [f64; 4] = [0.339966, -0.265793, -0.142629, 0.890749];
 
+/// Wrist orientation (w, x, y, z) while presenting or taking a cube in a handover: a pinch from
+/// above, fingers pointing down and toward the robot, the thumb-index axis along the approach
+/// (world x, the index on the robot's side), so a receiver's fingers close on the free faces.
+pub const HANDOVER_QUAT: [f64; 4] = [0.296001, 0.267674, 0.680082, -0.614998];
+
 /// Orientation (w, x, y, z) of the hand at the start of a reach: the grasp orientation pitched
 /// 20 degrees up about the (horizontal) grasp axis, so the fingers point more forward.
 pub fn rest_quat() -> [f64; 4] {
@@ -64,7 +69,8 @@ pub struct HandoverLayout {
     pub start: [f64; 3],
     /// Candidate handover wrist positions in front of the robot (m).
     pub goals: Vec<[f64; 3]>,
-    /// Wrist orientation while carrying and presenting (w, x, y, z).
+    /// Wrist orientation while carrying and presenting, and at the end of the reach that takes a
+    /// cube from the robot (w, x, y, z).
     pub quat: [f64; 4],
     /// Tolerance of the handover location (m), the W of Fitts' law.
     pub tolerance: f64,
@@ -75,14 +81,14 @@ pub struct HandoverLayout {
 impl Default for HandoverLayout {
     fn default() -> Self {
         Self {
-            start: [0.55, -0.08, 0.86],
+            start: [0.55, -0.08, 1.02],
             goals: vec![
-                [0.12, 0.15, 1.0],
-                [0.08, 0.0, 1.05],
-                [0.12, -0.15, 1.0],
-                [0.2, 0.0, 0.92],
+                [0.14, 0.15, 1.17],
+                [0.1, 0.0, 1.22],
+                [0.14, -0.15, 1.17],
+                [0.22, 0.0, 1.1],
             ],
-            quat: GRASP_QUAT,
+            quat: HANDOVER_QUAT,
             tolerance: 0.1,
             hold: 0.5,
         }

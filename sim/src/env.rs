@@ -1,0 +1,263 @@
+//! The environment: a task in a world, with frame skip, time limit, seeding and reset rules.
+//!
+//! Contract (Gymnasium semantics): [`Env::reset`] with a seed reseeds the episode generator
+//! (without one it continues the previous stream) and returns the first observation;
+//! [`Env::step`] validates the action, applies it, runs `frame_skip` physics steps (the task's
+//! substep before each), and returns the observation (a fresh vector, never an alias of internal
+//! state), reward, `terminated` (success or failure), `truncated` (time limit or divergence) and
+//! info with the metrics and the failure reason. Stepping before the first reset or after the end
+//! of an episode is an error. A diverging simulation ends the episode as truncated with the
+//! reason in the info; it never panics.
+
+use std::sync::Arc;
+
+use mujoco_rs::prelude::*;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use crate::error::{SimError, SimResult};
+use crate::handles::SceneHandles;
+use crate::task::handover::{Direction, Handover, HandoverConfig};
+use crate::task::{EpisodeMetrics, Failure, Task};
+use crate::world::World;
+
+/// The registered task names.
+pub const TASKS: [&str; 2] = ["handover-h2r", "handover-r2h"];
+
+/// Environment settings.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EnvConfig {
+    /// Physics steps per environment step (2 ms each: 10 gives 50 Hz control).
+    pub frame_skip: usize,
+    /// Episode time limit (s).
+    pub time_limit: f64,
+}
+
+impl Default for EnvConfig {
+    fn default() -> Self {
+        Self {
+            frame_skip: 10,
+            time_limit: 8.0,
+        }
+    }
+}
+
+/// What `step` returns besides the observation.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct StepInfo {
+    /// Episode metrics so far.
+    pub metrics: EpisodeMetrics,
+    /// Why the episode ended, if it did.
+    pub failure: Option<Failure>,
+    /// Divergence message, if the simulation diverged.
+    pub diverged: Option<String>,
+    /// Simulation time (s).
+    pub time: f64,
+}
+
+/// One step's result.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Step {
+    /// Observation.
+    pub obs: Vec<f64>,
+    /// Reward.
+    pub reward: f64,
+    /// Success or failure ended the episode.
+    pub terminated: bool,
+    /// The time limit or a divergence ended the episode.
+    pub truncated: bool,
+    /// Metrics and reasons.
+    pub info: StepInfo,
+}
+
+/// A task in a world.
+#[derive(Debug)]
+pub struct Env {
+    world: World,
+    task: Box<dyn Task>,
+    cfg: EnvConfig,
+    rng: ChaCha8Rng,
+    obs: Vec<f64>,
+    state: State,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum State {
+    NeedsReset,
+    Running,
+    Done,
+}
+
+/// Builds the named task for `world`.
+pub fn make_task(name: &str, world: &World, cfg: HandoverConfig) -> SimResult<Box<dyn Task>> {
+    let dir = match name {
+        "handover-h2r" => Direction::HumanToRobot,
+        "handover-r2h" => Direction::RobotToHuman,
+        _ => {
+            return Err(SimError::BadInput {
+                what: "task",
+                message: format!("unknown task '{name}'; valid: {}", TASKS.join(", ")),
+            });
+        }
+    };
+    Ok(Box::new(Handover::new(world, dir, cfg)?))
+}
+
+impl Env {
+    /// An environment of task `name` over a shared model.
+    pub fn new(
+        model: Arc<MjModel>,
+        handles: Arc<SceneHandles>,
+        name: &str,
+        task_cfg: HandoverConfig,
+        cfg: EnvConfig,
+    ) -> SimResult<Self> {
+        if cfg.frame_skip == 0 {
+            return Err(SimError::BadInput {
+                what: "frame_skip",
+                message: "expected at least 1".into(),
+            });
+        }
+        if !cfg.time_limit.is_finite() || cfg.time_limit <= 0.0 {
+            return Err(SimError::BadInput {
+                what: "time_limit",
+                message: format!("{}: expected a positive time", cfg.time_limit),
+            });
+        }
+        let world = World::with_handles(model, handles);
+        let mut task = make_task(name, &world, task_cfg)?;
+        task.set_env_dt(cfg.frame_skip as f64 * world.timestep());
+        Ok(Self {
+            world,
+            task,
+            cfg,
+            rng: ChaCha8Rng::seed_from_u64(0),
+            obs: Vec::new(),
+            state: State::NeedsReset,
+        })
+    }
+
+    /// Loads the scene and builds the named environment.
+    pub fn from_scene(
+        scene: impl AsRef<std::path::Path>,
+        name: &str,
+        task_cfg: HandoverConfig,
+        cfg: EnvConfig,
+    ) -> SimResult<Self> {
+        let model = Arc::new(crate::scene::load_model(scene)?);
+        let handles = Arc::new(SceneHandles::resolve(&model)?);
+        Self::new(model, handles, name, task_cfg, cfg)
+    }
+
+    /// Observation length.
+    pub fn observation_len(&self) -> usize {
+        self.task.observation_len()
+    }
+
+    /// Action length.
+    pub fn action_len(&self) -> usize {
+        self.task.action_mode().len()
+    }
+
+    /// The task.
+    pub fn task(&self) -> &dyn Task {
+        self.task.as_ref()
+    }
+
+    /// The world (read only).
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// The world, for tests and renderers that need the raw data.
+    pub fn world_mut(&mut self) -> &mut World {
+        &mut self.world
+    }
+
+    /// Environment step length (s).
+    pub fn dt(&self) -> f64 {
+        self.cfg.frame_skip as f64 * self.world.timestep()
+    }
+
+    /// Starts an episode; see the module docs.
+    pub fn reset(&mut self, seed: Option<u64>) -> SimResult<Vec<f64>> {
+        if let Some(s) = seed {
+            self.rng = ChaCha8Rng::seed_from_u64(s);
+        }
+        self.task.reset(&mut self.world, &mut self.rng)?;
+        self.task.observe(&self.world, &mut self.rng, &mut self.obs);
+        self.state = State::Running;
+        Ok(self.obs.clone())
+    }
+
+    /// One environment step; see the module docs.
+    pub fn step(&mut self, action: &[f64]) -> SimResult<Step> {
+        match self.state {
+            State::NeedsReset => {
+                return Err(SimError::BadInput {
+                    what: "step",
+                    message: "called before reset".into(),
+                });
+            }
+            State::Done => {
+                return Err(SimError::BadInput {
+                    what: "step",
+                    message: "the episode has ended; call reset".into(),
+                });
+            }
+            State::Running => {}
+        }
+        self.task.action_mode().apply(&mut self.world, action)?;
+        let mut diverged = None;
+        for _ in 0..self.cfg.frame_skip {
+            if let Err(e) = self
+                .task
+                .substep(&mut self.world)
+                .and_then(|()| self.world.step())
+            {
+                diverged = Some(e.to_string());
+                break;
+            }
+        }
+        if let Some(reason) = diverged {
+            self.task.fail(Failure::Diverged);
+            self.state = State::Done;
+            return Ok(Step {
+                obs: self.obs.clone(),
+                reward: 0.0,
+                terminated: false,
+                truncated: true,
+                info: StepInfo {
+                    metrics: self.task.metrics(),
+                    failure: Some(Failure::Diverged),
+                    diverged: Some(reason),
+                    time: self.world.time(),
+                },
+            });
+        }
+        let outcome = self.task.evaluate(&self.world);
+        self.task.observe(&self.world, &mut self.rng, &mut self.obs);
+        let terminated = outcome.success || outcome.failure.is_some();
+        let truncated = !terminated && self.world.time() >= self.cfg.time_limit - 1e-9;
+        if truncated {
+            self.task.fail(Failure::Timeout);
+        }
+        if terminated || truncated {
+            self.state = State::Done;
+        }
+        let metrics = self.task.metrics();
+        Ok(Step {
+            obs: self.obs.clone(),
+            reward: outcome.reward,
+            terminated,
+            truncated,
+            info: StepInfo {
+                metrics,
+                failure: metrics.failure,
+                diverged: None,
+                time: self.world.time(),
+            },
+        })
+    }
+}

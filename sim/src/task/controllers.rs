@@ -1,0 +1,167 @@
+//! Scripted controllers for the handover tasks (end-effector delta mode).
+//!
+//! Contract: [`Controller::act`] writes a 7-value end-effector action in [-1, 1] from the world
+//! and the task's ground truth. `oracle` goes straight for the true handover point (the upper
+//! bound predictors chase); `reactive` servoes toward where the human's grip is now, then grasps
+//! or releases. Both take the cube from below: palm up, fingers toward the human.
+
+use super::action::{PALM_UP, orientation_error};
+use super::handover::robot_grip_point;
+use super::{Privileged, Task};
+use crate::error::{SimError, SimResult};
+use crate::human::profile::dist3;
+use crate::world::World;
+
+/// Which handover a controller serves.
+pub use super::handover::Direction;
+
+/// A scripted policy.
+pub trait Controller: Send {
+    /// Name (`oracle`, `reactive`).
+    fn name(&self) -> &'static str;
+    /// Writes the action for the current state.
+    fn act(&mut self, world: &World, p: &Privileged, out: &mut [f64]);
+}
+
+/// Kinds of scripted controller.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// Straight to the true handover point.
+    Oracle,
+    /// Servo toward the human's grip as it is now.
+    Reactive,
+}
+
+/// A handover controller.
+#[derive(Debug, Clone)]
+pub struct HandoverController {
+    kind: Kind,
+    dir: Direction,
+    /// Proportional gain: fraction of the position error removed per step.
+    pub gain: f64,
+    max_translation: f64,
+    max_rotation: f64,
+}
+
+/// The controllers available for a task name.
+pub fn controller_names(task: &str) -> &'static [&'static str] {
+    match task {
+        "handover-h2r" | "handover-r2h" => &["oracle", "reactive"],
+        _ => &[],
+    }
+}
+
+/// A controller by name for a task.
+pub fn make_controller(name: &str, task: &dyn Task) -> SimResult<Box<dyn Controller>> {
+    let dir = match task.name() {
+        "handover-h2r" => Direction::HumanToRobot,
+        "handover-r2h" => Direction::RobotToHuman,
+        other => {
+            return Err(SimError::BadInput {
+                what: "controller",
+                message: format!("task '{other}' has no scripted controllers"),
+            });
+        }
+    };
+    let kind = match name {
+        "oracle" => Kind::Oracle,
+        "reactive" => Kind::Reactive,
+        _ => {
+            return Err(SimError::BadInput {
+                what: "controller",
+                message: format!(
+                    "unknown controller '{name}' for {}; valid: {}",
+                    task.name(),
+                    controller_names(task.name()).join(", ")
+                ),
+            });
+        }
+    };
+    let (max_translation, max_rotation) = match task.action_mode() {
+        super::action::ActionMode::EeDelta {
+            max_translation,
+            max_rotation,
+        } => (max_translation, max_rotation),
+        super::action::ActionMode::JointTargets => {
+            return Err(SimError::BadInput {
+                what: "controller",
+                message: "scripted controllers need action_mode = ee_delta".into(),
+            });
+        }
+    };
+    Ok(Box::new(HandoverController {
+        kind,
+        dir,
+        gain: 0.5,
+        max_translation,
+        max_rotation,
+    }))
+}
+
+impl Controller for HandoverController {
+    fn name(&self) -> &'static str {
+        match self.kind {
+            Kind::Oracle => "oracle",
+            Kind::Reactive => "reactive",
+        }
+    }
+
+    fn act(&mut self, world: &World, p: &Privileged, out: &mut [f64]) {
+        let grip = robot_grip_point(world);
+        let (target, close) = match (self.dir, self.kind) {
+            (Direction::HumanToRobot, kind) => {
+                if p.robot_holds {
+                    // Take the cube down and back toward the robot.
+                    ([grip[0] - 0.2, grip[1], grip[2] - 0.05], 1.0)
+                } else {
+                    let goal = if kind == Kind::Oracle {
+                        p.handover_point
+                    } else {
+                        p.hold_point
+                    };
+                    // Wait 8 cm below the cube until the human has (nearly) arrived, then rise
+                    // under it and close.
+                    let arrived = kind == Kind::Reactive || p.phase > 0.85;
+                    let near = dist3(grip, p.hold_point) < 0.015;
+                    let standoff = if arrived { 0.0 } else { 0.08 };
+                    (
+                        [goal[0], goal[1], goal[2] - standoff],
+                        if near && arrived { 1.0 } else { -1.0 },
+                    )
+                }
+            }
+            (Direction::RobotToHuman, kind) => {
+                if p.human_holds {
+                    // Let go and back off.
+                    ([grip[0] - 0.1, grip[1], grip[2]], -1.0)
+                } else {
+                    let goal = if kind == Kind::Oracle {
+                        p.handover_point
+                    } else {
+                        p.hold_point
+                    };
+                    (goal, 1.0)
+                }
+            }
+        };
+        let e = [
+            target[0] - grip[0],
+            target[1] - grip[1],
+            target[2] - grip[2],
+        ];
+        // Slow down near the human: at most `gain` of the error per step, and no faster than
+        // 0.05 m/s per centimetre of remaining distance to the human's grip.
+        let d = dist3(grip, p.hold_point);
+        let limit = (d / 0.01 * 0.05 * 0.02 / self.max_translation).clamp(0.15, 1.0);
+        let step: Vec<f64> = e
+            .iter()
+            .map(|v| (self.gain * v / self.max_translation).clamp(-limit, limit))
+            .collect();
+        let r = orientation_error(world, &PALM_UP);
+        out[..3].copy_from_slice(&step);
+        for i in 0..3 {
+            out[3 + i] = (0.5 * r[i] / self.max_rotation).clamp(-1.0, 1.0);
+        }
+        out[6] = close;
+    }
+}

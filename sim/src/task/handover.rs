@@ -1,0 +1,716 @@
+//! The handover tasks: human-to-robot (`handover-h2r`) and robot-to-human (`handover-r2h`).
+//!
+//! Contract (after HandoverSim):
+//! - h2r: the synthetic human carries a cube (held by a weld between thumb and index) to a
+//!   handover location and holds it there. When the robot's thumb and at least two other fingers
+//!   touch the cube for `release_hold_time` (0.1 s), the robot's grasp assist takes the cube and
+//!   the human releases it and withdraws. Success: the robot holds the cube, `clear_distance`
+//!   away from the human's hand.
+//! - r2h: the robot starts holding a cube; the human reaches toward one of the handover locations
+//!   with a reach-to-grasp; when the human's hand closes at its goal with the cube within
+//!   `grasp_tolerance` of its grip, the human holds it. The robot must present the cube there and
+//!   release it (open its hand) after the human holds it. Success: the human holds the cube and
+//!   the robot no longer touches it, for 0.2 s.
+//! - Failures: human contact (a robot geom pushes a human geom harder than
+//!   `contact_force_limit`), drop (nobody holds the cube and it has fallen to the table or below),
+//!   timeout (decided by the env), divergence.
+//! - Reward: exp(-(d / 0.1)^2) for the distance d between where the cube must go and where it
+//!   is, +1 while the receiver holds it, +10 on success, -10 on failure.
+//!
+//! The robot's "grasp assist" is a weld activated by finger contact: it stands in for a stable
+//! multi-finger grasp, which this task does not ask a learner to find.
+
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+
+use super::action::{ActionMode, PALM_UP, solve_palm_pose};
+use super::{EpisodeMetrics, Failure, Outcome, Privileged, Task};
+use crate::error::{SimError, SimResult};
+use crate::handles::ARM_HOME;
+use crate::human::camera::SensorCamera;
+use crate::human::grasp::GraspMovement;
+use crate::human::hand::HumanHand;
+use crate::human::handover::HandoverMotion;
+use crate::human::layout::{HandoverLayout, rest_quat};
+use crate::human::participant::Population;
+use crate::human::profile::{dist3, quat_mul, rotate};
+use crate::human::state::Motion;
+use crate::world::World;
+
+/// Which way the cube goes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Direction {
+    /// Human to robot.
+    HumanToRobot,
+    /// Robot to human.
+    RobotToHuman,
+}
+
+/// Settings of the handover tasks (TOML-loadable; each field documented and defaulted).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct HandoverConfig {
+    /// How actions command the robot.
+    pub action_mode: ActionMode,
+    /// Append ground truth (hold point, handover point, phase) to the observation.
+    pub privileged: bool,
+    /// Cubes that may be handed over (0 small, 1 medium, 2 large).
+    pub cubes: Vec<usize>,
+    /// Difficulty: uniform jitter (m, per axis) of the handover location around the layout's.
+    pub goal_jitter: f64,
+    /// Participants drawn from (indices 0..participants of the population).
+    pub participants: usize,
+    /// Seed of the participant population.
+    pub population_seed: u64,
+    /// The population of participants.
+    pub population: Population,
+    /// Start and handover locations.
+    pub layout: HandoverLayout,
+    /// Earliest and latest movement onset (s).
+    pub onset: [f64; 2],
+    /// Robot-human contact force that counts as a failure (N).
+    pub contact_force_limit: f64,
+    /// How long the robot must touch the cube before the human lets go (s).
+    pub release_hold_time: f64,
+    /// Distance between cube and human grip that counts as clear (m).
+    pub clear_distance: f64,
+    /// How close the cube must be to the human's grip for the human to take it (m).
+    pub grasp_tolerance: f64,
+    /// Keypoint pixel noise of the camera observation (px).
+    pub keypoint_noise: f64,
+}
+
+impl Default for HandoverConfig {
+    fn default() -> Self {
+        Self {
+            action_mode: ActionMode::default(),
+            privileged: false,
+            cubes: vec![0, 1, 2],
+            goal_jitter: 0.03,
+            participants: 8,
+            population_seed: 0,
+            population: Population::default(),
+            layout: HandoverLayout::default(),
+            onset: [0.2, 0.6],
+            contact_force_limit: 15.0,
+            release_hold_time: 0.1,
+            clear_distance: 0.05,
+            grasp_tolerance: 0.03,
+            keypoint_noise: 2.0,
+        }
+    }
+}
+
+impl HandoverConfig {
+    /// Checks ranges; errors name the field.
+    pub fn validate(&self) -> SimResult<()> {
+        let bad = |what: &'static str, message: String| Err(SimError::BadInput { what, message });
+        if self.cubes.is_empty() || self.cubes.iter().any(|&c| c > 2) {
+            return bad(
+                "cubes",
+                format!("{:?}: expected a non-empty list of 0, 1, 2", self.cubes),
+            );
+        }
+        if !(0.0..=0.2).contains(&self.goal_jitter) {
+            return bad(
+                "goal_jitter",
+                format!("{} m: expected 0..0.2", self.goal_jitter),
+            );
+        }
+        if self.participants == 0 {
+            return bad("participants", "expected at least 1".into());
+        }
+        if self.layout.goals.is_empty() {
+            return bad(
+                "layout.goals",
+                "expected at least one handover location".into(),
+            );
+        }
+        if !(self.onset[0] >= 0.0 && self.onset[1] >= self.onset[0]) {
+            return bad(
+                "onset",
+                format!("{:?}: expected 0 <= earliest <= latest", self.onset),
+            );
+        }
+        if self.contact_force_limit.is_nan() || self.contact_force_limit <= 0.0 {
+            return bad(
+                "contact_force_limit",
+                format!("{}: expected a positive force", self.contact_force_limit),
+            );
+        }
+        Ok(())
+    }
+}
+
+#[derive(Debug, Clone)]
+enum HumanMotion {
+    Carry(HandoverMotion),
+    Reach(GraspMovement),
+}
+
+impl HumanMotion {
+    fn at(&self, t: f64) -> crate::human::HandState {
+        match self {
+            Self::Carry(m) => m.at(t),
+            Self::Reach(m) => m.at(t.min(m.truth.contact_time)),
+        }
+    }
+}
+
+/// A handover task.
+#[derive(Debug)]
+pub struct Handover {
+    dir: Direction,
+    cfg: HandoverConfig,
+    hand: HumanHand,
+    camera: Option<SensorCamera>,
+    motion: Option<HumanMotion>,
+    cube: usize,
+    handover_point: [f64; 3],
+    timer: f64,
+    last_t: f64,
+    metrics: EpisodeMetrics,
+    palm_history: Vec<[f64; 3]>,
+    jerk_sum: f64,
+    jerk_n: usize,
+    dt_env: f64,
+}
+
+/// Position (3) and orientation (4) of body2 in body1's frame of weld `eq`.
+fn weld_relpose(world: &World, eq: usize) -> ([f64; 3], [f64; 4]) {
+    let d = &world.model().eq_data()[eq];
+    ([d[3], d[4], d[5]], [d[6], d[7], d[8], d[9]])
+}
+
+/// The point a body frame (pos, quat) carries at offset `rel`.
+fn carry(pos: [f64; 3], quat: [f64; 4], rel: [f64; 3]) -> [f64; 3] {
+    let r = rotate(quat, rel);
+    [pos[0] + r[0], pos[1] + r[1], pos[2] + r[2]]
+}
+
+fn mat_to_quat(m: [f64; 9]) -> [f64; 4] {
+    let tr = m[0] + m[4] + m[8];
+    if tr > 0.0 {
+        let s = (tr + 1.0).sqrt() * 2.0;
+        [
+            0.25 * s,
+            (m[7] - m[5]) / s,
+            (m[2] - m[6]) / s,
+            (m[3] - m[1]) / s,
+        ]
+    } else if m[0] > m[4] && m[0] > m[8] {
+        let s = (1.0 + m[0] - m[4] - m[8]).sqrt() * 2.0;
+        [
+            (m[7] - m[5]) / s,
+            0.25 * s,
+            (m[1] + m[3]) / s,
+            (m[2] + m[6]) / s,
+        ]
+    } else if m[4] > m[8] {
+        let s = (1.0 + m[4] - m[0] - m[8]).sqrt() * 2.0;
+        [
+            (m[2] - m[6]) / s,
+            (m[1] + m[3]) / s,
+            0.25 * s,
+            (m[5] + m[7]) / s,
+        ]
+    } else {
+        let s = (1.0 + m[8] - m[0] - m[4]).sqrt() * 2.0;
+        [
+            (m[3] - m[1]) / s,
+            (m[2] + m[6]) / s,
+            (m[5] + m[7]) / s,
+            0.25 * s,
+        ]
+    }
+}
+
+/// Where the robot's grasp assist holds a cube now (the weld's carried point).
+pub fn robot_grip_point(world: &World) -> [f64; 3] {
+    let h = world.handles();
+    let (rel, _) = weld_relpose(world, h.robot_holds[0]);
+    let pos = world.data().xpos()[h.link7];
+    let quat = world.data().xquat()[h.link7];
+    carry(pos, quat, rel)
+}
+
+/// The robot hand's closure in [0, 1] along the grasp synergy, from its joint angles.
+pub fn hand_closure(world: &World) -> f64 {
+    use super::action::{HAND_CLOSED, HAND_OPEN};
+    let q = world.hand_qpos();
+    let (mut s, mut n) = (0.0, 0.0);
+    for i in 0..16 {
+        let span = HAND_CLOSED[i] - HAND_OPEN[i];
+        if span.abs() > 0.2 {
+            s += (q[i] - HAND_OPEN[i]) / span;
+            n += 1.0;
+        }
+    }
+    (s / n).clamp(0.0, 1.0)
+}
+
+impl Handover {
+    /// A handover task for `world`'s scene.
+    pub fn new(world: &World, dir: Direction, cfg: HandoverConfig) -> SimResult<Self> {
+        cfg.validate()?;
+        Ok(Self {
+            dir,
+            hand: HumanHand::new(world.model())?,
+            cfg,
+            camera: None,
+            motion: None,
+            cube: 0,
+            handover_point: [0.0; 3],
+            timer: 0.0,
+            last_t: 0.0,
+            metrics: EpisodeMetrics::default(),
+            palm_history: Vec::new(),
+            jerk_sum: 0.0,
+            jerk_n: 0,
+            dt_env: 0.02,
+        })
+    }
+
+    /// The task's config.
+    pub fn config(&self) -> &HandoverConfig {
+        &self.cfg
+    }
+
+    fn human_rel(&self, world: &World) -> ([f64; 3], [f64; 4]) {
+        weld_relpose(world, world.handles().human_holds[self.cube])
+    }
+
+    /// The human's grip point (where a held cube's centre sits) now.
+    fn hold_point(&self, world: &World) -> [f64; 3] {
+        let h = world.handles();
+        let (rel, _) = self.human_rel(world);
+        carry(
+            world.data().xpos()[h.human.root_body],
+            world.data().xquat()[h.human.root_body],
+            rel,
+        )
+    }
+
+    fn human_holds(&self, world: &World) -> bool {
+        world.equality_active(world.handles().human_holds[self.cube])
+    }
+
+    fn robot_holds(&self, world: &World) -> bool {
+        world.equality_active(world.handles().robot_holds[self.cube])
+    }
+
+    /// Thumb and at least two other fingers touch the cube.
+    fn robot_grips(&self, world: &World) -> bool {
+        let h = world.handles();
+        let cube = h.cubes[self.cube].geom;
+        let mut touched = [false; 4];
+        for (a, b, _) in world.contacts() {
+            let other = if a == cube {
+                b
+            } else if b == cube {
+                a
+            } else {
+                continue;
+            };
+            for (f, geoms) in h.finger_geoms.iter().enumerate() {
+                if geoms.contains(&other) {
+                    touched[f] = true;
+                }
+            }
+        }
+        touched[3] && touched[..3].iter().filter(|t| **t).count() >= 2
+    }
+
+    fn cube_pos(&self, world: &World) -> [f64; 3] {
+        world.cube_pose(self.cube).map(|p| p.0).unwrap_or([0.0; 3])
+    }
+
+    /// The human's finger posture: a pinch with the other fingers tucked.
+    fn posture(&self, aperture: f64) -> [f64; 20] {
+        self.hand.pinch_posture(aperture)
+    }
+
+    fn place_human(&self, world: &mut World, t: f64) -> SimResult<crate::human::HandState> {
+        let s = self.motion.as_ref().expect("motion set at reset").at(t);
+        world.set_human_wrist_target(&s.wrist, &s.quat)?;
+        let posture = self.posture(s.aperture);
+        world.set_human_finger_targets(&posture)?;
+        Ok(s)
+    }
+
+    fn park_other_cubes(&self, world: &mut World) -> SimResult<()> {
+        let spots = [[-0.2, 0.32], [-0.2, -0.32], [0.45, 0.32]];
+        let mut k = 0;
+        for i in 0..3 {
+            if i != self.cube {
+                let edge = world.handles().cubes[i].edge;
+                world.set_cube_pose(
+                    i,
+                    &[spots[k][0], spots[k][1], 0.75 + 0.5 * edge],
+                    &[1.0, 0.0, 0.0, 0.0],
+                )?;
+                k += 1;
+            }
+        }
+        Ok(())
+    }
+}
+
+fn jittered(
+    layout: &HandoverLayout,
+    g: usize,
+    jitter: f64,
+    rng: &mut ChaCha8Rng,
+) -> HandoverLayout {
+    let mut l = layout.clone();
+    if jitter > 0.0 {
+        for v in l.goals[g].iter_mut() {
+            *v += rng.random_range(-jitter..=jitter);
+        }
+    }
+    l
+}
+
+impl Task for Handover {
+    fn name(&self) -> &'static str {
+        match self.dir {
+            Direction::HumanToRobot => "handover-h2r",
+            Direction::RobotToHuman => "handover-r2h",
+        }
+    }
+
+    fn observation_len(&self) -> usize {
+        30 + 9 + 7 + 66 + 1 + if self.cfg.privileged { 7 } else { 0 }
+    }
+
+    fn reset(&mut self, world: &mut World, rng: &mut ChaCha8Rng) -> SimResult<()> {
+        world.reset();
+        for eq in world
+            .handles()
+            .human_holds
+            .iter()
+            .chain(&world.handles().robot_holds.clone())
+            .copied()
+            .collect::<Vec<_>>()
+        {
+            world.set_equality(eq, false);
+        }
+        self.cube = self.cfg.cubes[rng.random_range(0..self.cfg.cubes.len())];
+        let edge = world.handles().cubes[self.cube].edge;
+        let participant = self.cfg.population.participant(
+            self.cfg.population_seed,
+            rng.random_range(0..self.cfg.participants),
+        );
+        let g = rng.random_range(0..self.cfg.layout.goals.len());
+        let layout = jittered(&self.cfg.layout, g, self.cfg.goal_jitter, rng);
+        let onset = rng.random_range(self.cfg.onset[0]..=self.cfg.onset[1]);
+        let (rel, rel_q) = self.human_rel(world);
+        let mut arm = ARM_HOME;
+        arm[0] += 0.1 * Normal::new(0.0, 1.0).expect("finite").sample(rng);
+        match self.dir {
+            Direction::HumanToRobot => {
+                let m = HandoverMotion::new(&participant, &layout, g, edge, onset, rng);
+                self.handover_point = carry(layout.goals[g], layout.quat, rel);
+                self.motion = Some(HumanMotion::Carry(m));
+                world.set_robot_qpos(&arm, &super::action::HAND_OPEN)?;
+                let start = [
+                    -0.3 + 0.03 * Normal::new(0.0, 1.0).expect("finite").sample(rng),
+                    0.0,
+                    0.95,
+                ];
+                solve_palm_pose(world, start, &PALM_UP, 60)?;
+                let q = world.arm_qpos();
+                world.set_arm_targets(&q)?;
+                world.set_hand_targets(&super::action::HAND_OPEN)?;
+            }
+            Direction::RobotToHuman => {
+                let wrist_goal = layout.goals[g];
+                let m = GraspMovement::new(
+                    &participant,
+                    g,
+                    layout.start,
+                    wrist_goal,
+                    rest_quat(),
+                    layout.quat,
+                    edge,
+                    onset,
+                    0.0,
+                    rng,
+                );
+                self.handover_point = carry(wrist_goal, layout.quat, rel);
+                self.motion = Some(HumanMotion::Reach(m));
+                // Hold the cube on the upturned palm in front of the robot, hand closed on it.
+                world.set_robot_qpos(&arm, &super::action::HAND_CLOSED)?;
+                let start = [
+                    -0.3 + 0.03 * Normal::new(0.0, 1.0).expect("finite").sample(rng),
+                    0.0,
+                    0.95,
+                ];
+                solve_palm_pose(world, start, &PALM_UP, 60)?;
+                let q = world.arm_qpos();
+                world.set_arm_targets(&q)?;
+                world.set_hand_targets(&super::action::HAND_CLOSED)?;
+            }
+        }
+        // Place the human exactly at its start (root and fingers), then the cube.
+        let s = self.motion.as_ref().expect("set above").at(0.0);
+        let posture = self.posture(s.aperture);
+        self.hand
+            .keypoints(world.data_mut(), s.wrist, s.quat, &posture);
+        self.place_human(world, 0.0)?;
+        world.forward();
+        let (pos, quat) = match self.dir {
+            Direction::HumanToRobot => (carry(s.wrist, s.quat, rel), quat_mul(s.quat, rel_q)),
+            Direction::RobotToHuman => {
+                let link7 = world.handles().link7;
+                (robot_grip_point(world), world.data().xquat()[link7])
+            }
+        };
+        world.set_cube_pose(self.cube, &pos, &quat)?;
+        self.park_other_cubes(world)?;
+        let eq = match self.dir {
+            Direction::HumanToRobot => world.handles().human_holds[self.cube],
+            Direction::RobotToHuman => world.handles().robot_holds[self.cube],
+        };
+        world.set_equality(eq, true);
+        world.forward();
+        let data = world.data();
+        self.camera = Some(SensorCamera::from_data(data, "sensor", 640, 480)?);
+        self.timer = 0.0;
+        self.last_t = world.time();
+        self.metrics = EpisodeMetrics {
+            min_human_distance: f64::INFINITY,
+            ..Default::default()
+        };
+        self.palm_history.clear();
+        self.jerk_sum = 0.0;
+        self.jerk_n = 0;
+        Ok(())
+    }
+
+    fn substep(&mut self, world: &mut World) -> SimResult<()> {
+        let t = world.time();
+        let dt = world.timestep();
+        self.place_human(world, t)?;
+        let h = world.handles().clone();
+        match self.dir {
+            Direction::HumanToRobot => {
+                if self.human_holds(world) && !self.robot_holds(world) {
+                    self.timer = if self.robot_grips(world) {
+                        self.timer + dt
+                    } else {
+                        0.0
+                    };
+                    if self.timer >= self.cfg.release_hold_time {
+                        world.set_equality(h.robot_holds[self.cube], true);
+                        world.set_equality(h.human_holds[self.cube], false);
+                        if let Some(HumanMotion::Carry(m)) = &mut self.motion {
+                            m.release_at(t);
+                        }
+                    }
+                }
+            }
+            Direction::RobotToHuman => {
+                let contact_time = match &self.motion {
+                    Some(HumanMotion::Reach(m)) => m.truth.contact_time,
+                    _ => f64::INFINITY,
+                };
+                if !self.human_holds(world)
+                    && t >= contact_time - 0.05
+                    && dist3(self.hold_point(world), self.cube_pos(world))
+                        < self.cfg.grasp_tolerance
+                {
+                    world.set_equality(h.human_holds[self.cube], true);
+                }
+                if self.robot_holds(world) && hand_closure(world) < 0.35 {
+                    world.set_equality(h.robot_holds[self.cube], false);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn observe(&mut self, world: &World, rng: &mut ChaCha8Rng, out: &mut Vec<f64>) {
+        out.clear();
+        let h = world.handles();
+        let (q, v) = (world.data().qpos(), world.data().qvel());
+        out.extend(h.arm.iter().map(|j| q[j.qpos]));
+        out.extend(h.arm.iter().map(|j| v[j.dof]));
+        out.extend(h.hand.iter().map(|j| q[j.qpos]));
+        out.extend(world.site_pos(h.palm_site));
+        let m = world.site_mat(h.palm_site);
+        out.extend([m[0], m[3], m[6], m[1], m[4], m[7]]);
+        let (p, quat) = world
+            .cube_pose(self.cube)
+            .unwrap_or(([0.0; 3], [1.0, 0.0, 0.0, 0.0]));
+        out.extend(p);
+        out.extend(quat);
+        let std = Normal::new(0.0, 1.0).expect("finite");
+        let kp = world.keypoints();
+        for k in kp {
+            match self
+                .camera
+                .as_ref()
+                .and_then(|c| c.project(k).map(|px| (px, c.size())))
+            {
+                Some(([x, y], [w, hgt])) => {
+                    let nx = x + self.cfg.keypoint_noise * std.sample(rng);
+                    let ny = y + self.cfg.keypoint_noise * std.sample(rng);
+                    out.extend([
+                        2.0 * nx / w - 1.0,
+                        2.0 * ny / hgt - 1.0,
+                        (0.8 + 0.05 * std.sample(rng)).clamp(0.0, 1.0),
+                    ]);
+                }
+                None => out.extend([0.0, 0.0, 0.0]),
+            }
+        }
+        out.push(world.time());
+        if self.cfg.privileged {
+            out.extend(self.hold_point(world));
+            out.extend(self.handover_point);
+            out.push(
+                self.motion
+                    .as_ref()
+                    .map_or(0.0, |m| m.at(world.time()).phase),
+            );
+        }
+    }
+
+    fn evaluate(&mut self, world: &World) -> Outcome {
+        let h = world.handles();
+        let t = world.time();
+        let step_dt = (t - self.last_t).max(1e-9);
+        self.last_t = t;
+        // Metrics: distance of hand to human keypoints, palm jerk.
+        let kp = world.keypoints();
+        let mut robot_pts = vec![world.site_pos(h.palm_site)];
+        robot_pts.extend(world.fingertip_pos());
+        for r in &robot_pts {
+            for k in &kp {
+                self.metrics.min_human_distance =
+                    self.metrics.min_human_distance.min(dist3(*r, *k));
+            }
+        }
+        self.palm_history.push(robot_pts[0]);
+        let n = self.palm_history.len();
+        if n >= 4 {
+            let p = &self.palm_history[n - 4..];
+            let j: f64 = (0..3)
+                .map(|i| {
+                    ((p[3][i] - 3.0 * p[2][i] + 3.0 * p[1][i] - p[0][i]) / self.dt_env.powi(3))
+                        .powi(2)
+                })
+                .sum();
+            self.jerk_sum += j;
+            self.jerk_n += 1;
+            self.metrics.jerk = self.jerk_sum / self.jerk_n as f64;
+        }
+        if self.metrics.success || self.metrics.failure.is_some() {
+            return Outcome {
+                reward: 0.0,
+                success: self.metrics.success,
+                failure: self.metrics.failure,
+            };
+        }
+        let human_holds = self.human_holds(world);
+        let robot_holds = self.robot_holds(world);
+        let cube = self.cube_pos(world);
+        let edge = h.cubes[self.cube].edge;
+        let max_force = world
+            .contacts()
+            .into_iter()
+            .filter(|(a, b, _)| {
+                (h.robot_geoms.contains(a) && h.human.geoms.contains(b))
+                    || (h.robot_geoms.contains(b) && h.human.geoms.contains(a))
+            })
+            .map(|c| c.2)
+            .fold(0.0, f64::max);
+        let mut failure = None;
+        if max_force > self.cfg.contact_force_limit {
+            failure = Some(Failure::HumanContact);
+        } else if !human_holds && !robot_holds && cube[2] < 0.75 + 0.5 * edge + 0.02 {
+            failure = Some(Failure::Drop);
+        }
+        let (target, receiver_holds) = match self.dir {
+            Direction::HumanToRobot => (robot_grip_point(world), robot_holds),
+            Direction::RobotToHuman => (self.hold_point(world), human_holds),
+        };
+        let d = dist3(target, cube);
+        let success = failure.is_none()
+            && match self.dir {
+                Direction::HumanToRobot => {
+                    robot_holds
+                        && !human_holds
+                        && dist3(self.hold_point(world), cube) > self.cfg.clear_distance
+                }
+                Direction::RobotToHuman => {
+                    let touching = world.contacts().iter().any(|(a, b, _)| {
+                        let c = h.cubes[self.cube].geom;
+                        (*a == c && h.robot_geoms.contains(b))
+                            || (*b == c && h.robot_geoms.contains(a))
+                    });
+                    self.timer = if human_holds && !robot_holds && !touching {
+                        self.timer + step_dt
+                    } else {
+                        0.0
+                    };
+                    self.timer >= 0.2
+                }
+            };
+        let mut reward = (-(d / 0.1).powi(2)).exp() + if receiver_holds { 1.0 } else { 0.0 };
+        if success {
+            reward += 10.0;
+            self.metrics.success = true;
+            self.metrics.execution_time = Some(t);
+        }
+        if let Some(f) = failure {
+            reward -= 10.0;
+            self.metrics.failure = Some(f);
+        }
+        Outcome {
+            reward,
+            success,
+            failure,
+        }
+    }
+
+    fn metrics(&self) -> EpisodeMetrics {
+        self.metrics
+    }
+
+    fn privileged(&self, world: &World) -> Privileged {
+        Privileged {
+            handover_point: self.handover_point,
+            hold_point: self.hold_point(world),
+            phase: self
+                .motion
+                .as_ref()
+                .map_or(0.0, |m| m.at(world.time()).phase),
+            cube: self.cube,
+            human_holds: self.human_holds(world),
+            robot_holds: self.robot_holds(world),
+        }
+    }
+
+    fn action_mode(&self) -> ActionMode {
+        self.cfg.action_mode
+    }
+
+    fn set_env_dt(&mut self, dt: f64) {
+        self.dt_env = dt;
+    }
+
+    fn fail(&mut self, failure: Failure) {
+        if !self.metrics.success && self.metrics.failure.is_none() {
+            self.metrics.failure = Some(failure);
+        }
+    }
+}
+
+/// Converts a rotation matrix to a quaternion (used by controllers).
+pub fn rotation_to_quat(m: [f64; 9]) -> [f64; 4] {
+    mat_to_quat(m)
+}

@@ -1,0 +1,101 @@
+//! Tasks: reset, observation, reward, termination and metrics of one HRI task; no physics code.
+//!
+//! Contract: a [`Task`] runs inside an [`crate::env::Env`], which owns the world, the frame skip,
+//! the time limit and the seeding. Before every physics substep the env calls
+//! [`Task::substep`] (the human's playback and the task's event logic); after the frame skip it
+//! calls [`Task::observe`] and [`Task::evaluate`]. Observations have a fixed length
+//! ([`Task::observation_len`]); ground truth that a real robot would not see is appended only
+//! when the task's config says `privileged = true`.
+
+pub mod action;
+pub mod controllers;
+pub mod handover;
+
+use rand_chacha::ChaCha8Rng;
+
+use crate::error::SimResult;
+use crate::world::World;
+
+/// Why an episode failed (HandoverSim's failure classes, plus divergence).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Failure {
+    /// The robot touched the human above the force threshold.
+    HumanContact,
+    /// The cube fell.
+    Drop,
+    /// The time limit passed.
+    Timeout,
+    /// The simulation diverged.
+    Diverged,
+}
+
+/// What [`Task::evaluate`] says after a step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Outcome {
+    /// Reward of the step.
+    pub reward: f64,
+    /// The episode succeeded.
+    pub success: bool,
+    /// The episode failed (terminated) for this reason.
+    pub failure: Option<Failure>,
+}
+
+/// Per-episode metrics.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+pub struct EpisodeMetrics {
+    /// The episode succeeded.
+    pub success: bool,
+    /// Failure class, if it failed.
+    pub failure: Option<Failure>,
+    /// Time from the start to success (s).
+    pub execution_time: Option<f64>,
+    /// Smallest distance between the robot's hand (palm and fingertips) and the human's
+    /// keypoints (m).
+    pub min_human_distance: f64,
+    /// Mean squared jerk of the palm (m^2/s^6), from environment-step positions.
+    pub jerk: f64,
+}
+
+/// Ground truth a scripted controller may use (the "oracle" view).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Privileged {
+    /// Where the human's hold point (the cube, when held) will be at the handover.
+    pub handover_point: [f64; 3],
+    /// The human's hold point now.
+    pub hold_point: [f64; 3],
+    /// Human movement phase in [0, 1].
+    pub phase: f64,
+    /// Index of the cube in play.
+    pub cube: usize,
+    /// The human holds the cube.
+    pub human_holds: bool,
+    /// The robot holds the cube.
+    pub robot_holds: bool,
+}
+
+/// One HRI task.
+pub trait Task: Send + std::fmt::Debug {
+    /// Registry name (`handover-h2r`, ...).
+    fn name(&self) -> &'static str;
+    /// Observation length.
+    fn observation_len(&self) -> usize;
+    /// Starts an episode.
+    fn reset(&mut self, world: &mut World, rng: &mut ChaCha8Rng) -> SimResult<()>;
+    /// Called before every physics substep.
+    fn substep(&mut self, world: &mut World) -> SimResult<()>;
+    /// Writes the observation (clears `out` first).
+    fn observe(&mut self, world: &World, rng: &mut ChaCha8Rng, out: &mut Vec<f64>);
+    /// Reward and termination after an environment step.
+    fn evaluate(&mut self, world: &World) -> Outcome;
+    /// The episode's metrics so far.
+    fn metrics(&self) -> EpisodeMetrics;
+    /// Ground truth for scripted controllers.
+    fn privileged(&self, world: &World) -> Privileged;
+    /// How actions command the robot.
+    fn action_mode(&self) -> action::ActionMode;
+    /// Tells the task the environment step (s), for rate-dependent metrics.
+    fn set_env_dt(&mut self, dt: f64);
+    /// Records a failure decided outside the task (timeout, divergence).
+    fn fail(&mut self, failure: Failure);
+}

@@ -1,0 +1,368 @@
+//! One contract test over every task (after dm_control's suite test): spaces are honoured, the
+//! same seed gives bit-identical trajectories, observations do not alias internal buffers, no
+//! observation element is constant, initial states are randomised, 1000 random-action steps give
+//! no NaN, a VecEnv matches sequential envs at 1 and 2 threads, a diverging simulation ends the
+//! episode as truncated with a reason, and bad input is a clear error.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use hrigym_sim::env::{Env, EnvConfig, TASKS};
+use hrigym_sim::handles::SceneHandles;
+use hrigym_sim::scene::load_model;
+use hrigym_sim::task::controllers::make_controller;
+use hrigym_sim::task::handover::HandoverConfig;
+use hrigym_sim::vec_env::VecEnv;
+use rand::{Rng, SeedableRng};
+
+fn shared() -> (
+    Arc<hrigym_sim::mujoco_rs::prelude::MjModel>,
+    Arc<SceneHandles>,
+) {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../assets/scene.xml");
+    let model = Arc::new(load_model(path).unwrap());
+    let handles = Arc::new(SceneHandles::resolve(&model).unwrap());
+    (model, handles)
+}
+
+fn env(task: &str) -> Env {
+    let (m, h) = shared();
+    Env::new(m, h, task, HandoverConfig::default(), EnvConfig::default()).unwrap()
+}
+
+fn random_action(rng: &mut impl Rng, n: usize) -> Vec<f64> {
+    (0..n).map(|_| rng.random_range(-1.0..=1.0)).collect()
+}
+
+fn rollout(task: &str, seed: u64, steps: usize) -> Vec<Vec<f64>> {
+    let mut e = env(task);
+    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+    let mut obs = vec![e.reset(Some(seed)).unwrap()];
+    for _ in 0..steps {
+        let s = e.step(&random_action(&mut rng, e.action_len())).unwrap();
+        obs.push(s.obs.clone());
+        if s.terminated || s.truncated {
+            obs.push(e.reset(None).unwrap());
+        }
+    }
+    obs
+}
+
+#[test]
+fn spaces_are_honoured() {
+    for task in TASKS {
+        let mut e = env(task);
+        let obs = e.reset(Some(0)).unwrap();
+        assert_eq!(obs.len(), e.observation_len(), "{task}");
+        assert_eq!(e.action_len(), 7, "{task}: end-effector mode by default");
+        let s = e.step(&vec![0.0; e.action_len()]).unwrap();
+        assert_eq!(s.obs.len(), e.observation_len());
+        let privileged = HandoverConfig {
+            privileged: true,
+            ..Default::default()
+        };
+        let (m, h) = shared();
+        let mut p = Env::new(m, h, task, privileged, EnvConfig::default()).unwrap();
+        assert_eq!(p.reset(Some(0)).unwrap().len(), e.observation_len() + 7);
+    }
+}
+
+#[test]
+fn same_seed_gives_bit_identical_trajectories() {
+    for task in TASKS {
+        let (a, b) = (rollout(task, 5, 60), rollout(task, 5, 60));
+        assert_eq!(a.len(), b.len());
+        for (x, y) in a.iter().zip(&b) {
+            assert!(
+                x.iter().zip(y).all(|(p, q)| p.to_bits() == q.to_bits()),
+                "{task}: trajectories differ"
+            );
+        }
+        assert!(
+            rollout(task, 6, 5)[0] != a[0],
+            "{task}: another seed gives the same start"
+        );
+    }
+}
+
+#[test]
+fn observations_do_not_alias_internal_buffers() {
+    for task in TASKS {
+        let mut e = env(task);
+        let mut first = e.reset(Some(1)).unwrap();
+        let copy = first.clone();
+        first.iter_mut().for_each(|v| *v = 1e9);
+        let s = e.step(&vec![0.0; e.action_len()]).unwrap();
+        assert!(
+            s.obs.iter().all(|v| v.abs() < 1e8),
+            "{task}: writing to a returned observation changed the env"
+        );
+        let again = {
+            let mut e2 = env(task);
+            e2.reset(Some(1)).unwrap()
+        };
+        assert_eq!(copy, again);
+    }
+}
+
+#[test]
+fn initial_states_are_randomised_and_no_element_is_constant() {
+    for task in TASKS {
+        let mut e = env(task);
+        let starts: Vec<Vec<f64>> = (0..6).map(|s| e.reset(Some(100 + s)).unwrap()).collect();
+        assert!(
+            starts.windows(2).all(|w| w[0] != w[1]),
+            "{task}: resets repeat"
+        );
+        let obs = rollout(task, 9, 200);
+        let n = obs[0].len();
+        let constant: Vec<usize> = (0..n)
+            .filter(|&k| obs.iter().all(|o| o[k] == obs[0][k]))
+            .collect();
+        assert!(
+            constant.is_empty(),
+            "{task}: observation elements {constant:?} never change"
+        );
+    }
+}
+
+#[test]
+fn a_thousand_random_steps_give_no_nan() {
+    for task in TASKS {
+        let obs = rollout(task, 3, 1000);
+        assert!(
+            obs.iter().flatten().all(|v| v.is_finite()),
+            "{task}: non-finite observation"
+        );
+    }
+}
+
+#[test]
+fn vec_env_matches_sequential_envs_at_one_and_two_threads() {
+    let (m, h) = shared();
+    for task in TASKS {
+        let n = 3;
+        let steps = 40;
+        let mut rng = rand::rngs::StdRng::seed_from_u64(1);
+        let actions: Vec<Vec<f64>> = (0..steps).map(|_| random_action(&mut rng, 7 * n)).collect();
+        let mut runs = Vec::new();
+        for threads in [1, 2] {
+            let mut v = VecEnv::new(
+                m.clone(),
+                h.clone(),
+                task,
+                &HandoverConfig::default(),
+                &EnvConfig::default(),
+                n,
+                threads,
+            )
+            .unwrap();
+            let mut out = v.reset(20).unwrap();
+            for a in &actions {
+                out.extend(v.step(a).unwrap().into_iter().map(|s| s.obs));
+            }
+            runs.push(out);
+        }
+        // Sequential reference, with the same next-step autoreset.
+        let mut seq: Vec<Vec<f64>> = Vec::new();
+        let mut envs: Vec<Env> = (0..n)
+            .map(|_| {
+                Env::new(
+                    m.clone(),
+                    h.clone(),
+                    task,
+                    HandoverConfig::default(),
+                    EnvConfig::default(),
+                )
+                .unwrap()
+            })
+            .collect();
+        let mut done = vec![false; n];
+        for (i, e) in envs.iter_mut().enumerate() {
+            seq.push(e.reset(Some(20 + i as u64)).unwrap());
+        }
+        for a in &actions {
+            for (i, e) in envs.iter_mut().enumerate() {
+                if done[i] {
+                    done[i] = false;
+                    seq.push(e.reset(None).unwrap());
+                } else {
+                    let s = e.step(&a[7 * i..7 * (i + 1)]).unwrap();
+                    done[i] = s.terminated || s.truncated;
+                    seq.push(s.obs);
+                }
+            }
+        }
+        for r in &runs {
+            assert_eq!(r.len(), seq.len());
+            assert!(
+                r.iter()
+                    .zip(&seq)
+                    .all(|(x, y)| x.iter().zip(y).all(|(p, q)| p.to_bits() == q.to_bits())),
+                "{task}: VecEnv differs from sequential"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_diverging_simulation_ends_the_episode_as_truncated() {
+    for task in TASKS {
+        let mut e = env(task);
+        e.reset(Some(0)).unwrap();
+        let dof = e.world().handles().cubes[2].dof;
+        e.world_mut().data_mut().qvel_mut()[dof] = 1e9;
+        let s = e.step(&vec![0.0; e.action_len()]).unwrap();
+        assert!(s.truncated && !s.terminated, "{task}");
+        assert!(
+            s.info
+                .diverged
+                .as_deref()
+                .is_some_and(|r| r.contains("diverged")),
+            "{task}: {:?}",
+            s.info
+        );
+        assert!(s.obs.iter().all(|v| v.is_finite()));
+        let msg = e.step(&vec![0.0; e.action_len()]).unwrap_err().to_string();
+        assert!(msg.contains("reset"), "{msg}");
+        e.reset(Some(1)).unwrap();
+    }
+}
+
+#[test]
+fn bad_input_is_a_clear_error() {
+    let mut e = env("handover-h2r");
+    assert!(
+        e.step(&[0.0; 7])
+            .unwrap_err()
+            .to_string()
+            .contains("before reset")
+    );
+    e.reset(Some(0)).unwrap();
+    let msg = e.step(&[0.0; 6]).unwrap_err().to_string();
+    assert!(msg.contains("expected 7") && msg.contains("got 6"), "{msg}");
+    let msg = e
+        .step(&[0.0, f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0])
+        .unwrap_err()
+        .to_string();
+    assert!(msg.contains("element 1"), "{msg}");
+    let msg = e
+        .step(&[0.0, 0.0, 3.0, 0.0, 0.0, 0.0, 0.0])
+        .unwrap_err()
+        .to_string();
+    assert!(msg.contains("[-1, 1]"), "{msg}");
+    let (m, h) = shared();
+    let msg = Env::new(
+        m.clone(),
+        h.clone(),
+        "juggling",
+        HandoverConfig::default(),
+        EnvConfig::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        msg.contains("juggling") && msg.contains("handover-h2r"),
+        "{msg}"
+    );
+    let bad = HandoverConfig {
+        cubes: vec![5],
+        ..Default::default()
+    };
+    let msg = Env::new(
+        m.clone(),
+        h.clone(),
+        "handover-h2r",
+        bad,
+        EnvConfig::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(msg.contains("cubes"), "{msg}");
+    let bad = HandoverConfig {
+        goal_jitter: 1.0,
+        ..Default::default()
+    };
+    assert!(
+        Env::new(
+            m.clone(),
+            h.clone(),
+            "handover-r2h",
+            bad,
+            EnvConfig::default()
+        )
+        .unwrap_err()
+        .to_string()
+        .contains("goal_jitter")
+    );
+    let bad_env = EnvConfig {
+        frame_skip: 0,
+        ..Default::default()
+    };
+    assert!(
+        Env::new(
+            m.clone(),
+            h.clone(),
+            "handover-r2h",
+            HandoverConfig::default(),
+            bad_env
+        )
+        .unwrap_err()
+        .to_string()
+        .contains("frame_skip")
+    );
+    let msg = make_controller("telepathic", e.task())
+        .err()
+        .expect("unknown controller is an error")
+        .to_string();
+    assert!(
+        msg.contains("telepathic") && msg.contains("oracle, reactive"),
+        "{msg}"
+    );
+    let mut v = VecEnv::new(
+        m,
+        h,
+        "handover-h2r",
+        &HandoverConfig::default(),
+        &EnvConfig::default(),
+        2,
+        1,
+    )
+    .unwrap();
+    v.reset(0).unwrap();
+    assert!(
+        v.step(&[0.0; 7])
+            .unwrap_err()
+            .to_string()
+            .contains("expected 2 x 7")
+    );
+}
+
+#[test]
+fn handover_welds_hold_the_cube_where_the_hand_kinematics_say() {
+    // The human hold: the cube centre 0.35 edge below the thumb-index tips' midpoint (world z in
+    // the presenting pose), which the scene's weld relposes must encode.
+    use hrigym_sim::human::hand::HumanHand;
+    use hrigym_sim::human::layout::HANDOVER_QUAT;
+    use hrigym_sim::human::profile::rotate;
+    let (m, h) = shared();
+    let hand = HumanHand::new(&m).unwrap();
+    let mut data = m.make_data();
+    let q = HANDOVER_QUAT;
+    let inv = [q[0], -q[1], -q[2], -q[3]];
+    let up = rotate(inv, [0.0, 0.0, 1.0]);
+    for (i, eq) in h.human_holds.iter().enumerate() {
+        let edge = h.cubes[i].edge;
+        let mid = hand.tip_midpoint(&mut data, edge);
+        let expected: Vec<f64> = (0..3).map(|k| mid[k] - 0.35 * edge * up[k]).collect();
+        let rel = &m.eq_data()[*eq][3..6];
+        let err: f64 = (0..3)
+            .map(|k| (rel[k] - expected[k]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        assert!(
+            err < 1e-3,
+            "cube {i}: relpose {rel:?} is {err} m from the kinematics' {expected:?}"
+        );
+    }
+}
