@@ -18,7 +18,6 @@
 <mujoco model="hrigym_scene">
   <compiler angle="radian" autolimits="true"/>
   <option timestep="0.002" integrator="implicitfast" cone="elliptic" impratio="10"/>
-  <size memory="20M"/>
 
   <visual>
     <global offwidth="1920" offheight="1080" azimuth="150" elevation="-25"/>
@@ -255,14 +254,13 @@
           relpose="0.15892 0.05692 -0.03277 0.9171 0 0 -0.3987" solref="0.02 1"/>
     <!-- Grasp assist of the robot (handover tasks): when thumb and two fingertips touch a cube the
          task activates this weld, holding the cube over the palm (cube centre 5 cm off the palm face
-         10 cm along the fingers, between the index and middle fingers, so the ring finger stays clear
-         of the giver's hand; the palm frame is the last link's, 14 cm out). -->
+         and 10 cm along the fingers; the palm frame is the last link's, 14 cm out). -->
     <weld name="robot_holds_cube_small" body1="arm/link7" body2="cube_small" active="false"
-          relpose="0.05 0.022 0.24 1 0 0 0" solref="0.02 1"/>
+          relpose="0.05 0 0.24 1 0 0 0" solref="0.02 1"/>
     <weld name="robot_holds_cube_medium" body1="arm/link7" body2="cube_medium" active="false"
-          relpose="0.05 0.022 0.24 1 0 0 0" solref="0.02 1"/>
+          relpose="0.05 0 0.24 1 0 0 0" solref="0.02 1"/>
     <weld name="robot_holds_cube_large" body1="arm/link7" body2="cube_large" active="false"
-          relpose="0.05 0.022 0.24 1 0 0 0" solref="0.02 1"/>
+          relpose="0.05 0 0.24 1 0 0 0" solref="0.02 1"/>
   </equality>
 
   <actuator>

@@ -50,6 +50,8 @@ pub enum BenchKind {
     Human,
     /// Prediction baselines: particle filter (3000 particles) per trajectory, update latency of all.
     Predictors,
+    /// Env step time against frame_skip raw physics steps; VecEnv throughput at 1 and 2 threads.
+    Env,
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -239,6 +241,105 @@ fn bench_predictors(args: &BenchArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// `bench env`: the share of an env step spent in physics, and VecEnv throughput.
+fn bench_env(args: &BenchArgs) -> anyhow::Result<()> {
+    use hrigym_sim::env::{Env, EnvConfig};
+    use hrigym_sim::task::handover::HandoverConfig;
+    use hrigym_sim::vec_env::VecEnv;
+    let model = Arc::new(load_model(&args.scene)?);
+    let handles = Arc::new(SceneHandles::resolve(&model)?);
+    let cfg = EnvConfig::default();
+    let steps = args.steps.unwrap_or(400);
+    let task = "handover-h2r";
+    let zero = vec![0.0; 7];
+    // Raw physics: the same model and state, frame_skip mj_steps per env step.
+    let mut raw_s = Vec::new();
+    let mut env_s = Vec::new();
+    for r in 0..args.repeats {
+        let mut env = Env::new(
+            model.clone(),
+            handles.clone(),
+            task,
+            HandoverConfig::default(),
+            cfg.clone(),
+        )?;
+        env.reset(Some(r as u64))?;
+        let t0 = Instant::now();
+        let mut n = 0;
+        while n < steps {
+            let s = env.step(&zero)?;
+            n += 1;
+            if s.terminated || s.truncated {
+                env.reset(None)?;
+            }
+        }
+        env_s.push(t0.elapsed().as_secs_f64() / steps as f64);
+        env.reset(Some(r as u64))?;
+        let world = env.world_mut();
+        let t0 = Instant::now();
+        for _ in 0..steps * cfg.frame_skip {
+            world.data_mut().step();
+        }
+        raw_s.push(t0.elapsed().as_secs_f64() / steps as f64);
+    }
+    let (env_t, raw_t) = (median(env_s), median(raw_s));
+    // VecEnv throughput.
+    let n_envs = 8;
+    let single = 1.0 / env_t;
+    let mut vec_rates = Vec::new();
+    for threads in [1usize, 2] {
+        let mut v = VecEnv::new(
+            model.clone(),
+            handles.clone(),
+            task,
+            &HandoverConfig::default(),
+            &cfg,
+            n_envs,
+            threads,
+        )?;
+        v.reset(0)?;
+        let actions = vec![0.0; 7 * n_envs];
+        let batches = (steps / n_envs).max(10);
+        let t0 = Instant::now();
+        for _ in 0..batches {
+            v.step(&actions)?;
+        }
+        vec_rates.push((
+            threads,
+            (batches * n_envs) as f64 / t0.elapsed().as_secs_f64(),
+        ));
+    }
+    let share = raw_t / env_t;
+    if args.json {
+        println!(
+            "{}",
+            serde_json::json!({"bench": "env", "task": task, "frame_skip": cfg.frame_skip, "env_step_s": env_t, "raw_physics_s": raw_t,
+                "physics_share": share, "single_env_steps_per_s": single,
+                "vec_env": vec_rates.iter().map(|(t, r)| serde_json::json!({"threads": t, "envs": n_envs, "env_steps_per_s": r, "ratio_to_single": r / single})).collect::<Vec<_>>()})
+        );
+    } else {
+        println!(
+            "bench env ({task}, frame_skip {}, {} repeats x {steps} steps, medians)",
+            cfg.frame_skip, args.repeats
+        );
+        println!("  env step       {:>9.1} us", env_t * 1e6);
+        println!(
+            "  raw physics    {:>9.1} us  ({} mj_step on the same model)",
+            raw_t * 1e6,
+            cfg.frame_skip
+        );
+        println!("  physics share  {:>9.1} %", 100.0 * share);
+        println!("  single env     {single:>9.0} env-steps/s");
+        for (t, r) in &vec_rates {
+            println!(
+                "  VecEnv x{n_envs}, {t} thread(s): {r:>7.0} env-steps/s ({:.2}x single)",
+                r / single
+            );
+        }
+    }
+    Ok(())
+}
+
 fn rayon_threads() -> usize {
     std::thread::available_parallelism()
         .map(|n| n.get())
@@ -251,6 +352,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     match args.what {
         BenchKind::Human => return bench_human(args),
         BenchKind::Predictors => return bench_predictors(args),
+        BenchKind::Env => return bench_env(args),
         BenchKind::Physics | BenchKind::Render => {}
     }
     let python = args
@@ -304,7 +406,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             }
             ("render", "frames/s", steps, rates)
         }
-        BenchKind::Human | BenchKind::Predictors => return Ok(()),
+        BenchKind::Human | BenchKind::Predictors | BenchKind::Env => return Ok(()),
     };
     let rust = median(rust_rates.clone());
     let py = python_baseline(&python, tmp.path(), label, steps, args.repeats)?;

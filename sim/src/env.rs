@@ -2,8 +2,8 @@
 //!
 //! Contract (Gymnasium semantics): [`Env::reset`] with a seed reseeds the episode generator
 //! (without one it continues the previous stream) and returns the first observation;
-//! [`Env::step`] validates the action, applies it, runs `frame_skip` physics steps (the task's
-//! substep before each), and returns the observation (a fresh vector, never an alias of internal
+//! [`Env::step`] validates the action, applies it, lets the task prepare the step, runs
+//! `frame_skip` physics steps (the task's substep before each), and returns the observation (a fresh vector, never an alias of internal
 //! state), reward, `terminated` (success or failure), `truncated` (time limit or divergence) and
 //! info with the metrics and the failure reason. Stepping before the first reset or after the end
 //! of an episode is an error. A diverging simulation ends the episode as truncated with the
@@ -209,8 +209,16 @@ impl Env {
             State::Running => {}
         }
         self.task.action_mode().apply(&mut self.world, action)?;
-        let mut diverged = None;
-        for _ in 0..self.cfg.frame_skip {
+        let mut diverged = self
+            .task
+            .prepare(&mut self.world)
+            .err()
+            .map(|e| e.to_string());
+        for _ in 0..if diverged.is_some() {
+            0
+        } else {
+            self.cfg.frame_skip
+        } {
             if let Err(e) = self
                 .task
                 .substep(&mut self.world)

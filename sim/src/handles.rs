@@ -222,6 +222,10 @@ pub struct SceneHandles {
     pub human: HumanHandles,
     /// Every robot geom (arm and hand).
     pub robot_geoms: Vec<usize>,
+    /// Per geom id: is it a robot geom (the same set as `robot_geoms`, for O(1) tests).
+    pub is_robot: Vec<bool>,
+    /// Per geom id: is it a human geom.
+    pub is_human: Vec<bool>,
     /// Geoms of each robot finger's distal and medial links: index, middle, ring, thumb.
     pub finger_geoms: [Vec<usize>; 4],
     /// Equality ids of the human's cube holds.
@@ -288,6 +292,14 @@ fn subtree_geoms(model: &MjModel, root: usize) -> Vec<usize> {
         .filter(|(_, b)| in_subtree(**b as usize))
         .map(|(g, _)| g)
         .collect()
+}
+
+fn mask(model: &MjModel, geoms: &[usize]) -> Vec<bool> {
+    let mut m = vec![false; model.ffi().ngeom as usize];
+    for &g in geoms {
+        m[g] = true;
+    }
+    m
 }
 
 impl SceneHandles {
@@ -422,6 +434,8 @@ impl SceneHandles {
             "arm/link7",
             "arm handles",
         )?;
+        let robot_geoms = subtree_geoms(model, arm_base);
+        let human_geoms = subtree_geoms(model, root_body);
         Ok(Self {
             arm: arm.try_into().expect("7 arm joints"),
             flange_site: site(FLANGE_SITE, "arm handles")?,
@@ -436,9 +450,11 @@ impl SceneHandles {
                 root_dof: model.jnt_dofadr()[root_joint as usize] as usize,
                 finger_actuators,
                 keypoints,
-                geoms: subtree_geoms(model, root_body),
+                geoms: human_geoms.clone(),
             },
-            robot_geoms: subtree_geoms(model, arm_base),
+            is_robot: mask(model, &robot_geoms),
+            is_human: mask(model, &human_geoms),
+            robot_geoms,
             finger_geoms,
             human_holds,
             robot_holds,

@@ -298,6 +298,26 @@ impl World {
         self.data.eq_active().get(eq).copied().unwrap_or(false)
     }
 
+    /// Geom pairs of the current contacts (no forces computed: cheap).
+    pub fn contact_pairs(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
+        self.data
+            .contact()
+            .iter()
+            .map(|c| (c.geom[0] as usize, c.geom[1] as usize))
+    }
+
+    /// Largest normal force (N) among the contacts whose geom pair satisfies `keep` (0 if none);
+    /// forces are computed only for those contacts.
+    pub fn max_contact_force_where(&self, keep: impl Fn(usize, usize) -> bool) -> f64 {
+        self.data
+            .contact()
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| keep(c.geom[0] as usize, c.geom[1] as usize))
+            .map(|(i, _)| self.data.contact_force(i)[0].abs())
+            .fold(0.0, f64::max)
+    }
+
     /// Contacts as (geom a, geom b, normal force in N).
     pub fn contacts(&self) -> Vec<(usize, usize, f64)> {
         (0..self.data.contact().len())

@@ -306,7 +306,7 @@ impl Handover {
         let h = world.handles();
         let cube = h.cubes[self.cube].geom;
         let mut touched = [false; 4];
-        for (a, b, _) in world.contacts() {
+        for (a, b) in world.contact_pairs() {
             let other = if a == cube {
                 b
             } else if b == cube {
@@ -490,10 +490,14 @@ impl Task for Handover {
         Ok(())
     }
 
+    fn prepare(&mut self, world: &mut World) -> SimResult<()> {
+        let t = world.time();
+        self.place_human(world, t).map(|_| ())
+    }
+
     fn substep(&mut self, world: &mut World) -> SimResult<()> {
         let t = world.time();
         let dt = world.timestep();
-        self.place_human(world, t)?;
         let h = world.handles().clone();
         match self.dir {
             Direction::HumanToRobot => {
@@ -619,15 +623,9 @@ impl Task for Handover {
         let robot_holds = self.robot_holds(world);
         let cube = self.cube_pos(world);
         let edge = h.cubes[self.cube].edge;
-        let max_force = world
-            .contacts()
-            .into_iter()
-            .filter(|(a, b, _)| {
-                (h.robot_geoms.contains(a) && h.human.geoms.contains(b))
-                    || (h.robot_geoms.contains(b) && h.human.geoms.contains(a))
-            })
-            .map(|c| c.2)
-            .fold(0.0, f64::max);
+        let max_force = world.max_contact_force_where(|a, b| {
+            (h.is_robot[a] && h.is_human[b]) || (h.is_robot[b] && h.is_human[a])
+        });
         let mut failure = None;
         if max_force > self.cfg.contact_force_limit {
             failure = Some(Failure::HumanContact);
@@ -647,10 +645,9 @@ impl Task for Handover {
                         && dist3(self.hold_point(world), cube) > self.cfg.clear_distance
                 }
                 Direction::RobotToHuman => {
-                    let touching = world.contacts().iter().any(|(a, b, _)| {
+                    let touching = world.contact_pairs().any(|(a, b)| {
                         let c = h.cubes[self.cube].geom;
-                        (*a == c && h.robot_geoms.contains(b))
-                            || (*b == c && h.robot_geoms.contains(a))
+                        (a == c && h.is_robot[b]) || (b == c && h.is_robot[a])
                     });
                     self.timer = if human_holds && !robot_holds && !touching {
                         self.timer + step_dt

@@ -1,8 +1,9 @@
 //! Tasks: reset, observation, reward, termination and metrics of one HRI task; no physics code.
 //!
 //! Contract: a [`Task`] runs inside an [`crate::env::Env`], which owns the world, the frame skip,
-//! the time limit and the seeding. Before every physics substep the env calls
-//! [`Task::substep`] (the human's playback and the task's event logic); after the frame skip it
+//! the time limit and the seeding. Once per step the env calls [`Task::prepare`] (the human's
+//! playback), before every physics substep [`Task::substep`] (the task's event logic); after the
+//! frame skip it
 //! calls [`Task::observe`] and [`Task::evaluate`]. Observations have a fixed length
 //! ([`Task::observation_len`]); ground truth that a real robot would not see is appended only
 //! when the task's config says `privileged = true`.
@@ -82,7 +83,10 @@ pub trait Task: Send + std::fmt::Debug {
     fn observation_len(&self) -> usize;
     /// Starts an episode.
     fn reset(&mut self, world: &mut World, rng: &mut ChaCha8Rng) -> SimResult<()>;
-    /// Called before every physics substep.
+    /// Called once per environment step, before its physics substeps (the human's playback:
+    /// targets are held for the step, 50 Hz by default).
+    fn prepare(&mut self, world: &mut World) -> SimResult<()>;
+    /// Called before every physics substep (event logic: grasps and releases).
     fn substep(&mut self, world: &mut World) -> SimResult<()>;
     /// Writes the observation (clears `out` first).
     fn observe(&mut self, world: &World, rng: &mut ChaCha8Rng, out: &mut Vec<f64>);
