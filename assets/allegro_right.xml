@@ -5,7 +5,8 @@
   tip 42.3 mm beyond, fingers 43.5 mm apart and splayed by 5 degrees. Joint names, axes, ranges and the
   palm frame follow the reference model, so the two compare one to one (tests/fk_reference.rs).
   Collision geometry: boxes for the palm and the phalanges (19.6 x 27.5 mm cross-section), capsules for
-  the fingertip pads. Position servos kp 10 on every joint, joint damping 1, gravity compensation (as the
+  the fingertip pads. Position servos kp 10 on every joint, limited to the real hand's 0.7 N m joint
+  torque, joint damping 1, gravity compensation (as the
   hand's own controller does). Masses from the published link masses (0.94 kg in all).
   Sites: ff_tip, mf_tip, rf_tip, th_tip (fingertip points on each tip's axis) and palm (palm frame).
 -->
@@ -16,7 +17,7 @@
   <default>
     <default class="ah">
       <joint axis="0 1 0" damping="1" armature="0.001" frictionloss="0.01"/>
-      <position kp="10"/>
+      <position kp="10" forcerange="-0.7 0.7"/>
       <geom type="box" rgba="0.15 0.15 0.17 1" friction="1.0 0.01 0.001" condim="4"/>
       <site size="0.004" rgba="1 0.2 0.2 1" group="4"/>
       <default class="ah_tip">

@@ -196,6 +196,12 @@ pub const HUMAN_HOLDS: [&str; 3] = [
     "human_holds_cube_medium",
     "human_holds_cube_large",
 ];
+/// Welds with which the robot presents each cube out on its fingers (robot-to-human handover).
+pub const ROBOT_PRESENTS: [&str; 3] = [
+    "robot_presents_cube_small",
+    "robot_presents_cube_medium",
+    "robot_presents_cube_large",
+];
 /// Grasp-assist welds of the robot for each cube (handover tasks).
 pub const ROBOT_HOLDS: [&str; 3] = [
     "robot_holds_cube_small",
@@ -230,8 +236,10 @@ pub struct SceneHandles {
     pub finger_geoms: [Vec<usize>; 4],
     /// Equality ids of the human's cube holds.
     pub human_holds: [usize; 3],
-    /// Equality ids of the robot's grasp-assist welds.
+    /// Equality ids of the robot's grasp-assist welds (taking a cube).
     pub robot_holds: [usize; 3],
+    /// Equality ids of the robot's presenting welds (giving a cube).
+    pub robot_presents: [usize; 3],
     /// Body id of the arm's last link (the grasp-assist welds' frame).
     pub link7: usize,
 }
@@ -427,6 +435,11 @@ impl SceneHandles {
             eq(ROBOT_HOLDS[1])?,
             eq(ROBOT_HOLDS[2])?,
         ];
+        let robot_presents = [
+            eq(ROBOT_PRESENTS[0])?,
+            eq(ROBOT_PRESENTS[1])?,
+            eq(ROBOT_PRESENTS[2])?,
+        ];
         let link7 = find(
             model,
             MjtObjBase::mjOBJ_BODY,
@@ -458,6 +471,7 @@ impl SceneHandles {
             finger_geoms,
             human_holds,
             robot_holds,
+            robot_presents,
             link7,
         })
     }

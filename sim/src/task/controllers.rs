@@ -6,7 +6,6 @@
 //! or releases. Both take the cube from below: palm up, fingers toward the human.
 
 use super::action::{PALM_UP, orientation_error};
-use super::handover::robot_grip_point;
 use super::{Privileged, Task};
 use crate::error::{SimError, SimResult};
 use crate::human::profile::dist3;
@@ -107,7 +106,7 @@ impl Controller for HandoverController {
     }
 
     fn act(&mut self, world: &World, p: &Privileged, out: &mut [f64]) {
-        let grip = robot_grip_point(world);
+        let grip = p.grip_point;
         let (target, close) = match (self.dir, self.kind) {
             (Direction::HumanToRobot, kind) => {
                 if p.robot_holds {
@@ -122,7 +121,7 @@ impl Controller for HandoverController {
                     // Wait 8 cm below the cube until the human has (nearly) arrived, then rise
                     // under it and close.
                     let arrived = kind == Kind::Reactive || p.phase > 0.85;
-                    let near = dist3(grip, p.hold_point) < 0.015;
+                    let near = dist3(grip, p.hold_point) < 0.025;
                     let standoff = if arrived { 0.0 } else { 0.08 };
                     (
                         [goal[0], goal[1], goal[2] - standoff],

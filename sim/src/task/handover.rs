@@ -227,10 +227,10 @@ fn mat_to_quat(m: [f64; 9]) -> [f64; 4] {
     }
 }
 
-/// Where the robot's grasp assist holds a cube now (the weld's carried point).
-pub fn robot_grip_point(world: &World) -> [f64; 3] {
+/// Where the robot's weld `eq` (a grasp-assist or presenting weld) holds a cube now.
+pub fn robot_grip_point(world: &World, eq: usize) -> [f64; 3] {
     let h = world.handles();
-    let (rel, _) = weld_relpose(world, h.robot_holds[0]);
+    let (rel, _) = weld_relpose(world, eq);
     let pos = world.data().xpos()[h.link7];
     let quat = world.data().xquat()[h.link7];
     carry(pos, quat, rel)
@@ -297,8 +297,22 @@ impl Handover {
         world.equality_active(world.handles().human_holds[self.cube])
     }
 
+    /// The robot's weld of this task: taking (h2r) or presenting (r2h) the cube in play.
+    fn robot_weld(&self, world: &World) -> usize {
+        let h = world.handles();
+        match self.dir {
+            Direction::HumanToRobot => h.robot_holds[self.cube],
+            Direction::RobotToHuman => h.robot_presents[self.cube],
+        }
+    }
+
+    /// Where the robot holds (or would hold) the cube now.
+    fn grip_point(&self, world: &World) -> [f64; 3] {
+        robot_grip_point(world, self.robot_weld(world))
+    }
+
     fn robot_holds(&self, world: &World) -> bool {
-        world.equality_active(world.handles().robot_holds[self.cube])
+        world.equality_active(self.robot_weld(world))
     }
 
     /// Thumb and at least two other fingers touch the cube.
@@ -392,6 +406,7 @@ impl Task for Handover {
             .human_holds
             .iter()
             .chain(&world.handles().robot_holds.clone())
+            .chain(&world.handles().robot_presents.clone())
             .copied()
             .collect::<Vec<_>>()
         {
@@ -465,14 +480,14 @@ impl Task for Handover {
             Direction::HumanToRobot => (carry(s.wrist, s.quat, rel), quat_mul(s.quat, rel_q)),
             Direction::RobotToHuman => {
                 let link7 = world.handles().link7;
-                (robot_grip_point(world), world.data().xquat()[link7])
+                (self.grip_point(world), world.data().xquat()[link7])
             }
         };
         world.set_cube_pose(self.cube, &pos, &quat)?;
         self.park_other_cubes(world)?;
         let eq = match self.dir {
             Direction::HumanToRobot => world.handles().human_holds[self.cube],
-            Direction::RobotToHuman => world.handles().robot_holds[self.cube],
+            Direction::RobotToHuman => world.handles().robot_presents[self.cube],
         };
         world.set_equality(eq, true);
         world.forward();
@@ -508,7 +523,7 @@ impl Task for Handover {
                         0.0
                     };
                     if self.timer >= self.cfg.release_hold_time {
-                        world.set_equality(h.robot_holds[self.cube], true);
+                        world.set_equality(self.robot_weld(world), true);
                         world.set_equality(h.human_holds[self.cube], false);
                         if let Some(HumanMotion::Carry(m)) = &mut self.motion {
                             m.release_at(t);
@@ -529,7 +544,7 @@ impl Task for Handover {
                     world.set_equality(h.human_holds[self.cube], true);
                 }
                 if self.robot_holds(world) && hand_closure(world) < 0.35 {
-                    world.set_equality(h.robot_holds[self.cube], false);
+                    world.set_equality(self.robot_weld(world), false);
                 }
             }
         }
@@ -633,7 +648,7 @@ impl Task for Handover {
             failure = Some(Failure::Drop);
         }
         let (target, receiver_holds) = match self.dir {
-            Direction::HumanToRobot => (robot_grip_point(world), robot_holds),
+            Direction::HumanToRobot => (self.grip_point(world), robot_holds),
             Direction::RobotToHuman => (self.hold_point(world), human_holds),
         };
         let d = dist3(target, cube);
@@ -689,6 +704,7 @@ impl Task for Handover {
             cube: self.cube,
             human_holds: self.human_holds(world),
             robot_holds: self.robot_holds(world),
+            grip_point: self.grip_point(world),
         }
     }
 

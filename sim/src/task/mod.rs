@@ -73,6 +73,8 @@ pub struct Privileged {
     pub human_holds: bool,
     /// The robot holds the cube.
     pub robot_holds: bool,
+    /// Where the robot holds (or would hold) the cube now.
+    pub grip_point: [f64; 3],
 }
 
 /// One HRI task.
