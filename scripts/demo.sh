@@ -17,6 +17,8 @@ $BIN eval-predictors --task walk --dataset out/walk_raw --out out/predict_walk
 $BIN render --scene assets/scene.xml --camera front --seconds 3 --fps 30 --width 640 --height 480 \
   --out out/scene.mp4
 $BIN render --motion grasp --cube 2 --goal 1 --camera sensor --seconds 2 --out out/grasp_episode.mp4
+$BIN eval-controllers --task handover-r2h --episodes 20 --seed 0 > out/controllers_r2h.md
+$BIN render --task handover-r2h --controller oracle --seed 3 --camera side --out out/handover_episode.mp4
 {
   echo "# hrigym demo report"
   echo
@@ -24,13 +26,18 @@ $BIN render --motion grasp --cube 2 --goal 1 --camera sensor --seconds 2 --out o
   echo "- preprocessed MDP arrays: out/grasp_mdp (summary.json below)"
   echo "- walking dataset: out/walk_raw ($(($(wc -l < out/walk_raw/manifest.csv) - 1)) paths)"
   echo "- predictor reports (the ANN phase detector is trained here): out/predict_reach/report.md, out/predict_walk/report.md"
-  echo "- videos: out/scene.mp4 (showcase), out/grasp_episode.mp4 (synthetic reach-to-grasp, sensor camera)"
+  echo "- videos: out/scene.mp4 (showcase), out/grasp_episode.mp4 (synthetic reach-to-grasp, sensor camera),"
+  echo "  out/handover_episode.mp4 (robot-to-human handover, oracle controller)"
   echo
   echo '```json'
   cat out/grasp_mdp/summary.json
   echo '```'
   echo
   sed -n '/## Accuracy/,/## Sensitivity/p' out/predict_reach/report.md
+  echo
+  echo "## Scripted handover controllers (20 episodes)"
+  echo
+  cat out/controllers_r2h.md
 } > out/report.md
 echo "demo report: $(pwd)/out/report.md"
-echo "demo videos: $(pwd)/out/scene.mp4 $(pwd)/out/grasp_episode.mp4"
+echo "demo videos: $(pwd)/out/scene.mp4 $(pwd)/out/grasp_episode.mp4 $(pwd)/out/handover_episode.mp4"
