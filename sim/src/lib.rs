@@ -11,6 +11,7 @@ pub mod env;
 pub mod error;
 pub mod handles;
 pub mod human;
+pub mod publish;
 pub mod render;
 pub mod scene;
 pub mod showcase;

@@ -12,7 +12,7 @@ use mujoco_rs::prelude::*;
 
 use crate::divergence::{DivergenceGuard, DivergenceLimits};
 use crate::error::{SimError, SimResult};
-use crate::handles::SceneHandles;
+use crate::handles::{SceneHandles, ServoJoint};
 use crate::scene::load_model;
 
 /// A simulated hrigym scene.
@@ -161,26 +161,31 @@ impl World {
         self.handles.hand.map(|j| q[j.qpos])
     }
 
-    /// Sets the arm's joint-position targets (7 values, rad).
-    pub fn set_arm_targets(&mut self, targets: &[f64]) -> SimResult<()> {
-        check_vector("arm targets", targets, 7)?;
-        let arm = self.handles.arm;
+    /// Writes validated servo targets of `joints` into `ctrl`.
+    fn set_targets(
+        &mut self,
+        what: &'static str,
+        joints: &[ServoJoint],
+        targets: &[f64],
+    ) -> SimResult<()> {
+        check_vector(what, targets, joints.len())?;
         let ctrl = self.data.ctrl_mut();
-        for (j, t) in arm.iter().zip(targets) {
+        for (j, t) in joints.iter().zip(targets) {
             ctrl[j.actuator] = *t;
         }
         Ok(())
     }
 
+    /// Sets the arm's joint-position targets (7 values, rad).
+    pub fn set_arm_targets(&mut self, targets: &[f64]) -> SimResult<()> {
+        let arm = self.handles.arm;
+        self.set_targets("arm targets", &arm, targets)
+    }
+
     /// Sets the hand's joint-position targets (16 values, rad).
     pub fn set_hand_targets(&mut self, targets: &[f64]) -> SimResult<()> {
-        check_vector("hand targets", targets, 16)?;
         let hand = self.handles.hand;
-        let ctrl = self.data.ctrl_mut();
-        for (j, t) in hand.iter().zip(targets) {
-            ctrl[j.actuator] = *t;
-        }
-        Ok(())
+        self.set_targets("hand targets", &hand, targets)
     }
 
     /// Directly sets arm and hand joint angles (for kinematic tests and resets); call

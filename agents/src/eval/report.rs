@@ -19,30 +19,18 @@ pub fn write_report(
     config_toml: &str,
     notes: &str,
 ) -> Result<(), DataError> {
-    if out.exists()
-        && fs::read_dir(out)
-            .map(|mut d| d.next().is_some())
-            .unwrap_or(true)
-    {
-        return Err(DataError::path(
-            out,
-            "exists and is not empty; choose a new folder",
-        ));
-    }
-    let parent = out
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    fs::create_dir_all(parent).map_err(|e| DataError::path(parent, e))?;
-    let tmp = parent.join(format!(
-        ".{}.partial-{}",
-        out.file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default(),
-        std::process::id()
-    ));
-    let _ = fs::remove_dir_all(&tmp);
-    fs::create_dir_all(&tmp).map_err(|e| DataError::path(&tmp, e))?;
+    hrigym_sim::publish::publish_dir(out, DataError::path, |tmp| {
+        fill(tmp, title, reports, config_toml, notes)
+    })
+}
+
+fn fill(
+    tmp: &Path,
+    title: &str,
+    reports: &[MethodReport],
+    config_toml: &str,
+    notes: &str,
+) -> Result<(), DataError> {
     let w = |name: &str, text: &str| {
         fs::write(tmp.join(name), text).map_err(|e| DataError::path(&tmp.join(name), e))
     };
@@ -128,9 +116,5 @@ pub fn write_report(
     w("confusion.csv", &confusion)?;
     w("config.toml", config_toml)?;
     super::plots::accuracy_plot(&tmp.join("accuracy.png"), title, reports)?;
-    super::plots::latency_plot(&tmp.join("latency.png"), reports)?;
-    if out.exists() {
-        fs::remove_dir(out).map_err(|e| DataError::path(out, e))?;
-    }
-    fs::rename(&tmp, out).map_err(|e| DataError::path(out, e))
+    super::plots::latency_plot(&tmp.join("latency.png"), reports)
 }

@@ -16,7 +16,7 @@ pub mod mdp;
 
 use std::collections::BTreeMap;
 use std::fs;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use ndarray::{Array1, Array2};
 use ndarray_npy::NpzWriter;
@@ -373,35 +373,9 @@ pub fn preprocess_dir(
     if trajs.is_empty() {
         return Err(DataError::path(dir, "no trajectory has a usable aperture"));
     }
-    let parent: PathBuf = out
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .map(Path::to_path_buf)
-        .unwrap_or_else(|| ".".into());
-    fs::create_dir_all(&parent).map_err(|e| DataError::path(&parent, e))?;
-    let tmp = parent.join(format!(
-        ".{}.partial-{}",
-        out.file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default(),
-        std::process::id()
-    ));
-    let _ = fs::remove_dir_all(&tmp);
-    fs::create_dir_all(&tmp).map_err(|e| DataError::path(&tmp, e))?;
-    let result = write_all(&tmp, &trajs, &dropped, &sizes, cfg);
-    match result {
-        Ok(summary) => {
-            if out.exists() {
-                fs::remove_dir(out).map_err(|e| DataError::path(out, e))?;
-            }
-            fs::rename(&tmp, out).map_err(|e| DataError::path(out, e))?;
-            Ok(summary)
-        }
-        Err(e) => {
-            let _ = fs::remove_dir_all(&tmp);
-            Err(e)
-        }
-    }
+    hrigym_sim::publish::publish_dir(out, DataError::path, |tmp| {
+        write_all(tmp, &trajs, &dropped, &sizes, cfg)
+    })
 }
 
 fn write_all(

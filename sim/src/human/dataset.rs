@@ -273,51 +273,20 @@ fn validate(cfg: &DatasetConfig) -> SimResult<()> {
 /// Generates a dataset into `out`; see the module docs.
 pub fn generate(cfg: &DatasetConfig, out: &Path) -> SimResult<DatasetSummary> {
     validate(cfg)?;
-    if out.exists()
-        && fs::read_dir(out)
-            .map(|mut d| d.next().is_some())
-            .unwrap_or(true)
-    {
-        return Err(io_err(out, "exists and is not empty; choose a new folder"));
-    }
-    let parent = out
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    fs::create_dir_all(parent).map_err(|e| io_err(parent, e))?;
-    let name = out
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "data".into());
-    let tmp = parent.join(format!(".{name}.partial-{}", std::process::id()));
-    let _ = fs::remove_dir_all(&tmp);
-    fs::create_dir_all(&tmp).map_err(|e| io_err(&tmp, e))?;
-    let result = match cfg.kind {
-        DatasetKind::Walk => generate_walk(cfg, &tmp),
-        DatasetKind::Grasp | DatasetKind::Handover => generate_hand(cfg, &tmp),
-    }
-    .and_then(|(movements, frames)| {
-        let toml = toml::to_string_pretty(cfg).map_err(|e| io_err(&tmp, e))?;
-        fs::write(tmp.join("config.toml"), toml).map_err(|e| io_err(&tmp, e))?;
-        Ok((movements, frames))
-    });
-    match result {
-        Ok((movements, frames)) => {
-            if out.exists() {
-                fs::remove_dir(out).map_err(|e| io_err(out, e))?;
-            }
-            fs::rename(&tmp, out).map_err(|e| io_err(out, e))?;
-            Ok(DatasetSummary {
-                dir: out.to_path_buf(),
-                movements,
-                frames,
-            })
-        }
-        Err(e) => {
-            let _ = fs::remove_dir_all(&tmp);
-            Err(e)
-        }
-    }
+    let (movements, frames) = crate::publish::publish_dir(out, io_err, |tmp| {
+        let counts = match cfg.kind {
+            DatasetKind::Walk => generate_walk(cfg, tmp),
+            DatasetKind::Grasp | DatasetKind::Handover => generate_hand(cfg, tmp),
+        }?;
+        let toml = toml::to_string_pretty(cfg).map_err(|e| io_err(tmp, e))?;
+        fs::write(tmp.join("config.toml"), toml).map_err(|e| io_err(tmp, e))?;
+        Ok(counts)
+    })?;
+    Ok(DatasetSummary {
+        dir: out.to_path_buf(),
+        movements,
+        frames,
+    })
 }
 
 fn generate_hand(cfg: &DatasetConfig, dir: &Path) -> SimResult<(usize, usize)> {

@@ -424,21 +424,12 @@ impl Task for Handover {
         let (rel, rel_q) = self.human_rel(world);
         let mut arm = ARM_HOME;
         arm[0] += 0.1 * Normal::new(0.0, 1.0).expect("finite").sample(rng);
-        match self.dir {
+        let hand = match self.dir {
             Direction::HumanToRobot => {
                 let m = HandoverMotion::new(&participant, &layout, g, edge, onset, rng);
                 self.handover_point = carry(layout.goals[g], layout.quat, rel);
                 self.motion = Some(HumanMotion::Carry(m));
-                world.set_robot_qpos(&arm, &super::action::HAND_OPEN)?;
-                let start = [
-                    -0.3 + 0.03 * Normal::new(0.0, 1.0).expect("finite").sample(rng),
-                    0.0,
-                    0.95,
-                ];
-                solve_palm_pose(world, start, &PALM_UP, 60)?;
-                let q = world.arm_qpos();
-                world.set_arm_targets(&q)?;
-                world.set_hand_targets(&super::action::HAND_OPEN)?;
+                super::action::HAND_OPEN
             }
             Direction::RobotToHuman => {
                 let wrist_goal = layout.goals[g];
@@ -456,19 +447,21 @@ impl Task for Handover {
                 );
                 self.handover_point = carry(wrist_goal, layout.quat, rel);
                 self.motion = Some(HumanMotion::Reach(m));
-                // Hold the cube on the upturned palm in front of the robot, hand closed on it.
-                world.set_robot_qpos(&arm, &super::action::HAND_CLOSED)?;
-                let start = [
-                    -0.3 + 0.03 * Normal::new(0.0, 1.0).expect("finite").sample(rng),
-                    0.0,
-                    0.95,
-                ];
-                solve_palm_pose(world, start, &PALM_UP, 60)?;
-                let q = world.arm_qpos();
-                world.set_arm_targets(&q)?;
-                world.set_hand_targets(&super::action::HAND_CLOSED)?;
+                // The cube will sit on the upturned fingers, the hand closed on it.
+                super::action::HAND_CLOSED
             }
-        }
+        };
+        // The robot starts palm up in front of its base.
+        world.set_robot_qpos(&arm, &hand)?;
+        let start = [
+            -0.3 + 0.03 * Normal::new(0.0, 1.0).expect("finite").sample(rng),
+            0.0,
+            0.95,
+        ];
+        solve_palm_pose(world, start, &PALM_UP, 60)?;
+        let q = world.arm_qpos();
+        world.set_arm_targets(&q)?;
+        world.set_hand_targets(&hand)?;
         // Place the human exactly at its start (root and fingers), then the cube.
         let s = self.motion.as_ref().expect("set above").at(0.0);
         let posture = self.posture(s.aperture);
