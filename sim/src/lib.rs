@@ -3,8 +3,9 @@
 //! Layers (after dm_control): [`scene`] composes and compiles MJCF; [`world`] owns one model and
 //! data with typed [`handles`] resolved once; [`divergence`] turns instability into error values;
 //! [`render`] and [`video`] make headless images and MP4s; [`human`] is the synthetic human;
-//! [`task`] holds the HRI tasks, [`env`] runs one in a world and [`vec_env`] a batch on threads. Higher layers (the synthetic human, the
-//! tasks, the environments) build on [`World`] and never look names up per step.
+//! [`task`] holds the HRI tasks, [`env`](mod@env) runs one in a world and [`vec_env`] a batch on
+//! threads; [`publish`] writes output folders atomically. Higher layers build on [`World`] and
+//! never look names up per step.
 
 pub mod divergence;
 pub mod env;

@@ -69,7 +69,7 @@ pub struct AtFraction {
     pub brier: f64,
     /// Forecast RMSE at the horizon (m) over trials where the horizon stays inside the trial.
     pub rmse: f64,
-    /// confusion[true][predicted], last column: no prediction.
+    /// `confusion[true][predicted]`, last column: no prediction.
     pub confusion: Vec<Vec<usize>>,
 }
 

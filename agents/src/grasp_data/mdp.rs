@@ -1,7 +1,7 @@
 //! The grasp MDP of seed 001, section 4.3.
 //!
 //! Contract: a state is a sliding window of `window` (5) consecutive frames of the features,
-//! oldest first; the action at frame t is f[t+1] - f[t]; pairs exist for t = window-1 .. n-2. The
+//! oldest first; the action at frame t is `f[t+1] - f[t]`; pairs exist for t = window-1 .. n-2. The
 //! initial states are the states at 0, 20, 40, 60 and 80 % of each trajectory's pairs (index
 //! floor(p * pairs)).
 
