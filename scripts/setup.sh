@@ -4,7 +4,8 @@
 #
 #   vendor/mujoco/lib/libmujoco.so.3.17.0 (+ libmujoco.so)  from the PyPI wheel mujoco==3.17.0
 #   .venv/                                                  Python venv: CPU-only torch==2.13.0 (for tch 0.26),
-#                                                           mujoco==3.17.0 and numpy (benchmark baselines)
+#                                                           mujoco==3.17.0 and numpy (benchmark baselines),
+#                                                           maturin, gymnasium 1.4, pytest, moviepy (Python face)
 #   Debian packages (only when missing): ffmpeg (H.264 encode + ffprobe), EGL/Mesa for headless rendering,
 #                                           fontconfig + DejaVu fonts (text in the PNG plots)
 set -euo pipefail
@@ -18,7 +19,7 @@ VENV="$ROOT/.venv"
 PY="$VENV/bin/python"
 MJ_LIB_DIR="$ROOT/vendor/mujoco/lib"
 STAMP="$VENV/.hrigym-stack"
-WANT_STAMP="mujoco=$MUJOCO_VERSION torch=$TORCH_VERSION v1"
+WANT_STAMP="mujoco=$MUJOCO_VERSION torch=$TORCH_VERSION v2"
 
 say() { printf '[setup] %s\n' "$*"; }
 die() { printf '[setup] error: %s\n' "$*" >&2; exit 1; }
@@ -60,7 +61,8 @@ else
   [ -f "$VENV/lib/python3.11/site-packages/torch/lib/libtorch_cpu.so" ] \
     || die "download of torch==$TORCH_VERSION from PyPI failed (libtorch_cpu.so missing)"
   say "installing mujoco==$MUJOCO_VERSION, numpy and torch's pure-Python deps"
-  "${PIP[@]}" "mujoco==$MUJOCO_VERSION" numpy filelock typing-extensions sympy networkx jinja2 fsspec 2>&1 \
+  "${PIP[@]}" "mujoco==$MUJOCO_VERSION" numpy filelock typing-extensions sympy networkx jinja2 fsspec \
+    "maturin>=1.16,<2" "gymnasium==1.4.*" pytest moviepy 2>&1 \
     | { grep -v -E "dependency resolver|dependency conflicts|^torch .* requires" || true; }
   "$PY" -c "import mujoco, numpy; assert mujoco.__version__ == '$MUJOCO_VERSION'" \
     || die "download of mujoco==$MUJOCO_VERSION / numpy from PyPI failed (see pip's message above)"

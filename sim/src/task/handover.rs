@@ -38,6 +38,13 @@ use crate::human::profile::{dist3, quat_mul, rotate};
 use crate::human::state::Motion;
 use crate::world::World;
 
+/// Normalised keypoint coordinates are clamped to this magnitude (points far off the image).
+pub const OBS_PIXEL_LIMIT: f64 = 10.0;
+
+/// Bound on every observation element: joint speeds are held under the divergence guard's 500,
+/// positions under its 50, pixel coordinates under [`OBS_PIXEL_LIMIT`], time under the limit.
+pub const OBS_BOUND: f64 = 500.0;
+
 /// Which way the cube goes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -571,8 +578,8 @@ impl Task for Handover {
                     let nx = x + self.cfg.keypoint_noise * std.sample(rng);
                     let ny = y + self.cfg.keypoint_noise * std.sample(rng);
                     out.extend([
-                        2.0 * nx / w - 1.0,
-                        2.0 * ny / hgt - 1.0,
+                        (2.0 * nx / w - 1.0).clamp(-OBS_PIXEL_LIMIT, OBS_PIXEL_LIMIT),
+                        (2.0 * ny / hgt - 1.0).clamp(-OBS_PIXEL_LIMIT, OBS_PIXEL_LIMIT),
                         (0.8 + 0.05 * std.sample(rng)).clamp(0.0, 1.0),
                     ]);
                 }

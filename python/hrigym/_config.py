@@ -1,0 +1,33 @@
+"""Keyword arguments to the JSON task config the native module parses (unknown fields refused)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from hrigym import _native
+
+#: The scene shipped with the checkout this package was built from.
+DEFAULT_SCENE = str(Path(_native.__file__).resolve().parent / "assets" / "scene.xml")
+
+
+def default_scene() -> str:
+    """The scene file: the packaged copy if present, else the source checkout's."""
+    packaged = Path(DEFAULT_SCENE)
+    if packaged.is_file():
+        return str(packaged)
+    return _native.SOURCE_SCENE
+
+
+def config_json(action_mode: str, frame_skip: int, time_limit: float, task_kwargs: dict[str, Any]) -> str:
+    """Builds the native config: task fields plus an ``env`` section."""
+    cfg: dict[str, Any] = dict(task_kwargs)
+    if action_mode == "ee_delta":
+        cfg["action_mode"] = {"ee_delta": {"max_translation": 0.02, "max_rotation": 0.05}}
+    elif action_mode == "joint_targets":
+        cfg["action_mode"] = "joint_targets"
+    else:
+        raise ValueError(f"action_mode must be 'ee_delta' or 'joint_targets', got {action_mode!r}")
+    cfg["env"] = {"frame_skip": int(frame_skip), "time_limit": float(time_limit)}
+    return json.dumps(cfg)

@@ -1,0 +1,70 @@
+"""The native vector environment: one Python call steps every world in Rust (GIL released)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from hrigym import _native
+from hrigym._config import config_json, default_scene
+
+
+class HrigymVectorEnv(VectorEnv):
+    """``num_envs`` copies of a task sharing one MuJoCo model, stepped on ``threads`` threads.
+
+    Autoreset is Gymnasium's next-step mode: the step after an episode ends resets that
+    environment and ignores its action.
+    """
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+
+    def __init__(
+        self,
+        num_envs: int = 2,
+        task: str = "handover-h2r",
+        threads: int = 2,
+        scene: str | None = None,
+        action_mode: str = "ee_delta",
+        frame_skip: int = 10,
+        time_limit: float = 8.0,
+        render_mode: str | None = None,
+        max_episode_steps: int | None = None,
+        **task_kwargs: Any,
+    ) -> None:
+        if render_mode is not None:
+            raise ValueError("the native vector env does not render; use single environments")
+        self.num_envs = int(num_envs)
+        scene = scene or default_scene()
+        probe = _native.NativeEnv(task, config_json(action_mode, frame_skip, time_limit, task_kwargs), scene, None, "front")
+        if max_episode_steps is not None:
+            # Gymnasium's registry passes the episode length; the native env truncates by time.
+            time_limit = min(time_limit, int(max_episode_steps) * probe.dt)
+        self._vec = _native.NativeVecEnv(task, config_json(action_mode, frame_skip, time_limit, task_kwargs), scene, self.num_envs, int(threads))
+        self.single_observation_space = spaces.Box(-_native.OBS_BOUND, _native.OBS_BOUND, shape=(probe.observation_len,), dtype=np.float64)
+        self.single_action_space = spaces.Box(-1.0, 1.0, shape=(probe.action_len,), dtype=np.float64)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.render_mode = None
+        self._rng = np.random.default_rng()
+
+    def reset(self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None):
+        if isinstance(seed, list):
+            seed = seed[0]
+        if seed is None:
+            seed = int(self._rng.integers(0, 2**62))
+        self._rng = np.random.default_rng(seed)
+        obs = self._vec.reset(int(seed))
+        return obs, {}
+
+    def step(self, actions):
+        a = np.asarray(actions)
+        if a.shape != self.action_space.shape:
+            raise ValueError(f"actions have shape {a.shape}, expected {self.action_space.shape}")
+        obs, rewards, terminated, truncated, infos = self._vec.step(np.ascontiguousarray(a, dtype=np.float64))
+        keys = infos[0].keys() if infos else []
+        info = {k: np.array([i[k] for i in infos], dtype=object if k in ("failure", "diverged", "execution_time") else None) for k in keys}
+        return obs, rewards, terminated, truncated, info

@@ -1,0 +1,300 @@
+//! `hrigym._native`: the Rust environments behind the Python package `hrigym`.
+//!
+//! Contract: [`NativeEnv`] and [`NativeVecEnv`] wrap `hrigym_sim::env::Env` and `VecEnv`;
+//! observations and actions are float64 NumPy arrays; stepping releases the GIL; every Rust error
+//! becomes a Python exception (`ValueError` for bad input: wrong shape, non-finite or out-of-range
+//! actions, unknown task or config field, step before reset or after the end; `RuntimeError`
+//! otherwise). The task config arrives as JSON (the Python side builds it from keyword arguments)
+//! and is parsed with unknown fields refused.
+
+use std::sync::Arc;
+
+use hrigym_sim::SimError;
+use hrigym_sim::env::{Env, EnvConfig, Step};
+use hrigym_sim::handles::SceneHandles;
+use hrigym_sim::mujoco_rs::prelude::MjModel;
+use hrigym_sim::render::{RenderOptions, Renderer};
+use hrigym_sim::scene::load_model;
+use hrigym_sim::task::handover::HandoverConfig;
+use hrigym_sim::vec_env::VecEnv;
+use numpy::{
+    IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2,
+    PyUntypedArrayMethods,
+};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+fn to_py(e: SimError) -> PyErr {
+    match e {
+        SimError::BadInput { .. }
+        | SimError::UnknownCamera { .. }
+        | SimError::UnknownKeyframe { .. }
+        | SimError::MissingName { .. } => PyValueError::new_err(e.to_string()),
+        other => PyRuntimeError::new_err(other.to_string()),
+    }
+}
+
+fn parse_config(json: &str) -> PyResult<(HandoverConfig, EnvConfig)> {
+    let mut v: serde_json::Value =
+        serde_json::from_str(json).map_err(|e| PyValueError::new_err(format!("config: {e}")))?;
+    let env_cfg = match v.as_object_mut().and_then(|o| o.remove("env")) {
+        Some(e) => serde_json::from_value(e)
+            .map_err(|e| PyValueError::new_err(format!("env config: {e}")))?,
+        None => EnvConfig::default(),
+    };
+    let task = serde_json::from_value(v)
+        .map_err(|e| PyValueError::new_err(format!("task config: {e}")))?;
+    Ok((task, env_cfg))
+}
+
+fn load(
+    scene: &str,
+    render: Option<(u32, u32, &str)>,
+) -> PyResult<(Arc<MjModel>, Arc<SceneHandles>, Option<RenderOptions>)> {
+    let mut model = load_model(scene).map_err(to_py)?;
+    let opts = render.map(|(w, h, cam)| RenderOptions {
+        width: w,
+        height: h,
+        camera: cam.to_string(),
+        ..Default::default()
+    });
+    if let Some(o) = &opts {
+        o.apply_to_model(&mut model);
+    }
+    let model = Arc::new(model);
+    let handles = Arc::new(SceneHandles::resolve(&model).map_err(to_py)?);
+    Ok((model, handles, opts))
+}
+
+fn info_dict<'py>(py: Python<'py>, s: &Step) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let m = s.info.metrics;
+    d.set_item("success", m.success)?;
+    d.set_item(
+        "failure",
+        m.failure.map(|f| format!("{f:?}").to_lowercase()),
+    )?;
+    d.set_item("execution_time", m.execution_time)?;
+    d.set_item("min_human_distance", m.min_human_distance)?;
+    d.set_item("jerk", m.jerk)?;
+    d.set_item("diverged", s.info.diverged.clone())?;
+    d.set_item("time", s.info.time)?;
+    Ok(d)
+}
+
+/// One environment.
+#[pyclass(module = "hrigym._native", unsendable)]
+pub struct NativeEnv {
+    env: Env,
+    renderer: Option<Renderer>,
+    render_opts: Option<RenderOptions>,
+}
+
+#[pymethods]
+impl NativeEnv {
+    /// `NativeEnv(task, config_json, scene, render_size=None, camera="front")`.
+    #[new]
+    #[pyo3(signature = (task, config_json, scene, render_size=None, camera="front"))]
+    fn new(
+        task: &str,
+        config_json: &str,
+        scene: &str,
+        render_size: Option<(u32, u32)>,
+        camera: &str,
+    ) -> PyResult<Self> {
+        let (task_cfg, env_cfg) = parse_config(config_json)?;
+        let (model, handles, render_opts) = load(scene, render_size.map(|(w, h)| (w, h, camera)))?;
+        let env = Env::new(model, handles, task, task_cfg, env_cfg).map_err(to_py)?;
+        Ok(Self {
+            env,
+            renderer: None,
+            render_opts,
+        })
+    }
+
+    /// Observation length.
+    #[getter]
+    fn observation_len(&self) -> usize {
+        self.env.observation_len()
+    }
+
+    /// Action length.
+    #[getter]
+    fn action_len(&self) -> usize {
+        self.env.action_len()
+    }
+
+    /// Environment step (s).
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.env.dt()
+    }
+
+    /// Starts an episode.
+    #[pyo3(signature = (seed=None))]
+    fn reset<'py>(
+        &mut self,
+        py: Python<'py>,
+        seed: Option<u64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let env = &mut self.env;
+        let obs = py.detach(|| env.reset(seed)).map_err(to_py)?;
+        Ok(obs.into_pyarray(py))
+    }
+
+    /// One step: (obs, reward, terminated, truncated, info).
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        action: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<(
+        Bound<'py, PyArray1<f64>>,
+        f64,
+        bool,
+        bool,
+        Bound<'py, PyDict>,
+    )> {
+        let a = action
+            .as_slice()
+            .map_err(|e| PyValueError::new_err(format!("action: {e}")))?
+            .to_vec();
+        let env = &mut self.env;
+        let s = py.detach(|| env.step(&a)).map_err(to_py)?;
+        let info = info_dict(py, &s)?;
+        Ok((
+            s.obs.clone().into_pyarray(py),
+            s.reward,
+            s.terminated,
+            s.truncated,
+            info,
+        ))
+    }
+
+    /// An RGB frame (height, width, 3) of the current state.
+    fn render<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<u8>>> {
+        let opts = self
+            .render_opts
+            .clone()
+            .ok_or_else(|| PyValueError::new_err("render() needs render_mode='rgb_array'"))?;
+        if self.renderer.is_none() {
+            self.renderer = Some(Renderer::new(self.env.world().model(), &opts).map_err(to_py)?);
+        }
+        let r = self.renderer.as_mut().expect("created above");
+        let rgb = r
+            .render(self.env.world_mut().data_mut())
+            .map_err(to_py)?
+            .to_vec();
+        let arr = numpy::ndarray::Array3::from_shape_vec(
+            (opts.height as usize, opts.width as usize, 3),
+            rgb,
+        )
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        Ok(arr.into_pyarray(py))
+    }
+}
+
+/// A batch of environments stepped in Rust on a thread pool.
+#[pyclass(module = "hrigym._native", unsendable)]
+pub struct NativeVecEnv {
+    vec: VecEnv,
+}
+
+#[pymethods]
+impl NativeVecEnv {
+    /// `NativeVecEnv(task, config_json, scene, num_envs, threads)`.
+    #[new]
+    fn new(
+        task: &str,
+        config_json: &str,
+        scene: &str,
+        num_envs: usize,
+        threads: usize,
+    ) -> PyResult<Self> {
+        let (task_cfg, env_cfg) = parse_config(config_json)?;
+        let (model, handles, _) = load(scene, None)?;
+        let vec = VecEnv::new(model, handles, task, &task_cfg, &env_cfg, num_envs, threads)
+            .map_err(to_py)?;
+        Ok(Self { vec })
+    }
+
+    /// Number of environments.
+    #[getter]
+    fn num_envs(&self) -> usize {
+        self.vec.len()
+    }
+
+    /// Resets all; environment i gets seed + i.
+    fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let vec = &mut self.vec;
+        let obs = py.detach(|| vec.reset(seed)).map_err(to_py)?;
+        rows(py, &obs)
+    }
+
+    /// Steps all: (obs, rewards, terminated, truncated, infos).
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<(
+        Bound<'py, PyArray2<f64>>,
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyArray1<bool>>,
+        Vec<Bound<'py, PyDict>>,
+    )> {
+        let shape = actions.shape().to_vec();
+        let a = actions
+            .as_slice()
+            .map_err(|e| PyValueError::new_err(format!("actions: {e}")))?
+            .to_vec();
+        if shape.len() != 2 || shape[0] != self.vec.len() {
+            return Err(PyValueError::new_err(format!(
+                "actions: expected shape ({}, action_len), got {shape:?}",
+                self.vec.len()
+            )));
+        }
+        let vec = &mut self.vec;
+        let steps = py.detach(|| vec.step(&a)).map_err(to_py)?;
+        let obs: Vec<Vec<f64>> = steps.iter().map(|s| s.obs.clone()).collect();
+        let rewards: Vec<f64> = steps.iter().map(|s| s.reward).collect();
+        let term: Vec<bool> = steps.iter().map(|s| s.terminated).collect();
+        let trunc: Vec<bool> = steps.iter().map(|s| s.truncated).collect();
+        let infos = steps
+            .iter()
+            .map(|s| info_dict(py, s))
+            .collect::<PyResult<Vec<_>>>()?;
+        Ok((
+            rows(py, &obs)?,
+            rewards.into_pyarray(py),
+            term.into_pyarray(py),
+            trunc.into_pyarray(py),
+            infos,
+        ))
+    }
+}
+
+fn rows<'py>(py: Python<'py>, rows: &[Vec<f64>]) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let n = rows.first().map_or(0, Vec::len);
+    let flat: Vec<f64> = rows.iter().flatten().copied().collect();
+    let arr = numpy::ndarray::Array2::from_shape_vec((rows.len(), n), flat)
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    Ok(arr.into_pyarray(py))
+}
+
+/// The extension module.
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<NativeEnv>()?;
+    m.add_class::<NativeVecEnv>()?;
+    m.add("TASKS", hrigym_sim::env::TASKS.to_vec())?;
+    m.add("OBS_BOUND", hrigym_sim::task::handover::OBS_BOUND)?;
+    // The scene of the checkout this module was built from (a development install).
+    m.add(
+        "SOURCE_SCENE",
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/scene.xml"),
+    )?;
+    Ok(())
+}

@@ -1,0 +1,118 @@
+"""The Python face: Gymnasium conformance, determinism, the native vector env, video, bad input."""
+
+from __future__ import annotations
+
+import warnings
+
+import gymnasium
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import hrigym  # noqa: F401  (registers the environments)
+
+IDS = ["hrigym/HandoverH2R-v0", "hrigym/HandoverR2H-v0"]
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_check_env_passes_without_warnings(env_id):
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        check_env(gymnasium.make(env_id).unwrapped)
+        env = gymnasium.make(env_id)  # the default passive checker wraps it
+        env.reset(seed=0)
+        env.step(env.action_space.sample())
+    assert [str(w.message) for w in caught] == []
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_spaces_and_step_api(env_id):
+    env = gymnasium.make(env_id, privileged=True)
+    obs, info = env.reset(seed=3)
+    assert obs.dtype == np.float64 and obs.shape == env.observation_space.shape == (120,)
+    assert env.action_space.shape == (7,) and env.action_space.dtype == np.float64
+    obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+    assert env.observation_space.contains(obs)
+    assert isinstance(reward, float) and isinstance(terminated, bool) and isinstance(truncated, bool)
+    assert {"success", "failure", "min_human_distance", "jerk", "time"} <= set(info)
+    joint = gymnasium.make(env_id, action_mode="joint_targets")
+    assert joint.action_space.shape == (23,)
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_same_seed_same_observations(env_id):
+    def run(seed):
+        env = gymnasium.make(env_id)
+        env.action_space.seed(seed)
+        out = [env.reset(seed=seed)[0]]
+        for _ in range(20):
+            out.append(env.step(env.action_space.sample())[0])
+        return np.array(out)
+
+    a, b, c = run(7), run(7), run(8)
+    assert np.array_equal(a, b)
+    assert not np.array_equal(a, c)
+
+
+def test_vector_env_matches_single_envs():
+    n = 3
+    vec = gymnasium.make_vec(IDS[1], num_envs=n, vectorization_mode="vector_entry_point")
+    assert vec.metadata["autoreset_mode"] == gymnasium.vector.AutoresetMode.NEXT_STEP
+    singles = [gymnasium.make(IDS[1]).unwrapped for _ in range(n)]
+    obs_v, _ = vec.reset(seed=10)
+    obs_s = np.array([e.reset(seed=10 + i)[0] for i, e in enumerate(singles)])
+    assert np.array_equal(obs_v, obs_s)
+    rng = np.random.default_rng(0)
+    for _ in range(15):
+        actions = rng.uniform(-1, 1, size=(n, 7))
+        obs_v, rew_v, term_v, trunc_v, _ = vec.step(actions)
+        for i, e in enumerate(singles):
+            o, r, t, tr, _ = e.step(actions[i])
+            assert np.array_equal(obs_v[i], o) and rew_v[i] == r and term_v[i] == t and trunc_v[i] == tr
+
+
+def test_record_video_writes_a_file(tmp_path):
+    env = gymnasium.make(IDS[1], render_mode="rgb_array", width=320, height=240)
+    frame = env.reset(seed=0) and env.render()
+    assert frame.shape == (240, 320, 3) and frame.dtype == np.uint8 and frame.std() > 5
+    env = gymnasium.wrappers.RecordVideo(env, str(tmp_path / "videos"), episode_trigger=lambda k: True, disable_logger=True)
+    env.reset(seed=0)
+    for _ in range(10):
+        env.step(env.action_space.sample())
+    env.close()
+    videos = list((tmp_path / "videos").glob("*.mp4"))
+    assert videos and videos[0].stat().st_size > 1000
+
+
+def test_bad_input_raises_clear_exceptions():
+    env = gymnasium.make(IDS[0])
+    with pytest.raises(gymnasium.error.ResetNeeded):
+        env.step(np.zeros(7))
+    raw = gymnasium.make(IDS[0]).unwrapped
+    with pytest.raises(ValueError, match="before reset"):
+        raw.step(np.zeros(7))
+    raw.reset(seed=0)
+    with pytest.raises(ValueError, match=r"shape \(6,\)"):
+        raw.step(np.zeros(6))
+    with pytest.raises(ValueError, match="expected a real number type"):
+        raw.step(np.array(["a"] * 7))
+    with pytest.raises(ValueError, match="NaN"):
+        raw.step(np.full(7, np.nan))
+    with pytest.raises(ValueError, match="infinite|inf"):
+        raw.step(np.full(7, np.inf))
+    with pytest.raises(ValueError, match=r"\[-1, 1\]"):
+        raw.step(np.full(7, 3.0))
+    with pytest.raises(ValueError, match="unknown field `colour`"):
+        gymnasium.make(IDS[0], colour="red")
+    with pytest.raises(ValueError, match="goal_jitter"):
+        gymnasium.make(IDS[0], goal_jitter=5.0)
+    with pytest.raises(ValueError, match="unknown task"):
+        hrigym.HrigymEnv(task="juggling")
+    # Step after the end of an episode without reset.
+    raw = gymnasium.make(IDS[0], time_limit=0.04).unwrapped
+    raw.reset(seed=0)
+    raw.step(np.zeros(7))
+    _, _, term, trunc, _ = raw.step(np.zeros(7))
+    assert term or trunc
+    with pytest.raises(ValueError, match="call reset"):
+        raw.step(np.zeros(7))
