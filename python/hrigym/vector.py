@@ -17,7 +17,8 @@ class HrigymVectorEnv(VectorEnv):
     """``num_envs`` copies of a task sharing one MuJoCo model, stepped on ``threads`` threads.
 
     Autoreset is Gymnasium's next-step mode: the step after an episode ends resets that
-    environment and ignores its action.
+    environment and ignores its action. ``step`` writes into preallocated arrays that the next step
+    overwrites; copy them to keep them.
     """
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
@@ -50,6 +51,11 @@ class HrigymVectorEnv(VectorEnv):
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.render_mode = None
         self._rng = np.random.default_rng()
+        # Preallocated outputs, overwritten by every step (as SyncVectorEnv(copy=False) does).
+        self._obs = np.zeros(self.observation_space.shape, dtype=np.float64)
+        self._rewards = np.zeros(self.num_envs, dtype=np.float64)
+        self._terminated = np.zeros(self.num_envs, dtype=np.bool_)
+        self._truncated = np.zeros(self.num_envs, dtype=np.bool_)
 
     def reset(self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None):
         if isinstance(seed, list):
@@ -64,7 +70,7 @@ class HrigymVectorEnv(VectorEnv):
         a = np.asarray(actions)
         if a.shape != self.action_space.shape:
             raise ValueError(f"actions have shape {a.shape}, expected {self.action_space.shape}")
-        obs, rewards, terminated, truncated, infos = self._vec.step(np.ascontiguousarray(a, dtype=np.float64))
+        infos = self._vec.step_into(np.ascontiguousarray(a, dtype=np.float64), self._obs, self._rewards, self._terminated, self._truncated)
         keys = infos[0].keys() if infos else []
         info = {k: np.array([i[k] for i in infos], dtype=object if k in ("failure", "diverged", "execution_time") else None) for k in keys}
-        return obs, rewards, terminated, truncated, info
+        return self._obs, self._rewards, self._terminated, self._truncated, info

@@ -21,6 +21,7 @@ use numpy::{
     IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2,
     PyUntypedArrayMethods,
 };
+use numpy::{PyReadwriteArray1, PyReadwriteArray2};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -232,47 +233,64 @@ impl NativeVecEnv {
         rows(py, &obs)
     }
 
-    /// Steps all: (obs, rewards, terminated, truncated, infos).
-    #[allow(clippy::type_complexity)]
-    fn step<'py>(
+    /// Steps all, writing observations, rewards and flags into the caller's preallocated arrays
+    /// (shapes (n, obs_len), (n,), (n,), (n,)); returns the infos.
+    #[allow(clippy::too_many_arguments)]
+    fn step_into<'py>(
         &mut self,
         py: Python<'py>,
         actions: PyReadonlyArray2<'py, f64>,
-    ) -> PyResult<(
-        Bound<'py, PyArray2<f64>>,
-        Bound<'py, PyArray1<f64>>,
-        Bound<'py, PyArray1<bool>>,
-        Bound<'py, PyArray1<bool>>,
-        Vec<Bound<'py, PyDict>>,
-    )> {
+        mut obs: PyReadwriteArray2<'py, f64>,
+        mut rewards: PyReadwriteArray1<'py, f64>,
+        mut terminated: PyReadwriteArray1<'py, bool>,
+        mut truncated: PyReadwriteArray1<'py, bool>,
+    ) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        let n = self.vec.len();
         let shape = actions.shape().to_vec();
+        if shape.len() != 2 || shape[0] != n {
+            return Err(PyValueError::new_err(format!(
+                "actions: expected shape ({n}, action_len), got {shape:?}"
+            )));
+        }
         let a = actions
             .as_slice()
             .map_err(|e| PyValueError::new_err(format!("actions: {e}")))?
             .to_vec();
-        if shape.len() != 2 || shape[0] != self.vec.len() {
-            return Err(PyValueError::new_err(format!(
-                "actions: expected shape ({}, action_len), got {shape:?}",
-                self.vec.len()
-            )));
-        }
         let vec = &mut self.vec;
         let steps = py.detach(|| vec.step(&a)).map_err(to_py)?;
-        let obs: Vec<Vec<f64>> = steps.iter().map(|s| s.obs.clone()).collect();
-        let rewards: Vec<f64> = steps.iter().map(|s| s.reward).collect();
-        let term: Vec<bool> = steps.iter().map(|s| s.terminated).collect();
-        let trunc: Vec<bool> = steps.iter().map(|s| s.truncated).collect();
-        let infos = steps
-            .iter()
-            .map(|s| info_dict(py, s))
-            .collect::<PyResult<Vec<_>>>()?;
-        Ok((
-            rows(py, &obs)?,
-            rewards.into_pyarray(py),
-            term.into_pyarray(py),
-            trunc.into_pyarray(py),
-            infos,
-        ))
+        let obs_len = steps.first().map_or(0, |s| s.obs.len());
+        let out = obs
+            .as_slice_mut()
+            .map_err(|e| PyValueError::new_err(format!("obs buffer: {e}")))?;
+        if out.len() != n * obs_len {
+            return Err(PyValueError::new_err(format!(
+                "obs buffer holds {} values, expected {n} x {obs_len}",
+                out.len()
+            )));
+        }
+        let (r, t, tr) = (
+            rewards
+                .as_slice_mut()
+                .map_err(|e| PyValueError::new_err(format!("rewards buffer: {e}")))?,
+            terminated
+                .as_slice_mut()
+                .map_err(|e| PyValueError::new_err(format!("terminated buffer: {e}")))?,
+            truncated
+                .as_slice_mut()
+                .map_err(|e| PyValueError::new_err(format!("truncated buffer: {e}")))?,
+        );
+        if r.len() != n || t.len() != n || tr.len() != n {
+            return Err(PyValueError::new_err(format!(
+                "reward and flag buffers must hold {n} values"
+            )));
+        }
+        for (i, s) in steps.iter().enumerate() {
+            out[i * obs_len..(i + 1) * obs_len].copy_from_slice(&s.obs);
+            r[i] = s.reward;
+            t[i] = s.terminated;
+            tr[i] = s.truncated;
+        }
+        steps.iter().map(|s| info_dict(py, s)).collect()
     }
 }
 

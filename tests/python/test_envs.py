@@ -69,6 +69,8 @@ def test_vector_env_matches_single_envs():
         for i, e in enumerate(singles):
             o, r, t, tr, _ = e.step(actions[i])
             assert np.array_equal(obs_v[i], o) and rew_v[i] == r and term_v[i] == t and trunc_v[i] == tr
+    # The outputs are preallocated buffers, reused by every step.
+    assert vec.step(np.zeros((n, 7)))[0] is obs_v
 
 
 def test_record_video_writes_a_file(tmp_path):
