@@ -350,11 +350,16 @@ fn rayon_threads() -> usize {
 pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     anyhow::ensure!(args.repeats > 0, "--repeats must be at least 1");
     match args.what {
-        BenchKind::Human => return bench_human(args),
-        BenchKind::Predictors => return bench_predictors(args),
-        BenchKind::Env => return bench_env(args),
-        BenchKind::Physics | BenchKind::Render => {}
+        BenchKind::Human => bench_human(args),
+        BenchKind::Predictors => bench_predictors(args),
+        BenchKind::Env => bench_env(args),
+        BenchKind::Physics => bench_against_python(args, false),
+        BenchKind::Render => bench_against_python(args, true),
     }
+}
+
+/// `physics` and `render`: Rust against MuJoCo's Python bindings on the same MJB.
+fn bench_against_python(args: &BenchArgs, render: bool) -> anyhow::Result<()> {
     let python = args
         .python
         .clone()
@@ -379,8 +384,8 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         Ok(())
     };
     reset(&mut world)?;
-    let (label, unit, steps, rust_rates) = match args.what {
-        BenchKind::Physics => {
+    let (label, unit, steps, rust_rates) = if !render {
+        {
             let steps = args.steps.unwrap_or(5000);
             world.step_n(200)?;
             let mut rates = Vec::new();
@@ -391,7 +396,8 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             }
             ("physics", "steps/s", steps, rates)
         }
-        BenchKind::Render => {
+    } else {
+        {
             let steps = args.steps.unwrap_or(60);
             let mut renderer = Renderer::new(&model, &options)?;
             renderer.render(world.data_mut())?;
@@ -406,7 +412,6 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             }
             ("render", "frames/s", steps, rates)
         }
-        BenchKind::Human | BenchKind::Predictors | BenchKind::Env => return Ok(()),
     };
     let rust = median(rust_rates.clone());
     let py = python_baseline(&python, tmp.path(), label, steps, args.repeats)?;
