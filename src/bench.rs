@@ -385,33 +385,29 @@ fn bench_against_python(args: &BenchArgs, render: bool) -> anyhow::Result<()> {
     };
     reset(&mut world)?;
     let (label, unit, steps, rust_rates) = if !render {
-        {
-            let steps = args.steps.unwrap_or(5000);
-            world.step_n(200)?;
-            let mut rates = Vec::new();
-            for _ in 0..args.repeats {
-                let t0 = Instant::now();
-                world.step_n(steps)?;
-                rates.push(steps as f64 / t0.elapsed().as_secs_f64());
-            }
-            ("physics", "steps/s", steps, rates)
+        let steps = args.steps.unwrap_or(5000);
+        world.step_n(200)?;
+        let mut rates = Vec::new();
+        for _ in 0..args.repeats {
+            let t0 = Instant::now();
+            world.step_n(steps)?;
+            rates.push(steps as f64 / t0.elapsed().as_secs_f64());
         }
+        ("physics", "steps/s", steps, rates)
     } else {
-        {
-            let steps = args.steps.unwrap_or(60);
-            let mut renderer = Renderer::new(&model, &options)?;
-            renderer.render(world.data_mut())?;
-            let mut rates = Vec::new();
-            for _ in 0..args.repeats {
-                let t0 = Instant::now();
-                for _ in 0..steps {
-                    world.step()?;
-                    renderer.render(world.data_mut())?;
-                }
-                rates.push(steps as f64 / t0.elapsed().as_secs_f64());
+        let steps = args.steps.unwrap_or(60);
+        let mut renderer = Renderer::new(&model, &options)?;
+        renderer.render(world.data_mut())?;
+        let mut rates = Vec::new();
+        for _ in 0..args.repeats {
+            let t0 = Instant::now();
+            for _ in 0..steps {
+                world.step()?;
+                renderer.render(world.data_mut())?;
             }
-            ("render", "frames/s", steps, rates)
+            rates.push(steps as f64 / t0.elapsed().as_secs_f64());
         }
+        ("render", "frames/s", steps, rates)
     };
     let rust = median(rust_rates.clone());
     let py = python_baseline(&python, tmp.path(), label, steps, args.repeats)?;
