@@ -50,7 +50,7 @@ pub enum BenchKind {
     Human,
     /// Prediction baselines: particle filter (3000 particles) per trajectory, update latency of all.
     Predictors,
-    /// Env step time against frame_skip raw physics steps; VecEnv throughput at 1 and 2 threads.
+    /// Share of an env step spent in its own physics steps; VecEnv throughput at 1 and 2 threads.
     Env,
 }
 
@@ -252,9 +252,11 @@ fn bench_env(args: &BenchArgs) -> anyhow::Result<()> {
     let steps = args.steps.unwrap_or(400);
     let task = "handover-h2r";
     let zero = vec![0.0; 7];
-    // Raw physics: the same model and state, frame_skip mj_steps per env step.
+    // Env steps (resets excluded), the physics inside them (the env's own MuJoCo steps on its own
+    // workload: the human moving, the hand servoing), and for reference raw mj_steps from reset.
     let mut raw_s = Vec::new();
     let mut env_s = Vec::new();
+    let mut inner_s = Vec::new();
     for r in 0..args.repeats {
         let mut env = Env::new(
             model.clone(),
@@ -264,16 +266,17 @@ fn bench_env(args: &BenchArgs) -> anyhow::Result<()> {
             cfg.clone(),
         )?;
         env.reset(Some(r as u64))?;
-        let t0 = Instant::now();
-        let mut n = 0;
-        while n < steps {
+        let (mut total, physics0) = (0.0, env.physics_seconds());
+        for _ in 0..steps {
+            let t0 = Instant::now();
             let s = env.step(&zero)?;
-            n += 1;
+            total += t0.elapsed().as_secs_f64();
             if s.terminated || s.truncated {
                 env.reset(None)?;
             }
         }
-        env_s.push(t0.elapsed().as_secs_f64() / steps as f64);
+        env_s.push(total / steps as f64);
+        inner_s.push((env.physics_seconds() - physics0) / steps as f64);
         env.reset(Some(r as u64))?;
         let world = env.world_mut();
         let t0 = Instant::now();
@@ -282,6 +285,7 @@ fn bench_env(args: &BenchArgs) -> anyhow::Result<()> {
         }
         raw_s.push(t0.elapsed().as_secs_f64() / steps as f64);
     }
+    let inner_t = median(inner_s);
     let (env_t, raw_t) = (median(env_s), median(raw_s));
     // VecEnv throughput.
     let n_envs = 8;
@@ -309,12 +313,12 @@ fn bench_env(args: &BenchArgs) -> anyhow::Result<()> {
             (batches * n_envs) as f64 / t0.elapsed().as_secs_f64(),
         ));
     }
-    let share = raw_t / env_t;
+    let share = inner_t / env_t;
     if args.json {
         println!(
             "{}",
             serde_json::json!({"bench": "env", "task": task, "frame_skip": cfg.frame_skip, "env_step_s": env_t, "raw_physics_s": raw_t,
-                "physics_share": share, "single_env_steps_per_s": single,
+                "physics_in_env_s": inner_t, "physics_share": share, "single_env_steps_per_s": single,
                 "vec_env": vec_rates.iter().map(|(t, r)| serde_json::json!({"threads": t, "envs": n_envs, "env_steps_per_s": r, "ratio_to_single": r / single})).collect::<Vec<_>>()})
         );
     } else {
@@ -324,11 +328,16 @@ fn bench_env(args: &BenchArgs) -> anyhow::Result<()> {
         );
         println!("  env step       {:>9.1} us", env_t * 1e6);
         println!(
-            "  raw physics    {:>9.1} us  ({} mj_step on the same model)",
-            raw_t * 1e6,
+            "  physics in it  {:>9.1} us  (its {} mj_steps)",
+            inner_t * 1e6,
             cfg.frame_skip
         );
         println!("  physics share  {:>9.1} %", 100.0 * share);
+        println!(
+            "  raw mj_steps   {:>9.1} us  ({} from a reset, for reference)",
+            raw_t * 1e6,
+            cfg.frame_skip
+        );
         println!("  single env     {single:>9.0} env-steps/s");
         for (t, r) in &vec_rates {
             println!(

@@ -80,6 +80,7 @@ pub struct Env {
     rng: ChaCha8Rng,
     obs: Vec<f64>,
     state: State,
+    physics_seconds: f64,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -135,6 +136,7 @@ impl Env {
             rng: ChaCha8Rng::seed_from_u64(0),
             obs: Vec::new(),
             state: State::NeedsReset,
+            physics_seconds: 0.0,
         })
     }
 
@@ -173,6 +175,12 @@ impl Env {
     /// The world, for tests and renderers that need the raw data.
     pub fn world_mut(&mut self) -> &mut World {
         &mut self.world
+    }
+
+    /// Wall-clock seconds spent inside MuJoCo's physics steps so far (for the benchmark that
+    /// measures how much of an env step is physics, on the env's own workload).
+    pub fn physics_seconds(&self) -> f64 {
+        self.physics_seconds
     }
 
     /// Environment step length (s).
@@ -214,16 +222,20 @@ impl Env {
             .prepare(&mut self.world)
             .err()
             .map(|e| e.to_string());
-        for _ in 0..if diverged.is_some() {
+        let substeps = if diverged.is_some() {
             0
         } else {
             self.cfg.frame_skip
-        } {
-            if let Err(e) = self
-                .task
-                .substep(&mut self.world)
-                .and_then(|()| self.world.step())
-            {
+        };
+        for _ in 0..substeps {
+            if let Err(e) = self.task.substep(&mut self.world) {
+                diverged = Some(e.to_string());
+                break;
+            }
+            let t0 = std::time::Instant::now();
+            let stepped = self.world.step();
+            self.physics_seconds += t0.elapsed().as_secs_f64();
+            if let Err(e) = stepped {
                 diverged = Some(e.to_string());
                 break;
             }
