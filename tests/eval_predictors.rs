@@ -2,16 +2,9 @@
 //! reaches the constant-acceleration filters beat linear extrapolation late in the movement; bad
 //! input is a clear error.
 
-use std::process::Command;
+mod common;
 
-fn hrigym(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_hrigym"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
+use common::hrigym;
 fn ok(out: &std::process::Output) {
     assert!(
         out.status.success(),

@@ -2,17 +2,10 @@
 //! command line, shows the study's separability (seed 001): object size is recognised from the
 //! aperture clearly better between small and large than among small, medium and large.
 
-use std::process::Command;
+mod common;
 
+use common::hrigym;
 use hrigym_agents::grasp_data::{PreprocessConfig, Trajectory, load_trajectories, split};
-
-fn hrigym(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_hrigym"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(args)
-        .output()
-        .unwrap()
-}
 
 /// Nearest-class-mean accuracy of the size class from the trajectory's maximum aperture.
 fn accuracy(trajs: &[Trajectory], classes: &[usize]) -> f64 {

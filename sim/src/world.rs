@@ -12,7 +12,7 @@ use mujoco_rs::prelude::*;
 
 use crate::divergence::{DivergenceGuard, DivergenceLimits};
 use crate::error::{SimError, SimResult};
-use crate::handles::{SceneHandles, ServoJoint};
+use crate::handles::{CubeHandle, SceneHandles, ServoJoint};
 use crate::scene::load_model;
 
 /// A simulated hrigym scene.
@@ -224,16 +224,21 @@ impl World {
         self.handles.fingertips.map(|s| self.site_pos(s))
     }
 
-    /// Position and orientation (w, x, y, z) of cube `i` (0 small, 1 medium, 2 large).
-    pub fn cube_pose(&self, i: usize) -> SimResult<([f64; 3], [f64; 4])> {
-        let cube = self
-            .handles
+    /// The handle of cube `i`, or an error naming the valid range.
+    fn cube(&self, i: usize) -> SimResult<CubeHandle> {
+        self.handles
             .cubes
             .get(i)
+            .copied()
             .ok_or_else(|| SimError::BadInput {
                 what: "cube index",
                 message: format!("{i} is out of range, expected 0..3"),
-            })?;
+            })
+    }
+
+    /// Position and orientation (w, x, y, z) of cube `i` (0 small, 1 medium, 2 large).
+    pub fn cube_pose(&self, i: usize) -> SimResult<([f64; 3], [f64; 4])> {
+        let cube = self.cube(i)?;
         let q = &self.data.qpos()[cube.qpos..cube.qpos + 7];
         Ok(([q[0], q[1], q[2]], [q[3], q[4], q[5], q[6]]))
     }
@@ -276,14 +281,7 @@ impl World {
     pub fn set_cube_pose(&mut self, i: usize, pos: &[f64], quat: &[f64]) -> SimResult<()> {
         check_vector("cube position", pos, 3)?;
         check_vector("cube quaternion", quat, 4)?;
-        let cube = *self
-            .handles
-            .cubes
-            .get(i)
-            .ok_or_else(|| SimError::BadInput {
-                what: "cube index",
-                message: format!("{i} is out of range, expected 0..3"),
-            })?;
+        let cube = self.cube(i)?;
         let q = self.data.qpos_mut();
         q[cube.qpos..cube.qpos + 3].copy_from_slice(pos);
         q[cube.qpos + 3..cube.qpos + 7].copy_from_slice(quat);

@@ -43,21 +43,29 @@ fn by_participant(
 }
 use crate::grasp_data::DataError;
 
-fn read_rows(file: &Path, cols: &[&str]) -> Result<Vec<Vec<f64>>, DataError> {
-    let mut r = csv::Reader::from_path(file).map_err(|e| DataError::path(file, e))?;
-    let headers = r
-        .headers()
-        .map_err(|e| DataError::at(file, 1, e.to_string()))?
-        .clone();
-    let idx: Vec<usize> = cols
-        .iter()
+/// Positions of the named columns in a header row, or an error naming the first missing one.
+fn column_indices(
+    file: &Path,
+    headers: &csv::StringRecord,
+    cols: &[&str],
+) -> Result<Vec<usize>, DataError> {
+    cols.iter()
         .map(|c| {
             headers
                 .iter()
                 .position(|h| h == *c)
                 .ok_or_else(|| DataError::at(file, 1, format!("no column '{c}'")))
         })
-        .collect::<Result<_, _>>()?;
+        .collect()
+}
+
+fn read_rows(file: &Path, cols: &[&str]) -> Result<Vec<Vec<f64>>, DataError> {
+    let mut r = csv::Reader::from_path(file).map_err(|e| DataError::path(file, e))?;
+    let headers = r
+        .headers()
+        .map_err(|e| DataError::at(file, 1, e.to_string()))?
+        .clone();
+    let idx = column_indices(file, &headers, cols)?;
     let mut rows = Vec::new();
     for (i, rec) in r.records().enumerate() {
         let rec = rec.map_err(|e| DataError::at(file, i + 2, e.to_string()))?;
@@ -89,15 +97,7 @@ fn read_manifest(dir: &Path, cols: &[&str]) -> Result<Vec<Vec<String>>, DataErro
         .headers()
         .map_err(|e| DataError::at(&file, 1, e.to_string()))?
         .clone();
-    let idx: Vec<usize> = cols
-        .iter()
-        .map(|c| {
-            headers
-                .iter()
-                .position(|h| h == *c)
-                .ok_or_else(|| DataError::at(&file, 1, format!("no column '{c}'")))
-        })
-        .collect::<Result<_, _>>()?;
+    let idx = column_indices(&file, &headers, cols)?;
     r.records()
         .enumerate()
         .map(|(i, rec)| {
