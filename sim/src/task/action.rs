@@ -16,7 +16,7 @@ use crate::world::World;
 /// Allegro joint targets of the closed grasp synergy (index, middle, ring, thumb). The outer
 /// fingers twist toward the middle one (joint 0) so all three close on a small object.
 pub const HAND_CLOSED: [f64; 16] = [
-    -0.2, 1.3, 1.1, 0.9, 0.0, 1.3, 1.1, 0.9, 0.2, 1.3, 1.1, 0.9, 1.3, 0.5, 0.9, 0.9,
+    -0.2, 1.3, 1.1, 0.9, 0.0, 1.3, 1.1, 0.9, 0.2, 1.3, 1.1, 0.9, 1.3, 0.6, 1.0, 1.0,
 ];
 /// Allegro joint targets of the open hand.
 pub const HAND_OPEN: [f64; 16] = [
