@@ -20,7 +20,7 @@ def default_scene() -> str:
     return _native.SOURCE_SCENE
 
 
-def config_json(action_mode: str, frame_skip: int, time_limit: float, task_kwargs: dict[str, Any]) -> str:
+def config_json(action_mode: str, frame_skip: int, time_limit: float, task_kwargs: dict[str, Any], max_steps: int | None = None) -> str:
     """Builds the native config: task fields plus an ``env`` section."""
     cfg: dict[str, Any] = dict(task_kwargs)
     if action_mode == "ee_delta":
@@ -29,5 +29,5 @@ def config_json(action_mode: str, frame_skip: int, time_limit: float, task_kwarg
         cfg["action_mode"] = "joint_targets"
     else:
         raise ValueError(f"action_mode must be 'ee_delta' or 'joint_targets', got {action_mode!r}")
-    cfg["env"] = {"frame_skip": int(frame_skip), "time_limit": float(time_limit)}
+    cfg["env"] = {"frame_skip": int(frame_skip), "time_limit": float(time_limit), "max_steps": None if max_steps is None else int(max_steps)}
     return json.dumps(cfg)

@@ -39,14 +39,11 @@ class HrigymVectorEnv(VectorEnv):
         if render_mode is not None:
             raise ValueError("the native vector env does not render; use single environments")
         self.num_envs = int(num_envs)
-        scene = scene or default_scene()
-        probe = _native.NativeEnv(task, config_json(action_mode, frame_skip, time_limit, task_kwargs), scene, None, "front")
-        if max_episode_steps is not None:
-            # Gymnasium's registry passes the episode length; the native env truncates by time.
-            time_limit = min(time_limit, int(max_episode_steps) * probe.dt)
-        self._vec = _native.NativeVecEnv(task, config_json(action_mode, frame_skip, time_limit, task_kwargs), scene, self.num_envs, int(threads))
-        self.single_observation_space = spaces.Box(-_native.OBS_BOUND, _native.OBS_BOUND, shape=(probe.observation_len,), dtype=np.float64)
-        self.single_action_space = spaces.Box(-1.0, 1.0, shape=(probe.action_len,), dtype=np.float64)
+        # Gymnasium's registry passes the episode length; the native env enforces it.
+        cfg = config_json(action_mode, frame_skip, time_limit, task_kwargs, max_episode_steps)
+        self._vec = _native.NativeVecEnv(task, cfg, scene or default_scene(), self.num_envs, int(threads))
+        self.single_observation_space = spaces.Box(-_native.OBS_BOUND, _native.OBS_BOUND, shape=(self._vec.observation_len,), dtype=np.float64)
+        self.single_action_space = spaces.Box(-1.0, 1.0, shape=(self._vec.action_len,), dtype=np.float64)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.render_mode = None

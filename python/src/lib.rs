@@ -226,6 +226,18 @@ impl NativeVecEnv {
         self.vec.len()
     }
 
+    /// Observation length of each environment.
+    #[getter]
+    fn observation_len(&self) -> usize {
+        self.vec.envs()[0].observation_len()
+    }
+
+    /// Action length of each environment.
+    #[getter]
+    fn action_len(&self) -> usize {
+        self.vec.envs()[0].action_len()
+    }
+
     /// Resets all; environment i gets seed + i.
     fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let vec = &mut self.vec;

@@ -32,6 +32,9 @@ pub struct EnvConfig {
     pub frame_skip: usize,
     /// Episode time limit (s).
     pub time_limit: f64,
+    /// Episode length limit in environment steps (Gymnasium's `max_episode_steps`); none by
+    /// default, the time limit applies either way.
+    pub max_steps: Option<usize>,
 }
 
 impl Default for EnvConfig {
@@ -39,6 +42,7 @@ impl Default for EnvConfig {
         Self {
             frame_skip: 10,
             time_limit: 8.0,
+            max_steps: None,
         }
     }
 }
@@ -81,6 +85,7 @@ pub struct Env {
     obs: Vec<f64>,
     state: State,
     physics_seconds: f64,
+    steps: usize,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -137,6 +142,7 @@ impl Env {
             obs: Vec::new(),
             state: State::NeedsReset,
             physics_seconds: 0.0,
+            steps: 0,
         })
     }
 
@@ -196,6 +202,7 @@ impl Env {
         self.task.reset(&mut self.world, &mut self.rng)?;
         self.task.observe(&self.world, &mut self.rng, &mut self.obs);
         self.state = State::Running;
+        self.steps = 0;
         Ok(self.obs.clone())
     }
 
@@ -259,7 +266,10 @@ impl Env {
         let outcome = self.task.evaluate(&self.world);
         self.task.observe(&self.world, &mut self.rng, &mut self.obs);
         let terminated = outcome.success || outcome.failure.is_some();
-        let truncated = !terminated && self.world.time() >= self.cfg.time_limit - 1e-9;
+        self.steps += 1;
+        let out_of_steps = self.cfg.max_steps.is_some_and(|m| self.steps >= m);
+        let truncated =
+            !terminated && (self.world.time() >= self.cfg.time_limit - 1e-9 || out_of_steps);
         if truncated {
             self.task.fail(Failure::Timeout);
         }

@@ -89,12 +89,6 @@ fn read_spec(path: &Path) -> SimResult<MjSpec> {
     MjSpec::from_xml(path).map_err(|e| load_error(path, e.to_string()))
 }
 
-/// The mounts a scene file declares, in file order.
-pub fn mounts_of(path: &Path) -> SimResult<Vec<Mount>> {
-    let spec = read_spec(path)?;
-    mounts_in(path, &spec)
-}
-
 fn mounts_in(path: &Path, spec: &MjSpec) -> SimResult<Vec<Mount>> {
     spec.text_iter()
         .filter(|t| t.name().starts_with(MOUNT_PREFIX))

@@ -321,20 +321,6 @@ impl World {
             .fold(0.0, f64::max)
     }
 
-    /// Contacts as (geom a, geom b, normal force in N).
-    pub fn contacts(&self) -> Vec<(usize, usize, f64)> {
-        (0..self.data.contact().len())
-            .map(|i| {
-                let c = &self.data.contact()[i];
-                (
-                    c.geom[0] as usize,
-                    c.geom[1] as usize,
-                    self.data.contact_force(i)[0].abs(),
-                )
-            })
-            .collect()
-    }
-
     /// World positions of the 22 keypoint sites.
     pub fn keypoints(&self) -> [[f64; 3]; 22] {
         self.handles.human.keypoints.map(|s| self.site_pos(s))

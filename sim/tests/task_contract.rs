@@ -252,65 +252,43 @@ fn bad_input_is_a_clear_error() {
         .to_string();
     assert!(msg.contains("[-1, 1]"), "{msg}");
     let (m, h) = shared();
-    let msg = Env::new(
-        m.clone(),
-        h.clone(),
-        "juggling",
-        HandoverConfig::default(),
-        EnvConfig::default(),
-    )
-    .unwrap_err()
-    .to_string();
+    let build_error = |task: &str, cfg: HandoverConfig, env_cfg: EnvConfig| {
+        Env::new(m.clone(), h.clone(), task, cfg, env_cfg)
+            .unwrap_err()
+            .to_string()
+    };
+    let msg = build_error("juggling", HandoverConfig::default(), EnvConfig::default());
     assert!(
         msg.contains("juggling") && msg.contains("handover-h2r"),
         "{msg}"
     );
-    let bad = HandoverConfig {
-        cubes: vec![5],
-        ..Default::default()
-    };
-    let msg = Env::new(
-        m.clone(),
-        h.clone(),
+    let msg = build_error(
         "handover-h2r",
-        bad,
+        HandoverConfig {
+            cubes: vec![5],
+            ..Default::default()
+        },
         EnvConfig::default(),
-    )
-    .unwrap_err()
-    .to_string();
+    );
     assert!(msg.contains("cubes"), "{msg}");
-    let bad = HandoverConfig {
-        goal_jitter: 1.0,
-        ..Default::default()
-    };
-    assert!(
-        Env::new(
-            m.clone(),
-            h.clone(),
-            "handover-r2h",
-            bad,
-            EnvConfig::default()
-        )
-        .unwrap_err()
-        .to_string()
-        .contains("goal_jitter")
+    let msg = build_error(
+        "handover-r2h",
+        HandoverConfig {
+            goal_jitter: 1.0,
+            ..Default::default()
+        },
+        EnvConfig::default(),
     );
-    let bad_env = EnvConfig {
-        frame_skip: 0,
-        ..Default::default()
-    };
-    assert!(
-        Env::new(
-            m.clone(),
-            h.clone(),
-            "handover-r2h",
-            HandoverConfig::default(),
-            bad_env
-        )
-        .unwrap_err()
-        .to_string()
-        .contains("frame_skip")
+    assert!(msg.contains("goal_jitter"), "{msg}");
+    let msg = build_error(
+        "handover-r2h",
+        HandoverConfig::default(),
+        EnvConfig {
+            frame_skip: 0,
+            ..Default::default()
+        },
     );
+    assert!(msg.contains("frame_skip"), "{msg}");
     let msg = make_controller("telepathic", e.task())
         .err()
         .expect("unknown controller is an error")
@@ -320,8 +298,8 @@ fn bad_input_is_a_clear_error() {
         "{msg}"
     );
     let mut v = VecEnv::new(
-        m,
-        h,
+        m.clone(),
+        h.clone(),
         "handover-h2r",
         &HandoverConfig::default(),
         &EnvConfig::default(),
@@ -365,4 +343,24 @@ fn handover_welds_hold_the_cube_where_the_hand_kinematics_say() {
             "cube {i}: relpose {rel:?} is {err} m from the kinematics' {expected:?}"
         );
     }
+}
+
+#[test]
+fn max_steps_truncates_the_episode() {
+    let (m, h) = shared();
+    let cfg = EnvConfig {
+        max_steps: Some(3),
+        ..Default::default()
+    };
+    let mut e = Env::new(m, h, "handover-r2h", HandoverConfig::default(), cfg).unwrap();
+    e.reset(Some(0)).unwrap();
+    let flags: Vec<bool> = (0..3)
+        .map(|_| e.step(&[0.0; 7]).unwrap().truncated)
+        .collect();
+    assert_eq!(flags, vec![false, false, true]);
+    e.reset(Some(0)).unwrap();
+    assert!(
+        !e.step(&[0.0; 7]).unwrap().truncated,
+        "the step count restarts at reset"
+    );
 }

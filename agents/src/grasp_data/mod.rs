@@ -359,6 +359,7 @@ pub fn preprocess_dir(
     out: &Path,
     cfg: &PreprocessConfig,
 ) -> Result<PreprocessSummary, DataError> {
+    // publish_dir checks this too; checking first fails fast, before the dataset is read.
     if out.exists()
         && fs::read_dir(out)
             .map(|mut d| d.next().is_some())

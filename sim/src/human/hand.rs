@@ -196,17 +196,6 @@ impl HumanHand {
         );
         [0, 1, 2].map(|i| 0.5 * (kp[INDEX_TIP][i] + kp[THUMB_TIP][i]))
     }
-
-    /// Thumb-tip to index-tip vector in the hand frame at `aperture`.
-    pub fn grasp_axis<M: ModelType>(&self, data: &mut MjData<M>, aperture: f64) -> [f64; 3] {
-        let kp = self.keypoints(
-            data,
-            [0.0; 3],
-            [1.0, 0.0, 0.0, 0.0],
-            &self.posture(aperture),
-        );
-        [0, 1, 2].map(|i| kp[INDEX_TIP][i] - kp[THUMB_TIP][i])
-    }
 }
 
 #[cfg(test)]
@@ -225,7 +214,6 @@ mod tests {
         for a in [0.03, 0.06, 0.09] {
             let kp = hand.keypoints(&mut data, [0.0; 3], [1.0, 0.0, 0.0, 0.0], &hand.posture(a));
             assert!((distance(kp[THUMB_TIP], kp[INDEX_TIP]) - a).abs() < 1e-3);
-            eprintln!("axis at {a}: {:?}", hand.grasp_axis(&mut data, a));
         }
     }
 }

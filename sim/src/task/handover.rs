@@ -197,43 +197,6 @@ fn carry(pos: [f64; 3], quat: [f64; 4], rel: [f64; 3]) -> [f64; 3] {
     [pos[0] + r[0], pos[1] + r[1], pos[2] + r[2]]
 }
 
-fn mat_to_quat(m: [f64; 9]) -> [f64; 4] {
-    let tr = m[0] + m[4] + m[8];
-    if tr > 0.0 {
-        let s = (tr + 1.0).sqrt() * 2.0;
-        [
-            0.25 * s,
-            (m[7] - m[5]) / s,
-            (m[2] - m[6]) / s,
-            (m[3] - m[1]) / s,
-        ]
-    } else if m[0] > m[4] && m[0] > m[8] {
-        let s = (1.0 + m[0] - m[4] - m[8]).sqrt() * 2.0;
-        [
-            (m[7] - m[5]) / s,
-            0.25 * s,
-            (m[1] + m[3]) / s,
-            (m[2] + m[6]) / s,
-        ]
-    } else if m[4] > m[8] {
-        let s = (1.0 + m[4] - m[0] - m[8]).sqrt() * 2.0;
-        [
-            (m[2] - m[6]) / s,
-            (m[1] + m[3]) / s,
-            0.25 * s,
-            (m[5] + m[7]) / s,
-        ]
-    } else {
-        let s = (1.0 + m[8] - m[0] - m[4]).sqrt() * 2.0;
-        [
-            (m[3] - m[1]) / s,
-            (m[2] + m[6]) / s,
-            (m[5] + m[7]) / s,
-            0.25 * s,
-        ]
-    }
-}
-
 /// Where the robot's weld `eq` (a grasp-assist or presenting weld) holds a cube now.
 pub fn robot_grip_point(world: &World, eq: usize) -> [f64; 3] {
     let h = world.handles();
@@ -278,11 +241,6 @@ impl Handover {
             jerk_n: 0,
             dt_env: 0.02,
         })
-    }
-
-    /// The task's config.
-    pub fn config(&self) -> &HandoverConfig {
-        &self.cfg
     }
 
     fn human_rel(&self, world: &World) -> ([f64; 3], [f64; 4]) {
@@ -721,9 +679,4 @@ impl Task for Handover {
             self.metrics.failure = Some(failure);
         }
     }
-}
-
-/// Converts a rotation matrix to a quaternion (used by controllers).
-pub fn rotation_to_quat(m: [f64; 9]) -> [f64; 4] {
-    mat_to_quat(m)
 }
