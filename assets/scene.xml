@@ -41,6 +41,7 @@
     <material name="wood_m" rgba="0.2 0.65 0.3 1"/>
     <material name="wood_l" rgba="0.2 0.4 0.85 1"/>
     <material name="skin" rgba="0.87 0.68 0.55 1"/>
+    <material name="dial" rgba="0.9 0.75 0.2 1"/>
     <material name="sleeve" rgba="0.25 0.3 0.45 1"/>
   </asset>
 
@@ -127,6 +128,20 @@
     <body name="cube_large" pos="0.24 -0.2 0.7875">
       <freejoint name="cube_large"/>
       <geom name="cube_large" class="cube" size="0.0375 0.0375 0.0375" material="wood_l"/>
+    </body>
+
+    <!-- telemanipulation object: a dial (a 3D-printed knob with a grip ring) on a hinge about its axis,
+         carried by a mocap mount. The telemanip task places the mount in the robot hand's grasp, the axis
+         along the palm normal (the camera's viewing axis); otherwise it waits far from everything. -->
+    <body name="dial_mount" mocap="true" pos="3 3 2">
+      <camera name="dial_view" pos="0 0 0.2" xyaxes="0 -1 0 1 0 0" fovy="60"/>
+      <body name="dial">
+        <joint name="dial" type="hinge" axis="0 0 1" damping="0.004" armature="0.0002"/>
+        <geom name="dial" type="cylinder" size="0.04 0.018" material="dial" density="400" contype="1"
+              conaffinity="1" condim="4" friction="1.0 0.01 0.0005"/>
+        <geom name="dial_mark" type="box" size="0.03 0.004 0.0005" pos="0.01 0 0.0185" material="wood_s"
+              contype="0" conaffinity="0" mass="0"/>
+      </body>
     </body>
 
     <!-- human right hand. Hand frame: x distal (wrist to middle finger), y radial (thumb side), z dorsal;

@@ -296,7 +296,7 @@ fn bench_env(args: &BenchArgs) -> anyhow::Result<()> {
             model.clone(),
             handles.clone(),
             task,
-            &HandoverConfig::default(),
+            &HandoverConfig::default().into(),
             &cfg,
             n_envs,
             threads,

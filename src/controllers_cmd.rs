@@ -4,18 +4,17 @@
 use std::sync::Arc;
 
 use anyhow::Context;
-use hrigym_sim::env::{Env, EnvConfig};
+use hrigym_sim::env::{Env, EnvConfig, TaskConfig};
 use hrigym_sim::handles::SceneHandles;
 use hrigym_sim::scene::load_model;
 use hrigym_sim::task::controllers::{controller_names, make_controller};
-use hrigym_sim::task::handover::HandoverConfig;
 use hrigym_sim::task::{EpisodeMetrics, Failure};
 use rayon::prelude::*;
 
 /// Arguments of `hrigym eval-controllers`.
 #[derive(Debug, clap::Args)]
 pub struct ControllersArgs {
-    /// Task name (handover-h2r, handover-r2h).
+    /// Task name (handover-h2r, handover-r2h, telemanip).
     #[arg(long)]
     pub task: String,
     /// Episodes per controller.
@@ -53,8 +52,27 @@ pub struct Summary {
     pub diverged: f64,
     /// Mean minimum human-robot distance (m).
     pub min_human_distance: f64,
-    /// Mean palm jerk (m^2/s^6).
+    /// Mean palm (handover) or fingertip (telemanip) jerk (m^2/s^6).
     pub jerk: f64,
+    /// Telemanipulation means over episodes (none for handover).
+    pub telemanip: Option<TeleSummary>,
+}
+
+/// Telemanipulation means over episodes.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct TeleSummary {
+    /// Mean angle MSE (rad^2).
+    pub angle_mse: f64,
+    /// Root of the mean angle MSE (degrees).
+    pub angle_rmse_deg: f64,
+    /// Mean lag (s).
+    pub lag: f64,
+    /// Mean share of packets lost.
+    pub packet_loss: f64,
+    /// Mean delay of the packets used (s).
+    pub mean_delay: f64,
+    /// Mean grip losses per episode.
+    pub grip_losses: f64,
 }
 
 /// Runs one episode with a named controller; returns its metrics.
@@ -69,7 +87,7 @@ pub fn run_episode(
         model.clone(),
         handles.clone(),
         task,
-        HandoverConfig::default(),
+        TaskConfig::default_for(task)?,
         EnvConfig::default(),
     )?;
     let mut ctl = make_controller(controller, env.task())?;
@@ -105,7 +123,26 @@ pub fn summarise(controller: &str, ms: &[EpisodeMetrics]) -> Summary {
         diverged: share(Failure::Diverged),
         min_human_distance: ms.iter().map(|m| m.min_human_distance).sum::<f64>() / n,
         jerk: ms.iter().map(|m| m.jerk).sum::<f64>() / n,
+        telemanip: tele_summary(ms),
     }
+}
+
+fn tele_summary(ms: &[EpisodeMetrics]) -> Option<TeleSummary> {
+    let t: Vec<_> = ms.iter().filter_map(|m| m.telemanip).collect();
+    if t.is_empty() {
+        return None;
+    }
+    let n = t.len() as f64;
+    let mean = |f: &dyn Fn(&hrigym_sim::task::TeleMetrics) -> f64| t.iter().map(f).sum::<f64>() / n;
+    let angle_mse = mean(&|m| m.angle_mse);
+    Some(TeleSummary {
+        angle_mse,
+        angle_rmse_deg: angle_mse.sqrt().to_degrees(),
+        lag: mean(&|m| m.lag),
+        packet_loss: mean(&|m| m.packet_loss),
+        mean_delay: mean(&|m| m.mean_delay),
+        grip_losses: mean(&|m| m.grip_losses as f64),
+    })
 }
 
 /// Runs the command.
@@ -138,6 +175,10 @@ pub fn run(args: &ControllersArgs) -> anyhow::Result<()> {
             args.seed,
             args.seed + args.episodes as u64 - 1
         );
+        if summaries.iter().any(|s| s.telemanip.is_some()) {
+            print_tele_table(&summaries);
+            return Ok(());
+        }
         println!(
             "| controller | success | time (s) | contact | drop | timeout | diverged | min dist (m) | jerk (m^2/s^6) |"
         );
@@ -158,4 +199,29 @@ pub fn run(args: &ControllersArgs) -> anyhow::Result<()> {
         }
     }
     Ok(())
+}
+
+fn print_tele_table(summaries: &[Summary]) {
+    println!(
+        "| controller | success | angle MSE (rad^2) | RMSE (deg) | lag (ms) | drop | timeout | diverged | packet loss | delay (ms) | grip losses | jerk (m^2/s^6) |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
+    for s in summaries {
+        let Some(t) = &s.telemanip else { continue };
+        println!(
+            "| {} | {:.1} % | {:.5} | {:.2} | {:.0} | {:.1} % | {:.1} % | {:.1} % | {:.1} % | {:.1} | {:.2} | {:.1} |",
+            s.controller,
+            100.0 * s.success_rate,
+            t.angle_mse,
+            t.angle_rmse_deg,
+            1000.0 * t.lag,
+            100.0 * s.drop,
+            100.0 * s.timeout,
+            100.0 * s.diverged,
+            100.0 * t.packet_loss,
+            1000.0 * t.mean_delay,
+            t.grip_losses,
+            s.jerk
+        );
+    }
 }

@@ -61,10 +61,11 @@ pub struct RenderArgs {
     /// Grasp motion or task episode: seed.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Render a whole episode of this task (handover-h2r, handover-r2h) instead of a motion.
+    /// Render a whole episode of this task (handover-h2r, handover-r2h, telemanip) instead of a
+    /// motion.
     #[arg(long)]
     pub task: Option<String>,
-    /// Scripted controller of the task episode (oracle, reactive).
+    /// Scripted controller of the task episode (oracle, reactive; telemanip: naive, oracle).
     #[arg(long, default_value = "oracle")]
     pub controller: String,
 }
@@ -80,12 +81,11 @@ fn render_episode(
 ) -> anyhow::Result<String> {
     use hrigym_sim::env::{Env, EnvConfig};
     use hrigym_sim::task::controllers::make_controller;
-    use hrigym_sim::task::handover::HandoverConfig;
     let mut env = Env::new(
         model,
         handles,
         task,
-        HandoverConfig::default(),
+        hrigym_sim::env::TaskConfig::default_for(task)?,
         EnvConfig::default(),
     )?;
     let mut ctl = make_controller(&args.controller, env.task())?;

@@ -10,12 +10,11 @@
 use std::sync::Arc;
 
 use hrigym_sim::SimError;
-use hrigym_sim::env::{Env, EnvConfig, Step};
+use hrigym_sim::env::{Env, EnvConfig, Step, TaskConfig};
 use hrigym_sim::handles::SceneHandles;
 use hrigym_sim::mujoco_rs::prelude::MjModel;
 use hrigym_sim::render::{RenderOptions, Renderer};
 use hrigym_sim::scene::load_model;
-use hrigym_sim::task::handover::HandoverConfig;
 use hrigym_sim::vec_env::VecEnv;
 use numpy::{
     IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2,
@@ -36,7 +35,7 @@ fn to_py(e: SimError) -> PyErr {
     }
 }
 
-fn parse_config(json: &str) -> PyResult<(HandoverConfig, EnvConfig)> {
+fn parse_config(task: &str, json: &str) -> PyResult<(TaskConfig, EnvConfig)> {
     let mut v: serde_json::Value =
         serde_json::from_str(json).map_err(|e| PyValueError::new_err(format!("config: {e}")))?;
     let env_cfg = match v.as_object_mut().and_then(|o| o.remove("env")) {
@@ -44,8 +43,7 @@ fn parse_config(json: &str) -> PyResult<(HandoverConfig, EnvConfig)> {
             .map_err(|e| PyValueError::new_err(format!("env config: {e}")))?,
         None => EnvConfig::default(),
     };
-    let task = serde_json::from_value(v)
-        .map_err(|e| PyValueError::new_err(format!("task config: {e}")))?;
+    let task = TaskConfig::from_json(task, v).map_err(to_py)?;
     Ok((task, env_cfg))
 }
 
@@ -79,6 +77,13 @@ fn info_dict<'py>(py: Python<'py>, s: &Step) -> PyResult<Bound<'py, PyDict>> {
     d.set_item("execution_time", m.execution_time)?;
     d.set_item("min_human_distance", m.min_human_distance)?;
     d.set_item("jerk", m.jerk)?;
+    if let Some(t) = m.telemanip {
+        d.set_item("angle_mse", t.angle_mse)?;
+        d.set_item("lag", t.lag)?;
+        d.set_item("packet_loss", t.packet_loss)?;
+        d.set_item("mean_delay", t.mean_delay)?;
+        d.set_item("grip_losses", t.grip_losses)?;
+    }
     d.set_item("diverged", s.info.diverged.clone())?;
     d.set_item("time", s.info.time)?;
     Ok(d)
@@ -104,7 +109,7 @@ impl NativeEnv {
         render_size: Option<(u32, u32)>,
         camera: &str,
     ) -> PyResult<Self> {
-        let (task_cfg, env_cfg) = parse_config(config_json)?;
+        let (task_cfg, env_cfg) = parse_config(task, config_json)?;
         let (model, handles, render_opts) = load(scene, render_size.map(|(w, h)| (w, h, camera)))?;
         let env = Env::new(model, handles, task, task_cfg, env_cfg).map_err(to_py)?;
         Ok(Self {
@@ -213,7 +218,7 @@ impl NativeVecEnv {
         num_envs: usize,
         threads: usize,
     ) -> PyResult<Self> {
-        let (task_cfg, env_cfg) = parse_config(config_json)?;
+        let (task_cfg, env_cfg) = parse_config(task, config_json)?;
         let (model, handles, _) = load(scene, None)?;
         let vec = VecEnv::new(model, handles, task, &task_cfg, &env_cfg, num_envs, threads)
             .map_err(to_py)?;

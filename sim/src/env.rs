@@ -18,11 +18,77 @@ use rand_chacha::ChaCha8Rng;
 use crate::error::{SimError, SimResult};
 use crate::handles::SceneHandles;
 use crate::task::handover::{Direction, Handover, HandoverConfig};
+use crate::task::telemanip::{Telemanip, TelemanipConfig};
 use crate::task::{EpisodeMetrics, Failure, Task};
 use crate::world::World;
 
 /// The registered task names.
-pub const TASKS: [&str; 2] = ["handover-h2r", "handover-r2h"];
+pub const TASKS: [&str; 3] = ["handover-h2r", "handover-r2h", "telemanip"];
+
+/// A task's settings: which config type depends on the task.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[serde(untagged)]
+pub enum TaskConfig {
+    /// Settings of `handover-h2r` and `handover-r2h`.
+    Handover(HandoverConfig),
+    /// Settings of `telemanip`.
+    Telemanip(TelemanipConfig),
+}
+
+impl From<HandoverConfig> for TaskConfig {
+    fn from(c: HandoverConfig) -> Self {
+        Self::Handover(c)
+    }
+}
+
+impl From<TelemanipConfig> for TaskConfig {
+    fn from(c: TelemanipConfig) -> Self {
+        Self::Telemanip(c)
+    }
+}
+
+fn unknown_task(name: &str) -> SimError {
+    SimError::BadInput {
+        what: "task",
+        message: format!("unknown task '{name}'; valid: {}", TASKS.join(", ")),
+    }
+}
+
+impl TaskConfig {
+    /// The default settings of task `name`.
+    pub fn default_for(name: &str) -> SimResult<Self> {
+        match name {
+            "handover-h2r" | "handover-r2h" => Ok(HandoverConfig::default().into()),
+            "telemanip" => Ok(TelemanipConfig::default().into()),
+            _ => Err(unknown_task(name)),
+        }
+    }
+
+    /// Parses task `name`'s settings from TOML text (unknown fields refused); `origin` names
+    /// the source in errors.
+    pub fn from_toml(name: &str, text: &str, origin: &str) -> SimResult<Self> {
+        let err = |e: toml::de::Error| SimError::BadInput {
+            what: "task config",
+            message: format!("{origin}: {e}"),
+        };
+        match Self::default_for(name)? {
+            Self::Handover(_) => Ok(Self::Handover(toml::from_str(text).map_err(err)?)),
+            Self::Telemanip(_) => Ok(Self::Telemanip(toml::from_str(text).map_err(err)?)),
+        }
+    }
+
+    /// Parses task `name`'s settings from a JSON value (unknown fields refused).
+    pub fn from_json(name: &str, value: serde_json::Value) -> SimResult<Self> {
+        let err = |e: serde_json::Error| SimError::BadInput {
+            what: "task config",
+            message: e.to_string(),
+        };
+        match Self::default_for(name)? {
+            Self::Handover(_) => Ok(Self::Handover(serde_json::from_value(value).map_err(err)?)),
+            Self::Telemanip(_) => Ok(Self::Telemanip(serde_json::from_value(value).map_err(err)?)),
+        }
+    }
+}
 
 /// Environment settings.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -96,18 +162,23 @@ enum State {
 }
 
 /// Builds the named task for `world`.
-pub fn make_task(name: &str, world: &World, cfg: HandoverConfig) -> SimResult<Box<dyn Task>> {
-    let dir = match name {
-        "handover-h2r" => Direction::HumanToRobot,
-        "handover-r2h" => Direction::RobotToHuman,
-        _ => {
-            return Err(SimError::BadInput {
-                what: "task",
-                message: format!("unknown task '{name}'; valid: {}", TASKS.join(", ")),
-            });
-        }
+pub fn make_task(name: &str, world: &World, cfg: TaskConfig) -> SimResult<Box<dyn Task>> {
+    let mismatch = |expected: &str| SimError::BadInput {
+        what: "task config",
+        message: format!("task '{name}' needs a {expected} config"),
     };
-    Ok(Box::new(Handover::new(world, dir, cfg)?))
+    match (name, cfg) {
+        ("handover-h2r", TaskConfig::Handover(c)) => {
+            Ok(Box::new(Handover::new(world, Direction::HumanToRobot, c)?))
+        }
+        ("handover-r2h", TaskConfig::Handover(c)) => {
+            Ok(Box::new(Handover::new(world, Direction::RobotToHuman, c)?))
+        }
+        ("telemanip", TaskConfig::Telemanip(c)) => Ok(Box::new(Telemanip::new(world, c)?)),
+        ("handover-h2r" | "handover-r2h", _) => Err(mismatch("handover")),
+        ("telemanip", _) => Err(mismatch("telemanip")),
+        _ => Err(unknown_task(name)),
+    }
 }
 
 impl Env {
@@ -116,7 +187,7 @@ impl Env {
         model: Arc<MjModel>,
         handles: Arc<SceneHandles>,
         name: &str,
-        task_cfg: HandoverConfig,
+        task_cfg: impl Into<TaskConfig>,
         cfg: EnvConfig,
     ) -> SimResult<Self> {
         if cfg.frame_skip == 0 {
@@ -132,7 +203,7 @@ impl Env {
             });
         }
         let world = World::with_handles(model, handles);
-        let mut task = make_task(name, &world, task_cfg)?;
+        let mut task = make_task(name, &world, task_cfg.into())?;
         task.set_env_dt(cfg.frame_skip as f64 * world.timestep());
         Ok(Self {
             world,
@@ -150,7 +221,7 @@ impl Env {
     pub fn from_scene(
         scene: impl AsRef<std::path::Path>,
         name: &str,
-        task_cfg: HandoverConfig,
+        task_cfg: impl Into<TaskConfig>,
         cfg: EnvConfig,
     ) -> SimResult<Self> {
         let model = Arc::new(crate::scene::load_model(scene)?);

@@ -242,7 +242,31 @@ pub struct SceneHandles {
     pub robot_presents: [usize; 3],
     /// Body id of the arm's last link (the grasp-assist welds' frame).
     pub link7: usize,
+    /// The telemanipulation dial.
+    pub dial: DialHandles,
 }
+
+/// The telemanipulation dial: a cylinder on a hinge, carried by a mocap mount.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DialHandles {
+    /// Index into `mocap_pos` / `mocap_quat` of the mount.
+    pub mocap: usize,
+    /// The dial body.
+    pub body: usize,
+    /// The dial's collision geom.
+    pub geom: usize,
+    /// `qpos` entry of the hinge.
+    pub qpos: usize,
+    /// `qvel` entry of the hinge.
+    pub dof: usize,
+    /// Radius of the dial (m).
+    pub radius: f64,
+    /// Half height of the dial (m).
+    pub half_height: f64,
+}
+
+/// Names of the telemanipulation dial: mount (mocap body), body, hinge joint, geom.
+pub const DIAL: [&str; 4] = ["dial_mount", "dial", "dial", "dial"];
 
 fn find(
     model: &MjModel,
@@ -447,6 +471,29 @@ impl SceneHandles {
             "arm/link7",
             "arm handles",
         )?;
+        let dial = {
+            let need = "dial handles";
+            let mount = find(model, MjtObjBase::mjOBJ_BODY, "body", DIAL[0], need)?;
+            let mocap = usize::try_from(model.body_mocapid()[mount]).map_err(|_| {
+                SimError::MissingName {
+                    kind: "mocap body",
+                    name: DIAL[0].into(),
+                    needed_by: need,
+                }
+            })?;
+            let body = find(model, MjtObjBase::mjOBJ_BODY, "body", DIAL[1], need)?;
+            let joint = find(model, MjtObjBase::mjOBJ_JOINT, "joint", DIAL[2], need)?;
+            let geom = find(model, MjtObjBase::mjOBJ_GEOM, "geom", DIAL[3], need)?;
+            DialHandles {
+                mocap,
+                body,
+                geom,
+                qpos: model.jnt_qposadr()[joint] as usize,
+                dof: model.jnt_dofadr()[joint] as usize,
+                radius: model.geom_size()[geom][0],
+                half_height: model.geom_size()[geom][1],
+            }
+        };
         let robot_geoms = subtree_geoms(model, arm_base);
         let human_geoms = subtree_geoms(model, root_body);
         Ok(Self {
@@ -473,6 +520,7 @@ impl SceneHandles {
             robot_holds,
             robot_presents,
             link7,
+            dial,
         })
     }
 }

@@ -13,10 +13,9 @@ use std::sync::Arc;
 use mujoco_rs::prelude::*;
 use rayon::prelude::*;
 
-use crate::env::{Env, EnvConfig, Step, StepInfo};
+use crate::env::{Env, EnvConfig, Step, StepInfo, TaskConfig};
 use crate::error::{SimError, SimResult};
 use crate::handles::SceneHandles;
-use crate::task::handover::HandoverConfig;
 
 /// Environments stepped together.
 #[derive(Debug)]
@@ -32,7 +31,7 @@ impl VecEnv {
         model: Arc<MjModel>,
         handles: Arc<SceneHandles>,
         name: &str,
-        task_cfg: &HandoverConfig,
+        task_cfg: &TaskConfig,
         cfg: &EnvConfig,
         n: usize,
         threads: usize,

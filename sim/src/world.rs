@@ -209,6 +209,13 @@ impl World {
         self.data.forward();
     }
 
+    /// Recomputes positions and centre-of-mass frames only (enough for site positions and
+    /// Jacobians; no collisions or forces), for kinematic solvers.
+    pub fn kinematics(&mut self) {
+        self.data.kinematics();
+        self.data.com_pos();
+    }
+
     /// World position of a site.
     pub fn site_pos(&self, site: usize) -> [f64; 3] {
         self.data.site_xpos()[site]
@@ -287,6 +294,38 @@ impl World {
         q[cube.qpos + 3..cube.qpos + 7].copy_from_slice(quat);
         self.data.qvel_mut()[cube.dof..cube.dof + 6].fill(0.0);
         Ok(())
+    }
+
+    /// Places the dial's mount (position in m, orientation w x y z) and sets the dial's angle
+    /// (rad) at rest.
+    pub fn set_dial(&mut self, pos: &[f64], quat: &[f64], angle: f64) -> SimResult<()> {
+        check_vector("dial position", pos, 3)?;
+        check_vector("dial quaternion", quat, 4)?;
+        check_vector("dial angle", &[angle], 1)?;
+        let norm = quat.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if norm < 1e-9 {
+            return Err(SimError::BadInput {
+                what: "dial quaternion",
+                message: "zero quaternion".into(),
+            });
+        }
+        let d = self.handles.dial;
+        self.data.mocap_pos_mut()[d.mocap] = [pos[0], pos[1], pos[2]];
+        self.data.mocap_quat_mut()[d.mocap] = [
+            quat[0] / norm,
+            quat[1] / norm,
+            quat[2] / norm,
+            quat[3] / norm,
+        ];
+        self.data.qpos_mut()[d.qpos] = angle;
+        self.data.qvel_mut()[d.dof] = 0.0;
+        Ok(())
+    }
+
+    /// The dial's angle (rad) and angular velocity (rad/s) about its axis.
+    pub fn dial_state(&self) -> (f64, f64) {
+        let d = self.handles.dial;
+        (self.data.qpos()[d.qpos], self.data.qvel()[d.dof])
     }
 
     /// Activates or deactivates an equality constraint (a weld) by id.

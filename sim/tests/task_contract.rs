@@ -7,11 +7,12 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use hrigym_sim::env::{Env, EnvConfig, TASKS};
+use hrigym_sim::env::{Env, EnvConfig, TASKS, TaskConfig};
 use hrigym_sim::handles::SceneHandles;
 use hrigym_sim::scene::load_model;
 use hrigym_sim::task::controllers::make_controller;
 use hrigym_sim::task::handover::HandoverConfig;
+use hrigym_sim::task::telemanip::TelemanipConfig;
 use hrigym_sim::vec_env::VecEnv;
 use rand::{Rng, SeedableRng};
 
@@ -27,7 +28,38 @@ fn shared() -> (
 
 fn env(task: &str) -> Env {
     let (m, h) = shared();
-    Env::new(m, h, task, HandoverConfig::default(), EnvConfig::default()).unwrap()
+    Env::new(m, h, task, defaults(task), EnvConfig::default()).unwrap()
+}
+
+fn defaults(task: &str) -> TaskConfig {
+    TaskConfig::default_for(task).unwrap()
+}
+
+/// The task's default config with privileged observations, and how many values they add.
+fn privileged(task: &str) -> (TaskConfig, usize) {
+    match defaults(task) {
+        TaskConfig::Handover(c) => (
+            HandoverConfig {
+                privileged: true,
+                ..c
+            }
+            .into(),
+            7,
+        ),
+        TaskConfig::Telemanip(c) => (
+            TelemanipConfig {
+                privileged: true,
+                ..c
+            }
+            .into(),
+            13,
+        ),
+    }
+}
+
+/// Default action length: end-effector mode for handover, hand targets for telemanip.
+fn action_len(task: &str) -> usize {
+    if task == "telemanip" { 16 } else { 7 }
 }
 
 fn random_action(rng: &mut impl Rng, n: usize) -> Vec<f64> {
@@ -54,16 +86,17 @@ fn spaces_are_honoured() {
         let mut e = env(task);
         let obs = e.reset(Some(0)).unwrap();
         assert_eq!(obs.len(), e.observation_len(), "{task}");
-        assert_eq!(e.action_len(), 7, "{task}: end-effector mode by default");
+        assert_eq!(
+            e.action_len(),
+            action_len(task),
+            "{task}: default action mode"
+        );
         let s = e.step(&vec![0.0; e.action_len()]).unwrap();
         assert_eq!(s.obs.len(), e.observation_len());
-        let privileged = HandoverConfig {
-            privileged: true,
-            ..Default::default()
-        };
+        let (cfg, extra) = privileged(task);
         let (m, h) = shared();
-        let mut p = Env::new(m, h, task, privileged, EnvConfig::default()).unwrap();
-        assert_eq!(p.reset(Some(0)).unwrap().len(), e.observation_len() + 7);
+        let mut p = Env::new(m, h, task, cfg, EnvConfig::default()).unwrap();
+        assert_eq!(p.reset(Some(0)).unwrap().len(), e.observation_len() + extra);
     }
 }
 
@@ -143,15 +176,18 @@ fn vec_env_matches_sequential_envs_at_one_and_two_threads() {
     for task in TASKS {
         let n = 3;
         let steps = 40;
+        let a_len = action_len(task);
         let mut rng = rand::rngs::StdRng::seed_from_u64(1);
-        let actions: Vec<Vec<f64>> = (0..steps).map(|_| random_action(&mut rng, 7 * n)).collect();
+        let actions: Vec<Vec<f64>> = (0..steps)
+            .map(|_| random_action(&mut rng, a_len * n))
+            .collect();
         let mut runs = Vec::new();
         for threads in [1, 2] {
             let mut v = VecEnv::new(
                 m.clone(),
                 h.clone(),
                 task,
-                &HandoverConfig::default(),
+                &defaults(task),
                 &EnvConfig::default(),
                 n,
                 threads,
@@ -171,7 +207,7 @@ fn vec_env_matches_sequential_envs_at_one_and_two_threads() {
                     m.clone(),
                     h.clone(),
                     task,
-                    HandoverConfig::default(),
+                    defaults(task),
                     EnvConfig::default(),
                 )
                 .unwrap()
@@ -187,7 +223,7 @@ fn vec_env_matches_sequential_envs_at_one_and_two_threads() {
                     done[i] = false;
                     seq.push(e.reset(None).unwrap());
                 } else {
-                    let s = e.step(&a[7 * i..7 * (i + 1)]).unwrap();
+                    let s = e.step(&a[a_len * i..a_len * (i + 1)]).unwrap();
                     done[i] = s.terminated || s.truncated;
                     seq.push(s.obs);
                 }
@@ -301,7 +337,7 @@ fn bad_input_is_a_clear_error() {
         m.clone(),
         h.clone(),
         "handover-h2r",
-        &HandoverConfig::default(),
+        &defaults("handover-h2r"),
         &EnvConfig::default(),
         2,
         1,

@@ -29,6 +29,8 @@ pub const HAND_OPEN: [f64; 16] = [
 pub enum ActionMode {
     /// 23 normalised joint targets (7 arm, 16 hand).
     JointTargets,
+    /// 16 normalised hand joint targets; the arm holds the pose the task gave it.
+    HandTargets,
     /// Palm delta pose (6) and hand closure (1).
     EeDelta {
         /// Largest palm translation per step (m).
@@ -44,6 +46,16 @@ impl Default for ActionMode {
             max_translation: 0.02,
             max_rotation: 0.05,
         }
+    }
+}
+
+/// The normalised action in [-1, 1] that commands hand joint targets `q` (rad) in
+/// [`ActionMode::HandTargets`] (clamped to the servo ranges).
+pub fn normalise_hand_targets(world: &World, q: &[f64; 16], out: &mut [f64]) {
+    let ranges = world.model().actuator_ctrlrange();
+    for ((o, j), v) in out.iter_mut().zip(&world.handles().hand).zip(q) {
+        let [lo, hi] = ranges[j.actuator];
+        *o = (2.0 * (v - lo) / (hi - lo) - 1.0).clamp(-1.0, 1.0);
     }
 }
 
@@ -65,6 +77,7 @@ impl ActionMode {
     pub fn len(&self) -> usize {
         match self {
             Self::JointTargets => 23,
+            Self::HandTargets => 16,
             Self::EeDelta { .. } => 7,
         }
     }
@@ -95,6 +108,20 @@ impl ActionMode {
             });
         }
         match *self {
+            Self::HandTargets => {
+                let ranges = world.model().actuator_ctrlrange();
+                let hand: Vec<f64> = world
+                    .handles()
+                    .hand
+                    .iter()
+                    .zip(action)
+                    .map(|(j, a)| {
+                        let [lo, hi] = ranges[j.actuator];
+                        lo + 0.5 * (a + 1.0) * (hi - lo)
+                    })
+                    .collect();
+                world.set_hand_targets(&hand)
+            }
             Self::JointTargets => {
                 let h = world.handles().clone();
                 let ranges = world.model().actuator_ctrlrange().to_vec();

@@ -1,9 +1,12 @@
-//! Scripted controllers for the handover tasks (end-effector delta mode).
+//! Scripted controllers: handover (end-effector delta mode) and telemanipulation (hand targets).
 //!
-//! Contract: [`Controller::act`] writes a 7-value end-effector action in [-1, 1] from the world
-//! and the task's ground truth. `oracle` goes straight for the true handover point (the upper
-//! bound predictors chase); `reactive` servoes toward where the human's grip is now, then grasps
-//! or releases. Both take the cube from below: palm up, fingers toward the human.
+//! Contract: [`Controller::act`] writes an action in [-1, 1] from the world and the task's
+//! ground truth. Handover: `oracle` goes straight for the true handover point (the upper bound
+//! predictors chase); `reactive` servoes toward where the human's grip is now, then grasps or
+//! releases; both take the cube from below, palm up, fingers toward the human. Telemanipulation:
+//! `naive` applies the retargeted glove commands as they arrive over the network; `oracle`
+//! applies them without the network (no delay, no loss), the bound a delay-compensating
+//! predictor chases.
 
 use super::action::{PALM_UP, orientation_error};
 use super::{Privileged, Task};
@@ -46,12 +49,29 @@ pub struct HandoverController {
 pub fn controller_names(task: &str) -> &'static [&'static str] {
     match task {
         "handover-h2r" | "handover-r2h" => &["oracle", "reactive"],
+        "telemanip" => &["naive", "oracle"],
         _ => &[],
     }
 }
 
 /// A controller by name for a task.
 pub fn make_controller(name: &str, task: &dyn Task) -> SimResult<Box<dyn Controller>> {
+    if task.name() == "telemanip" {
+        let delayed = match name {
+            "naive" => true,
+            "oracle" => false,
+            _ => {
+                return Err(SimError::BadInput {
+                    what: "controller",
+                    message: format!(
+                        "unknown controller '{name}' for telemanip; valid: {}",
+                        controller_names("telemanip").join(", ")
+                    ),
+                });
+            }
+        };
+        return Ok(Box::new(TeleController { delayed }));
+    }
     let dir = match task.name() {
         "handover-h2r" => Direction::HumanToRobot,
         "handover-r2h" => Direction::RobotToHuman,
@@ -81,7 +101,7 @@ pub fn make_controller(name: &str, task: &dyn Task) -> SimResult<Box<dyn Control
             max_translation,
             max_rotation,
         } => (max_translation, max_rotation),
-        super::action::ActionMode::JointTargets => {
+        super::action::ActionMode::JointTargets | super::action::ActionMode::HandTargets => {
             return Err(SimError::BadInput {
                 what: "controller",
                 message: "scripted controllers need action_mode = ee_delta".into(),
@@ -162,5 +182,30 @@ impl Controller for HandoverController {
             out[3 + i] = (0.5 * r[i] / self.max_rotation).clamp(-1.0, 1.0);
         }
         out[6] = close;
+    }
+}
+
+/// A telemanipulation controller: retargeted glove commands, delayed or not.
+#[derive(Debug, Clone, Copy)]
+pub struct TeleController {
+    delayed: bool,
+}
+
+impl Controller for TeleController {
+    fn name(&self) -> &'static str {
+        if self.delayed { "naive" } else { "oracle" }
+    }
+
+    fn act(&mut self, world: &World, p: &Privileged, out: &mut [f64]) {
+        let Some(view) = p.tele else {
+            out.fill(0.0);
+            return;
+        };
+        let q = if self.delayed {
+            view.targets_received
+        } else {
+            view.targets_now
+        };
+        super::action::normalise_hand_targets(world, &q, out);
     }
 }

@@ -25,6 +25,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
 use super::action::{ActionMode, PALM_UP, solve_palm_pose};
+use super::motion_metrics::MotionTracker;
 use super::{EpisodeMetrics, Failure, Outcome, Privileged, Task};
 use crate::error::{SimError, SimResult};
 use crate::handles::ARM_HOME;
@@ -179,9 +180,7 @@ pub struct Handover {
     timer: f64,
     last_t: f64,
     metrics: EpisodeMetrics,
-    palm_history: Vec<[f64; 3]>,
-    jerk_sum: f64,
-    jerk_n: usize,
+    motion_metrics: MotionTracker,
     dt_env: f64,
 }
 
@@ -236,9 +235,7 @@ impl Handover {
             timer: 0.0,
             last_t: 0.0,
             metrics: EpisodeMetrics::default(),
-            palm_history: Vec::new(),
-            jerk_sum: 0.0,
-            jerk_n: 0,
+            motion_metrics: MotionTracker::new(),
             dt_env: 0.02,
         })
     }
@@ -457,9 +454,7 @@ impl Task for Handover {
             min_human_distance: f64::INFINITY,
             ..Default::default()
         };
-        self.palm_history.clear();
-        self.jerk_sum = 0.0;
-        self.jerk_n = 0;
+        self.motion_metrics.reset();
         Ok(())
     }
 
@@ -562,29 +557,10 @@ impl Task for Handover {
         let step_dt = (t - self.last_t).max(1e-9);
         self.last_t = t;
         // Metrics: distance of hand to human keypoints, palm jerk.
-        let kp = world.keypoints();
-        let mut robot_pts = vec![world.site_pos(h.palm_site)];
-        robot_pts.extend(world.fingertip_pos());
-        for r in &robot_pts {
-            for k in &kp {
-                self.metrics.min_human_distance =
-                    self.metrics.min_human_distance.min(dist3(*r, *k));
-            }
-        }
-        self.palm_history.push(robot_pts[0]);
-        let n = self.palm_history.len();
-        if n >= 4 {
-            let p = &self.palm_history[n - 4..];
-            let j: f64 = (0..3)
-                .map(|i| {
-                    ((p[3][i] - 3.0 * p[2][i] + 3.0 * p[1][i] - p[0][i]) / self.dt_env.powi(3))
-                        .powi(2)
-                })
-                .sum();
-            self.jerk_sum += j;
-            self.jerk_n += 1;
-            self.metrics.jerk = self.jerk_sum / self.jerk_n as f64;
-        }
+        self.motion_metrics
+            .update(world, world.site_pos(h.palm_site), self.dt_env);
+        self.metrics.min_human_distance = self.motion_metrics.min_distance();
+        self.metrics.jerk = self.motion_metrics.jerk();
         if self.metrics.success || self.metrics.failure.is_some() {
             return Outcome {
                 reward: 0.0,
@@ -663,6 +639,7 @@ impl Task for Handover {
             human_holds: self.human_holds(world),
             robot_holds: self.robot_holds(world),
             grip_point: self.grip_point(world),
+            tele: None,
         }
     }
 

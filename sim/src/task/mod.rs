@@ -11,6 +11,8 @@
 pub mod action;
 pub mod controllers;
 pub mod handover;
+pub mod motion_metrics;
+pub mod telemanip;
 
 use rand_chacha::ChaCha8Rng;
 
@@ -54,8 +56,26 @@ pub struct EpisodeMetrics {
     /// Smallest distance between the robot's hand (palm and fingertips) and the human's
     /// keypoints (m).
     pub min_human_distance: f64,
-    /// Mean squared jerk of the palm (m^2/s^6), from environment-step positions.
+    /// Mean squared jerk of the palm (handover) or of the fingertips' centre (telemanip)
+    /// (m^2/s^6), from environment-step positions.
     pub jerk: f64,
+    /// Telemanipulation metrics (none for the handover tasks).
+    pub telemanip: Option<TeleMetrics>,
+}
+
+/// Per-episode metrics of the telemanipulation task.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+pub struct TeleMetrics {
+    /// Mean squared error between the object's angle and the operator's intended angle (rad^2).
+    pub angle_mse: f64,
+    /// Lag of the object's angle behind the intended angle (s): the shift that best aligns them.
+    pub lag: f64,
+    /// Share of glove packets lost.
+    pub packet_loss: f64,
+    /// Mean delay of the glove packets the robot used (s).
+    pub mean_delay: f64,
+    /// Times the hand lost its grip on the object (thumb or all fingers off) for a step or more.
+    pub grip_losses: usize,
 }
 
 /// Ground truth a scripted controller may use (the "oracle" view).
@@ -75,6 +95,24 @@ pub struct Privileged {
     pub robot_holds: bool,
     /// Where the robot holds (or would hold) the cube now.
     pub grip_point: [f64; 3],
+    /// The telemanipulation view (none for the handover tasks).
+    pub tele: Option<TeleView>,
+}
+
+/// What telemanipulation controllers may use: the operator's intent and the retargeted commands
+/// with and without the network.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TeleView {
+    /// The operator's intended angle now (rad, relative to the start).
+    pub intent: f64,
+    /// Intent estimated from the glove as it reads now (no network).
+    pub estimate_now: f64,
+    /// Intent estimated from the newest glove packet received.
+    pub estimate_received: f64,
+    /// Hand joint targets (rad) retargeted from `estimate_now`.
+    pub targets_now: [f64; 16],
+    /// Hand joint targets (rad) retargeted from `estimate_received`.
+    pub targets_received: [f64; 16],
 }
 
 /// One HRI task.

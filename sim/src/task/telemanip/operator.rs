@@ -1,0 +1,360 @@
+//! The synthetic operator: a sigmoidal rotation intent and the 11-DoF glove that records it.
+//!
+//! Contract: [`IntentPlan::draw`] draws, from the generator passed in, a sequence of rotations of
+//! the held object about the viewing axis. Each rotation follows a logistic profile (slow start,
+//! long fast middle, slow end, as seed 002 observed) from the current angle to a new one, with
+//! pauses between; [`IntentPlan::at`] is a pure function of time. The operator's hand turns a
+//! virtual knob: [`GloveModel::reading`] gives the glove's 11 channels (thumb rotation, thumb
+//! flexion, thumb interphalangeal; split and bend of index, middle, ring and little) for an
+//! angle, from the geometry of fingertips on the knob's rim with the operator's own hand sizes,
+//! plus tremor and sensor noise ([`Glove::sample`]). [`IntentEstimator`] is the robot side of
+//! seed 002's eq. 2: it inverts the nominal glove model (Gauss-Newton on the angle, the glove
+//! twist mapped back through the object Jacobian) relative to the reading at the start of the
+//! episode (the operator's zero pose), so different hands give different estimation errors.
+
+use rand::Rng;
+use rand_distr::{Distribution, Normal};
+
+use crate::error::{SimError, SimResult};
+use crate::human::tremor::Tremor;
+
+/// Number of glove channels.
+pub const GLOVE_CHANNELS: usize = 11;
+
+/// Settings of the operator and the glove (each field documented and defaulted).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct OperatorConfig {
+    /// Earliest and latest start of the first rotation (s).
+    pub onset: [f64; 2],
+    /// Fewest and most rotations per episode.
+    pub rotations: [usize; 2],
+    /// Shortest and longest rotation (s).
+    pub duration: [f64; 2],
+    /// Shortest and longest pause between rotations (s).
+    pub pause: [f64; 2],
+    /// Largest intended angle either way from the start (rad).
+    pub max_angle: f64,
+    /// Smallest change of angle of one rotation (rad).
+    pub min_step: f64,
+    /// Glove tremor, RMS per channel (rad).
+    pub tremor: f64,
+    /// Glove sensor noise, standard deviation per channel and sample (rad).
+    pub sensor_noise: f64,
+    /// Spread of the operator's hand sizes (relative standard deviation).
+    pub hand_spread: f64,
+}
+
+impl Default for OperatorConfig {
+    fn default() -> Self {
+        Self {
+            onset: [0.3, 0.6],
+            rotations: [1, 3],
+            duration: [0.8, 1.6],
+            pause: [0.2, 0.6],
+            max_angle: 0.6,
+            min_step: 0.2,
+            tremor: 0.004,
+            sensor_noise: 0.003,
+            hand_spread: 0.05,
+        }
+    }
+}
+
+impl OperatorConfig {
+    /// Checks ranges; errors name the field.
+    pub fn validate(&self) -> SimResult<()> {
+        let bad = |what: &'static str, message: String| Err(SimError::BadInput { what, message });
+        let ordered =
+            |r: [f64; 2]| r[0].is_finite() && r[1].is_finite() && 0.0 <= r[0] && r[0] <= r[1];
+        if !ordered(self.onset) {
+            return bad(
+                "operator.onset",
+                format!("{:?}: expected 0 <= earliest <= latest", self.onset),
+            );
+        }
+        if !ordered(self.duration) || self.duration[0] < 0.1 {
+            return bad(
+                "operator.duration",
+                format!("{:?}: expected 0.1 <= shortest <= longest", self.duration),
+            );
+        }
+        if !ordered(self.pause) {
+            return bad(
+                "operator.pause",
+                format!("{:?}: expected 0 <= shortest <= longest", self.pause),
+            );
+        }
+        if self.rotations[0] == 0 || self.rotations[0] > self.rotations[1] || self.rotations[1] > 10
+        {
+            return bad(
+                "operator.rotations",
+                format!("{:?}: expected 1 <= fewest <= most <= 10", self.rotations),
+            );
+        }
+        if !(0.05..=1.0).contains(&self.max_angle) {
+            return bad(
+                "operator.max_angle",
+                format!("{} rad: expected 0.05..1", self.max_angle),
+            );
+        }
+        if !(0.0..=self.max_angle).contains(&self.min_step) {
+            return bad(
+                "operator.min_step",
+                format!("{} rad: expected 0..max_angle", self.min_step),
+            );
+        }
+        for (what, v) in [
+            ("operator.tremor", self.tremor),
+            ("operator.sensor_noise", self.sensor_noise),
+            ("operator.hand_spread", self.hand_spread),
+        ] {
+            if !(0.0..=0.2).contains(&v) {
+                return bad(what, format!("{v}: expected 0..0.2"));
+            }
+        }
+        Ok(())
+    }
+
+    /// The longest plan this config can draw (s).
+    pub fn longest_plan(&self) -> f64 {
+        self.onset[1] + self.rotations[1] as f64 * (self.duration[1] + self.pause[1])
+    }
+}
+
+/// One logistic rotation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Rotation {
+    start: f64,
+    duration: f64,
+    from: f64,
+    to: f64,
+}
+
+/// Logistic steepness: the profile goes from 1 % to 99 % over the rotation's duration.
+const LOGISTIC_SPAN: f64 = 2.0 * 4.59511985013459; // 2 ln 99
+
+impl Rotation {
+    fn at(&self, t: f64) -> f64 {
+        let x = (t - self.start) / self.duration;
+        if x <= 0.0 {
+            return self.from;
+        }
+        if x >= 1.0 {
+            return self.to;
+        }
+        // Logistic, rescaled to reach exactly 0 and 1 at the ends.
+        let s = |u: f64| 1.0 / (1.0 + (-LOGISTIC_SPAN * (u - 0.5)).exp());
+        let (s0, s1) = (s(0.0), s(1.0));
+        self.from + (self.to - self.from) * (s(x) - s0) / (s1 - s0)
+    }
+}
+
+/// The operator's plan: intended object angle (rad, relative to the start) over time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IntentPlan {
+    rotations: Vec<Rotation>,
+}
+
+impl IntentPlan {
+    /// Draws a plan.
+    pub fn draw(cfg: &OperatorConfig, rng: &mut impl Rng) -> Self {
+        let n = rng.random_range(cfg.rotations[0]..=cfg.rotations[1]);
+        let mut t = rng.random_range(cfg.onset[0]..=cfg.onset[1]);
+        let mut angle = 0.0;
+        let mut rotations = Vec::with_capacity(n);
+        for _ in 0..n {
+            // A new target at least `min_step` away, within the range.
+            let mut to = angle;
+            for _ in 0..32 {
+                to = rng.random_range(-cfg.max_angle..=cfg.max_angle);
+                if (to - angle).abs() >= cfg.min_step {
+                    break;
+                }
+            }
+            let duration = rng.random_range(cfg.duration[0]..=cfg.duration[1]);
+            rotations.push(Rotation {
+                start: t,
+                duration,
+                from: angle,
+                to,
+            });
+            angle = to;
+            t += duration + rng.random_range(cfg.pause[0]..=cfg.pause[1]);
+        }
+        Self { rotations }
+    }
+
+    /// Intended angle at time `t` (s).
+    pub fn at(&self, t: f64) -> f64 {
+        let mut angle = 0.0;
+        for r in &self.rotations {
+            if t < r.start {
+                break;
+            }
+            angle = r.at(t);
+        }
+        angle
+    }
+
+    /// When the last rotation ends (s).
+    pub fn end(&self) -> f64 {
+        self.rotations.last().map_or(0.0, |r| r.start + r.duration)
+    }
+}
+
+/// The operator's hand on the virtual knob: sizes that set how the glove reads an angle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GloveModel {
+    /// Knob radius the operator imagines (m).
+    knob_radius: f64,
+    /// Lateral position of each finger's base (index, middle, ring, little; m).
+    finger_base: [f64; 4],
+    /// Distance from the finger bases to the knob centre along the hand (m).
+    reach: f64,
+    /// Phalanx length of the two-link finger model (m).
+    phalanx: f64,
+    /// Contact angle of each finger on the knob (rad).
+    contact: [f64; 4],
+    /// Thumb base, lateral and along the hand (m).
+    thumb_base: [f64; 2],
+    /// Thumb phalanx length (m).
+    thumb_phalanx: f64,
+}
+
+impl Default for GloveModel {
+    /// The nominal hand (the one the robot side is calibrated for).
+    fn default() -> Self {
+        Self {
+            knob_radius: 0.035,
+            finger_base: [0.027, 0.005, -0.015, -0.033],
+            reach: 0.065,
+            phalanx: 0.065,
+            contact: [0.55, 0.1, -0.35, -0.8],
+            thumb_base: [0.045, -0.06],
+            thumb_phalanx: 0.065,
+        }
+    }
+}
+
+impl GloveModel {
+    /// A hand drawn around the nominal one with relative spread `spread`.
+    pub fn draw(spread: f64, rng: &mut impl Rng) -> Self {
+        let n = Normal::new(0.0, 1.0).expect("finite");
+        let mut scale = || (1.0 + spread * n.sample(rng)).clamp(0.7, 1.3);
+        let nom = Self::default();
+        let s = scale();
+        Self {
+            knob_radius: nom.knob_radius * scale(),
+            finger_base: nom.finger_base.map(|b| b * s),
+            reach: nom.reach * scale(),
+            phalanx: nom.phalanx * s,
+            contact: nom.contact,
+            thumb_base: nom.thumb_base.map(|b| b * s),
+            thumb_phalanx: nom.thumb_phalanx * scale(),
+        }
+    }
+
+    /// Noise-free glove channels (rad) with the knob turned by `psi` (rad).
+    pub fn reading(&self, psi: f64) -> [f64; GLOVE_CHANNELS] {
+        let mut g = [0.0; GLOVE_CHANNELS];
+        let r = self.knob_radius;
+        // Two-link finger reaching distance d: bend = 2 acos(d / 2l) (both joints equal).
+        let bend = |d: f64, l: f64| 2.0 * (d / (2.0 * l)).clamp(-1.0, 1.0).acos();
+        // Thumb: opposite side of the knob.
+        let (ty, tx) = (
+            r * (psi + std::f64::consts::PI).sin(),
+            self.reach + r * (psi + std::f64::consts::PI).cos(),
+        );
+        let (dy, dx) = (ty - self.thumb_base[0], tx - self.thumb_base[1]);
+        let d = (dx * dx + dy * dy).sqrt();
+        g[0] = dy.atan2(dx);
+        let b = bend(d, self.thumb_phalanx);
+        g[1] = 0.55 * b;
+        g[2] = 0.45 * b;
+        for f in 0..4 {
+            let a = self.contact[f] + psi;
+            let (y, x) = (r * a.sin() - self.finger_base[f], self.reach + r * a.cos());
+            g[3 + 2 * f] = y.atan2(x);
+            g[4 + 2 * f] = bend((x * x + y * y).sqrt(), self.phalanx);
+        }
+        g
+    }
+}
+
+/// The operator's glove over one episode: plan, hand, tremor and sensor noise.
+#[derive(Debug, Clone)]
+pub struct Glove {
+    /// The intent.
+    pub plan: IntentPlan,
+    /// The operator's hand.
+    pub hand: GloveModel,
+    tremor: [Tremor; 4],
+    sensor_noise: f64,
+}
+
+impl Glove {
+    /// Draws an operator for one episode.
+    pub fn draw(cfg: &OperatorConfig, rng: &mut impl Rng) -> Self {
+        Self {
+            plan: IntentPlan::draw(cfg, rng),
+            hand: GloveModel::draw(cfg.hand_spread, rng),
+            tremor: std::array::from_fn(|_| Tremor::draw(cfg.tremor, rng)),
+            sensor_noise: cfg.sensor_noise,
+        }
+    }
+
+    /// The glove's reading at time `t`, with tremor and sensor noise.
+    pub fn sample(&self, t: f64, rng: &mut impl Rng) -> [f64; GLOVE_CHANNELS] {
+        let mut g = self.hand.reading(self.plan.at(t));
+        let n = Normal::new(0.0, 1.0).expect("finite");
+        for (i, v) in g.iter_mut().enumerate() {
+            *v += self.tremor[i / 3].at(t)[i % 3] + self.sensor_noise * n.sample(rng);
+        }
+        g
+    }
+}
+
+/// Channels the estimator uses: the thumb and the three fingers the Allegro hand has (the little
+/// finger's split and bend are dropped).
+const USED: [usize; 9] = [0, 1, 2, 3, 4, 5, 6, 7, 8];
+
+/// Robot-side intent estimate from glove readings (seed 002, eq. 2 with `J_o^+`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct IntentEstimator {
+    nominal: GloveModel,
+    zero: [f64; GLOVE_CHANNELS],
+}
+
+impl IntentEstimator {
+    /// An estimator calibrated on the operator's zero-pose reading `zero`.
+    pub fn new(zero: [f64; GLOVE_CHANNELS]) -> Self {
+        Self {
+            nominal: GloveModel::default(),
+            zero,
+        }
+    }
+
+    /// The angle (rad) whose nominal glove change best explains `g - zero`, by Gauss-Newton
+    /// from `guess`.
+    pub fn estimate(&self, g: &[f64; GLOVE_CHANNELS], guess: f64) -> f64 {
+        let base = self.nominal.reading(0.0);
+        let mut psi = guess;
+        for _ in 0..4 {
+            let h = 1e-4;
+            let (r0, r1) = (self.nominal.reading(psi), self.nominal.reading(psi + h));
+            let (mut num, mut den) = (0.0, 0.0);
+            for &c in &USED {
+                let residual = (g[c] - self.zero[c]) - (r0[c] - base[c]);
+                let j = (r1[c] - r0[c]) / h;
+                num += j * residual;
+                den += j * j;
+            }
+            if den < 1e-12 {
+                break;
+            }
+            psi = (psi + num / den).clamp(-1.5, 1.5);
+        }
+        psi
+    }
+}
