@@ -1,9 +1,10 @@
 """hrigym: human-robot interaction tasks simulated in MuJoCo, as Gymnasium environments.
 
 Importing the package registers the environments (also available through Gymnasium's entry-point
-plugin): ``hrigym/HandoverH2R-v0`` and ``hrigym/HandoverR2H-v0``. Task config fields are keyword
-arguments of ``gymnasium.make`` (for example ``action_mode="joint_targets"``, ``goal_jitter=0.05``,
-``privileged=True``); unknown ones raise ``ValueError``.
+plugin): ``hrigym/HandoverH2R-v0``, ``hrigym/HandoverR2H-v0`` and ``hrigym/Telemanip-v0``. Task
+config fields are keyword arguments of ``gymnasium.make`` (for example
+``action_mode="joint_targets"``, ``goal_jitter=0.05``, ``privileged=True``, or for telemanipulation
+``network={"mean_delay": 0.1}``); unknown ones raise ``ValueError``.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ TASKS = list(_native.TASKS)
 _IDS = {
     "hrigym/HandoverH2R-v0": "handover-h2r",
     "hrigym/HandoverR2H-v0": "handover-r2h",
+    "hrigym/Telemanip-v0": "telemanip",
 }
 
 #: Episode length in environment steps (8 s at 50 Hz).

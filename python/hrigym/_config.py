@@ -20,14 +20,19 @@ def default_scene() -> str:
     return _native.SOURCE_SCENE
 
 
-def config_json(action_mode: str, frame_skip: int, time_limit: float, task_kwargs: dict[str, Any], max_steps: int | None = None) -> str:
-    """Builds the native config: task fields plus an ``env`` section."""
+#: Action modes by name (``None`` keeps the task's default: ``ee_delta`` for the handover tasks,
+#: ``hand_targets`` for telemanipulation).
+ACTION_MODES = ("ee_delta", "joint_targets", "hand_targets")
+
+
+def config_json(action_mode: str | None, frame_skip: int, time_limit: float, task_kwargs: dict[str, Any], max_steps: int | None = None) -> str:
+    """Builds the native config: task fields (nested settings as dicts) plus an ``env`` section."""
     cfg: dict[str, Any] = dict(task_kwargs)
     if action_mode == "ee_delta":
         cfg["action_mode"] = {"ee_delta": {"max_translation": 0.02, "max_rotation": 0.05}}
-    elif action_mode == "joint_targets":
-        cfg["action_mode"] = "joint_targets"
-    else:
-        raise ValueError(f"action_mode must be 'ee_delta' or 'joint_targets', got {action_mode!r}")
+    elif action_mode in ("joint_targets", "hand_targets"):
+        cfg["action_mode"] = action_mode
+    elif action_mode is not None:
+        raise ValueError(f"action_mode must be one of {', '.join(ACTION_MODES)} or None, got {action_mode!r}")
     cfg["env"] = {"frame_skip": int(frame_skip), "time_limit": float(time_limit), "max_steps": None if max_steps is None else int(max_steps)}
     return json.dumps(cfg)

@@ -22,7 +22,7 @@ class HrigymEnv(gymnasium.Env):
         task: str = "handover-h2r",
         render_mode: str | None = None,
         scene: str | None = None,
-        action_mode: str = "ee_delta",
+        action_mode: str | None = None,
         frame_skip: int = 10,
         time_limit: float = 8.0,
         width: int = 640,

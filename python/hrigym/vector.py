@@ -29,7 +29,7 @@ class HrigymVectorEnv(VectorEnv):
         task: str = "handover-h2r",
         threads: int = 2,
         scene: str | None = None,
-        action_mode: str = "ee_delta",
+        action_mode: str | None = None,
         frame_skip: int = 10,
         time_limit: float = 8.0,
         render_mode: str | None = None,

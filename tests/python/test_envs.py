@@ -11,7 +11,9 @@ from gymnasium.utils.env_checker import check_env
 
 import hrigym  # noqa: F401  (registers the environments)
 
-IDS = ["hrigym/HandoverH2R-v0", "hrigym/HandoverR2H-v0"]
+IDS = ["hrigym/HandoverH2R-v0", "hrigym/HandoverR2H-v0", "hrigym/Telemanip-v0"]
+#: Privileged observation length and default action length of each env.
+SHAPES = {IDS[0]: (120, 7), IDS[1]: (120, 7), IDS[2]: (61, 16)}
 
 
 @pytest.mark.parametrize("env_id", IDS)
@@ -28,15 +30,21 @@ def test_check_env_passes_without_warnings(env_id):
 @pytest.mark.parametrize("env_id", IDS)
 def test_spaces_and_step_api(env_id):
     env = gymnasium.make(env_id, privileged=True)
+    n_obs, n_act = SHAPES[env_id]
     obs, info = env.reset(seed=3)
-    assert obs.dtype == np.float64 and obs.shape == env.observation_space.shape == (120,)
-    assert env.action_space.shape == (7,) and env.action_space.dtype == np.float64
+    assert obs.dtype == np.float64 and obs.shape == env.observation_space.shape == (n_obs,)
+    assert env.action_space.shape == (n_act,) and env.action_space.dtype == np.float64
     obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
     assert env.observation_space.contains(obs)
     assert isinstance(reward, float) and isinstance(terminated, bool) and isinstance(truncated, bool)
     assert {"success", "failure", "min_human_distance", "jerk", "time"} <= set(info)
-    joint = gymnasium.make(env_id, action_mode="joint_targets")
-    assert joint.action_space.shape == (23,)
+    if env_id == IDS[2]:
+        assert {"angle_mse", "lag", "packet_loss", "mean_delay", "grip_losses"} <= set(info)
+        with pytest.raises(ValueError, match="hand_targets"):
+            gymnasium.make(env_id, action_mode="ee_delta")
+    else:
+        joint = gymnasium.make(env_id, action_mode="joint_targets")
+        assert joint.action_space.shape == (23,)
 
 
 @pytest.mark.parametrize("env_id", IDS)
@@ -54,23 +62,25 @@ def test_same_seed_same_observations(env_id):
     assert not np.array_equal(a, c)
 
 
-def test_vector_env_matches_single_envs():
+@pytest.mark.parametrize("env_id", [IDS[1], IDS[2]])
+def test_vector_env_matches_single_envs(env_id):
     n = 3
-    vec = gymnasium.make_vec(IDS[1], num_envs=n, vectorization_mode="vector_entry_point")
+    a_len = SHAPES[env_id][1]
+    vec = gymnasium.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point")
     assert vec.metadata["autoreset_mode"] == gymnasium.vector.AutoresetMode.NEXT_STEP
-    singles = [gymnasium.make(IDS[1]).unwrapped for _ in range(n)]
+    singles = [gymnasium.make(env_id).unwrapped for _ in range(n)]
     obs_v, _ = vec.reset(seed=10)
     obs_s = np.array([e.reset(seed=10 + i)[0] for i, e in enumerate(singles)])
     assert np.array_equal(obs_v, obs_s)
     rng = np.random.default_rng(0)
     for _ in range(15):
-        actions = rng.uniform(-1, 1, size=(n, 7))
+        actions = rng.uniform(-1, 1, size=(n, a_len))
         obs_v, rew_v, term_v, trunc_v, _ = vec.step(actions)
         for i, e in enumerate(singles):
             o, r, t, tr, _ = e.step(actions[i])
             assert np.array_equal(obs_v[i], o) and rew_v[i] == r and term_v[i] == t and trunc_v[i] == tr
     # The outputs are preallocated buffers, reused by every step.
-    assert vec.step(np.zeros((n, 7)))[0] is obs_v
+    assert vec.step(np.zeros((n, a_len)))[0] is obs_v
 
 
 def test_record_video_writes_a_file(tmp_path):
@@ -118,3 +128,15 @@ def test_bad_input_raises_clear_exceptions():
     assert term or trunc
     with pytest.raises(ValueError, match="call reset"):
         raw.step(np.zeros(7))
+
+
+def test_telemanip_nested_settings_are_keyword_arguments():
+    env = gymnasium.make(IDS[2], network={"mean_delay": 0.0, "jitter": 0.0, "loss": 0.0}, privileged=True)
+    obs, _ = env.reset(seed=1)
+    for _ in range(5):
+        obs, _, _, _, info = env.step(np.zeros(16))
+    assert info["packet_loss"] == 0.0 and info["mean_delay"] == 0.0
+    # Without delay the newest packet received is the glove as it reads now.
+    assert np.array_equal(obs[34:45], obs[50:61])
+    with pytest.raises(ValueError, match="delay_ms"):
+        gymnasium.make(IDS[2], network={"delay_ms": 5})
