@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The main job (README): set up, build, generate the study-sized synthetic grasp dataset, run the
-# grasp study's preprocessing, train and evaluate the prediction baselines, render the scene and one synthetic reach-to-grasp episode to MP4,
+# grasp study's preprocessing, train and evaluate the prediction baselines, run the scripted handover and
+# telemanipulation controllers, render the scene, a reach-to-grasp, a handover and a telemanipulation episode to MP4,
 # and write a short report. Everything goes to out/ (replaced on every run).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
@@ -19,6 +20,8 @@ $BIN render --scene assets/scene.xml --camera front --seconds 3 --fps 30 --width
 $BIN render --motion grasp --cube 2 --goal 1 --camera sensor --seconds 2 --out out/grasp_episode.mp4
 $BIN eval-controllers --task handover-r2h --episodes 20 --seed 0 > out/controllers_r2h.md
 $BIN render --task handover-r2h --controller oracle --seed 3 --camera side --out out/handover_episode.mp4
+$BIN eval-controllers --task telemanip --episodes 20 --seed 0 > out/controllers_telemanip.md
+$BIN render --task telemanip --controller naive --seed 1 --camera dial_view --seconds 4 --out out/telemanip_episode.mp4
 {
   echo "# hrigym demo report"
   echo
@@ -27,7 +30,8 @@ $BIN render --task handover-r2h --controller oracle --seed 3 --camera side --out
   echo "- walking dataset: out/walk_raw ($(($(wc -l < out/walk_raw/manifest.csv) - 1)) paths)"
   echo "- predictor reports (the ANN phase detector is trained here): out/predict_reach/report.md, out/predict_walk/report.md"
   echo "- videos: out/scene.mp4 (showcase), out/grasp_episode.mp4 (synthetic reach-to-grasp, sensor camera),"
-  echo "  out/handover_episode.mp4 (robot-to-human handover, oracle controller)"
+  echo "  out/handover_episode.mp4 (robot-to-human handover, oracle controller),"
+  echo "  out/telemanip_episode.mp4 (glove telemanipulation of the dial over a 70 ms network, naive controller)"
   echo
   echo '```json'
   cat out/grasp_mdp/summary.json
@@ -38,6 +42,10 @@ $BIN render --task handover-r2h --controller oracle --seed 3 --camera side --out
   echo "## Scripted handover controllers (20 episodes)"
   echo
   cat out/controllers_r2h.md
+  echo
+  echo "## Telemanipulation controllers (20 episodes)"
+  echo
+  cat out/controllers_telemanip.md
 } > out/report.md
 echo "demo report: $(pwd)/out/report.md"
-echo "demo videos: $(pwd)/out/scene.mp4 $(pwd)/out/grasp_episode.mp4 $(pwd)/out/handover_episode.mp4"
+echo "demo videos: $(pwd)/out/scene.mp4 $(pwd)/out/grasp_episode.mp4 $(pwd)/out/handover_episode.mp4 $(pwd)/out/telemanip_episode.mp4"

@@ -140,3 +140,19 @@ def test_telemanip_nested_settings_are_keyword_arguments():
     assert np.array_equal(obs[34:45], obs[50:61])
     with pytest.raises(ValueError, match="delay_ms"):
         gymnasium.make(IDS[2], network={"delay_ms": 5})
+
+
+def test_installed_package_is_self_contained():
+    """The scene ships in the package and libmujoco comes from the `mujoco` wheel, not the checkout."""
+    from pathlib import Path
+
+    from hrigym import _config, _native
+
+    package = Path(_native.__file__).resolve().parent
+    scene = Path(_config.default_scene()).resolve()
+    assert scene.is_file() and package in scene.parents, scene
+    gymnasium.make(IDS[2]).reset(seed=0)
+    maps = Path("/proc/self/maps").read_text().splitlines()
+    loaded = {line.split()[-1] for line in maps if "libmujoco" in line}
+    wheel = (package.parent / "mujoco").resolve()
+    assert loaded and all(wheel in Path(p).resolve().parents for p in loaded), loaded
