@@ -287,31 +287,51 @@ fn bench_env(args: &BenchArgs) -> anyhow::Result<()> {
     }
     let inner_t = median(inner_s);
     let (env_t, raw_t) = (median(env_s), median(raw_s));
-    // VecEnv throughput.
+    // VecEnv throughput on the same workload as its baseline: every env of the batch runs the
+    // same `steps` steps from the same kind of seeded start as a single env run just before it,
+    // in the same repeat; the ratio is taken per repeat and its median reported.
     let n_envs = 8;
     let single = 1.0 / env_t;
     let mut vec_rates = Vec::new();
     for threads in [1usize, 2] {
-        let mut v = VecEnv::new(
-            model.clone(),
-            handles.clone(),
-            task,
-            &HandoverConfig::default().into(),
-            &cfg,
-            n_envs,
-            threads,
-        )?;
-        v.reset(0)?;
-        let actions = vec![0.0; 7 * n_envs];
-        let batches = (steps / n_envs).max(10);
-        let t0 = Instant::now();
-        for _ in 0..batches {
-            v.step(&actions)?;
+        let (mut rates, mut ratios) = (Vec::new(), Vec::new());
+        for r in 0..args.repeats {
+            let seed = 1000 * r as u64;
+            let mut env = Env::new(
+                model.clone(),
+                handles.clone(),
+                task,
+                HandoverConfig::default(),
+                cfg.clone(),
+            )?;
+            env.reset(Some(seed))?;
+            let t0 = Instant::now();
+            for _ in 0..steps {
+                if env.step(&zero).map(|s| s.terminated || s.truncated)? {
+                    env.reset(None)?;
+                }
+            }
+            let base = steps as f64 / t0.elapsed().as_secs_f64();
+            let mut v = VecEnv::new(
+                model.clone(),
+                handles.clone(),
+                task,
+                &HandoverConfig::default().into(),
+                &cfg,
+                n_envs,
+                threads,
+            )?;
+            v.reset(seed)?;
+            let actions = vec![0.0; 7 * n_envs];
+            let t0 = Instant::now();
+            for _ in 0..steps {
+                v.step(&actions)?;
+            }
+            let rate = (steps * n_envs) as f64 / t0.elapsed().as_secs_f64();
+            rates.push(rate);
+            ratios.push(rate / base);
         }
-        vec_rates.push((
-            threads,
-            (batches * n_envs) as f64 / t0.elapsed().as_secs_f64(),
-        ));
+        vec_rates.push((threads, median(rates), median(ratios)));
     }
     let share = inner_t / env_t;
     if args.json {
@@ -319,7 +339,7 @@ fn bench_env(args: &BenchArgs) -> anyhow::Result<()> {
             "{}",
             serde_json::json!({"bench": "env", "task": task, "frame_skip": cfg.frame_skip, "env_step_s": env_t, "raw_physics_s": raw_t,
                 "physics_in_env_s": inner_t, "physics_share": share, "single_env_steps_per_s": single,
-                "vec_env": vec_rates.iter().map(|(t, r)| serde_json::json!({"threads": t, "envs": n_envs, "env_steps_per_s": r, "ratio_to_single": r / single})).collect::<Vec<_>>()})
+                "vec_env": vec_rates.iter().map(|(t, r, q)| serde_json::json!({"threads": t, "envs": n_envs, "env_steps_per_s": r, "ratio_to_single": q})).collect::<Vec<_>>()})
         );
     } else {
         println!(
@@ -339,10 +359,9 @@ fn bench_env(args: &BenchArgs) -> anyhow::Result<()> {
             cfg.frame_skip
         );
         println!("  single env     {single:>9.0} env-steps/s");
-        for (t, r) in &vec_rates {
+        for (t, r, q) in &vec_rates {
             println!(
-                "  VecEnv x{n_envs}, {t} thread(s): {r:>7.0} env-steps/s ({:.2}x single)",
-                r / single
+                "  VecEnv x{n_envs}, {t} thread(s): {r:>7.0} env-steps/s ({q:.2}x a single env on the same steps, median of per-repeat ratios)"
             );
         }
     }
