@@ -328,6 +328,27 @@ impl World {
         (self.data.qpos()[d.qpos], self.data.qvel()[d.dof])
     }
 
+    /// Which robot fingers (index, middle, ring, thumb: their distal and medial links) are in
+    /// contact with geom `geom` now.
+    pub fn fingers_touching(&self, geom: usize) -> [bool; 4] {
+        let mut touched = [false; 4];
+        for (a, b) in self.contact_pairs() {
+            let other = if a == geom {
+                b
+            } else if b == geom {
+                a
+            } else {
+                continue;
+            };
+            for (f, geoms) in self.handles.finger_geoms.iter().enumerate() {
+                if geoms.contains(&other) {
+                    touched[f] = true;
+                }
+            }
+        }
+        touched
+    }
+
     /// Activates or deactivates an equality constraint (a weld) by id.
     pub fn set_equality(&mut self, eq: usize, active: bool) {
         if let Some(slot) = self.data.eq_active_mut().get_mut(eq) {

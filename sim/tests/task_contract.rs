@@ -4,27 +4,15 @@
 //! no NaN, a VecEnv matches sequential envs at 1 and 2 threads, a diverging simulation ends the
 //! episode as truncated with a reason, and bad input is a clear error.
 
-use std::path::PathBuf;
-use std::sync::Arc;
+mod common;
+use common::shared;
 
 use hrigym_sim::env::{Env, EnvConfig, TASKS, TaskConfig};
-use hrigym_sim::handles::SceneHandles;
-use hrigym_sim::scene::load_model;
 use hrigym_sim::task::controllers::make_controller;
 use hrigym_sim::task::handover::HandoverConfig;
 use hrigym_sim::task::telemanip::TelemanipConfig;
 use hrigym_sim::vec_env::VecEnv;
 use rand::{Rng, SeedableRng};
-
-fn shared() -> (
-    Arc<hrigym_sim::mujoco_rs::prelude::MjModel>,
-    Arc<SceneHandles>,
-) {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../assets/scene.xml");
-    let model = Arc::new(load_model(path).unwrap());
-    let handles = Arc::new(SceneHandles::resolve(&model).unwrap());
-    (model, handles)
-}
 
 fn env(task: &str) -> Env {
     let (m, h) = shared();

@@ -3,12 +3,10 @@
 //! scripted episodes (the undelayed oracle beats the naive controller by about the network
 //! delay; with an ideal network they coincide; an open hand drops the dial).
 
-use std::path::PathBuf;
-use std::sync::Arc;
+mod common;
+use common::shared;
 
 use hrigym_sim::env::{Env, EnvConfig};
-use hrigym_sim::handles::SceneHandles;
-use hrigym_sim::scene::load_model;
 use hrigym_sim::task::controllers::make_controller;
 use hrigym_sim::task::handover::HandoverConfig;
 use hrigym_sim::task::telemanip::TelemanipConfig;
@@ -19,16 +17,6 @@ use hrigym_sim::task::telemanip::operator::{
 use hrigym_sim::task::{EpisodeMetrics, Failure, TeleMetrics};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-
-fn shared() -> (
-    Arc<hrigym_sim::mujoco_rs::prelude::MjModel>,
-    Arc<SceneHandles>,
-) {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../assets/scene.xml");
-    let model = Arc::new(load_model(path).unwrap());
-    let handles = Arc::new(SceneHandles::resolve(&model).unwrap());
-    (model, handles)
-}
 
 fn episode(cfg: &TelemanipConfig, controller: &str, seed: u64) -> EpisodeMetrics {
     let (m, h) = shared();

@@ -279,23 +279,7 @@ impl Handover {
 
     /// Thumb and at least two other fingers touch the cube.
     fn robot_grips(&self, world: &World) -> bool {
-        let h = world.handles();
-        let cube = h.cubes[self.cube].geom;
-        let mut touched = [false; 4];
-        for (a, b) in world.contact_pairs() {
-            let other = if a == cube {
-                b
-            } else if b == cube {
-                a
-            } else {
-                continue;
-            };
-            for (f, geoms) in h.finger_geoms.iter().enumerate() {
-                if geoms.contains(&other) {
-                    touched[f] = true;
-                }
-            }
-        }
+        let touched = world.fingers_touching(world.handles().cubes[self.cube].geom);
         touched[3] && touched[..3].iter().filter(|t| **t).count() >= 2
     }
 

@@ -160,23 +160,7 @@ pub struct Telemanip {
 
 /// The hand's grip on the dial: the thumb and at least one other finger touch it.
 fn grips(world: &World) -> bool {
-    let h = world.handles();
-    let dial = h.dial.geom;
-    let mut touched = [false; 4];
-    for (a, b) in world.contact_pairs() {
-        let other = if a == dial {
-            b
-        } else if b == dial {
-            a
-        } else {
-            continue;
-        };
-        for (f, geoms) in h.finger_geoms.iter().enumerate() {
-            if geoms.contains(&other) {
-                touched[f] = true;
-            }
-        }
-    }
+    let touched = world.fingers_touching(world.handles().dial.geom);
     touched[3] && touched[..3].iter().any(|t| *t)
 }
 
