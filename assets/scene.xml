@@ -269,11 +269,13 @@
           relpose="0.15892 0.05692 -0.03277 0.9171 0 0 -0.3987" solref="0.02 1"/>
     <!-- Grasp assist of the robot (handover tasks): when thumb and two fingertips touch a cube the
          task activates a weld that holds it. Taking a cube (h2r), the robot holds it close to the
-         palm, within the thumb's reach (centre 4.5 cm off the palm face, 5 cm along the fingers);
+         palm, within the thumb's reach (centre 4.5 cm off the palm face, 5 cm along the fingers;
+         the small cube where the closing thumb meets the index and middle fingertips: 8.5 cm off
+         the palm face, 1.5 cm along the fingers, 0.9 cm toward the thumb);
          presenting one (r2h), out on the fingers, leaving room for the taker's hand (9 cm along
          the fingers). The palm frame is the last link's, 14 cm out. -->
     <weld name="robot_holds_cube_small" body1="arm/link7" body2="cube_small" active="false"
-          relpose="0.045 0 0.19 1 0 0 0" solref="0.02 1"/>
+          relpose="0.085 0.009 0.155 1 0 0 0" solref="0.02 1"/>
     <weld name="robot_holds_cube_medium" body1="arm/link7" body2="cube_medium" active="false"
           relpose="0.045 0 0.19 1 0 0 0" solref="0.02 1"/>
     <weld name="robot_holds_cube_large" body1="arm/link7" body2="cube_large" active="false"

@@ -4,10 +4,13 @@
 //! no NaN, a VecEnv matches sequential envs at 1 and 2 threads, a diverging simulation ends the
 //! episode as truncated with a reason, and bad input is a clear error.
 
+use std::sync::Arc;
+
 mod common;
 use common::shared;
 
 use hrigym_sim::env::{Env, EnvConfig, TASKS, TaskConfig};
+use hrigym_sim::handles::SceneHandles;
 use hrigym_sim::task::controllers::make_controller;
 use hrigym_sim::task::handover::HandoverConfig;
 use hrigym_sim::task::telemanip::TelemanipConfig;
@@ -367,6 +370,58 @@ fn handover_welds_hold_the_cube_where_the_hand_kinematics_say() {
             "cube {i}: relpose {rel:?} is {err} m from the kinematics' {expected:?}"
         );
     }
+}
+
+#[test]
+fn the_closed_hand_grips_the_small_cube_at_its_grasp_assist_pose() {
+    // The small cube's robot_holds weld sits where the closing thumb meets the index and middle
+    // fingertips: held there, the closed hand touches it with the thumb and at least two fingers
+    // (the h2r release rule). With the weld pose of the larger cubes (out along the fingers) the
+    // thumb cannot reach a 2.5 cm cube, and every small-cube handover timed out.
+    use hrigym_sim::handles::ARM_HOME;
+    use hrigym_sim::task::action::{HAND_CLOSED, HAND_OPEN};
+    let (m, h) = shared();
+    let mut w = hrigym_sim::World::with_handles(m.clone(), h.clone());
+    w.set_robot_qpos(&ARM_HOME, &HAND_OPEN).unwrap();
+    w.set_arm_targets(&ARM_HOME).unwrap();
+    w.set_hand_targets(&HAND_CLOSED).unwrap();
+    w.set_equality(h.robot_holds[0], true);
+    w.set_human_wrist_target(&[2.0, 2.0, 1.0], &[1.0, 0.0, 0.0, 0.0])
+        .unwrap();
+    w.forward();
+    w.step_n(500).unwrap();
+    let touched = w.fingers_touching(h.cubes[0].geom);
+    let fingers = touched[..3].iter().filter(|t| **t).count();
+    assert!(
+        touched[3] && fingers >= 2,
+        "thumb {} and {fingers} fingers touch the small cube",
+        touched[3]
+    );
+    // The old pose, out along the fingers, fails the same check.
+    let assets = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../assets");
+    let dir = tempfile::tempdir().unwrap();
+    for f in ["iiwa14.xml", "allegro_right.xml"] {
+        std::fs::copy(assets.join(f), dir.path().join(f)).unwrap();
+    }
+    let scene = std::fs::read_to_string(assets.join("scene.xml")).unwrap();
+    let old = scene.replace(
+        "relpose=\"0.085 0.009 0.155 1 0 0 0\"",
+        "relpose=\"0.045 0 0.19 1 0 0 0\"",
+    );
+    assert_ne!(old, scene, "the small cube's weld pose is in the scene");
+    std::fs::write(dir.path().join("scene.xml"), old).unwrap();
+    let m2 = Arc::new(hrigym_sim::scene::load_model(dir.path().join("scene.xml")).unwrap());
+    let h2 = Arc::new(SceneHandles::resolve(&m2).unwrap());
+    let mut w = hrigym_sim::World::with_handles(m2, h2.clone());
+    w.set_robot_qpos(&ARM_HOME, &HAND_OPEN).unwrap();
+    w.set_arm_targets(&ARM_HOME).unwrap();
+    w.set_hand_targets(&HAND_CLOSED).unwrap();
+    w.set_equality(h2.robot_holds[0], true);
+    w.set_human_wrist_target(&[2.0, 2.0, 1.0], &[1.0, 0.0, 0.0, 0.0])
+        .unwrap();
+    w.forward();
+    w.step_n(500).unwrap();
+    assert!(!w.fingers_touching(h.cubes[0].geom)[3]);
 }
 
 #[test]
