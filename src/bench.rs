@@ -257,14 +257,17 @@ fn bench_env(args: &BenchArgs) -> anyhow::Result<()> {
     let mut raw_s = Vec::new();
     let mut env_s = Vec::new();
     let mut inner_s = Vec::new();
-    for r in 0..args.repeats {
-        let mut env = Env::new(
+    let make_env = || {
+        Env::new(
             model.clone(),
             handles.clone(),
             task,
             HandoverConfig::default(),
             cfg.clone(),
-        )?;
+        )
+    };
+    for r in 0..args.repeats {
+        let mut env = make_env()?;
         env.reset(Some(r as u64))?;
         let (mut total, physics0) = (0.0, env.physics_seconds());
         for _ in 0..steps {
@@ -297,13 +300,7 @@ fn bench_env(args: &BenchArgs) -> anyhow::Result<()> {
         let (mut rates, mut ratios) = (Vec::new(), Vec::new());
         for r in 0..args.repeats {
             let seed = 1000 * r as u64;
-            let mut env = Env::new(
-                model.clone(),
-                handles.clone(),
-                task,
-                HandoverConfig::default(),
-                cfg.clone(),
-            )?;
+            let mut env = make_env()?;
             env.reset(Some(seed))?;
             let t0 = Instant::now();
             for _ in 0..steps {

@@ -380,17 +380,22 @@ fn the_closed_hand_grips_the_small_cube_at_its_grasp_assist_pose() {
     // thumb cannot reach a 2.5 cm cube, and every small-cube handover timed out.
     use hrigym_sim::handles::ARM_HOME;
     use hrigym_sim::task::action::{HAND_CLOSED, HAND_OPEN};
+    // Which fingers touch the small cube after the hand closes on it, held by its weld.
+    let closed_on_small = |m: Arc<hrigym_sim::mujoco_rs::prelude::MjModel>,
+                           h: Arc<SceneHandles>| {
+        let mut w = hrigym_sim::World::with_handles(m, h.clone());
+        w.set_robot_qpos(&ARM_HOME, &HAND_OPEN).unwrap();
+        w.set_arm_targets(&ARM_HOME).unwrap();
+        w.set_hand_targets(&HAND_CLOSED).unwrap();
+        w.set_equality(h.robot_holds[0], true);
+        w.set_human_wrist_target(&[2.0, 2.0, 1.0], &[1.0, 0.0, 0.0, 0.0])
+            .unwrap();
+        w.forward();
+        w.step_n(500).unwrap();
+        w.fingers_touching(h.cubes[0].geom)
+    };
     let (m, h) = shared();
-    let mut w = hrigym_sim::World::with_handles(m.clone(), h.clone());
-    w.set_robot_qpos(&ARM_HOME, &HAND_OPEN).unwrap();
-    w.set_arm_targets(&ARM_HOME).unwrap();
-    w.set_hand_targets(&HAND_CLOSED).unwrap();
-    w.set_equality(h.robot_holds[0], true);
-    w.set_human_wrist_target(&[2.0, 2.0, 1.0], &[1.0, 0.0, 0.0, 0.0])
-        .unwrap();
-    w.forward();
-    w.step_n(500).unwrap();
-    let touched = w.fingers_touching(h.cubes[0].geom);
+    let touched = closed_on_small(m, h);
     let fingers = touched[..3].iter().filter(|t| **t).count();
     assert!(
         touched[3] && fingers >= 2,
@@ -412,16 +417,10 @@ fn the_closed_hand_grips_the_small_cube_at_its_grasp_assist_pose() {
     std::fs::write(dir.path().join("scene.xml"), old).unwrap();
     let m2 = Arc::new(hrigym_sim::scene::load_model(dir.path().join("scene.xml")).unwrap());
     let h2 = Arc::new(SceneHandles::resolve(&m2).unwrap());
-    let mut w = hrigym_sim::World::with_handles(m2, h2.clone());
-    w.set_robot_qpos(&ARM_HOME, &HAND_OPEN).unwrap();
-    w.set_arm_targets(&ARM_HOME).unwrap();
-    w.set_hand_targets(&HAND_CLOSED).unwrap();
-    w.set_equality(h2.robot_holds[0], true);
-    w.set_human_wrist_target(&[2.0, 2.0, 1.0], &[1.0, 0.0, 0.0, 0.0])
-        .unwrap();
-    w.forward();
-    w.step_n(500).unwrap();
-    assert!(!w.fingers_touching(h.cubes[0].geom)[3]);
+    assert!(
+        !closed_on_small(m2, h2)[3],
+        "the thumb reaches the old pose"
+    );
 }
 
 #[test]
