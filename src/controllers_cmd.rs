@@ -75,21 +75,25 @@ pub struct TeleSummary {
     pub grip_losses: f64,
 }
 
-/// Runs one episode with a named controller; returns its metrics.
-pub fn run_episode(
+/// A default-config environment of `task` (one per worker: `Env::reset` with a seed starts a
+/// fresh episode, so envs are reused across episodes and telemanip builds its retargeting table
+/// once per worker instead of once per episode).
+fn make_env(
     model: &Arc<hrigym_sim::mujoco_rs::prelude::MjModel>,
     handles: &Arc<SceneHandles>,
     task: &str,
-    controller: &str,
-    seed: u64,
-) -> anyhow::Result<EpisodeMetrics> {
-    let mut env = Env::new(
+) -> anyhow::Result<Env> {
+    Ok(Env::new(
         model.clone(),
         handles.clone(),
         task,
         TaskConfig::default_for(task)?,
         EnvConfig::default(),
-    )?;
+    )?)
+}
+
+/// Runs one episode in `env` with a named controller; returns its metrics.
+pub fn run_episode(env: &mut Env, controller: &str, seed: u64) -> anyhow::Result<EpisodeMetrics> {
     let mut ctl = make_controller(controller, env.task())?;
     env.reset(Some(seed))?;
     let mut action = vec![0.0; env.action_len()];
@@ -161,7 +165,13 @@ pub fn run(args: &ControllersArgs) -> anyhow::Result<()> {
     for name in names {
         let ms: Vec<EpisodeMetrics> = (0..args.episodes as u64)
             .into_par_iter()
-            .map(|k| run_episode(&model, &handles, &args.task, name, args.seed + k))
+            .map_init(
+                || make_env(&model, &handles, &args.task).map_err(|e| e.to_string()),
+                |env, k| match env {
+                    Ok(env) => run_episode(env, name, args.seed + k),
+                    Err(e) => Err(anyhow::anyhow!("{e}")),
+                },
+            )
             .collect::<anyhow::Result<_>>()?;
         summaries.push(summarise(name, &ms));
     }

@@ -29,7 +29,8 @@ def config_json(action_mode: str | None, frame_skip: int, time_limit: float, tas
     """Builds the native config: task fields (nested settings as dicts) plus an ``env`` section."""
     cfg: dict[str, Any] = dict(task_kwargs)
     if action_mode == "ee_delta":
-        cfg["action_mode"] = {"ee_delta": {"max_translation": 0.02, "max_rotation": 0.05}}
+        # The step limits keep the Rust defaults (ActionMode::EeDelta's serde defaults).
+        cfg["action_mode"] = {"ee_delta": {}}
     elif action_mode in ("joint_targets", "hand_targets"):
         cfg["action_mode"] = action_mode
     elif action_mode is not None:

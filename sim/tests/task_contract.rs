@@ -110,6 +110,47 @@ fn same_seed_gives_bit_identical_trajectories() {
 }
 
 #[test]
+fn a_seeded_reset_after_an_episode_matches_a_fresh_env() {
+    // Envs are reused across episodes (eval-controllers keeps one per worker): a seeded reset
+    // must leave nothing of the previous episode behind.
+    for task in TASKS {
+        let mut used = env(task);
+        let mut rng = rand::rngs::StdRng::seed_from_u64(4);
+        used.reset(Some(11)).unwrap();
+        for _ in 0..150 {
+            let s = used
+                .step(&random_action(&mut rng, used.action_len()))
+                .unwrap();
+            if s.terminated || s.truncated {
+                break;
+            }
+        }
+        let (a, b) = (
+            used.reset(Some(5)).unwrap(),
+            env(task).reset(Some(5)).unwrap(),
+        );
+        assert_eq!(a, b, "{task}: first observation");
+        let mut fresh = env(task);
+        fresh.reset(Some(5)).unwrap();
+        for _ in 0..60 {
+            let action = random_action(&mut rng, used.action_len());
+            let (x, y) = (used.step(&action).unwrap(), fresh.step(&action).unwrap());
+            assert!(
+                x.obs
+                    .iter()
+                    .zip(&y.obs)
+                    .all(|(p, q)| p.to_bits() == q.to_bits())
+                    && x.reward.to_bits() == y.reward.to_bits(),
+                "{task}: a reused env diverges from a fresh one"
+            );
+            if x.terminated || x.truncated {
+                break;
+            }
+        }
+    }
+}
+
+#[test]
 fn observations_do_not_alias_internal_buffers() {
     for task in TASKS {
         let mut e = env(task);
@@ -441,4 +482,21 @@ fn max_steps_truncates_the_episode() {
         !e.step(&[0.0; 7]).unwrap().truncated,
         "the step count restarts at reset"
     );
+}
+
+#[test]
+fn an_end_effector_mode_without_limits_takes_the_default_limits() {
+    // The Python side sends `{"ee_delta": {}}` and relies on these defaults.
+    let cfg = TaskConfig::from_json(
+        "handover-h2r",
+        serde_json::json!({"action_mode": {"ee_delta": {}}}),
+    )
+    .unwrap();
+    assert_eq!(cfg, defaults("handover-h2r"));
+    let cfg = TaskConfig::from_json(
+        "handover-h2r",
+        serde_json::json!({"action_mode": {"ee_delta": {"max_rotation": 0.1}}}),
+    )
+    .unwrap();
+    assert_ne!(cfg, defaults("handover-h2r"));
 }

@@ -34,17 +34,27 @@ pub enum ActionMode {
     /// Palm delta pose (6) and hand closure (1).
     EeDelta {
         /// Largest palm translation per step (m).
+        #[serde(default = "default_max_translation")]
         max_translation: f64,
         /// Largest palm rotation per step (rad).
+        #[serde(default = "default_max_rotation")]
         max_rotation: f64,
     },
+}
+
+fn default_max_translation() -> f64 {
+    0.02
+}
+
+fn default_max_rotation() -> f64 {
+    0.05
 }
 
 impl Default for ActionMode {
     fn default() -> Self {
         Self::EeDelta {
-            max_translation: 0.02,
-            max_rotation: 0.05,
+            max_translation: default_max_translation(),
+            max_rotation: default_max_rotation(),
         }
     }
 }

@@ -126,6 +126,10 @@ impl Controller for HandoverController {
     }
 
     fn act(&mut self, world: &World, p: &Privileged, out: &mut [f64]) {
+        let Privileged::Handover(p) = p else {
+            out.fill(0.0);
+            return;
+        };
         let grip = p.grip_point;
         let (target, close) = match (self.dir, self.kind) {
             (Direction::HumanToRobot, kind) => {
@@ -197,7 +201,7 @@ impl Controller for TeleController {
     }
 
     fn act(&mut self, world: &World, p: &Privileged, out: &mut [f64]) {
-        let Some(view) = p.tele else {
+        let Privileged::Telemanip(view) = p else {
             out.fill(0.0);
             return;
         };

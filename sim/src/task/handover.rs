@@ -26,7 +26,7 @@ use rand_distr::{Distribution, Normal};
 
 use super::action::{ActionMode, PALM_UP, solve_palm_pose};
 use super::motion_metrics::MotionTracker;
-use super::{EpisodeMetrics, Failure, Outcome, Privileged, Task};
+use super::{EpisodeMetrics, Failure, HandoverView, Outcome, Privileged, Task};
 use crate::error::{SimError, SimResult};
 use crate::handles::ARM_HOME;
 use crate::human::camera::SensorCamera;
@@ -545,12 +545,8 @@ impl Task for Handover {
             .update(world, world.site_pos(h.palm_site), self.dt_env);
         self.metrics.min_human_distance = self.motion_metrics.min_distance();
         self.metrics.jerk = self.motion_metrics.jerk();
-        if self.metrics.success || self.metrics.failure.is_some() {
-            return Outcome {
-                reward: 0.0,
-                success: self.metrics.success,
-                failure: self.metrics.failure,
-            };
+        if let Some(ended) = self.metrics.ended() {
+            return ended;
         }
         let human_holds = self.human_holds(world);
         let robot_holds = self.robot_holds(world);
@@ -612,7 +608,7 @@ impl Task for Handover {
     }
 
     fn privileged(&self, world: &World) -> Privileged {
-        Privileged {
+        Privileged::Handover(HandoverView {
             handover_point: self.handover_point,
             hold_point: self.hold_point(world),
             phase: self
@@ -623,8 +619,7 @@ impl Task for Handover {
             human_holds: self.human_holds(world),
             robot_holds: self.robot_holds(world),
             grip_point: self.grip_point(world),
-            tele: None,
-        }
+        })
     }
 
     fn action_mode(&self) -> ActionMode {
@@ -636,8 +631,6 @@ impl Task for Handover {
     }
 
     fn fail(&mut self, failure: Failure) {
-        if !self.metrics.success && self.metrics.failure.is_none() {
-            self.metrics.failure = Some(failure);
-        }
+        self.metrics.fail(failure);
     }
 }

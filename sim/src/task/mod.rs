@@ -63,6 +63,24 @@ pub struct EpisodeMetrics {
     pub telemanip: Option<TeleMetrics>,
 }
 
+impl EpisodeMetrics {
+    /// Records a failure unless the episode has already succeeded or failed.
+    pub fn fail(&mut self, failure: Failure) {
+        if !self.success && self.failure.is_none() {
+            self.failure = Some(failure);
+        }
+    }
+
+    /// The outcome of a step after the episode has already ended (no reward), if it has.
+    pub fn ended(&self) -> Option<Outcome> {
+        (self.success || self.failure.is_some()).then_some(Outcome {
+            reward: 0.0,
+            success: self.success,
+            failure: self.failure,
+        })
+    }
+}
+
 /// Per-episode metrics of the telemanipulation task.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct TeleMetrics {
@@ -78,9 +96,18 @@ pub struct TeleMetrics {
     pub grip_losses: usize,
 }
 
-/// Ground truth a scripted controller may use (the "oracle" view).
+/// Ground truth a scripted controller may use (the "oracle" view), by kind of task.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Privileged {
+    /// The handover tasks' view.
+    Handover(HandoverView),
+    /// The telemanipulation task's view.
+    Telemanip(TeleView),
+}
+
+/// What handover controllers may use: where the cube is, will be and who holds it.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Privileged {
+pub struct HandoverView {
     /// Where the human's hold point (the cube, when held) will be at the handover.
     pub handover_point: [f64; 3],
     /// The human's hold point now.
@@ -95,8 +122,6 @@ pub struct Privileged {
     pub robot_holds: bool,
     /// Where the robot holds (or would hold) the cube now.
     pub grip_point: [f64; 3],
-    /// The telemanipulation view (none for the handover tasks).
-    pub tele: Option<TeleView>,
 }
 
 /// What telemanipulation controllers may use: the operator's intent and the retargeted commands

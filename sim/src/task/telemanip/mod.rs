@@ -24,16 +24,16 @@
 //! reproducible.
 
 pub mod grasp;
+pub mod lag;
 pub mod network;
 pub mod operator;
-
-use std::sync::Arc;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
 use self::grasp::{DialGrasp, HandRetarget};
+use self::lag::LagTracker;
 use self::network::{Link, NetworkConfig};
 use self::operator::{GLOVE_CHANNELS, Glove, IntentEstimator, OperatorConfig};
 use super::action::ActionMode;
@@ -137,7 +137,7 @@ impl TelemanipConfig {
 #[derive(Debug)]
 pub struct Telemanip {
     cfg: TelemanipConfig,
-    retarget: Arc<HandRetarget>,
+    retarget: HandRetarget,
     glove: Option<Glove>,
     link: Link<[f64; GLOVE_CHANNELS]>,
     estimator: IntentEstimator,
@@ -148,9 +148,8 @@ pub struct Telemanip {
     received: Option<network::Packet<[f64; GLOVE_CHANNELS]>>,
     estimate_received: f64,
     start_angle: f64,
-    intents: Vec<f64>,
-    angles: Vec<f64>,
-    sq_err: f64,
+    lag: LagTracker,
+    grip_losses: usize,
     grip_lost_for: f64,
     gripping: bool,
     metrics: EpisodeMetrics,
@@ -176,29 +175,13 @@ fn fingertip_centre(world: &World) -> [f64; 3] {
     c
 }
 
-/// The shift (in samples, up to `max_shift`) that best aligns `angles` with `intents`.
-fn best_lag(intents: &[f64], angles: &[f64], max_shift: usize) -> usize {
-    let n = intents.len().min(angles.len());
-    let mut best = (f64::INFINITY, 0);
-    for s in 0..=max_shift.min(n.saturating_sub(1)) {
-        let e: f64 = (s..n)
-            .map(|k| (angles[k] - intents[k - s]).powi(2))
-            .sum::<f64>()
-            / (n - s) as f64;
-        if e < best.0 {
-            best = (e, s);
-        }
-    }
-    best.1
-}
-
 impl Telemanip {
     /// A telemanipulation task for `world`'s scene (builds the retargeting table on a scratch
     /// copy of the world).
     pub fn new(world: &World, cfg: TelemanipConfig) -> SimResult<Self> {
         cfg.validate()?;
         let mut scratch = World::with_handles(world.model().clone(), world.handles().clone());
-        let retarget = Arc::new(HandRetarget::build(&mut scratch, &cfg.grasp, 0.01)?);
+        let retarget = HandRetarget::build(&mut scratch, &cfg.grasp, 0.01)?;
         Ok(Self {
             link: Link::new(cfg.network.clone())?,
             cfg,
@@ -212,9 +195,8 @@ impl Telemanip {
             received: None,
             estimate_received: 0.0,
             start_angle: 0.0,
-            intents: Vec::new(),
-            angles: Vec::new(),
-            sq_err: 0.0,
+            lag: LagTracker::default(),
+            grip_losses: 0,
             grip_lost_for: 0.0,
             gripping: true,
             metrics: EpisodeMetrics::default(),
@@ -239,15 +221,9 @@ impl Telemanip {
 
     fn tele_metrics(&self) -> TeleMetrics {
         let s = self.link.stats;
-        let n = self.intents.len().max(1);
         TeleMetrics {
-            angle_mse: self.sq_err / n as f64,
-            lag: best_lag(
-                &self.intents,
-                &self.angles,
-                (0.5 / self.dt_env).round() as usize,
-            ) as f64
-                * self.dt_env,
+            angle_mse: self.lag.mse(),
+            lag: self.lag.best_shift() as f64 * self.dt_env,
             packet_loss: if s.sent == 0 {
                 0.0
             } else {
@@ -258,7 +234,7 @@ impl Telemanip {
             } else {
                 s.delay_sum / s.used as f64
             },
-            grip_losses: self.metrics.telemanip.map_or(0, |m| m.grip_losses),
+            grip_losses: self.grip_losses,
         }
     }
 }
@@ -305,9 +281,9 @@ impl Task for Telemanip {
         self.estimate_now = 0.0;
         self.received = None;
         self.estimate_received = 0.0;
-        self.intents.clear();
-        self.angles.clear();
-        self.sq_err = 0.0;
+        // Lags up to 0.5 s.
+        self.lag = LagTracker::new((0.5 / self.dt_env).round() as usize);
+        self.grip_losses = 0;
         self.grip_lost_for = 0.0;
         self.gripping = true;
         self.metrics = EpisodeMetrics {
@@ -386,13 +362,10 @@ impl Task for Telemanip {
         let intent = self.glove().plan.at(t);
         let angle = self.angle(world);
         let err = angle - intent;
-        self.intents.push(intent);
-        self.angles.push(angle);
-        self.sq_err += err * err;
+        self.lag.push(intent, angle);
         let grip = grips(world);
-        let mut losses = self.metrics.telemanip.map_or(0, |m| m.grip_losses);
         if !grip && self.gripping {
-            losses += 1;
+            self.grip_losses += 1;
         }
         self.gripping = grip;
         self.grip_lost_for = if grip {
@@ -400,15 +373,9 @@ impl Task for Telemanip {
         } else {
             self.grip_lost_for + self.dt_env
         };
-        let mut tele = self.tele_metrics();
-        tele.grip_losses = losses;
-        self.metrics.telemanip = Some(tele);
-        if self.metrics.success || self.metrics.failure.is_some() {
-            return Outcome {
-                reward: 0.0,
-                success: self.metrics.success,
-                failure: self.metrics.failure,
-            };
+        self.metrics.telemanip = Some(self.tele_metrics());
+        if let Some(ended) = self.metrics.ended() {
+            return ended;
         }
         let failure = (self.grip_lost_for >= self.cfg.drop_time - 1e-9).then_some(Failure::Drop);
         let success = failure.is_none()
@@ -432,16 +399,13 @@ impl Task for Telemanip {
 
     fn privileged(&self, world: &World) -> Privileged {
         let t = world.time();
-        Privileged {
-            tele: Some(TeleView {
-                intent: self.glove.as_ref().map_or(0.0, |g| g.plan.at(t)),
-                estimate_now: self.estimate_now,
-                estimate_received: self.estimate_received,
-                targets_now: self.retarget.targets(self.estimate_now),
-                targets_received: self.retarget.targets(self.estimate_received),
-            }),
-            ..Default::default()
-        }
+        Privileged::Telemanip(TeleView {
+            intent: self.glove.as_ref().map_or(0.0, |g| g.plan.at(t)),
+            estimate_now: self.estimate_now,
+            estimate_received: self.estimate_received,
+            targets_now: self.retarget.targets(self.estimate_now),
+            targets_received: self.retarget.targets(self.estimate_received),
+        })
     }
 
     fn action_mode(&self) -> ActionMode {
@@ -453,8 +417,6 @@ impl Task for Telemanip {
     }
 
     fn fail(&mut self, failure: Failure) {
-        if !self.metrics.success && self.metrics.failure.is_none() {
-            self.metrics.failure = Some(failure);
-        }
+        self.metrics.fail(failure);
     }
 }

@@ -323,14 +323,19 @@ const USED: [usize; 9] = [0, 1, 2, 3, 4, 5, 6, 7, 8];
 #[derive(Debug, Clone, PartialEq)]
 pub struct IntentEstimator {
     nominal: GloveModel,
+    /// The nominal hand's reading at angle 0.
+    base: [f64; GLOVE_CHANNELS],
+    /// The operator's zero-pose reading.
     zero: [f64; GLOVE_CHANNELS],
 }
 
 impl IntentEstimator {
     /// An estimator calibrated on the operator's zero-pose reading `zero`.
     pub fn new(zero: [f64; GLOVE_CHANNELS]) -> Self {
+        let nominal = GloveModel::default();
         Self {
-            nominal: GloveModel::default(),
+            base: nominal.reading(0.0),
+            nominal,
             zero,
         }
     }
@@ -338,14 +343,13 @@ impl IntentEstimator {
     /// The angle (rad) whose nominal glove change best explains `g - zero`, by Gauss-Newton
     /// from `guess`.
     pub fn estimate(&self, g: &[f64; GLOVE_CHANNELS], guess: f64) -> f64 {
-        let base = self.nominal.reading(0.0);
         let mut psi = guess;
         for _ in 0..4 {
             let h = 1e-4;
             let (r0, r1) = (self.nominal.reading(psi), self.nominal.reading(psi + h));
             let (mut num, mut den) = (0.0, 0.0);
             for &c in &USED {
-                let residual = (g[c] - self.zero[c]) - (r0[c] - base[c]);
+                let residual = (g[c] - self.zero[c]) - (r0[c] - self.base[c]);
                 let j = (r1[c] - r0[c]) / h;
                 num += j * residual;
                 den += j * j;
