@@ -330,13 +330,29 @@ fn bench_env(args: &BenchArgs) -> anyhow::Result<()> {
         }
         vec_rates.push((threads, median(rates), median(ratios)));
     }
+    // Telemanipulation start-up: the retargeting table every telemanip env builds.
+    let mut build_s = Vec::new();
+    let mut residual = 0.0;
+    for _ in 0..args.repeats {
+        let mut scratch = hrigym_sim::World::with_handles(model.clone(), handles.clone());
+        let t0 = Instant::now();
+        let r = hrigym_sim::task::telemanip::grasp::HandRetarget::build(
+            &mut scratch,
+            &Default::default(),
+            0.01,
+        )?;
+        build_s.push(t0.elapsed().as_secs_f64());
+        residual = r.residual;
+    }
+    let build_t = median(build_s);
     let share = inner_t / env_t;
     if args.json {
         println!(
             "{}",
             serde_json::json!({"bench": "env", "task": task, "frame_skip": cfg.frame_skip, "env_step_s": env_t, "raw_physics_s": raw_t,
                 "physics_in_env_s": inner_t, "physics_share": share, "single_env_steps_per_s": single,
-                "vec_env": vec_rates.iter().map(|(t, r, q)| serde_json::json!({"threads": t, "envs": n_envs, "env_steps_per_s": r, "ratio_to_single": q})).collect::<Vec<_>>()})
+                "vec_env": vec_rates.iter().map(|(t, r, q)| serde_json::json!({"threads": t, "envs": n_envs, "env_steps_per_s": r, "ratio_to_single": q})).collect::<Vec<_>>(),
+                "telemanip_retarget_build_s": build_t, "telemanip_retarget_residual_m": residual})
         );
     } else {
         println!(
@@ -361,6 +377,11 @@ fn bench_env(args: &BenchArgs) -> anyhow::Result<()> {
                 "  VecEnv x{n_envs}, {t} thread(s): {r:>7.0} env-steps/s ({q:.2}x a single env on the same steps, median of per-repeat ratios)"
             );
         }
+        println!(
+            "  telemanip retargeting table: built in {:.1} ms, fingertips within {:.2} mm of their contacts",
+            build_t * 1e3,
+            residual * 1e3
+        );
     }
     Ok(())
 }

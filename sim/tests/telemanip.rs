@@ -322,3 +322,50 @@ fn bad_telemanip_settings_name_the_field() {
             .to_string();
     assert!(msg.contains("t.toml") && msg.contains("delay"), "{msg}");
 }
+
+/// The dial's angle after ramping the retargeted targets to `psi` over 1 s and holding 1 s.
+fn settled_angle(cfg: &TelemanipConfig, psi: f64) -> f64 {
+    let (m, h) = shared();
+    let mut e = Env::new(m, h, "telemanip", cfg.clone(), EnvConfig::default()).unwrap();
+    e.reset(Some(0)).unwrap();
+    let mut scratch =
+        hrigym_sim::World::with_handles(e.world().model().clone(), e.world().handles().clone());
+    let r = hrigym_sim::task::telemanip::grasp::HandRetarget::build(&mut scratch, &cfg.grasp, 0.01)
+        .unwrap();
+    let mut a = vec![0.0; 16];
+    let mut obs = Vec::new();
+    for k in 0..100 {
+        let target = psi * (k as f64 / 50.0).min(1.0);
+        hrigym_sim::task::action::normalise_hand_targets(e.world(), &r.targets(target), &mut a);
+        obs = e.step(&a).unwrap().obs;
+    }
+    obs[32]
+}
+
+#[test]
+fn the_calibrated_retargeting_turns_the_dial_to_the_commanded_angle() {
+    // DialGrasp::calibration (0.88) compensates the pads rolling on the rim: without it
+    // (1.0) the dial overshoots the commanded angle.
+    let exact = TelemanipConfig {
+        angle_noise: 0.0,
+        ..Default::default()
+    };
+    let mut uncalibrated = exact.clone();
+    uncalibrated.grasp.calibration = 1.0;
+    for psi in [-0.4, 0.4] {
+        let (a, b) = (
+            settled_angle(&exact, psi),
+            settled_angle(&uncalibrated, psi),
+        );
+        eprintln!("commanded {psi}: calibrated {a:.4}, uncalibrated {b:.4}");
+        assert!((a - psi).abs() < 0.04, "calibrated: {a} for {psi}");
+        assert!(
+            (b - psi).abs() > (a - psi).abs(),
+            "uncalibrated {b} vs {a} for {psi}"
+        );
+        assert!(
+            b.abs() > psi.abs(),
+            "without calibration the dial overshoots: {b}"
+        );
+    }
+}

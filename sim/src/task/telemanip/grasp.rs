@@ -37,7 +37,8 @@ pub struct DialGrasp {
     pub max_angle: f64,
     /// Offline calibration of the contact model: the pads roll on the rim, so the dial turns
     /// more than the rigid-contact model predicts; fingertip turns are scaled by this factor
-    /// (measured by sweeping the dial in simulation).
+    /// (chosen by sweeping the dial in simulation; `sim/tests/telemanip.rs` checks that the dial
+    /// settles within 0.04 rad of +-0.4 rad with it and overshoots without it).
     pub calibration: f64,
 }
 
