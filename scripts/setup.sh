@@ -26,7 +26,7 @@ die() { printf '[setup] error: %s\n' "$*" >&2; exit 1; }
 
 # --- Debian packages -------------------------------------------------------------------------------
 need_pkgs=()
-for pkg in ffmpeg libegl1 libegl-mesa0 libgl1-mesa-dri libgl1 libfontconfig1-dev fonts-dejavu-core python3-venv; do
+for pkg in ffmpeg libegl1 libegl-mesa0 libgl1-mesa-dri libgl1 libfontconfig1-dev fonts-dejavu-core protobuf-compiler python3-venv; do
   if ! dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed"; then
     need_pkgs+=("$pkg")
   fi

@@ -2,14 +2,12 @@
 
 use std::path::PathBuf;
 
+use anyhow::Context;
 use hrigym_agents::eval::data::{load_reach, load_walk};
 use hrigym_agents::eval::report::write_report;
-use hrigym_agents::eval::{EvalConfig, MethodReport, Trial, evaluate};
-use hrigym_agents::predict::Predictor;
-use hrigym_agents::predict::kalman::{KalmanConfig, KalmanFilter, KalmanModel};
-use hrigym_agents::predict::linear::{LinearConfig, LinearExtrapolation};
-use hrigym_agents::predict::particle::{ParticleConfig, ParticleFilter};
-use hrigym_agents::predict::phase_ann::{PhaseAnn, PhaseAnnConfig};
+use hrigym_agents::eval::{MethodReport, evaluate};
+use hrigym_agents::learn::phase_ann::load_detector;
+use hrigym_agents::predict::presets::{Benchmark, EvalRun};
 
 /// What the walking report says about its shape against seed 000's.
 const WALK_NOTE: &str = "\n\nSeed 000 found, at 50 / 70 / 90 % observed, PF 29 / 65 / 89 %, KF 25 / 43 / 83 % and linear extrapolation 12 / 28 / 40 %, all rising. On the synthetic walkers the destinations lie in three directions at three distances (4.4, 5.4, 6.3 m), so the heading is known early and the open question is where the walker stops. The walkers cruise at constant speed and only slow down in their last 1.2 s (about the last 10 % of the path), so a method can only locate the stop from the deceleration: the constant-velocity methods (linear, Kalman CV) keep predicting the farthest destination on the ray and stay near chance among distances (about 1/3) or fall as the fraction grows, while the acceleration-aware methods (Kalman CA, particle filter) gain at 90 % when the deceleration starts. The real walkers of the seed slowed down over a longer approach, which is why their filters reached 83-89 %.";
@@ -20,6 +18,10 @@ pub struct EvalArgs {
     /// Benchmark: reach-goal prediction (grasp/handover data) or walking destinations.
     #[arg(long, value_enum)]
     pub task: Task,
+    /// Score the phase detector saved in this run folder (`hrigym train phase-ann`) instead of
+    /// training one.
+    #[arg(long)]
+    pub checkpoint: Option<PathBuf>,
     /// Dataset folder made by `hrigym data generate`.
     #[arg(long)]
     pub dataset: PathBuf,
@@ -34,7 +36,7 @@ pub struct EvalArgs {
     pub json: bool,
 }
 
-/// Benchmarks.
+/// Benchmarks on the command line.
 #[derive(Debug, Clone, Copy, clap::ValueEnum, serde::Serialize)]
 pub enum Task {
     /// Reach goals on the table (3-D wrist, metres).
@@ -43,125 +45,12 @@ pub enum Task {
     Walk,
 }
 
-/// Every setting of one evaluation (saved as config.toml beside the report).
-#[derive(Debug, Clone, serde::Serialize)]
-pub struct EvalRun {
-    /// Harness settings.
-    pub eval: EvalConfig,
-    /// Linear extrapolation.
-    pub linear: LinearConfig,
-    /// Kalman, constant velocity.
-    pub kalman_cv: KalmanConfig,
-    /// Kalman, constant acceleration.
-    pub kalman_ca: KalmanConfig,
-    /// Particle filter.
-    pub particle: ParticleConfig,
-    /// ANN phase detector.
-    pub phase_ann: PhaseAnnConfig,
-}
-
-impl EvalRun {
-    /// Settings tuned to the scale of each benchmark.
-    pub fn for_task(task: Task, seed: u64) -> Self {
-        match task {
-            Task::Walk => Self {
-                eval: EvalConfig::default(),
-                linear: LinearConfig {
-                    window: 6,
-                    horizon: 4.0,
-                    goal_scale: 0.5,
-                },
-                kalman_cv: KalmanConfig {
-                    model: KalmanModel::ConstantVelocity,
-                    q: 0.05,
-                    r: 0.04,
-                    horizon: 4.0,
-                    goal_scale: 0.5,
-                    ..Default::default()
-                },
-                kalman_ca: KalmanConfig {
-                    model: KalmanModel::ConstantAcceleration,
-                    q: 2.0,
-                    r: 0.04,
-                    horizon: 4.0,
-                    goal_scale: 0.5,
-                    ..Default::default()
-                },
-                particle: ParticleConfig {
-                    particles: 2000,
-                    r: 0.05,
-                    accel_noise: 1.5,
-                    max_acceleration: 2.0,
-                    init_velocity_sd: 0.2,
-                    init_acceleration_sd: 0.5,
-                    horizon: 4.0,
-                    seed,
-                    ..Default::default()
-                },
-                phase_ann: PhaseAnnConfig {
-                    seed: seed as i64,
-                    ..Default::default()
-                },
-            },
-            Task::Reach => Self {
-                eval: EvalConfig {
-                    rmse_horizon: 0.1,
-                    ..Default::default()
-                },
-                linear: LinearConfig {
-                    window: 4,
-                    horizon: 0.5,
-                    goal_scale: 0.04,
-                },
-                kalman_cv: KalmanConfig {
-                    model: KalmanModel::ConstantVelocity,
-                    q: 5.0,
-                    r: 0.002,
-                    horizon: 0.5,
-                    goal_scale: 0.04,
-                    ..Default::default()
-                },
-                kalman_ca: KalmanConfig {
-                    model: KalmanModel::ConstantAcceleration,
-                    q: 500.0,
-                    r: 0.002,
-                    init_acceleration_sd: 5.0,
-                    horizon: 0.5,
-                    goal_scale: 0.04,
-                    ..Default::default()
-                },
-                particle: ParticleConfig {
-                    particles: 2000,
-                    r: 0.003,
-                    accel_noise: 40.0,
-                    max_acceleration: 40.0,
-                    init_velocity_sd: 0.3,
-                    init_acceleration_sd: 5.0,
-                    horizon: 0.5,
-                    seed,
-                    ..Default::default()
-                },
-                phase_ann: PhaseAnnConfig {
-                    seed: seed as i64,
-                    ..Default::default()
-                },
-            },
+impl From<Task> for Benchmark {
+    fn from(t: Task) -> Self {
+        match t {
+            Task::Reach => Self::Reach,
+            Task::Walk => Self::Walk,
         }
-    }
-
-    /// The baseline predictors for `dim`-dimensional data; the phase detector trains on `train`.
-    pub fn predictors(
-        &self,
-        dim: usize,
-        train: &[Trial],
-    ) -> anyhow::Result<Vec<Box<dyn Predictor>>> {
-        Ok(vec![
-            Box::new(LinearExtrapolation::new(dim, self.linear.clone())),
-            Box::new(KalmanFilter::new(dim, self.kalman_cv.clone())),
-            Box::new(KalmanFilter::new(dim, self.kalman_ca.clone())),
-            Box::new(ParticleFilter::new(dim, self.particle.clone())),
-            Box::new(PhaseAnn::train(dim, train, self.phase_ann.clone())?),
-        ])
     }
 }
 
@@ -173,9 +62,25 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
     };
     let (trials, goals) = (&split.eval, &split.goals);
     let dim = goals[0].len();
-    let cfg = EvalRun::for_task(args.task, args.seed);
+    let mut cfg = EvalRun::for_task(args.task.into(), args.seed);
+    let trained = match &args.checkpoint {
+        Some(run) => {
+            let (model, run_cfg) = load_detector(run).context("--checkpoint")?;
+            anyhow::ensure!(
+                run_cfg.task == Benchmark::from(args.task) && model.dim() == dim,
+                "--checkpoint {}: the detector was trained for the {:?} benchmark ({}-D), not {:?} ({dim}-D)",
+                run.display(),
+                run_cfg.task,
+                model.dim(),
+                args.task
+            );
+            cfg.phase_ann = model.config().clone();
+            Some(model)
+        }
+        None => None,
+    };
     let reports: Vec<MethodReport> = cfg
-        .predictors(dim, &split.train)?
+        .predictors(dim, &split.train, trained)?
         .iter_mut()
         .map(|p| evaluate(p.as_mut(), trials, goals, &cfg.eval))
         .collect();
@@ -187,6 +92,12 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
         goals.len(),
         args.seed
     );
+    if let Some(run) = &args.checkpoint {
+        notes.push_str(&format!(
+            " The phase detector was loaded from run `{}` instead of trained here.",
+            run.display()
+        ));
+    }
     if matches!(args.task, Task::Walk) {
         notes.push_str(WALK_NOTE);
     }

@@ -1,4 +1,5 @@
-//! The hrigym command line: render scenes to video and benchmark the stack.
+//! The hrigym command line: render scenes and episodes to video, generate data, train and
+//! evaluate predictors, controllers and policies, and benchmark the stack.
 //!
 //! Every subcommand reports failures as one clear message (file, name, expected value) and a
 //! non-zero exit status; nothing panics on bad input.
@@ -8,6 +9,7 @@ mod controllers_cmd;
 mod data_cmd;
 mod eval_cmd;
 mod render_cmd;
+mod train_cmd;
 
 use clap::{Parser, Subcommand};
 
@@ -29,8 +31,10 @@ enum Command {
     Data(data_cmd::DataArgs),
     /// Evaluate the prediction baselines on a dataset and write a report.
     EvalPredictors(eval_cmd::EvalArgs),
-    /// Run the scripted controllers of a task over seeded episodes.
+    /// Run controllers and policies of a task over seeded episodes.
     EvalControllers(controllers_cmd::ControllersArgs),
+    /// Train a learner through a run folder (checkpoints, TensorBoard, exact resume).
+    Train(train_cmd::TrainArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -47,6 +51,12 @@ fn main() -> std::process::ExitCode {
         Command::Data(args) => data_cmd::run(&args),
         Command::EvalPredictors(args) => eval_cmd::run(&args),
         Command::EvalControllers(args) => controllers_cmd::run(&args),
+        Command::Train(args) => match train_cmd::run(&args) {
+            // Interrupted: the checkpoint is written; exit as an interrupted program does.
+            Ok(true) => return std::process::ExitCode::from(130),
+            Ok(false) => Ok(()),
+            Err(e) => Err(e),
+        },
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

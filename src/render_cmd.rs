@@ -1,19 +1,25 @@
-//! `hrigym render`: simulate a scene's showcase motion and write an MP4.
+//! `hrigym render`: simulate a scene's showcase motion, a synthetic reach or a whole task
+//! episode (any controller or policy, through the library's episode runner, optionally with
+//! prediction overlays) and write an MP4.
 
 use std::path::PathBuf;
 use std::sync::Arc;
 
 use anyhow::Context;
-use hrigym_sim::World;
+use hrigym_agents::policies::make_driver;
+use hrigym_sim::env::{Env, EnvConfig, Step};
 use hrigym_sim::handles::SceneHandles;
 use hrigym_sim::human::dataset::{DatasetConfig, grasp_movement, job_rng};
 use hrigym_sim::human::grasp::GraspMovement;
 use hrigym_sim::human::hand::HumanHand;
 use hrigym_sim::human::playback::Playback;
+use hrigym_sim::overlay::Overlay;
 use hrigym_sim::render::{RenderOptions, Renderer};
+use hrigym_sim::rollout::{EpisodeHook, run_episode};
 use hrigym_sim::scene::load_model;
 use hrigym_sim::showcase::Showcase;
 use hrigym_sim::video::{VideoWriter, check_writable};
+use hrigym_sim::{SimResult, World};
 use indicatif::{ProgressBar, ProgressStyle};
 
 /// Arguments of `hrigym render`.
@@ -65,12 +71,71 @@ pub struct RenderArgs {
     /// motion.
     #[arg(long)]
     pub task: Option<String>,
-    /// Scripted controller of the task episode (oracle, reactive; telemanip: naive, oracle).
+    /// Controller or policy of the task episode (scripted: oracle, reactive; telemanip: naive,
+    /// oracle; observation-only policies such as kalman-ca).
     #[arg(long, default_value = "oracle")]
     pub controller: String,
+    /// Task config of the episode (TOML).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Draw the true goal, the driver's predictions (goals, forecast path, gaze) and a text
+    /// line into the scene.
+    #[arg(long)]
+    pub overlay: bool,
 }
 
-/// Renders one task episode driven by a scripted controller; returns the frames written.
+/// Records an episode to video: a frame whenever simulated time reaches the next frame time,
+/// and the final state; with overlays when asked.
+struct VideoHook<'a> {
+    renderer: &'a mut Renderer,
+    video: &'a mut VideoWriter,
+    frame_dt: f64,
+    next_frame: f64,
+    overlay: bool,
+    bar: ProgressBar,
+}
+
+impl VideoHook<'_> {
+    fn frame(&mut self, env: &mut Env, overlay: &Overlay) -> SimResult<()> {
+        let data = env.world_mut().data_mut();
+        let rgb = if self.overlay {
+            self.renderer.render_overlay(data, overlay)?
+        } else {
+            self.renderer.render(data)?
+        };
+        self.video.push(rgb)?;
+        self.bar.tick();
+        Ok(())
+    }
+
+    fn due_frames(&mut self, env: &mut Env, overlay: &Overlay) -> SimResult<()> {
+        while env.world().time() >= self.next_frame - 1e-9 {
+            self.frame(env, overlay)?;
+            self.next_frame += self.frame_dt;
+        }
+        Ok(())
+    }
+}
+
+impl EpisodeHook for VideoHook<'_> {
+    fn wants_overlay(&self) -> bool {
+        self.overlay
+    }
+
+    fn on_reset(&mut self, env: &mut Env, _obs: &[f64], overlay: &Overlay) -> SimResult<()> {
+        self.due_frames(env, overlay)
+    }
+
+    fn on_step(&mut self, env: &mut Env, step: &Step, overlay: &Overlay) -> SimResult<()> {
+        if step.terminated || step.truncated {
+            self.frame(env, overlay)
+        } else {
+            self.due_frames(env, overlay)
+        }
+    }
+}
+
+/// Renders one task episode; returns a line on its outcome.
 fn render_episode(
     args: &RenderArgs,
     task: &str,
@@ -79,42 +144,22 @@ fn render_episode(
     renderer: &mut Renderer,
     video: &mut VideoWriter,
 ) -> anyhow::Result<String> {
-    use hrigym_sim::env::{Env, EnvConfig};
-    use hrigym_sim::task::controllers::make_controller;
-    let mut env = Env::new(
-        model,
-        handles,
-        task,
-        hrigym_sim::env::TaskConfig::default_for(task)?,
-        EnvConfig::default(),
-    )?;
-    let mut ctl = make_controller(&args.controller, env.task())?;
-    env.reset(Some(args.seed))?;
-    let mut action = vec![0.0; env.action_len()];
-    let frame_dt = 1.0 / f64::from(args.fps);
+    let cfg = crate::controllers_cmd::task_config(task, args.config.as_deref())?;
+    let mut env = Env::new(model, handles, task, cfg, EnvConfig::default())?;
+    let mut driver = make_driver(&args.controller, &env)?;
     let bar = ProgressBar::new_spinner();
     bar.set_message(format!("rendering {task} episode (seed {})", args.seed));
-    let mut next_frame = 0.0;
-    loop {
-        while env.world().time() >= next_frame - 1e-9 {
-            video.push(renderer.render(env.world_mut().data_mut())?)?;
-            next_frame += frame_dt;
-            bar.tick();
-        }
-        let p = env.task().privileged(env.world());
-        ctl.act(env.world(), &p, &mut action);
-        let s = env.step(&action)?;
-        if s.terminated || s.truncated {
-            video.push(renderer.render(env.world_mut().data_mut())?)?;
-            bar.finish_and_clear();
-            let m = s.info.metrics;
-            return Ok(match (m.success, m.failure) {
-                (true, _) => format!("success at {:.2} s", m.execution_time.unwrap_or(f64::NAN)),
-                (false, Some(f)) => format!("failure: {f:?} at {:.2} s", s.info.time),
-                (false, None) => "ended".into(),
-            });
-        }
-    }
+    let mut hook = VideoHook {
+        renderer,
+        video,
+        frame_dt: 1.0 / f64::from(args.fps),
+        next_frame: 0.0,
+        overlay: args.overlay,
+        bar,
+    };
+    let end = run_episode(&mut env, &mut driver, args.seed, &mut hook)?;
+    hook.bar.finish_and_clear();
+    Ok(end.describe())
 }
 
 /// Motions `hrigym render` can show.
@@ -204,7 +249,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         let n = video.frames();
         let out = video.finish()?;
         println!(
-            "wrote {} ({n} frames, {task} with the {} controller, seed {}: {outcome})",
+            "wrote {} ({n} frames, {task} with {}, seed {}: {outcome})",
             out.display(),
             args.controller,
             args.seed

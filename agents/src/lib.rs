@@ -6,8 +6,11 @@
 
 pub mod eval;
 pub mod grasp_data;
+pub mod learn;
 pub mod mlp;
+pub mod policies;
 pub mod predict;
+pub mod trial;
 
 /// Sets libtorch's intra-op thread count (default 1) and returns the count in force.
 pub fn init_torch(threads: Option<i32>) -> i32 {

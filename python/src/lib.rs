@@ -13,6 +13,7 @@ use hrigym_sim::SimError;
 use hrigym_sim::env::{Env, EnvConfig, Step, TaskConfig};
 use hrigym_sim::handles::SceneHandles;
 use hrigym_sim::mujoco_rs::prelude::MjModel;
+use hrigym_sim::overlay::{GoalMarker, Overlay};
 use hrigym_sim::render::{RenderOptions, Renderer};
 use hrigym_sim::scene::load_model;
 use hrigym_sim::vec_env::VecEnv;
@@ -178,8 +179,32 @@ impl NativeEnv {
         ))
     }
 
-    /// An RGB frame (height, width, 3) of the current state.
-    fn render<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<u8>>> {
+    /// The observation's segments: (name, length, privileged) in order.
+    #[getter]
+    fn observation_layout(&self) -> Vec<(String, usize, bool)> {
+        self.env
+            .observation_layout()
+            .iter()
+            .map(|s| (s.name.to_string(), s.len, s.privileged))
+            .collect()
+    }
+
+    /// An RGB frame (height, width, 3) of the current state; with `overlay` (a dict, see
+    /// `overlay_from`), the task's true goal and the given predictions are drawn in.
+    #[pyo3(signature = (overlay=None))]
+    fn render<'py>(
+        &mut self,
+        py: Python<'py>,
+        overlay: Option<Bound<'py, PyDict>>,
+    ) -> PyResult<Bound<'py, PyArray3<u8>>> {
+        let drawn = match &overlay {
+            Some(d) => {
+                let mut o = overlay_from(d)?;
+                self.env.task().draw_truth(self.env.world(), &mut o);
+                Some(o)
+            }
+            None => None,
+        };
         let opts = self
             .render_opts
             .clone()
@@ -188,10 +213,13 @@ impl NativeEnv {
             self.renderer = Some(Renderer::new(self.env.world().model(), &opts).map_err(to_py)?);
         }
         let r = self.renderer.as_mut().expect("created above");
-        let rgb = r
-            .render(self.env.world_mut().data_mut())
-            .map_err(to_py)?
-            .to_vec();
+        let data = self.env.world_mut().data_mut();
+        let rgb = match &drawn {
+            Some(o) => r.render_overlay(data, o),
+            None => r.render(data),
+        }
+        .map_err(to_py)?
+        .to_vec();
         let arr = numpy::ndarray::Array3::from_shape_vec(
             (opts.height as usize, opts.width as usize, 3),
             rgb,
@@ -319,12 +347,95 @@ fn rows<'py>(py: Python<'py>, rows: &[Vec<f64>]) -> PyResult<Bound<'py, PyArray2
     Ok(arr.into_pyarray(py))
 }
 
+/// The task registry: one dict per task (name, gym_id, summary, controllers, action_modes,
+/// max_episode_steps, frame_skip, time_limit, default_config as JSON).
+#[pyfunction]
+fn task_specs(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
+    let env = EnvConfig::default();
+    hrigym_sim::registry::TASKS
+        .iter()
+        .map(|t| {
+            let d = PyDict::new(py);
+            d.set_item("name", t.name)?;
+            d.set_item("gym_id", t.gym_id)?;
+            d.set_item("summary", t.summary)?;
+            d.set_item("controllers", t.controllers.to_vec())?;
+            d.set_item("action_modes", t.action_modes.to_vec())?;
+            d.set_item("max_episode_steps", t.max_episode_steps())?;
+            d.set_item("frame_skip", env.frame_skip)?;
+            d.set_item("time_limit", env.time_limit)?;
+            let cfg = serde_json::to_string(&t.default_config())
+                .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+            d.set_item("default_config", cfg)?;
+            Ok(d)
+        })
+        .collect()
+}
+
+fn point(v: &Bound<'_, PyAny>, what: &str) -> PyResult<[f64; 3]> {
+    let p: Vec<f64> = v
+        .extract()
+        .map_err(|_| PyValueError::new_err(format!("overlay {what}: expected 3 numbers")))?;
+    if p.len() != 3 || p.iter().any(|x| !x.is_finite()) {
+        return Err(PyValueError::new_err(format!(
+            "overlay {what}: expected 3 finite numbers, got {p:?}"
+        )));
+    }
+    Ok([p[0], p[1], p[2]])
+}
+
+/// An overlay from a dict with optional keys `goals` (list of (x, y, z, probability)), `path`
+/// (list of (x, y, z)), `gaze` ((eye, fixation)) and `text`; unknown keys are refused.
+fn overlay_from(d: &Bound<'_, PyDict>) -> PyResult<Overlay> {
+    let mut o = Overlay::default();
+    for (k, v) in d.iter() {
+        let key: String = k.extract()?;
+        match key.as_str() {
+            "goals" => {
+                for g in v.try_iter()? {
+                    let g: Vec<f64> = g?.extract().map_err(|_| {
+                        PyValueError::new_err("overlay goals: expected (x, y, z, probability)")
+                    })?;
+                    if g.len() != 4 || g.iter().any(|x| !x.is_finite()) {
+                        return Err(PyValueError::new_err(format!(
+                            "overlay goals: expected 4 finite numbers (x, y, z, probability), got {g:?}"
+                        )));
+                    }
+                    o.goals.push(GoalMarker {
+                        pos: [g[0], g[1], g[2]],
+                        probability: g[3],
+                    });
+                }
+            }
+            "path" => {
+                for p in v.try_iter()? {
+                    o.path.push(point(&p?, "path")?);
+                }
+            }
+            "gaze" => {
+                let (eye, fix): (Bound<'_, PyAny>, Bound<'_, PyAny>) = v
+                    .extract()
+                    .map_err(|_| PyValueError::new_err("overlay gaze: expected (eye, fixation)"))?;
+                o.gaze = Some((point(&eye, "gaze eye")?, point(&fix, "gaze fixation")?));
+            }
+            "text" => o.text = Some(v.extract()?),
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "overlay: unknown key '{other}'; valid: goals, path, gaze, text"
+                )));
+            }
+        }
+    }
+    Ok(o)
+}
+
 /// The extension module.
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<NativeEnv>()?;
     m.add_class::<NativeVecEnv>()?;
-    m.add("TASKS", hrigym_sim::env::TASKS.to_vec())?;
+    m.add("TASKS", hrigym_sim::registry::task_names())?;
+    m.add_function(wrap_pyfunction!(task_specs, m)?)?;
     m.add("OBS_BOUND", hrigym_sim::task::handover::OBS_BOUND)?;
     // The scene of the checkout this module was built from (a development install).
     m.add(

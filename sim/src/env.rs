@@ -17,78 +17,11 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::error::{SimError, SimResult};
 use crate::handles::SceneHandles;
-use crate::task::handover::{Direction, Handover, HandoverConfig};
-use crate::task::telemanip::{Telemanip, TelemanipConfig};
-use crate::task::{EpisodeMetrics, Failure, Task};
+use crate::registry::task_spec;
+use crate::task::{EpisodeMetrics, Failure, Segment, Task};
 use crate::world::World;
 
-/// The registered task names.
-pub const TASKS: [&str; 3] = ["handover-h2r", "handover-r2h", "telemanip"];
-
-/// A task's settings: which config type depends on the task.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-#[serde(untagged)]
-pub enum TaskConfig {
-    /// Settings of `handover-h2r` and `handover-r2h`.
-    Handover(HandoverConfig),
-    /// Settings of `telemanip`.
-    Telemanip(TelemanipConfig),
-}
-
-impl From<HandoverConfig> for TaskConfig {
-    fn from(c: HandoverConfig) -> Self {
-        Self::Handover(c)
-    }
-}
-
-impl From<TelemanipConfig> for TaskConfig {
-    fn from(c: TelemanipConfig) -> Self {
-        Self::Telemanip(c)
-    }
-}
-
-fn unknown_task(name: &str) -> SimError {
-    SimError::BadInput {
-        what: "task",
-        message: format!("unknown task '{name}'; valid: {}", TASKS.join(", ")),
-    }
-}
-
-impl TaskConfig {
-    /// The default settings of task `name`.
-    pub fn default_for(name: &str) -> SimResult<Self> {
-        match name {
-            "handover-h2r" | "handover-r2h" => Ok(HandoverConfig::default().into()),
-            "telemanip" => Ok(TelemanipConfig::default().into()),
-            _ => Err(unknown_task(name)),
-        }
-    }
-
-    /// Parses task `name`'s settings from TOML text (unknown fields refused); `origin` names
-    /// the source in errors.
-    pub fn from_toml(name: &str, text: &str, origin: &str) -> SimResult<Self> {
-        let err = |e: toml::de::Error| SimError::BadInput {
-            what: "task config",
-            message: format!("{origin}: {e}"),
-        };
-        match Self::default_for(name)? {
-            Self::Handover(_) => Ok(Self::Handover(toml::from_str(text).map_err(err)?)),
-            Self::Telemanip(_) => Ok(Self::Telemanip(toml::from_str(text).map_err(err)?)),
-        }
-    }
-
-    /// Parses task `name`'s settings from a JSON value (unknown fields refused).
-    pub fn from_json(name: &str, value: serde_json::Value) -> SimResult<Self> {
-        let err = |e: serde_json::Error| SimError::BadInput {
-            what: "task config",
-            message: e.to_string(),
-        };
-        match Self::default_for(name)? {
-            Self::Handover(_) => Ok(Self::Handover(serde_json::from_value(value).map_err(err)?)),
-            Self::Telemanip(_) => Ok(Self::Telemanip(serde_json::from_value(value).map_err(err)?)),
-        }
-    }
-}
+pub use crate::registry::TaskConfig;
 
 /// Environment settings.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -152,6 +85,8 @@ pub struct Env {
     state: State,
     physics_seconds: f64,
     steps: usize,
+    /// A failure the env decided (timeout, divergence); the task's own come from its metrics.
+    env_failure: Option<Failure>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -159,26 +94,6 @@ enum State {
     NeedsReset,
     Running,
     Done,
-}
-
-/// Builds the named task for `world`.
-pub fn make_task(name: &str, world: &World, cfg: TaskConfig) -> SimResult<Box<dyn Task>> {
-    let mismatch = |expected: &str| SimError::BadInput {
-        what: "task config",
-        message: format!("task '{name}' needs a {expected} config"),
-    };
-    match (name, cfg) {
-        ("handover-h2r", TaskConfig::Handover(c)) => {
-            Ok(Box::new(Handover::new(world, Direction::HumanToRobot, c)?))
-        }
-        ("handover-r2h", TaskConfig::Handover(c)) => {
-            Ok(Box::new(Handover::new(world, Direction::RobotToHuman, c)?))
-        }
-        ("telemanip", TaskConfig::Telemanip(c)) => Ok(Box::new(Telemanip::new(world, c)?)),
-        ("handover-h2r" | "handover-r2h", _) => Err(mismatch("handover")),
-        ("telemanip", _) => Err(mismatch("telemanip")),
-        _ => Err(unknown_task(name)),
-    }
 }
 
 impl Env {
@@ -203,8 +118,8 @@ impl Env {
             });
         }
         let world = World::with_handles(model, handles);
-        let mut task = make_task(name, &world, task_cfg.into())?;
-        task.set_env_dt(cfg.frame_skip as f64 * world.timestep());
+        let dt = cfg.frame_skip as f64 * world.timestep();
+        let task = task_spec(name)?.build(&world, task_cfg.into(), dt)?;
         Ok(Self {
             world,
             task,
@@ -214,6 +129,7 @@ impl Env {
             state: State::NeedsReset,
             physics_seconds: 0.0,
             steps: 0,
+            env_failure: None,
         })
     }
 
@@ -232,6 +148,20 @@ impl Env {
     /// Observation length.
     pub fn observation_len(&self) -> usize {
         self.task.observation_len()
+    }
+
+    /// What each observation element is, in order (privileged segments flagged).
+    pub fn observation_layout(&self) -> Vec<Segment> {
+        self.task.observation_layout()
+    }
+
+    /// The episode's metrics so far, with the env's own failure (timeout, divergence) applied.
+    pub fn metrics(&self) -> EpisodeMetrics {
+        let mut m = self.task.metrics();
+        if let Some(f) = self.env_failure {
+            m.fail(f);
+        }
+        m
     }
 
     /// Action length.
@@ -274,6 +204,7 @@ impl Env {
         self.task.observe(&self.world, &mut self.rng, &mut self.obs);
         self.state = State::Running;
         self.steps = 0;
+        self.env_failure = None;
         Ok(self.obs.clone())
     }
 
@@ -319,7 +250,7 @@ impl Env {
             }
         }
         if let Some(reason) = diverged {
-            self.task.fail(Failure::Diverged);
+            self.env_failure = Some(Failure::Diverged);
             self.state = State::Done;
             return Ok(Step {
                 obs: self.obs.clone(),
@@ -327,7 +258,7 @@ impl Env {
                 terminated: false,
                 truncated: true,
                 info: StepInfo {
-                    metrics: self.task.metrics(),
+                    metrics: self.metrics(),
                     failure: Some(Failure::Diverged),
                     diverged: Some(reason),
                     time: self.world.time(),
@@ -342,12 +273,12 @@ impl Env {
         let truncated =
             !terminated && (self.world.time() >= self.cfg.time_limit - 1e-9 || out_of_steps);
         if truncated {
-            self.task.fail(Failure::Timeout);
+            self.env_failure = Some(Failure::Timeout);
         }
         if terminated || truncated {
             self.state = State::Done;
         }
-        let metrics = self.task.metrics();
+        let metrics = self.metrics();
         Ok(Step {
             obs: self.obs.clone(),
             reward: outcome.reward,

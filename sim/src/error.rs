@@ -82,5 +82,21 @@ pub enum SimError {
     },
 }
 
+impl SimError {
+    /// A [`SimError::BadInput`]: `what` names the argument or config field, `message` says what
+    /// was expected and what came.
+    pub fn bad(what: &'static str, message: impl Into<String>) -> Self {
+        Self::BadInput {
+            what,
+            message: message.into(),
+        }
+    }
+}
+
+/// `Err(SimError::bad(what, message))`, for validation code that returns at the first problem.
+pub fn bad_input<T>(what: &'static str, message: impl Into<String>) -> SimResult<T> {
+    Err(SimError::bad(what, message))
+}
+
 /// Result alias of the simulation layer.
 pub type SimResult<T> = Result<T, SimError>;

@@ -5,13 +5,103 @@
 //! returns the RGB image (row-major, top row first, 3 bytes a pixel) of the data's current state.
 //! Shadows and reflections are off by default: they cost 3-4x on a CPU rasteriser. Both are model
 //! fields that MuJoCo reads when it builds the scene, so [`RenderOptions::apply_to_model`] must
-//! run on the model before it is shared.
+//! run on the model before it is shared. [`Renderer::render_overlay`] adds an
+//! [`Overlay`]'s visual-only geoms (at most [`MAX_OVERLAY_GEOMS`]) after the scene update.
 
 use mujoco_rs::prelude::*;
 use mujoco_rs::renderer::MjRenderer;
 use mujoco_rs::wrappers::mj_model::traits::ModelType;
 
 use crate::error::{SimError, SimResult};
+use crate::overlay::{Overlay, marker_radius};
+
+fn scene_full(e: impl std::fmt::Display) -> SimError {
+    SimError::Render(format!("overlay: {e}"))
+}
+
+fn sphere(scene: &mut MjvScene, pos: [f64; 3], radius: f64, rgba: [f32; 4]) -> SimResult<()> {
+    // SAFETY: try_create_geom checks the geom count against the scene's capacity.
+    unsafe {
+        scene.try_create_geom(
+            MjtGeom::mjGEOM_SPHERE,
+            Some([radius, radius, radius]),
+            Some(pos),
+            Some([1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]),
+            Some(rgba),
+        )
+    }
+    .map_err(scene_full)?;
+    Ok(())
+}
+
+fn segment(
+    scene: &mut MjvScene,
+    from: [f64; 3],
+    to: [f64; 3],
+    width: f64,
+    rgba: [f32; 4],
+) -> SimResult<()> {
+    // SAFETY: as in `sphere`.
+    let g = unsafe { scene.try_create_geom(MjtGeom::mjGEOM_CAPSULE, None, None, None, Some(rgba)) }
+        .map_err(scene_full)?;
+    g.connect(width, from, to);
+    Ok(())
+}
+
+/// Adds the overlay's geoms; the text sits 0.5 m in front of the camera, up and to the left.
+fn add_overlay(
+    scene: &mut MjvScene,
+    o: &Overlay,
+    cam_pos: [f64; 3],
+    cam_mat: [f64; 9],
+) -> SimResult<()> {
+    if let Some(p) = o.truth_goal {
+        sphere(scene, p, 0.018, [0.1, 0.85, 0.2, 0.55])?;
+    }
+    if let Some(p) = o.truth_hold {
+        sphere(scene, p, 0.006, [0.1, 0.85, 0.2, 0.9])?;
+    }
+    for g in &o.goals {
+        let p = g.probability.clamp(0.0, 1.0) as f32;
+        sphere(
+            scene,
+            g.pos,
+            marker_radius(g.probability),
+            [1.0, 0.5, 0.0, 0.3 + 0.7 * p],
+        )?;
+    }
+    for w in o.path.windows(2) {
+        segment(scene, w[0], w[1], 0.003, [0.15, 0.35, 1.0, 0.9])?;
+    }
+    if let Some((eye, fix)) = o.gaze {
+        segment(scene, eye, fix, 0.002, [1.0, 0.9, 0.1, 0.8])?;
+        sphere(scene, fix, 0.008, [1.0, 0.9, 0.1, 0.9])?;
+    }
+    if let Some(text) = &o.text {
+        // Camera frame columns: x right, y up, -z forward (MuJoCo's convention).
+        let col = |c: usize| [cam_mat[c], cam_mat[3 + c], cam_mat[6 + c]];
+        let (right, up, back) = (col(0), col(1), col(2));
+        let pos = [0, 1, 2].map(|i| cam_pos[i] - 0.5 * back[i] - 0.2 * right[i] + 0.15 * up[i]);
+        // SAFETY: as in `sphere`.
+        let g = unsafe {
+            scene.try_create_geom(
+                MjtGeom::mjGEOM_LABEL,
+                Some([0.01, 0.01, 0.01]),
+                Some(pos),
+                None,
+                Some([1.0, 1.0, 1.0, 1.0]),
+            )
+        }
+        .map_err(scene_full)?;
+        let ascii: String = text
+            .chars()
+            .filter(|c| c.is_ascii() && !c.is_ascii_control())
+            .take(99)
+            .collect();
+        g.set_label(&ascii).map_err(scene_full)?;
+    }
+    Ok(())
+}
 
 /// What to render and how.
 #[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -89,7 +179,11 @@ pub struct Renderer {
     inner: MjRenderer,
     width: u32,
     height: u32,
+    camera: usize,
 }
+
+/// Visual-only geoms an overlay may add to one frame.
+pub const MAX_OVERLAY_GEOMS: u32 = 256;
 
 impl std::fmt::Debug for Renderer {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -125,12 +219,14 @@ impl Renderer {
             .camera(MjvCamera::new_fixed(cam))
             .rgb(true)
             .depth(false)
+            .num_visual_user_geom(MAX_OVERLAY_GEOMS)
             .build(model)
             .map_err(|e| SimError::Render(format!("{e} ({e:?})")))?;
         Ok(Self {
             inner,
             width: options.width,
             height: options.height,
+            camera: cam,
         })
     }
 
@@ -146,6 +242,26 @@ impl Renderer {
 
     /// Renders the current state of `data`; returns `width * height * 3` RGB bytes.
     pub fn render<M: ModelType>(&mut self, data: &mut MjData<M>) -> SimResult<&[u8]> {
+        self.inner.user_scene_mut().clear_geom();
+        self.draw(data)
+    }
+
+    /// Renders the current state of `data` with `overlay` drawn into the scene (visual-only
+    /// geoms; see [`crate::overlay`]).
+    pub fn render_overlay<M: ModelType>(
+        &mut self,
+        data: &mut MjData<M>,
+        overlay: &Overlay,
+    ) -> SimResult<&[u8]> {
+        let cam_pos = data.cam_xpos()[self.camera];
+        let cam_mat = data.cam_xmat()[self.camera];
+        let scene = self.inner.user_scene_mut();
+        scene.clear_geom();
+        add_overlay(scene, overlay, cam_pos, cam_mat)?;
+        self.draw(data)
+    }
+
+    fn draw<M: ModelType>(&mut self, data: &mut MjData<M>) -> SimResult<&[u8]> {
         self.inner
             .sync_data(data)
             .map_err(|e| SimError::Render(e.to_string()))?;

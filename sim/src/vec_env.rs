@@ -124,7 +124,7 @@ impl VecEnv {
                             terminated: false,
                             truncated: false,
                             info: StepInfo {
-                                metrics: env.task().metrics(),
+                                metrics: env.metrics(),
                                 failure: None,
                                 diverged: None,
                                 time,

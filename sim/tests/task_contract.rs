@@ -9,8 +9,9 @@ use std::sync::Arc;
 mod common;
 use common::shared;
 
-use hrigym_sim::env::{Env, EnvConfig, TASKS, TaskConfig};
+use hrigym_sim::env::{Env, EnvConfig, TaskConfig};
 use hrigym_sim::handles::SceneHandles;
+use hrigym_sim::registry::task_names;
 use hrigym_sim::task::controllers::make_controller;
 use hrigym_sim::task::handover::HandoverConfig;
 use hrigym_sim::task::telemanip::TelemanipConfig;
@@ -73,7 +74,7 @@ fn rollout(task: &str, seed: u64, steps: usize) -> Vec<Vec<f64>> {
 
 #[test]
 fn spaces_are_honoured() {
-    for task in TASKS {
+    for task in task_names() {
         let mut e = env(task);
         let obs = e.reset(Some(0)).unwrap();
         assert_eq!(obs.len(), e.observation_len(), "{task}");
@@ -93,7 +94,7 @@ fn spaces_are_honoured() {
 
 #[test]
 fn same_seed_gives_bit_identical_trajectories() {
-    for task in TASKS {
+    for task in task_names() {
         let (a, b) = (rollout(task, 5, 60), rollout(task, 5, 60));
         assert_eq!(a.len(), b.len());
         for (x, y) in a.iter().zip(&b) {
@@ -113,7 +114,7 @@ fn same_seed_gives_bit_identical_trajectories() {
 fn a_seeded_reset_after_an_episode_matches_a_fresh_env() {
     // Envs are reused across episodes (eval-controllers keeps one per worker): a seeded reset
     // must leave nothing of the previous episode behind.
-    for task in TASKS {
+    for task in task_names() {
         let mut used = env(task);
         let mut rng = rand::rngs::StdRng::seed_from_u64(4);
         used.reset(Some(11)).unwrap();
@@ -152,7 +153,7 @@ fn a_seeded_reset_after_an_episode_matches_a_fresh_env() {
 
 #[test]
 fn observations_do_not_alias_internal_buffers() {
-    for task in TASKS {
+    for task in task_names() {
         let mut e = env(task);
         let mut first = e.reset(Some(1)).unwrap();
         let copy = first.clone();
@@ -172,7 +173,7 @@ fn observations_do_not_alias_internal_buffers() {
 
 #[test]
 fn initial_states_are_randomised_and_no_element_is_constant() {
-    for task in TASKS {
+    for task in task_names() {
         let mut e = env(task);
         let starts: Vec<Vec<f64>> = (0..6).map(|s| e.reset(Some(100 + s)).unwrap()).collect();
         assert!(
@@ -193,7 +194,7 @@ fn initial_states_are_randomised_and_no_element_is_constant() {
 
 #[test]
 fn a_thousand_random_steps_give_no_nan() {
-    for task in TASKS {
+    for task in task_names() {
         let obs = rollout(task, 3, 1000);
         assert!(
             obs.iter().flatten().all(|v| v.is_finite()),
@@ -205,7 +206,7 @@ fn a_thousand_random_steps_give_no_nan() {
 #[test]
 fn vec_env_matches_sequential_envs_at_one_and_two_threads() {
     let (m, h) = shared();
-    for task in TASKS {
+    for task in task_names() {
         let n = 3;
         let steps = 40;
         let a_len = action_len(task);
@@ -275,7 +276,7 @@ fn vec_env_matches_sequential_envs_at_one_and_two_threads() {
 
 #[test]
 fn a_diverging_simulation_ends_the_episode_as_truncated() {
-    for task in TASKS {
+    for task in task_names() {
         let mut e = env(task);
         e.reset(Some(0)).unwrap();
         let dof = e.world().handles().cubes[2].dof;
@@ -390,7 +391,7 @@ fn handover_welds_hold_the_cube_where_the_hand_kinematics_say() {
     // the presenting pose), which the scene's weld relposes must encode.
     use hrigym_sim::human::hand::HumanHand;
     use hrigym_sim::human::layout::HANDOVER_QUAT;
-    use hrigym_sim::human::profile::rotate;
+    use hrigym_sim::math::rotate;
     let (m, h) = shared();
     let hand = HumanHand::new(&m).unwrap();
     let mut data = m.make_data();

@@ -7,6 +7,8 @@ mod common;
 use common::shared;
 
 use hrigym_sim::env::{Env, EnvConfig};
+use hrigym_sim::policy::Driver;
+use hrigym_sim::rollout::{NoHook, run_episode};
 use hrigym_sim::task::controllers::make_controller;
 use hrigym_sim::task::handover::HandoverConfig;
 use hrigym_sim::task::telemanip::TelemanipConfig;
@@ -21,17 +23,10 @@ use rand_chacha::ChaCha8Rng;
 fn episode(cfg: &TelemanipConfig, controller: &str, seed: u64) -> EpisodeMetrics {
     let (m, h) = shared();
     let mut e = Env::new(m, h, "telemanip", cfg.clone(), EnvConfig::default()).unwrap();
-    let mut ctl = make_controller(controller, e.task()).unwrap();
-    e.reset(Some(seed)).unwrap();
-    let mut a = vec![0.0; e.action_len()];
-    loop {
-        let p = e.task().privileged(e.world());
-        ctl.act(e.world(), &p, &mut a);
-        let s = e.step(&a).unwrap();
-        if s.terminated || s.truncated {
-            return s.info.metrics;
-        }
-    }
+    let mut driver = Driver::Privileged(make_controller(controller, e.task()).unwrap());
+    run_episode(&mut e, &mut driver, seed, &mut NoHook)
+        .unwrap()
+        .metrics
 }
 
 fn tele(m: &EpisodeMetrics) -> TeleMetrics {

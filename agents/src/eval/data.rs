@@ -42,6 +42,7 @@ fn by_participant(
     ))
 }
 use crate::grasp_data::DataError;
+use crate::grasp_data::io::manifest_rows;
 
 /// Positions of the named columns in a header row, or an error naming the first missing one.
 fn column_indices(
@@ -86,30 +87,6 @@ fn read_rows(file: &Path, cols: &[&str]) -> Result<Vec<Vec<f64>>, DataError> {
     Ok(rows)
 }
 
-fn read_manifest(dir: &Path, cols: &[&str]) -> Result<Vec<Vec<String>>, DataError> {
-    if !dir.is_dir() {
-        return Err(DataError::path(dir, "is not a folder"));
-    }
-    let file = dir.join("manifest.csv");
-    let mut r = csv::Reader::from_path(&file)
-        .map_err(|_| DataError::path(dir, "is not an hrigym dataset: no manifest.csv"))?;
-    let headers = r
-        .headers()
-        .map_err(|e| DataError::at(&file, 1, e.to_string()))?
-        .clone();
-    let idx = column_indices(&file, &headers, cols)?;
-    r.records()
-        .enumerate()
-        .map(|(i, rec)| {
-            let rec = rec.map_err(|e| DataError::at(&file, i + 2, e.to_string()))?;
-            Ok(idx
-                .iter()
-                .map(|&k| rec.get(k).unwrap_or("").to_string())
-                .collect())
-        })
-        .collect()
-}
-
 fn config(dir: &Path) -> Result<hrigym_sim::human::dataset::DatasetConfig, DataError> {
     let file = dir.join("config.toml");
     let text = std::fs::read_to_string(&file).map_err(|e| DataError::path(&file, e))?;
@@ -124,7 +101,7 @@ fn parse_index(file: &Path, line: usize, v: &str) -> Result<usize, DataError> {
 
 /// Walking trials and the 9 destinations.
 pub fn load_walk(dir: &Path) -> Result<Split, DataError> {
-    let rows = read_manifest(dir, &["file", "participant", "destination"])?;
+    let (_, rows) = manifest_rows(dir, &["file", "participant", "destination"])?;
     let goals: Vec<Vec<f64>> = config(dir)?
         .walk
         .destinations
@@ -133,13 +110,14 @@ pub fn load_walk(dir: &Path) -> Result<Split, DataError> {
         .collect();
     let manifest = dir.join("manifest.csv");
     let mut all = Vec::new();
-    for (i, r) in rows.iter().enumerate() {
-        let p = parse_index(&manifest, i + 2, &r[1])?;
-        let goal = parse_index(&manifest, i + 2, &r[2])?;
+    for (line, r) in &rows {
+        let line = *line;
+        let p = parse_index(&manifest, line, &r[1])?;
+        let goal = parse_index(&manifest, line, &r[2])?;
         if goal >= goals.len() {
             return Err(DataError::at(
                 &manifest,
-                i + 2,
+                line,
                 format!(
                     "destination {goal} is not among the {} destinations",
                     goals.len()
@@ -160,6 +138,7 @@ pub fn load_walk(dir: &Path) -> Result<Split, DataError> {
             p,
             Trial {
                 id: r[0].clone(),
+                participant: p,
                 goal,
                 samples,
             },
@@ -174,12 +153,13 @@ pub fn load_walk(dir: &Path) -> Result<Split, DataError> {
 
 /// Reach trials and goals calibrated on the training participants.
 pub fn load_reach(dir: &Path) -> Result<Split, DataError> {
-    let rows = read_manifest(dir, &["file", "participant", "goal"])?;
+    let (_, rows) = manifest_rows(dir, &["file", "participant", "goal"])?;
     let manifest = dir.join("manifest.csv");
     let mut all = Vec::new();
-    for (i, r) in rows.iter().enumerate() {
-        let p = parse_index(&manifest, i + 2, &r[1])?;
-        let goal = parse_index(&manifest, i + 2, &r[2])?;
+    for (line, r) in &rows {
+        let line = *line;
+        let p = parse_index(&manifest, line, &r[1])?;
+        let goal = parse_index(&manifest, line, &r[2])?;
         let name = Path::new(&r[0])
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
@@ -204,6 +184,7 @@ pub fn load_reach(dir: &Path) -> Result<Split, DataError> {
             p,
             Trial {
                 id: name,
+                participant: p,
                 goal,
                 samples,
             },

@@ -18,17 +18,7 @@ pub mod report;
 use std::time::Instant;
 
 use crate::predict::Predictor;
-
-/// One trial: timestamped positions and the true goal.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Trial {
-    /// Identifier (file name).
-    pub id: String,
-    /// True goal index.
-    pub goal: usize,
-    /// (t, position) samples.
-    pub samples: Vec<(f64, Vec<f64>)>,
-}
+pub use crate::trial::Trial;
 
 /// Harness settings.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -308,11 +298,13 @@ mod tests {
         let trials = vec![
             Trial {
                 id: "a".into(),
+                participant: 0,
                 goal: 0,
                 samples: samples.clone(),
             },
             Trial {
                 id: "b".into(),
+                participant: 1,
                 goal: 1,
                 samples,
             },

@@ -147,8 +147,14 @@ pub struct ManifestEntry {
     pub goal: String,
 }
 
-/// Reads `manifest.csv` (columns file, participant, object_size, goal, seed; more are ignored).
-pub fn read_manifest(dir: &Path) -> Result<Vec<ManifestEntry>, DataError> {
+/// The rows of `dir/manifest.csv`, each with its 1-based line number, restricted to the
+/// columns `cols` in that order (values trimmed; more columns are ignored). Errors name the
+/// folder, or the file and line: not a folder, no manifest, a missing column, a row with the
+/// wrong number of cells.
+pub fn manifest_rows(
+    dir: &Path,
+    cols: &[&str],
+) -> Result<(PathBuf, Vec<(usize, Vec<String>)>), DataError> {
     if !dir.is_dir() {
         return Err(DataError::path(dir, "is not a folder"));
     }
@@ -156,7 +162,7 @@ pub fn read_manifest(dir: &Path) -> Result<Vec<ManifestEntry>, DataError> {
     if !file.is_file() {
         return Err(DataError::path(
             dir,
-            "is not a grasp dataset: it has no manifest.csv",
+            "is not an hrigym dataset: it has no manifest.csv",
         ));
     }
     let mut reader = csv::ReaderBuilder::new()
@@ -167,19 +173,25 @@ pub fn read_manifest(dir: &Path) -> Result<Vec<ManifestEntry>, DataError> {
         .headers()
         .map_err(|e| DataError::at(&file, 1, e.to_string()))?
         .clone();
-    let col = |name: &str| {
-        headers
-            .iter()
-            .position(|h| h.trim() == name)
-            .ok_or_else(|| DataError::at(&file, 1, format!("header lacks column '{name}' (expected file, participant, object_size, goal, seed)")))
-    };
-    let (cf, cp, cs, cg) = (
-        col("file")?,
-        col("participant")?,
-        col("object_size")?,
-        col("goal")?,
-    );
-    let mut entries = Vec::new();
+    let idx = cols
+        .iter()
+        .map(|name| {
+            headers
+                .iter()
+                .position(|h| h.trim() == *name)
+                .ok_or_else(|| {
+                    DataError::at(
+                        &file,
+                        1,
+                        format!(
+                            "header lacks column '{name}' (expected {})",
+                            cols.join(", ")
+                        ),
+                    )
+                })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut rows = Vec::new();
     for (i, rec) in reader.records().enumerate() {
         let line = i + 2;
         let rec = rec.map_err(|e| DataError::at(&file, line, e.to_string()))?;
@@ -190,11 +202,30 @@ pub fn read_manifest(dir: &Path) -> Result<Vec<ManifestEntry>, DataError> {
                 format!("{} columns, expected {}", rec.len(), headers.len()),
             ));
         }
+        rows.push((
+            line,
+            idx.iter().map(|&k| rec[k].trim().to_string()).collect(),
+        ));
+    }
+    Ok((file, rows))
+}
+
+/// Reads `manifest.csv` (columns file, participant, object_size, goal; more are ignored).
+pub fn read_manifest(dir: &Path) -> Result<Vec<ManifestEntry>, DataError> {
+    let (file, rows) = manifest_rows(dir, &["file", "participant", "object_size", "goal"])?;
+    let mut entries = Vec::new();
+    for (line, r) in rows {
         entries.push(ManifestEntry {
-            file: rec[cf].trim().to_string(),
-            participant: rec[cp].trim().to_string(),
-            object_size: parse_cell(&file, line, cs, &rec[cs])?,
-            goal: rec[cg].trim().to_string(),
+            file: r[0].clone(),
+            participant: r[1].clone(),
+            object_size: r[2].parse().map_err(|_| {
+                DataError::at(
+                    &file,
+                    line,
+                    format!("object_size '{}' is not a number", r[2]),
+                )
+            })?,
+            goal: r[3].clone(),
         });
     }
     if entries.is_empty() {

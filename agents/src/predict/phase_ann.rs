@@ -3,19 +3,20 @@
 //! (final) phase; when it is, the prediction is the nearest goal in the direction of movement.
 //!
 //! Contract: [`PhaseAnn::train`] fits a tanh MLP (3 -> 16 -> 16 -> 1, sigmoid output, binary
-//! cross-entropy, Adam) on training trials, labelling each sample homing when the path already
+//! cross-entropy, full-batch Adam, [`crate::learn::adam`]) on training trials, labelling each sample homing when the path already
 //! travelled is at least `homing_fraction` of the trial's whole path length; features are
 //! standardised with the training statistics. Before the detector fires the method makes no
 //! prediction (availability < 1). "In the direction of movement": among goals within
 //! `cone_deg` of the current heading, the nearest; the distribution puts `confidence` on it and
 //! spreads the rest evenly. Training is seeded (`tch::manual_seed`) and single-threaded.
 
-use tch::nn::{self, OptimizerConfig};
+use tch::nn;
 use tch::{Device, Tensor};
 
 use super::{PredictError, Prediction, Predictor, check_obs};
-use crate::eval::Trial;
+use crate::learn::adam::{Adam, AdamConfig};
 use crate::mlp::Mlp;
+use crate::trial::Trial;
 
 /// Settings of [`PhaseAnn`].
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -59,7 +60,7 @@ impl Default for PhaseAnnConfig {
 pub struct PhaseAnn {
     cfg: PhaseAnnConfig,
     dim: usize,
-    _vs: nn::VarStore,
+    vs: nn::VarStore,
     net: Mlp,
     mean: [f64; 3],
     sd: [f64; 3],
@@ -87,34 +88,53 @@ fn step_features(s: &[(f64, Vec<f64>)]) -> Option<[f64; 3]> {
     Some([cos.clamp(-1.0, 1.0).acos(), v2, (v2 - v1) / (c.0 - b.0)])
 }
 
-impl PhaseAnn {
-    /// Trains the detector on `trials` (positions of dimension `dim`).
-    pub fn train(dim: usize, trials: &[Trial], cfg: PhaseAnnConfig) -> Result<Self, PredictError> {
-        let mut xs = Vec::new();
-        let mut ys = Vec::new();
-        for t in trials {
-            let s = &t.samples;
-            let mut arc = vec![0.0];
-            for w in s.windows(2) {
-                let d = w[1]
-                    .1
-                    .iter()
-                    .zip(&w[0].1)
-                    .map(|(x, y)| (x - y).powi(2))
-                    .sum::<f64>()
-                    .sqrt();
-                arc.push(arc.last().copied().unwrap_or(0.0) + d);
-            }
-            let total = arc.last().copied().unwrap_or(0.0).max(1e-9);
-            for k in 3..=s.len() {
-                if let Some(f) = step_features(&s[..k]) {
-                    xs.push(f);
-                    ys.push(f64::from(u8::from(
-                        arc[k - 1] / total >= cfg.homing_fraction,
-                    )));
-                }
+/// The detector's training set: standardised features, labels and the standardisation.
+#[derive(Debug)]
+pub struct PhaseData {
+    /// Features, `[n, 3]`.
+    pub x: Tensor,
+    /// Labels (1 homing), `[n, 1]`.
+    pub y: Tensor,
+    /// Feature means.
+    pub mean: [f64; 3],
+    /// Feature standard deviations.
+    pub sd: [f64; 3],
+}
+
+/// Step features and homing labels of every step of `trials`.
+fn raw_features(trials: &[Trial], cfg: &PhaseAnnConfig) -> (Vec<[f64; 3]>, Vec<f64>) {
+    let mut xs = Vec::new();
+    let mut ys = Vec::new();
+    for t in trials {
+        let s = &t.samples;
+        let mut arc = vec![0.0];
+        for w in s.windows(2) {
+            let d = w[1]
+                .1
+                .iter()
+                .zip(&w[0].1)
+                .map(|(x, y)| (x - y).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            arc.push(arc.last().copied().unwrap_or(0.0) + d);
+        }
+        let total = arc.last().copied().unwrap_or(0.0).max(1e-9);
+        for k in 3..=s.len() {
+            if let Some(f) = step_features(&s[..k]) {
+                xs.push(f);
+                ys.push(f64::from(u8::from(
+                    arc[k - 1] / total >= cfg.homing_fraction,
+                )));
             }
         }
+    }
+    (xs, ys)
+}
+
+impl PhaseData {
+    /// Features and labels of every step of `trials`, standardised with their own statistics.
+    pub fn new(trials: &[Trial], cfg: &PhaseAnnConfig) -> Result<Self, PredictError> {
+        let (xs, _) = raw_features(trials, cfg);
         if xs.is_empty() {
             return Err(PredictError::Bad(
                 "no training samples for the phase detector".into(),
@@ -129,6 +149,23 @@ impl PhaseAnn {
                 .sqrt()
                 .max(1e-9);
         }
+        Self::standardised(trials, cfg, mean, sd)
+    }
+
+    /// Features and labels of `trials` standardised with the given statistics (validation
+    /// data takes the training set's).
+    pub fn standardised(
+        trials: &[Trial],
+        cfg: &PhaseAnnConfig,
+        mean: [f64; 3],
+        sd: [f64; 3],
+    ) -> Result<Self, PredictError> {
+        let (xs, ys) = raw_features(trials, cfg);
+        if xs.is_empty() {
+            return Err(PredictError::Bad(
+                "no samples for the phase detector".into(),
+            ));
+        }
         let flat: Vec<f32> = xs
             .iter()
             .flat_map(|x| (0..3).map(move |j| ((x[j] - mean[j]) / sd[j]) as f32))
@@ -136,31 +173,117 @@ impl PhaseAnn {
         let x = Tensor::from_slice(&flat).reshape([xs.len() as i64, 3]);
         let y = Tensor::from_slice(&ys.iter().map(|v| *v as f32).collect::<Vec<f32>>())
             .reshape([ys.len() as i64, 1]);
+        Ok(Self { x, y, mean, sd })
+    }
+}
+
+impl PhaseAnn {
+    /// An untrained detector (weights from `cfg.seed`) with the given standardisation.
+    pub fn init(dim: usize, cfg: PhaseAnnConfig, mean: [f64; 3], sd: [f64; 3]) -> Self {
         tch::manual_seed(cfg.seed);
         let vs = nn::VarStore::new(Device::Cpu);
         let net = Mlp::new(&vs.root(), &[3, cfg.hidden, cfg.hidden, 1]);
-        let mut opt = nn::Adam::default()
-            .build(&vs, cfg.lr)
-            .map_err(|e| PredictError::Bad(e.to_string()))?;
-        for _ in 0..cfg.epochs {
-            let loss = net.forward(&x).binary_cross_entropy_with_logits::<Tensor>(
-                &y,
-                None,
-                None,
-                tch::Reduction::Mean,
-            );
-            opt.backward_step(&loss);
-        }
-        Ok(Self {
+        Self {
             cfg,
             dim,
-            _vs: vs,
+            vs,
             net,
             mean,
             sd,
             hist: Vec::new(),
             homing: false,
+        }
+    }
+
+    /// Trains the detector on `trials` (positions of dimension `dim`): `cfg.epochs` full-batch
+    /// Adam steps.
+    pub fn train(dim: usize, trials: &[Trial], cfg: PhaseAnnConfig) -> Result<Self, PredictError> {
+        let data = PhaseData::new(trials, &cfg)?;
+        let model = Self::init(dim, cfg, data.mean, data.sd);
+        let params = model.parameters();
+        let mut opt = Adam::new(&params, model.adam_config());
+        for _ in 0..model.cfg.epochs {
+            model.fit_step(&data, &params, &mut opt);
+        }
+        Ok(model)
+    }
+
+    /// The optimiser settings of the detector's training.
+    pub fn adam_config(&self) -> AdamConfig {
+        AdamConfig {
+            lr: self.cfg.lr,
+            ..Default::default()
+        }
+    }
+
+    /// The trainable parameters, in creation order.
+    pub fn parameters(&self) -> Vec<Tensor> {
+        self.vs.trainable_variables()
+    }
+
+    /// Named weights (`l0.weight`, ...), sorted by name.
+    pub fn weights(&self) -> Vec<(String, Tensor)> {
+        let mut v: Vec<_> = self.vs.variables().into_iter().collect();
+        v.sort_by(|a, b| a.0.cmp(&b.0));
+        v
+    }
+
+    /// Copies in weights saved by [`PhaseAnn::weights`]; names what is missing or misshapen.
+    pub fn load_weights(&mut self, get: &dyn Fn(&str) -> Option<Tensor>) -> Result<(), String> {
+        for (name, mut dst) in self.vs.variables() {
+            let t = get(&name).ok_or_else(|| format!("no weight '{name}'"))?;
+            if t.size() != dst.size() || t.kind() != dst.kind() {
+                return Err(format!(
+                    "weight '{name}' is {:?} {:?}, expected {:?} {:?}",
+                    t.kind(),
+                    t.size(),
+                    dst.kind(),
+                    dst.size()
+                ));
+            }
+            tch::no_grad(|| dst.copy_(&t));
+        }
+        Ok(())
+    }
+
+    /// Settings.
+    pub fn config(&self) -> &PhaseAnnConfig {
+        &self.cfg
+    }
+
+    /// Position dimension.
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+
+    /// Feature standardisation (means, standard deviations).
+    pub fn standardisation(&self) -> ([f64; 3], [f64; 3]) {
+        (self.mean, self.sd)
+    }
+
+    /// Binary cross-entropy on standardised features `x` and labels `y`.
+    pub fn loss(&self, x: &Tensor, y: &Tensor) -> Tensor {
+        self.net
+            .forward(x)
+            .binary_cross_entropy_with_logits::<Tensor>(y, None, None, tch::Reduction::Mean)
+    }
+
+    /// Share of samples whose homing label the detector gets right at its threshold.
+    pub fn accuracy(&self, x: &Tensor, y: &Tensor) -> f64 {
+        tch::no_grad(|| {
+            let pred = self.net.forward(x).sigmoid().ge(self.cfg.threshold);
+            pred.eq_tensor(&y.ge(0.5))
+                .to_kind(tch::Kind::Float)
+                .mean(tch::Kind::Float)
+                .double_value(&[])
         })
+    }
+
+    /// One full-batch training step; returns the loss before it.
+    pub fn fit_step(&self, data: &PhaseData, params: &[Tensor], opt: &mut Adam) -> f64 {
+        let loss = self.loss(&data.x, &data.y);
+        opt.backward_step(params, &loss);
+        loss.double_value(&[])
     }
 
     /// Probability that the latest step is in the homing phase.

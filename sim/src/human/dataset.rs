@@ -27,10 +27,10 @@ use super::hand::HumanHand;
 use super::handover::HandoverMotion;
 use super::layout::{GraspLayout, HandoverLayout};
 use super::participant::Population;
-use super::profile::rotate;
 use super::state::Motion;
 use super::walk::{WalkLayout, walk};
-use crate::error::{SimError, SimResult};
+use crate::error::{SimError, SimResult, bad_input};
+use crate::math::rotate;
 
 /// The 22 keypoint labels of seed 001's Table 4.1, in column order.
 pub const KEYPOINT_LABELS: [&str; 22] = [
@@ -242,15 +242,14 @@ pub fn grasp_movement<M: ModelType>(
 }
 
 fn validate(cfg: &DatasetConfig) -> SimResult<()> {
-    let bad = |what: &'static str, message: String| Err(SimError::BadInput { what, message });
     if cfg.participants == 0 {
-        return bad("participants", "must be at least 1".into());
+        return bad_input("participants", "must be at least 1");
     }
     if cfg.per_goal == 0 {
-        return bad("per_goal", "must be at least 1".into());
+        return bad_input("per_goal", "must be at least 1");
     }
     if cfg.sizes.is_empty() || cfg.sizes.iter().any(|s| !(0.005..=0.2).contains(s)) {
-        return bad(
+        return bad_input(
             "sizes",
             format!("{:?}: expected edges in 0.005..0.2 m", cfg.sizes),
         );
@@ -261,11 +260,11 @@ fn validate(cfg: &DatasetConfig) -> SimResult<()> {
         DatasetKind::Walk => cfg.walk.destinations.len(),
     };
     if goals == 0 {
-        return bad("goals", "the layout has no goals".into());
+        return bad_input("goals", "the layout has no goals");
     }
     let positive = |v: f64| v.is_finite() && v > 0.0;
     if !positive(cfg.camera.rate_hz) || !positive(cfg.walk.rate_hz) {
-        return bad("rate_hz", "must be positive".into());
+        return bad_input("rate_hz", "must be positive");
     }
     Ok(())
 }

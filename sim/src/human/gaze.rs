@@ -8,7 +8,7 @@
 use rand::Rng;
 use rand_distr::{Distribution, Normal};
 
-use super::profile::{dist3, lerp3};
+use crate::math::{dist3, lerp3};
 
 /// Gaze model settings.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]

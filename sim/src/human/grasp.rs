@@ -11,9 +11,10 @@ use rand::Rng;
 use rand_distr::{Distribution, Normal};
 
 use super::participant::Participant;
-use super::profile::{min_jerk, slerp};
+use super::profile::min_jerk;
 use super::reach::ReachTransport;
 use super::state::{HandState, Motion};
+use crate::math::slerp;
 
 /// Ground truth of one movement.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -84,7 +85,7 @@ impl GraspMovement {
             mga,
             contact_time: onset + mt,
             index_of_difficulty: super::reach::index_of_difficulty(
-                super::profile::dist3(start, goal),
+                crate::math::dist3(start, goal),
                 size,
             ),
         };

@@ -10,9 +10,10 @@ use rand::Rng;
 
 use super::layout::HandoverLayout;
 use super::participant::Participant;
-use super::profile::{lerp3, min_jerk};
+use super::profile::min_jerk;
 use super::reach::ReachTransport;
 use super::state::{HandState, Motion};
+use crate::math::lerp3;
 
 /// Ground truth of a handover reach.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -104,7 +105,7 @@ impl Motion for HandoverMotion {
                 at[2] + 0.03 * min_jerk((t - r) / RELEASE_DURATION),
             ];
             let w = min_jerk((t - r - RELEASE_DURATION) / WITHDRAW_DURATION);
-            let d = super::profile::dist3(self.transport.goal, self.transport.start).max(0.15);
+            let d = crate::math::dist3(self.transport.goal, self.transport.start).max(0.15);
             let back = lerp3(self.transport.goal, self.transport.start, 0.15 / d);
             wrist = lerp3(raised, [back[0], back[1], back[2] + 0.03], w);
         }

@@ -3,7 +3,7 @@
 //! Contract: typed, TOML-loadable layouts with documented defaults matching `assets/scene.xml`
 //! (table top at z = 0.75, the human at +x reaching toward the robot at -x).
 
-use super::profile::{axis_angle, quat_mul};
+use crate::math::{axis_angle, quat_mul};
 
 /// Wrist orientation at contact of a grasp (w, x, y, z): the thumb-index axis horizontal and
 /// across the sensor's image (world y), fingers toward the robot and down. Found with the scene's

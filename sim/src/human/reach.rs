@@ -9,8 +9,9 @@ use rand::Rng;
 use rand_distr::{Distribution, Normal};
 
 use super::participant::Participant;
-use super::profile::{decel_warp, dist3, lerp3, min_jerk};
+use super::profile::{decel_warp, min_jerk};
 use super::tremor::Tremor;
+use crate::math::{dist3, lerp3};
 
 /// Fitts' index of difficulty, Shannon form: log2(D / W + 1) (MacKenzie 1992).
 pub fn index_of_difficulty(distance: f64, width: f64) -> f64 {

@@ -8,7 +8,9 @@
 //! least-squares inverse kinematics on the arm, and sets the hand along a grasp synergy from
 //! open (-1) to closed (1).
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
+
+use super::ik::{dls_step, site_jacobian};
 
 use crate::error::{SimError, SimResult};
 use crate::world::World;
@@ -188,27 +190,11 @@ impl ActionMode {
 /// rotation vector `dr` (rad), both in the world frame.
 pub fn palm_ik(world: &World, dp: &[f64], dr: &[f64]) -> SimResult<Vec<f64>> {
     let h = world.handles();
-    let nv = world.model().ffi().nv as usize;
-    let (jp, jr) = world.data().jac_site(true, true, h.palm_site);
-    if jp.len() != 3 * nv || jr.len() != 3 * nv {
-        return Err(SimError::Render("unexpected Jacobian size".into()));
-    }
-    let cols: Vec<usize> = h.arm.iter().map(|j| j.dof).collect();
-    let mut j = DMatrix::zeros(6, 7);
-    for (c, &dof) in cols.iter().enumerate() {
-        for r in 0..3 {
-            j[(r, c)] = jp[r * nv + dof];
-            j[(r + 3, c)] = jr[r * nv + dof];
-        }
-    }
+    let dofs: Vec<usize> = h.arm.iter().map(|j| j.dof).collect();
+    let j = site_jacobian(world, h.palm_site, &dofs, true)?;
     let e = DVector::from_column_slice(&[dp[0], dp[1], dp[2], dr[0], dr[1], dr[2]]);
-    let lambda2 = 1e-4;
-    let jjt = &j * j.transpose() + DMatrix::identity(6, 6) * lambda2;
-    let x = jjt.lu().solve(&e).ok_or_else(|| SimError::Diverged {
-        time: world.time(),
-        reason: "singular IK system".into(),
-    })?;
-    Ok((j.transpose() * x).iter().copied().collect())
+    let dq = dls_step(&j, &e, 1e-4, world.time(), "IK")?;
+    Ok(dq.iter().copied().collect())
 }
 
 /// Palm axes (the palm frame's x, y and z in world coordinates) of the receiving pose: the palm

@@ -11,7 +11,7 @@
 use super::action::{PALM_UP, orientation_error};
 use super::{Privileged, Task};
 use crate::error::{SimError, SimResult};
-use crate::human::profile::dist3;
+use crate::math::dist3;
 use crate::world::World;
 
 /// Which handover a controller serves.

@@ -4,13 +4,16 @@
 //! the time limit and the seeding. Once per step the env calls [`Task::prepare`] (the human's
 //! playback), before every physics substep [`Task::substep`] (the task's event logic); after the
 //! frame skip it
-//! calls [`Task::observe`] and [`Task::evaluate`]. Observations have a fixed length
-//! ([`Task::observation_len`]); ground truth that a real robot would not see is appended only
-//! when the task's config says `privileged = true`.
+//! calls [`Task::observe`] and [`Task::evaluate`]. Observations have a fixed layout
+//! ([`Task::observation_layout`], named segments); ground truth that a real robot would not see
+//! is appended only when the task's config says `privileged = true`, in segments flagged
+//! privileged. The env step `dt` is given at construction. Failures the env decides (timeout,
+//! divergence) stay with the env ([`crate::env::Env::metrics`]).
 
 pub mod action;
 pub mod controllers;
 pub mod handover;
+pub mod ik;
 pub mod motion_metrics;
 pub mod telemanip;
 
@@ -61,6 +64,12 @@ pub struct EpisodeMetrics {
     pub jerk: f64,
     /// Telemanipulation metrics (none for the handover tasks).
     pub telemanip: Option<TeleMetrics>,
+    /// Index of the cube in play (handover tasks).
+    #[serde(default)]
+    pub cube: Option<usize>,
+    /// Index of the handover location of the episode (handover tasks).
+    #[serde(default)]
+    pub goal: Option<usize>,
 }
 
 impl EpisodeMetrics {
@@ -69,15 +78,6 @@ impl EpisodeMetrics {
         if !self.success && self.failure.is_none() {
             self.failure = Some(failure);
         }
-    }
-
-    /// The outcome of a step after the episode has already ended (no reward), if it has.
-    pub fn ended(&self) -> Option<Outcome> {
-        (self.success || self.failure.is_some()).then_some(Outcome {
-            reward: 0.0,
-            success: self.success,
-            failure: self.failure,
-        })
     }
 }
 
@@ -140,12 +140,59 @@ pub struct TeleView {
     pub targets_received: [f64; 16],
 }
 
+/// A named run of observation elements.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub struct Segment {
+    /// What the elements are (`cube_pos`, `keypoints`, ...).
+    pub name: &'static str,
+    /// How many elements.
+    pub len: usize,
+    /// Ground truth a real robot would not see (present only with `privileged = true`).
+    pub privileged: bool,
+}
+
+impl Segment {
+    /// A segment a real robot observes.
+    pub const fn seen(name: &'static str, len: usize) -> Self {
+        Self {
+            name,
+            len,
+            privileged: false,
+        }
+    }
+
+    /// A privileged (ground-truth) segment.
+    pub const fn truth(name: &'static str, len: usize) -> Self {
+        Self {
+            name,
+            len,
+            privileged: true,
+        }
+    }
+}
+
+/// Where segment `name` starts in `layout` and how long it is.
+pub fn segment_range(layout: &[Segment], name: &str) -> Option<std::ops::Range<usize>> {
+    let mut start = 0;
+    for s in layout {
+        if s.name == name {
+            return Some(start..start + s.len);
+        }
+        start += s.len;
+    }
+    None
+}
+
 /// One HRI task.
 pub trait Task: Send + std::fmt::Debug {
     /// Registry name (`handover-h2r`, ...).
     fn name(&self) -> &'static str;
-    /// Observation length.
-    fn observation_len(&self) -> usize;
+    /// The observation's segments, in order.
+    fn observation_layout(&self) -> Vec<Segment>;
+    /// Observation length (the sum of the layout).
+    fn observation_len(&self) -> usize {
+        self.observation_layout().iter().map(|s| s.len).sum()
+    }
     /// Starts an episode.
     fn reset(&mut self, world: &mut World, rng: &mut ChaCha8Rng) -> SimResult<()>;
     /// Called once per environment step, before its physics substeps (the human's playback:
@@ -163,8 +210,6 @@ pub trait Task: Send + std::fmt::Debug {
     fn privileged(&self, world: &World) -> Privileged;
     /// How actions command the robot.
     fn action_mode(&self) -> action::ActionMode;
-    /// Tells the task the environment step (s), for rate-dependent metrics.
-    fn set_env_dt(&mut self, dt: f64);
-    /// Records a failure decided outside the task (timeout, divergence).
-    fn fail(&mut self, failure: Failure);
+    /// Draws the task's ground truth into `out` (for videos; the true goal, ...).
+    fn draw_truth(&self, _world: &World, _out: &mut crate::overlay::Overlay) {}
 }

@@ -4,7 +4,7 @@
 //! Contract: [`MotionTracker::update`] is called once per environment step with the step length;
 //! jerk comes from third differences of the tracked point's positions at environment steps.
 
-use crate::human::profile::dist3;
+use crate::math::dist3;
 use crate::world::World;
 
 /// Running minimum human distance and mean squared jerk.

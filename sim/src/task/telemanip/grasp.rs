@@ -11,9 +11,11 @@
 //! over the feasible angles; [`HandRetarget::targets`] interpolates it. The fingertips aim a
 //! `squeeze` inside the rim so that the position servos press on the dial.
 
-use nalgebra::{DMatrix, DVector, Matrix3, Rotation3, UnitQuaternion};
+use nalgebra::{DVector, Matrix3, Rotation3, UnitQuaternion};
 
-use crate::error::{SimError, SimResult};
+use crate::task::ik::{dls_step, site_jacobian};
+
+use crate::error::{SimResult, bad_input};
 use crate::world::World;
 
 /// Radius of the fingertip pads (capsules of `assets/allegro_right.xml`), m.
@@ -81,7 +83,6 @@ fn palm_rotation(world: &World) -> Matrix3<f64> {
 /// distance.
 fn fingers_ik(world: &mut World, targets: &[[f64; 3]; 4], iters: usize) -> SimResult<f64> {
     let h = world.handles().clone();
-    let nv = world.model().ffi().nv as usize;
     let ranges: Vec<[f64; 2]> = h
         .hand
         .iter()
@@ -98,19 +99,9 @@ fn fingers_ik(world: &mut World, targets: &[[f64; 3]; 4], iters: usize) -> SimRe
             let e =
                 DVector::from_column_slice(&[target[0] - p[0], target[1] - p[1], target[2] - p[2]]);
             worst = worst.max(e.norm());
-            let (jp, _) = world.data().jac_site(true, false, site);
-            let mut j = DMatrix::zeros(3, 4);
-            for (c, jt) in h.hand[4 * f..4 * f + 4].iter().enumerate() {
-                for r in 0..3 {
-                    j[(r, c)] = jp[r * nv + jt.dof];
-                }
-            }
-            let jjt = &j * j.transpose() + DMatrix::identity(3, 3) * 1e-5;
-            let x = jjt.lu().solve(&e).ok_or_else(|| SimError::Diverged {
-                time: world.time(),
-                reason: "singular finger IK system".into(),
-            })?;
-            let dq = j.transpose() * x;
+            let dofs: Vec<usize> = h.hand[4 * f..4 * f + 4].iter().map(|j| j.dof).collect();
+            let j = site_jacobian(world, site, &dofs, false)?;
+            let dq = dls_step(&j, &e, 1e-5, world.time(), "finger IK")?;
             for k in 0..4 {
                 let i = 4 * f + k;
                 hand[i] = (hand[i] + 0.8 * dq[k]).clamp(ranges[i][0], ranges[i][1]);
@@ -128,21 +119,20 @@ fn fingers_ik(world: &mut World, targets: &[[f64; 3]; 4], iters: usize) -> SimRe
 impl DialGrasp {
     /// Checks ranges; errors name the field.
     pub fn validate(&self) -> SimResult<()> {
-        let bad = |what: &'static str, message: String| Err(SimError::BadInput { what, message });
         if !(0.0..=0.02).contains(&self.squeeze) {
-            return bad(
+            return bad_input(
                 "grasp.squeeze",
                 format!("{} m: expected 0..0.02", self.squeeze),
             );
         }
         if !(0.05..=1.5).contains(&self.max_angle) {
-            return bad(
+            return bad_input(
                 "grasp.max_angle",
                 format!("{} rad: expected 0.05..1.5", self.max_angle),
             );
         }
         if !(0.5..=1.5).contains(&self.calibration) {
-            return bad(
+            return bad_input(
                 "grasp.calibration",
                 format!("{}: expected 0.5..1.5", self.calibration),
             );
@@ -153,10 +143,7 @@ impl DialGrasp {
             .chain(&self.centre)
             .chain(&self.contact_angles);
         if finite.clone().any(|v| !v.is_finite()) {
-            return bad(
-                "grasp",
-                "arm, centre and contact angles must be finite".into(),
-            );
+            return bad_input("grasp", "arm, centre and contact angles must be finite");
         }
         Ok(())
     }

@@ -38,14 +38,10 @@ use self::network::{Link, NetworkConfig};
 use self::operator::{GLOVE_CHANNELS, Glove, IntentEstimator, OperatorConfig};
 use super::action::ActionMode;
 use super::motion_metrics::MotionTracker;
-use super::{EpisodeMetrics, Failure, Outcome, Privileged, Task, TeleMetrics, TeleView};
-use crate::error::{SimError, SimResult};
+use super::{EpisodeMetrics, Failure, Outcome, Privileged, Segment, Task, TeleMetrics, TeleView};
+use crate::error::{SimResult, bad_input};
 use crate::world::World;
 
-/// Observation length without privileged data.
-pub const OBS_LEN: usize = 16 + 16 + 2 + GLOVE_CHANNELS + 3;
-/// Privileged data appended when asked for.
-pub const PRIVILEGED_LEN: usize = 2 + GLOVE_CHANNELS;
 /// Packet age reported when no packet has arrived yet, and the cap on ages (s).
 pub const MAX_AGE: f64 = 1.0;
 
@@ -96,9 +92,8 @@ impl Default for TelemanipConfig {
 impl TelemanipConfig {
     /// Checks ranges; errors name the field.
     pub fn validate(&self) -> SimResult<()> {
-        let bad = |what: &'static str, message: String| Err(SimError::BadInput { what, message });
         if self.action_mode != ActionMode::HandTargets {
-            return bad(
+            return bad_input(
                 "action_mode",
                 format!(
                     "{:?}: telemanip supports only hand_targets (the arm holds the grasp)",
@@ -110,7 +105,7 @@ impl TelemanipConfig {
         self.network.validate()?;
         self.grasp.validate()?;
         if self.operator.max_angle > self.grasp.max_angle {
-            return bad(
+            return bad_input(
                 "operator.max_angle",
                 format!(
                     "{} rad: expected at most grasp.max_angle ({} rad), the retargeting's range",
@@ -126,7 +121,7 @@ impl TelemanipConfig {
             ("start_angle", self.start_angle, 0.0, std::f64::consts::PI),
         ] {
             if !(lo..=hi).contains(&v) {
-                return bad(what, format!("{v}: expected {lo}..{hi}"));
+                return bad_input(what, format!("{v}: expected {lo}..{hi}"));
             }
         }
         Ok(())
@@ -178,7 +173,8 @@ fn fingertip_centre(world: &World) -> [f64; 3] {
 impl Telemanip {
     /// A telemanipulation task for `world`'s scene (builds the retargeting table on a scratch
     /// copy of the world).
-    pub fn new(world: &World, cfg: TelemanipConfig) -> SimResult<Self> {
+    /// `dt` is the environment step (s), the rate of the lag and grip bookkeeping.
+    pub fn new(world: &World, cfg: TelemanipConfig, dt: f64) -> SimResult<Self> {
         cfg.validate()?;
         let mut scratch = World::with_handles(world.model().clone(), world.handles().clone());
         let retarget = HandRetarget::build(&mut scratch, &cfg.grasp, 0.01)?;
@@ -201,7 +197,7 @@ impl Telemanip {
             gripping: true,
             metrics: EpisodeMetrics::default(),
             tracker: MotionTracker::new(),
-            dt_env: 0.02,
+            dt_env: dt,
         })
     }
 
@@ -244,13 +240,25 @@ impl Task for Telemanip {
         "telemanip"
     }
 
-    fn observation_len(&self) -> usize {
-        OBS_LEN
-            + if self.cfg.privileged {
-                PRIVILEGED_LEN
-            } else {
-                0
-            }
+    fn observation_layout(&self) -> Vec<Segment> {
+        let mut l = vec![
+            Segment::seen("hand_qpos", 16),
+            Segment::seen("hand_qvel", 16),
+            Segment::seen("dial_angle", 1),
+            Segment::seen("dial_speed", 1),
+            Segment::seen("glove_packet", GLOVE_CHANNELS),
+            Segment::seen("packet_age", 1),
+            Segment::seen("intent_estimate", 1),
+            Segment::seen("time", 1),
+        ];
+        if self.cfg.privileged {
+            l.extend([
+                Segment::truth("intent", 1),
+                Segment::truth("estimate_now", 1),
+                Segment::truth("glove_now", GLOVE_CHANNELS),
+            ]);
+        }
+        l
     }
 
     fn reset(&mut self, world: &mut World, rng: &mut ChaCha8Rng) -> SimResult<()> {
@@ -374,9 +382,6 @@ impl Task for Telemanip {
             self.grip_lost_for + self.dt_env
         };
         self.metrics.telemanip = Some(self.tele_metrics());
-        if let Some(ended) = self.metrics.ended() {
-            return ended;
-        }
         let failure = (self.grip_lost_for >= self.cfg.drop_time - 1e-9).then_some(Failure::Drop);
         let success = failure.is_none()
             && t >= self.glove().plan.end() + self.cfg.settle
@@ -410,13 +415,5 @@ impl Task for Telemanip {
 
     fn action_mode(&self) -> ActionMode {
         self.cfg.action_mode
-    }
-
-    fn set_env_dt(&mut self, dt: f64) {
-        self.dt_env = dt;
-    }
-
-    fn fail(&mut self, failure: Failure) {
-        self.metrics.fail(failure);
     }
 }

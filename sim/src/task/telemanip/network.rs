@@ -12,7 +12,7 @@ use std::collections::VecDeque;
 use rand::Rng;
 use rand_distr::{Distribution, Gamma};
 
-use crate::error::{SimError, SimResult};
+use crate::error::{SimError, SimResult, bad_input};
 
 /// Network settings (each field documented and defaulted).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -52,21 +52,20 @@ impl NetworkConfig {
 
     /// Checks ranges; errors name the field.
     pub fn validate(&self) -> SimResult<()> {
-        let bad = |what: &'static str, message: String| Err(SimError::BadInput { what, message });
         if !(1.0..=1000.0).contains(&self.rate) {
-            return bad(
+            return bad_input(
                 "network.rate",
                 format!("{} Hz: expected 1..1000", self.rate),
             );
         }
         if !(0.0..=2.0).contains(&self.mean_delay) {
-            return bad(
+            return bad_input(
                 "network.mean_delay",
                 format!("{} s: expected 0..2", self.mean_delay),
             );
         }
         if !(0.0..=1.0).contains(&self.jitter) || (self.jitter > 0.0 && self.mean_delay == 0.0) {
-            return bad(
+            return bad_input(
                 "network.jitter",
                 format!(
                     "{} s: expected 0..1, and 0 when mean_delay is 0",
@@ -75,7 +74,7 @@ impl NetworkConfig {
             );
         }
         if !(0.0..1.0).contains(&self.loss) {
-            return bad(
+            return bad_input(
                 "network.loss",
                 format!("{}: expected 0 <= loss < 1", self.loss),
             );

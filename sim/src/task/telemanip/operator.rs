@@ -15,7 +15,7 @@
 use rand::Rng;
 use rand_distr::{Distribution, Normal};
 
-use crate::error::{SimError, SimResult};
+use crate::error::{SimResult, bad_input};
 use crate::human::tremor::Tremor;
 
 /// Number of glove channels.
@@ -64,42 +64,41 @@ impl Default for OperatorConfig {
 impl OperatorConfig {
     /// Checks ranges; errors name the field.
     pub fn validate(&self) -> SimResult<()> {
-        let bad = |what: &'static str, message: String| Err(SimError::BadInput { what, message });
         let ordered =
             |r: [f64; 2]| r[0].is_finite() && r[1].is_finite() && 0.0 <= r[0] && r[0] <= r[1];
         if !ordered(self.onset) {
-            return bad(
+            return bad_input(
                 "operator.onset",
                 format!("{:?}: expected 0 <= earliest <= latest", self.onset),
             );
         }
         if !ordered(self.duration) || self.duration[0] < 0.1 {
-            return bad(
+            return bad_input(
                 "operator.duration",
                 format!("{:?}: expected 0.1 <= shortest <= longest", self.duration),
             );
         }
         if !ordered(self.pause) {
-            return bad(
+            return bad_input(
                 "operator.pause",
                 format!("{:?}: expected 0 <= shortest <= longest", self.pause),
             );
         }
         if self.rotations[0] == 0 || self.rotations[0] > self.rotations[1] || self.rotations[1] > 10
         {
-            return bad(
+            return bad_input(
                 "operator.rotations",
                 format!("{:?}: expected 1 <= fewest <= most <= 10", self.rotations),
             );
         }
         if !(0.05..=1.0).contains(&self.max_angle) {
-            return bad(
+            return bad_input(
                 "operator.max_angle",
                 format!("{} rad: expected 0.05..1", self.max_angle),
             );
         }
         if !(0.0..=self.max_angle).contains(&self.min_step) {
-            return bad(
+            return bad_input(
                 "operator.min_step",
                 format!("{} rad: expected 0..max_angle", self.min_step),
             );
@@ -110,7 +109,7 @@ impl OperatorConfig {
             ("operator.hand_spread", self.hand_spread),
         ] {
             if !(0.0..=0.2).contains(&v) {
-                return bad(what, format!("{v}: expected 0..0.2"));
+                return bad_input(what, format!("{v}: expected 0..0.2"));
             }
         }
         Ok(())

@@ -20,23 +20,30 @@
 //! The robot's "grasp assist" is a weld activated by finger contact: it stands in for a stable
 //! multi-finger grasp, which this task does not ask a learner to find.
 
+pub mod config;
+pub mod grip;
+
+pub use config::HandoverConfig;
+use grip::{carry, weld_relpose};
+pub use grip::{hand_closure, robot_grip_point};
+
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
 use super::action::{ActionMode, PALM_UP, solve_palm_pose};
 use super::motion_metrics::MotionTracker;
-use super::{EpisodeMetrics, Failure, HandoverView, Outcome, Privileged, Task};
-use crate::error::{SimError, SimResult};
+use super::{EpisodeMetrics, Failure, HandoverView, Outcome, Privileged, Segment, Task};
+use crate::error::SimResult;
 use crate::handles::ARM_HOME;
 use crate::human::camera::SensorCamera;
 use crate::human::grasp::GraspMovement;
 use crate::human::hand::HumanHand;
 use crate::human::handover::HandoverMotion;
 use crate::human::layout::{HandoverLayout, rest_quat};
-use crate::human::participant::Population;
-use crate::human::profile::{dist3, quat_mul, rotate};
 use crate::human::state::Motion;
+use crate::math::{dist3, quat_mul};
+use crate::overlay::Overlay;
 use crate::world::World;
 
 /// Normalised keypoint coordinates are clamped to this magnitude (points far off the image).
@@ -54,102 +61,6 @@ pub enum Direction {
     HumanToRobot,
     /// Robot to human.
     RobotToHuman,
-}
-
-/// Settings of the handover tasks (TOML-loadable; each field documented and defaulted).
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct HandoverConfig {
-    /// How actions command the robot.
-    pub action_mode: ActionMode,
-    /// Append ground truth (hold point, handover point, phase) to the observation.
-    pub privileged: bool,
-    /// Cubes that may be handed over (0 small, 1 medium, 2 large).
-    pub cubes: Vec<usize>,
-    /// Difficulty: uniform jitter (m, per axis) of the handover location around the layout's.
-    pub goal_jitter: f64,
-    /// Participants drawn from (indices 0..participants of the population).
-    pub participants: usize,
-    /// Seed of the participant population.
-    pub population_seed: u64,
-    /// The population of participants.
-    pub population: Population,
-    /// Start and handover locations.
-    pub layout: HandoverLayout,
-    /// Earliest and latest movement onset (s).
-    pub onset: [f64; 2],
-    /// Robot-human contact force that counts as a failure (N).
-    pub contact_force_limit: f64,
-    /// How long the robot must touch the cube before the human lets go (s).
-    pub release_hold_time: f64,
-    /// Distance between cube and human grip that counts as clear (m).
-    pub clear_distance: f64,
-    /// How close the cube must be to the human's grip for the human to take it (m).
-    pub grasp_tolerance: f64,
-    /// Keypoint pixel noise of the camera observation (px).
-    pub keypoint_noise: f64,
-}
-
-impl Default for HandoverConfig {
-    fn default() -> Self {
-        Self {
-            action_mode: ActionMode::default(),
-            privileged: false,
-            cubes: vec![0, 1, 2],
-            goal_jitter: 0.03,
-            participants: 8,
-            population_seed: 0,
-            population: Population::default(),
-            layout: HandoverLayout::default(),
-            onset: [0.2, 0.6],
-            contact_force_limit: 15.0,
-            release_hold_time: 0.1,
-            clear_distance: 0.05,
-            grasp_tolerance: 0.03,
-            keypoint_noise: 2.0,
-        }
-    }
-}
-
-impl HandoverConfig {
-    /// Checks ranges; errors name the field.
-    pub fn validate(&self) -> SimResult<()> {
-        let bad = |what: &'static str, message: String| Err(SimError::BadInput { what, message });
-        if self.cubes.is_empty() || self.cubes.iter().any(|&c| c > 2) {
-            return bad(
-                "cubes",
-                format!("{:?}: expected a non-empty list of 0, 1, 2", self.cubes),
-            );
-        }
-        if !(0.0..=0.2).contains(&self.goal_jitter) {
-            return bad(
-                "goal_jitter",
-                format!("{} m: expected 0..0.2", self.goal_jitter),
-            );
-        }
-        if self.participants == 0 {
-            return bad("participants", "expected at least 1".into());
-        }
-        if self.layout.goals.is_empty() {
-            return bad(
-                "layout.goals",
-                "expected at least one handover location".into(),
-            );
-        }
-        if !(self.onset[0] >= 0.0 && self.onset[1] >= self.onset[0]) {
-            return bad(
-                "onset",
-                format!("{:?}: expected 0 <= earliest <= latest", self.onset),
-            );
-        }
-        if self.contact_force_limit.is_nan() || self.contact_force_limit <= 0.0 {
-            return bad(
-                "contact_force_limit",
-                format!("{}: expected a positive force", self.contact_force_limit),
-            );
-        }
-        Ok(())
-    }
 }
 
 #[derive(Debug, Clone)]
@@ -176,6 +87,7 @@ pub struct Handover {
     camera: Option<SensorCamera>,
     motion: Option<HumanMotion>,
     cube: usize,
+    goal: usize,
     handover_point: [f64; 3],
     timer: f64,
     last_t: f64,
@@ -184,45 +96,10 @@ pub struct Handover {
     dt_env: f64,
 }
 
-/// Position (3) and orientation (4) of body2 in body1's frame of weld `eq`.
-fn weld_relpose(world: &World, eq: usize) -> ([f64; 3], [f64; 4]) {
-    let d = &world.model().eq_data()[eq];
-    ([d[3], d[4], d[5]], [d[6], d[7], d[8], d[9]])
-}
-
-/// The point a body frame (pos, quat) carries at offset `rel`.
-fn carry(pos: [f64; 3], quat: [f64; 4], rel: [f64; 3]) -> [f64; 3] {
-    let r = rotate(quat, rel);
-    [pos[0] + r[0], pos[1] + r[1], pos[2] + r[2]]
-}
-
-/// Where the robot's weld `eq` (a grasp-assist or presenting weld) holds a cube now.
-pub fn robot_grip_point(world: &World, eq: usize) -> [f64; 3] {
-    let h = world.handles();
-    let (rel, _) = weld_relpose(world, eq);
-    let pos = world.data().xpos()[h.link7];
-    let quat = world.data().xquat()[h.link7];
-    carry(pos, quat, rel)
-}
-
-/// The robot hand's closure in [0, 1] along the grasp synergy, from its joint angles.
-pub fn hand_closure(world: &World) -> f64 {
-    use super::action::{HAND_CLOSED, HAND_OPEN};
-    let q = world.hand_qpos();
-    let (mut s, mut n) = (0.0, 0.0);
-    for i in 0..16 {
-        let span = HAND_CLOSED[i] - HAND_OPEN[i];
-        if span.abs() > 0.2 {
-            s += (q[i] - HAND_OPEN[i]) / span;
-            n += 1.0;
-        }
-    }
-    (s / n).clamp(0.0, 1.0)
-}
-
 impl Handover {
     /// A handover task for `world`'s scene.
-    pub fn new(world: &World, dir: Direction, cfg: HandoverConfig) -> SimResult<Self> {
+    /// `dt` is the environment step (s), the rate of the motion metrics.
+    pub fn new(world: &World, dir: Direction, cfg: HandoverConfig, dt: f64) -> SimResult<Self> {
         cfg.validate()?;
         Ok(Self {
             dir,
@@ -231,12 +108,13 @@ impl Handover {
             camera: None,
             motion: None,
             cube: 0,
+            goal: 0,
             handover_point: [0.0; 3],
             timer: 0.0,
             last_t: 0.0,
             metrics: EpisodeMetrics::default(),
             motion_metrics: MotionTracker::new(),
-            dt_env: 0.02,
+            dt_env: dt,
         })
     }
 
@@ -341,8 +219,26 @@ impl Task for Handover {
         }
     }
 
-    fn observation_len(&self) -> usize {
-        30 + 9 + 7 + 66 + 1 + if self.cfg.privileged { 7 } else { 0 }
+    fn observation_layout(&self) -> Vec<Segment> {
+        let mut l = vec![
+            Segment::seen("arm_qpos", 7),
+            Segment::seen("arm_qvel", 7),
+            Segment::seen("hand_qpos", 16),
+            Segment::seen("palm_pos", 3),
+            Segment::seen("palm_axes", 6),
+            Segment::seen("cube_pos", 3),
+            Segment::seen("cube_quat", 4),
+            Segment::seen("keypoints", 66),
+            Segment::seen("time", 1),
+        ];
+        if self.cfg.privileged {
+            l.extend([
+                Segment::truth("hold_point", 3),
+                Segment::truth("handover_point", 3),
+                Segment::truth("phase", 1),
+            ]);
+        }
+        l
     }
 
     fn reset(&mut self, world: &mut World, rng: &mut ChaCha8Rng) -> SimResult<()> {
@@ -365,6 +261,7 @@ impl Task for Handover {
             rng.random_range(0..self.cfg.participants),
         );
         let g = rng.random_range(0..self.cfg.layout.goals.len());
+        self.goal = g;
         let layout = jittered(&self.cfg.layout, g, self.cfg.goal_jitter, rng);
         let onset = rng.random_range(self.cfg.onset[0]..=self.cfg.onset[1]);
         let (rel, rel_q) = self.human_rel(world);
@@ -436,6 +333,8 @@ impl Task for Handover {
         self.last_t = world.time();
         self.metrics = EpisodeMetrics {
             min_human_distance: f64::INFINITY,
+            cube: Some(self.cube),
+            goal: Some(self.goal),
             ..Default::default()
         };
         self.motion_metrics.reset();
@@ -545,9 +444,6 @@ impl Task for Handover {
             .update(world, world.site_pos(h.palm_site), self.dt_env);
         self.metrics.min_human_distance = self.motion_metrics.min_distance();
         self.metrics.jerk = self.motion_metrics.jerk();
-        if let Some(ended) = self.metrics.ended() {
-            return ended;
-        }
         let human_holds = self.human_holds(world);
         let robot_holds = self.robot_holds(world);
         let cube = self.cube_pos(world);
@@ -626,11 +522,8 @@ impl Task for Handover {
         self.cfg.action_mode
     }
 
-    fn set_env_dt(&mut self, dt: f64) {
-        self.dt_env = dt;
-    }
-
-    fn fail(&mut self, failure: Failure) {
-        self.metrics.fail(failure);
+    fn draw_truth(&self, world: &World, out: &mut Overlay) {
+        out.truth_goal = Some(self.handover_point);
+        out.truth_hold = Some(self.hold_point(world));
     }
 }

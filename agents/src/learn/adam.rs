@@ -1,0 +1,148 @@
+//! Adam whose state can be saved: the optimiser of every learner that checkpoints.
+//!
+//! Contract: [`Adam::step`] applies libtorch's `torch::optim::Adam` update (no AMSGrad) to a
+//! list of parameters, tensor op for tensor op in the same order, so a run gives bit-identical
+//! parameters to `tch::nn::Adam` (a test checks it over hundreds of steps). It is written here
+//! because tch's optimiser keeps its moments inside libtorch with no way to read or restore
+//! them, and an exact resume needs them: [`Adam::state_tensors`] and [`Adam::load_state`] move
+//! the step count and both moments in and out of a checkpoint.
+
+use tch::Tensor;
+
+/// Adam settings (tch's `nn::Adam` defaults).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AdamConfig {
+    /// Learning rate.
+    pub lr: f64,
+    /// Decay of the first moment.
+    pub beta1: f64,
+    /// Decay of the second moment.
+    pub beta2: f64,
+    /// Added to the denominator.
+    pub eps: f64,
+    /// L2 penalty added to the gradient (0: none).
+    pub weight_decay: f64,
+}
+
+impl Default for AdamConfig {
+    fn default() -> Self {
+        Self {
+            lr: 1e-3,
+            beta1: 0.9,
+            beta2: 0.999,
+            eps: 1e-8,
+            weight_decay: 0.0,
+        }
+    }
+}
+
+/// The optimiser and its state.
+#[derive(Debug)]
+pub struct Adam {
+    /// Settings.
+    pub cfg: AdamConfig,
+    step: i64,
+    exp_avg: Vec<Tensor>,
+    exp_avg_sq: Vec<Tensor>,
+}
+
+impl Adam {
+    /// Fresh state for `params`.
+    pub fn new(params: &[Tensor], cfg: AdamConfig) -> Self {
+        let zeros = || params.iter().map(Tensor::zeros_like).collect::<Vec<_>>();
+        Self {
+            cfg,
+            step: 0,
+            exp_avg: zeros(),
+            exp_avg_sq: zeros(),
+        }
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> i64 {
+        self.step
+    }
+
+    /// Zeroes the gradients, back-propagates `loss` and steps.
+    pub fn backward_step(&mut self, params: &[Tensor], loss: &Tensor) {
+        for p in params {
+            let mut g = p.grad();
+            if g.defined() {
+                let _ = g.detach_().zero_();
+            }
+        }
+        loss.backward();
+        self.step(params);
+    }
+
+    /// One update from the parameters' current gradients.
+    pub fn step(&mut self, params: &[Tensor]) {
+        self.step += 1;
+        let c = &self.cfg;
+        let bias1 = 1.0 - c.beta1.powi(self.step as i32);
+        let bias2 = 1.0 - c.beta2.powi(self.step as i32);
+        tch::no_grad(|| {
+            for ((p, m), v) in params
+                .iter()
+                .zip(self.exp_avg.iter_mut())
+                .zip(self.exp_avg_sq.iter_mut())
+            {
+                let mut grad = p.grad();
+                if !grad.defined() {
+                    continue;
+                }
+                if c.weight_decay != 0.0 {
+                    grad = &grad + p * c.weight_decay;
+                }
+                let _ = m.g_mul_scalar_(c.beta1);
+                let _ = m.addcmul_(&grad, &Tensor::from(1.0 - c.beta1).to_kind(grad.kind()));
+                let _ = v.g_mul_scalar_(c.beta2);
+                let _ = v.addcmul_(&grad, &(&grad * (1.0 - c.beta2)));
+                let denom = v.sqrt() / bias2.sqrt() + c.eps;
+                let step_size = c.lr / bias1;
+                let mut p = p.shallow_clone();
+                let _ = p.addcdiv_(&(m.shallow_clone() * (-step_size)), &denom);
+            }
+        });
+    }
+
+    /// The state as named tensors (`adam.step`, `adam.m.<i>`, `adam.v.<i>`).
+    pub fn state_tensors(&self) -> Vec<(String, Tensor)> {
+        let mut out = vec![("adam.step".to_string(), Tensor::from(self.step))];
+        for (i, (m, v)) in self.exp_avg.iter().zip(&self.exp_avg_sq).enumerate() {
+            out.push((format!("adam.m.{i}"), m.copy()));
+            out.push((format!("adam.v.{i}"), v.copy()));
+        }
+        out
+    }
+
+    /// Restores the state saved by [`Adam::state_tensors`]; errors name what is missing or of
+    /// the wrong shape.
+    pub fn load_state(&mut self, get: &dyn Fn(&str) -> Option<Tensor>) -> Result<(), String> {
+        let step = get("adam.step").ok_or("no adam.step")?;
+        self.step = step.int64_value(&[]);
+        for (i, (m, v)) in self
+            .exp_avg
+            .iter_mut()
+            .zip(self.exp_avg_sq.iter_mut())
+            .enumerate()
+        {
+            for (name, dst) in [
+                (format!("adam.m.{i}"), &mut *m),
+                (format!("adam.v.{i}"), &mut *v),
+            ] {
+                let t = get(&name).ok_or_else(|| format!("no {name}"))?;
+                if t.size() != dst.size() {
+                    return Err(format!(
+                        "{name} has shape {:?}, expected {:?}",
+                        t.size(),
+                        dst.size()
+                    ));
+                }
+                tch::no_grad(|| dst.copy_(&t));
+            }
+        }
+        Ok(())
+    }
+}

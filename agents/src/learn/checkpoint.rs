@@ -1,0 +1,190 @@
+//! Checkpoints: a learner's tensors and state in one safetensors file, written atomically.
+//!
+//! Contract: [`Checkpoint::save`] writes the named tensors (weights, optimiser moments) and a
+//! metadata header (format tag, algorithm, iteration, the learner's JSON state: RNG streams,
+//! normalisation statistics, ...) to a temporary file beside the target, flushes it to disk and
+//! renames it over the target, so a crash leaves the previous checkpoint whole.
+//! [`Checkpoint::load`] refuses a file that is truncated, not a safetensors file, not an hrigym
+//! checkpoint or of another algorithm, naming the file and the problem. The file is standard
+//! safetensors: Python's `safetensors.safe_open` reads it, metadata included.
+
+use std::collections::HashMap;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use safetensors::tensor::{Dtype, SafeTensors, View};
+use tch::{Kind, Tensor};
+
+use super::LearnError;
+
+/// The format tag in every checkpoint's metadata.
+pub const FORMAT: &str = "hrigym-checkpoint-1";
+
+/// A learner's saved state.
+#[derive(Debug)]
+pub struct Checkpoint {
+    /// Algorithm name (`phase-ann`, ...).
+    pub algo: String,
+    /// Iterations completed.
+    pub iteration: usize,
+    /// Named tensors.
+    pub tensors: Vec<(String, Tensor)>,
+    /// Everything else, as JSON.
+    pub state: serde_json::Value,
+}
+
+struct Raw {
+    dtype: Dtype,
+    shape: Vec<usize>,
+    data: Vec<u8>,
+}
+
+impl View for &Raw {
+    fn dtype(&self) -> Dtype {
+        self.dtype
+    }
+    fn shape(&self) -> &[usize] {
+        &self.shape
+    }
+    fn data(&self) -> std::borrow::Cow<'_, [u8]> {
+        (&self.data[..]).into()
+    }
+    fn data_len(&self) -> usize {
+        self.data.len()
+    }
+}
+
+fn raw(name: &str, t: &Tensor) -> Result<Raw, String> {
+    let t = t.detach().contiguous();
+    let dtype = match t.kind() {
+        Kind::Float => Dtype::F32,
+        Kind::Double => Dtype::F64,
+        Kind::Int64 => Dtype::I64,
+        Kind::Int => Dtype::I32,
+        Kind::Uint8 => Dtype::U8,
+        k => {
+            return Err(format!(
+                "tensor '{name}' has kind {k:?}, which checkpoints do not store"
+            ));
+        }
+    };
+    let numel = t.numel();
+    let mut data = vec![0u8; numel * t.kind().elt_size_in_bytes()];
+    t.f_copy_data_u8(&mut data, numel)
+        .map_err(|e| format!("tensor '{name}': {e}"))?;
+    Ok(Raw {
+        dtype,
+        shape: t.size().iter().map(|&s| s as usize).collect(),
+        data,
+    })
+}
+
+fn bad(path: &Path, message: impl Into<String>) -> LearnError {
+    LearnError::path(path, message)
+}
+
+impl Checkpoint {
+    /// The tensor called `name`, if present (a shallow copy).
+    pub fn tensor(&self, name: &str) -> Option<Tensor> {
+        self.tensors
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, t)| t.shallow_clone())
+    }
+
+    /// Writes the checkpoint to `path` atomically; see the module docs.
+    pub fn save(&self, path: &Path) -> Result<(), LearnError> {
+        let raws = self
+            .tensors
+            .iter()
+            .map(|(n, t)| raw(n, t).map(|r| (n.clone(), r)))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| bad(path, e))?;
+        let mut meta = HashMap::new();
+        meta.insert("format".to_string(), FORMAT.to_string());
+        meta.insert("algo".to_string(), self.algo.clone());
+        meta.insert("iteration".to_string(), self.iteration.to_string());
+        meta.insert("state".to_string(), self.state.to_string());
+        let bytes = safetensors::tensor::serialize(raws.iter().map(|(n, r)| (n, r)), &Some(meta))
+            .map_err(|e| bad(path, format!("cannot serialise: {e}")))?;
+        let tmp = tmp_path(path);
+        let write = || -> std::io::Result<()> {
+            let mut f = std::fs::File::create(&tmp)?;
+            f.write_all(&bytes)?;
+            f.sync_all()?;
+            std::fs::rename(&tmp, path)
+        };
+        write().map_err(|e| {
+            let _ = std::fs::remove_file(&tmp);
+            bad(path, format!("cannot write the checkpoint: {e}"))
+        })
+    }
+
+    /// Reads a checkpoint of algorithm `algo`; see the module docs.
+    pub fn load(path: &Path, algo: &str) -> Result<Self, LearnError> {
+        let bytes = std::fs::read(path).map_err(|e| bad(path, format!("cannot read: {e}")))?;
+        let st = SafeTensors::deserialize(&bytes).map_err(|e| {
+            bad(
+                path,
+                format!("not a readable checkpoint (truncated or not safetensors): {e:?}"),
+            )
+        })?;
+        let (_, header) = SafeTensors::read_metadata(&bytes)
+            .map_err(|e| bad(path, format!("unreadable header: {e:?}")))?;
+        let meta = header
+            .metadata()
+            .clone()
+            .ok_or_else(|| bad(path, "has no metadata: not an hrigym checkpoint"))?;
+        let get = |k: &str| {
+            meta.get(k).cloned().ok_or_else(|| {
+                bad(
+                    path,
+                    format!("metadata lacks '{k}': not an hrigym checkpoint"),
+                )
+            })
+        };
+        let format = get("format")?;
+        if format != FORMAT {
+            return Err(bad(
+                path,
+                format!("format '{format}', expected '{FORMAT}': not an hrigym checkpoint"),
+            ));
+        }
+        let found = get("algo")?;
+        if found != algo {
+            return Err(bad(
+                path,
+                format!("is a checkpoint of '{found}', not of '{algo}'"),
+            ));
+        }
+        let iteration = get("iteration")?
+            .parse()
+            .map_err(|_| bad(path, "metadata 'iteration' is not a number"))?;
+        let state = serde_json::from_str(&get("state")?)
+            .map_err(|e| bad(path, format!("metadata 'state' is not JSON: {e}")))?;
+        let tensors = st
+            .tensors()
+            .into_iter()
+            .map(|(n, v)| {
+                Tensor::try_from(v)
+                    .map(|t| (n.clone(), t))
+                    .map_err(|e| bad(path, format!("tensor '{n}': {e}")))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Self {
+            algo: found,
+            iteration,
+            tensors,
+            state,
+        })
+    }
+}
+
+/// The temporary file a write goes to before its rename.
+pub fn tmp_path(path: &Path) -> PathBuf {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    path.with_file_name(format!(".{name}.partial-{}", std::process::id()))
+}

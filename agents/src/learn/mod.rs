@@ -1,0 +1,174 @@
+//! Learners and the runs that train them.
+//!
+//! Contract: every learner follows one shape, [`Learner`]: a typed config (TOML, every field
+//! documented and defaulted), a constructor from that config and the run's seed, one training
+//! iteration at a time returning named scalar metrics, a periodic evaluation, and its whole
+//! state as named tensors plus JSON (weights, optimiser moments, RNG streams) so that a resumed
+//! run continues bit-identically. [`run::train`] drives any learner through a run folder
+//! (resolved config, `metrics.jsonl`, TensorBoard events, atomic checkpoints, plots, progress
+//! bar, Ctrl-C). [`ALGOS`] lists the algorithms `hrigym train` knows.
+//!
+//! Randomness: learners draw from generators seeded by the run's seed and saved in their state;
+//! libtorch's global generator is used only to initialise weights (then the weights are saved),
+//! so a resume never depends on it.
+
+pub mod adam;
+pub mod checkpoint;
+pub mod phase_ann;
+pub mod plots;
+pub mod run;
+
+use std::path::{Path, PathBuf};
+
+use tch::Tensor;
+
+use crate::grasp_data::DataError;
+use crate::predict::PredictError;
+
+/// Errors of learners and runs.
+#[derive(Debug, thiserror::Error)]
+pub enum LearnError {
+    /// A problem with a file or folder (config, run folder, checkpoint).
+    #[error("{}: {message}", path.display())]
+    Path {
+        /// The file or folder.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+    /// A setting or argument is wrong.
+    #[error("{what}: {message}")]
+    Bad {
+        /// Which setting.
+        what: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// Reading a dataset failed.
+    #[error(transparent)]
+    Data(#[from] DataError),
+    /// A predictor refused its input.
+    #[error(transparent)]
+    Predict(#[from] PredictError),
+    /// The simulation failed.
+    #[error(transparent)]
+    Sim(#[from] hrigym_sim::SimError),
+    /// libtorch failed.
+    #[error("libtorch: {0}")]
+    Torch(#[from] tch::TchError),
+}
+
+impl LearnError {
+    /// A problem with `path`.
+    pub fn path(path: &Path, message: impl Into<String>) -> Self {
+        Self::Path {
+            path: path.to_path_buf(),
+            message: message.into(),
+        }
+    }
+
+    /// A bad setting.
+    pub fn bad(what: impl Into<String>, message: impl Into<String>) -> Self {
+        Self::Bad {
+            what: what.into(),
+            message: message.into(),
+        }
+    }
+}
+
+/// Named scalar metrics of one iteration, in a fixed order (TensorBoard tags: `train/loss`, ...).
+pub type Metrics = Vec<(String, f64)>;
+
+/// Inputs the command line may give a learner besides its config file.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct CliInputs {
+    /// `--dataset DIR`.
+    pub dataset: Option<PathBuf>,
+    /// `--task NAME`.
+    pub task: Option<String>,
+}
+
+/// The shape every learner follows; see the module docs.
+pub trait Learner: Sized {
+    /// Registry name (`phase-ann`).
+    const ALGO: &'static str;
+    /// The metric the progress bar shows.
+    const KEY_METRIC: &'static str;
+    /// Settings (the `[learner]` section of a run's config).
+    type Config: serde::Serialize + serde::de::DeserializeOwned + Default + Clone + std::fmt::Debug;
+
+    /// Applies command-line inputs to `cfg`: sets what the file left unset; a value that
+    /// contradicts the file is an error.
+    fn apply_cli(cfg: &mut Self::Config, cli: &CliInputs) -> Result<(), LearnError>;
+    /// Writes into `cfg` what the run's seed decides, so the saved config says what ran.
+    fn resolve(_cfg: &mut Self::Config, _seed: u64) {}
+    /// Iterations of a whole run.
+    fn iterations(cfg: &Self::Config) -> usize;
+    /// A fresh learner (weights initialised from `seed`).
+    fn new(cfg: &Self::Config, seed: u64) -> Result<Self, LearnError>;
+    /// Training iteration `iteration` (1-based).
+    fn train_step(&mut self, iteration: usize) -> Result<Metrics, LearnError>;
+    /// Evaluation metrics (on held-out data of the training participants, never the test split).
+    fn evaluate(&mut self) -> Result<Metrics, LearnError>;
+    /// The whole state as named tensors.
+    fn tensors(&self) -> Vec<(String, Tensor)>;
+    /// The rest of the state as JSON.
+    fn state(&self) -> serde_json::Value;
+    /// Restores a state saved by [`Learner::tensors`] and [`Learner::state`].
+    fn restore(
+        &mut self,
+        tensor: &dyn Fn(&str) -> Option<Tensor>,
+        state: &serde_json::Value,
+    ) -> Result<(), LearnError>;
+}
+
+/// What a run's product is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Product {
+    /// A predictor (`eval-predictors --checkpoint`).
+    Predictor,
+    /// A policy (`eval-controllers --policy`, `render --policy`).
+    Policy,
+}
+
+/// One algorithm `hrigym train` knows.
+#[derive(Debug, Clone, Copy)]
+pub struct Algo {
+    /// Name.
+    pub name: &'static str,
+    /// One line on what it learns.
+    pub summary: &'static str,
+    /// What it produces.
+    pub product: Product,
+}
+
+/// Every algorithm.
+pub const ALGOS: &[Algo] = &[Algo {
+    name: phase_ann::PhaseAnnLearner::ALGO,
+    summary: "ANN phase detector (seed 000): homing-phase classifier on reach or walk data",
+    product: Product::Predictor,
+}];
+
+/// The algorithm called `name`, or an error listing the valid ones.
+pub fn algo(name: &str) -> Result<&'static Algo, LearnError> {
+    ALGOS.iter().find(|a| a.name == name).ok_or_else(|| {
+        LearnError::bad(
+            "algorithm",
+            format!(
+                "unknown algorithm '{name}'; valid: {}",
+                ALGOS.iter().map(|a| a.name).collect::<Vec<_>>().join(", ")
+            ),
+        )
+    })
+}
+
+/// Trains algorithm `name` through a run folder; see [`run::train`].
+pub fn train_algo(name: &str, opts: &run::TrainOptions) -> Result<run::RunOutcome, LearnError> {
+    match algo(name)?.name {
+        phase_ann::PhaseAnnLearner::ALGO => run::train::<phase_ann::PhaseAnnLearner>(opts),
+        other => Err(LearnError::bad(
+            "algorithm",
+            format!("'{other}' has no trainer"),
+        )),
+    }
+}

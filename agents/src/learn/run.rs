@@ -1,0 +1,377 @@
+//! Run folders: how every learner is trained, logged, checkpointed and resumed.
+//!
+//! Contract: [`train`] makes (or, with `resume`, continues) a run folder holding
+//! - `config.toml`: the resolved config (`algo`, `[run]`, `[learner]`), written before training;
+//! - `metrics.jsonl`: one JSON object per iteration (`iteration` and the learner's metrics),
+//!   flushed every line; only deterministic values go here, so two runs with the same seed give
+//!   byte-identical files (wall-clock rates go to TensorBoard only, under `perf/`);
+//! - `tb/events.out.tfevents.*`: TensorBoard scalars of every metric (a new file per
+//!   invocation, as TensorBoard expects);
+//! - `checkpoint.safetensors`: the learner's whole state ([`super::checkpoint`]), written
+//!   atomically every `checkpoint_every` iterations, at the end, on Ctrl-C and at `stop_after`;
+//! - `plots/*.png`: each metric's curve, redrawn at the end.
+//!
+//! A new run refuses a non-empty `out` folder unless `force` is set. A resumed run takes its
+//! config from the folder (a `--config` or `--seed` beside `--resume` is an error), restores the
+//! checkpoint, drops `metrics.jsonl` lines after the checkpoint's iteration (a crash may have
+//! logged iterations it never saved) and continues: a run of 2N iterations and a run stopped at
+//! N and resumed give bit-identical weights and metrics. Resuming a folder that is not a run, a
+//! truncated or foreign checkpoint or one of another algorithm is an error that changes nothing.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use indicatif::{ProgressBar, ProgressStyle};
+
+use super::checkpoint::Checkpoint;
+use super::{CliInputs, LearnError, Learner, Metrics};
+
+/// Settings every run has (the `[run]` section).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RunConfig {
+    /// Seed of everything random in the run.
+    pub seed: u64,
+    /// Iterations between checkpoints (the last iteration always writes one).
+    pub checkpoint_every: usize,
+    /// Iterations between evaluations (0: only after the last iteration).
+    pub eval_every: usize,
+    /// libtorch intra-op threads (1: parallelism comes from environments).
+    pub torch_threads: i32,
+}
+
+impl Default for RunConfig {
+    fn default() -> Self {
+        Self {
+            seed: 0,
+            checkpoint_every: 100,
+            eval_every: 0,
+            torch_threads: 1,
+        }
+    }
+}
+
+/// A run's config file.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunFile<C> {
+    /// The algorithm (checked against the one being trained).
+    #[serde(default)]
+    pub algo: Option<String>,
+    /// Run settings.
+    #[serde(default)]
+    pub run: RunConfig,
+    /// The learner's settings.
+    #[serde(default)]
+    pub learner: C,
+}
+
+/// What `hrigym train` was asked.
+#[derive(Debug, Clone, Default)]
+pub struct TrainOptions {
+    /// `--config FILE`.
+    pub config: Option<PathBuf>,
+    /// `--out DIR` (default `runs/<algo>-seed<S>`).
+    pub out: Option<PathBuf>,
+    /// `--resume DIR`.
+    pub resume: Option<PathBuf>,
+    /// `--seed S`.
+    pub seed: Option<u64>,
+    /// `--force`: a new run may replace a non-empty `out`.
+    pub force: bool,
+    /// Inputs for the learner (`--dataset`, `--task`).
+    pub cli: CliInputs,
+    /// Stop after this many iterations of this invocation (checkpoint written), as an
+    /// interruption would.
+    pub stop_after: Option<usize>,
+    /// Show a progress bar.
+    pub progress: bool,
+    /// Set (by a Ctrl-C handler) to stop after the current iteration with a checkpoint.
+    pub interrupt: Option<Arc<AtomicBool>>,
+}
+
+/// How a [`train`] call ended.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunOutcome {
+    /// The run folder.
+    pub dir: PathBuf,
+    /// Iterations completed (all invocations).
+    pub iteration: usize,
+    /// Iterations of the whole run.
+    pub total: usize,
+    /// Stopped by an interrupt.
+    pub interrupted: bool,
+    /// The last iteration's metrics.
+    pub last: Metrics,
+}
+
+impl RunOutcome {
+    /// All iterations are done.
+    pub fn finished(&self) -> bool {
+        self.iteration >= self.total
+    }
+}
+
+/// The checkpoint file of run folder `dir`.
+pub fn checkpoint_path(dir: &Path) -> PathBuf {
+    dir.join("checkpoint.safetensors")
+}
+
+/// Reads a run folder's config file; errors name the file, line and field.
+pub fn read_run_file<C: serde::de::DeserializeOwned + Default>(
+    path: &Path,
+    algo: &str,
+) -> Result<(RunFile<C>, toml::Table), LearnError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| LearnError::path(path, format!("cannot read: {e}")))?;
+    let file: RunFile<C> =
+        toml::from_str(&text).map_err(|e| LearnError::path(path, e.to_string()))?;
+    let table: toml::Table =
+        toml::from_str(&text).map_err(|e| LearnError::path(path, e.to_string()))?;
+    if let Some(a) = &file.algo
+        && a != algo
+    {
+        return Err(LearnError::path(
+            path,
+            format!("algo = '{a}', but this is a '{algo}' run"),
+        ));
+    }
+    Ok((file, table))
+}
+
+/// Loads the config and checkpoint of a finished (or stopped) run of learner `L`.
+pub fn load_run<L: Learner>(dir: &Path) -> Result<(RunFile<L::Config>, L, usize), LearnError> {
+    let cfg_path = dir.join("config.toml");
+    if !cfg_path.is_file() {
+        return Err(LearnError::path(
+            dir,
+            "is not a run folder (no config.toml)",
+        ));
+    }
+    let (file, _) = read_run_file::<L::Config>(&cfg_path, L::ALGO)?;
+    let ckpt = Checkpoint::load(&checkpoint_path(dir), L::ALGO)?;
+    let mut learner = L::new(&file.learner, file.run.seed)?;
+    learner
+        .restore(&|n| ckpt.tensor(n), &ckpt.state)
+        .map_err(|e| LearnError::path(&checkpoint_path(dir), e.to_string()))?;
+    Ok((file, learner, ckpt.iteration))
+}
+
+fn write_atomic(path: &Path, text: &str) -> Result<(), LearnError> {
+    let tmp = super::checkpoint::tmp_path(path);
+    let r = std::fs::write(&tmp, text).and_then(|_| std::fs::rename(&tmp, path));
+    r.map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        LearnError::path(path, format!("cannot write: {e}"))
+    })
+}
+
+fn prepare_new_dir(dir: &Path, force: bool) -> Result<(), LearnError> {
+    if dir.exists() {
+        if !dir.is_dir() {
+            return Err(LearnError::path(dir, "exists and is not a folder"));
+        }
+        let non_empty = std::fs::read_dir(dir)
+            .map_err(|e| LearnError::path(dir, e.to_string()))?
+            .next()
+            .is_some();
+        if non_empty {
+            if !force {
+                return Err(LearnError::path(
+                    dir,
+                    "is not empty; choose another --out, --resume it, or pass --force to replace it",
+                ));
+            }
+            std::fs::remove_dir_all(dir).map_err(|e| LearnError::path(dir, e.to_string()))?;
+        }
+    }
+    std::fs::create_dir_all(dir).map_err(|e| LearnError::path(dir, e.to_string()))
+}
+
+/// Keeps the lines of `metrics.jsonl` up to `iteration`.
+fn truncate_metrics(path: &Path, iteration: usize) -> Result<(), LearnError> {
+    let text = match std::fs::read_to_string(path) {
+        Ok(t) => t,
+        Err(_) => return write_atomic(path, ""),
+    };
+    let mut kept = String::new();
+    for (i, line) in text.lines().enumerate() {
+        let v: serde_json::Value = serde_json::from_str(line)
+            .map_err(|e| LearnError::path(path, format!("line {}: not JSON: {e}", i + 1)))?;
+        let it = v["iteration"]
+            .as_u64()
+            .ok_or_else(|| LearnError::path(path, format!("line {}: no iteration", i + 1)))?;
+        if it as usize <= iteration {
+            kept.push_str(line);
+            kept.push('\n');
+        }
+    }
+    write_atomic(path, &kept)
+}
+
+fn metrics_line(iteration: usize, metrics: &Metrics) -> String {
+    let mut m = serde_json::Map::new();
+    m.insert("iteration".into(), iteration.into());
+    for (k, v) in metrics {
+        m.insert(k.clone(), serde_json::Value::from(*v));
+    }
+    serde_json::Value::Object(m).to_string()
+}
+
+fn save<L: Learner>(dir: &Path, learner: &L, iteration: usize) -> Result<(), LearnError> {
+    Checkpoint {
+        algo: L::ALGO.to_string(),
+        iteration,
+        tensors: learner.tensors(),
+        state: learner.state(),
+    }
+    .save(&checkpoint_path(dir))
+}
+
+fn tb_err(dir: &Path, e: impl std::fmt::Display) -> LearnError {
+    LearnError::path(&dir.join("tb"), format!("TensorBoard events: {e}"))
+}
+
+/// Trains learner `L`; see the module docs.
+pub fn train<L: Learner>(opts: &TrainOptions) -> Result<RunOutcome, LearnError> {
+    let (dir, file, mut learner, start) = match &opts.resume {
+        Some(dir) => {
+            if opts.config.is_some() || opts.seed.is_some() || opts.cli != CliInputs::default() {
+                return Err(LearnError::bad(
+                    "--resume",
+                    "a resumed run keeps the config in its folder; drop --config, --seed, --dataset and --task",
+                ));
+            }
+            let (file, learner, iteration) = load_run::<L>(dir)?;
+            truncate_metrics(&dir.join("metrics.jsonl"), iteration)?;
+            (dir.clone(), file, learner, iteration)
+        }
+        None => {
+            let (mut file, table) = match &opts.config {
+                Some(p) => read_run_file::<L::Config>(p, L::ALGO)?,
+                None => (
+                    RunFile {
+                        algo: None,
+                        run: RunConfig::default(),
+                        learner: L::Config::default(),
+                    },
+                    toml::Table::new(),
+                ),
+            };
+            if let Some(s) = opts.seed {
+                let in_file = table
+                    .get("run")
+                    .and_then(|r| r.get("seed"))
+                    .and_then(|v| v.as_integer());
+                if let Some(f) = in_file.filter(|f| *f as u64 != s) {
+                    return Err(LearnError::bad(
+                        "--seed",
+                        format!("{s} contradicts run.seed = {f} in the config file"),
+                    ));
+                }
+                file.run.seed = s;
+            }
+            L::apply_cli(&mut file.learner, &opts.cli)?;
+            L::resolve(&mut file.learner, file.run.seed);
+            file.algo = Some(L::ALGO.to_string());
+            if file.run.checkpoint_every == 0 {
+                return Err(LearnError::bad(
+                    "run.checkpoint_every",
+                    "expected at least 1",
+                ));
+            }
+            let dir = opts.out.clone().unwrap_or_else(|| {
+                PathBuf::from(format!("runs/{}-seed{}", L::ALGO, file.run.seed))
+            });
+            let learner = L::new(&file.learner, file.run.seed)?;
+            prepare_new_dir(&dir, opts.force)?;
+            let text = toml::to_string_pretty(&file)
+                .map_err(|e| LearnError::bad("config", e.to_string()))?;
+            write_atomic(&dir.join("config.toml"), &text)?;
+            write_atomic(&dir.join("metrics.jsonl"), "")?;
+            save(&dir, &learner, 0)?;
+            (dir, file, learner, 0)
+        }
+    };
+    crate::init_torch(Some(file.run.torch_threads));
+    let total = L::iterations(&file.learner);
+    let mut tb = tboard::EventWriter::create(dir.join("tb")).map_err(|e| tb_err(&dir, e))?;
+    let mut log = std::fs::OpenOptions::new()
+        .append(true)
+        .open(dir.join("metrics.jsonl"))
+        .map_err(|e| LearnError::path(&dir.join("metrics.jsonl"), e.to_string()))?;
+    let bar = if opts.progress {
+        ProgressBar::new(total as u64)
+    } else {
+        ProgressBar::hidden()
+    };
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{prefix} [{bar:30}] {pos}/{len} it, {per_sec}, eta {eta} {msg}",
+        )
+        .expect("static template"),
+    );
+    bar.set_prefix(format!("train {}", L::ALGO));
+    bar.set_position(start as u64);
+    let mut iteration = start;
+    let mut last = Vec::new();
+    let mut interrupted = false;
+    let mut saved = start;
+    let t0 = Instant::now();
+    let run = &file.run;
+    while iteration < total {
+        if opts.stop_after.is_some_and(|n| iteration - start >= n) {
+            break;
+        }
+        iteration += 1;
+        let mut metrics = learner.train_step(iteration)?;
+        let eval_now =
+            (run.eval_every > 0 && iteration % run.eval_every == 0) || iteration == total;
+        if eval_now {
+            metrics.extend(learner.evaluate()?);
+        }
+        writeln!(log, "{}", metrics_line(iteration, &metrics))
+            .and_then(|_| log.flush())
+            .map_err(|e| LearnError::path(&dir.join("metrics.jsonl"), e.to_string()))?;
+        for (k, v) in &metrics {
+            tb.write_scalar(iteration as i64, k, *v as f32)
+                .map_err(|e| tb_err(&dir, e))?;
+        }
+        let rate = (iteration - start) as f64 / t0.elapsed().as_secs_f64().max(1e-9);
+        tb.write_scalar(iteration as i64, "perf/iterations_per_s", rate as f32)
+            .map_err(|e| tb_err(&dir, e))?;
+        tb.flush().map_err(|e| tb_err(&dir, e))?;
+        if let Some((_, v)) = metrics.iter().find(|(k, _)| k == L::KEY_METRIC) {
+            bar.set_message(format!("{} {v:.4}", L::KEY_METRIC));
+        }
+        bar.set_position(iteration as u64);
+        last = metrics;
+        if iteration % run.checkpoint_every == 0 || iteration == total {
+            save(&dir, &learner, iteration)?;
+            saved = iteration;
+        }
+        if opts
+            .interrupt
+            .as_ref()
+            .is_some_and(|f| f.load(Ordering::SeqCst))
+        {
+            interrupted = true;
+            break;
+        }
+    }
+    if saved != iteration {
+        save(&dir, &learner, iteration)?;
+    }
+    bar.finish_and_clear();
+    super::plots::metric_plots(&dir.join("metrics.jsonl"), &dir.join("plots"))?;
+    Ok(RunOutcome {
+        dir,
+        iteration,
+        total,
+        interrupted,
+        last,
+    })
+}

@@ -1,0 +1,109 @@
+//! Policies and the one table that resolves a driver name for a task.
+//!
+//! Contract: [`driver_names`] lists what can drive a task: its scripted controllers from the sim
+//! task registry (privileged, labelled so) and the observation-only policies of [`POLICIES`]
+//! that support it. [`make_driver`] builds one by name, or fails listing the valid names. A
+//! policy in [`POLICIES`] sees only the observation of a non-privileged env (the env it is
+//! built for must have `privileged = false`), so the command line, `render` and the tests pick
+//! up a new policy without a match of their own.
+
+pub mod kalman_handover;
+
+use hrigym_sim::env::Env;
+use hrigym_sim::policy::{Driver, Policy};
+use hrigym_sim::registry::task_spec;
+use hrigym_sim::task::controllers::make_controller;
+
+use crate::learn::LearnError;
+
+/// One observation-only policy.
+#[derive(Debug, Clone, Copy)]
+pub struct PolicyEntry {
+    /// Name.
+    pub name: &'static str,
+    /// Tasks it drives.
+    pub tasks: &'static [&'static str],
+    /// One line on what it does.
+    pub summary: &'static str,
+    build: fn(&Env) -> Result<Box<dyn Policy>, LearnError>,
+}
+
+/// Every observation-only policy.
+pub const POLICIES: &[PolicyEntry] = &[PolicyEntry {
+    name: "kalman-ca",
+    tasks: &["handover-h2r"],
+    summary: "goes for the stop point of the observed cube's track (constant-acceleration Kalman filter)",
+    build: kalman_handover::build,
+}];
+
+/// A name that can drive a task.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct DriverName {
+    /// Name.
+    pub name: &'static str,
+    /// Reads ground truth.
+    pub privileged: bool,
+}
+
+/// Everything that can drive `task`: scripted (privileged) controllers first.
+pub fn driver_names(task: &str) -> Result<Vec<DriverName>, LearnError> {
+    let spec = task_spec(task)?;
+    let mut v: Vec<DriverName> = spec
+        .controllers
+        .iter()
+        .map(|&name| DriverName {
+            name,
+            privileged: true,
+        })
+        .collect();
+    v.extend(
+        POLICIES
+            .iter()
+            .filter(|p| p.tasks.contains(&task))
+            .map(|p| DriverName {
+                name: p.name,
+                privileged: false,
+            }),
+    );
+    Ok(v)
+}
+
+/// The driver called `name` for `env`'s task; see the module docs.
+pub fn make_driver(name: &str, env: &Env) -> Result<Driver, LearnError> {
+    let task = env.task().name();
+    let spec = task_spec(task)?;
+    if spec.controllers.contains(&name) {
+        return Ok(Driver::Privileged(make_controller(name, env.task())?));
+    }
+    if let Some(p) = POLICIES
+        .iter()
+        .find(|p| p.name == name && p.tasks.contains(&task))
+    {
+        if env.observation_layout().iter().any(|s| s.privileged) {
+            return Err(LearnError::bad(
+                "policy",
+                format!(
+                    "'{name}' sees only what a robot sees: build the env with privileged = false"
+                ),
+            ));
+        }
+        return Ok(Driver::Observation((p.build)(env)?));
+    }
+    let valid: Vec<String> = driver_names(task)?
+        .iter()
+        .map(|d| {
+            if d.privileged {
+                format!("{} (privileged)", d.name)
+            } else {
+                d.name.to_string()
+            }
+        })
+        .collect();
+    Err(LearnError::bad(
+        "controller",
+        format!(
+            "unknown controller or policy '{name}' for {task}; valid: {}",
+            valid.join(", ")
+        ),
+    ))
+}

@@ -1,0 +1,198 @@
+//! Aggregating episodes: a HandoverSim-style summary per controller, and its breakdown by cube
+//! size and by handover location.
+//!
+//! Contract: [`summarise`] turns episode metrics into shares (success, each failure class) and
+//! means (execution time over successes, minimum human distance, jerk, telemanipulation means);
+//! [`breakdown`] groups the same shares by the episode's cube and goal. Empty groups are left
+//! out; a mean over no episodes is NaN.
+
+use crate::task::{EpisodeMetrics, Failure, TeleMetrics};
+
+/// Aggregated metrics of one controller.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Summary {
+    /// Controller name.
+    pub controller: String,
+    /// Episodes run.
+    pub episodes: usize,
+    /// Share of successes.
+    pub success_rate: f64,
+    /// Mean time to success over successes (s).
+    pub mean_execution_time: f64,
+    /// Share of human-contact failures.
+    pub contact: f64,
+    /// Share of drops.
+    pub drop: f64,
+    /// Share of timeouts.
+    pub timeout: f64,
+    /// Share of divergences.
+    pub diverged: f64,
+    /// Mean minimum human-robot distance (m).
+    pub min_human_distance: f64,
+    /// Mean palm (handover) or fingertip (telemanip) jerk (m^2/s^6).
+    pub jerk: f64,
+    /// Telemanipulation means over episodes (none for handover).
+    pub telemanip: Option<TeleSummary>,
+}
+
+/// Telemanipulation means over episodes.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct TeleSummary {
+    /// Mean angle MSE (rad^2).
+    pub angle_mse: f64,
+    /// Root of the mean angle MSE (degrees).
+    pub angle_rmse_deg: f64,
+    /// Mean lag (s).
+    pub lag: f64,
+    /// Mean share of packets lost.
+    pub packet_loss: f64,
+    /// Mean delay of the packets used (s).
+    pub mean_delay: f64,
+    /// Mean grip losses per episode.
+    pub grip_losses: f64,
+}
+
+/// Outcome shares of one group of episodes.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Group {
+    /// The group's key (cube or goal index).
+    pub key: usize,
+    /// Episodes in the group.
+    pub episodes: usize,
+    /// Share of successes.
+    pub success_rate: f64,
+    /// Mean time to success over successes (s).
+    pub mean_execution_time: f64,
+    /// Share of human-contact failures.
+    pub contact: f64,
+    /// Share of drops.
+    pub drop: f64,
+    /// Share of timeouts.
+    pub timeout: f64,
+    /// Share of divergences.
+    pub diverged: f64,
+}
+
+/// Outcomes by cube and by handover location.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Breakdown {
+    /// Controller name.
+    pub controller: String,
+    /// By cube index (0 small, 1 medium, 2 large).
+    pub by_cube: Vec<Group>,
+    /// By handover location index.
+    pub by_goal: Vec<Group>,
+}
+
+fn share(ms: &[&EpisodeMetrics], f: Failure) -> f64 {
+    ms.iter().filter(|m| m.failure == Some(f)).count() as f64 / ms.len().max(1) as f64
+}
+
+fn mean_time(ms: &[&EpisodeMetrics]) -> f64 {
+    let times: Vec<f64> = ms.iter().filter_map(|m| m.execution_time).collect();
+    if times.is_empty() {
+        f64::NAN
+    } else {
+        times.iter().sum::<f64>() / times.len() as f64
+    }
+}
+
+/// Aggregates episode metrics; see the module docs.
+pub fn summarise(controller: &str, ms: &[EpisodeMetrics]) -> Summary {
+    let n = ms.len().max(1) as f64;
+    let refs: Vec<&EpisodeMetrics> = ms.iter().collect();
+    Summary {
+        controller: controller.to_string(),
+        episodes: ms.len(),
+        success_rate: ms.iter().filter(|m| m.success).count() as f64 / n,
+        mean_execution_time: mean_time(&refs),
+        contact: share(&refs, Failure::HumanContact),
+        drop: share(&refs, Failure::Drop),
+        timeout: share(&refs, Failure::Timeout),
+        diverged: share(&refs, Failure::Diverged),
+        min_human_distance: ms.iter().map(|m| m.min_human_distance).sum::<f64>() / n,
+        jerk: ms.iter().map(|m| m.jerk).sum::<f64>() / n,
+        telemanip: tele_summary(ms),
+    }
+}
+
+fn tele_summary(ms: &[EpisodeMetrics]) -> Option<TeleSummary> {
+    let t: Vec<_> = ms.iter().filter_map(|m| m.telemanip).collect();
+    if t.is_empty() {
+        return None;
+    }
+    let n = t.len() as f64;
+    let mean = |f: &dyn Fn(&TeleMetrics) -> f64| t.iter().map(f).sum::<f64>() / n;
+    let angle_mse = mean(&|m| m.angle_mse);
+    Some(TeleSummary {
+        angle_mse,
+        angle_rmse_deg: angle_mse.sqrt().to_degrees(),
+        lag: mean(&|m| m.lag),
+        packet_loss: mean(&|m| m.packet_loss),
+        mean_delay: mean(&|m| m.mean_delay),
+        grip_losses: mean(&|m| m.grip_losses as f64),
+    })
+}
+
+fn groups(ms: &[EpisodeMetrics], key: impl Fn(&EpisodeMetrics) -> Option<usize>) -> Vec<Group> {
+    let keys: std::collections::BTreeSet<usize> = ms.iter().filter_map(&key).collect();
+    keys.into_iter()
+        .map(|k| {
+            let g: Vec<&EpisodeMetrics> = ms.iter().filter(|m| key(m) == Some(k)).collect();
+            Group {
+                key: k,
+                episodes: g.len(),
+                success_rate: g.iter().filter(|m| m.success).count() as f64 / g.len() as f64,
+                mean_execution_time: mean_time(&g),
+                contact: share(&g, Failure::HumanContact),
+                drop: share(&g, Failure::Drop),
+                timeout: share(&g, Failure::Timeout),
+                diverged: share(&g, Failure::Diverged),
+            }
+        })
+        .collect()
+}
+
+/// Outcomes of `ms` by cube and by goal; see the module docs.
+pub fn breakdown(controller: &str, ms: &[EpisodeMetrics]) -> Breakdown {
+    Breakdown {
+        controller: controller.to_string(),
+        by_cube: groups(ms, |m| m.cube),
+        by_goal: groups(ms, |m| m.goal),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ep(success: bool, failure: Option<Failure>, cube: usize, t: f64) -> EpisodeMetrics {
+        EpisodeMetrics {
+            success,
+            failure,
+            execution_time: success.then_some(t),
+            cube: Some(cube),
+            goal: Some(1 - cube.min(1)),
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn shares_and_groups_by_hand() {
+        let ms = [
+            ep(true, None, 0, 2.0),
+            ep(false, Some(Failure::Drop), 0, 0.0),
+            ep(true, None, 2, 4.0),
+            ep(false, Some(Failure::Timeout), 2, 0.0),
+        ];
+        let s = summarise("x", &ms);
+        assert_eq!((s.success_rate, s.drop, s.timeout), (0.5, 0.25, 0.25));
+        assert_eq!(s.mean_execution_time, 3.0);
+        let b = breakdown("x", &ms);
+        assert_eq!(b.by_cube.len(), 2);
+        assert_eq!((b.by_cube[0].key, b.by_cube[0].drop), (0, 0.5));
+        assert_eq!((b.by_cube[1].key, b.by_cube[1].timeout), (2, 0.5));
+        assert_eq!(b.by_cube[1].mean_execution_time, 4.0);
+        assert_eq!(b.by_goal.iter().map(|g| g.key).collect::<Vec<_>>(), [0, 1]);
+    }
+}

@@ -1,0 +1,101 @@
+//! Settings of the handover tasks.
+//!
+//! Contract: [`HandoverConfig`] loads from TOML or JSON with unknown fields refused; every field
+//! has a documented default; [`HandoverConfig::validate`] checks ranges and names the field.
+
+use crate::error::{SimResult, bad_input};
+use crate::human::layout::HandoverLayout;
+use crate::human::participant::Population;
+use crate::task::action::ActionMode;
+
+/// Settings of the handover tasks (TOML-loadable; each field documented and defaulted).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct HandoverConfig {
+    /// How actions command the robot.
+    pub action_mode: ActionMode,
+    /// Append ground truth (hold point, handover point, phase) to the observation.
+    pub privileged: bool,
+    /// Cubes that may be handed over (0 small, 1 medium, 2 large).
+    pub cubes: Vec<usize>,
+    /// Difficulty: uniform jitter (m, per axis) of the handover location around the layout's.
+    pub goal_jitter: f64,
+    /// Participants drawn from (indices 0..participants of the population).
+    pub participants: usize,
+    /// Seed of the participant population.
+    pub population_seed: u64,
+    /// The population of participants.
+    pub population: Population,
+    /// Start and handover locations.
+    pub layout: HandoverLayout,
+    /// Earliest and latest movement onset (s).
+    pub onset: [f64; 2],
+    /// Robot-human contact force that counts as a failure (N).
+    pub contact_force_limit: f64,
+    /// How long the robot must touch the cube before the human lets go (s).
+    pub release_hold_time: f64,
+    /// Distance between cube and human grip that counts as clear (m).
+    pub clear_distance: f64,
+    /// How close the cube must be to the human's grip for the human to take it (m).
+    pub grasp_tolerance: f64,
+    /// Keypoint pixel noise of the camera observation (px).
+    pub keypoint_noise: f64,
+}
+
+impl Default for HandoverConfig {
+    fn default() -> Self {
+        Self {
+            action_mode: ActionMode::default(),
+            privileged: false,
+            cubes: vec![0, 1, 2],
+            goal_jitter: 0.03,
+            participants: 8,
+            population_seed: 0,
+            population: Population::default(),
+            layout: HandoverLayout::default(),
+            onset: [0.2, 0.6],
+            contact_force_limit: 15.0,
+            release_hold_time: 0.1,
+            clear_distance: 0.05,
+            grasp_tolerance: 0.03,
+            keypoint_noise: 2.0,
+        }
+    }
+}
+
+impl HandoverConfig {
+    /// Checks ranges; errors name the field.
+    pub fn validate(&self) -> SimResult<()> {
+        if self.cubes.is_empty() || self.cubes.iter().any(|&c| c > 2) {
+            return bad_input(
+                "cubes",
+                format!("{:?}: expected a non-empty list of 0, 1, 2", self.cubes),
+            );
+        }
+        if !(0.0..=0.2).contains(&self.goal_jitter) {
+            return bad_input(
+                "goal_jitter",
+                format!("{} m: expected 0..0.2", self.goal_jitter),
+            );
+        }
+        if self.participants == 0 {
+            return bad_input("participants", "expected at least 1");
+        }
+        if self.layout.goals.is_empty() {
+            return bad_input("layout.goals", "expected at least one handover location");
+        }
+        if !(self.onset[0] >= 0.0 && self.onset[1] >= self.onset[0]) {
+            return bad_input(
+                "onset",
+                format!("{:?}: expected 0 <= earliest <= latest", self.onset),
+            );
+        }
+        if self.contact_force_limit.is_nan() || self.contact_force_limit <= 0.0 {
+            return bad_input(
+                "contact_force_limit",
+                format!("{}: expected a positive force", self.contact_force_limit),
+            );
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,84 @@
+//! `hrigym bench`: speed against a baseline measured in the same invocation.
+//!
+//! `physics`: steps/s of the composed scene from Rust against MuJoCo's Python `mj_step` loop on the
+//! same compiled model (written to an MJB file, so both load exactly the same model), after the
+//! same keyframe reset. `render`: frames/s (a physics step, scene update and a 640x480 RGB read
+//! back per frame) against MuJoCo's Python `Renderer`. Medians over repeats, and their ratio.
+
+mod env;
+mod human;
+mod physics;
+mod predictors;
+
+use std::path::PathBuf;
+
+/// Arguments of `hrigym bench`.
+#[derive(Debug, clap::Args)]
+pub struct BenchArgs {
+    /// What to measure.
+    #[arg(value_enum)]
+    pub what: BenchKind,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Scene file.
+    #[arg(long, default_value = hrigym_sim::DEFAULT_SCENE)]
+    pub scene: PathBuf,
+    /// Steps (physics) or frames (render) per repeat.
+    #[arg(long)]
+    pub steps: Option<usize>,
+    /// Repeats; the median is reported.
+    #[arg(long, default_value_t = 5)]
+    pub repeats: usize,
+    /// Python interpreter with mujoco==3.17.0 (default: the project's .venv).
+    #[arg(long)]
+    pub python: Option<PathBuf>,
+}
+
+/// Benchmarks.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum BenchKind {
+    /// Physics steps per second, Rust against Python.
+    Physics,
+    /// Rendered frames per second at 640x480, Rust against Python.
+    Render,
+    /// Generating and preprocessing the study-sized grasp dataset (720 movements).
+    Human,
+    /// Prediction baselines: particle filter (3000 particles) per trajectory, update latency of all.
+    Predictors,
+    /// Share of an env step spent in its own physics steps; VecEnv throughput at 1 and 2 threads.
+    Env,
+}
+
+pub(crate) fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+pub(crate) fn project_root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Worker threads rayon uses here.
+pub(crate) fn rayon_threads() -> usize {
+    std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1)
+}
+
+/// Runs the command.
+pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
+    anyhow::ensure!(args.repeats > 0, "--repeats must be at least 1");
+    match args.what {
+        BenchKind::Human => human::bench_human(args),
+        BenchKind::Predictors => predictors::bench_predictors(args),
+        BenchKind::Env => env::bench_env(args),
+        BenchKind::Physics => physics::bench_against_python(args, false),
+        BenchKind::Render => physics::bench_against_python(args, true),
+    }
+}

@@ -1,0 +1,105 @@
+//! `hrigym train <algo>`: trains a learner through a run folder (see
+//! `hrigym_agents::learn::run`): resolved config, metrics.jsonl, TensorBoard events, atomic
+//! checkpoints, plots; `--resume` continues exactly; Ctrl-C writes a checkpoint and stops.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use hrigym_agents::learn::run::TrainOptions;
+use hrigym_agents::learn::{ALGOS, CliInputs, train_algo};
+
+/// Arguments of `hrigym train`.
+#[derive(Debug, clap::Args)]
+pub struct TrainArgs {
+    /// Algorithm (phase-ann).
+    pub algo: String,
+    /// Config file: `[run]` (seed, checkpoint_every, eval_every, torch_threads) and `[learner]`.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Run folder (default runs/<algo>-seed<S>; must not exist or be empty unless --force).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Seed (conflicts with a different run.seed in the config file).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Continue the run in this folder from its checkpoint.
+    #[arg(long, conflicts_with = "out")]
+    pub resume: Option<PathBuf>,
+    /// Replace a non-empty --out folder.
+    #[arg(long)]
+    pub force: bool,
+    /// Dataset folder (learners that train on data).
+    #[arg(long)]
+    pub dataset: Option<PathBuf>,
+    /// Task or benchmark (phase-ann: reach or walk).
+    #[arg(long)]
+    pub task: Option<String>,
+    /// Stop after this many iterations (checkpoint written), to be resumed later.
+    #[arg(long)]
+    pub stop_after: Option<usize>,
+}
+
+/// Runs the command; returns whether it was interrupted.
+pub fn run(args: &TrainArgs) -> anyhow::Result<bool> {
+    let interrupt = Arc::new(AtomicBool::new(false));
+    let flag = interrupt.clone();
+    // A second Ctrl-C while the checkpoint is written falls back to the default (exit).
+    let handler = ctrlc::set_handler(move || {
+        if flag.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+    });
+    if let Err(e) = handler {
+        tracing::warn!("no Ctrl-C handler ({e}); an interrupt will not checkpoint");
+    }
+    let opts = TrainOptions {
+        config: args.config.clone(),
+        out: args.out.clone(),
+        resume: args.resume.clone(),
+        seed: args.seed,
+        force: args.force,
+        cli: CliInputs {
+            dataset: args.dataset.clone(),
+            task: args.task.clone(),
+        },
+        stop_after: args.stop_after,
+        progress: true,
+        interrupt: Some(interrupt),
+    };
+    let known: Vec<&str> = ALGOS.iter().map(|a| a.name).collect();
+    let out = train_algo(&args.algo, &opts).map_err(|e| {
+        anyhow::anyhow!("{e}").context(format!(
+            "train {} (algorithms: {})",
+            args.algo,
+            known.join(", ")
+        ))
+    })?;
+    let last: Vec<String> = out
+        .last
+        .iter()
+        .map(|(k, v)| format!("{k} {v:.4}"))
+        .collect();
+    let state = if out.interrupted {
+        "interrupted"
+    } else if out.finished() {
+        "finished"
+    } else {
+        "stopped"
+    };
+    println!(
+        "{state} at iteration {}/{}: {}\nrun: {}",
+        out.iteration,
+        out.total,
+        last.join(", "),
+        out.dir.display()
+    );
+    if !out.finished() {
+        println!(
+            "continue with: hrigym train {} --resume {}",
+            args.algo,
+            out.dir.display()
+        );
+    }
+    Ok(out.interrupted)
+}
