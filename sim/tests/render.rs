@@ -72,3 +72,53 @@ fn shadows_off_changes_the_model_only_visually() {
     assert!(model.mat_reflectance().iter().all(|&r| r == 0.0));
     assert_eq!(model.body_mass().iter().sum::<f64>(), mass);
 }
+
+#[test]
+fn overlay_markers_appear_where_the_goal_projects() {
+    use hrigym_sim::human::camera::SensorCamera;
+    use hrigym_sim::overlay::{GoalMarker, Overlay};
+    let model = load_model(scene()).unwrap();
+    let mut data = model.make_data();
+    data.forward();
+    let (w, h) = (320u32, 240u32);
+    let opts = RenderOptions {
+        width: w,
+        height: h,
+        camera: "sensor".into(),
+        ..Default::default()
+    };
+    let mut r = Renderer::new(&model, &opts).unwrap();
+    let plain = r.render(&mut data).unwrap().to_vec();
+    // A point above the table in front of the robot, in the sensor camera's view.
+    let goal = [0.1, 0.05, 1.1];
+    let overlay = Overlay {
+        goals: vec![GoalMarker {
+            pos: goal,
+            probability: 1.0,
+        }],
+        text: Some("t 0.00 s, goal 0 p 1.00".into()),
+        ..Default::default()
+    };
+    let drawn = r.render_overlay(&mut data, &overlay).unwrap().to_vec();
+    let [px, py] = SensorCamera::from_data(&data, "sensor", w, h)
+        .unwrap()
+        .project(goal)
+        .unwrap();
+    let at = |img: &[u8], x: f64, y: f64| {
+        let i = 3 * (y.round() as usize * w as usize + x.round() as usize);
+        [img[i], img[i + 1], img[i + 2]]
+    };
+    let c = at(&drawn, px, py);
+    assert!(
+        c[0] > 150 && c[2] < 100 && c[0] > c[2] + 80,
+        "an orange marker at the projected goal ({px:.0}, {py:.0}): {c:?}"
+    );
+    assert_ne!(at(&plain, px, py), c, "the plain frame has no marker there");
+    // Far from the marker (a corner), the frames agree up to the text label.
+    assert_eq!(
+        at(&plain, 5.0, (h - 5) as f64),
+        at(&drawn, 5.0, (h - 5) as f64)
+    );
+    // Rendering plainly again removes the overlay.
+    assert_eq!(r.render(&mut data).unwrap(), &plain[..]);
+}

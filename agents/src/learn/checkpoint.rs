@@ -4,7 +4,8 @@
 //! metadata header (format tag, algorithm, iteration, the learner's JSON state: RNG streams,
 //! normalisation statistics, ...) to a temporary file beside the target, flushes it to disk and
 //! renames it over the target, so a crash leaves the previous checkpoint whole.
-//! [`Checkpoint::load`] refuses a file that is truncated, not a safetensors file, not an hrigym
+//! The metadata is one key, [`META_KEY`], holding JSON, so equal states give
+//! byte-identical files. [`Checkpoint::load`] refuses a file that is truncated, not a safetensors file, not an hrigym
 //! checkpoint or of another algorithm, naming the file and the problem. The file is standard
 //! safetensors: Python's `safetensors.safe_open` reads it, metadata included.
 
@@ -19,6 +20,10 @@ use super::LearnError;
 
 /// The format tag in every checkpoint's metadata.
 pub const FORMAT: &str = "hrigym-checkpoint-1";
+
+/// The safetensors metadata key holding the checkpoint's JSON header (format, algo,
+/// iteration, state).
+pub const META_KEY: &str = "hrigym";
 
 /// A learner's saved state.
 #[derive(Debug)]
@@ -100,11 +105,15 @@ impl Checkpoint {
             .map(|(n, t)| raw(n, t).map(|r| (n.clone(), r)))
             .collect::<Result<Vec<_>, _>>()
             .map_err(|e| bad(path, e))?;
-        let mut meta = HashMap::new();
-        meta.insert("format".to_string(), FORMAT.to_string());
-        meta.insert("algo".to_string(), self.algo.clone());
-        meta.insert("iteration".to_string(), self.iteration.to_string());
-        meta.insert("state".to_string(), self.state.to_string());
+        // One metadata key, so the header (a hash map in safetensors) is written in one order
+        // and equal states give byte-identical files.
+        let header = serde_json::json!({
+            "format": FORMAT,
+            "algo": self.algo,
+            "iteration": self.iteration,
+            "state": self.state,
+        });
+        let meta = HashMap::from([(META_KEY.to_string(), header.to_string())]);
         let bytes = safetensors::tensor::serialize(raws.iter().map(|(n, r)| (n, r)), &Some(meta))
             .map_err(|e| bad(path, format!("cannot serialise: {e}")))?;
         let tmp = tmp_path(path);
@@ -131,26 +140,40 @@ impl Checkpoint {
         })?;
         let (_, header) = SafeTensors::read_metadata(&bytes)
             .map_err(|e| bad(path, format!("unreadable header: {e:?}")))?;
-        let meta = header
+        let text = header
             .metadata()
-            .clone()
-            .ok_or_else(|| bad(path, "has no metadata: not an hrigym checkpoint"))?;
+            .as_ref()
+            .and_then(|m| m.get(META_KEY))
+            .ok_or_else(|| {
+                bad(
+                    path,
+                    format!("has no '{META_KEY}' metadata: not an hrigym checkpoint"),
+                )
+            })?;
+        let meta: serde_json::Value = serde_json::from_str(text)
+            .map_err(|e| bad(path, format!("metadata is not JSON: {e}")))?;
         let get = |k: &str| {
-            meta.get(k).cloned().ok_or_else(|| {
+            meta.get(k).ok_or_else(|| {
                 bad(
                     path,
                     format!("metadata lacks '{k}': not an hrigym checkpoint"),
                 )
             })
         };
-        let format = get("format")?;
+        let text_of = |k: &str| -> Result<String, LearnError> {
+            get(k)?
+                .as_str()
+                .map(str::to_string)
+                .ok_or_else(|| bad(path, format!("metadata '{k}' is not text")))
+        };
+        let format = text_of("format")?;
         if format != FORMAT {
             return Err(bad(
                 path,
                 format!("format '{format}', expected '{FORMAT}': not an hrigym checkpoint"),
             ));
         }
-        let found = get("algo")?;
+        let found = text_of("algo")?;
         if found != algo {
             return Err(bad(
                 path,
@@ -158,10 +181,10 @@ impl Checkpoint {
             ));
         }
         let iteration = get("iteration")?
-            .parse()
-            .map_err(|_| bad(path, "metadata 'iteration' is not a number"))?;
-        let state = serde_json::from_str(&get("state")?)
-            .map_err(|e| bad(path, format!("metadata 'state' is not JSON: {e}")))?;
+            .as_u64()
+            .ok_or_else(|| bad(path, "metadata 'iteration' is not a number"))?
+            as usize;
+        let state = get("state")?.clone();
         let tensors = st
             .tensors()
             .into_iter()

@@ -48,7 +48,7 @@ impl Default for RunConfig {
         Self {
             seed: 0,
             checkpoint_every: 100,
-            eval_every: 0,
+            eval_every: 50,
             torch_threads: 1,
         }
     }

@@ -4,10 +4,12 @@
 //! cube position the observation carries; its stop point is the predicted handover point. The
 //! policy moves the palm, palm up, so that its grip point (where the hand holds a cube, a fixed
 //! point of the robot's hand calibrated from the robot's own model at construction) waits
-//! `standoff` below the predicted point, rises under the cube once the track has come to rest
-//! (the stop point within `rest_radius` of the cube, after the cube has travelled `min_travel`),
-//! closes when the grip point is within `close_radius` of the cube, and once the cube has
-//! followed the closed hand for `hold_time` takes it down and back as the oracle does. Nothing
+//! `STANDOFF` below the predicted point, rises under the cube once the track has come to rest
+//! (the stop point within `REST_RADIUS` of the cube and the speed under `REST_SPEED`, after
+//! the cube has travelled `MIN_TRAVEL`),
+//! closes when the grip point is within `CLOSE_RADIUS` of the cube, and once the cube has
+//! followed the closed hand for `HOLD_TIME` takes it down and back as the oracle does; if the cube does not follow (farther than
+//! `LOST_RADIUS`), it opens and tries again. Nothing
 //! privileged is read: no phase, no hold point, no handover point, no contact state. It draws
 //! its predicted point and the forecast path for overlays.
 
@@ -30,12 +32,16 @@ use crate::predict::presets::{Benchmark, EvalRun};
 const STANDOFF: f64 = 0.08;
 /// The track is at rest when its stop point is this close to the cube (m).
 const REST_RADIUS: f64 = 0.02;
+/// ... and the cube's estimated speed is under this (m/s).
+const REST_SPEED: f64 = 0.05;
 /// The cube must have travelled this far before the track can be at rest (m).
 const MIN_TRAVEL: f64 = 0.1;
 /// Close the hand when the grip point is this close to the cube (m).
 const CLOSE_RADIUS: f64 = 0.025;
 /// The cube has followed the closed hand this long: the robot holds it (s).
 const HOLD_TIME: f64 = 0.3;
+/// A held cube farther than this from the grip point was not held after all (m).
+const LOST_RADIUS: f64 = 0.04;
 /// Fraction of the position error removed per step (the oracle's gain).
 const GAIN: f64 = 0.5;
 
@@ -171,7 +177,11 @@ impl Policy for KalmanHandover {
             .collect();
         self.shown = Some((stop, path));
         if !self.arrived {
-            self.arrived = dist3(cube, start) > MIN_TRAVEL && dist3(stop, cube) < REST_RADIUS;
+            let (_, v, _) = self.kf.state();
+            let speed = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            self.arrived = dist3(cube, start) > MIN_TRAVEL
+                && dist3(stop, cube) < REST_RADIUS
+                && speed < REST_SPEED;
         }
         let near = dist3(grip, cube) < CLOSE_RADIUS;
         let closing = self.holding || (self.arrived && near);
@@ -183,6 +193,11 @@ impl Policy for KalmanHandover {
         };
         if self.closed_for >= HOLD_TIME {
             self.holding = true;
+        }
+        // The cube did not follow the retreating hand: the grasp failed; open and try again.
+        if self.holding && dist3(grip, cube) > LOST_RADIUS {
+            self.holding = false;
+            self.closed_for = 0.0;
         }
         let target = if self.holding {
             [grip[0] - 0.2, grip[1], grip[2] - 0.05]
