@@ -7,7 +7,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use hrigym_agents::learn::run::TrainOptions;
-use hrigym_agents::learn::{ALGOS, CliInputs, train_algo};
+use hrigym_agents::learn::{CliInputs, train_algo};
 
 /// Arguments of `hrigym train`.
 #[derive(Debug, clap::Args)]
@@ -67,14 +67,8 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<bool> {
         progress: true,
         interrupt: Some(interrupt),
     };
-    let known: Vec<&str> = ALGOS.iter().map(|a| a.name).collect();
-    let out = train_algo(&args.algo, &opts).map_err(|e| {
-        anyhow::anyhow!("{e}").context(format!(
-            "train {} (algorithms: {})",
-            args.algo,
-            known.join(", ")
-        ))
-    })?;
+    let out = train_algo(&args.algo, &opts)
+        .map_err(|e| anyhow::anyhow!("{e}").context(format!("train {}", args.algo)))?;
     let last: Vec<String> = out
         .last
         .iter()

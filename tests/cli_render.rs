@@ -133,3 +133,48 @@ fn missing_and_malformed_scenes_name_the_file() {
     );
     assert!(!out.exists());
 }
+
+#[test]
+fn a_policy_episode_with_overlays_renders_every_frame() {
+    let dir = tempfile::tempdir().unwrap();
+    let (plain, drawn) = (dir.path().join("plain.mp4"), dir.path().join("overlay.mp4"));
+    let mut lines = Vec::new();
+    for (out, overlay) in [(&plain, false), (&drawn, true)] {
+        let mut c = hrigym();
+        c.args([
+            "render",
+            "--task",
+            "handover-h2r",
+            "--controller",
+            "kalman-ca",
+            "--seed",
+            "2",
+            "--camera",
+            "side",
+            "--fps",
+            "10",
+            "--width",
+            "160",
+            "--height",
+            "120",
+            "--out",
+        ])
+        .arg(out);
+        if overlay {
+            c.arg("--overlay");
+        }
+        let o = c.output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        lines.push(String::from_utf8_lossy(&o.stdout).into_owned());
+    }
+    // The overlay changes the pictures, not the episode.
+    let outcome = |l: &str| l.split("seed 2: ").nth(1).unwrap().to_string();
+    assert_eq!(outcome(&lines[0]), outcome(&lines[1]), "{lines:?}");
+    let (_, n_plain, _) = decoded_frames(&plain);
+    let (_, n_drawn, size) = decoded_frames(&drawn);
+    assert_eq!((n_plain, size.as_str()), (n_drawn, "160x120"));
+    assert_ne!(
+        std::fs::read(&plain).unwrap(),
+        std::fs::read(&drawn).unwrap()
+    );
+}

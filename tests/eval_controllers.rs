@@ -86,3 +86,113 @@ fn unknown_task_or_controller_names_the_valid_ones() {
         "{err}"
     );
 }
+
+#[test]
+fn chosen_drivers_a_task_config_and_the_report_folder() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = tmp.path().join("task.toml");
+    std::fs::write(&cfg, "cubes = [2]\ngoal_jitter = 0.0\n").unwrap();
+    let out = tmp.path().join("report");
+    let o = hrigym(&[
+        "eval-controllers",
+        "--task",
+        "handover-h2r",
+        "--controller",
+        "kalman-ca",
+        "--controller",
+        "oracle",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--episodes",
+        "6",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s: Vec<serde_json::Value> = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(s.len(), 2);
+    assert_eq!(s[0]["controller"], "kalman-ca");
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let cubes = file["breakdowns"][1]["by_cube"].as_array().unwrap();
+    assert_eq!(cubes.len(), 1, "only the large cube was in play");
+    assert_eq!(cubes[0]["key"], 2);
+    assert_eq!(cubes[0]["episodes"], 6);
+    let goals = file["breakdowns"][1]["by_goal"].as_array().unwrap();
+    let n: u64 = goals.iter().map(|g| g["episodes"].as_u64().unwrap()).sum();
+    assert_eq!(n, 6);
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        md.contains("Privileged (scripted, reads ground truth): oracle."),
+        "{md}"
+    );
+    assert!(md.contains("## kalman-ca by cube"), "{md}");
+    let toml = std::fs::read_to_string(out.join("config.toml")).unwrap();
+    assert!(
+        toml.contains("cubes = [2]") && toml.contains("frame_skip = 10"),
+        "{toml}"
+    );
+    // The folder is not overwritten.
+    let again = hrigym(&[
+        "eval-controllers",
+        "--task",
+        "handover-h2r",
+        "--episodes",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!again.status.success());
+    assert!(String::from_utf8_lossy(&again.stderr).contains("not empty"));
+}
+
+#[test]
+fn observation_policies_refuse_privileged_envs_and_bad_configs_name_the_field() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = tmp.path().join("task.toml");
+    std::fs::write(&cfg, "privileged = true\n").unwrap();
+    let o = hrigym(&[
+        "eval-controllers",
+        "--task",
+        "handover-h2r",
+        "--controller",
+        "kalman-ca",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--episodes",
+        "1",
+    ]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("privileged = false"), "{err}");
+    std::fs::write(&cfg, "goal_jiter = 0.1\n").unwrap();
+    let o = hrigym(&[
+        "eval-controllers",
+        "--task",
+        "handover-h2r",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--episodes",
+        "1",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("task.toml") && err.contains("goal_jiter"),
+        "{err}"
+    );
+    let o = hrigym(&[
+        "eval-controllers",
+        "--task",
+        "handover-h2r",
+        "--controller",
+        "psychic",
+        "--episodes",
+        "1",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("oracle, reactive (scripted, privileged); observation-only: kalman-ca"),
+        "{err}"
+    );
+}

@@ -89,21 +89,21 @@ pub fn make_driver(name: &str, env: &Env) -> Result<Driver, LearnError> {
         }
         return Ok(Driver::Observation((p.build)(env)?));
     }
-    let valid: Vec<String> = driver_names(task)?
-        .iter()
-        .map(|d| {
-            if d.privileged {
-                format!("{} (privileged)", d.name)
-            } else {
-                d.name.to_string()
-            }
-        })
-        .collect();
+    let names = driver_names(task)?;
+    let list = |privileged: bool| -> Vec<&str> {
+        names
+            .iter()
+            .filter(|d| d.privileged == privileged)
+            .map(|d| d.name)
+            .collect()
+    };
+    let mut valid = format!("{} (scripted, privileged)", list(true).join(", "));
+    let policies = list(false);
+    if !policies.is_empty() {
+        valid.push_str(&format!("; observation-only: {}", policies.join(", ")));
+    }
     Err(LearnError::bad(
         "controller",
-        format!(
-            "unknown controller or policy '{name}' for {task}; valid: {}",
-            valid.join(", ")
-        ),
+        format!("unknown controller or policy '{name}' for {task}; valid: {valid}"),
     ))
 }

@@ -1,0 +1,89 @@
+//! The saveable Adam is libtorch's Adam: bit-identical parameters to `tch::nn::Adam` after
+//! hundreds of steps, and a state saved and restored mid-way continues bit-identically.
+
+use hrigym_agents::learn::adam::{Adam, AdamConfig};
+use hrigym_agents::mlp::Mlp;
+use tch::nn::{self, OptimizerConfig};
+use tch::{Device, Kind, Tensor};
+
+fn data() -> (Tensor, Tensor) {
+    tch::manual_seed(1);
+    let x = Tensor::randn([256, 3], (Kind::Float, Device::Cpu));
+    let y = x
+        .sum_dim_intlist([1i64].as_slice(), true, Kind::Float)
+        .gt(0.0)
+        .to_kind(Kind::Float);
+    (x, y)
+}
+
+fn loss(net: &Mlp, x: &Tensor, y: &Tensor) -> Tensor {
+    net.forward(x)
+        .binary_cross_entropy_with_logits::<Tensor>(y, None, None, tch::Reduction::Mean)
+}
+
+fn fresh() -> (nn::VarStore, Mlp) {
+    tch::manual_seed(0);
+    let vs = nn::VarStore::new(Device::Cpu);
+    let net = Mlp::new(&vs.root(), &[3, 16, 16, 1]);
+    (vs, net)
+}
+
+#[test]
+fn matches_tch_adam_bit_for_bit() {
+    let (x, y) = data();
+    let (vs, net) = fresh();
+    let mut opt = nn::Adam::default().build(&vs, 1e-2).unwrap();
+    for _ in 0..300 {
+        opt.backward_step(&loss(&net, &x, &y));
+    }
+    let (vs2, net2) = fresh();
+    let params = vs2.trainable_variables();
+    let mut mine = Adam::new(
+        &params,
+        AdamConfig {
+            lr: 1e-2,
+            ..Default::default()
+        },
+    );
+    for _ in 0..300 {
+        mine.backward_step(&params, &loss(&net2, &x, &y));
+    }
+    assert_eq!(mine.steps(), 300);
+    for (a, b) in vs.trainable_variables().iter().zip(&params) {
+        assert!(a.equal(b), "parameters differ by {}", (a - b).abs().max());
+    }
+}
+
+#[test]
+fn a_restored_state_continues_exactly() {
+    let (x, y) = data();
+    let cfg = AdamConfig {
+        lr: 5e-3,
+        ..Default::default()
+    };
+    let (vs, net) = fresh();
+    let p = vs.trainable_variables();
+    let mut straight = Adam::new(&p, cfg.clone());
+    for _ in 0..40 {
+        straight.backward_step(&p, &loss(&net, &x, &y));
+    }
+    let (vs2, net2) = fresh();
+    let p2 = vs2.trainable_variables();
+    let mut first = Adam::new(&p2, cfg.clone());
+    for _ in 0..20 {
+        first.backward_step(&p2, &loss(&net2, &x, &y));
+    }
+    let saved: Vec<(String, Tensor)> = first.state_tensors();
+    let mut second = Adam::new(&p2, cfg);
+    second
+        .load_state(&|n| saved.iter().find(|(k, _)| k == n).map(|(_, t)| t.copy()))
+        .unwrap();
+    for _ in 0..20 {
+        second.backward_step(&p2, &loss(&net2, &x, &y));
+    }
+    for (a, b) in p.iter().zip(&p2) {
+        assert!(a.equal(b));
+    }
+    let e = second.load_state(&|_| None).unwrap_err();
+    assert!(e.contains("adam.step"), "{e}");
+}
