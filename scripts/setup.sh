@@ -5,9 +5,11 @@
 #   vendor/mujoco/lib/libmujoco.so.3.17.0 (+ libmujoco.so)  from the PyPI wheel mujoco==3.17.0
 #   .venv/                                                  Python venv: CPU-only torch==2.13.0 (for tch 0.26),
 #                                                           mujoco==3.17.0 and numpy (benchmark baselines),
-#                                                           maturin, gymnasium 1.4, pytest, moviepy (Python face)
+#                                                           maturin, gymnasium 1.4, pytest, moviepy (Python face),
+#                                                           tensorboard (its reader checks our event files)
 #   Debian packages (only when missing): ffmpeg (H.264 encode + ffprobe), EGL/Mesa for headless rendering,
-#                                           fontconfig + DejaVu fonts (text in the PNG plots)
+#                                           fontconfig + DejaVu fonts (text in the PNG plots),
+#                                           protobuf-compiler (tboard's build writes TensorBoard events)
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -67,6 +69,13 @@ else
   "$PY" -c "import mujoco, numpy; assert mujoco.__version__ == '$MUJOCO_VERSION'" \
     || die "download of mujoco==$MUJOCO_VERSION / numpy from PyPI failed (see pip's message above)"
   echo "$WANT_STAMP" >"$STAMP"
+fi
+
+# TensorBoard reads the run folders' event files in the Python tests (its own reader, not ours).
+if ! "$PY" -c 'import tensorboard' 2>/dev/null; then
+  say "installing tensorboard"
+  "$PY" -m pip install --disable-pip-version-check -q "tensorboard==2.21.*" \
+    || die "download of tensorboard from PyPI failed (see pip's message above)"
 fi
 
 SITE="$("$PY" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')"

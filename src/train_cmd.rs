@@ -17,7 +17,7 @@ pub struct TrainArgs {
     /// Config file: `[run]` (seed, checkpoint_every, eval_every, torch_threads) and `[learner]`.
     #[arg(long)]
     pub config: Option<PathBuf>,
-    /// Run folder (default runs/<algo>-seed<S>; must not exist or be empty unless --force).
+    /// Run folder (default runs/ALGO-seedSEED; must not exist or be empty unless --force).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Seed (conflicts with a different run.seed in the config file).

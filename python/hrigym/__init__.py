@@ -15,30 +15,25 @@ from hrigym import _native
 from hrigym.envs import HrigymEnv
 from hrigym.vector import HrigymVectorEnv
 
-__all__ = ["HrigymEnv", "HrigymVectorEnv", "register_envs", "TASKS"]
+__all__ = ["HrigymEnv", "HrigymVectorEnv", "register_envs", "TASKS", "TASK_SPECS"]
 
-TASKS = list(_native.TASKS)
+#: The Rust task registry, one dict per task (name, gym_id, summary, controllers, action_modes,
+#: max_episode_steps, frame_skip, time_limit, default_config): the one source of these facts.
+TASK_SPECS = {spec["name"]: spec for spec in _native.task_specs()}
 
-_IDS = {
-    "hrigym/HandoverH2R-v0": "handover-h2r",
-    "hrigym/HandoverR2H-v0": "handover-r2h",
-    "hrigym/Telemanip-v0": "telemanip",
-}
-
-#: Episode length in environment steps (8 s at 50 Hz).
-MAX_EPISODE_STEPS = 400
+TASKS = list(TASK_SPECS)
 
 
 def register_envs() -> None:
-    """Registers the hrigym environments with Gymnasium (idempotent)."""
-    for env_id, task in _IDS.items():
-        if env_id in gymnasium.registry:
+    """Registers the hrigym environments with Gymnasium from the Rust registry (idempotent)."""
+    for task, spec in TASK_SPECS.items():
+        if spec["gym_id"] in gymnasium.registry:
             continue
         gymnasium.register(
-            id=env_id,
+            id=spec["gym_id"],
             entry_point="hrigym.envs:HrigymEnv",
             vector_entry_point="hrigym.vector:HrigymVectorEnv",
-            max_episode_steps=MAX_EPISODE_STEPS,
+            max_episode_steps=spec["max_episode_steps"],
             kwargs={"task": task},
         )
 

@@ -13,7 +13,13 @@ from hrigym._config import config_json, default_scene
 
 
 class HrigymEnv(gymnasium.Env):
-    """An hrigym task. Observations and actions are float64 vectors; actions lie in [-1, 1]."""
+    """An hrigym task. Observations and actions are float64 vectors; actions lie in [-1, 1].
+
+    ``frame_skip`` and ``time_limit`` default to the Rust env's (10 physics steps of 2 ms, 8 s).
+    With ``overlay=True``, ``render()`` draws the task's true goal and whatever was last given to
+    :meth:`set_overlay` (predicted goals, a forecast path, a gaze ray, a text line) into the scene.
+    ``observation_layout`` names the observation's segments.
+    """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
 
@@ -23,11 +29,12 @@ class HrigymEnv(gymnasium.Env):
         render_mode: str | None = None,
         scene: str | None = None,
         action_mode: str | None = None,
-        frame_skip: int = 10,
-        time_limit: float = 8.0,
+        frame_skip: int | None = None,
+        time_limit: float | None = None,
         width: int = 640,
         height: int = 480,
         camera: str = "front",
+        overlay: bool = False,
         **task_kwargs: Any,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -40,6 +47,25 @@ class HrigymEnv(gymnasium.Env):
         self.action_space = spaces.Box(-1.0, 1.0, shape=(a,), dtype=np.float64)
         self.metadata = dict(self.metadata, render_fps=int(round(1.0 / self._env.dt)))
         self._seeded = False
+        self._overlay: dict[str, Any] | None = {} if overlay else None
+        #: (name, length, privileged) of each observation segment, in order.
+        self.observation_layout = [tuple(s) for s in self._env.observation_layout]
+
+    def set_overlay(self, goals=None, path=None, gaze=None, text=None) -> None:
+        """What ``render()`` draws next (needs ``overlay=True``): ``goals`` as (x, y, z, p) rows,
+        ``path`` as (x, y, z) rows, ``gaze`` as (eye, fixation), ``text`` a short ASCII line."""
+        if self._overlay is None:
+            raise ValueError("set_overlay needs the env made with overlay=True")
+        d: dict[str, Any] = {}
+        if goals is not None:
+            d["goals"] = [[float(v) for v in g] for g in goals]
+        if path is not None:
+            d["path"] = [[float(v) for v in p] for p in path]
+        if gaze is not None:
+            d["gaze"] = ([float(v) for v in gaze[0]], [float(v) for v in gaze[1]])
+        if text is not None:
+            d["text"] = str(text)
+        self._overlay = d
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
@@ -65,4 +91,4 @@ class HrigymEnv(gymnasium.Env):
     def render(self):
         if self.render_mode != "rgb_array":
             return None
-        return self._env.render()
+        return self._env.render(self._overlay)

@@ -147,6 +147,9 @@ pub struct ManifestEntry {
     pub goal: String,
 }
 
+/// One manifest row: its 1-based line number and the chosen columns' values.
+pub type ManifestRow = (usize, Vec<String>);
+
 /// The rows of `dir/manifest.csv`, each with its 1-based line number, restricted to the
 /// columns `cols` in that order (values trimmed; more columns are ignored). Errors name the
 /// folder, or the file and line: not a folder, no manifest, a missing column, a row with the
@@ -154,7 +157,7 @@ pub struct ManifestEntry {
 pub fn manifest_rows(
     dir: &Path,
     cols: &[&str],
-) -> Result<(PathBuf, Vec<(usize, Vec<String>)>), DataError> {
+) -> Result<(PathBuf, Vec<ManifestRow>), DataError> {
     if !dir.is_dir() {
         return Err(DataError::path(dir, "is not a folder"));
     }

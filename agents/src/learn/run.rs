@@ -74,7 +74,7 @@ pub struct RunFile<C> {
 pub struct TrainOptions {
     /// `--config FILE`.
     pub config: Option<PathBuf>,
-    /// `--out DIR` (default `runs/<algo>-seed<S>`).
+    /// `--out DIR` (default `runs/ALGO-seedSEED`).
     pub out: Option<PathBuf>,
     /// `--resume DIR`.
     pub resume: Option<PathBuf>,
