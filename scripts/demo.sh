@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The main job (README): set up, build, generate the study-sized synthetic grasp dataset, run the
-# grasp study's preprocessing, train and evaluate the prediction baselines, run the scripted handover and
-# telemanipulation controllers, render the scene, a reach-to-grasp, a handover and a telemanipulation episode to MP4,
+# grasp study's preprocessing, train the phase detector through `hrigym train` (a run folder with
+# TensorBoard events and a checkpoint) and evaluate the prediction baselines with it, run the scripted
+# and observation-only handover controllers and the telemanipulation controllers, render the scene, a
+# reach-to-grasp, a handover, a telemanipulation episode and a handover with prediction overlays to MP4,
 # and write a short report. Everything goes to out/ (replaced on every run).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
@@ -13,13 +15,18 @@ mkdir -p out
 $BIN data generate --kind grasp --seed 0 --out out/grasp_raw
 $BIN data preprocess out/grasp_raw --out out/grasp_mdp
 $BIN data generate --kind walk --seed 0 --out out/walk_raw
-$BIN eval-predictors --task reach --dataset out/grasp_raw --out out/predict_reach
-$BIN eval-predictors --task walk --dataset out/walk_raw --out out/predict_walk
+$BIN train phase-ann --dataset out/grasp_raw --out out/runs/phase-ann-reach > out/train_phase_ann.txt
+$BIN train phase-ann --dataset out/walk_raw --task walk --out out/runs/phase-ann-walk > /dev/null
+$BIN eval-predictors --task reach --dataset out/grasp_raw --out out/predict_reach --checkpoint out/runs/phase-ann-reach
+$BIN eval-predictors --task walk --dataset out/walk_raw --out out/predict_walk --checkpoint out/runs/phase-ann-walk
 $BIN render --scene assets/scene.xml --camera front --seconds 3 --fps 30 --width 640 --height 480 \
   --out out/scene.mp4
 $BIN render --motion grasp --cube 2 --goal 1 --camera sensor --seconds 2 --out out/grasp_episode.mp4
 $BIN eval-controllers --task handover-r2h --episodes 20 --seed 0 > out/controllers_r2h.md
 $BIN render --task handover-r2h --controller oracle --seed 3 --camera side --out out/handover_episode.mp4
+$BIN eval-controllers --task handover-h2r --controller oracle --controller reactive --controller kalman-ca \
+  --episodes 20 --seed 0 --out out/controllers_h2r > /dev/null
+$BIN render --task handover-h2r --controller kalman-ca --overlay --seed 4 --camera side --out out/overlay_episode.mp4
 $BIN eval-controllers --task telemanip --episodes 20 --seed 0 > out/controllers_telemanip.md
 $BIN render --task telemanip --controller naive --seed 1 --camera dial_view --seconds 4 --out out/telemanip_episode.mp4
 {
@@ -28,10 +35,14 @@ $BIN render --task telemanip --controller naive --seed 1 --camera dial_view --se
   echo "- grasp dataset: out/grasp_raw ($(($(wc -l < out/grasp_raw/manifest.csv) - 1)) movements, OpenPose CSV layout)"
   echo "- preprocessed MDP arrays: out/grasp_mdp (summary.json below)"
   echo "- walking dataset: out/walk_raw ($(($(wc -l < out/walk_raw/manifest.csv) - 1)) paths)"
-  echo "- predictor reports (the ANN phase detector is trained here): out/predict_reach/report.md, out/predict_walk/report.md"
+  echo "- phase detector runs (hrigym train: config, metrics.jsonl, TensorBoard events in tb/, checkpoint, plots):"
+  echo "  out/runs/phase-ann-reach, out/runs/phase-ann-walk ($(head -1 out/train_phase_ann.txt))"
+  echo "- predictor reports (the phase detector loaded from its run): out/predict_reach/report.md, out/predict_walk/report.md"
   echo "- videos: out/scene.mp4 (showcase), out/grasp_episode.mp4 (synthetic reach-to-grasp, sensor camera),"
   echo "  out/handover_episode.mp4 (robot-to-human handover, oracle controller),"
-  echo "  out/telemanip_episode.mp4 (glove telemanipulation of the dial over a 70 ms network, naive controller)"
+  echo "  out/telemanip_episode.mp4 (glove telemanipulation of the dial over a 70 ms network, naive controller),"
+  echo "  out/overlay_episode.mp4 (human-to-robot handover by the observation-only kalman-ca policy, with the true"
+  echo "  goal in green, its predicted stop point in orange and its forecast path in blue)"
   echo
   echo '```json'
   cat out/grasp_mdp/summary.json
@@ -43,9 +54,13 @@ $BIN render --task telemanip --controller naive --seed 1 --camera dial_view --se
   echo
   cat out/controllers_r2h.md
   echo
+  echo "## Human-to-robot handover: scripted (privileged) controllers and the observation-only kalman-ca (20 episodes)"
+  echo
+  sed -n '/^| controller/,/^$/p' out/controllers_h2r/report.md
+  echo
   echo "## Telemanipulation controllers (20 episodes)"
   echo
   cat out/controllers_telemanip.md
 } > out/report.md
 echo "demo report: $(pwd)/out/report.md"
-echo "demo videos: $(pwd)/out/scene.mp4 $(pwd)/out/grasp_episode.mp4 $(pwd)/out/handover_episode.mp4 $(pwd)/out/telemanip_episode.mp4"
+echo "demo videos: $(pwd)/out/scene.mp4 $(pwd)/out/grasp_episode.mp4 $(pwd)/out/handover_episode.mp4 $(pwd)/out/telemanip_episode.mp4 $(pwd)/out/overlay_episode.mp4"
