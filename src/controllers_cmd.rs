@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use anyhow::Context;
-use hrigym_agents::policies::{driver_names, make_driver};
+use hrigym_agents::policies::{driver_names, make_driver, make_run_driver};
 use hrigym_sim::env::{Env, EnvConfig, TaskConfig};
 use hrigym_sim::handles::SceneHandles;
 use hrigym_sim::registry::task_spec;
@@ -28,9 +28,13 @@ pub struct ControllersArgs {
     /// Task name (handover-h2r, handover-r2h, telemanip).
     #[arg(long)]
     pub task: String,
-    /// Controller or policy to run (repeatable; default: the task's scripted controllers).
+    /// Controller or policy to run (repeatable; default, without --policy: the task's scripted
+    /// controllers).
     #[arg(long = "controller")]
     pub controllers: Vec<String>,
+    /// A run folder whose trained policy runs too (repeatable; named by the folder).
+    #[arg(long = "policy")]
+    pub policies: Vec<PathBuf>,
     /// Task config (TOML; the task's settings, unknown fields refused).
     #[arg(long)]
     pub config: Option<PathBuf>,
@@ -64,6 +68,29 @@ pub fn task_config(task: &str, file: Option<&Path>) -> anyhow::Result<TaskConfig
     })
 }
 
+/// A controller or policy name, or a run folder.
+#[derive(Debug, Clone)]
+enum Named {
+    Name(String),
+    Run(PathBuf),
+}
+
+impl Named {
+    fn label(&self) -> String {
+        match self {
+            Self::Name(n) => n.clone(),
+            Self::Run(p) => p.display().to_string(),
+        }
+    }
+
+    fn driver(&self, env: &Env) -> anyhow::Result<hrigym_sim::policy::Driver> {
+        Ok(match self {
+            Self::Name(n) => make_driver(n, env)?,
+            Self::Run(p) => make_run_driver(p, env)?,
+        })
+    }
+}
+
 /// Runs `episodes` seeded episodes of driver `name`, one env per worker (a seeded reset starts
 /// a fresh episode, so envs are reused and telemanip builds its retargeting table once per
 /// worker).
@@ -72,7 +99,7 @@ fn run_driver(
     handles: &Arc<SceneHandles>,
     task: &str,
     cfg: &TaskConfig,
-    name: &str,
+    name: &Named,
     args: &ControllersArgs,
 ) -> anyhow::Result<Vec<EpisodeMetrics>> {
     (0..args.episodes as u64)
@@ -90,7 +117,7 @@ fn run_driver(
             },
             |env, k| {
                 let env = env.as_mut().map_err(|e| anyhow::anyhow!("{e}"))?;
-                let mut driver = make_driver(name, env)?;
+                let mut driver = name.driver(env)?;
                 Ok(run_episode(env, &mut driver, args.seed + k, &mut NoHook)?.metrics)
             },
         )
@@ -101,11 +128,16 @@ fn run_driver(
 pub fn run(args: &ControllersArgs) -> anyhow::Result<()> {
     anyhow::ensure!(args.episodes > 0, "--episodes must be at least 1");
     let spec = task_spec(&args.task)?;
-    let names: Vec<String> = if args.controllers.is_empty() {
-        spec.controllers.iter().map(|s| s.to_string()).collect()
+    let mut drivers: Vec<Named> = if args.controllers.is_empty() && args.policies.is_empty() {
+        spec.controllers
+            .iter()
+            .map(|s| Named::Name(s.to_string()))
+            .collect()
     } else {
-        args.controllers.clone()
+        args.controllers.iter().cloned().map(Named::Name).collect()
     };
+    drivers.extend(args.policies.iter().cloned().map(Named::Run));
+    let names: Vec<String> = drivers.iter().map(Named::label).collect();
     let cfg = task_config(&args.task, args.config.as_deref())?;
     let model = Arc::new(load_model(&args.scene)?);
     let handles = Arc::new(SceneHandles::resolve(&model).context("not an hrigym scene")?);
@@ -117,15 +149,15 @@ pub fn run(args: &ControllersArgs) -> anyhow::Result<()> {
         cfg.clone(),
         EnvConfig::default(),
     )?;
-    for n in &names {
-        make_driver(n, &probe)?;
+    for d in &drivers {
+        d.driver(&probe)?;
     }
     let mut summaries = Vec::new();
     let mut breakdowns = Vec::new();
-    for name in &names {
-        let ms = run_driver(&model, &handles, &args.task, &cfg, name, args)?;
-        summaries.push(summarise(name, &ms));
-        breakdowns.push(breakdown(name, &ms));
+    for d in &drivers {
+        let ms = run_driver(&model, &handles, &args.task, &cfg, d, args)?;
+        summaries.push(summarise(&d.label(), &ms));
+        breakdowns.push(breakdown(&d.label(), &ms));
     }
     let table = if summaries.iter().any(|s| s.telemanip.is_some()) {
         tele_table(&summaries)
@@ -196,11 +228,11 @@ fn write_outputs(
                 "\n## {} by {title}\n\n| {title} | episodes | success | time (s) | contact | drop | timeout | diverged |\n|---|---|---|---|---|---|---|---|",
                 b.controller
             );
-            for g in groups.iter() {
+            for (key, g) in groups.iter().map(|g| (g.key, &g.outcomes)) {
                 let _ = writeln!(
                     md,
                     "| {} | {} | {:.1} % | {:.2} | {:.1} % | {:.1} % | {:.1} % | {:.1} % |",
-                    g.key,
+                    key,
                     g.episodes,
                     100.0 * g.success_rate,
                     g.mean_execution_time,
@@ -250,16 +282,17 @@ fn handover_table(summaries: &[Summary]) -> String {
         "| controller | success | time (s) | contact | drop | timeout | diverged | min dist (m) | jerk (m^2/s^6) |\n|---|---|---|---|---|---|---|---|---|\n",
     );
     for s in summaries {
+        let o = &s.outcomes;
         let _ = writeln!(
             t,
             "| {} | {:.1} % | {:.2} | {:.1} % | {:.1} % | {:.1} % | {:.1} % | {:.3} | {:.1} |",
             s.controller,
-            100.0 * s.success_rate,
-            s.mean_execution_time,
-            100.0 * s.contact,
-            100.0 * s.drop,
-            100.0 * s.timeout,
-            100.0 * s.diverged,
+            100.0 * o.success_rate,
+            o.mean_execution_time,
+            100.0 * o.contact,
+            100.0 * o.drop,
+            100.0 * o.timeout,
+            100.0 * o.diverged,
             s.min_human_distance,
             s.jerk
         );
@@ -277,13 +310,13 @@ fn tele_table(summaries: &[Summary]) -> String {
             t,
             "| {} | {:.1} % | {:.5} | {:.2} | {:.0} | {:.1} % | {:.1} % | {:.1} % | {:.1} % | {:.1} | {:.2} | {:.1} |",
             s.controller,
-            100.0 * s.success_rate,
+            100.0 * s.outcomes.success_rate,
             x.angle_mse,
             x.angle_rmse_deg,
             1000.0 * x.lag,
-            100.0 * s.drop,
-            100.0 * s.timeout,
-            100.0 * s.diverged,
+            100.0 * s.outcomes.drop,
+            100.0 * s.outcomes.timeout,
+            100.0 * s.outcomes.diverged,
             100.0 * x.packet_loss,
             1000.0 * x.mean_delay,
             x.grip_losses,

@@ -4,10 +4,10 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use hrigym_agents::eval::data::{load_reach, load_walk};
+use hrigym_agents::eval::presets::{Benchmark, EvalRun};
 use hrigym_agents::eval::report::write_report;
 use hrigym_agents::eval::{MethodReport, evaluate};
 use hrigym_agents::learn::phase_ann::load_detector;
-use hrigym_agents::predict::presets::{Benchmark, EvalRun};
 
 /// What the walking report says about its shape against seed 000's.
 const WALK_NOTE: &str = "\n\nSeed 000 found, at 50 / 70 / 90 % observed, PF 29 / 65 / 89 %, KF 25 / 43 / 83 % and linear extrapolation 12 / 28 / 40 %, all rising. On the synthetic walkers the destinations lie in three directions at three distances (4.4, 5.4, 6.3 m), so the heading is known early and the open question is where the walker stops. The walkers cruise at constant speed and only slow down in their last 1.2 s (about the last 10 % of the path), so a method can only locate the stop from the deceleration: the constant-velocity methods (linear, Kalman CV) keep predicting the farthest destination on the ray and stay near chance among distances (about 1/3) or fall as the fraction grows, while the acceleration-aware methods (Kalman CA, particle filter) gain at 90 % when the deceleration starts. The real walkers of the seed slowed down over a longer approach, which is why their filters reached 83-89 %.";

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use anyhow::Context;
-use hrigym_agents::policies::make_driver;
+use hrigym_agents::policies::{make_driver, make_run_driver};
 use hrigym_sim::env::{Env, EnvConfig, Step};
 use hrigym_sim::handles::SceneHandles;
 use hrigym_sim::human::dataset::{DatasetConfig, grasp_movement, job_rng};
@@ -75,6 +75,9 @@ pub struct RenderArgs {
     /// oracle; observation-only policies such as kalman-ca).
     #[arg(long, default_value = "oracle")]
     pub controller: String,
+    /// Run the policy trained in this run folder instead of --controller.
+    #[arg(long)]
+    pub policy: Option<PathBuf>,
     /// Task config of the episode (TOML).
     #[arg(long)]
     pub config: Option<PathBuf>,
@@ -146,7 +149,10 @@ fn render_episode(
 ) -> anyhow::Result<String> {
     let cfg = crate::controllers_cmd::task_config(task, args.config.as_deref())?;
     let mut env = Env::new(model, handles, task, cfg, EnvConfig::default())?;
-    let mut driver = make_driver(&args.controller, &env)?;
+    let mut driver = match &args.policy {
+        Some(run) => make_run_driver(run, &env)?,
+        None => make_driver(&args.controller, &env)?,
+    };
     let bar = ProgressBar::new_spinner();
     bar.set_message(format!("rendering {task} episode (seed {})", args.seed));
     let mut hook = VideoHook {
@@ -248,10 +254,13 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         let outcome = render_episode(args, task, model, handles, &mut renderer, &mut video)?;
         let n = video.frames();
         let out = video.finish()?;
+        let driver = match &args.policy {
+            Some(run) => run.display().to_string(),
+            None => args.controller.clone(),
+        };
         println!(
-            "wrote {} ({n} frames, {task} with {}, seed {}: {outcome})",
+            "wrote {} ({n} frames, {task} with {driver}, seed {}: {outcome})",
             out.display(),
-            args.controller,
             args.seed
         );
         return Ok(());

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::hrigym;
+use common::{generate, hrigym};
 fn ok(out: &std::process::Output) {
     assert!(
         out.status.success(),
@@ -17,18 +17,7 @@ fn ok(out: &std::process::Output) {
 fn reach_and_walk_reports_are_complete_and_shaped_like_the_seed() {
     let tmp = tempfile::tempdir().unwrap();
     let grasp = tmp.path().join("grasp");
-    ok(&hrigym(&[
-        "data",
-        "generate",
-        "--kind",
-        "grasp",
-        "--participants",
-        "4",
-        "--per-goal",
-        "3",
-        "--out",
-        grasp.to_str().unwrap(),
-    ]));
+    generate("grasp", 4, 3, &grasp);
     let rep = tmp.path().join("reach_report");
     let out = hrigym(&[
         "eval-predictors",
@@ -73,18 +62,7 @@ fn reach_and_walk_reports_are_complete_and_shaped_like_the_seed() {
     );
 
     let walk = tmp.path().join("walk");
-    ok(&hrigym(&[
-        "data",
-        "generate",
-        "--kind",
-        "walk",
-        "--participants",
-        "3",
-        "--per-goal",
-        "1",
-        "--out",
-        walk.to_str().unwrap(),
-    ]));
+    generate("walk", 3, 1, &walk);
     let rep = tmp.path().join("walk_report");
     ok(&hrigym(&[
         "eval-predictors",

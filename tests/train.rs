@@ -7,7 +7,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use common::hrigym;
+use common::{generate, hrigym};
 
 fn ok(out: &std::process::Output) -> String {
     assert!(
@@ -34,18 +34,7 @@ fn s(p: &Path) -> &str {
 /// A small grasp dataset (4 participants: 2 training, 2 evaluation).
 fn dataset(dir: &Path) -> PathBuf {
     let d = dir.join("grasp");
-    ok(&hrigym(&[
-        "data",
-        "generate",
-        "--kind",
-        "grasp",
-        "--participants",
-        "4",
-        "--per-goal",
-        "2",
-        "--out",
-        s(&d),
-    ]));
+    generate("grasp", 4, 2, &d);
     d
 }
 
@@ -261,18 +250,7 @@ fn eval_predictors_scores_the_saved_detector_as_in_process_training_would() {
     assert!(md.contains("loaded from run"), "{md}");
     // A reach detector is refused on the walking benchmark.
     let walk = tmp.path().join("walk");
-    ok(&hrigym(&[
-        "data",
-        "generate",
-        "--kind",
-        "walk",
-        "--participants",
-        "3",
-        "--per-goal",
-        "1",
-        "--out",
-        s(&walk),
-    ]));
+    generate("walk", 3, 1, &walk);
     fails(
         &hrigym(&[
             "eval-predictors",
@@ -374,8 +352,38 @@ fn bad_configs_folders_and_checkpoints_are_clear_errors() {
         metrics,
         "nothing touched"
     );
-    // A run of another algorithm.
     std::fs::write(&ckpt, &good).unwrap();
+    // A predictor's run is no policy; a plain folder is no run.
+    for policy in [o, s(tmp.path())] {
+        let e = hrigym(&[
+            "eval-controllers",
+            "--task",
+            "handover-h2r",
+            "--policy",
+            policy,
+            "--episodes",
+            "1",
+        ]);
+        let needle = if policy == o {
+            "trains a predictor, not a policy"
+        } else {
+            "is not a run folder"
+        };
+        fails(&e, &[needle]);
+    }
+    fails(
+        &hrigym(&[
+            "render",
+            "--task",
+            "handover-h2r",
+            "--policy",
+            o,
+            "--out",
+            s(&tmp.path().join("never.mp4")),
+        ]),
+        &["trains a predictor, not a policy"],
+    );
+    // A run of another algorithm.
     let cfg_path = out.join("config.toml");
     let text = std::fs::read_to_string(&cfg_path).unwrap();
     std::fs::write(

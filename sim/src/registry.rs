@@ -73,28 +73,30 @@ fn mismatch(name: &str, expected: &str) -> SimError {
     )
 }
 
-fn build_h2r(world: &World, cfg: TaskConfig, dt: f64) -> SimResult<Box<dyn Task>> {
+fn build_handover(
+    dir: Direction,
+    world: &World,
+    cfg: TaskConfig,
+    dt: f64,
+) -> SimResult<Box<dyn Task>> {
     match cfg {
-        TaskConfig::Handover(c) => Ok(Box::new(Handover::new(
-            world,
-            Direction::HumanToRobot,
-            c,
-            dt,
-        )?)),
-        TaskConfig::Telemanip(_) => Err(mismatch("handover-h2r", "handover")),
+        TaskConfig::Handover(c) => Ok(Box::new(Handover::new(world, dir, c, dt)?)),
+        TaskConfig::Telemanip(_) => {
+            let name = match dir {
+                Direction::HumanToRobot => "handover-h2r",
+                Direction::RobotToHuman => "handover-r2h",
+            };
+            Err(mismatch(name, "handover"))
+        }
     }
 }
 
+fn build_h2r(world: &World, cfg: TaskConfig, dt: f64) -> SimResult<Box<dyn Task>> {
+    build_handover(Direction::HumanToRobot, world, cfg, dt)
+}
+
 fn build_r2h(world: &World, cfg: TaskConfig, dt: f64) -> SimResult<Box<dyn Task>> {
-    match cfg {
-        TaskConfig::Handover(c) => Ok(Box::new(Handover::new(
-            world,
-            Direction::RobotToHuman,
-            c,
-            dt,
-        )?)),
-        TaskConfig::Telemanip(_) => Err(mismatch("handover-r2h", "handover")),
-    }
+    build_handover(Direction::RobotToHuman, world, cfg, dt)
 }
 
 fn build_telemanip(world: &World, cfg: TaskConfig, dt: f64) -> SimResult<Box<dyn Task>> {

@@ -8,12 +8,10 @@
 
 use crate::task::{EpisodeMetrics, Failure, TeleMetrics};
 
-/// Aggregated metrics of one controller.
-#[derive(Debug, Clone, serde::Serialize)]
-pub struct Summary {
-    /// Controller name.
-    pub controller: String,
-    /// Episodes run.
+/// Outcome shares of a set of episodes.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Outcomes {
+    /// Episodes.
     pub episodes: usize,
     /// Share of successes.
     pub success_rate: f64,
@@ -27,6 +25,16 @@ pub struct Summary {
     pub timeout: f64,
     /// Share of divergences.
     pub diverged: f64,
+}
+
+/// Aggregated metrics of one controller.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Summary {
+    /// Controller name.
+    pub controller: String,
+    /// Outcome shares.
+    #[serde(flatten)]
+    pub outcomes: Outcomes,
     /// Mean minimum human-robot distance (m).
     pub min_human_distance: f64,
     /// Mean palm (handover) or fingertip (telemanip) jerk (m^2/s^6).
@@ -57,20 +65,9 @@ pub struct TeleSummary {
 pub struct Group {
     /// The group's key (cube or goal index).
     pub key: usize,
-    /// Episodes in the group.
-    pub episodes: usize,
-    /// Share of successes.
-    pub success_rate: f64,
-    /// Mean time to success over successes (s).
-    pub mean_execution_time: f64,
-    /// Share of human-contact failures.
-    pub contact: f64,
-    /// Share of drops.
-    pub drop: f64,
-    /// Share of timeouts.
-    pub timeout: f64,
-    /// Share of divergences.
-    pub diverged: f64,
+    /// Outcome shares.
+    #[serde(flatten)]
+    pub outcomes: Outcomes,
 }
 
 /// Outcomes by cube and by handover location.
@@ -84,16 +81,22 @@ pub struct Breakdown {
     pub by_goal: Vec<Group>,
 }
 
-fn share(ms: &[&EpisodeMetrics], f: Failure) -> f64 {
-    ms.iter().filter(|m| m.failure == Some(f)).count() as f64 / ms.len().max(1) as f64
-}
-
-fn mean_time(ms: &[&EpisodeMetrics]) -> f64 {
+fn outcomes(ms: &[&EpisodeMetrics]) -> Outcomes {
+    let n = ms.len().max(1) as f64;
+    let share = |f: Failure| ms.iter().filter(|m| m.failure == Some(f)).count() as f64 / n;
     let times: Vec<f64> = ms.iter().filter_map(|m| m.execution_time).collect();
-    if times.is_empty() {
-        f64::NAN
-    } else {
-        times.iter().sum::<f64>() / times.len() as f64
+    Outcomes {
+        episodes: ms.len(),
+        success_rate: ms.iter().filter(|m| m.success).count() as f64 / n,
+        mean_execution_time: if times.is_empty() {
+            f64::NAN
+        } else {
+            times.iter().sum::<f64>() / times.len() as f64
+        },
+        contact: share(Failure::HumanContact),
+        drop: share(Failure::Drop),
+        timeout: share(Failure::Timeout),
+        diverged: share(Failure::Diverged),
     }
 }
 
@@ -103,13 +106,7 @@ pub fn summarise(controller: &str, ms: &[EpisodeMetrics]) -> Summary {
     let refs: Vec<&EpisodeMetrics> = ms.iter().collect();
     Summary {
         controller: controller.to_string(),
-        episodes: ms.len(),
-        success_rate: ms.iter().filter(|m| m.success).count() as f64 / n,
-        mean_execution_time: mean_time(&refs),
-        contact: share(&refs, Failure::HumanContact),
-        drop: share(&refs, Failure::Drop),
-        timeout: share(&refs, Failure::Timeout),
-        diverged: share(&refs, Failure::Diverged),
+        outcomes: outcomes(&refs),
         min_human_distance: ms.iter().map(|m| m.min_human_distance).sum::<f64>() / n,
         jerk: ms.iter().map(|m| m.jerk).sum::<f64>() / n,
         telemanip: tele_summary(ms),
@@ -141,13 +138,7 @@ fn groups(ms: &[EpisodeMetrics], key: impl Fn(&EpisodeMetrics) -> Option<usize>)
             let g: Vec<&EpisodeMetrics> = ms.iter().filter(|m| key(m) == Some(k)).collect();
             Group {
                 key: k,
-                episodes: g.len(),
-                success_rate: g.iter().filter(|m| m.success).count() as f64 / g.len() as f64,
-                mean_execution_time: mean_time(&g),
-                contact: share(&g, Failure::HumanContact),
-                drop: share(&g, Failure::Drop),
-                timeout: share(&g, Failure::Timeout),
-                diverged: share(&g, Failure::Diverged),
+                outcomes: outcomes(&g),
             }
         })
         .collect()
@@ -185,14 +176,14 @@ mod tests {
             ep(true, None, 2, 4.0),
             ep(false, Some(Failure::Timeout), 2, 0.0),
         ];
-        let s = summarise("x", &ms);
+        let s = summarise("x", &ms).outcomes;
         assert_eq!((s.success_rate, s.drop, s.timeout), (0.5, 0.25, 0.25));
         assert_eq!(s.mean_execution_time, 3.0);
         let b = breakdown("x", &ms);
         assert_eq!(b.by_cube.len(), 2);
-        assert_eq!((b.by_cube[0].key, b.by_cube[0].drop), (0, 0.5));
-        assert_eq!((b.by_cube[1].key, b.by_cube[1].timeout), (2, 0.5));
-        assert_eq!(b.by_cube[1].mean_execution_time, 4.0);
+        assert_eq!((b.by_cube[0].key, b.by_cube[0].outcomes.drop), (0, 0.5));
+        assert_eq!((b.by_cube[1].key, b.by_cube[1].outcomes.timeout), (2, 0.5));
+        assert_eq!(b.by_cube[1].outcomes.mean_execution_time, 4.0);
         assert_eq!(b.by_goal.iter().map(|g| g.key).collect::<Vec<_>>(), [0, 1]);
     }
 }

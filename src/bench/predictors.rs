@@ -2,7 +2,7 @@
 
 use std::time::Instant;
 
-use hrigym_agents::predict::presets::{Benchmark, EvalRun};
+use hrigym_agents::eval::presets::{Benchmark, EvalRun};
 
 use super::{BenchArgs, median};
 

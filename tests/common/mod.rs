@@ -10,3 +10,21 @@ pub fn hrigym(args: &[&str]) -> Output {
         .output()
         .expect("the hrigym binary runs")
 }
+
+/// `hrigym data generate --kind KIND --participants P --per-goal K --out DIR`, which must succeed.
+#[allow(dead_code)]
+pub fn generate(kind: &str, participants: usize, per_goal: usize, out: &std::path::Path) {
+    let o = hrigym(&[
+        "data",
+        "generate",
+        "--kind",
+        kind,
+        "--participants",
+        &participants.to_string(),
+        "--per-goal",
+        &per_goal.to_string(),
+        "--out",
+        out.to_str().expect("a UTF-8 path"),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}

@@ -13,6 +13,7 @@
 
 pub mod data;
 pub mod plots;
+pub mod presets;
 pub mod report;
 
 use std::time::Instant;

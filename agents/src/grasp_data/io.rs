@@ -154,10 +154,7 @@ pub type ManifestRow = (usize, Vec<String>);
 /// columns `cols` in that order (values trimmed; more columns are ignored). Errors name the
 /// folder, or the file and line: not a folder, no manifest, a missing column, a row with the
 /// wrong number of cells.
-pub fn manifest_rows(
-    dir: &Path,
-    cols: &[&str],
-) -> Result<(PathBuf, Vec<ManifestRow>), DataError> {
+pub fn manifest_rows(dir: &Path, cols: &[&str]) -> Result<(PathBuf, Vec<ManifestRow>), DataError> {
     if !dir.is_dir() {
         return Err(DataError::path(dir, "is not a folder"));
     }

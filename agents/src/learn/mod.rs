@@ -131,6 +131,10 @@ pub enum Product {
     Policy,
 }
 
+/// Builds the policy a run folder trained, for an env.
+pub type PolicyLoader =
+    fn(&Path, &hrigym_sim::env::Env) -> Result<Box<dyn hrigym_sim::policy::Policy>, LearnError>;
+
 /// One algorithm `hrigym train` knows.
 #[derive(Debug, Clone, Copy)]
 pub struct Algo {
@@ -140,6 +144,8 @@ pub struct Algo {
     pub summary: &'static str,
     /// What it produces.
     pub product: Product,
+    /// How `--policy RUN` loads its policy (algorithms that produce policies).
+    pub load_policy: Option<PolicyLoader>,
 }
 
 /// Every algorithm.
@@ -147,7 +153,22 @@ pub const ALGOS: &[Algo] = &[Algo {
     name: phase_ann::PhaseAnnLearner::ALGO,
     summary: "ANN phase detector (seed 000): homing-phase classifier on reach or walk data",
     product: Product::Predictor,
+    load_policy: None,
 }];
+
+/// The algorithm of run folder `dir` (its `config.toml`'s `algo`).
+pub fn run_algo(dir: &Path) -> Result<&'static Algo, LearnError> {
+    let file = dir.join("config.toml");
+    let text = std::fs::read_to_string(&file)
+        .map_err(|_| LearnError::path(dir, "is not a run folder (no config.toml)"))?;
+    let table: toml::Table =
+        toml::from_str(&text).map_err(|e| LearnError::path(&file, e.to_string()))?;
+    let name = table
+        .get("algo")
+        .and_then(|v| v.as_str())
+        .ok_or_else(|| LearnError::path(&file, "has no algo: not a run's config"))?;
+    algo(name)
+}
 
 /// The algorithm called `name`, or an error listing the valid ones.
 pub fn algo(name: &str) -> Result<&'static Algo, LearnError> {

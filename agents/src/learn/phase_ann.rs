@@ -16,8 +16,8 @@ use tch::Tensor;
 use super::adam::Adam;
 use super::{CliInputs, LearnError, Learner, Metrics};
 use crate::eval::data::{Split, load_reach, load_walk};
+use crate::eval::presets::{Benchmark, EvalRun};
 use crate::predict::phase_ann::{PhaseAnn, PhaseAnnConfig, PhaseData};
-use crate::predict::presets::{Benchmark, EvalRun};
 
 /// Settings of a phase-detector run.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]

@@ -23,10 +23,10 @@ use hrigym_sim::task::action::{ActionMode, PALM_UP};
 use hrigym_sim::task::handover::robot_grip_point;
 use hrigym_sim::task::segment_range;
 
+use crate::eval::presets::{Benchmark, EvalRun};
 use crate::learn::LearnError;
 use crate::predict::Predictor;
 use crate::predict::kalman::KalmanFilter;
-use crate::predict::presets::{Benchmark, EvalRun};
 
 /// Standoff below the predicted point while the human moves (m).
 const STANDOFF: f64 = 0.08;

@@ -68,6 +68,29 @@ pub fn driver_names(task: &str) -> Result<Vec<DriverName>, LearnError> {
     Ok(v)
 }
 
+/// The policy trained in run folder `run`, for `env` (named after the folder); a run whose
+/// algorithm produces a predictor, not a policy, is an error that says so.
+pub fn make_run_driver(run: &std::path::Path, env: &Env) -> Result<Driver, LearnError> {
+    let algo = crate::learn::run_algo(run)?;
+    let load = algo.load_policy.ok_or_else(|| {
+        LearnError::path(
+            run,
+            format!(
+                "is a '{}' run, which trains a {:?}, not a policy (score predictors with eval-predictors --checkpoint)",
+                algo.name, algo.product
+            )
+            .to_lowercase(),
+        )
+    })?;
+    if env.observation_layout().iter().any(|s| s.privileged) {
+        return Err(LearnError::bad(
+            "policy",
+            "a trained policy sees only what a robot sees: build the env with privileged = false",
+        ));
+    }
+    Ok(Driver::Observation(load(run, env)?))
+}
+
 /// The driver called `name` for `env`'s task; see the module docs.
 pub fn make_driver(name: &str, env: &Env) -> Result<Driver, LearnError> {
     let task = env.task().name();

@@ -13,7 +13,6 @@ pub mod kalman;
 pub mod linear;
 pub mod particle;
 pub mod phase_ann;
-pub mod presets;
 
 /// Errors of the predictors.
 #[derive(Debug, thiserror::Error, PartialEq)]

@@ -4,7 +4,7 @@
 //! Contract: [`EvalRun::for_task`] gives every setting of one evaluation (saved as the report's
 //! `config.toml`); [`EvalRun::predictors`] builds the five baselines in report order.
 
-use crate::eval::EvalConfig;
+use super::EvalConfig;
 use crate::predict::kalman::{KalmanConfig, KalmanFilter, KalmanModel};
 use crate::predict::linear::{LinearConfig, LinearExtrapolation};
 use crate::predict::particle::{ParticleConfig, ParticleFilter};
