@@ -6,6 +6,9 @@ use hrigym_agents::mlp::Mlp;
 use tch::nn::{self, OptimizerConfig};
 use tch::{Device, Kind, Tensor};
 
+/// libtorch's generator is global: tests that seed it run one at a time.
+static SEEDED: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 fn data() -> (Tensor, Tensor) {
     tch::manual_seed(1);
     let x = Tensor::randn([256, 3], (Kind::Float, Device::Cpu));
@@ -30,6 +33,7 @@ fn fresh() -> (nn::VarStore, Mlp) {
 
 #[test]
 fn matches_tch_adam_bit_for_bit() {
+    let _one_at_a_time = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
     let (x, y) = data();
     let (vs, net) = fresh();
     let mut opt = nn::Adam::default().build(&vs, 1e-2).unwrap();
@@ -56,6 +60,7 @@ fn matches_tch_adam_bit_for_bit() {
 
 #[test]
 fn a_restored_state_continues_exactly() {
+    let _one_at_a_time = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
     let (x, y) = data();
     let cfg = AdamConfig {
         lr: 5e-3,
