@@ -178,3 +178,51 @@ fn a_policy_episode_with_overlays_renders_every_frame() {
         std::fs::read(&drawn).unwrap()
     );
 }
+
+#[test]
+fn the_cli_finds_its_scene_from_any_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |args: &[&str]| {
+        let o = Command::new(env!("CARGO_BIN_EXE_hrigym"))
+            .current_dir(dir.path())
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    };
+    run(&[
+        "eval-controllers",
+        "--task",
+        "handover-r2h",
+        "--episodes",
+        "1",
+    ]);
+    run(&[
+        "render",
+        "--seconds",
+        "0.1",
+        "--width",
+        "64",
+        "--height",
+        "48",
+        "--out",
+        "a.mp4",
+    ]);
+    run(&[
+        "data",
+        "generate",
+        "--kind",
+        "walk",
+        "--participants",
+        "2",
+        "--per-goal",
+        "1",
+        "--out",
+        "w",
+    ]);
+    assert!(dir.path().join("a.mp4").is_file() && dir.path().join("w/manifest.csv").is_file());
+}

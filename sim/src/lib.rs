@@ -31,8 +31,9 @@ pub use error::{SimError, SimResult};
 pub use render::{RenderOptions, Renderer};
 pub use world::World;
 
-/// The scene file shipped with hrigym, relative to the repository root.
-pub const DEFAULT_SCENE: &str = "assets/scene.xml";
+/// The scene file shipped with hrigym: the checkout's `assets/scene.xml`, as an absolute path
+/// fixed at build time, so the command line finds it from any folder.
+pub const DEFAULT_SCENE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/scene.xml");
 
 /// Re-export of the MuJoCo binding, for callers that need raw access.
 pub use mujoco_rs;
