@@ -11,6 +11,9 @@ mod eval_cmd;
 mod render_cmd;
 mod train_cmd;
 
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use clap::{Parser, Subcommand};
 
 /// hrigym: a physics-simulated human-robot interaction gym.
@@ -43,6 +46,24 @@ fn main() -> std::process::ExitCode {
         .with_writer(std::io::stderr)
         .init();
     let cli = Cli::parse();
+    // Ctrl-C: `train` stops after its iteration with a checkpoint (a second Ctrl-C exits);
+    // every other command removes its partial outputs and exits with 130.
+    let interrupt = Arc::new(AtomicBool::new(false));
+    let training = matches!(cli.command, Command::Train(_));
+    let flag = interrupt.clone();
+    let handler = ctrlc::set_handler(move || {
+        if training && !flag.swap(true, Ordering::SeqCst) {
+            return;
+        }
+        hrigym_sim::partial::remove_registered();
+        // _exit, not exit: the main thread may be inside MuJoCo's renderer or ffmpeg's pipe, and
+        // exit's atexit handlers (EGL teardown among them) must not run under it.
+        // SAFETY: _exit takes a plain status and never returns; nothing is shared.
+        unsafe { libc::_exit(130) };
+    });
+    if let Err(e) = handler {
+        eprintln!("warning: no Ctrl-C handler ({e}); an interrupt may leave partial outputs");
+    }
     // libtorch single-threaded: parallelism comes from environments, not from OpenMP.
     hrigym_agents::init_torch(None);
     let result = match cli.command {
@@ -51,7 +72,7 @@ fn main() -> std::process::ExitCode {
         Command::Data(args) => data_cmd::run(&args),
         Command::EvalPredictors(args) => eval_cmd::run(&args),
         Command::EvalControllers(args) => controllers_cmd::run(&args),
-        Command::Train(args) => match train_cmd::run(&args) {
+        Command::Train(args) => match train_cmd::run(&args, interrupt) {
             // Interrupted: the checkpoint is written; exit as an interrupted program does.
             Ok(true) => return std::process::ExitCode::from(130),
             Ok(false) => Ok(()),

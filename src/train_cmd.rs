@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 
 use hrigym_agents::learn::run::TrainOptions;
 use hrigym_agents::learn::{CliInputs, train_algo};
@@ -40,19 +40,8 @@ pub struct TrainArgs {
     pub stop_after: Option<usize>,
 }
 
-/// Runs the command; returns whether it was interrupted.
-pub fn run(args: &TrainArgs) -> anyhow::Result<bool> {
-    let interrupt = Arc::new(AtomicBool::new(false));
-    let flag = interrupt.clone();
-    // A second Ctrl-C while the checkpoint is written falls back to the default (exit).
-    let handler = ctrlc::set_handler(move || {
-        if flag.swap(true, Ordering::SeqCst) {
-            std::process::exit(130);
-        }
-    });
-    if let Err(e) = handler {
-        tracing::warn!("no Ctrl-C handler ({e}); an interrupt will not checkpoint");
-    }
+/// Runs the command; `interrupt` is set by Ctrl-C. Returns whether it was interrupted.
+pub fn run(args: &TrainArgs, interrupt: Arc<AtomicBool>) -> anyhow::Result<bool> {
     let opts = TrainOptions {
         config: args.config.clone(),
         out: args.out.clone(),

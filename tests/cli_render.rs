@@ -226,3 +226,107 @@ fn the_cli_finds_its_scene_from_any_folder() {
     ]);
     assert!(dir.path().join("a.mp4").is_file() && dir.path().join("w/manifest.csv").is_file());
 }
+
+#[test]
+fn a_video_of_no_frames_is_refused_and_nothing_is_left() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("none.mp4");
+    let o = hrigym()
+        .args(["render", "--seconds", "1e-9", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("no frames"), "{err}");
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        0,
+        "nothing left"
+    );
+}
+
+/// Starts a long render into `dir/long.mp4` and waits until its partial file exists.
+fn start_long_render(dir: &Path) -> std::process::Child {
+    let child = hrigym()
+        .args([
+            "render",
+            "--seconds",
+            "120",
+            "--width",
+            "64",
+            "--height",
+            "48",
+            "--out",
+        ])
+        .arg(dir.join("long.mp4"))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t0 = std::time::Instant::now();
+    while !std::fs::read_dir(dir)
+        .unwrap()
+        .flatten()
+        .any(|e| e.file_name().to_string_lossy().contains(".partial-"))
+    {
+        assert!(t0.elapsed().as_secs() < 60, "no partial file appeared");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    child
+}
+
+fn signal(child: &std::process::Child, sig: &str) {
+    let ok = Command::new("kill")
+        .args([sig, &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(ok.success());
+}
+
+#[test]
+fn ctrl_c_cleans_up_and_a_killed_render_is_swept_by_the_next() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut child = start_long_render(dir.path());
+    signal(&child, "-INT");
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130), "{status:?}");
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        0,
+        "Ctrl-C left litter"
+    );
+
+    let mut child = start_long_render(dir.path());
+    signal(&child, "-KILL");
+    child.wait().unwrap();
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        1,
+        "kill -9 leaves the partial"
+    );
+    let o = hrigym()
+        .args([
+            "render",
+            "--seconds",
+            "0.2",
+            "--width",
+            "64",
+            "--height",
+            "48",
+            "--out",
+        ])
+        .arg(dir.path().join("long.mp4"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("no longer runs"), "the sweep says so: {err}");
+    let names: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names, ["long.mp4"]);
+}

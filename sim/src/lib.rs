@@ -14,6 +14,7 @@ pub mod handles;
 pub mod human;
 pub mod math;
 pub mod overlay;
+pub mod partial;
 pub mod policy;
 pub mod publish;
 pub mod registry;

@@ -3,7 +3,8 @@
 //! Contract: [`publish_dir`] refuses an `out` that exists and is not empty, lets `fill` write into
 //! a fresh temporary sibling folder, and renames that folder to `out` only when `fill` succeeded;
 //! on any failure the temporary folder is removed. No half-written output is ever visible at
-//! `out`. Errors are built by the caller's `err(path, message)`, so each crate keeps its own
+//! `out`; the temporary folder is a registered [`crate::partial`] (removed on Ctrl-C, swept
+//! after a kill). Errors are built by the caller's `err(path, message)`, so each crate keeps its own
 //! error type.
 
 use std::fs;
@@ -30,13 +31,11 @@ pub fn publish_dir<T, E>(
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
     fs::create_dir_all(parent).map_err(|e| err(parent, e.to_string()))?;
-    let name = out
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "out".into());
-    let tmp = parent.join(format!(".{name}.partial-{}", std::process::id()));
+    crate::partial::sweep_stale(out);
+    let tmp = crate::partial::partial_path(out, "");
     let _ = fs::remove_dir_all(&tmp);
     fs::create_dir_all(&tmp).map_err(|e| err(&tmp, e.to_string()))?;
+    crate::partial::register(&tmp);
     let result = fill(&tmp).and_then(|value| {
         if out.exists() {
             fs::remove_dir(out).map_err(|e| err(out, e.to_string()))?;
@@ -47,6 +46,7 @@ pub fn publish_dir<T, E>(
     if result.is_err() {
         let _ = fs::remove_dir_all(&tmp);
     }
+    crate::partial::unregister(&tmp);
     result
 }
 

@@ -2,7 +2,9 @@
 //!
 //! Contract: [`VideoWriter::create`] checks that the output folder is writable before any frame is
 //! produced; frames go to a temporary file beside the output, which [`VideoWriter::finish`] renames
-//! into place only when ffmpeg succeeded, so no half-written video is ever left at the output path.
+//! into place only when ffmpeg succeeded and ffprobe reads back every frame, so no half-written
+//! or unplayable video is ever left at the output path (the temporary file is a registered
+//! [`crate::partial`]: removed on Ctrl-C, swept after a kill).
 //! Hand-writing an encoder is not worth it: ffmpeg's libx264 is the field's tool for this.
 
 use std::io::Write;
@@ -69,11 +71,8 @@ impl VideoWriter {
         if fps == 0 {
             return Err(video_err(&out, "fps must be positive"));
         }
-        let name = out
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let tmp = out.with_file_name(format!(".{name}.partial.mp4"));
+        crate::partial::sweep_stale(&out);
+        let tmp = crate::partial::partial_path(&out, ".mp4");
         let mut child = Command::new("ffmpeg")
             .args([
                 "-hide_banner",
@@ -115,6 +114,7 @@ impl VideoWriter {
                 )
             })?;
         let stdin = child.stdin.take();
+        crate::partial::register(&tmp);
         Ok(Self {
             out,
             tmp,
@@ -153,7 +153,9 @@ impl VideoWriter {
         self.frames
     }
 
-    /// Closes the stream, waits for ffmpeg and moves the file into place.
+    /// Closes the stream, waits for ffmpeg, checks the file (ffmpeg exited 0 and printed no
+    /// error, and ffprobe finds one video stream with as many packets as frames were pushed) and
+    /// moves it into place. A video of no frames is refused.
     pub fn finish(mut self) -> SimResult<PathBuf> {
         drop(self.stdin.take());
         let child = self
@@ -163,20 +165,68 @@ impl VideoWriter {
         let output = child
             .wait_with_output()
             .map_err(|e| video_err(&self.out, format!("waiting for ffmpeg: {e}")))?;
-        if !output.status.success() {
-            let _ = std::fs::remove_file(&self.tmp);
-            return Err(video_err(
+        let result = if self.frames == 0 {
+            Err(video_err(
+                &self.out,
+                "no frames were rendered; a video needs at least one (raise --seconds)",
+            ))
+        } else if !output.status.success() || !output.stderr.is_empty() {
+            // With `-loglevel error`, anything ffmpeg prints is an error (a full disk, ...).
+            Err(video_err(
                 &self.out,
                 format!(
-                    "ffmpeg failed: {}",
+                    "ffmpeg failed ({}): {}",
+                    output.status,
                     String::from_utf8_lossy(&output.stderr).trim()
                 ),
-            ));
+            ))
+        } else {
+            verify(&self.tmp, self.frames).map_err(|m| video_err(&self.out, m))
+        };
+        let moved = result.and_then(|_| {
+            std::fs::rename(&self.tmp, &self.out)
+                .map_err(|e| video_err(&self.out, format!("rename: {e}")))
+        });
+        if moved.is_err() {
+            let _ = std::fs::remove_file(&self.tmp);
         }
-        std::fs::rename(&self.tmp, &self.out)
-            .map_err(|e| video_err(&self.out, format!("rename: {e}")))?;
-        Ok(self.out.clone())
+        crate::partial::unregister(&self.tmp);
+        moved.map(|_| self.out.clone())
     }
+}
+
+/// ffprobe counts the video packets of `path`: they must be `frames`.
+fn verify(path: &Path, frames: usize) -> Result<(), String> {
+    let out = Command::new("ffprobe")
+        .args([
+            "-v",
+            "error",
+            "-select_streams",
+            "v:0",
+            "-count_packets",
+            "-show_entries",
+            "stream=nb_read_packets",
+            "-of",
+            "csv=p=0",
+        ])
+        .arg(path)
+        .output()
+        .map_err(|e| {
+            format!("cannot run ffprobe to check the video ({e}); run scripts/setup.sh")
+        })?;
+    let text = String::from_utf8_lossy(&out.stdout);
+    let n: Option<usize> = text.trim().parse().ok();
+    if !out.status.success() || n != Some(frames) {
+        return Err(format!(
+            "the written video does not play back: ffprobe found {} of {frames} frames{}",
+            n.map_or("none".to_string(), |n| n.to_string()),
+            match String::from_utf8_lossy(&out.stderr).trim() {
+                "" => String::new(),
+                e => format!(" ({e})"),
+            }
+        ));
+    }
+    Ok(())
 }
 
 impl Drop for VideoWriter {
@@ -187,6 +237,7 @@ impl Drop for VideoWriter {
             let _ = child.kill();
             let _ = child.wait();
             let _ = std::fs::remove_file(&self.tmp);
+            crate::partial::unregister(&self.tmp);
         }
     }
 }

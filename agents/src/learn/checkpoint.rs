@@ -203,11 +203,7 @@ impl Checkpoint {
     }
 }
 
-/// The temporary file a write goes to before its rename.
+/// The temporary file a write goes to before its rename (a [`hrigym_sim::partial`]).
 pub fn tmp_path(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    path.with_file_name(format!(".{name}.partial-{}", std::process::id()))
+    hrigym_sim::partial::partial_path(path, "")
 }

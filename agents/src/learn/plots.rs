@@ -64,13 +64,7 @@ pub fn metric_plots(metrics: &Path, out: &Path) -> Result<(), LearnError> {
             }
         }
     }
-    let tmp = out.with_file_name(format!(
-        ".{}.partial-{}",
-        out.file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default(),
-        std::process::id()
-    ));
+    let tmp = hrigym_sim::partial::partial_path(out, "");
     let _ = std::fs::remove_dir_all(&tmp);
     std::fs::create_dir_all(&tmp).map_err(|e| LearnError::path(&tmp, e.to_string()))?;
     let result = series
