@@ -212,3 +212,62 @@ fn bad_input_names_the_file_and_line() {
     std::fs::remove_file(d.join("f.csv")).unwrap();
     fails(&d, &["manifest.csv", "f.csv"]);
 }
+
+/// Replaces cell `col` (0-based) of line `line` (1-based) of `file` in a copy of the fixtures.
+fn with_cell(root: &Path, name: &str, file: &str, line: usize, col: usize, value: &str) -> PathBuf {
+    let d = root.join(name);
+    copy_fixtures(&d);
+    let text = std::fs::read_to_string(d.join(file)).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    let mut cells: Vec<String> = lines[line - 1].split(',').map(String::from).collect();
+    cells[col] = value.to_string();
+    lines[line - 1] = cells.join(",");
+    std::fs::write(d.join(file), lines.join("\n")).unwrap();
+    d
+}
+
+#[test]
+fn non_finite_absurd_or_missing_cells_and_duplicate_rows_are_errors() {
+    let tmp = tempfile::tempdir().unwrap();
+    let t = tmp.path();
+    // RWrist is keypoint 0: columns 3 (p), 4 (x), 5 (y), 1-based.
+    for (name, col, value, needles) in [
+        (
+            "ninf",
+            4,
+            "-inf",
+            vec!["a.csv:5", "column 5 (RWrist_y)", "not a finite number"],
+        ),
+        (
+            "inf",
+            3,
+            "inf",
+            vec!["a.csv:5", "column 4 (RWrist_x)", "not a finite number"],
+        ),
+        ("nan", 3, "NaN", vec!["a.csv:5", "not a finite number"]),
+        (
+            "huge_seq",
+            0,
+            "1e308",
+            vec!["a.csv:5", "column 1", "outside"],
+        ),
+        (
+            "prob",
+            2,
+            "1.5",
+            vec!["a.csv:5", "column 3 (RWrist_p)", "outside 0..1"],
+        ),
+        ("pixel", 4, "3e9", vec!["a.csv:5", "outside"]),
+        ("cut", 67, "", vec!["a.csv:5", "column 68", "empty cell"]),
+    ] {
+        let d = with_cell(t, name, "a.csv", 5, col, value);
+        fails(&d, &needles);
+    }
+    // A duplicated manifest row.
+    let d = t.join("dup");
+    copy_fixtures(&d);
+    let text = std::fs::read_to_string(d.join("manifest.csv")).unwrap();
+    let second = text.lines().nth(1).unwrap().to_string();
+    std::fs::write(d.join("manifest.csv"), format!("{text}{second}\n")).unwrap();
+    fails(&d, &["manifest.csv", "is listed again (first at line 2)"]);
+}

@@ -73,13 +73,18 @@ fn read_rows(file: &Path, cols: &[&str]) -> Result<Vec<Vec<f64>>, DataError> {
         let row = idx
             .iter()
             .map(|&k| {
-                rec.get(k).unwrap_or("").trim().parse::<f64>().map_err(|_| {
-                    DataError::at(
+                let cell = rec.get(k).unwrap_or("").trim();
+                match cell.parse::<f64>() {
+                    Ok(v) if v.is_finite() => Ok(v),
+                    _ => Err(DataError::at(
                         file,
                         i + 2,
-                        format!("column '{}' is not a number", headers.get(k).unwrap_or("?")),
-                    )
-                })
+                        format!(
+                            "column '{}': '{cell}' is not a finite number",
+                            headers.get(k).unwrap_or("?")
+                        ),
+                    )),
+                }
             })
             .collect::<Result<Vec<f64>, _>>()?;
         rows.push(row);

@@ -64,14 +64,41 @@ pub struct RawFrame {
     pub points: [[f64; 3]; KEYPOINTS],
 }
 
-fn parse_cell(file: &Path, line: usize, col: usize, cell: &str) -> Result<f64, DataError> {
-    cell.trim().parse::<f64>().map_err(|_| {
-        DataError::at(
-            file,
-            line,
-            format!("column {}: '{cell}' is not a number", col + 1),
-        )
-    })
+/// Largest magnitude a pixel coordinate may have (px): anything larger is a corrupt cell, not an
+/// image point.
+pub const MAX_PIXEL: f64 = 1e6;
+/// Largest timestamp (s) and sequence number a movement may have.
+pub const MAX_TIME: f64 = 1e6;
+
+/// Parses cell `col` (0-based; `name` from the header) as a finite number within `range`.
+fn parse_cell(
+    file: &Path,
+    line: usize,
+    col: usize,
+    name: &str,
+    cell: &str,
+    range: std::ops::RangeInclusive<f64>,
+) -> Result<f64, DataError> {
+    let at =
+        |what: String| DataError::at(file, line, format!("column {} ({name}): {what}", col + 1));
+    let c = cell.trim();
+    if c.is_empty() {
+        return Err(at("empty cell (a cut or truncated row?)".into()));
+    }
+    let v = c
+        .parse::<f64>()
+        .map_err(|_| at(format!("'{cell}' is not a number")))?;
+    if !v.is_finite() {
+        return Err(at(format!("'{cell}' is not a finite number")));
+    }
+    if !range.contains(&v) {
+        return Err(at(format!(
+            "{v} is outside {}..{}",
+            range.start(),
+            range.end()
+        )));
+    }
+    Ok(v)
 }
 
 /// Reads one movement CSV.
@@ -82,6 +109,7 @@ pub fn read_movement(file: &Path) -> Result<Vec<RawFrame>, DataError> {
         .from_path(file)
         .map_err(|e| DataError::path(file, e))?;
     let mut frames = Vec::new();
+    let mut names: Vec<String> = Vec::new();
     for (i, rec) in reader.records().enumerate() {
         let line = i + 1;
         let rec = rec.map_err(|e| DataError::at(file, line, e.to_string()))?;
@@ -104,9 +132,10 @@ pub fn read_movement(file: &Path) -> Result<Vec<RawFrame>, DataError> {
                     "missing header row (expected names such as 'sequence,timestamp,RWrist_p,...')",
                 ));
             }
+            names = rec.iter().map(|h| h.trim().to_string()).collect();
             continue;
         }
-        let seq = parse_cell(file, line, 0, &rec[0])?;
+        let seq = parse_cell(file, line, 0, &names[0], &rec[0], 0.0..=MAX_TIME)?;
         if seq.fract() != 0.0 {
             return Err(DataError::at(
                 file,
@@ -114,12 +143,17 @@ pub fn read_movement(file: &Path) -> Result<Vec<RawFrame>, DataError> {
                 format!("column 1: sequence number '{}' is not an integer", &rec[0]),
             ));
         }
-        let t = parse_cell(file, line, 1, &rec[1])?;
+        let t = parse_cell(file, line, 1, &names[1], &rec[1], 0.0..=MAX_TIME)?;
         let mut points = [[0.0; 3]; KEYPOINTS];
         for (k, p) in points.iter_mut().enumerate() {
             for (j, v) in p.iter_mut().enumerate() {
                 let col = 2 + 3 * k + j;
-                *v = parse_cell(file, line, col, &rec[col])?;
+                let range = if j == 0 {
+                    0.0..=1.0
+                } else {
+                    -MAX_PIXEL..=MAX_PIXEL
+                };
+                *v = parse_cell(file, line, col, &names[col], &rec[col], range)?;
             }
         }
         frames.push(RawFrame {
@@ -153,7 +187,7 @@ pub type ManifestRow = (usize, Vec<String>);
 /// The rows of `dir/manifest.csv`, each with its 1-based line number, restricted to the
 /// columns `cols` in that order (values trimmed; more columns are ignored). Errors name the
 /// folder, or the file and line: not a folder, no manifest, a missing column, a row with the
-/// wrong number of cells.
+/// wrong number of cells, a value of the first column (the file) listed twice.
 pub fn manifest_rows(dir: &Path, cols: &[&str]) -> Result<(PathBuf, Vec<ManifestRow>), DataError> {
     if !dir.is_dir() {
         return Err(DataError::path(dir, "is not a folder"));
@@ -191,10 +225,24 @@ pub fn manifest_rows(dir: &Path, cols: &[&str]) -> Result<(PathBuf, Vec<Manifest
                 })
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let mut rows = Vec::new();
+    let mut rows: Vec<ManifestRow> = Vec::new();
+    let mut seen = std::collections::HashMap::new();
     for (i, rec) in reader.records().enumerate() {
         let line = i + 2;
         let rec = rec.map_err(|e| DataError::at(&file, line, e.to_string()))?;
+        if let Some(first) = seen.insert(rec[idx[0]].trim().to_string(), line)
+            && rec.len() == headers.len()
+        {
+            return Err(DataError::at(
+                &file,
+                line,
+                format!(
+                    "{} '{}' is listed again (first at line {first}); each movement once",
+                    cols[0],
+                    rec[idx[0]].trim()
+                ),
+            ));
+        }
         if rec.len() != headers.len() {
             return Err(DataError::at(
                 &file,
