@@ -1,13 +1,18 @@
 //! `hrigym._native`: the Rust environments behind the Python package `hrigym`.
 //!
-//! Contract: [`NativeEnv`] and [`NativeVecEnv`] wrap `hrigym_sim::env::Env` and `VecEnv`;
+//! Contract: [`NativeEnv`] and [`NativeVecEnv`] wrap `hrigym_sim::env::Env` and `VecEnv`; both
+//! may be used and dropped on any Python thread (a world owns its data; calls are serialised,
+//! and each thread renders through its own EGL context);
 //! observations and actions are float64 NumPy arrays; stepping releases the GIL; every Rust error
 //! becomes a Python exception (`ValueError` for bad input: wrong shape, non-finite or out-of-range
 //! actions, unknown task or config field, step before reset or after the end; `RuntimeError`
 //! otherwise). The task config arrives as JSON (the Python side builds it from keyword arguments)
 //! and is parsed with unknown fields refused.
 
-use std::sync::Arc;
+use std::cell::RefCell;
+use std::collections::{BTreeSet, HashMap};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex, MutexGuard};
 
 use hrigym_sim::SimError;
 use hrigym_sim::env::{Env, EnvConfig, Step, TaskConfig};
@@ -90,12 +95,46 @@ fn info_dict<'py>(py: Python<'py>, s: &Step) -> PyResult<Bound<'py, PyDict>> {
     Ok(d)
 }
 
-/// One environment.
-#[pyclass(module = "hrigym._native", unsendable)]
+thread_local! {
+    /// This thread's renderers, by env id: an EGL context belongs to the thread that made it, so
+    /// an env used from several Python threads renders through one renderer per thread.
+    static RENDERERS: RefCell<HashMap<u64, Renderer>> = RefCell::new(HashMap::new());
+}
+
+/// Ids of dropped envs: each thread frees their renderers at its next render (or at its exit).
+static DROPPED: Mutex<BTreeSet<u64>> = Mutex::new(BTreeSet::new());
+static NEXT_ID: AtomicU64 = AtomicU64::new(0);
+
+fn poisoned<T>(_: T) -> PyErr {
+    PyRuntimeError::new_err("the environment is unusable: an earlier call panicked")
+}
+
+/// One environment. It may be used and dropped on any Python thread (calls are serialised).
+#[pyclass(module = "hrigym._native")]
 pub struct NativeEnv {
-    env: Env,
-    renderer: Option<Renderer>,
+    env: Mutex<Env>,
+    id: u64,
     render_opts: Option<RenderOptions>,
+}
+
+impl NativeEnv {
+    fn env(&self) -> PyResult<MutexGuard<'_, Env>> {
+        self.env.lock().map_err(poisoned)
+    }
+}
+
+impl Drop for NativeEnv {
+    fn drop(&mut self) {
+        let id = self.id;
+        if let Ok(mut d) = DROPPED.lock() {
+            d.insert(id);
+        }
+        let _ = RENDERERS.try_with(|m| {
+            if let Ok(mut m) = m.try_borrow_mut() {
+                m.remove(&id);
+            }
+        });
+    }
 }
 
 #[pymethods]
@@ -114,28 +153,28 @@ impl NativeEnv {
         let (model, handles, render_opts) = load(scene, render_size.map(|(w, h)| (w, h, camera)))?;
         let env = Env::new(model, handles, task, task_cfg, env_cfg).map_err(to_py)?;
         Ok(Self {
-            env,
-            renderer: None,
+            env: Mutex::new(env),
+            id: NEXT_ID.fetch_add(1, Ordering::Relaxed),
             render_opts,
         })
     }
 
     /// Observation length.
     #[getter]
-    fn observation_len(&self) -> usize {
-        self.env.observation_len()
+    fn observation_len(&self) -> PyResult<usize> {
+        Ok(self.env()?.observation_len())
     }
 
     /// Action length.
     #[getter]
-    fn action_len(&self) -> usize {
-        self.env.action_len()
+    fn action_len(&self) -> PyResult<usize> {
+        Ok(self.env()?.action_len())
     }
 
     /// Environment step (s).
     #[getter]
-    fn dt(&self) -> f64 {
-        self.env.dt()
+    fn dt(&self) -> PyResult<f64> {
+        Ok(self.env()?.dt())
     }
 
     /// Starts an episode.
@@ -145,7 +184,7 @@ impl NativeEnv {
         py: Python<'py>,
         seed: Option<u64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let env = &mut self.env;
+        let env = self.env.get_mut().map_err(poisoned)?;
         let obs = py.detach(|| env.reset(seed)).map_err(to_py)?;
         Ok(obs.into_pyarray(py))
     }
@@ -167,7 +206,7 @@ impl NativeEnv {
             .as_slice()
             .map_err(|e| PyValueError::new_err(format!("action: {e}")))?
             .to_vec();
-        let env = &mut self.env;
+        let env = self.env.get_mut().map_err(poisoned)?;
         let s = py.detach(|| env.step(&a)).map_err(to_py)?;
         let info = info_dict(py, &s)?;
         Ok((
@@ -181,12 +220,13 @@ impl NativeEnv {
 
     /// The observation's segments: (name, length, privileged) in order.
     #[getter]
-    fn observation_layout(&self) -> Vec<(String, usize, bool)> {
-        self.env
+    fn observation_layout(&self) -> PyResult<Vec<(String, usize, bool)>> {
+        Ok(self
+            .env()?
             .observation_layout()
             .iter()
             .map(|s| (s.name.to_string(), s.len, s.privileged))
-            .collect()
+            .collect())
     }
 
     /// An RGB frame (height, width, 3) of the current state; with `overlay` (a dict, see
@@ -197,29 +237,39 @@ impl NativeEnv {
         py: Python<'py>,
         overlay: Option<Bound<'py, PyDict>>,
     ) -> PyResult<Bound<'py, PyArray3<u8>>> {
-        let drawn = match &overlay {
-            Some(d) => {
-                let mut o = overlay_from(d)?;
-                self.env.task().draw_truth(self.env.world(), &mut o);
-                Some(o)
-            }
-            None => None,
-        };
         let opts = self
             .render_opts
             .clone()
             .ok_or_else(|| PyValueError::new_err("render() needs render_mode='rgb_array'"))?;
-        if self.renderer.is_none() {
-            self.renderer = Some(Renderer::new(self.env.world().model(), &opts).map_err(to_py)?);
-        }
-        let r = self.renderer.as_mut().expect("created above");
-        let data = self.env.world_mut().data_mut();
-        let rgb = match &drawn {
-            Some(o) => r.render_overlay(data, o),
-            None => r.render(data),
-        }
-        .map_err(to_py)?
-        .to_vec();
+        let id = self.id;
+        let env = self.env.get_mut().map_err(poisoned)?;
+        let drawn = match &overlay {
+            Some(d) => {
+                let mut o = overlay_from(d)?;
+                env.task().draw_truth(env.world(), &mut o);
+                Some(o)
+            }
+            None => None,
+        };
+        let rgb = RENDERERS.with(|cell| -> PyResult<Vec<u8>> {
+            let mut map = cell.borrow_mut();
+            if let Ok(dropped) = DROPPED.lock() {
+                map.retain(|k, _| !dropped.contains(k));
+            }
+            let r = match map.entry(id) {
+                std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
+                std::collections::hash_map::Entry::Vacant(v) => {
+                    v.insert(Renderer::new(env.world().model(), &opts).map_err(to_py)?)
+                }
+            };
+            let data = env.world_mut().data_mut();
+            Ok(match &drawn {
+                Some(o) => r.render_overlay(data, o),
+                None => r.render(data),
+            }
+            .map_err(to_py)?
+            .to_vec())
+        })?;
         let arr = numpy::ndarray::Array3::from_shape_vec(
             (opts.height as usize, opts.width as usize, 3),
             rgb,
@@ -230,9 +280,9 @@ impl NativeEnv {
 }
 
 /// A batch of environments stepped in Rust on a thread pool.
-#[pyclass(module = "hrigym._native", unsendable)]
+#[pyclass(module = "hrigym._native")]
 pub struct NativeVecEnv {
-    vec: VecEnv,
+    vec: Mutex<VecEnv>,
 }
 
 #[pymethods]
@@ -250,30 +300,32 @@ impl NativeVecEnv {
         let (model, handles, _) = load(scene, None)?;
         let vec = VecEnv::new(model, handles, task, &task_cfg, &env_cfg, num_envs, threads)
             .map_err(to_py)?;
-        Ok(Self { vec })
+        Ok(Self {
+            vec: Mutex::new(vec),
+        })
     }
 
     /// Number of environments.
     #[getter]
-    fn num_envs(&self) -> usize {
-        self.vec.len()
+    fn num_envs(&self) -> PyResult<usize> {
+        Ok(self.vec.lock().map_err(poisoned)?.len())
     }
 
     /// Observation length of each environment.
     #[getter]
-    fn observation_len(&self) -> usize {
-        self.vec.envs()[0].observation_len()
+    fn observation_len(&self) -> PyResult<usize> {
+        Ok(self.vec.lock().map_err(poisoned)?.envs()[0].observation_len())
     }
 
     /// Action length of each environment.
     #[getter]
-    fn action_len(&self) -> usize {
-        self.vec.envs()[0].action_len()
+    fn action_len(&self) -> PyResult<usize> {
+        Ok(self.vec.lock().map_err(poisoned)?.envs()[0].action_len())
     }
 
     /// Resets all; environment i gets seed + i.
     fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let vec = &mut self.vec;
+        let vec = self.vec.get_mut().map_err(poisoned)?;
         let obs = py.detach(|| vec.reset(seed)).map_err(to_py)?;
         rows(py, &obs)
     }
@@ -290,7 +342,8 @@ impl NativeVecEnv {
         mut terminated: PyReadwriteArray1<'py, bool>,
         mut truncated: PyReadwriteArray1<'py, bool>,
     ) -> PyResult<Vec<Bound<'py, PyDict>>> {
-        let n = self.vec.len();
+        let vec = self.vec.get_mut().map_err(poisoned)?;
+        let n = vec.len();
         let shape = actions.shape().to_vec();
         if shape.len() != 2 || shape[0] != n {
             return Err(PyValueError::new_err(format!(
@@ -301,7 +354,6 @@ impl NativeVecEnv {
             .as_slice()
             .map_err(|e| PyValueError::new_err(format!("actions: {e}")))?
             .to_vec();
-        let vec = &mut self.vec;
         let steps = py.detach(|| vec.step(&a)).map_err(to_py)?;
         let obs_len = steps.first().map_or(0, |s| s.obs.len());
         let out = obs

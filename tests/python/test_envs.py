@@ -156,3 +156,56 @@ def test_installed_package_is_self_contained():
     loaded = {line.split()[-1] for line in maps if "libmujoco" in line}
     wheel = (package.parent / "mujoco").resolve()
     assert loaded and all(wheel in Path(p).resolve().parents for p in loaded), loaded
+
+
+def _rss_mb() -> float:
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * 4096 / 2**20
+
+
+def test_envs_work_and_drop_on_other_threads_without_leaks():
+    import gc
+    import threading
+
+    def in_thread(fn):
+        out, err = [], []
+
+        def run():
+            try:
+                out.append(fn())
+            except BaseException as e:  # noqa: BLE001 (the test reports any failure)
+                err.append(e)
+
+        t = threading.Thread(target=run)
+        t.start()
+        t.join()
+        assert not err, err
+        return out[0]
+
+    env = gymnasium.make("hrigym/HandoverR2H-v0", render_mode="rgb_array", width=64, height=48)
+    first = env.reset(seed=4)[0]
+    # reset, step and render from a worker thread: no PanicException, the same trajectory.
+    obs = in_thread(lambda: env.reset(seed=4)[0])
+    assert np.array_equal(obs, first)
+    in_thread(lambda: env.step(env.action_space.sample()))
+    assert in_thread(env.render).shape == (48, 64, 3)
+    assert env.render().shape == (48, 64, 3)
+    vec = gymnasium.make_vec("hrigym/HandoverR2H-v0", num_envs=2, vectorization_mode="vector_entry_point")
+    in_thread(lambda: vec.reset(seed=1))
+    in_thread(lambda: vec.step(vec.action_space.sample()))
+    # Envs dropped on another thread free their memory.
+    def make_and_drop_elsewhere():
+        e = gymnasium.make("hrigym/HandoverH2R-v0")
+        e.reset(seed=0)
+        box = [e]
+        del e
+        in_thread(lambda: box.clear())
+        gc.collect()
+
+    for _ in range(5):
+        make_and_drop_elsewhere()
+    before = _rss_mb()
+    for _ in range(40):
+        make_and_drop_elsewhere()
+    grown = _rss_mb() - before
+    assert grown < 20, f"40 envs dropped on other threads grew RSS by {grown:.1f} MB"
