@@ -9,7 +9,7 @@ import numpy as np
 from gymnasium import spaces
 
 from hrigym import _native
-from hrigym._config import config_json, default_scene
+from hrigym._config import check_actions, check_options, check_positive_int, check_seed, config_json, default_scene
 
 
 class HrigymEnv(gymnasium.Env):
@@ -40,7 +40,7 @@ class HrigymEnv(gymnasium.Env):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
         self.render_mode = render_mode
-        size = (int(width), int(height)) if render_mode == "rgb_array" else None
+        size = (check_positive_int(width, "width"), check_positive_int(height, "height")) if render_mode == "rgb_array" else None
         self._env = _native.NativeEnv(task, config_json(action_mode, frame_skip, time_limit, task_kwargs), scene or default_scene(), size, camera)
         n, a = self._env.observation_len, self._env.action_len
         self.observation_space = spaces.Box(-_native.OBS_BOUND, _native.OBS_BOUND, shape=(n,), dtype=np.float64)
@@ -68,9 +68,12 @@ class HrigymEnv(gymnasium.Env):
         self._overlay = d
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        check_options(options)
+        if seed is not None:
+            seed = check_seed(seed)
         super().reset(seed=seed)
         if seed is not None:
-            native_seed: int | None = int(seed)
+            native_seed: int | None = seed
         elif not self._seeded:
             native_seed = int(self.np_random.integers(0, 2**62))
         else:
@@ -80,12 +83,8 @@ class HrigymEnv(gymnasium.Env):
         return obs, {}
 
     def step(self, action):
-        a = np.asarray(action)
-        if a.shape != self.action_space.shape:
-            raise ValueError(f"action has shape {a.shape}, expected {self.action_space.shape}")
-        if not np.issubdtype(a.dtype, np.floating) and not np.issubdtype(a.dtype, np.integer):
-            raise ValueError(f"action has dtype {a.dtype}, expected a real number type")
-        obs, reward, terminated, truncated, info = self._env.step(np.ascontiguousarray(a, dtype=np.float64))
+        a = check_actions(action, self.action_space.shape)
+        obs, reward, terminated, truncated, info = self._env.step(a)
         return obs, float(reward), bool(terminated), bool(truncated), info
 
     def render(self):

@@ -10,7 +10,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from hrigym import _native
-from hrigym._config import config_json, default_scene
+from hrigym._config import check_actions, check_options, check_positive_int, check_seed, config_json, default_scene
 
 
 class HrigymVectorEnv(VectorEnv):
@@ -38,7 +38,8 @@ class HrigymVectorEnv(VectorEnv):
     ) -> None:
         if render_mode is not None:
             raise ValueError("the native vector env does not render; use single environments")
-        self.num_envs = int(num_envs)
+        self.num_envs = check_positive_int(num_envs, "num_envs")
+        threads = check_positive_int(threads, "threads")
         # Gymnasium's registry passes the episode length; the native env enforces it.
         cfg = config_json(action_mode, frame_skip, time_limit, task_kwargs, max_episode_steps)
         self._vec = _native.NativeVecEnv(task, cfg, scene or default_scene(), self.num_envs, int(threads))
@@ -55,19 +56,23 @@ class HrigymVectorEnv(VectorEnv):
         self._truncated = np.zeros(self.num_envs, dtype=np.bool_)
 
     def reset(self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None):
-        if isinstance(seed, list):
-            seed = seed[0]
+        check_options(options)
+        if isinstance(seed, (list, tuple)):
+            if len(seed) != self.num_envs:
+                raise ValueError(f"seed: a list needs one seed per env ({self.num_envs}), got {len(seed)}")
+            seeds = [check_seed(s, f"seed[{i}]") for i, s in enumerate(seed)]
+            self._rng = np.random.default_rng(seeds)
+            return self._vec.reset_each(seeds), {}
         if seed is None:
             seed = int(self._rng.integers(0, 2**62))
+        seed = check_seed(seed, count=self.num_envs)
         self._rng = np.random.default_rng(seed)
-        obs = self._vec.reset(int(seed))
+        obs = self._vec.reset(seed)
         return obs, {}
 
     def step(self, actions):
-        a = np.asarray(actions)
-        if a.shape != self.action_space.shape:
-            raise ValueError(f"actions have shape {a.shape}, expected {self.action_space.shape}")
-        infos = self._vec.step_into(np.ascontiguousarray(a, dtype=np.float64), self._obs, self._rewards, self._terminated, self._truncated)
+        a = check_actions(actions, self.action_space.shape)
+        infos = self._vec.step_into(a, self._obs, self._rewards, self._terminated, self._truncated)
         keys = infos[0].keys() if infos else []
         info = {k: np.array([i[k] for i in infos], dtype=object if k in ("failure", "diverged", "execution_time") else None) for k in keys}
         return self._obs, self._rewards, self._terminated, self._truncated, info

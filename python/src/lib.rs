@@ -65,6 +65,8 @@ fn load(
         ..Default::default()
     });
     if let Some(o) = &opts {
+        // A bad camera or size is reported now, not at the first render().
+        o.validate(&model).map_err(to_py)?;
         o.apply_to_model(&mut model);
     }
     let model = Arc::new(model);
@@ -321,6 +323,17 @@ impl NativeVecEnv {
     #[getter]
     fn action_len(&self) -> PyResult<usize> {
         Ok(self.vec.lock().map_err(poisoned)?.envs()[0].action_len())
+    }
+
+    /// Resets environment i with seeds[i].
+    fn reset_each<'py>(
+        &mut self,
+        py: Python<'py>,
+        seeds: Vec<u64>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let vec = self.vec.get_mut().map_err(poisoned)?;
+        let obs = py.detach(|| vec.reset_each(&seeds)).map_err(to_py)?;
+        rows(py, &obs)
     }
 
     /// Resets all; environment i gets seed + i.

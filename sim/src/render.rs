@@ -194,25 +194,30 @@ impl std::fmt::Debug for Renderer {
     }
 }
 
-impl Renderer {
-    /// Opens an EGL context and a renderer for `options.camera`.
-    pub fn new(model: &MjModel, options: &RenderOptions) -> SimResult<Self> {
-        let cam = camera_id(model, &options.camera)?;
+impl RenderOptions {
+    /// Checks the camera name and the image size against `model` (no GL work); returns the
+    /// camera's id.
+    pub fn validate(&self, model: &MjModel) -> SimResult<usize> {
+        let cam = camera_id(model, &self.camera)?;
         let global = &model.vis().global;
         let (max_w, max_h) = (global.offwidth as u32, global.offheight as u32);
-        if options.width == 0
-            || options.height == 0
-            || options.width > max_w
-            || options.height > max_h
-        {
+        if self.width == 0 || self.height == 0 || self.width > max_w || self.height > max_h {
             return Err(SimError::BadInput {
                 what: "image size",
                 message: format!(
                     "{}x{} is outside 1x1..{max_w}x{max_h} (the model's <visual><global offwidth offheight>)",
-                    options.width, options.height
+                    self.width, self.height
                 ),
             });
         }
+        Ok(cam)
+    }
+}
+
+impl Renderer {
+    /// Opens an EGL context and a renderer for `options.camera`.
+    pub fn new(model: &MjModel, options: &RenderOptions) -> SimResult<Self> {
+        let cam = options.validate(model)?;
         let inner = MjRenderer::builder()
             .width(options.width)
             .height(options.height)

@@ -1,7 +1,8 @@
 //! A batch of environments over one shared model, stepped on a thread pool.
 //!
 //! Contract: [`VecEnv::new`] builds `n` environments of one task sharing an `Arc<MjModel>`;
-//! [`VecEnv::reset`] seeds environment `i` with `seed + i`; [`VecEnv::step`] takes the actions
+//! [`VecEnv::reset`] seeds environment `i` with `seed + i` ([`VecEnv::reset_each`] takes one
+//! seed per environment); a bad action names the environment; [`VecEnv::step`] takes the actions
 //! of all environments back to back and steps them in parallel on its own pool of `threads`
 //! threads. Environment `i` depends only on its own seed and actions, so results are identical
 //! to stepping the same environments one after another, whatever the thread count. Autoreset is
@@ -82,14 +83,35 @@ impl VecEnv {
         &self.envs
     }
 
-    /// Resets every environment; environment `i` gets seed `seed + i`.
+    /// Resets every environment; environment `i` gets seed `seed + i` (an overflow is an error).
     pub fn reset(&mut self, seed: u64) -> SimResult<Vec<Vec<f64>>> {
+        let n = self.envs.len() as u64;
+        let seeds = (0..n)
+            .map(|i| seed.checked_add(i))
+            .collect::<Option<Vec<u64>>>()
+            .ok_or_else(|| {
+                SimError::bad(
+                    "seed",
+                    format!("{seed} + {} overflows 64 bits (env i uses seed + i)", n - 1),
+                )
+            })?;
+        self.reset_each(&seeds)
+    }
+
+    /// Resets environment `i` with `seeds[i]` (one seed per environment).
+    pub fn reset_each(&mut self, seeds: &[u64]) -> SimResult<Vec<Vec<f64>>> {
+        if seeds.len() != self.envs.len() {
+            return Err(SimError::bad(
+                "seeds",
+                format!("expected {} seeds, got {}", self.envs.len(), seeds.len()),
+            ));
+        }
         self.done.iter_mut().for_each(|d| *d = false);
         let envs = &mut self.envs;
         self.pool.install(|| {
             envs.par_iter_mut()
-                .enumerate()
-                .map(|(i, e)| e.reset(Some(seed + i as u64)))
+                .zip(seeds.par_iter())
+                .map(|(e, s)| e.reset(Some(*s)))
                 .collect()
         })
     }
@@ -113,7 +135,8 @@ impl VecEnv {
             envs.par_iter_mut()
                 .zip(done.par_iter_mut())
                 .zip(actions.par_chunks(a))
-                .map(|((env, done), act)| {
+                .enumerate()
+                .map(|(i, ((env, done), act))| {
                     if *done {
                         *done = false;
                         let obs = env.reset(None)?;
@@ -131,7 +154,12 @@ impl VecEnv {
                             },
                         });
                     }
-                    let s = env.step(act)?;
+                    let s = env.step(act).map_err(|e| match e {
+                        SimError::BadInput { what, message } => {
+                            SimError::bad(what, format!("env {i}: {message}"))
+                        }
+                        other => other,
+                    })?;
                     *done = s.terminated || s.truncated;
                     Ok(s)
                 })

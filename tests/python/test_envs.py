@@ -209,3 +209,45 @@ def test_envs_work_and_drop_on_other_threads_without_leaks():
         make_and_drop_elsewhere()
     grown = _rss_mb() - before
     assert grown < 20, f"40 envs dropped on other threads grew RSS by {grown:.1f} MB"
+
+
+def test_python_edges_get_one_validation_path_and_clear_errors():
+    env = gymnasium.make("hrigym/HandoverR2H-v0")
+    env.reset(seed=0)
+    vec = gymnasium.make_vec("hrigym/HandoverR2H-v0", num_envs=2, vectorization_mode="vector_entry_point")
+    vec.reset(seed=0)
+    good = np.zeros((2, 7))
+    for bad in (np.full((2, 7), "0.5"), np.zeros((2, 7), dtype=bool), np.zeros((2, 7), dtype=complex), np.array([[object()] * 7] * 2)):
+        with pytest.raises(ValueError, match="real number type"):
+            vec.step(bad)
+        with pytest.raises(ValueError, match="real number type"):
+            env.step(bad[0])
+    nan = good.copy()
+    nan[1, 3] = np.nan
+    with pytest.raises(ValueError, match="env 1: element 3 is NaN"):
+        vec.step(nan)
+    # Per-env seeds: a list seeds each env, as Gymnasium's vector API says.
+    a = vec.reset(seed=[5, 9])[0]
+    single = gymnasium.make("hrigym/HandoverR2H-v0")
+    assert np.array_equal(a[1], single.reset(seed=9)[0])
+    assert np.array_equal(a[0], single.reset(seed=5)[0])
+    with pytest.raises(ValueError, match="one seed per env"):
+        vec.reset(seed=[1])
+    with pytest.raises(ValueError, match="overflow|64-bit"):
+        vec.reset(seed=2**64 - 1)
+    with pytest.raises(ValueError, match="64-bit"):
+        env.reset(seed=2**70)
+    with pytest.raises(ValueError, match="unknown key"):
+        env.reset(seed=0, options={"difficulty": 3})
+    with pytest.raises(ValueError, match="unknown key"):
+        vec.reset(seed=0, options={"x": 1})
+    for kwargs, needle in [
+        ({"render_mode": "rgb_array", "width": -5}, "width must be a positive integer"),
+        ({"time_limit": float("nan")}, "time_limit must be a finite positive"),
+        ({"render_mode": "rgb_array", "camera": "ceiling"}, "unknown camera 'ceiling'"),
+        ({"render_mode": "rgb_array", "width": 100000}, "image size"),
+    ]:
+        with pytest.raises(ValueError, match=needle):
+            gymnasium.make("hrigym/HandoverR2H-v0", **kwargs)
+    with pytest.raises(ValueError, match="num_envs must be a positive integer"):
+        gymnasium.make_vec("hrigym/HandoverR2H-v0", num_envs=-1, vectorization_mode="vector_entry_point")
