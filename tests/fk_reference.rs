@@ -32,6 +32,13 @@ fn reference_dir() -> Option<PathBuf> {
         && dir.join("kuka_iiwa_14/iiwa14.xml").is_file()
     {
         Some(dir)
+    } else if std::env::var_os("CI").is_some_and(|v| v != "false" && !v.is_empty()) {
+        // CI runs with ../shared beside the clone: a missing reference is a broken setup, not a
+        // reason to pass.
+        panic!(
+            "reference models not found at {} (CI is set): the FK comparison cannot run",
+            dir.display()
+        );
     } else {
         eprintln!(
             "SKIPPED: reference models not found at {} (set HRIGYM_REFERENCE_MODELS); FK comparison not run",

@@ -64,6 +64,8 @@ fn rollout(task: &str, seed: u64, steps: usize) -> Vec<Vec<f64>> {
     let mut obs = vec![e.reset(Some(seed)).unwrap()];
     for _ in 0..steps {
         let s = e.step(&random_action(&mut rng, e.action_len())).unwrap();
+        // A divergence would end the episode as truncated and the rollout would go on: fail.
+        assert!(s.info.diverged.is_none(), "{task}: {:?}", s.info.diverged);
         obs.push(s.obs.clone());
         if s.terminated || s.truncated {
             obs.push(e.reset(None).unwrap());

@@ -93,7 +93,18 @@ def test_record_video_writes_a_file(tmp_path):
         env.step(env.action_space.sample())
     env.close()
     videos = list((tmp_path / "videos").glob("*.mp4"))
-    assert videos and videos[0].stat().st_size > 1000
+    assert len(videos) == 1
+    import subprocess
+
+    probe = subprocess.run(
+        ["ffprobe", "-v", "error", "-count_frames", "-select_streams", "v:0", "-show_entries", "stream=nb_read_frames,width,height", "-of", "csv=p=0", str(videos[0])],
+        capture_output=True,
+        text=True,
+    )
+    assert probe.returncode == 0, probe.stderr
+    width, height, frames = probe.stdout.strip().split(",")
+    # The reset frame and one per step were captured (11); moviepy's writer was seen to encode 10.
+    assert (int(width), int(height)) == (320, 240) and int(frames) in (10, 11), probe.stdout
 
 
 def test_bad_input_raises_clear_exceptions():
