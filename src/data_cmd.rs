@@ -30,9 +30,9 @@ enum Kind {
 
 #[derive(Debug, clap::Args)]
 struct GenerateArgs {
-    /// Kind of data.
-    #[arg(long, value_enum, default_value = "grasp")]
-    kind: Kind,
+    /// Kind of data (default grasp; a --config file may set it instead, not both differently).
+    #[arg(long, value_enum)]
+    kind: Option<Kind>,
     /// Participants (default: 8, or 14 for walk).
     #[arg(long)]
     participants: Option<usize>,
@@ -40,10 +40,10 @@ struct GenerateArgs {
     /// walk: 2 per destination).
     #[arg(long)]
     per_goal: Option<usize>,
-    /// Master seed.
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
-    /// A TOML file with a full DatasetConfig (flags override it).
+    /// Master seed (default 0).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// A TOML file with a DatasetConfig (a flag that contradicts a field it sets is an error).
     #[arg(long)]
     config: Option<PathBuf>,
     /// Output folder (must not exist or be empty).
@@ -67,31 +67,58 @@ struct PreprocessArgs {
 pub fn run(args: &DataArgs) -> anyhow::Result<()> {
     match &args.command {
         DataCommand::Generate(g) => {
-            let mut cfg = match &g.config {
+            let (mut cfg, table) = match &g.config {
                 Some(path) => {
                     let text = std::fs::read_to_string(path)
                         .with_context(|| format!("reading {}", path.display()))?;
-                    toml::from_str::<DatasetConfig>(&text)
-                        .with_context(|| format!("parsing {}", path.display()))?
+                    let cfg = toml::from_str::<DatasetConfig>(&text)
+                        .with_context(|| format!("parsing {}", path.display()))?;
+                    (cfg, toml::from_str::<toml::Table>(&text)?)
                 }
-                None => DatasetConfig::default(),
+                None => (DatasetConfig::default(), toml::Table::new()),
             };
-            cfg.kind = match g.kind {
-                Kind::Grasp => DatasetKind::Grasp,
-                Kind::Handover => DatasetKind::Handover,
-                Kind::Walk => DatasetKind::Walk,
+            // A flag may fill in what the file leaves out; contradicting it is an error.
+            let check = |key: &str, flag: String, file_value: String| -> anyhow::Result<()> {
+                if table.contains_key(key) && flag != file_value {
+                    anyhow::bail!(
+                        "--{} {flag} contradicts {key} = {file_value} in {}",
+                        key.replace('_', "-"),
+                        g.config
+                            .as_ref()
+                            .map_or(String::new(), |p| p.display().to_string())
+                    );
+                }
+                Ok(())
             };
-            if g.config.is_none() && matches!(g.kind, Kind::Walk) {
+            if let Some(k) = g.kind {
+                let kind = match k {
+                    Kind::Grasp => DatasetKind::Grasp,
+                    Kind::Handover => DatasetKind::Handover,
+                    Kind::Walk => DatasetKind::Walk,
+                };
+                check(
+                    "kind",
+                    format!("{kind:?}").to_lowercase(),
+                    format!("{:?}", cfg.kind).to_lowercase(),
+                )?;
+                cfg.kind = kind;
+            }
+            if g.config.is_none() && cfg.kind == DatasetKind::Walk {
                 cfg.participants = 14;
                 cfg.per_goal = 2;
             }
             if let Some(n) = g.participants {
+                check("participants", n.to_string(), cfg.participants.to_string())?;
                 cfg.participants = n;
             }
             if let Some(k) = g.per_goal {
+                check("per_goal", k.to_string(), cfg.per_goal.to_string())?;
                 cfg.per_goal = k;
             }
-            cfg.seed = g.seed;
+            if let Some(seed) = g.seed {
+                check("seed", seed.to_string(), cfg.seed.to_string())?;
+                cfg.seed = seed;
+            }
             let t0 = std::time::Instant::now();
             let s = generate(&cfg, &g.out)?;
             let (unit, samples) = match cfg.kind {

@@ -127,3 +127,80 @@ fn data_commands_report_bad_input() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("participants"));
 }
+
+#[test]
+fn every_dataset_field_is_range_checked_by_its_full_path_and_flags_may_not_contradict_the_file() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = |cfg_text: &str, extra: &[&str], out: &str| {
+        let cfg = tmp.path().join(format!("{out}.toml"));
+        std::fs::write(&cfg, cfg_text).unwrap();
+        let out = tmp.path().join(out);
+        let mut args = vec!["data", "generate", "--config", cfg.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        let o_s = out.to_str().unwrap().to_string();
+        args.extend(["--out", &o_s]);
+        (hrigym(&args), out)
+    };
+    for (i, (text, field)) in [
+        (
+            "[grasp]\nend_before_contact = -0.1\n",
+            "grasp.end_before_contact",
+        ),
+        ("[handover]\nhold = -1.0\n", "handover.hold"),
+        ("kind = \"walk\"\n[walk]\nramp = -2.0\n", "walk.ramp"),
+        (
+            "kind = \"walk\"\n[walk]\nstep_frequency = -1.0\n",
+            "walk.step_frequency",
+        ),
+        (
+            "kind = \"walk\"\n[walk]\ndetection_noise = -0.1\n",
+            "walk.detection_noise",
+        ),
+        (
+            "[camera]\ndrop_probability = 1.0\n",
+            "camera.drop_probability",
+        ),
+        ("[camera]\nrate_hz = -60.0\n", "camera.rate_hz"),
+        (
+            "[population.fitts_a]\nmean = 0.2\nsd = -0.01\n",
+            "population.fitts_a.sd",
+        ),
+    ]
+    .iter()
+    .enumerate()
+    {
+        let (o, out) = run(text, &[], &format!("bad{i}"));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && err.contains(field), "{field}: {err}");
+        assert!(!out.exists());
+    }
+    // The file's kind is used; a flag that contradicts it is an error.
+    let (o, out) = run(
+        "kind = \"walk\"\n",
+        &["--participants", "2", "--per-goal", "1"],
+        "walk",
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let cfg = std::fs::read_to_string(out.join("config.toml")).unwrap();
+    assert!(cfg.contains("kind = \"walk\""), "{cfg}");
+    let (o, _) = run("kind = \"walk\"\n", &["--kind", "grasp"], "clash");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("--kind grasp contradicts kind = walk"),
+        "{err}"
+    );
+    let (o, _) = run("seed = 4\n", &["--seed", "5"], "clash2");
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--seed 5 contradicts seed = 4"));
+    // Handover data generates in the grasp layout's CSV format.
+    let (o, out) = run(
+        "kind = \"handover\"\nparticipants = 2\nper_goal = 1\n",
+        &[],
+        "handover",
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let manifest = std::fs::read_to_string(out.join("manifest.csv")).unwrap();
+    assert!(
+        manifest.lines().count() > 1 && manifest.starts_with("file,participant"),
+        "{manifest}"
+    );
+}

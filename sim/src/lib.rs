@@ -7,6 +7,7 @@
 //! threads; [`publish`] writes output folders atomically. Higher layers build on [`World`] and
 //! never look names up per step.
 
+pub mod check;
 pub mod divergence;
 pub mod env;
 pub mod error;

@@ -241,7 +241,9 @@ pub fn grasp_movement<M: ModelType>(
     )
 }
 
-fn validate(cfg: &DatasetConfig) -> SimResult<()> {
+/// Checks every field's range; errors name the field by its full path (`walk.ramp`).
+pub fn validate(cfg: &DatasetConfig) -> SimResult<()> {
+    use crate::check::{all_finite, finite, in_range, positive, probability_below_one, quaternion};
     if cfg.participants == 0 {
         return bad_input("participants", "must be at least 1");
     }
@@ -262,10 +264,77 @@ fn validate(cfg: &DatasetConfig) -> SimResult<()> {
     if goals == 0 {
         return bad_input("goals", "the layout has no goals");
     }
-    let positive = |v: f64| v.is_finite() && v > 0.0;
-    if !positive(cfg.camera.rate_hz) || !positive(cfg.walk.rate_hz) {
-        return bad_input("rate_hz", "must be positive");
+    cfg.population.validate()?;
+    let g = &cfg.grasp;
+    all_finite("grasp.start", &g.start)?;
+    all_finite("grasp.goals", &g.goals.concat())?;
+    finite("grasp.table_height", g.table_height)?;
+    quaternion("grasp.start_quat", &g.start_quat)?;
+    quaternion("grasp.grasp_quat", &g.grasp_quat)?;
+    in_range("grasp.end_before_contact", g.end_before_contact, 0.0, 1.0)?;
+    let h = &cfg.handover;
+    all_finite("handover.start", &h.start)?;
+    all_finite("handover.goals", &h.goals.concat())?;
+    quaternion("handover.quat", &h.quat)?;
+    positive("handover.tolerance", h.tolerance, 1.0)?;
+    in_range("handover.hold", h.hold, 0.0, 60.0)?;
+    let w = &cfg.walk;
+    all_finite("walk.source", &w.source)?;
+    in_range("walk.source_spread", w.source_spread, 0.0, 10.0)?;
+    all_finite("walk.destinations", &w.destinations.concat())?;
+    positive("walk.rate_hz", w.rate_hz, 1000.0)?;
+    in_range("walk.detection_noise", w.detection_noise, 0.0, 10.0)?;
+    in_range("walk.turn_sd", w.turn_sd, 0.0, std::f64::consts::PI)?;
+    positive("walk.step_frequency", w.step_frequency, 10.0)?;
+    in_range("walk.ramp", w.ramp, 0.0, 60.0)?;
+    let c = &cfg.camera;
+    if c.width == 0 || c.height == 0 {
+        return bad_input(
+            "camera.width",
+            format!("{}x{}: expected a positive size", c.width, c.height),
+        );
     }
+    positive("camera.rate_hz", c.rate_hz, 1000.0)?;
+    in_range(
+        "camera.timestamp_jitter",
+        c.timestamp_jitter,
+        0.0,
+        1.0 / c.rate_hz,
+    )?;
+    probability_below_one("camera.drop_probability", c.drop_probability)?;
+    in_range("camera.confidence_mean", c.confidence_mean, 0.0, 1.0)?;
+    in_range(
+        "camera.thumb_index_confidence_mean",
+        c.thumb_index_confidence_mean,
+        0.0,
+        1.0,
+    )?;
+    in_range("camera.confidence_sd", c.confidence_sd, 0.0, 1.0)?;
+    in_range(
+        "camera.thumb_index_confidence_sd",
+        c.thumb_index_confidence_sd,
+        0.0,
+        1.0,
+    )?;
+    in_range(
+        "camera.confidence_correlation",
+        c.confidence_correlation,
+        -1.0,
+        1.0,
+    )?;
+    in_range("camera.pixel_noise", c.pixel_noise, 0.0, 1000.0)?;
+    in_range(
+        "camera.outlier_probability",
+        c.outlier_probability,
+        0.0,
+        1.0,
+    )?;
+    in_range(
+        "camera.occluded_movement_probability",
+        c.occluded_movement_probability,
+        0.0,
+        1.0,
+    )?;
     Ok(())
 }
 

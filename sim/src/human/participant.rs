@@ -65,6 +65,89 @@ pub struct Population {
     pub walk_sway: Effect,
 }
 
+impl Population {
+    /// Every effect has a finite mean and a finite, non-negative spread; errors name the field.
+    pub fn validate(&self) -> crate::error::SimResult<()> {
+        for (mean, sd, e) in [
+            (
+                "population.fitts_a.mean",
+                "population.fitts_a.sd",
+                &self.fitts_a,
+            ),
+            (
+                "population.fitts_b.mean",
+                "population.fitts_b.sd",
+                &self.fitts_b,
+            ),
+            (
+                "population.decel_skew.mean",
+                "population.decel_skew.sd",
+                &self.decel_skew,
+            ),
+            (
+                "population.curvature.mean",
+                "population.curvature.sd",
+                &self.curvature,
+            ),
+            ("population.lift.mean", "population.lift.sd", &self.lift),
+            (
+                "population.mga_slope.mean",
+                "population.mga_slope.sd",
+                &self.mga_slope,
+            ),
+            (
+                "population.mga_intercept.mean",
+                "population.mga_intercept.sd",
+                &self.mga_intercept,
+            ),
+            (
+                "population.mga_timing.mean",
+                "population.mga_timing.sd",
+                &self.mga_timing,
+            ),
+            (
+                "population.mga_timing_per_size.mean",
+                "population.mga_timing_per_size.sd",
+                &self.mga_timing_per_size,
+            ),
+            (
+                "population.rest_aperture.mean",
+                "population.rest_aperture.sd",
+                &self.rest_aperture,
+            ),
+            (
+                "population.tremor.mean",
+                "population.tremor.sd",
+                &self.tremor,
+            ),
+            (
+                "population.mt_noise.mean",
+                "population.mt_noise.sd",
+                &self.mt_noise,
+            ),
+            (
+                "population.mga_noise.mean",
+                "population.mga_noise.sd",
+                &self.mga_noise,
+            ),
+            (
+                "population.walk_speed.mean",
+                "population.walk_speed.sd",
+                &self.walk_speed,
+            ),
+            (
+                "population.walk_sway.mean",
+                "population.walk_sway.sd",
+                &self.walk_sway,
+            ),
+        ] {
+            crate::check::finite(mean, e.mean)?;
+            crate::check::in_range(sd, e.sd, 0.0, f64::MAX)?;
+        }
+        Ok(())
+    }
+}
+
 impl Default for Population {
     fn default() -> Self {
         Self {

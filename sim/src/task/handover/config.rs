@@ -78,6 +78,7 @@ impl HandoverConfig {
                 format!("{} m: expected 0..0.2", self.goal_jitter),
             );
         }
+        self.population.validate()?;
         if self.participants == 0 {
             return bad_input("participants", "expected at least 1");
         }
