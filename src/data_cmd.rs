@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
-use hrigym_sim::human::dataset::{DatasetConfig, DatasetKind, generate};
+use hrigym_sim::human::dataset::{DatasetConfig, DatasetKind, generate_with_progress};
 
 /// Arguments of `hrigym data`.
 #[derive(Debug, clap::Args)]
@@ -120,7 +120,15 @@ pub fn run(args: &DataArgs) -> anyhow::Result<()> {
                 cfg.seed = seed;
             }
             let t0 = std::time::Instant::now();
-            let s = generate(&cfg, &g.out)?;
+            let total = hrigym_sim::human::dataset::estimate(&cfg)?.movements;
+            let bar = indicatif::ProgressBar::new(total).with_style(
+                indicatif::ProgressStyle::with_template(
+                    "generating [{bar:40}] {pos}/{len} ({per_sec}, eta {eta})",
+                )
+                .expect("static template"),
+            );
+            let s = generate_with_progress(&cfg, &g.out, &|done| bar.set_position(done))?;
+            bar.finish_and_clear();
             let (unit, samples) = match cfg.kind {
                 DatasetKind::Walk => ("paths", "detections"),
                 _ => ("movements", "frames"),

@@ -204,3 +204,37 @@ fn every_dataset_field_is_range_checked_by_its_full_path_and_flags_may_not_contr
         "{manifest}"
     );
 }
+
+#[test]
+fn unbounded_requests_are_refused_before_any_work() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("huge");
+    let t0 = std::time::Instant::now();
+    let o = hrigym(&[
+        "data",
+        "generate",
+        "--participants",
+        "1000000",
+        "--per-goal",
+        "1000000",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("more than 10000000 movements"),
+        "{err}"
+    );
+    assert!(t0.elapsed().as_secs() < 10 && !out.exists());
+    let cfg = hrigym_sim::human::dataset::DatasetConfig {
+        participants: 2,
+        per_goal: 5,
+        ..Default::default()
+    };
+    let e = hrigym_sim::human::dataset::estimate(&cfg).unwrap();
+    assert_eq!(e.movements, 2 * 3 * 3 * 5);
+    assert_eq!(
+        e.bytes,
+        e.movements * hrigym_sim::human::dataset::BYTES_PER_MOVEMENT
+    );
+}

@@ -338,13 +338,111 @@ pub fn validate(cfg: &DatasetConfig) -> SimResult<()> {
     Ok(())
 }
 
+/// Disk bytes of one grasp or handover movement (its CSV and its ground truth), measured on
+/// the default study (22 MB for 720 movements) and rounded up.
+pub const BYTES_PER_MOVEMENT: u64 = 32 * 1024;
+/// Disk bytes of one walking path, measured on the default set (1.1 MB for 252) and rounded up.
+pub const BYTES_PER_PATH: u64 = 5 * 1024;
+/// The most movements one dataset may have (about 2 hours of generation here).
+pub const MAX_MOVEMENTS: u64 = 10_000_000;
+
+/// How big a dataset would be.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct DatasetEstimate {
+    /// Movements (or paths).
+    pub movements: u64,
+    /// Estimated bytes on disk.
+    pub bytes: u64,
+}
+
+/// The size of the dataset `cfg` describes; an overflowing or oversized request is an error
+/// that says how much it would need.
+pub fn estimate(cfg: &DatasetConfig) -> SimResult<DatasetEstimate> {
+    let (goals, sizes, per) = match cfg.kind {
+        DatasetKind::Grasp => (cfg.grasp.goals.len(), cfg.sizes.len(), BYTES_PER_MOVEMENT),
+        DatasetKind::Handover => (
+            cfg.handover.goals.len(),
+            cfg.sizes.len(),
+            BYTES_PER_MOVEMENT,
+        ),
+        DatasetKind::Walk => (cfg.walk.destinations.len(), 1, BYTES_PER_PATH),
+    };
+    let movements = [cfg.participants, sizes, goals, cfg.per_goal]
+        .iter()
+        .try_fold(1u64, |acc, &n| acc.checked_mul(n as u64))
+        .filter(|m| *m <= MAX_MOVEMENTS)
+        .ok_or_else(|| {
+            SimError::bad(
+                "dataset size",
+                format!(
+                    "{} participants x {sizes} sizes x {goals} goals x {} per goal is more than {MAX_MOVEMENTS} movements",
+                    cfg.participants, cfg.per_goal
+                ),
+            )
+        })?;
+    Ok(DatasetEstimate {
+        movements,
+        bytes: movements * per,
+    })
+}
+
+/// Free bytes on the file system holding `dir` (None where it cannot be read).
+fn free_bytes(dir: &Path) -> Option<u64> {
+    let c = std::ffi::CString::new(dir.as_os_str().as_encoded_bytes()).ok()?;
+    let mut st = std::mem::MaybeUninit::<libc::statvfs>::uninit();
+    // SAFETY: `c` is a valid NUL-terminated path and `st` a buffer of the right type; statvfs
+    // fills it on success and we read it only then.
+    let rc = unsafe { libc::statvfs(c.as_ptr(), st.as_mut_ptr()) };
+    if rc != 0 {
+        return None;
+    }
+    // SAFETY: statvfs returned 0, so it initialised `st`.
+    let st = unsafe { st.assume_init() };
+    Some(st.f_bavail as u64 * st.f_frsize as u64)
+}
+
 /// Generates a dataset into `out`; see the module docs.
 pub fn generate(cfg: &DatasetConfig, out: &Path) -> SimResult<DatasetSummary> {
+    generate_with_progress(cfg, out, &|_| {})
+}
+
+/// [`generate`], calling `progress(done)` after each movement (from worker threads). Before
+/// anything is written the size is estimated ([`estimate`]) and a dataset that would not fit
+/// on the disk is refused, saying how much it would need.
+pub fn generate_with_progress(
+    cfg: &DatasetConfig,
+    out: &Path,
+    progress: &(dyn Fn(u64) + Sync),
+) -> SimResult<DatasetSummary> {
     validate(cfg)?;
+    let est = estimate(cfg)?;
+    let parent = out
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let probe = parent
+        .ancestors()
+        .find(|a| a.as_os_str().is_empty() || a.exists())
+        .filter(|a| !a.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    if let Some(free) = free_bytes(probe)
+        && est.bytes > free
+    {
+        return Err(SimError::bad(
+            "dataset size",
+            format!(
+                "{} movements would need about {:.1} GB, but {} has {:.1} GB free",
+                est.movements,
+                est.bytes as f64 / 1e9,
+                probe.display(),
+                free as f64 / 1e9
+            ),
+        ));
+    }
     let (movements, frames) = crate::publish::publish_dir(out, io_err, |tmp| {
         let counts = match cfg.kind {
-            DatasetKind::Walk => generate_walk(cfg, tmp),
-            DatasetKind::Grasp | DatasetKind::Handover => generate_hand(cfg, tmp),
+            DatasetKind::Walk => generate_walk(cfg, tmp, progress),
+            DatasetKind::Grasp | DatasetKind::Handover => generate_hand(cfg, tmp, progress),
         }?;
         let toml = toml::to_string_pretty(cfg).map_err(|e| io_err(tmp, e))?;
         fs::write(tmp.join("config.toml"), toml).map_err(|e| io_err(tmp, e))?;
@@ -357,7 +455,11 @@ pub fn generate(cfg: &DatasetConfig, out: &Path) -> SimResult<DatasetSummary> {
     })
 }
 
-fn generate_hand(cfg: &DatasetConfig, dir: &Path) -> SimResult<(usize, usize)> {
+fn generate_hand(
+    cfg: &DatasetConfig,
+    dir: &Path,
+    progress: &(dyn Fn(u64) + Sync),
+) -> SimResult<(usize, usize)> {
     let model = crate::scene::load_model(&cfg.scene)?;
     let hand = HumanHand::new(&model)?;
     let camera = {
@@ -369,30 +471,26 @@ fn generate_hand(cfg: &DatasetConfig, dir: &Path) -> SimResult<(usize, usize)> {
         DatasetKind::Grasp => (cfg.grasp.goals.len(), cfg.sizes.len()),
         _ => (cfg.handover.goals.len(), cfg.sizes.len()),
     };
-    let mut jobs = Vec::new();
-    for participant in 0..cfg.participants {
-        for size_index in 0..sizes {
-            for goal in 0..goals {
-                for rep in 0..cfg.per_goal {
-                    jobs.push(Job {
-                        index: jobs.len(),
-                        participant,
-                        size_index,
-                        goal,
-                        rep,
-                    });
-                }
-            }
-        }
-    }
+    // Jobs in participant, size, goal, repetition order, decoded from their index (no list of
+    // all jobs is held).
+    let n = cfg.participants * sizes * goals * cfg.per_goal;
+    let job = |index: usize| Job {
+        index,
+        participant: index / (sizes * goals * cfg.per_goal),
+        size_index: index / (goals * cfg.per_goal) % sizes,
+        goal: index / cfg.per_goal % goals,
+        rep: index % cfg.per_goal,
+    };
+    let done = std::sync::atomic::AtomicU64::new(0);
     for sub in ["movements", "truth"] {
         fs::create_dir_all(dir.join(sub)).map_err(|e| io_err(dir, e))?;
     }
-    let results: Vec<SimResult<(String, usize, Option<GraspTruth>)>> = jobs
-        .par_iter()
+    let results: Vec<SimResult<(String, usize, Option<GraspTruth>)>> = (0..n)
+        .into_par_iter()
         .map_init(
             || model.make_data(),
-            |data, job| {
+            |data, index| {
+                let job = &job(index);
                 let mut rng = job_rng(cfg.seed, job.index);
                 let file = format!(
                     "p{:02}_{}_g{}_{:03}.csv",
@@ -433,6 +531,7 @@ fn generate_hand(cfg: &DatasetConfig, dir: &Path) -> SimResult<(usize, usize)> {
                     }
                 };
                 write_movement_csv(&dir.join("movements").join(&file), &frames)?;
+                progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
                 Ok((file, frames.len(), truth))
             },
         )
@@ -458,7 +557,8 @@ fn generate_hand(cfg: &DatasetConfig, dir: &Path) -> SimResult<(usize, usize)> {
         ])
         .map_err(|e| io_err(&summary_path, e))?;
     let mut frames_total = 0;
-    for (job, r) in jobs.iter().zip(results) {
+    for (index, r) in results.into_iter().enumerate() {
+        let job = job(index);
         let (file, n, truth) = r?;
         frames_total += n;
         manifest
@@ -486,10 +586,14 @@ fn generate_hand(cfg: &DatasetConfig, dir: &Path) -> SimResult<(usize, usize)> {
     }
     manifest.flush().map_err(|e| io_err(&manifest_path, e))?;
     summary.flush().map_err(|e| io_err(&summary_path, e))?;
-    Ok((jobs.len(), frames_total))
+    Ok((n, frames_total))
 }
 
-fn generate_walk(cfg: &DatasetConfig, dir: &Path) -> SimResult<(usize, usize)> {
+fn generate_walk(
+    cfg: &DatasetConfig,
+    dir: &Path,
+    progress: &(dyn Fn(u64) + Sync),
+) -> SimResult<(usize, usize)> {
     fs::create_dir_all(dir.join("paths")).map_err(|e| io_err(dir, e))?;
     let manifest_path = dir.join("manifest.csv");
     let mut manifest =
@@ -524,6 +628,7 @@ fn generate_walk(cfg: &DatasetConfig, dir: &Path) -> SimResult<(usize, usize)> {
                 }
                 f.flush().map_err(|e| io_err(&full, e))?;
                 frames += path.samples.len();
+                progress(index as u64);
                 manifest
                     .write_record([
                         file,
