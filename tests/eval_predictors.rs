@@ -64,7 +64,7 @@ fn reach_and_walk_reports_are_complete_and_shaped_like_the_seed() {
     let walk = tmp.path().join("walk");
     generate("walk", 3, 1, &walk);
     let rep = tmp.path().join("walk_report");
-    ok(&hrigym(&[
+    let out = hrigym(&[
         "eval-predictors",
         "--task",
         "walk",
@@ -72,7 +72,26 @@ fn reach_and_walk_reports_are_complete_and_shaped_like_the_seed() {
         walk.to_str().unwrap(),
         "--out",
         rep.to_str().unwrap(),
-    ]));
+        "--json",
+    ]);
+    ok(&out);
+    // Seed 000's shape on walks: accuracy among predictions made rises from 50 to 90 %.
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for m in ["linear", "kalman-cv", "kalman-ca", "particle"] {
+        let r = json
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|r| r["method"] == m)
+            .unwrap();
+        let made = |k: usize| r["at"][k]["accuracy_made"].as_f64().unwrap();
+        assert!(
+            made(2) > made(0),
+            "{m}: {} at 50 %, {} at 90 %",
+            made(0),
+            made(2)
+        );
+    }
     let md = std::fs::read_to_string(rep.join("report.md")).unwrap();
     assert!(
         md.contains("phase-ann") && md.contains("18 evaluation trials"),

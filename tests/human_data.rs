@@ -149,8 +149,8 @@ fn every_dataset_field_is_range_checked_by_its_full_path_and_flags_may_not_contr
         ("[handover]\nhold = -1.0\n", "handover.hold"),
         ("kind = \"walk\"\n[walk]\nramp = -2.0\n", "walk.ramp"),
         (
-            "kind = \"walk\"\n[walk]\nstep_frequency = -1.0\n",
-            "walk.step_frequency",
+            "kind = \"walk\"\n[walk]\nstep_length = -1.0\n",
+            "walk.step_length",
         ),
         (
             "kind = \"walk\"\n[walk]\ndetection_noise = -0.1\n",

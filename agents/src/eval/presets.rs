@@ -9,7 +9,7 @@ use crate::predict::kalman::{KalmanConfig, KalmanFilter, KalmanModel};
 use crate::predict::linear::{LinearConfig, LinearExtrapolation};
 use crate::predict::particle::{ParticleConfig, ParticleFilter};
 use crate::predict::phase_ann::{PhaseAnn, PhaseAnnConfig};
-use crate::predict::{PredictError, Predictor};
+use crate::predict::{GoalScoring, PredictError, Predictor};
 use crate::trial::Trial;
 
 /// The prediction benchmarks.
@@ -60,6 +60,7 @@ impl EvalRun {
                     window: 6,
                     horizon: 4.0,
                     goal_scale: 0.5,
+                    goal_scoring: GoalScoring::Path,
                 },
                 kalman_cv: KalmanConfig {
                     model: KalmanModel::ConstantVelocity,
@@ -67,6 +68,7 @@ impl EvalRun {
                     r: 0.04,
                     horizon: 4.0,
                     goal_scale: 0.5,
+                    goal_scoring: GoalScoring::Path,
                     ..Default::default()
                 },
                 kalman_ca: KalmanConfig {
@@ -75,6 +77,7 @@ impl EvalRun {
                     r: 0.04,
                     horizon: 4.0,
                     goal_scale: 0.5,
+                    goal_scoring: GoalScoring::Path,
                     ..Default::default()
                 },
                 particle: ParticleConfig {
@@ -85,6 +88,7 @@ impl EvalRun {
                     init_velocity_sd: 0.2,
                     init_acceleration_sd: 0.5,
                     horizon: 4.0,
+                    goal_scoring: GoalScoring::Path,
                     seed,
                     ..Default::default()
                 },
@@ -102,6 +106,7 @@ impl EvalRun {
                     window: 4,
                     horizon: 0.5,
                     goal_scale: 0.04,
+                    goal_scoring: GoalScoring::Endpoint,
                 },
                 kalman_cv: KalmanConfig {
                     model: KalmanModel::ConstantVelocity,

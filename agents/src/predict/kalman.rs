@@ -8,7 +8,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::{PredictError, Prediction, Predictor, check_obs, goal_distribution, stop_point};
+use super::{GoalScoring, PredictError, Prediction, Predictor, check_obs, score_goals, stop_point};
 
 /// Motion model of a Kalman filter.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -39,6 +39,8 @@ pub struct KalmanConfig {
     pub horizon: f64,
     /// Goal scoring scale (m).
     pub goal_scale: f64,
+    /// How the forecast scores goals.
+    pub goal_scoring: GoalScoring,
 }
 
 impl Default for KalmanConfig {
@@ -52,6 +54,7 @@ impl Default for KalmanConfig {
             min_observations: 3,
             horizon: 3.0,
             goal_scale: 0.5,
+            goal_scoring: GoalScoring::Endpoint,
         }
     }
 }
@@ -196,7 +199,13 @@ impl Predictor for KalmanFilter {
         let (p, v, a) = self.state();
         let endpoint = stop_point(&p, &v, &a, self.cfg.horizon);
         Some(Prediction {
-            goals: goal_distribution(&endpoint, goals, self.cfg.goal_scale),
+            goals: score_goals(
+                self.cfg.goal_scoring,
+                &p,
+                &endpoint,
+                goals,
+                self.cfg.goal_scale,
+            ),
             endpoint,
         })
     }

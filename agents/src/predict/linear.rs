@@ -1,7 +1,7 @@
 //! Linear extrapolation: a least-squares line through the last few samples, continued at its
 //! velocity to the horizon (it never predicts a stop, which is why it does worst).
 
-use super::{PredictError, Prediction, Predictor, check_obs, goal_distribution};
+use super::{GoalScoring, PredictError, Prediction, Predictor, check_obs, score_goals};
 
 /// Settings of [`LinearExtrapolation`].
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -13,6 +13,8 @@ pub struct LinearConfig {
     pub horizon: f64,
     /// Goal scoring scale (m).
     pub goal_scale: f64,
+    /// How the forecast scores goals.
+    pub goal_scoring: GoalScoring,
 }
 
 impl Default for LinearConfig {
@@ -21,6 +23,7 @@ impl Default for LinearConfig {
             window: 6,
             horizon: 3.0,
             goal_scale: 0.5,
+            goal_scoring: GoalScoring::Endpoint,
         }
     }
 }
@@ -82,8 +85,15 @@ impl Predictor for LinearExtrapolation {
 
     fn predict(&self, goals: &[Vec<f64>]) -> Option<Prediction> {
         let endpoint = self.forecast(self.cfg.horizon)?;
+        let now = self.forecast(0.0)?;
         Some(Prediction {
-            goals: goal_distribution(&endpoint, goals, self.cfg.goal_scale),
+            goals: score_goals(
+                self.cfg.goal_scoring,
+                &now,
+                &endpoint,
+                goals,
+                self.cfg.goal_scale,
+            ),
             endpoint,
         })
     }

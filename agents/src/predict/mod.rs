@@ -62,19 +62,75 @@ pub trait Predictor {
     fn forecast(&self, h: f64) -> Option<Vec<f64>>;
 }
 
-/// Gaussian goal scoring of an endpoint; see the module docs.
-pub fn goal_distribution(endpoint: &[f64], goals: &[Vec<f64>], scale: f64) -> Vec<f64> {
+/// How a forecast is turned into goal probabilities.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GoalScoring {
+    /// By each goal's distance to the forecast endpoint ([`goal_distribution`]).
+    #[default]
+    Endpoint,
+    /// By each goal's distance to the forecast path, the segment from the current position to
+    /// the endpoint ([`goal_distance2`]): a goal the motion passes through scores as
+    /// well as one it stops at, so overshooting a near goal does not favour a farther one.
+    Path,
+}
+
+/// Squared distance of `goal` to the forecast from `from` to `endpoint` under `scoring`.
+pub fn goal_distance2(scoring: GoalScoring, from: &[f64], endpoint: &[f64], goal: &[f64]) -> f64 {
+    match scoring {
+        GoalScoring::Endpoint => goal
+            .iter()
+            .zip(endpoint)
+            .map(|(a, b)| (a - b).powi(2))
+            .sum(),
+        GoalScoring::Path => {
+            let seg: Vec<f64> = endpoint.iter().zip(from).map(|(a, b)| a - b).collect();
+            let len2: f64 = seg.iter().map(|v| v * v).sum();
+            let rel: Vec<f64> = goal.iter().zip(from).map(|(a, b)| a - b).collect();
+            let u = if len2 > 0.0 {
+                (rel.iter().zip(&seg).map(|(a, b)| a * b).sum::<f64>() / len2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            rel.iter().zip(&seg).map(|(r, s)| (r - u * s).powi(2)).sum()
+        }
+    }
+}
+
+/// The goal nearest the forecast under `scoring`.
+pub fn nearest_goal(
+    scoring: GoalScoring,
+    from: &[f64],
+    endpoint: &[f64],
+    goals: &[Vec<f64>],
+) -> usize {
+    (0..goals.len())
+        .min_by(|a, b| {
+            goal_distance2(scoring, from, endpoint, &goals[*a])
+                .total_cmp(&goal_distance2(scoring, from, endpoint, &goals[*b]))
+        })
+        .unwrap_or(0)
+}
+
+/// Goal probabilities of a forecast from `from` to `endpoint` under `scoring`:
+/// p(G) proportional to exp(-d(G)^2 / (2 s^2)), d from [`goal_distance2`].
+pub fn score_goals(
+    scoring: GoalScoring,
+    from: &[f64],
+    endpoint: &[f64],
+    goals: &[Vec<f64>],
+    scale: f64,
+) -> Vec<f64> {
     let logits: Vec<f64> = goals
         .iter()
-        .map(|g| {
-            -g.iter()
-                .zip(endpoint)
-                .map(|(a, b)| (a - b).powi(2))
-                .sum::<f64>()
-                / (2.0 * scale * scale)
-        })
+        .map(|g| -goal_distance2(scoring, from, endpoint, g) / (2.0 * scale * scale))
         .collect();
     softmax(&logits)
+}
+
+/// Gaussian goal scoring of an endpoint; see the module docs.
+pub fn goal_distribution(endpoint: &[f64], goals: &[Vec<f64>], scale: f64) -> Vec<f64> {
+    score_goals(GoalScoring::Endpoint, endpoint, endpoint, goals, scale)
 }
 
 /// Numerically stable softmax.

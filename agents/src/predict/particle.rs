@@ -12,7 +12,9 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
-use super::{PredictError, Prediction, Predictor, check_obs, stop_point};
+use super::{
+    GoalScoring, PredictError, Prediction, Predictor, check_obs, nearest_goal, stop_point,
+};
 
 /// Settings of [`ParticleFilter`].
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -37,6 +39,9 @@ pub struct ParticleConfig {
     pub horizon: f64,
     /// Probability floor mixed into the goal distribution.
     pub floor: f64,
+    /// Which goal a particle votes for: the nearest to its stop point, or to its path (the
+    /// segment from its position to its stop point).
+    pub goal_scoring: GoalScoring,
     /// Seed of the filter's generator.
     pub seed: u64,
 }
@@ -53,6 +58,7 @@ impl Default for ParticleConfig {
             min_observations: 3,
             horizon: 3.0,
             floor: 0.01,
+            goal_scoring: GoalScoring::Endpoint,
             seed: 0,
         }
     }
@@ -212,14 +218,7 @@ impl Predictor for ParticleFilter {
         for (i, w) in self.weights.iter().enumerate() {
             let s = &self.states[3 * d * i..3 * d * (i + 1)];
             let e = stop_point(&s[..d], &s[d..2 * d], &s[2 * d..], self.cfg.horizon);
-            let g = (0..goals.len())
-                .min_by(|a, b| {
-                    let da: f64 = goals[*a].iter().zip(&e).map(|(x, y)| (x - y).powi(2)).sum();
-                    let db: f64 = goals[*b].iter().zip(&e).map(|(x, y)| (x - y).powi(2)).sum();
-                    da.total_cmp(&db)
-                })
-                .expect("goals");
-            mass[g] += w;
+            mass[nearest_goal(self.cfg.goal_scoring, &s[..d], &e, goals)] += w;
         }
         let floor = self.cfg.floor.clamp(0.0, 1.0);
         let k = goals.len() as f64;

@@ -285,8 +285,8 @@ pub fn validate(cfg: &DatasetConfig) -> SimResult<()> {
     positive("walk.rate_hz", w.rate_hz, 1000.0)?;
     in_range("walk.detection_noise", w.detection_noise, 0.0, 10.0)?;
     in_range("walk.turn_sd", w.turn_sd, 0.0, std::f64::consts::PI)?;
-    positive("walk.step_frequency", w.step_frequency, 10.0)?;
-    in_range("walk.ramp", w.ramp, 0.0, 60.0)?;
+    positive("walk.step_length", w.step_length, 3.0)?;
+    in_range("walk.ramp", w.ramp, 0.0, 10.0)?;
     let c = &cfg.camera;
     if c.width == 0 || c.height == 0 {
         return bad_input(

@@ -164,7 +164,7 @@ impl Default for Population {
             tremor: Effect::new(0.0004, 0.0001),
             mt_noise: Effect::new(0.03, 0.005),
             mga_noise: Effect::new(0.004, 0.001),
-            walk_speed: Effect::new(0.72, 0.08),
+            walk_speed: Effect::new(0.6, 0.06),
             walk_sway: Effect::new(0.025, 0.006),
         }
     }

@@ -1,9 +1,12 @@
 //! Walking approach: 2-D paths from a source to one of 9 destinations, as camera detections.
 //!
-//! Contract: [`walk`] is a pure function of (participant, layout, destination, seed). Paths are
-//! up to 6.6 m, mostly straight with a minor turn (a smooth lateral deviation), with a smooth
-//! start and stop, lateral gait sway at the step frequency, and detection noise, sampled at the
-//! layout's camera rate (7-8 Hz in seed 000's study).
+//! Contract: [`walk`] is a pure function of (participant, layout, destination, seed). As in seed
+//! 000's study, the nine destinations lie in a room at different headings and distances (2.4 to
+//! 6.6 m: 4, 6, 8 and 11 steps of `step_length`), paths are mostly straight with a minor turn (a
+//! smooth lateral deviation), gait initiation and termination take the first and last `ramp`
+//! steps (speed rising from and falling to rest), the body sways laterally once per two steps,
+//! and detections carry noise, at the layout's camera rate (7-8 Hz: 80-100 detections on the
+//! longest path at the default walking speed).
 
 use rand::Rng;
 use rand_distr::{Distribution, Normal};
@@ -27,30 +30,45 @@ pub struct WalkLayout {
     pub detection_noise: f64,
     /// Standard deviation of the minor turn's lateral deviation (m).
     pub turn_sd: f64,
-    /// Step frequency (Hz).
-    pub step_frequency: f64,
-    /// Time to speed up and to slow down (s).
+    /// Step length (m): the step rate is the walking speed over it.
+    pub step_length: f64,
+    /// Steps of gait initiation and of termination (speed ramps from and to rest).
     pub ramp: f64,
+    /// Legacy: the sway frequency of datasets made before `step_length` (Hz); read so that
+    /// their `config.toml` still loads, never used or written.
+    #[serde(skip_serializing)]
+    pub step_frequency: Option<f64>,
 }
 
 impl Default for WalkLayout {
     fn default() -> Self {
-        let mut destinations = Vec::new();
-        for d in [4.4, 5.4, 6.3] {
-            for a in [-22f64, 0.0, 22.0] {
-                let a = a.to_radians();
-                destinations.push([d * a.cos(), d * a.sin()]);
-            }
-        }
+        // Nine headings 12 degrees apart; distances of 4, 6, 8 and 11 steps of 0.6 m, mixed so
+        // that neither heading nor distance alone orders them.
+        let placed = [
+            (-48.0f64, 2.4),
+            (-36.0, 4.8),
+            (-24.0, 6.6),
+            (-12.0, 3.6),
+            (0.0, 6.6),
+            (12.0, 2.4),
+            (24.0, 4.8),
+            (36.0, 6.6),
+            (48.0, 3.6),
+        ];
+        let destinations = placed
+            .iter()
+            .map(|(a, d)| [d * a.to_radians().cos(), d * a.to_radians().sin()])
+            .collect();
         Self {
             source: [0.0, 0.0],
             source_spread: 0.15,
             destinations,
             rate_hz: 7.5,
             detection_noise: 0.04,
-            turn_sd: 0.18,
-            step_frequency: 1.8,
-            ramp: 1.2,
+            turn_sd: 0.12,
+            step_length: 0.6,
+            ramp: 1.0,
+            step_frequency: None,
         }
     }
 }
@@ -88,10 +106,12 @@ pub fn walk(
     let turn = layout.turn_sd * std.sample(rng);
     let turn_at = rng.random_range(0.3..0.7);
     let speed = participant.walk_speed * (1.0 + 0.05 * std.sample(rng));
-    // Trapezoid-like speed profile: cruise at `speed`, smooth ramps at both ends.
-    let duration = length / speed + layout.ramp;
+    let step_frequency = speed / layout.step_length;
+    // Trapezoid-like speed profile: cruise at `speed`, with gait initiation and termination
+    // (linear speed ramps) over the first and last `ramp` steps.
+    let r = (layout.ramp / step_frequency).min(0.5 * length / speed);
+    let duration = length / speed + r;
     let progress = |t: f64| {
-        let r = layout.ramp;
         let cruise = duration - 2.0 * r;
         let v = speed;
         let d = if t < r {
@@ -119,7 +139,7 @@ pub fn walk(
             let moving = (s * (1.0 - s) * 4.0).min(1.0);
             let sway = participant.walk_sway
                 * moving
-                * (std::f64::consts::PI * layout.step_frequency * t + phase0).sin();
+                * (std::f64::consts::PI * step_frequency * t + phase0).sin();
             let lat = turn * bump + sway;
             [
                 t,
