@@ -101,6 +101,18 @@ fn peak_wrist_speed_comes_before_mid_movement() {
     );
     assert!((0.35..=0.55).contains(&mean(&fracs)));
     assert!(inside > 0.95);
+    // Before mid-movement, not merely near it: a symmetric (minimum-jerk) profile peaks at 0.5.
+    assert!(
+        mean(&fracs) < 0.46,
+        "the mean peak ({:.3} of MT) must come clearly before 0.5",
+        mean(&fracs)
+    );
+    let late = fracs.iter().filter(|f| **f >= 0.5).count() as f64 / fracs.len() as f64;
+    assert!(
+        late < 0.05,
+        "{:.1} % of peaks at or after mid-movement",
+        100.0 * late
+    );
 }
 
 #[test]

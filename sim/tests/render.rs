@@ -114,6 +114,28 @@ fn overlay_markers_appear_where_the_goal_projects() {
         "an orange marker at the projected goal ({px:.0}, {py:.0}): {c:?}"
     );
     assert_ne!(at(&plain, px, py), c, "the plain frame has no marker there");
+    // The sensor camera's pinhole model (SensorCamera::project, used for the keypoint
+    // observations) agrees with MuJoCo's OpenGL projection: the marker's centroid is where the
+    // model says.
+    let (mut sx, mut sy, mut n) = (0.0, 0.0, 0.0);
+    for y in 0..h as usize {
+        for x in 0..w as usize {
+            let i = 3 * (y * w as usize + x);
+            let (d, q) = (&drawn[i..i + 3], &plain[i..i + 3]);
+            let orange = d[0] > 150 && d[2] < 100 && d[0] > d[2] + 80;
+            if orange && d != q && ((x as f64 - px).abs() < 30.0 && (y as f64 - py).abs() < 30.0) {
+                sx += x as f64 + 0.5;
+                sy += y as f64 + 0.5;
+                n += 1.0;
+            }
+        }
+    }
+    assert!(n > 10.0, "marker pixels found: {n}");
+    let (cx, cy) = (sx / n, sy / n);
+    assert!(
+        (cx - px).abs() < 1.5 && (cy - py).abs() < 1.5,
+        "marker centroid ({cx:.1}, {cy:.1}) vs projection ({px:.1}, {py:.1})"
+    );
     // Far from the marker (a corner), the frames agree up to the text label.
     assert_eq!(
         at(&plain, 5.0, (h - 5) as f64),
