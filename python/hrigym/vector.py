@@ -73,6 +73,10 @@ class HrigymVectorEnv(VectorEnv):
     def step(self, actions):
         a = check_actions(actions, self.action_space.shape)
         infos = self._vec.step_into(a, self._obs, self._rewards, self._terminated, self._truncated)
-        keys = infos[0].keys() if infos else []
-        info = {k: np.array([i[k] for i in infos], dtype=object if k in ("failure", "diverged", "execution_time") else None) for k in keys}
+        # Gymnasium's vector info: one array per key, and a boolean mask `_key` saying which envs
+        # reported it (all of them: every env reports every key at every step).
+        info: dict[str, Any] = {}
+        for k in infos[0].keys() if infos else []:
+            info[k] = np.array([i[k] for i in infos], dtype=object if k in ("failure", "diverged", "execution_time") else None)
+            info[f"_{k}"] = np.ones(self.num_envs, dtype=np.bool_)
         return self._obs, self._rewards, self._terminated, self._truncated, info

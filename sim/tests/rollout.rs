@@ -144,9 +144,14 @@ impl BatchPolicy for Zero {
 
 #[test]
 fn vec_runner_marks_autoreset_steps_and_matches_sequential_envs() {
-    // Episodes of 7 steps (max_steps), 20 steps of 3 envs: two resets each.
+    for task in hrigym_sim::registry::task_names() {
+        autoreset_matches_sequential(task);
+    }
+}
+
+/// Episodes of 7 steps (max_steps), 20 steps of 3 envs: two resets each.
+fn autoreset_matches_sequential(task: &str) {
     let (m, h) = shared();
-    let task = "handover-h2r";
     let cfg = EnvConfig {
         max_steps: Some(7),
         ..Default::default()

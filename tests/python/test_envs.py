@@ -262,3 +262,29 @@ def test_python_edges_get_one_validation_path_and_clear_errors():
             gymnasium.make("hrigym/HandoverR2H-v0", **kwargs)
     with pytest.raises(ValueError, match="num_envs must be a positive integer"):
         gymnasium.make_vec("hrigym/HandoverR2H-v0", num_envs=-1, vectorization_mode="vector_entry_point")
+
+
+@pytest.mark.parametrize("task", ["handover-h2r", "handover-r2h", "telemanip"])
+def test_vector_autoreset_is_next_step_and_infos_are_batched(task):
+    from hrigym.vector import HrigymVectorEnv
+
+    vec = HrigymVectorEnv(num_envs=2, task=task, max_episode_steps=4)
+    obs0, _ = vec.reset(seed=[3, 4])
+    zeros = np.zeros(vec.action_space.shape)
+    for step in range(4):
+        obs, rew, term, trunc, info = vec.step(zeros)
+        for k in ("success", "time", "jerk"):
+            assert info[k].shape == (2,) and info[f"_{k}"].dtype == np.bool_ and info[f"_{k}"].all()
+    assert trunc.all() and not term.any(), "the 4th step truncates both"
+    final = obs.copy()
+    # The next step resets: reward 0, flags false, its action ignored, the first observation.
+    big = np.ones(vec.action_space.shape)
+    obs, rew, term, trunc, info = vec.step(big)
+    assert (rew == 0).all() and not term.any() and not trunc.any()
+    fresh = HrigymVectorEnv(num_envs=2, task=task, max_episode_steps=4)
+    fresh.reset(seed=[3, 4])
+    for _ in range(4):
+        fresh.step(zeros)
+    obs_b, *_ = fresh.step(zeros)
+    assert np.array_equal(obs, obs_b), "the autoreset step ignores its action"
+    assert not np.array_equal(obs, final)
