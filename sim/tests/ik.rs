@@ -87,12 +87,9 @@ fn ee_delta_turns_the_palm_about_the_commanded_axis() {
     let (_, r1) = palm(&e);
     // Relative rotation R1 R0^T; its angle and its axis (world frame).
     let m0 = |r: &[f64; 9], i: usize, j: usize| r[3 * i + j];
-    let mut rel = [[0.0; 3]; 3];
-    for i in 0..3 {
-        for j in 0..3 {
-            rel[i][j] = (0..3).map(|k| m0(&r1, i, k) * m0(&r0, j, k)).sum();
-        }
-    }
+    let rel: [[f64; 3]; 3] = std::array::from_fn(|i| {
+        std::array::from_fn(|j| (0..3).map(|k| m0(&r1, i, k) * m0(&r0, j, k)).sum())
+    });
     let angle = ((rel[0][0] + rel[1][1] + rel[2][2] - 1.0) / 2.0)
         .clamp(-1.0, 1.0)
         .acos();
