@@ -238,3 +238,54 @@ fn unbounded_requests_are_refused_before_any_work() {
         e.movements * hrigym_sim::human::dataset::BYTES_PER_MOVEMENT
     );
 }
+
+#[test]
+fn a_killed_generation_leaves_no_output_and_its_litter_is_swept_by_the_next_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("data");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_hrigym"))
+        .args([
+            "data",
+            "generate",
+            "--participants",
+            "8",
+            "--per-goal",
+            "60",
+            "--out",
+        ])
+        .arg(&out)
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let partial = || {
+        std::fs::read_dir(tmp.path())
+            .unwrap()
+            .flatten()
+            .any(|e| e.file_name().to_string_lossy().contains(".partial-"))
+    };
+    let t0 = std::time::Instant::now();
+    while !partial() {
+        assert!(t0.elapsed().as_secs() < 60, "no partial folder appeared");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    std::process::Command::new("kill")
+        .args(["-KILL", &child.id().to_string()])
+        .status()
+        .unwrap();
+    child.wait().unwrap();
+    assert!(!out.exists(), "a killed run publishes nothing");
+    assert!(partial(), "kill -9 leaves the partial folder");
+    let o = hrigym(&[
+        "data",
+        "generate",
+        "--participants",
+        "2",
+        "--per-goal",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no longer runs"));
+    assert!(!partial() && out.join("manifest.csv").is_file());
+}

@@ -396,3 +396,68 @@ fn bad_configs_folders_and_checkpoints_are_clear_errors() {
         &["config.toml", "'ppo'", "phase-ann"],
     );
 }
+
+#[test]
+fn a_killed_run_resumes_from_its_last_checkpoint_and_leaves_no_litter() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = dataset(tmp.path());
+    let cfg = config(
+        tmp.path(),
+        "cfg.toml",
+        "[run]\ncheckpoint_every = 1\n[learner.model]\nepochs = 1000000\n",
+    );
+    let run = tmp.path().join("killed");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_hrigym"))
+        .args([
+            "train",
+            "phase-ann",
+            "--config",
+            s(&cfg),
+            "--dataset",
+            s(&data),
+            "--out",
+            s(&run),
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let metrics = run.join("metrics.jsonl");
+    let t0 = std::time::Instant::now();
+    while std::fs::read_to_string(&metrics)
+        .map(|m| m.lines().count())
+        .unwrap_or(0)
+        < 20
+    {
+        assert!(t0.elapsed().as_secs() < 120, "training never started");
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    std::process::Command::new("kill")
+        .args(["-KILL", &child.id().to_string()])
+        .status()
+        .unwrap();
+    child.wait().unwrap();
+    // The checkpoint on disk is whole; resuming continues from it.
+    let out = ok(&train(&["--resume", s(&run), "--stop-after", "3"]));
+    assert!(out.contains("stopped at iteration"), "{out}");
+    let names: Vec<String> = std::fs::read_dir(&run)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains(".partial-"))
+        .collect();
+    assert!(names.is_empty(), "litter left: {names:?}");
+    let lines: Vec<serde_json::Value> = std::fs::read_to_string(&metrics)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let its: Vec<u64> = lines
+        .iter()
+        .map(|l| l["iteration"].as_u64().unwrap())
+        .collect();
+    assert!(
+        its.windows(2).all(|w| w[1] == w[0] + 1),
+        "iterations continue without gaps or repeats"
+    );
+}
