@@ -113,6 +113,36 @@ fn a_stopped_and_resumed_run_equals_a_straight_run() {
     );
 }
 
+/// Starts `train phase-ann` into `run` and waits until it has logged `lines` iterations.
+fn start_training(cfg: &Path, data: &Path, run: &Path, lines: usize) -> std::process::Child {
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_hrigym"))
+        .args([
+            "train",
+            "phase-ann",
+            "--config",
+            s(cfg),
+            "--dataset",
+            s(data),
+            "--out",
+            s(run),
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let metrics = run.join("metrics.jsonl");
+    let t0 = std::time::Instant::now();
+    while std::fs::read_to_string(&metrics)
+        .map(|m| m.lines().count())
+        .unwrap_or(0)
+        < lines
+    {
+        assert!(t0.elapsed().as_secs() < 120, "training never started");
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    child
+}
+
 #[test]
 fn ctrl_c_writes_a_checkpoint_that_resumes_exactly() {
     use std::io::Read;
@@ -124,31 +154,8 @@ fn ctrl_c_writes_a_checkpoint_that_resumes_exactly() {
         "[run]\ncheckpoint_every = 1000000\n[learner.model]\nepochs = 1000000\n",
     );
     let run = tmp.path().join("int");
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_hrigym"))
-        .args([
-            "train",
-            "phase-ann",
-            "--config",
-            s(&cfg),
-            "--dataset",
-            s(&data),
-            "--out",
-            s(&run),
-        ])
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = start_training(&cfg, &data, &run, 10);
     let metrics = run.join("metrics.jsonl");
-    let t0 = std::time::Instant::now();
-    while std::fs::read_to_string(&metrics)
-        .map(|m| m.lines().count())
-        .unwrap_or(0)
-        < 10
-    {
-        assert!(t0.elapsed().as_secs() < 120, "training never started");
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
     let pid = child.id().to_string();
     assert!(
         std::process::Command::new("kill")
@@ -407,35 +414,13 @@ fn a_killed_run_resumes_from_its_last_checkpoint_and_leaves_no_litter() {
         "[run]\ncheckpoint_every = 1\n[learner.model]\nepochs = 1000000\n",
     );
     let run = tmp.path().join("killed");
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_hrigym"))
-        .args([
-            "train",
-            "phase-ann",
-            "--config",
-            s(&cfg),
-            "--dataset",
-            s(&data),
-            "--out",
-            s(&run),
-        ])
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
+    let child = start_training(&cfg, &data, &run, 20);
     let metrics = run.join("metrics.jsonl");
-    let t0 = std::time::Instant::now();
-    while std::fs::read_to_string(&metrics)
-        .map(|m| m.lines().count())
-        .unwrap_or(0)
-        < 20
-    {
-        assert!(t0.elapsed().as_secs() < 120, "training never started");
-        std::thread::sleep(std::time::Duration::from_millis(10));
-    }
     std::process::Command::new("kill")
         .args(["-KILL", &child.id().to_string()])
         .status()
         .unwrap();
+    let mut child = child;
     child.wait().unwrap();
     // The checkpoint on disk is whole; resuming continues from it.
     let out = ok(&train(&["--resume", s(&run), "--stop-after", "3"]));
