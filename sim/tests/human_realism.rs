@@ -249,6 +249,7 @@ fn gaze_reaches_the_goal_before_the_hand() {
 fn walking_paths_match_the_digital_twin_study() {
     let cfg = DatasetConfig::default();
     let mut counts = Vec::new();
+    let mut longest = Vec::new();
     for p in 0..14 {
         let part = cfg.population.participant(0, p);
         for d in 0..9 {
@@ -267,9 +268,26 @@ fn walking_paths_match_the_digital_twin_study() {
                 .fold(0.0, f64::max);
             assert!(off < 0.6, "path strays {off} m");
             counts.push(w.samples.len() as f64);
+            if w.length > 6.0 {
+                longest.push(w.samples.len() as f64);
+            }
         }
     }
-    eprintln!("detections per path: mean {:.1}", mean(&counts));
+    let (lo, hi) = (
+        longest.iter().copied().fold(f64::INFINITY, f64::min),
+        longest.iter().copied().fold(0.0, f64::max),
+    );
+    eprintln!(
+        "detections per path: mean {:.1}; on the longest paths (> 6 m) {lo}-{hi}, mean {:.1}",
+        mean(&counts),
+        mean(&longest)
+    );
+    // Seed 000: 80-100 detections on the longest (6.6 m) paths at 7-8 Hz.
+    assert!(
+        (80.0..=100.0).contains(&mean(&longest)),
+        "{}",
+        mean(&longest)
+    );
 }
 
 fn read_all(dir: &std::path::Path) -> Vec<(String, Vec<u8>)> {
