@@ -134,7 +134,7 @@ fn raw_features(trials: &[Trial], cfg: &PhaseAnnConfig) -> (Vec<[f64; 3]>, Vec<f
 impl PhaseData {
     /// Features and labels of every step of `trials`, standardised with their own statistics.
     pub fn new(trials: &[Trial], cfg: &PhaseAnnConfig) -> Result<Self, PredictError> {
-        let (xs, _) = raw_features(trials, cfg);
+        let (xs, ys) = raw_features(trials, cfg);
         if xs.is_empty() {
             return Err(PredictError::Bad(
                 "no training samples for the phase detector".into(),
@@ -149,7 +149,7 @@ impl PhaseData {
                 .sqrt()
                 .max(1e-9);
         }
-        Self::standardised(trials, cfg, mean, sd)
+        Ok(Self::from_features(&xs, &ys, mean, sd))
     }
 
     /// Features and labels of `trials` standardised with the given statistics (validation
@@ -166,6 +166,10 @@ impl PhaseData {
                 "no samples for the phase detector".into(),
             ));
         }
+        Ok(Self::from_features(&xs, &ys, mean, sd))
+    }
+
+    fn from_features(xs: &[[f64; 3]], ys: &[f64], mean: [f64; 3], sd: [f64; 3]) -> Self {
         let flat: Vec<f32> = xs
             .iter()
             .flat_map(|x| (0..3).map(move |j| ((x[j] - mean[j]) / sd[j]) as f32))
@@ -173,7 +177,7 @@ impl PhaseData {
         let x = Tensor::from_slice(&flat).reshape([xs.len() as i64, 3]);
         let y = Tensor::from_slice(&ys.iter().map(|v| *v as f32).collect::<Vec<f32>>())
             .reshape([ys.len() as i64, 1]);
-        Ok(Self { x, y, mean, sd })
+        Self { x, y, mean, sd }
     }
 }
 
