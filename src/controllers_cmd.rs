@@ -91,9 +91,9 @@ impl Named {
     }
 }
 
-/// Runs `episodes` seeded episodes of driver `name`, one env per worker (a seeded reset starts
-/// a fresh episode, so envs are reused and telemanip builds its retargeting table once per
-/// worker).
+/// Runs `episodes` seeded episodes of driver `name`, one env and one driver per worker (a seeded
+/// reset starts a fresh episode for both, so telemanip builds its retargeting table and a policy
+/// its calibration once per worker).
 fn run_driver(
     model: &Arc<hrigym_sim::mujoco_rs::prelude::MjModel>,
     handles: &Arc<SceneHandles>,
@@ -105,20 +105,21 @@ fn run_driver(
     (0..args.episodes as u64)
         .into_par_iter()
         .map_init(
-            || {
-                Env::new(
+            || -> Result<_, String> {
+                let env = Env::new(
                     model.clone(),
                     handles.clone(),
                     task,
                     cfg.clone(),
                     EnvConfig::default(),
                 )
-                .map_err(|e| e.to_string())
+                .map_err(|e| e.to_string())?;
+                let driver = name.driver(&env).map_err(|e| e.to_string())?;
+                Ok((env, driver))
             },
-            |env, k| {
-                let env = env.as_mut().map_err(|e| anyhow::anyhow!("{e}"))?;
-                let mut driver = name.driver(env)?;
-                Ok(run_episode(env, &mut driver, args.seed + k, &mut NoHook)?.metrics)
+            |worker, k| {
+                let (env, driver) = worker.as_mut().map_err(|e| anyhow::anyhow!("{e}"))?;
+                Ok(run_episode(env, driver, args.seed + k, &mut NoHook)?.metrics)
             },
         )
         .collect()

@@ -68,6 +68,19 @@ pub fn driver_names(task: &str) -> Result<Vec<DriverName>, LearnError> {
     Ok(v)
 }
 
+/// Observation-only policies need an env whose observation has no privileged segment.
+fn observation_only(env: &Env, policy: &str) -> Result<(), LearnError> {
+    if env.observation_layout().iter().any(|s| s.privileged) {
+        return Err(LearnError::bad(
+            "policy",
+            format!(
+                "'{policy}' sees only what a robot sees: build the env with privileged = false"
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// The policy trained in run folder `run`, for `env` (named after the folder); a run whose
 /// algorithm produces a predictor, not a policy, is an error that says so.
 pub fn make_run_driver(run: &std::path::Path, env: &Env) -> Result<Driver, LearnError> {
@@ -82,12 +95,7 @@ pub fn make_run_driver(run: &std::path::Path, env: &Env) -> Result<Driver, Learn
             .to_lowercase(),
         )
     })?;
-    if env.observation_layout().iter().any(|s| s.privileged) {
-        return Err(LearnError::bad(
-            "policy",
-            "a trained policy sees only what a robot sees: build the env with privileged = false",
-        ));
-    }
+    observation_only(env, &run.display().to_string())?;
     Ok(Driver::Observation(load(run, env)?))
 }
 
@@ -102,14 +110,7 @@ pub fn make_driver(name: &str, env: &Env) -> Result<Driver, LearnError> {
         .iter()
         .find(|p| p.name == name && p.tasks.contains(&task))
     {
-        if env.observation_layout().iter().any(|s| s.privileged) {
-            return Err(LearnError::bad(
-                "policy",
-                format!(
-                    "'{name}' sees only what a robot sees: build the env with privileged = false"
-                ),
-            ));
-        }
+        observation_only(env, name)?;
         return Ok(Driver::Observation((p.build)(env)?));
     }
     let names = driver_names(task)?;
