@@ -116,7 +116,6 @@ impl Checkpoint {
         let meta = HashMap::from([(META_KEY.to_string(), header.to_string())]);
         let bytes = safetensors::tensor::serialize(raws.iter().map(|(n, r)| (n, r)), &Some(meta))
             .map_err(|e| bad(path, format!("cannot serialise: {e}")))?;
-        hrigym_sim::partial::sweep_stale(path);
         let tmp = tmp_path(path);
         let write = || -> std::io::Result<()> {
             let mut f = std::fs::File::create(&tmp)?;

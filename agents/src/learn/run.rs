@@ -246,6 +246,10 @@ pub fn train<L: Learner>(opts: &TrainOptions) -> Result<RunOutcome, LearnError> 
                 ));
             }
             let (file, learner, iteration) = load_run::<L>(dir)?;
+            // A killed invocation may have left partial files; this one replaces them.
+            for f in ["checkpoint.safetensors", "metrics.jsonl", "config.toml"] {
+                hrigym_sim::partial::sweep_stale(&dir.join(f));
+            }
             truncate_metrics(&dir.join("metrics.jsonl"), iteration)?;
             (dir.clone(), file, learner, iteration)
         }
