@@ -416,14 +416,11 @@ pub fn generate_with_progress(
 ) -> SimResult<DatasetSummary> {
     validate(cfg)?;
     let est = estimate(cfg)?;
-    let parent = out
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let probe = parent
+    // The nearest existing folder above `out` is on the disk the dataset will go to.
+    let probe = out
         .ancestors()
-        .find(|a| a.as_os_str().is_empty() || a.exists())
-        .filter(|a| !a.as_os_str().is_empty())
+        .skip(1)
+        .find(|a| !a.as_os_str().is_empty() && a.exists())
         .unwrap_or(Path::new("."));
     if let Some(free) = free_bytes(probe)
         && est.bytes > free
