@@ -45,6 +45,17 @@ fn ee_delta_moves_the_palm_as_commanded() {
             let moved = palm_after(axis, cmd);
             let d: Vec<f64> = (0..3).map(|i| moved[i] - still[i]).collect();
             let want = 10.0 * 0.02 * cmd;
+            let off: f64 = (0..3)
+                .filter(|i| *i != axis)
+                .map(|i| d[i] * d[i])
+                .sum::<f64>()
+                .sqrt();
+            // `cargo test --test ik -- --nocapture` prints the drift the comment above reports.
+            eprintln!(
+                "axis {axis}, command {cmd}: moved {:.4} m (commanded {want:.3}), {:.1} % sideways",
+                d[axis],
+                100.0 * off / d[axis].abs()
+            );
             assert!(
                 (d[axis] - want).abs() < 0.2 * want,
                 "axis {axis}, command {cmd}: moved {:.4} m along it (commanded {want:.3})",
