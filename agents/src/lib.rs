@@ -4,6 +4,7 @@
 //! shared cores OpenMP oversubscription made small networks ~10x slower, so parallelism comes from
 //! running environments in parallel instead.
 
+pub mod bip;
 pub mod eval;
 pub mod grasp_data;
 pub mod learn;
