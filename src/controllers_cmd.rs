@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use anyhow::Context;
-use hrigym_agents::policies::{driver_names, make_driver, make_run_driver};
+use hrigym_agents::policies::{driver_names, make_driver_with, make_run_driver};
 use hrigym_sim::env::{Env, EnvConfig, TaskConfig};
 use hrigym_sim::handles::SceneHandles;
 use hrigym_sim::registry::task_spec;
@@ -35,6 +35,9 @@ pub struct ControllersArgs {
     /// A run folder whose trained policy runs too (repeatable; named by the folder).
     #[arg(long = "policy")]
     pub policies: Vec<PathBuf>,
+    /// The run folder that named policies which learn from one (fbip, ebip) load it from.
+    #[arg(long)]
+    pub policy_run: Option<PathBuf>,
     /// Task config (TOML; the task's settings, unknown fields refused).
     #[arg(long)]
     pub config: Option<PathBuf>,
@@ -83,9 +86,9 @@ impl Named {
         }
     }
 
-    fn driver(&self, env: &Env) -> anyhow::Result<hrigym_sim::policy::Driver> {
+    fn driver(&self, env: &Env, run: Option<&Path>) -> anyhow::Result<hrigym_sim::policy::Driver> {
         Ok(match self {
-            Self::Name(n) => make_driver(n, env)?,
+            Self::Name(n) => make_driver_with(n, env, run)?,
             Self::Run(p) => make_run_driver(p, env)?,
         })
     }
@@ -114,7 +117,7 @@ fn run_driver(
                     EnvConfig::default(),
                 )
                 .map_err(|e| e.to_string())?;
-                let driver = name.driver(&env).map_err(|e| e.to_string())?;
+                let driver = name.driver(&env, args.policy_run.as_deref()).map_err(|e| e.to_string())?;
                 Ok((env, driver))
             },
             |worker, k| {
@@ -151,7 +154,7 @@ pub fn run(args: &ControllersArgs) -> anyhow::Result<()> {
         EnvConfig::default(),
     )?;
     for d in &drivers {
-        d.driver(&probe)?;
+        d.driver(&probe, args.policy_run.as_deref())?;
     }
     let mut summaries = Vec::new();
     let mut breakdowns = Vec::new();

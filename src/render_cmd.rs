@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use anyhow::Context;
-use hrigym_agents::policies::{make_driver, make_run_driver};
+use hrigym_agents::policies::{make_driver_with, make_run_driver};
 use hrigym_sim::env::{Env, EnvConfig, Step};
 use hrigym_sim::handles::SceneHandles;
 use hrigym_sim::human::dataset::{DatasetConfig, grasp_movement, job_rng};
@@ -78,6 +78,9 @@ pub struct RenderArgs {
     /// Run the policy trained in this run folder instead of --controller.
     #[arg(long)]
     pub policy: Option<PathBuf>,
+    /// The run folder that a named policy which learns from one (fbip, ebip) loads it from.
+    #[arg(long)]
+    pub policy_run: Option<PathBuf>,
     /// Task config of the episode (TOML).
     #[arg(long)]
     pub config: Option<PathBuf>,
@@ -151,7 +154,7 @@ fn render_episode(
     let mut env = Env::new(model, handles, task, cfg, EnvConfig::default())?;
     let mut driver = match &args.policy {
         Some(run) => make_run_driver(run, &env)?,
-        None => make_driver(&args.controller, &env)?,
+        None => make_driver_with(&args.controller, &env, args.policy_run.as_deref())?,
     };
     let bar = ProgressBar::new_spinner();
     bar.set_message(format!("rendering {task} episode (seed {})", args.seed));

@@ -32,9 +32,12 @@ pub struct TrainArgs {
     /// Dataset folder (learners that train on data).
     #[arg(long)]
     pub dataset: Option<PathBuf>,
-    /// Task or benchmark (phase-ann: reach or walk).
+    /// Task or benchmark (phase-ann: reach or walk; fbip: handover-h2r or handover-r2h).
     #[arg(long)]
     pub task: Option<String>,
+    /// Demonstration episodes (learners that collect episodes: fbip).
+    #[arg(long)]
+    pub episodes: Option<usize>,
     /// Stop after this many iterations (checkpoint written), to be resumed later.
     #[arg(long)]
     pub stop_after: Option<usize>,
@@ -51,6 +54,7 @@ pub fn run(args: &TrainArgs, interrupt: Arc<AtomicBool>) -> anyhow::Result<bool>
         cli: CliInputs {
             dataset: args.dataset.clone(),
             task: args.task.clone(),
+            episodes: args.episodes,
         },
         stop_after: args.stop_after,
         progress: true,

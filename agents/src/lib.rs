@@ -6,6 +6,7 @@
 
 pub mod bip;
 pub mod eval;
+pub mod fbip;
 pub mod grasp_data;
 pub mod learn;
 pub mod mlp;

@@ -1,9 +1,12 @@
 //! Gaussian radial basis functions of phase.
 //!
 //! Contract: `bases` Gaussians with centres evenly spaced on [0, 1] (first at 0, last at 1) and
-//! one variance `scale` (in phase units squared, the reference's convention):
-//! `b_k(p) = exp(-(p - c_k)^2 / (2 scale))`. [`Basis::eval`] and [`Basis::derivative`] fill a
-//! vector of all `bases` values; the derivative is the analytic d b_k / d p.
+//! one variance `scale` (in phase units squared, the reference's convention),
+//! `g_k(p) = exp(-(p - c_k)^2 / (2 scale))`, normalised to sum to one at every phase:
+//! `b_k(p) = g_k(p) / sum_j g_j(p)` (as ProMPs do: a constant is represented exactly, and the
+//! ridge of the fit no longer pulls the ends of a path toward zero, which unnormalised bases
+//! did by ~6 cm at phase 1). [`Basis::eval`] and [`Basis::derivative`] fill a vector of all
+//! `bases` values; the derivative is the analytic d b_k / d p.
 
 use super::BipError;
 
@@ -24,7 +27,7 @@ impl Default for BasisConfig {
         Self {
             bases: 10,
             scale: 0.04,
-            ridge: 1e-9,
+            ridge: 1e-4,
         }
     }
 }
@@ -83,15 +86,33 @@ impl Basis {
 
     /// Values of every basis function at `p`.
     pub fn eval(&self, p: f64, out: &mut [f64]) {
+        let mut sum = 0.0;
         for (o, c) in out.iter_mut().zip(&self.centres) {
             *o = (-(p - c).powi(2) / (2.0 * self.scale)).exp();
+            sum += *o;
+        }
+        for o in out.iter_mut() {
+            *o /= sum;
         }
     }
 
     /// Derivatives of every basis function at `p`.
     pub fn derivative(&self, p: f64, out: &mut [f64]) {
-        for (o, c) in out.iter_mut().zip(&self.centres) {
-            *o = -(p - c) / self.scale * (-(p - c).powi(2) / (2.0 * self.scale)).exp();
+        // b_k = g_k / S with g_k' = -(p - c_k) / scale g_k: b_k' = (g_k' - b_k S') / S.
+        let g: Vec<f64> = self
+            .centres
+            .iter()
+            .map(|c| (-(p - c).powi(2) / (2.0 * self.scale)).exp())
+            .collect();
+        let dg: Vec<f64> = self
+            .centres
+            .iter()
+            .zip(&g)
+            .map(|(c, g)| -(p - c) / self.scale * g)
+            .collect();
+        let (s, ds) = (g.iter().sum::<f64>(), dg.iter().sum::<f64>());
+        for k in 0..g.len() {
+            out[k] = (dg[k] - g[k] / s * ds) / s;
         }
     }
 }
@@ -99,6 +120,16 @@ impl Basis {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn bases_sum_to_one() {
+        let b = Basis::new(&BasisConfig::default());
+        let mut v = vec![0.0; 10];
+        for p in [0.0, 0.31, 1.0, 1.2] {
+            b.eval(p, &mut v);
+            assert!((v.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        }
+    }
 
     #[test]
     fn derivative_matches_finite_differences() {

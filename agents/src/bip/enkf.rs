@@ -117,7 +117,7 @@ impl PhaseFilter for BipEnkf {
         );
         for j in 0..self.x.ncols() {
             let (ep, ev) = (self.normal(), self.normal());
-            self.x[(0, j)] += self.x[(1, j)] * dt + sp * ep;
+            self.x[(0, j)] = (self.x[(0, j)] + self.x[(1, j)] * dt + sp * ep).clamp(0.0, 1.0);
             self.x[(1, j)] += sv * ev;
         }
     }

@@ -68,7 +68,7 @@ impl Default for FilterConfig {
             velocity_noise: 1e-3,
             noise_scale: 4.0,
             noise_floor: 1e-6,
-            prior_jitter: 1e-3,
+            prior_jitter: 1e-6,
         }
     }
 }
@@ -325,17 +325,17 @@ pub(crate) mod tests {
     fn fit_reproduces_the_demonstrations_and_their_durations() {
         let demos = toy_demos();
         let p = toy_primitive();
-        // Gaussian bases fit a constant to ~0.2 % at the ends of the phase (values up to 3.3).
+        // The default ridge (1e-4 x samples) pulls the ends in by up to ~3 % of the amplitude.
         for (d, w) in demos.iter().zip(&p.demo_weights) {
             for s in [0, 10, 25, 49] {
                 let v = p.values(w, d.phase(s));
-                assert!((v[0] - d.values[s][0]).abs() < 0.01, "{v:?} vs {:?}", d.values[s]);
-                assert!((v[1] - d.values[s][1]).abs() < 0.01, "{v:?} vs {:?}", d.values[s]);
+                assert!((v[0] - d.values[s][0]).abs() < 0.05, "{v:?} vs {:?}", d.values[s]);
+                assert!((v[1] - d.values[s][1]).abs() < 0.05, "{v:?} vs {:?}", d.values[s]);
             }
         }
         let want = demos.iter().map(|d| 1.0 / d.duration()).sum::<f64>() / 12.0;
         assert!((p.velocity[0] - want).abs() < 1e-12);
-        assert!(p.noise.iter().all(|&n| n > 0.0 && n < 1e-5), "{:?}", p.noise);
+        assert!(p.noise.iter().all(|&n| n > 0.0 && n < 1e-3), "{:?}", p.noise);
     }
 
     #[test]

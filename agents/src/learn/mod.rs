@@ -14,6 +14,7 @@
 
 pub mod adam;
 pub mod checkpoint;
+pub mod fbip;
 pub mod phase_ann;
 pub mod plots;
 pub mod run;
@@ -86,6 +87,8 @@ pub struct CliInputs {
     pub dataset: Option<PathBuf>,
     /// `--task NAME`.
     pub task: Option<String>,
+    /// `--episodes N`.
+    pub episodes: Option<usize>,
 }
 
 /// The shape every learner follows; see the module docs.
@@ -120,6 +123,11 @@ pub trait Learner: Sized {
         tensor: &dyn Fn(&str) -> Option<Tensor>,
         state: &serde_json::Value,
     ) -> Result<(), LearnError>;
+    /// Writes the learner's own files into run folder `dir` at the end of an invocation
+    /// (nothing by default).
+    fn artifacts(&self, _dir: &Path) -> Result<(), LearnError> {
+        Ok(())
+    }
 }
 
 /// What a run's product is.
@@ -149,12 +157,27 @@ pub struct Algo {
 }
 
 /// Every algorithm.
-pub const ALGOS: &[Algo] = &[Algo {
-    name: phase_ann::PhaseAnnLearner::ALGO,
-    summary: "ANN phase detector (seed 000): homing-phase classifier on reach or walk data",
-    product: Product::Predictor,
-    load_policy: None,
-}];
+pub const ALGOS: &[Algo] = &[
+    Algo {
+        name: phase_ann::PhaseAnnLearner::ALGO,
+        summary: "ANN phase detector (seed 000): homing-phase classifier on reach or walk data",
+        product: Product::Predictor,
+        load_policy: None,
+    },
+    Algo {
+        name: fbip::FbipLearner::ALGO,
+        summary: "Bayesian interaction primitives (seed 000's FBIP) from oracle handovers: the fbip and ebip policies",
+        product: Product::Policy,
+        load_policy: Some(load_fbip),
+    },
+];
+
+fn load_fbip(
+    dir: &Path,
+    env: &hrigym_sim::env::Env,
+) -> Result<Box<dyn hrigym_sim::policy::Policy>, LearnError> {
+    crate::policies::bip_handover::load(dir, env, crate::policies::bip_handover::Variant::Ekf)
+}
 
 /// The algorithm of run folder `dir` (its `config.toml`'s `algo`).
 pub fn run_algo(dir: &Path) -> Result<&'static Algo, LearnError> {
@@ -187,6 +210,7 @@ pub fn algo(name: &str) -> Result<&'static Algo, LearnError> {
 pub fn train_algo(name: &str, opts: &run::TrainOptions) -> Result<run::RunOutcome, LearnError> {
     match algo(name)?.name {
         phase_ann::PhaseAnnLearner::ALGO => run::train::<phase_ann::PhaseAnnLearner>(opts),
+        fbip::FbipLearner::ALGO => run::train::<fbip::FbipLearner>(opts),
         other => Err(LearnError::bad(
             "algorithm",
             format!("'{other}' has no trainer"),

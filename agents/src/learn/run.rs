@@ -160,7 +160,7 @@ pub fn load_run<L: Learner>(dir: &Path) -> Result<(RunFile<L::Config>, L, usize)
     Ok((file, learner, ckpt.iteration))
 }
 
-fn write_atomic(path: &Path, text: &str) -> Result<(), LearnError> {
+pub(crate) fn write_atomic(path: &Path, text: &str) -> Result<(), LearnError> {
     let tmp = super::checkpoint::tmp_path(path);
     let r = std::fs::write(&tmp, text).and_then(|_| std::fs::rename(&tmp, path));
     r.map_err(|e| {
@@ -371,6 +371,7 @@ pub fn train<L: Learner>(opts: &TrainOptions) -> Result<RunOutcome, LearnError> 
     }
     bar.finish_and_clear();
     super::plots::metric_plots(&dir.join("metrics.jsonl"), &dir.join("plots"))?;
+    learner.artifacts(&dir)?;
     Ok(RunOutcome {
         dir,
         iteration,

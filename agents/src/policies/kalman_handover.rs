@@ -29,7 +29,7 @@ use crate::predict::Predictor;
 use crate::predict::kalman::KalmanFilter;
 
 /// Standoff below the predicted point while the human moves (m).
-const STANDOFF: f64 = 0.08;
+pub(crate) const STANDOFF: f64 = 0.08;
 /// The track is at rest when its stop point is this close to the cube (m).
 const REST_RADIUS: f64 = 0.02;
 /// ... and the cube's estimated speed is under this (m/s).
@@ -37,11 +37,11 @@ const REST_SPEED: f64 = 0.05;
 /// The cube must have travelled this far before the track can be at rest (m).
 const MIN_TRAVEL: f64 = 0.1;
 /// Close the hand when the grip point is this close to the cube (m).
-const CLOSE_RADIUS: f64 = 0.025;
+pub(crate) const CLOSE_RADIUS: f64 = 0.025;
 /// The cube has followed the closed hand this long: the robot holds it (s).
 const HOLD_TIME: f64 = 0.3;
 /// A held cube farther than this from the grip point was not held after all (m).
-const LOST_RADIUS: f64 = 0.04;
+pub(crate) const LOST_RADIUS: f64 = 0.04;
 /// Fraction of the position error removed per step (the oracle's gain).
 const GAIN: f64 = 0.5;
 
@@ -73,6 +73,58 @@ fn arr(v: &[f64]) -> [f64; 3] {
     [v[0], v[1], v[2]]
 }
 
+/// The robot's own calibration: where its hand holds a (medium) cube, in the palm frame.
+pub(crate) fn grip_offset(env: &Env) -> [f64; 3] {
+    let mut w = World::with_handles(env.world().model().clone(), env.world().handles().clone());
+    w.forward();
+    let h = w.handles().clone();
+    let palm = w.site_pos(h.palm_site);
+    let m = w.site_mat(h.palm_site);
+    let g = robot_grip_point(&w, h.robot_holds[1]);
+    let d = [g[0] - palm[0], g[1] - palm[1], g[2] - palm[2]];
+    [0, 1, 2].map(|c| d[0] * m[c] + d[1] * m[3 + c] + d[2] * m[6 + c])
+}
+
+/// The palm frame's axes (x, y, z) from the observation's two stored axes.
+pub(crate) fn palm_axes(obs: &[f64], range: std::ops::Range<usize>) -> [[f64; 3]; 3] {
+    let a = &obs[range];
+    let x = [a[0], a[1], a[2]];
+    let y = [a[3], a[4], a[5]];
+    let z = [
+        x[1] * y[2] - x[2] * y[1],
+        x[2] * y[0] - x[0] * y[2],
+        x[0] * y[1] - x[1] * y[0],
+    ];
+    [x, y, z]
+}
+
+/// The world-frame grip point of a palm at `palm` with axes `axes`.
+pub(crate) fn grip_point(palm: [f64; 3], axes: &[[f64; 3]; 3], offset: [f64; 3]) -> [f64; 3] {
+    [0, 1, 2].map(|i| palm[i] + (0..3).map(|k| axes[k][i] * offset[k]).sum::<f64>())
+}
+
+/// The rotation part of an ee_delta action that turns the palm (axes `axes`) palm up.
+pub(crate) fn palm_up_rotation(axes: &[[f64; 3]; 3], max_rotation: f64, out: &mut [f64]) {
+    let mut r = [0.0; 3];
+    for (a, b) in axes.iter().zip(&PALM_UP) {
+        r[0] += 0.5 * (a[1] * b[2] - a[2] * b[1]);
+        r[1] += 0.5 * (a[2] * b[0] - a[0] * b[2]);
+        r[2] += 0.5 * (a[0] * b[1] - a[1] * b[0]);
+    }
+    for i in 0..3 {
+        out[3 + i] = (0.5 * r[i] / max_rotation).clamp(-1.0, 1.0);
+    }
+}
+
+/// The translation part of an ee_delta action: `GAIN` of the error `e` per step, no faster than
+/// the oracle's 0.05 m/s per centimetre of distance `d` to the human's grip.
+pub(crate) fn translation(e: [f64; 3], d: f64, max_translation: f64, out: &mut [f64]) {
+    let limit = (d / 0.01 * 0.05 * 0.02 / max_translation).clamp(0.15, 1.0);
+    for i in 0..3 {
+        out[i] = (GAIN * e[i] / max_translation).clamp(-limit, limit);
+    }
+}
+
 /// Builds the policy for `env` (a `handover-h2r` env with `ee_delta` actions).
 pub fn build(env: &Env) -> Result<Box<dyn Policy>, LearnError> {
     let ActionMode::EeDelta {
@@ -96,15 +148,7 @@ pub fn build(env: &Env) -> Result<Box<dyn Policy>, LearnError> {
         cube_pos: seg("cube_pos")?,
         time: seg("time")?.start,
     };
-    // The robot's own calibration: where its hand holds a (medium) cube, in the palm frame.
-    let mut w = World::with_handles(env.world().model().clone(), env.world().handles().clone());
-    w.forward();
-    let h = w.handles().clone();
-    let palm = w.site_pos(h.palm_site);
-    let m = w.site_mat(h.palm_site);
-    let g = robot_grip_point(&w, h.robot_holds[1]);
-    let d = [g[0] - palm[0], g[1] - palm[1], g[2] - palm[2]];
-    let grip_offset = [0, 1, 2].map(|c| d[0] * m[c] + d[1] * m[3 + c] + d[2] * m[6 + c]);
+    let grip_offset = grip_offset(env);
     Ok(Box::new(KalmanHandover {
         kf: KalmanFilter::new(3, EvalRun::for_task(Benchmark::Reach, 0).kalman_ca),
         grip_offset,
@@ -118,21 +162,6 @@ pub fn build(env: &Env) -> Result<Box<dyn Policy>, LearnError> {
         holding: false,
         shown: None,
     }))
-}
-
-impl KalmanHandover {
-    /// The palm frame's axes (x, y, z) from the observation.
-    fn axes(&self, obs: &[f64]) -> [[f64; 3]; 3] {
-        let a = &obs[self.idx.palm_axes.clone()];
-        let x = [a[0], a[1], a[2]];
-        let y = [a[3], a[4], a[5]];
-        let z = [
-            x[1] * y[2] - x[2] * y[1],
-            x[2] * y[0] - x[0] * y[2],
-            x[0] * y[1] - x[1] * y[0],
-        ];
-        [x, y, z]
-    }
 }
 
 impl Policy for KalmanHandover {
@@ -156,13 +185,8 @@ impl Policy for KalmanHandover {
         self.last_t = t;
         let cube = arr(&obs[self.idx.cube_pos.clone()]);
         let palm = arr(&obs[self.idx.palm_pos.clone()]);
-        let axes = self.axes(obs);
-        let grip = [0, 1, 2].map(|i| {
-            palm[i]
-                + (0..3)
-                    .map(|k| axes[k][i] * self.grip_offset[k])
-                    .sum::<f64>()
-        });
+        let axes = palm_axes(obs, self.idx.palm_axes.clone());
+        let grip = grip_point(palm, &axes, self.grip_offset);
         self.kf
             .observe(t, &cube)
             .map_err(|e| hrigym_sim::SimError::bad("kalman-ca", e.to_string()))?;
@@ -207,20 +231,8 @@ impl Policy for KalmanHandover {
             [stop[0], stop[1], stop[2] - STANDOFF]
         };
         let e = [0, 1, 2].map(|i| target[i] - grip[i]);
-        let d = dist3(grip, cube);
-        let limit = (d / 0.01 * 0.05 * 0.02 / self.max_translation).clamp(0.15, 1.0);
-        for i in 0..3 {
-            out[i] = (GAIN * e[i] / self.max_translation).clamp(-limit, limit);
-        }
-        let mut r = [0.0; 3];
-        for (a, b) in axes.iter().zip(&PALM_UP) {
-            r[0] += 0.5 * (a[1] * b[2] - a[2] * b[1]);
-            r[1] += 0.5 * (a[2] * b[0] - a[0] * b[2]);
-            r[2] += 0.5 * (a[0] * b[1] - a[1] * b[0]);
-        }
-        for i in 0..3 {
-            out[3 + i] = (0.5 * r[i] / self.max_rotation).clamp(-1.0, 1.0);
-        }
+        translation(e, dist3(grip, cube), self.max_translation, out);
+        palm_up_rotation(&axes, self.max_rotation, out);
         out[6] = if closing { 1.0 } else { -1.0 };
         Ok(())
     }

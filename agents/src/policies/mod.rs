@@ -7,7 +7,10 @@
 //! built for must have `privileged = false`), so the command line, `render` and the tests pick
 //! up a new policy without a match of their own.
 
+pub mod bip_handover;
 pub mod kalman_handover;
+
+use std::path::Path;
 
 use hrigym_sim::env::Env;
 use hrigym_sim::policy::{Driver, Policy};
@@ -25,16 +28,57 @@ pub struct PolicyEntry {
     pub tasks: &'static [&'static str],
     /// One line on what it does.
     pub summary: &'static str,
-    build: fn(&Env) -> Result<Box<dyn Policy>, LearnError>,
+    /// Needs a run folder (`--policy-run`) to load what it learned.
+    pub needs_run: bool,
+    build: fn(&Env, Option<&Path>) -> Result<Box<dyn Policy>, LearnError>,
 }
 
 /// Every observation-only policy.
-pub const POLICIES: &[PolicyEntry] = &[PolicyEntry {
-    name: "kalman-ca",
-    tasks: &["handover-h2r"],
-    summary: "goes for the stop point of the observed cube's track (constant-acceleration Kalman filter)",
-    build: kalman_handover::build,
-}];
+pub const POLICIES: &[PolicyEntry] = &[
+    PolicyEntry {
+        name: "kalman-ca",
+        tasks: &["handover-h2r"],
+        summary: "goes for the stop point of the observed cube's track (constant-acceleration Kalman filter)",
+        needs_run: false,
+        build: |env, _| kalman_handover::build(env),
+    },
+    PolicyEntry {
+        name: "fbip",
+        tasks: &["handover-h2r", "handover-r2h"],
+        summary: "follows the robot path of a Bayesian interaction primitive conditioned by an EKF (an fbip run)",
+        needs_run: true,
+        build: |env, run| bip_run(env, run, bip_handover::Variant::Ekf),
+    },
+    PolicyEntry {
+        name: "ebip",
+        tasks: &["handover-h2r", "handover-r2h"],
+        summary: "as fbip, conditioned by the ensemble Kalman filter over the demonstrations (an fbip run)",
+        needs_run: true,
+        build: |env, run| bip_run(env, run, bip_handover::Variant::Enkf),
+    },
+];
+
+fn bip_run(
+    env: &Env,
+    run: Option<&Path>,
+    variant: bip_handover::Variant,
+) -> Result<Box<dyn Policy>, LearnError> {
+    let run = run.ok_or_else(|| {
+        LearnError::bad(
+            "policy",
+            format!(
+                "'{}' loads its primitives from a run: pass --policy-run runs/NAME (made by `hrigym train fbip --task {}`)",
+                variant.name(),
+                env.task().name()
+            ),
+        )
+    })?;
+    use crate::learn::Learner as _;
+    if crate::learn::run_algo(run)?.name != crate::learn::fbip::FbipLearner::ALGO {
+        return Err(LearnError::path(run, "is not an fbip run"));
+    }
+    bip_handover::load(run, env, variant)
+}
 
 /// A name that can drive a task.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -83,7 +127,7 @@ fn observation_only(env: &Env, policy: &str) -> Result<(), LearnError> {
 
 /// The policy trained in run folder `run`, for `env` (named after the folder); a run whose
 /// algorithm produces a predictor, not a policy, is an error that says so.
-pub fn make_run_driver(run: &std::path::Path, env: &Env) -> Result<Driver, LearnError> {
+pub fn make_run_driver(run: &Path, env: &Env) -> Result<Driver, LearnError> {
     let algo = crate::learn::run_algo(run)?;
     let load = algo.load_policy.ok_or_else(|| {
         LearnError::path(
@@ -101,6 +145,11 @@ pub fn make_run_driver(run: &std::path::Path, env: &Env) -> Result<Driver, Learn
 
 /// The driver called `name` for `env`'s task; see the module docs.
 pub fn make_driver(name: &str, env: &Env) -> Result<Driver, LearnError> {
+    make_driver_with(name, env, None)
+}
+
+/// As [`make_driver`], with the run folder that policies which need one load from.
+pub fn make_driver_with(name: &str, env: &Env, run: Option<&Path>) -> Result<Driver, LearnError> {
     let task = env.task().name();
     let spec = task_spec(task)?;
     if spec.controllers.contains(&name) {
@@ -111,7 +160,7 @@ pub fn make_driver(name: &str, env: &Env) -> Result<Driver, LearnError> {
         .find(|p| p.name == name && p.tasks.contains(&task))
     {
         observation_only(env, name)?;
-        return Ok(Driver::Observation((p.build)(env)?));
+        return Ok(Driver::Observation((p.build)(env, run)?));
     }
     let names = driver_names(task)?;
     let list = |privileged: bool| -> Vec<&str> {

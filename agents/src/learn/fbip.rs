@@ -1,0 +1,412 @@
+//! `hrigym train fbip`: Bayesian interaction primitives learned from `oracle` handovers.
+//!
+//! Contract: one iteration runs one demonstration episode of the privileged `oracle` in a
+//! non-privileged env of `task` ([`crate::fbip::demos::collect`]; episode k uses seed
+//! `first_seed + k - 1`) with the demonstrators drawn from population `population_seed`, so
+//! the participants of an evaluation on the task's own population (seed 0 by default) are not
+//! in the demonstrations. Metrics: `demo/success`, `demo/samples`, `demo/kept` (demonstrations
+//! so far). An evaluation fits a primitive on all but the last `validation_share` of the kept
+//! demonstrations and conditions an EKF on the first 0 % (the prior), 50 % and 80 % of each
+//! held-out one's human samples: `val/palm_error_P` is the mean distance (m) between the
+//! predicted and the demonstrated palm position at the movement's end, `val/handover_error_P`
+//! the same for where the handover happens (h2r: the human's cube; r2h: the robot's palm),
+//! `val/phase_error_P` the phase error; then the run's primitive is fitted on every kept demonstration. The checkpoint holds
+//! the demonstrations (so a resume is exact) and the primitive; `plots/primitive.png` shows
+//! each DoF's learned distribution (prior mean +- 2 sd over phase, with the demonstrations) and
+//! `demonstrations.csv` each demonstration's seed, samples and duration.
+//! `eval-controllers --policy RUN` runs `fbip` on it; `--controller ebip --policy-run RUN`
+//! runs the ensemble variant.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use hrigym_sim::env::{Env, EnvConfig, TaskConfig};
+use hrigym_sim::handles::SceneHandles;
+use hrigym_sim::policy::Driver;
+use hrigym_sim::scene::load_model;
+use hrigym_sim::task::controllers::make_controller;
+use nalgebra::{DMatrix, DVector};
+use tch::Tensor;
+
+use super::{CliInputs, LearnError, Learner, Metrics};
+use crate::bip::{
+    BasisConfig, BipEkf, Demo, FilterConfig, PhaseFilter, Primitive, Sample,
+};
+use crate::fbip::demos::collect;
+use crate::fbip::dofs::{DofLayout, Side};
+
+/// Settings of an FBIP run.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FbipRunConfig {
+    /// Handover task (`--task`): `handover-h2r` or `handover-r2h`.
+    pub task: String,
+    /// Demonstration episodes (`--episodes`), one per iteration.
+    pub episodes: usize,
+    /// Seed of the first demonstration episode; unset: 100 000 + 10 000 x the run's seed.
+    pub first_seed: Option<u64>,
+    /// Seed of the demonstrators' participant population (evaluations use the task's own,
+    /// 0 by default, so their participants are not in the demonstrations).
+    pub population_seed: u64,
+    /// Share of the demonstrations held out for the validation metrics.
+    pub validation_share: f64,
+    /// Basis functions of phase.
+    pub basis: BasisConfig,
+    /// The filters' settings.
+    pub filter: FilterConfig,
+}
+
+impl Default for FbipRunConfig {
+    fn default() -> Self {
+        Self {
+            task: "handover-h2r".into(),
+            episodes: 100,
+            first_seed: None,
+            population_seed: 1,
+            validation_share: 0.1,
+            basis: BasisConfig::default(),
+            filter: FilterConfig::default(),
+        }
+    }
+}
+
+/// The FBIP learner.
+pub struct FbipLearner {
+    cfg: FbipRunConfig,
+    env: Env,
+    dofs: DofLayout,
+    oracle: Driver,
+    demos: Vec<(u64, Demo)>,
+    prim: Option<Primitive>,
+}
+
+impl std::fmt::Debug for FbipLearner {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "FbipLearner({}, {} demos)", self.cfg.task, self.demos.len())
+    }
+}
+
+fn bip(e: crate::bip::BipError) -> LearnError {
+    LearnError::bad("learner", e.to_string())
+}
+
+/// A non-privileged env of `task` on the shipped scene with `population_seed`'s participants.
+fn task_env(task: &str, population_seed: Option<u64>) -> Result<Env, LearnError> {
+    let model = Arc::new(load_model(Path::new(hrigym_sim::DEFAULT_SCENE))?);
+    let handles = Arc::new(SceneHandles::resolve(&model)?);
+    let mut cfg = TaskConfig::default_for(task)?;
+    match &mut cfg {
+        TaskConfig::Handover(h) => {
+            h.privileged = false;
+            if let Some(s) = population_seed {
+                h.population_seed = s;
+            }
+        }
+        TaskConfig::Telemanip(_) => {
+            return Err(LearnError::bad(
+                "learner.task",
+                format!("'{task}': fbip learns handover-h2r or handover-r2h"),
+            ));
+        }
+    }
+    Ok(Env::new(model, handles, task, cfg, EnvConfig::default())?)
+}
+
+impl FbipLearner {
+    /// The learned primitive (after an evaluation).
+    pub fn primitive(&self) -> Option<&Primitive> {
+        self.prim.as_ref()
+    }
+
+    /// The kept demonstrations and their episode seeds.
+    pub fn demonstrations(&self) -> &[(u64, Demo)] {
+        &self.demos
+    }
+
+    fn fit(&self, demos: &[(u64, Demo)]) -> Result<Primitive, LearnError> {
+        let d: Vec<Demo> = demos.iter().map(|(_, d)| d.clone()).collect();
+        Primitive::fit(
+            &d,
+            self.dofs.names(),
+            self.dofs.observed(),
+            &self.cfg.basis,
+            &self.cfg.filter,
+        )
+        .map_err(bip)
+    }
+}
+
+/// Conditions a fresh EKF of `prim` on the first `share` of `demo`'s human samples; returns the
+/// predicted robot DoFs at phase 1 and the phase error at the last sample.
+fn condition(
+    prim: &Primitive,
+    cfg: &FilterConfig,
+    demo: &Demo,
+    share: f64,
+) -> Result<(Vec<f64>, f64), LearnError> {
+    let mut f = BipEkf::new(prim.clone(), *cfg).map_err(bip)?;
+    f.reset(demo.times[0]);
+    let n = (demo.times.len() as f64 * share).round() as usize;
+    let samples: Vec<Sample> = (0..n)
+        .map(|i| Sample {
+            t: demo.times[i],
+            y: prim.observed.iter().map(|&d| demo.values[i][d]).collect(),
+        })
+        .collect();
+    for c in samples.chunks(cfg.chunk) {
+        f.update(c).map_err(bip)?;
+    }
+    let truth = if n == 0 { 0.0 } else { demo.phase(n - 1) };
+    Ok((f.predict(1.0), (f.phase().0 - truth).abs()))
+}
+
+fn to_tensor(v: &[f64], shape: &[i64]) -> Tensor {
+    Tensor::from_slice(v).reshape(shape)
+}
+
+fn from_tensor(
+    tensor: &dyn Fn(&str) -> Option<Tensor>,
+    name: &str,
+) -> Result<Vec<f64>, LearnError> {
+    let t = tensor(name)
+        .ok_or_else(|| LearnError::bad("checkpoint", format!("has no tensor '{name}'")))?;
+    Vec::<f64>::try_from(t.to_kind(tch::Kind::Double).flatten(0, -1))
+        .map_err(|e| LearnError::bad("checkpoint", format!("'{name}': {e}")))
+}
+
+impl Learner for FbipLearner {
+    const ALGO: &'static str = "fbip";
+    const KEY_METRIC: &'static str = "demo/kept";
+    type Config = FbipRunConfig;
+
+    fn apply_cli(cfg: &mut Self::Config, cli: &CliInputs) -> Result<(), LearnError> {
+        if let Some(t) = &cli.task {
+            cfg.task = t.clone();
+        }
+        if let Some(n) = cli.episodes {
+            cfg.episodes = n;
+        }
+        if cli.dataset.is_some() {
+            return Err(LearnError::bad(
+                "--dataset",
+                "fbip collects its own demonstrations (use --episodes)",
+            ));
+        }
+        Ok(())
+    }
+
+    fn resolve(cfg: &mut Self::Config, seed: u64) {
+        cfg.first_seed
+            .get_or_insert(100_000u64.saturating_add(seed.saturating_mul(10_000)));
+    }
+
+    fn iterations(cfg: &Self::Config) -> usize {
+        cfg.episodes
+    }
+
+    fn new(cfg: &Self::Config, _seed: u64) -> Result<Self, LearnError> {
+        cfg.basis.validate("learner.basis").map_err(bip)?;
+        cfg.filter.validate("learner.filter").map_err(bip)?;
+        if cfg.episodes < 3 {
+            return Err(LearnError::bad(
+                "learner.episodes",
+                format!("{}: expected at least 3 demonstration episodes", cfg.episodes),
+            ));
+        }
+        if !(0.0..0.9).contains(&cfg.validation_share) {
+            return Err(LearnError::bad(
+                "learner.validation_share",
+                format!("{}: expected 0 <= share < 0.9", cfg.validation_share),
+            ));
+        }
+        let env = task_env(&cfg.task, Some(cfg.population_seed))?;
+        let dofs = DofLayout::new(&env)?;
+        let oracle = Driver::Privileged(make_controller("oracle", env.task())?);
+        Ok(Self {
+            cfg: cfg.clone(),
+            env,
+            dofs,
+            oracle,
+            demos: Vec::new(),
+            prim: None,
+        })
+    }
+
+    fn train_step(&mut self, iteration: usize) -> Result<Metrics, LearnError> {
+        let seed = self.cfg.first_seed.unwrap_or(100_000) + iteration as u64 - 1;
+        let demo = collect(&mut self.env, &self.dofs, &mut self.oracle, seed)?;
+        let (ok, n) = (demo.is_some(), demo.as_ref().map_or(0, |d| d.times.len()));
+        if let Some(d) = demo {
+            self.demos.push((seed, d));
+        }
+        Ok(vec![
+            ("demo/success".into(), f64::from(u8::from(ok))),
+            ("demo/samples".into(), n as f64),
+            ("demo/kept".into(), self.demos.len() as f64),
+        ])
+    }
+
+    fn evaluate(&mut self) -> Result<Metrics, LearnError> {
+        let n = self.demos.len();
+        if n < 3 {
+            return Ok(Vec::new());
+        }
+        let n_val = ((n as f64 * self.cfg.validation_share).round() as usize).min(n - 2);
+        let mut m = Vec::new();
+        if n_val > 0 {
+            let prim = self.fit(&self.demos[..n - n_val])?;
+            let r = self.dofs.robot_start();
+            // Where the handover happens: h2r the human's cube, r2h the robot's palm.
+            let h = match self.dofs.side {
+                Side::HumanToRobot => 0,
+                Side::RobotToHuman => r,
+            };
+            for share in [0.0, 0.5, 0.8] {
+                let (mut pe, mut he, mut ph) = (0.0, 0.0, 0.0);
+                for (_, d) in &self.demos[n - n_val..] {
+                    let (pred, phase_err) = condition(&prim, &self.cfg.filter, d, share)?;
+                    let last = d.values.last().expect("demos are non-empty");
+                    pe += (0..3)
+                        .map(|i| (pred[r + i] - last[r + i]).powi(2))
+                        .sum::<f64>()
+                        .sqrt();
+                    he += (0..3)
+                        .map(|i| (pred[h + i] - last[h + i]).powi(2))
+                        .sum::<f64>()
+                        .sqrt();
+                    ph += phase_err;
+                }
+                let pct = (share * 100.0) as u32;
+                m.push((format!("val/palm_error_{pct}"), pe / n_val as f64));
+                m.push((format!("val/handover_error_{pct}"), he / n_val as f64));
+                m.push((format!("val/phase_error_{pct}"), ph / n_val as f64));
+            }
+        }
+        self.prim = Some(self.fit(&self.demos)?);
+        Ok(m)
+    }
+
+    fn tensors(&self) -> Vec<(String, Tensor)> {
+        let dofs = self.dofs.names().len() as i64;
+        let values: Vec<f64> = self
+            .demos
+            .iter()
+            .flat_map(|(_, d)| d.values.iter().flatten().copied())
+            .collect();
+        let times: Vec<f64> = self.demos.iter().flat_map(|(_, d)| d.times.clone()).collect();
+        let lengths: Vec<i64> = self.demos.iter().map(|(_, d)| d.times.len() as i64).collect();
+        let seeds: Vec<i64> = self.demos.iter().map(|(s, _)| *s as i64).collect();
+        let mut t = vec![
+            (
+                "demos.values".into(),
+                to_tensor(&values, &[values.len() as i64 / dofs.max(1), dofs]),
+            ),
+            ("demos.times".into(), Tensor::from_slice(&times)),
+            ("demos.lengths".into(), Tensor::from_slice(&lengths)),
+            ("demos.seeds".into(), Tensor::from_slice(&seeds)),
+        ];
+        if let Some(p) = &self.prim {
+            let dim = p.mean.len() as i64;
+            let w: Vec<f64> = p.demo_weights.iter().flat_map(|w| w.iter().copied()).collect();
+            t.extend([
+                ("primitive.mean".into(), Tensor::from_slice(p.mean.as_slice())),
+                (
+                    "primitive.cov".into(),
+                    to_tensor(p.cov.as_slice(), &[dim, dim]),
+                ),
+                ("primitive.velocity".into(), Tensor::from_slice(&p.velocity)),
+                ("primitive.noise".into(), Tensor::from_slice(&p.noise)),
+                (
+                    "primitive.demo_weights".into(),
+                    to_tensor(&w, &[p.demo_weights.len() as i64, dim]),
+                ),
+                (
+                    "primitive.demo_velocities".into(),
+                    Tensor::from_slice(&p.demo_velocities),
+                ),
+            ]);
+        }
+        t
+    }
+
+    fn state(&self) -> serde_json::Value {
+        serde_json::json!({ "dofs": self.dofs.names(), "fitted": self.prim.is_some() })
+    }
+
+    fn restore(
+        &mut self,
+        tensor: &dyn Fn(&str) -> Option<Tensor>,
+        state: &serde_json::Value,
+    ) -> Result<(), LearnError> {
+        if state.get("dofs") != Some(&serde_json::json!(self.dofs.names())) {
+            return Err(LearnError::bad(
+                "checkpoint",
+                format!("its DoFs {:?} are not {:?}", state.get("dofs"), self.dofs.names()),
+            ));
+        }
+        let nd = self.dofs.names().len();
+        let values = from_tensor(tensor, "demos.values")?;
+        let times = from_tensor(tensor, "demos.times")?;
+        let lengths = from_tensor(tensor, "demos.lengths")?;
+        let seeds = from_tensor(tensor, "demos.seeds")?;
+        if lengths.iter().sum::<f64>() as usize != times.len() || values.len() != times.len() * nd
+        {
+            return Err(LearnError::bad("checkpoint", "demonstration tensors disagree in size"));
+        }
+        self.demos.clear();
+        let mut at = 0;
+        for (len, seed) in lengths.iter().zip(&seeds) {
+            let len = *len as usize;
+            self.demos.push((
+                *seed as u64,
+                Demo {
+                    times: times[at..at + len].to_vec(),
+                    values: (at..at + len)
+                        .map(|i| values[i * nd..(i + 1) * nd].to_vec())
+                        .collect(),
+                },
+            ));
+            at += len;
+        }
+        self.prim = None;
+        if state.get("fitted") == Some(&serde_json::json!(true)) {
+            let mut p = self.fit(&self.demos)?;
+            let dim = p.mean.len();
+            let mean = from_tensor(tensor, "primitive.mean")?;
+            let cov = from_tensor(tensor, "primitive.cov")?;
+            if mean.len() != dim || cov.len() != dim * dim {
+                return Err(LearnError::bad("checkpoint", "primitive tensors have the wrong size"));
+            }
+            // The saved primitive is authoritative (a refit must agree, and does: the fit is
+            // deterministic), so a loaded run predicts exactly what it did when trained.
+            p.mean = DVector::from_vec(mean);
+            p.cov = DMatrix::from_vec(dim, dim, cov);
+            let v = from_tensor(tensor, "primitive.velocity")?;
+            p.velocity = [v[0], v[1]];
+            p.noise = from_tensor(tensor, "primitive.noise")?;
+            self.prim = Some(p);
+        }
+        Ok(())
+    }
+
+    fn artifacts(&self, dir: &Path) -> Result<(), LearnError> {
+        let mut csv = String::from("seed,samples,duration_s\n");
+        for (s, d) in &self.demos {
+            csv.push_str(&format!("{s},{},{:.4}\n", d.times.len(), d.duration()));
+        }
+        super::run::write_atomic(&dir.join("demonstrations.csv"), &csv)?;
+        if let Some(p) = &self.prim {
+            super::plots::primitive_plot(p, &self.demos, &dir.join("plots").join("primitive.png"))?;
+        }
+        Ok(())
+    }
+}
+
+/// The primitive, filter settings and task of a finished `fbip` run folder.
+pub fn load_primitive(dir: &Path) -> Result<(Primitive, FilterConfig, String), LearnError> {
+    let (file, learner, _) = super::run::load_run::<FbipLearner>(dir)?;
+    let prim = learner.prim.ok_or_else(|| {
+        LearnError::path(dir, "has no primitive yet: the run stopped before its first evaluation")
+    })?;
+    Ok((prim, file.learner.filter, file.learner.task))
+}

@@ -1,0 +1,340 @@
+//! `fbip` and `ebip` for `handover-h2r` and `handover-r2h`: robots that move to where the human
+//! will be, from a Bayesian interaction primitive conditioned on what their sensors see.
+//!
+//! Contract: the policy feeds the human DoFs of every observation ([`crate::fbip::dofs`]) to
+//! its filter ([`crate::bip::BipEkf`] for `fbip`, [`crate::bip::BipEnkf`] for `ebip`) in chunks
+//! of `filter.chunk` samples from the detected onset of the human's movement, and commands the
+//! palm toward the robot DoFs the primitive predicts at the estimated phase plus
+//! `filter.lookahead`, palm up, with the oracle's gain and speed limit near the human. Before
+//! the onset it follows the prior's path. Grasp and release follow the oracle's rules with
+//! estimates in place of ground truth:
+//! - h2r: until phase [`ARRIVED_PHASE`] (the oracle's "human has nearly arrived") the grip point
+//!   stays at least `STANDOFF` below the predicted handover point, as the oracle waits below the
+//!   true one; from then on it lines up under the observed cube (then at, or within
+//!   centimetres of, the handover point) and rises to it, as the oracle rises; the hand closes when
+//!   the grip point is within `CLOSE_RADIUS` of the observed cube; a cube that has stayed
+//!   within 3 cm of the closed hand for [`GRASP_TIME`] is held and taken down and back; one that
+//!   does not follow is let go and tried again (as `kalman-ca`).
+//! - r2h: the hand stays closed on the cube until the estimated phase has stayed at or above
+//!   [`RELEASE_PHASE`] for [`RELEASE_DELAY`] (the human has closed on the cube), then opens and
+//!   backs off 10 cm as the oracle does.
+//! Nothing privileged is read. It draws the predicted handover point and the predicted path
+//! (h2r: the human's cube; r2h: the cube in the robot's hand) for overlays.
+
+use std::path::Path;
+
+use hrigym_sim::env::Env;
+use hrigym_sim::error::{SimError, SimResult};
+use hrigym_sim::math::dist3;
+use hrigym_sim::overlay::{GoalMarker, Overlay};
+use hrigym_sim::policy::Policy;
+use hrigym_sim::task::action::ActionMode;
+
+use super::kalman_handover::{
+    CLOSE_RADIUS, LOST_RADIUS, STANDOFF, grip_offset, grip_point, palm_axes, palm_up_rotation,
+    translation,
+};
+use crate::bip::{BipEkf, BipEnkf, FilterConfig, PhaseFilter, Primitive, Sample};
+use crate::fbip::dofs::{DofLayout, Onset, Side};
+use crate::learn::LearnError;
+
+/// h2r: the estimated phase from which the human counts as arrived (the oracle's 0.85).
+pub const ARRIVED_PHASE: f64 = 0.85;
+/// h2r: how long the hand stays closed on the cube before it counts as held (s): the fingers
+/// need ~1.25 s to wrap a cube firmly enough for the human to let go (measured on the oracle,
+/// seed 1001: closing at 0.98 s, holding at 2.24 s).
+pub const GRASP_TIME: f64 = 1.5;
+/// r2h: the estimated phase that means the human's hand has reached the cube.
+pub const RELEASE_PHASE: f64 = 0.98;
+/// r2h: how long the phase must stay there before the hand opens (s); chosen on the
+/// demonstrators' population (population seed 1, seeds 3000-3059: 0.1 s gave 62 % success, 0.3 s
+/// 78 %), never on the evaluation participants.
+pub const RELEASE_DELAY: f64 = 0.3;
+
+/// Which filter.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variant {
+    /// The EKF (`fbip`).
+    Ekf,
+    /// The ensemble filter (`ebip`).
+    Enkf,
+}
+
+impl Variant {
+    /// The policy's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Ekf => "fbip",
+            Self::Enkf => "ebip",
+        }
+    }
+}
+
+/// The policy.
+#[derive(Debug)]
+pub struct BipHandover {
+    variant: Variant,
+    filter: Box<dyn PhaseFilter>,
+    cfg: FilterConfig,
+    dofs: DofLayout,
+    grip_offset: [f64; 3],
+    max_translation: f64,
+    max_rotation: f64,
+    onset: Onset,
+    started: bool,
+    chunk: Vec<Sample>,
+    last_t: f64,
+    closed_for: f64,
+    holding: bool,
+    released: bool,
+    release_for: f64,
+    shown: Option<([f64; 3], Vec<[f64; 3]>, f64)>,
+}
+
+/// Builds `variant` for `env` from primitive `prim` (learned for the same task).
+pub fn new_policy(
+    env: &Env,
+    prim: Primitive,
+    cfg: FilterConfig,
+    variant: Variant,
+) -> Result<BipHandover, LearnError> {
+    let ActionMode::EeDelta {
+        max_translation,
+        max_rotation,
+    } = env.task().action_mode()
+    else {
+        return Err(LearnError::bad(
+            "policy",
+            format!("{} needs action_mode = ee_delta", variant.name()),
+        ));
+    };
+    let dofs = DofLayout::new(env)?;
+    if prim.dofs != dofs.names() {
+        return Err(LearnError::bad(
+            "policy",
+            format!(
+                "the primitive's DoFs {:?} are not this task's {:?}: was it learned for {}?",
+                prim.dofs,
+                dofs.names(),
+                env.task().name()
+            ),
+        ));
+    }
+    let bip = |e: crate::bip::BipError| LearnError::bad("filter", e.to_string());
+    let filter: Box<dyn PhaseFilter> = match variant {
+        Variant::Ekf => Box::new(BipEkf::new(prim, cfg).map_err(bip)?),
+        Variant::Enkf => Box::new(BipEnkf::new(prim, cfg, 0).map_err(bip)?),
+    };
+    Ok(BipHandover {
+        variant,
+        filter,
+        cfg,
+        grip_offset: grip_offset(env),
+        dofs,
+        max_translation,
+        max_rotation,
+        onset: Onset::default(),
+        started: false,
+        chunk: Vec::new(),
+        last_t: 0.0,
+        closed_for: 0.0,
+        holding: false,
+        released: false,
+        release_for: 0.0,
+        shown: None,
+    })
+}
+
+/// Loads `variant` from run folder `run` (a `hrigym train fbip` run of the env's task).
+pub fn load(run: &Path, env: &Env, variant: Variant) -> Result<Box<dyn Policy>, LearnError> {
+    let (prim, cfg, task) = crate::learn::fbip::load_primitive(run)?;
+    if task != env.task().name() {
+        return Err(LearnError::path(
+            run,
+            format!(
+                "learned primitives for {task}, not {}",
+                env.task().name()
+            ),
+        ));
+    }
+    Ok(Box::new(new_policy(env, prim, cfg, variant)?))
+}
+
+impl BipHandover {
+    /// Estimated phase and its velocity.
+    pub fn phase(&self) -> (f64, f64) {
+        if self.started {
+            self.filter.phase()
+        } else {
+            (0.0, self.filter.primitive().velocity[0])
+        }
+    }
+
+    /// The predicted handover point (where the cube's centre will be) for the current palm.
+    pub fn handover_point(&self, obs: &[f64]) -> [f64; 3] {
+        let end = self.filter.predict(1.0);
+        match self.dofs.side {
+            Side::HumanToRobot => [end[0], end[1], end[2]],
+            Side::RobotToHuman => {
+                // The cube rides in the hand: its offset from the palm stays.
+                let r = self.dofs.robot_start();
+                let palm = &obs[self.dofs.palm_pos.clone()];
+                let cube = &obs[self.dofs.cube_pos.clone()];
+                [0, 1, 2].map(|i| end[r + i] + cube[i] - palm[i])
+            }
+        }
+    }
+}
+
+fn arr(v: &[f64]) -> [f64; 3] {
+    [v[0], v[1], v[2]]
+}
+
+impl Policy for BipHandover {
+    fn name(&self) -> &str {
+        self.variant.name()
+    }
+
+    fn reset(&mut self, _seed: u64) {
+        self.filter.reset(0.0);
+        self.onset.reset();
+        self.started = false;
+        self.chunk.clear();
+        self.last_t = 0.0;
+        self.closed_for = 0.0;
+        self.holding = false;
+        self.released = false;
+        self.release_for = 0.0;
+        self.shown = None;
+    }
+
+    fn act(&mut self, obs: &[f64], out: &mut [f64]) -> SimResult<()> {
+        let t = self.dofs.time(obs);
+        let dt = (t - self.last_t).max(0.0);
+        self.last_t = t;
+        let err = |e: crate::bip::BipError| SimError::bad(self.variant.name(), e.to_string());
+        if let Some(t0) = self.onset.feed(&self.dofs, obs) {
+            if !self.started {
+                self.filter.reset(t0);
+                self.started = true;
+            }
+            self.chunk.push(Sample {
+                t,
+                y: self.dofs.human(obs),
+            });
+            if self.chunk.len() >= self.cfg.chunk {
+                let chunk = std::mem::take(&mut self.chunk);
+                self.filter.update(&chunk).map_err(err)?;
+            } else {
+                self.filter.advance(t);
+            }
+        }
+        let (phase, _) = self.phase();
+        let palm = arr(&obs[self.dofs.palm_pos.clone()]);
+        let cube = arr(&obs[self.dofs.cube_pos.clone()]);
+        let axes = palm_axes(obs, self.dofs.palm_axes.clone());
+        let grip = grip_point(palm, &axes, self.grip_offset);
+        let r = self.dofs.robot_start();
+        let ahead = self.filter.predict((phase + self.cfg.lookahead).min(1.0));
+        let path_palm = [ahead[r], ahead[r + 1], ahead[r + 2]];
+        let handover = self.handover_point(obs);
+        let (target_palm, close, d_human) = match self.dofs.side {
+            Side::HumanToRobot => {
+                let near = dist3(grip, cube) < CLOSE_RADIUS;
+                let closing = self.holding || near;
+                self.closed_for = if closing && dist3(grip, cube) < 0.03 {
+                    self.closed_for + dt
+                } else {
+                    0.0
+                };
+                if self.closed_for >= GRASP_TIME {
+                    self.holding = true;
+                }
+                if self.holding && dist3(grip, cube) > LOST_RADIUS {
+                    self.holding = false;
+                    self.closed_for = 0.0;
+                }
+                let target = if self.holding {
+                    // Take the cube down and back toward the robot.
+                    let g = [grip[0] - 0.2, grip[1], grip[2] - 0.05];
+                    [0, 1, 2].map(|i| palm[i] + g[i] - grip[i])
+                } else if phase >= ARRIVED_PHASE {
+                    // Rise under the cube as the oracle does: first line up below it, then up.
+                    let horiz = ((grip[0] - cube[0]).powi(2) + (grip[1] - cube[1]).powi(2)).sqrt();
+                    let g = if horiz > 0.015 && grip[2] < cube[2] - 0.02 {
+                        [cube[0], cube[1], grip[2].min(cube[2] - STANDOFF)]
+                    } else {
+                        cube
+                    };
+                    [0, 1, 2].map(|i| palm[i] + g[i] - grip[i])
+                } else {
+                    // The predicted path, kept the oracle's standoff below the handover point.
+                    let gz = path_palm[2] + grip[2] - palm[2];
+                    let cap = handover[2] - STANDOFF;
+                    [path_palm[0], path_palm[1], path_palm[2] - (gz - cap).max(0.0)]
+                };
+                (target, closing, dist3(grip, cube))
+            }
+            Side::RobotToHuman => {
+                if !self.released {
+                    self.release_for = if phase >= RELEASE_PHASE {
+                        self.release_for + dt
+                    } else {
+                        0.0
+                    };
+                    self.released = self.release_for >= RELEASE_DELAY;
+                }
+                let target = if self.released {
+                    [palm[0] - 0.1, palm[1], palm[2]]
+                } else {
+                    path_palm
+                };
+                (target, !self.released, dist3(cube, handover))
+            }
+        };
+        let e = [0, 1, 2].map(|i| target_palm[i] - palm[i]);
+        translation(e, d_human, self.max_translation, out);
+        palm_up_rotation(&axes, self.max_rotation, out);
+        out[6] = if close { 1.0 } else { -1.0 };
+        // What it believes, for overlays and the prediction-error curves.
+        let path: Vec<[f64; 3]> = (0..=10)
+            .map(|k| {
+                let p = phase + (1.0 - phase) * k as f64 / 10.0;
+                let v = self.filter.predict(p);
+                match self.dofs.side {
+                    Side::HumanToRobot => [v[0], v[1], v[2]],
+                    Side::RobotToHuman => {
+                        [0, 1, 2].map(|i| v[r + i] + cube[i] - palm[i])
+                    }
+                }
+            })
+            .collect();
+        self.shown = Some((handover, path, phase));
+        Ok(())
+    }
+
+    fn draw(&self, out: &mut Overlay) {
+        if let Some((point, path, phase)) = &self.shown {
+            out.goals.push(GoalMarker {
+                pos: *point,
+                probability: 1.0,
+            });
+            out.path = path.clone();
+            out.text = Some(format!(
+                "{}: phase {:.2}, handover ({:.2}, {:.2}, {:.2}) m{}",
+                self.variant.name(),
+                phase,
+                point[0],
+                point[1],
+                point[2],
+                if self.holding {
+                    ", holding"
+                } else if self.released {
+                    ", released"
+                } else {
+                    ""
+                }
+            ));
+        }
+    }
+}
