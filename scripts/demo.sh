@@ -27,6 +27,11 @@ $BIN render --task handover-r2h --controller oracle --seed 3 --camera side --out
 $BIN eval-controllers --task handover-h2r --controller oracle --controller reactive --controller kalman-ca \
   --episodes 20 --seed 0 --out out/controllers_h2r > /dev/null
 $BIN render --task handover-h2r --controller kalman-ca --overlay --seed 4 --camera side --out out/overlay_episode.mp4
+$BIN train fbip --task handover-r2h --episodes 40 --out out/runs/fbip-r2h > out/train_fbip.txt
+$BIN eval-controllers --task handover-r2h --controller reactive --controller fbip --controller ebip \
+  --controller oracle --policy-run out/runs/fbip-r2h --episodes 20 --seed 1000 > out/controllers_fbip_r2h.md
+$BIN render --task handover-r2h --controller fbip --policy-run out/runs/fbip-r2h --overlay --seed 1003 \
+  --camera side --out out/fbip_episode.mp4
 $BIN eval-controllers --task telemanip --episodes 20 --seed 0 > out/controllers_telemanip.md
 $BIN render --task telemanip --controller naive --seed 1 --camera dial_view --seconds 4 --out out/telemanip_episode.mp4
 {
@@ -42,13 +47,20 @@ $BIN render --task telemanip --controller naive --seed 1 --camera dial_view --se
   echo "  out/handover_episode.mp4 (robot-to-human handover, oracle controller),"
   echo "  out/telemanip_episode.mp4 (glove telemanipulation of the dial over a 70 ms network, naive controller),"
   echo "  out/overlay_episode.mp4 (human-to-robot handover by the observation-only kalman-ca policy, with the true"
-  echo "  goal in green, its predicted stop point in orange and its forecast path in blue)"
+  echo "  goal in green, its predicted stop point in orange and its forecast path in blue),"
+  echo "  out/fbip_episode.mp4 (robot-to-human handover by the observation-only fbip policy: predicted handover"
+  echo "  point in orange, predicted path of the cube in blue)"
+  echo "- FBIP run (oracle demonstrations, primitive, plots/primitive.png): out/runs/fbip-r2h ($(head -1 out/train_fbip.txt))"
   echo
   echo '```json'
   cat out/grasp_mdp/summary.json
   echo '```'
   echo
   sed -n '/## Accuracy/,/## Sensitivity/p' out/predict_reach/report.md
+  echo
+  echo "## Robot-to-human handover: FBIP and eBIP (observation only) beside the scripted controllers (20 episodes, unseen participants)"
+  echo
+  cat out/controllers_fbip_r2h.md
   echo
   echo "## Scripted handover controllers (20 episodes)"
   echo

@@ -117,7 +117,9 @@ fn run_driver(
                     EnvConfig::default(),
                 )
                 .map_err(|e| e.to_string())?;
-                let driver = name.driver(&env, args.policy_run.as_deref()).map_err(|e| e.to_string())?;
+                let driver = name
+                    .driver(&env, args.policy_run.as_deref())
+                    .map_err(|e| e.to_string())?;
                 Ok((env, driver))
             },
             |worker, k| {

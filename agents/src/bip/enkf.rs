@@ -37,7 +37,12 @@ impl BipEnkf {
     pub fn new(prim: Primitive, cfg: FilterConfig, seed: u64) -> Result<Self, BipError> {
         let nw = prim.mean.len();
         let mut m = DMatrix::zeros(2 + nw, prim.demo_weights.len());
-        for (j, (w, v)) in prim.demo_weights.iter().zip(&prim.demo_velocities).enumerate() {
+        for (j, (w, v)) in prim
+            .demo_weights
+            .iter()
+            .zip(&prim.demo_velocities)
+            .enumerate()
+        {
             m[(1, j)] = *v;
             m.view_mut((2, j), (nw, 1)).copy_from(w);
         }
@@ -238,15 +243,26 @@ mod tests {
         }
         let mut enkf = BipEnkf::from_members(prim.clone(), cfg, m, 9).unwrap();
         // from_members resets with phase noise 0: phases stay 0.5.
-        let obs = [Sample { t: 0.0, y: vec![1.2] }];
+        let obs = [Sample {
+            t: 0.0,
+            y: vec![1.2],
+        }];
         ekf.update(&obs).unwrap();
         enkf.update(&obs).unwrap();
         let (we, wn) = (ekf.weights(), enkf.weights());
         let (ye, yn) = (prim.values(&we, 0.5), prim.values(&wn, 0.5));
         let (ze, zn) = (prim.values(&we, 1.0)[1], prim.values(&wn, 1.0)[1]);
-        assert!((ye[0] - yn[0]).abs() < 0.01, "observed DoF {} vs {}", ye[0], yn[0]);
+        assert!(
+            (ye[0] - yn[0]).abs() < 0.01,
+            "observed DoF {} vs {}",
+            ye[0],
+            yn[0]
+        );
         assert!((ze - zn).abs() < 0.02, "unobserved DoF {ze} vs {zn}");
-        assert!((ze - prim.values(&prim.mean, 1.0)[1]).abs() > 0.1, "the update moved z");
+        assert!(
+            (ze - prim.values(&prim.mean, 1.0)[1]).abs() > 0.1,
+            "the update moved z"
+        );
     }
 
     #[test]
@@ -254,8 +270,17 @@ mod tests {
         let run = || {
             let mut f = BipEnkf::new(toy_primitive(), FilterConfig::default(), 5).unwrap();
             f.reset(0.0);
-            f.update(&[Sample { t: 0.1, y: vec![0.3] }, Sample { t: 0.12, y: vec![0.32] }])
-                .unwrap();
+            f.update(&[
+                Sample {
+                    t: 0.1,
+                    y: vec![0.3],
+                },
+                Sample {
+                    t: 0.12,
+                    y: vec![0.32],
+                },
+            ])
+            .unwrap();
             f.predict(0.7)
         };
         assert_eq!(run(), run());

@@ -238,7 +238,10 @@ impl Primitive {
         }
         cov /= n - 1.0;
         for dof in 0..nd {
-            let avg: f64 = (0..nb).map(|k| cov[(dof * nb + k, dof * nb + k)]).sum::<f64>() / nb as f64;
+            let avg: f64 = (0..nb)
+                .map(|k| cov[(dof * nb + k, dof * nb + k)])
+                .sum::<f64>()
+                / nb as f64;
             for k in 0..nb {
                 let j = dof * nb + k;
                 cov[(j, j)] += filter.prior_jitter * avg + 1e-12;
@@ -329,13 +332,25 @@ pub(crate) mod tests {
         for (d, w) in demos.iter().zip(&p.demo_weights) {
             for s in [0, 10, 25, 49] {
                 let v = p.values(w, d.phase(s));
-                assert!((v[0] - d.values[s][0]).abs() < 0.05, "{v:?} vs {:?}", d.values[s]);
-                assert!((v[1] - d.values[s][1]).abs() < 0.05, "{v:?} vs {:?}", d.values[s]);
+                assert!(
+                    (v[0] - d.values[s][0]).abs() < 0.05,
+                    "{v:?} vs {:?}",
+                    d.values[s]
+                );
+                assert!(
+                    (v[1] - d.values[s][1]).abs() < 0.05,
+                    "{v:?} vs {:?}",
+                    d.values[s]
+                );
             }
         }
         let want = demos.iter().map(|d| 1.0 / d.duration()).sum::<f64>() / 12.0;
         assert!((p.velocity[0] - want).abs() < 1e-12);
-        assert!(p.noise.iter().all(|&n| n > 0.0 && n < 1e-3), "{:?}", p.noise);
+        assert!(
+            p.noise.iter().all(|&n| n > 0.0 && n < 1e-3),
+            "{:?}",
+            p.noise
+        );
     }
 
     #[test]

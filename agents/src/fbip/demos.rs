@@ -83,6 +83,8 @@ pub fn collect(
         ended: false,
     };
     let end = run_episode(env, oracle, seed, &mut rec)?;
-    Ok((end.metrics.success && rec.ended && rec.demo.times.len() >= MIN_SAMPLES)
-        .then_some(rec.demo))
+    Ok(
+        (end.metrics.success && rec.ended && rec.demo.times.len() >= MIN_SAMPLES)
+            .then_some(rec.demo),
+    )
 }

@@ -29,9 +29,7 @@ use nalgebra::{DMatrix, DVector};
 use tch::Tensor;
 
 use super::{CliInputs, LearnError, Learner, Metrics};
-use crate::bip::{
-    BasisConfig, BipEkf, Demo, FilterConfig, PhaseFilter, Primitive, Sample,
-};
+use crate::bip::{BasisConfig, BipEkf, Demo, FilterConfig, PhaseFilter, Primitive, Sample};
 use crate::fbip::demos::collect;
 use crate::fbip::dofs::{DofLayout, Side};
 
@@ -82,7 +80,12 @@ pub struct FbipLearner {
 
 impl std::fmt::Debug for FbipLearner {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "FbipLearner({}, {} demos)", self.cfg.task, self.demos.len())
+        write!(
+            f,
+            "FbipLearner({}, {} demos)",
+            self.cfg.task,
+            self.demos.len()
+        )
     }
 }
 
@@ -210,7 +213,10 @@ impl Learner for FbipLearner {
         if cfg.episodes < 3 {
             return Err(LearnError::bad(
                 "learner.episodes",
-                format!("{}: expected at least 3 demonstration episodes", cfg.episodes),
+                format!(
+                    "{}: expected at least 3 demonstration episodes",
+                    cfg.episodes
+                ),
             ));
         }
         if !(0.0..0.9).contains(&cfg.validation_share) {
@@ -293,8 +299,16 @@ impl Learner for FbipLearner {
             .iter()
             .flat_map(|(_, d)| d.values.iter().flatten().copied())
             .collect();
-        let times: Vec<f64> = self.demos.iter().flat_map(|(_, d)| d.times.clone()).collect();
-        let lengths: Vec<i64> = self.demos.iter().map(|(_, d)| d.times.len() as i64).collect();
+        let times: Vec<f64> = self
+            .demos
+            .iter()
+            .flat_map(|(_, d)| d.times.clone())
+            .collect();
+        let lengths: Vec<i64> = self
+            .demos
+            .iter()
+            .map(|(_, d)| d.times.len() as i64)
+            .collect();
         let seeds: Vec<i64> = self.demos.iter().map(|(s, _)| *s as i64).collect();
         let mut t = vec![
             (
@@ -307,9 +321,16 @@ impl Learner for FbipLearner {
         ];
         if let Some(p) = &self.prim {
             let dim = p.mean.len() as i64;
-            let w: Vec<f64> = p.demo_weights.iter().flat_map(|w| w.iter().copied()).collect();
+            let w: Vec<f64> = p
+                .demo_weights
+                .iter()
+                .flat_map(|w| w.iter().copied())
+                .collect();
             t.extend([
-                ("primitive.mean".into(), Tensor::from_slice(p.mean.as_slice())),
+                (
+                    "primitive.mean".into(),
+                    Tensor::from_slice(p.mean.as_slice()),
+                ),
                 (
                     "primitive.cov".into(),
                     to_tensor(p.cov.as_slice(), &[dim, dim]),
@@ -341,7 +362,11 @@ impl Learner for FbipLearner {
         if state.get("dofs") != Some(&serde_json::json!(self.dofs.names())) {
             return Err(LearnError::bad(
                 "checkpoint",
-                format!("its DoFs {:?} are not {:?}", state.get("dofs"), self.dofs.names()),
+                format!(
+                    "its DoFs {:?} are not {:?}",
+                    state.get("dofs"),
+                    self.dofs.names()
+                ),
             ));
         }
         let nd = self.dofs.names().len();
@@ -349,9 +374,11 @@ impl Learner for FbipLearner {
         let times = from_tensor(tensor, "demos.times")?;
         let lengths = from_tensor(tensor, "demos.lengths")?;
         let seeds = from_tensor(tensor, "demos.seeds")?;
-        if lengths.iter().sum::<f64>() as usize != times.len() || values.len() != times.len() * nd
-        {
-            return Err(LearnError::bad("checkpoint", "demonstration tensors disagree in size"));
+        if lengths.iter().sum::<f64>() as usize != times.len() || values.len() != times.len() * nd {
+            return Err(LearnError::bad(
+                "checkpoint",
+                "demonstration tensors disagree in size",
+            ));
         }
         self.demos.clear();
         let mut at = 0;
@@ -375,7 +402,10 @@ impl Learner for FbipLearner {
             let mean = from_tensor(tensor, "primitive.mean")?;
             let cov = from_tensor(tensor, "primitive.cov")?;
             if mean.len() != dim || cov.len() != dim * dim {
-                return Err(LearnError::bad("checkpoint", "primitive tensors have the wrong size"));
+                return Err(LearnError::bad(
+                    "checkpoint",
+                    "primitive tensors have the wrong size",
+                ));
             }
             // The saved primitive is authoritative (a refit must agree, and does: the fit is
             // deterministic), so a loaded run predicts exactly what it did when trained.
@@ -406,7 +436,10 @@ impl Learner for FbipLearner {
 pub fn load_primitive(dir: &Path) -> Result<(Primitive, FilterConfig, String), LearnError> {
     let (file, learner, _) = super::run::load_run::<FbipLearner>(dir)?;
     let prim = learner.prim.ok_or_else(|| {
-        LearnError::path(dir, "has no primitive yet: the run stopped before its first evaluation")
+        LearnError::path(
+            dir,
+            "has no primitive yet: the run stopped before its first evaluation",
+        )
     })?;
     Ok((prim, file.learner.filter, file.learner.task))
 }

@@ -114,7 +114,10 @@ pub fn primitive_plot(
                     (p, m, var.max(0.0).sqrt())
                 })
                 .collect();
-            let mut lo = curve.iter().map(|c| c.1 - 2.0 * c.2).fold(f64::INFINITY, f64::min);
+            let mut lo = curve
+                .iter()
+                .map(|c| c.1 - 2.0 * c.2)
+                .fold(f64::INFINITY, f64::min);
             let mut hi = curve
                 .iter()
                 .map(|c| c.1 + 2.0 * c.2)

@@ -18,6 +18,7 @@
 //! - r2h: the hand stays closed on the cube until the estimated phase has stayed at or above
 //!   [`RELEASE_PHASE`] for [`RELEASE_DELAY`] (the human has closed on the cube), then opens and
 //!   backs off 10 cm as the oracle does.
+//!
 //! Nothing privileged is read. It draws the predicted handover point and the predicted path
 //! (h2r: the human's cube; r2h: the cube in the robot's hand) for overlays.
 
@@ -151,10 +152,7 @@ pub fn load(run: &Path, env: &Env, variant: Variant) -> Result<Box<dyn Policy>, 
     if task != env.task().name() {
         return Err(LearnError::path(
             run,
-            format!(
-                "learned primitives for {task}, not {}",
-                env.task().name()
-            ),
+            format!("learned primitives for {task}, not {}", env.task().name()),
         ));
     }
     Ok(Box::new(new_policy(env, prim, cfg, variant)?))
@@ -271,7 +269,11 @@ impl Policy for BipHandover {
                     // The predicted path, kept the oracle's standoff below the handover point.
                     let gz = path_palm[2] + grip[2] - palm[2];
                     let cap = handover[2] - STANDOFF;
-                    [path_palm[0], path_palm[1], path_palm[2] - (gz - cap).max(0.0)]
+                    [
+                        path_palm[0],
+                        path_palm[1],
+                        path_palm[2] - (gz - cap).max(0.0),
+                    ]
                 };
                 (target, closing, dist3(grip, cube))
             }
@@ -303,9 +305,7 @@ impl Policy for BipHandover {
                 let v = self.filter.predict(p);
                 match self.dofs.side {
                     Side::HumanToRobot => [v[0], v[1], v[2]],
-                    Side::RobotToHuman => {
-                        [0, 1, 2].map(|i| v[r + i] + cube[i] - palm[i])
-                    }
+                    Side::RobotToHuman => [0, 1, 2].map(|i| v[r + i] + cube[i] - palm[i]),
                 }
             })
             .collect();

@@ -19,6 +19,9 @@ use hrigym_sim::task::controllers::make_controller;
 
 use crate::learn::LearnError;
 
+/// Builds a policy for an env, from a run folder where it needs one.
+pub type PolicyBuilder = fn(&Env, Option<&Path>) -> Result<Box<dyn Policy>, LearnError>;
+
 /// One observation-only policy.
 #[derive(Debug, Clone, Copy)]
 pub struct PolicyEntry {
@@ -30,7 +33,7 @@ pub struct PolicyEntry {
     pub summary: &'static str,
     /// Needs a run folder (`--policy-run`) to load what it learned.
     pub needs_run: bool,
-    build: fn(&Env, Option<&Path>) -> Result<Box<dyn Policy>, LearnError>,
+    build: PolicyBuilder,
 }
 
 /// Every observation-only policy.

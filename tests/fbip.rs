@@ -1,0 +1,174 @@
+//! End to end: `hrigym train fbip` collects oracle demonstrations into a run folder (primitive,
+//! plots, demonstration list), a stopped and resumed run equals a straight one, and the `fbip`
+//! and `ebip` policies run from it in an env built with `privileged = false`; the mistakes a
+//! user can make (no run, a run of the other task, a privileged env) are clear errors.
+
+mod common;
+
+use std::path::Path;
+
+use common::hrigym;
+
+fn ok(out: &std::process::Output) -> String {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn fails(out: &std::process::Output, needles: &[&str]) {
+    assert!(!out.status.success(), "expected a failure");
+    let err = String::from_utf8_lossy(&out.stderr);
+    for n in needles {
+        assert!(err.contains(n), "'{n}' not in: {err}");
+    }
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+fn train(task: &str, out: &Path, extra: &[&str]) -> std::process::Output {
+    let mut v = vec![
+        "train",
+        "fbip",
+        "--task",
+        task,
+        "--episodes",
+        "8",
+        "--out",
+        s(out),
+    ];
+    v.extend_from_slice(extra);
+    hrigym(&v)
+}
+
+#[test]
+fn an_fbip_run_drives_both_policies_without_ground_truth() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = tmp.path().join("r2h");
+    ok(&train("handover-r2h", &run, &[]));
+    for f in [
+        "config.toml",
+        "checkpoint.safetensors",
+        "metrics.jsonl",
+        "demonstrations.csv",
+        "plots/primitive.png",
+    ] {
+        assert!(run.join(f).is_file(), "{f} missing");
+    }
+    let demos = std::fs::read_to_string(run.join("demonstrations.csv")).unwrap();
+    assert!(demos.lines().count() >= 4, "{demos}");
+    let metrics = std::fs::read_to_string(run.join("metrics.jsonl")).unwrap();
+    let last: serde_json::Value = serde_json::from_str(metrics.lines().last().unwrap()).unwrap();
+    let prior = last["val/handover_error_0"].as_f64().unwrap();
+    let half = last["val/handover_error_50"].as_f64().unwrap();
+    assert!(
+        prior.is_finite() && half.is_finite() && half > 0.0,
+        "{last}"
+    );
+
+    // The named policies on the run, and the run as a policy (fbip).
+    let out = ok(&hrigym(&[
+        "eval-controllers",
+        "--task",
+        "handover-r2h",
+        "--controller",
+        "fbip",
+        "--controller",
+        "ebip",
+        "--policy-run",
+        s(&run),
+        "--policy",
+        s(&run),
+        "--episodes",
+        "2",
+        "--seed",
+        "1000",
+        "--json",
+    ]));
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let rows = v.as_array().unwrap();
+    assert_eq!(rows.len(), 3, "{out}");
+    for r in rows {
+        let rate = r["success_rate"].as_f64().unwrap();
+        assert!((0.0..=1.0).contains(&rate), "{r}");
+        assert_eq!(r["episodes"].as_u64(), Some(2));
+    }
+    // The run folder as a policy is the EKF variant: same episodes, same numbers.
+    assert_eq!(rows[0]["success_rate"], rows[2]["success_rate"]);
+    assert_eq!(rows[0]["jerk"], rows[2]["jerk"]);
+
+    fails(
+        &hrigym(&[
+            "eval-controllers",
+            "--task",
+            "handover-r2h",
+            "--controller",
+            "fbip",
+        ]),
+        &["--policy-run"],
+    );
+    fails(
+        &hrigym(&[
+            "eval-controllers",
+            "--task",
+            "handover-h2r",
+            "--controller",
+            "ebip",
+            "--policy-run",
+            s(&run),
+        ]),
+        &["learned primitives for handover-r2h"],
+    );
+    let cfg = tmp.path().join("privileged.toml");
+    std::fs::write(&cfg, "privileged = true\n").unwrap();
+    fails(
+        &hrigym(&[
+            "eval-controllers",
+            "--task",
+            "handover-r2h",
+            "--controller",
+            "fbip",
+            "--policy-run",
+            s(&run),
+            "--config",
+            s(&cfg),
+        ]),
+        &["privileged = false"],
+    );
+}
+
+#[test]
+fn a_stopped_and_resumed_fbip_run_equals_a_straight_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    ok(&train("handover-h2r", &a, &[]));
+    ok(&train("handover-h2r", &b, &["--stop-after", "3"]));
+    ok(&hrigym(&["train", "fbip", "--resume", s(&b)]));
+    for f in [
+        "checkpoint.safetensors",
+        "metrics.jsonl",
+        "demonstrations.csv",
+    ] {
+        assert_eq!(
+            std::fs::read(a.join(f)).unwrap(),
+            std::fs::read(b.join(f)).unwrap(),
+            "{f} differs"
+        );
+    }
+    fails(
+        &hrigym(&[
+            "train",
+            "fbip",
+            "--task",
+            "telemanip",
+            "--out",
+            s(&tmp.path().join("t")),
+        ]),
+        &["fbip learns handover-h2r or handover-r2h"],
+    );
+}
