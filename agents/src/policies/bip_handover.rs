@@ -12,9 +12,13 @@
 //!   stays at least `STANDOFF` below the predicted handover point, as the oracle waits below the
 //!   true one; from then on it lines up under the observed cube (then at, or within
 //!   centimetres of, the handover point) and rises to it, as the oracle rises; the hand closes when
-//!   the grip point is within `CLOSE_RADIUS` of the observed cube; a cube that has stayed
-//!   within 3 cm of the closed hand for [`GRASP_TIME`] is held and taken down and back; one that
-//!   does not follow is let go and tried again (as `kalman-ca`).
+//!   the grip point is within `CLOSE_RADIUS` of the observed cube, and stays closed, holding
+//!   still after 0.3 s (servoing on, as the oracle does, left more grasps unfinished on the
+//!   demonstrators' seeds), while the cube stays within `LOST_RADIUS`. The robot knows it holds
+//!   the cube the way a person does: the giver lets go and withdraws (the wrist keypoint,
+//!   smoothed, moves [`WITHDRAW_THRESHOLD`] from where it was when the hand closed); then it
+//!   takes the cube down and back as the oracle does. A hand closed for [`RETRY_TIME`] without
+//!   the giver letting go opens and tries again, as does one whose cube is lost.
 //! - r2h: the hand stays closed on the cube until the estimated phase has stayed at or above
 //!   [`RELEASE_PHASE`] for [`RELEASE_DELAY`] (the human has closed on the cube), then opens and
 //!   backs off 10 cm as the oracle does.
@@ -41,10 +45,15 @@ use crate::learn::LearnError;
 
 /// h2r: the estimated phase from which the human counts as arrived (the oracle's 0.85).
 pub const ARRIVED_PHASE: f64 = 0.85;
-/// h2r: how long the hand stays closed on the cube before it counts as held (s): the fingers
-/// need ~1.25 s to wrap a cube firmly enough for the human to let go (measured on the oracle,
-/// seed 1001: closing at 0.98 s, holding at 2.24 s).
-pub const GRASP_TIME: f64 = 1.5;
+/// h2r: the giver's withdrawal that tells the robot it holds the cube: the smoothed wrist
+/// keypoint's displacement (normalised pixels, ~8 px; the giver rises 3 cm and withdraws 15 cm).
+pub const WITHDRAW_THRESHOLD: f64 = 0.025;
+/// h2r: a closed hand the giver has not let go of after this long opens and tries again (s);
+/// the oracle's fingers need ~1.25 s of closing before the human lets go (seed 1001: closing
+/// at 0.98 s, the robot holding at 2.24 s).
+pub const RETRY_TIME: f64 = 3.0;
+/// Smoothing of the wrist keypoint (exponential, per step).
+const WRIST_SMOOTHING: f64 = 0.2;
 /// r2h: the estimated phase that means the human's hand has reached the cube.
 pub const RELEASE_PHASE: f64 = 0.98;
 /// r2h: how long the phase must stay there before the hand opens (s); chosen on the
@@ -86,6 +95,8 @@ pub struct BipHandover {
     chunk: Vec<Sample>,
     last_t: f64,
     closed_for: f64,
+    closed_at: Option<[f64; 2]>,
+    wrist: Option<[f64; 2]>,
     holding: bool,
     released: bool,
     release_for: f64,
@@ -139,6 +150,8 @@ pub fn new_policy(
         chunk: Vec::new(),
         last_t: 0.0,
         closed_for: 0.0,
+        closed_at: None,
+        wrist: None,
         holding: false,
         released: false,
         release_for: 0.0,
@@ -200,6 +213,8 @@ impl Policy for BipHandover {
         self.chunk.clear();
         self.last_t = 0.0;
         self.closed_for = 0.0;
+        self.closed_at = None;
+        self.wrist = None;
         self.holding = false;
         self.released = false;
         self.release_for = 0.0;
@@ -238,24 +253,41 @@ impl Policy for BipHandover {
         let handover = self.handover_point(obs);
         let (target_palm, close, d_human) = match self.dofs.side {
             Side::HumanToRobot => {
-                let near = dist3(grip, cube) < CLOSE_RADIUS;
-                let closing = self.holding || near;
-                self.closed_for = if closing && dist3(grip, cube) < 0.03 {
-                    self.closed_for + dt
-                } else {
-                    0.0
+                let w = self.dofs.wrist(obs);
+                let smooth = match self.wrist {
+                    Some(e) => [0, 1].map(|i| e[i] + WRIST_SMOOTHING * (w[i] - e[i])),
+                    None => w,
                 };
-                if self.closed_for >= GRASP_TIME {
-                    self.holding = true;
-                }
-                if self.holding && dist3(grip, cube) > LOST_RADIUS {
+                self.wrist = Some(smooth);
+                let near = dist3(grip, cube) < CLOSE_RADIUS;
+                if !self.holding {
+                    if self.closed_at.is_none() && near && phase >= ARRIVED_PHASE {
+                        self.closed_at = Some(smooth);
+                        self.closed_for = 0.0;
+                    }
+                    if let Some(at) = self.closed_at {
+                        self.closed_for += dt;
+                        let moved =
+                            ((smooth[0] - at[0]).powi(2) + (smooth[1] - at[1]).powi(2)).sqrt();
+                        if moved > WITHDRAW_THRESHOLD {
+                            self.holding = true;
+                        } else if self.closed_for > RETRY_TIME || dist3(grip, cube) > LOST_RADIUS {
+                            self.closed_at = None;
+                        }
+                    }
+                } else if dist3(grip, cube) > LOST_RADIUS {
+                    // The cube did not come along: open and try again.
                     self.holding = false;
-                    self.closed_for = 0.0;
+                    self.closed_at = None;
                 }
+                let closing = self.holding || self.closed_at.is_some();
                 let target = if self.holding {
                     // Take the cube down and back toward the robot.
                     let g = [grip[0] - 0.2, grip[1], grip[2] - 0.05];
                     [0, 1, 2].map(|i| palm[i] + g[i] - grip[i])
+                } else if self.closed_at.is_some() && self.closed_for > 0.3 {
+                    // Closed on the cube: hold still while the fingers wrap it.
+                    palm
                 } else if phase >= ARRIVED_PHASE {
                     // Rise under the cube as the oracle does: first line up below it, then up.
                     let horiz = ((grip[0] - cube[0]).powi(2) + (grip[1] - cube[1]).powi(2)).sqrt();
