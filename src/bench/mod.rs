@@ -4,8 +4,10 @@
 //! same compiled model (written to an MJB file, so both load exactly the same model), after the
 //! same keyframe reset. `render`: frames/s (a physics step, scene update and a 640x480 RGB read
 //! back per frame) against MuJoCo's Python `Renderer`. Medians over repeats, and their ratio.
+//! `fbip`: the BIP filters' update latency (absolute, the budget is 0.5 ms per chunk).
 
 mod env;
+mod fbip;
 mod human;
 mod physics;
 mod predictors;
@@ -24,7 +26,7 @@ pub struct BenchArgs {
     /// Scene file.
     #[arg(long, default_value = hrigym_sim::DEFAULT_SCENE)]
     pub scene: PathBuf,
-    /// Steps (physics) or frames (render) per repeat.
+    /// Steps (physics) or frames (render) per repeat; demonstration episodes (fbip).
     #[arg(long)]
     pub steps: Option<usize>,
     /// Repeats; the median is reported.
@@ -46,6 +48,8 @@ pub enum BenchKind {
     Human,
     /// Prediction baselines: particle filter (3000 particles) per trajectory, update latency of all.
     Predictors,
+    /// BIP filters: EKF and EnKF update latency per chunk of 8, whole-trajectory prediction.
+    Fbip,
     /// Share of an env step spent in its own physics steps; VecEnv throughput at 1 and 2 threads.
     Env,
 }
@@ -78,6 +82,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         BenchKind::Human => human::bench_human(args),
         BenchKind::Predictors => predictors::bench_predictors(args),
         BenchKind::Env => env::bench_env(args),
+        BenchKind::Fbip => fbip::bench_fbip(args),
         BenchKind::Physics => physics::bench_against_python(args, false),
         BenchKind::Render => physics::bench_against_python(args, true),
     }
