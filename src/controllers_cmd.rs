@@ -4,14 +4,17 @@
 //! Names resolve through the registries (`hrigym_agents::policies::make_driver`: the task's
 //! scripted, privileged controllers and the observation-only policies), so a policy added in
 //! `agents` appears here without a match of its own. `--json` prints the summaries only;
-//! `--out DIR` also writes `report.md`, `summary.json` (summaries and breakdowns) and the
-//! `config.toml` used.
+//! `--out DIR` also writes `report.md`, `summary.json` (summaries and breakdowns), the
+//! `config.toml` used and, for policies that draw a predicted handover point, its error against
+//! the time to contact (`prediction_error.csv` and `.png`, successful episodes;
+//! `hrigym_agents::eval::handover_error`).
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use anyhow::Context;
+use hrigym_agents::eval::handover_error::{ErrorCurve, ErrorHook, write_curves};
 use hrigym_agents::policies::{driver_names, make_driver_with, make_run_driver};
 use hrigym_sim::env::{Env, EnvConfig, TaskConfig};
 use hrigym_sim::handles::SceneHandles;
@@ -104,7 +107,7 @@ fn run_driver(
     cfg: &TaskConfig,
     name: &Named,
     args: &ControllersArgs,
-) -> anyhow::Result<Vec<EpisodeMetrics>> {
+) -> anyhow::Result<(Vec<EpisodeMetrics>, ErrorCurve)> {
     (0..args.episodes as u64)
         .into_par_iter()
         .map_init(
@@ -124,10 +127,26 @@ fn run_driver(
             },
             |worker, k| {
                 let (env, driver) = worker.as_mut().map_err(|e| anyhow::anyhow!("{e}"))?;
-                Ok(run_episode(env, driver, args.seed + k, &mut NoHook)?.metrics)
+                let mut curve = ErrorCurve::new(&name.label());
+                let metrics = if args.out.is_some() {
+                    let mut hook = ErrorHook::default();
+                    let end = run_episode(env, driver, args.seed + k, &mut hook)?;
+                    hook.finish(&end, &mut curve);
+                    end.metrics
+                } else {
+                    run_episode(env, driver, args.seed + k, &mut NoHook)?.metrics
+                };
+                Ok((metrics, curve))
             },
         )
-        .collect()
+        .collect::<anyhow::Result<Vec<_>>>()
+        .map(|v| {
+            let mut curve = ErrorCurve::new(&name.label());
+            for (_, c) in &v {
+                curve.merge(c);
+            }
+            (v.into_iter().map(|(m, _)| m).collect(), curve)
+        })
 }
 
 /// Runs the command.
@@ -160,8 +179,10 @@ pub fn run(args: &ControllersArgs) -> anyhow::Result<()> {
     }
     let mut summaries = Vec::new();
     let mut breakdowns = Vec::new();
+    let mut curves = Vec::new();
     for d in &drivers {
-        let ms = run_driver(&model, &handles, &args.task, &cfg, d, args)?;
+        let (ms, curve) = run_driver(&model, &handles, &args.task, &cfg, d, args)?;
+        curves.push(curve);
         summaries.push(summarise(&d.label(), &ms));
         breakdowns.push(breakdown(&d.label(), &ms));
     }
@@ -183,7 +204,12 @@ pub fn run(args: &ControllersArgs) -> anyhow::Result<()> {
         print!("{table}");
     }
     if let Some(out) = &args.out {
-        write_outputs(out, args, &cfg, &names, &summaries, &breakdowns, &table)?;
+        let results = Results {
+            summaries: &summaries,
+            breakdowns: &breakdowns,
+            curves: &curves,
+        };
+        write_outputs(out, args, &cfg, &names, &results, &table)?;
         if !args.json {
             println!("report: {}", out.join("report.md").display());
         }
@@ -200,15 +226,22 @@ struct SummaryFile<'a> {
     breakdowns: &'a [Breakdown],
 }
 
+/// What the drivers' episodes gave, in driver order.
+struct Results<'a> {
+    summaries: &'a [Summary],
+    breakdowns: &'a [Breakdown],
+    curves: &'a [ErrorCurve],
+}
+
 fn write_outputs(
     out: &Path,
     args: &ControllersArgs,
     cfg: &TaskConfig,
     names: &[String],
-    summaries: &[Summary],
-    breakdowns: &[Breakdown],
+    results: &Results,
     table: &str,
 ) -> anyhow::Result<()> {
+    let (summaries, breakdowns, curves) = (results.summaries, results.breakdowns, results.curves);
     let seeds = [args.seed, args.seed + args.episodes as u64 - 1];
     let privileged: Vec<String> = driver_names(&args.task)?
         .iter()
@@ -278,6 +311,7 @@ fn write_outputs(
                 std::fs::write(tmp.join(name), text)
                     .with_context(|| format!("cannot write {}", tmp.join(name).display()))?;
             }
+            write_curves(curves, tmp)?;
             Ok(())
         },
     )

@@ -12,6 +12,7 @@
 //! the end at tau*) and the wall-clock latency of one update (observe + predict: mean, p95, max).
 
 pub mod data;
+pub mod handover_error;
 pub mod plots;
 pub mod presets;
 pub mod report;
