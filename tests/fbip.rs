@@ -80,6 +80,8 @@ fn an_fbip_run_drives_both_policies_without_ground_truth() {
         "fbip",
         "--controller",
         "ebip",
+        "--controller",
+        "kalman-ca",
         "--policy-run",
         s(&run),
         "--policy",
@@ -92,15 +94,55 @@ fn an_fbip_run_drives_both_policies_without_ground_truth() {
     ]));
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     let rows = v.as_array().unwrap();
-    assert_eq!(rows.len(), 3, "{out}");
+    assert_eq!(rows.len(), 4, "{out}");
     for r in rows {
         let rate = r["success_rate"].as_f64().unwrap();
         assert!((0.0..=1.0).contains(&rate), "{r}");
         assert_eq!(r["episodes"].as_u64(), Some(2));
     }
     // The run folder as a policy is the EKF variant: same episodes, same numbers.
-    assert_eq!(rows[0]["success_rate"], rows[2]["success_rate"]);
-    assert_eq!(rows[0]["jerk"], rows[2]["jerk"]);
+    assert_eq!(rows[0]["success_rate"], rows[3]["success_rate"]);
+    assert_eq!(rows[0]["jerk"], rows[3]["jerk"]);
+    // With --out, the prediction error against time to contact is written for policies that
+    // predict a handover point (when an episode succeeded).
+    let out_dir = tmp.path().join("eval");
+    ok(&hrigym(&[
+        "eval-controllers",
+        "--task",
+        "handover-r2h",
+        "--controller",
+        "oracle",
+        "--controller",
+        "ebip",
+        "--policy-run",
+        s(&run),
+        "--episodes",
+        "3",
+        "--seed",
+        "1000",
+        "--out",
+        s(&out_dir),
+    ]));
+    let report = std::fs::read_to_string(out_dir.join("report.md")).unwrap();
+    assert!(report.contains("| ebip |"), "{report}");
+    if let Ok(csv) = std::fs::read_to_string(out_dir.join("prediction_error.csv")) {
+        assert!(
+            csv.starts_with("method,time_to_contact_s,error_cm,samples\n"),
+            "{csv}"
+        );
+        assert!(csv.lines().skip(1).all(|l| l.starts_with("ebip,")), "{csv}");
+        assert!(out_dir.join("prediction_error.png").is_file());
+    }
+    fails(
+        &hrigym(&[
+            "eval-controllers",
+            "--task",
+            "handover-r2h",
+            "--controller",
+            "kalman-ca",
+        ]),
+        &["--policy-run"],
+    );
 
     fails(
         &hrigym(&[

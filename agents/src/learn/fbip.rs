@@ -443,3 +443,12 @@ pub fn load_primitive(dir: &Path) -> Result<(Primitive, FilterConfig, String), L
     })?;
     Ok((prim, file.learner.filter, file.learner.task))
 }
+
+/// The demonstrations (in order) and task of an `fbip` run folder.
+pub fn load_demonstrations(dir: &Path) -> Result<(Vec<Demo>, String), LearnError> {
+    let (file, learner, _) = super::run::load_run::<FbipLearner>(dir)?;
+    Ok((
+        learner.demos.into_iter().map(|(_, d)| d).collect(),
+        file.learner.task,
+    ))
+}

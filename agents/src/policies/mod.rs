@@ -9,6 +9,7 @@
 
 pub mod bip_handover;
 pub mod kalman_handover;
+pub mod kalman_r2h;
 
 use std::path::Path;
 
@@ -40,10 +41,21 @@ pub struct PolicyEntry {
 pub const POLICIES: &[PolicyEntry] = &[
     PolicyEntry {
         name: "kalman-ca",
-        tasks: &["handover-h2r"],
-        summary: "goes for the stop point of the observed cube's track (constant-acceleration Kalman filter)",
+        tasks: &["handover-h2r", "handover-r2h"],
+        summary: "h2r: goes for the stop point of the observed cube's track; r2h: the wrist track's stop point mapped to a handover pose by a regression on an fbip run's demonstrations (constant-acceleration Kalman filter)",
         needs_run: false,
-        build: |env, _| kalman_handover::build(env),
+        build: |env, run| match env.task().name() {
+            "handover-r2h" => {
+                let run = run.ok_or_else(|| {
+                    LearnError::bad(
+                        "policy",
+                        "'kalman-ca' on handover-r2h fits its regression on an fbip run's demonstrations: pass --policy-run runs/NAME (made by `hrigym train fbip --task handover-r2h`)",
+                    )
+                })?;
+                kalman_r2h::load(run, env)
+            }
+            _ => kalman_handover::build(env),
+        },
     },
     PolicyEntry {
         name: "fbip",
