@@ -85,7 +85,7 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
         .map(|p| evaluate(p.as_mut(), trials, goals, &cfg.eval))
         .collect();
     let mut notes = format!(
-        "Dataset `{}`: {} evaluation trials of the second half of the participants ({} training trials of the first half: goal calibration for reaches, the phase detector's training), {} goals (dimension {dim}); seed {}. Goal distributions: Gaussian scoring of the forecast stop point (linear, Kalman), the share of particles whose own stop point is nearest each goal (particle filter), or the nearest goal in the direction of movement once the homing phase is detected (phase ANN).",
+        "Dataset `{}`: {} evaluation trials of the second half of the participants ({} training trials of the first half: goal calibration for reaches, the phase detector's training), {} goals (dimension {dim}); seed {}. Goal distributions: Gaussian scoring of the forecast stop point (linear, Kalman), the share of particles whose own stop point is nearest each goal (particle filter), the nearest goal in the direction of movement once the homing phase is detected (phase ANN), or Gaussian scoring of the phase-1 position of a Bayesian interaction primitive learned from the training trials and conditioned by its EKF (fbip).",
         args.dataset.display(),
         trials.len(),
         split.train.len(),

@@ -60,6 +60,9 @@ fn reach_and_walk_reports_are_complete_and_shaped_like_the_seed() {
         acc("kalman-ca", 1) > acc("linear", 1),
         "CA should beat linear extrapolation at 70 %"
     );
+    // FBIP's primitive, learned from the training participants' reaches, names the goal of
+    // most evaluation reaches by 90 % (three goals: chance is 1/3).
+    assert!(acc("fbip", 2) > 0.6, "fbip at 90 %: {}", acc("fbip", 2));
 
     let walk = tmp.path().join("walk");
     generate("walk", 3, 1, &walk);

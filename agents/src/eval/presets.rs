@@ -5,6 +5,7 @@
 //! `config.toml`); [`EvalRun::predictors`] builds the five baselines in report order.
 
 use super::EvalConfig;
+use crate::predict::fbip::{FbipPredictor, FbipPredictorConfig};
 use crate::predict::kalman::{KalmanConfig, KalmanFilter, KalmanModel};
 use crate::predict::linear::{LinearConfig, LinearExtrapolation};
 use crate::predict::particle::{ParticleConfig, ParticleFilter};
@@ -48,6 +49,8 @@ pub struct EvalRun {
     pub particle: ParticleConfig,
     /// ANN phase detector.
     pub phase_ann: PhaseAnnConfig,
+    /// FBIP (a primitive learned from the training trials, conditioned by its EKF).
+    pub fbip: FbipPredictorConfig,
 }
 
 impl EvalRun {
@@ -96,6 +99,11 @@ impl EvalRun {
                     seed: seed as i64,
                     ..Default::default()
                 },
+                fbip: FbipPredictorConfig {
+                    onset_distance: 0.1,
+                    goal_scale: 0.5,
+                    ..Default::default()
+                },
             },
             Benchmark::Reach => Self {
                 eval: EvalConfig {
@@ -140,6 +148,7 @@ impl EvalRun {
                     seed: seed as i64,
                     ..Default::default()
                 },
+                fbip: FbipPredictorConfig::default(),
             },
         }
     }
@@ -162,6 +171,7 @@ impl EvalRun {
             Box::new(KalmanFilter::new(dim, self.kalman_ca.clone())),
             Box::new(ParticleFilter::new(dim, self.particle.clone())),
             Box::new(phase),
+            Box::new(FbipPredictor::train(dim, train, self.fbip.clone())?),
         ])
     }
 }

@@ -9,6 +9,7 @@
 //! exp(-d(G)^2 / (2 s^2)), d the distance of the goal to the endpoint, s a documented scale.
 //! Every random draw comes from a generator seeded through the predictor's config.
 
+pub mod fbip;
 pub mod kalman;
 pub mod linear;
 pub mod particle;
