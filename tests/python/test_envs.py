@@ -13,7 +13,7 @@ import hrigym  # noqa: F401  (registers the environments)
 
 IDS = ["hrigym/HandoverH2R-v0", "hrigym/HandoverR2H-v0", "hrigym/Telemanip-v0"]
 #: Privileged observation length and default action length of each env.
-SHAPES = {IDS[0]: (120, 7), IDS[1]: (120, 7), IDS[2]: (61, 16)}
+SHAPES = {IDS[0]: (121, 7), IDS[1]: (121, 7), IDS[2]: (61, 16)}
 
 
 @pytest.mark.parametrize("env_id", IDS)

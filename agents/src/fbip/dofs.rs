@@ -48,6 +48,8 @@ pub struct DofLayout {
     pub palm_axes: Range<usize>,
     /// Cube position.
     pub cube_pos: Range<usize>,
+    /// Cube edge (the robot's box detection).
+    pub cube_size: usize,
     keypoints: Range<usize>,
     time: usize,
 }
@@ -75,6 +77,7 @@ impl DofLayout {
             palm_pos: seg("palm_pos")?,
             palm_axes: seg("palm_axes")?,
             cube_pos: seg("cube_pos")?,
+            cube_size: seg("cube_size")?.start,
             keypoints: seg("keypoints")?,
             time: seg("time")?.start,
         })

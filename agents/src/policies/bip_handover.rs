@@ -12,9 +12,10 @@
 //!   stays at least `STANDOFF` below the predicted handover point, as the oracle waits below the
 //!   true one; from then on it lines up under the observed cube (then at, or within
 //!   centimetres of, the handover point) and rises to it, as the oracle rises; the hand closes when
-//!   the grip point is within `CLOSE_RADIUS` of the observed cube, and stays closed, holding
-//!   still after 0.3 s (servoing on, as the oracle does, left more grasps unfinished on the
-//!   demonstrators' seeds), while the cube stays within `LOST_RADIUS`. The robot knows it holds
+//!   the grip point is within `CLOSE_RADIUS` of the observed cube, and stays closed, the grip
+//!   point held where the cube was when the hand began to close (the oracle holds it on the
+//!   fixed handover point; chasing the observed cube pushes it and the giver's hand upward),
+//!   while the cube stays within `LOST_RADIUS`. The robot knows it holds
 //!   the cube the way a person does: the giver lets go and withdraws (the wrist keypoint,
 //!   smoothed, moves [`WITHDRAW_THRESHOLD`] from where it was when the hand closed); then it
 //!   takes the cube down and back as the oracle does. A hand closed for [`RETRY_TIME`] without
@@ -36,7 +37,7 @@ use hrigym_sim::policy::Policy;
 use hrigym_sim::task::action::ActionMode;
 
 use super::kalman_handover::{
-    CLOSE_RADIUS, LOST_RADIUS, STANDOFF, grip_offset, grip_point, palm_axes, palm_up_rotation,
+    CLOSE_RADIUS, LOST_RADIUS, STANDOFF, grip_offsets, grip_point, palm_axes, palm_up_rotation,
     translation,
 };
 use crate::bip::{BipEkf, BipEnkf, FilterConfig, PhaseFilter, Primitive, Sample};
@@ -87,7 +88,7 @@ pub struct BipHandover {
     filter: Box<dyn PhaseFilter>,
     cfg: FilterConfig,
     dofs: DofLayout,
-    grip_offset: [f64; 3],
+    grip_offsets: Vec<(f64, [f64; 3])>,
     max_translation: f64,
     max_rotation: f64,
     onset: Onset,
@@ -95,7 +96,7 @@ pub struct BipHandover {
     chunk: Vec<Sample>,
     last_t: f64,
     closed_for: f64,
-    closed_at: Option<[f64; 2]>,
+    closed_at: Option<([f64; 2], [f64; 3])>,
     wrist: Option<[f64; 2]>,
     holding: bool,
     released: bool,
@@ -141,7 +142,7 @@ pub fn new_policy(
         variant,
         filter,
         cfg,
-        grip_offset: grip_offset(env),
+        grip_offsets: grip_offsets(env),
         dofs,
         max_translation,
         max_rotation,
@@ -246,7 +247,13 @@ impl Policy for BipHandover {
         let palm = arr(&obs[self.dofs.palm_pos.clone()]);
         let cube = arr(&obs[self.dofs.cube_pos.clone()]);
         let axes = palm_axes(obs, self.dofs.palm_axes.clone());
-        let grip = grip_point(palm, &axes, self.grip_offset);
+        let edge = obs[self.dofs.cube_size];
+        let offset = self
+            .grip_offsets
+            .iter()
+            .min_by(|a, b| (a.0 - edge).abs().total_cmp(&(b.0 - edge).abs()))
+            .map_or([0.0; 3], |o| o.1);
+        let grip = grip_point(palm, &axes, offset);
         let r = self.dofs.robot_start();
         let ahead = self.filter.predict((phase + self.cfg.lookahead).min(1.0));
         let path_palm = [ahead[r], ahead[r + 1], ahead[r + 2]];
@@ -262,10 +269,10 @@ impl Policy for BipHandover {
                 let near = dist3(grip, cube) < CLOSE_RADIUS;
                 if !self.holding {
                     if self.closed_at.is_none() && near && phase >= ARRIVED_PHASE {
-                        self.closed_at = Some(smooth);
+                        self.closed_at = Some((smooth, cube));
                         self.closed_for = 0.0;
                     }
-                    if let Some(at) = self.closed_at {
+                    if let Some((at, _)) = self.closed_at {
                         self.closed_for += dt;
                         let moved =
                             ((smooth[0] - at[0]).powi(2) + (smooth[1] - at[1]).powi(2)).sqrt();
@@ -285,9 +292,10 @@ impl Policy for BipHandover {
                     // Take the cube down and back toward the robot.
                     let g = [grip[0] - 0.2, grip[1], grip[2] - 0.05];
                     [0, 1, 2].map(|i| palm[i] + g[i] - grip[i])
-                } else if self.closed_at.is_some() && self.closed_for > 0.3 {
-                    // Closed on the cube: hold still while the fingers wrap it.
-                    palm
+                } else if let Some((_, at)) = self.closed_at {
+                    // Closing: keep the grip where the cube was when the hand began to close
+                    // (chasing the cube would push it, and the giver's hand, upward).
+                    [0, 1, 2].map(|i| palm[i] + at[i] - grip[i])
                 } else if phase >= ARRIVED_PHASE {
                     // Rise under the cube as the oracle does: first line up below it, then up.
                     let horiz = ((grip[0] - cube[0]).powi(2) + (grip[1] - cube[1]).powi(2)).sqrt();

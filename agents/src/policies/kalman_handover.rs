@@ -73,16 +73,28 @@ fn arr(v: &[f64]) -> [f64; 3] {
     [v[0], v[1], v[2]]
 }
 
-/// The robot's own calibration: where its hand holds a (medium) cube, in the palm frame.
-pub(crate) fn grip_offset(env: &Env) -> [f64; 3] {
+/// The robot's own calibration: where its hand holds each cube (edge, offset in the palm frame).
+pub(crate) fn grip_offsets(env: &Env) -> Vec<(f64, [f64; 3])> {
     let mut w = World::with_handles(env.world().model().clone(), env.world().handles().clone());
     w.forward();
     let h = w.handles().clone();
     let palm = w.site_pos(h.palm_site);
     let m = w.site_mat(h.palm_site);
-    let g = robot_grip_point(&w, h.robot_holds[1]);
-    let d = [g[0] - palm[0], g[1] - palm[1], g[2] - palm[2]];
-    [0, 1, 2].map(|c| d[0] * m[c] + d[1] * m[3 + c] + d[2] * m[6 + c])
+    (0..3)
+        .map(|k| {
+            let g = robot_grip_point(&w, h.robot_holds[k]);
+            let d = [g[0] - palm[0], g[1] - palm[1], g[2] - palm[2]];
+            (
+                h.cubes[k].edge,
+                [0, 1, 2].map(|c| d[0] * m[c] + d[1] * m[3 + c] + d[2] * m[6 + c]),
+            )
+        })
+        .collect()
+}
+
+/// Where the hand holds a medium cube (the calibration `kalman-ca` uses for every cube).
+pub(crate) fn grip_offset(env: &Env) -> [f64; 3] {
+    grip_offsets(env)[1].1
 }
 
 /// The palm frame's axes (x, y, z) from the observation's two stored axes.

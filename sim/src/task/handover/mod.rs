@@ -228,6 +228,7 @@ impl Task for Handover {
             Segment::seen("palm_axes", 6),
             Segment::seen("cube_pos", 3),
             Segment::seen("cube_quat", 4),
+            Segment::seen("cube_size", 1),
             Segment::seen("keypoints", 66),
             Segment::seen("time", 1),
         ];
@@ -402,6 +403,8 @@ impl Task for Handover {
             .unwrap_or(([0.0; 3], [1.0, 0.0, 0.0, 0.0]));
         out.extend(p);
         out.extend(quat);
+        // The cube's edge, as a depth camera's box detection measures it.
+        out.push(h.cubes[self.cube].edge);
         let std = Normal::new(0.0, 1.0).expect("finite");
         let kp = world.keypoints();
         for k in kp {
