@@ -184,8 +184,22 @@ fn initial_states_are_randomised_and_no_element_is_constant() {
         );
         let obs = rollout(task, 9, 200);
         let n = obs[0].len();
+        // Properties of the episode (the cube's edge) are constant within it by design: they
+        // must differ between episodes instead.
+        let per_episode: Vec<usize> = e
+            .observation_layout()
+            .iter()
+            .filter(|s| s.name == "cube_size")
+            .flat_map(|s| hrigym_sim::task::segment_range(&e.observation_layout(), s.name).unwrap())
+            .collect();
+        for &k in &per_episode {
+            assert!(
+                starts.iter().any(|o| o[k] != starts[0][k]),
+                "{task}: per-episode element {k} is the same in every episode"
+            );
+        }
         let constant: Vec<usize> = (0..n)
-            .filter(|&k| obs.iter().all(|o| o[k] == obs[0][k]))
+            .filter(|&k| !per_episode.contains(&k) && obs.iter().all(|o| o[k] == obs[0][k]))
             .collect();
         assert!(
             constant.is_empty(),
