@@ -5,7 +5,10 @@
 //! that support it. [`make_driver`] builds one by name, or fails listing the valid names. A
 //! policy in [`POLICIES`] sees only the observation of a non-privileged env (the env it is
 //! built for must have `privileged = false`), so the command line, `render` and the tests pick
-//! up a new policy without a match of their own.
+//! up a new policy without a match of their own. Policies that load what they learned from a
+//! run folder (`fbip`, `ebip`, `kalman-ca` on r2h) get it through [`make_driver_with`]
+//! (`--policy-run`) and say so when it is missing; [`make_run_driver`] builds the policy a run
+//! folder itself names (`--policy`).
 
 pub mod bip_handover;
 pub mod kalman_handover;
@@ -32,8 +35,6 @@ pub struct PolicyEntry {
     pub tasks: &'static [&'static str],
     /// One line on what it does.
     pub summary: &'static str,
-    /// Needs a run folder (`--policy-run`) to load what it learned.
-    pub needs_run: bool,
     build: PolicyBuilder,
 }
 
@@ -43,7 +44,6 @@ pub const POLICIES: &[PolicyEntry] = &[
         name: "kalman-ca",
         tasks: &["handover-h2r", "handover-r2h"],
         summary: "h2r: goes for the stop point of the observed cube's track; r2h: the wrist track's stop point mapped to a handover pose by a regression on an fbip run's demonstrations (constant-acceleration Kalman filter)",
-        needs_run: false,
         build: |env, run| match env.task().name() {
             "handover-r2h" => {
                 let run = run.ok_or_else(|| {
@@ -61,14 +61,12 @@ pub const POLICIES: &[PolicyEntry] = &[
         name: "fbip",
         tasks: &["handover-h2r", "handover-r2h"],
         summary: "follows the robot path of a Bayesian interaction primitive conditioned by an EKF (an fbip run)",
-        needs_run: true,
         build: |env, run| bip_run(env, run, bip_handover::Variant::Ekf),
     },
     PolicyEntry {
         name: "ebip",
         tasks: &["handover-h2r", "handover-r2h"],
         summary: "as fbip, conditioned by the ensemble Kalman filter over the demonstrations (an fbip run)",
-        needs_run: true,
         build: |env, run| bip_run(env, run, bip_handover::Variant::Enkf),
     },
 ];
