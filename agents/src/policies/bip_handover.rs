@@ -24,6 +24,10 @@
 //!   [`RELEASE_PHASE`] for [`RELEASE_DELAY`] (the human has closed on the cube), then opens and
 //!   backs off 10 cm as the oracle does.
 //!
+//! The grip point is the robot's own calibration for the cube of the observed edge
+//! (`cube_size`). `ebip`'s ensemble noise restarts from one fixed seed at every episode, so an
+//! episode's actions depend only on its observations.
+//!
 //! Nothing privileged is read. It draws the predicted handover point and the predicted path
 //! (h2r: the human's cube; r2h: the cube in the robot's hand) for overlays.
 
