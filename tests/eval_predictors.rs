@@ -4,15 +4,7 @@
 
 mod common;
 
-use common::{generate, hrigym};
-fn ok(out: &std::process::Output) {
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
-
+use common::{generate, hrigym, ok};
 #[test]
 fn reach_and_walk_reports_are_complete_and_shaped_like_the_seed() {
     let tmp = tempfile::tempdir().unwrap();

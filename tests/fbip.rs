@@ -7,29 +7,7 @@ mod common;
 
 use std::path::Path;
 
-use common::hrigym;
-
-fn ok(out: &std::process::Output) -> String {
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-fn fails(out: &std::process::Output, needles: &[&str]) {
-    assert!(!out.status.success(), "expected a failure");
-    let err = String::from_utf8_lossy(&out.stderr);
-    for n in needles {
-        assert!(err.contains(n), "'{n}' not in: {err}");
-    }
-    assert!(!err.contains("panicked"), "{err}");
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
+use common::{fails, hrigym, ok, s};
 
 fn train(task: &str, out: &Path, extra: &[&str]) -> std::process::Output {
     let mut v = vec![

@@ -7,29 +7,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use common::{generate, hrigym};
-
-fn ok(out: &std::process::Output) -> String {
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-fn fails(out: &std::process::Output, needles: &[&str]) {
-    assert!(!out.status.success(), "expected a failure");
-    let err = String::from_utf8_lossy(&out.stderr);
-    for n in needles {
-        assert!(err.contains(n), "'{n}' not in: {err}");
-    }
-    assert!(!err.contains("panicked"), "{err}");
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
+use common::{fails, generate, hrigym, ok, s};
 
 /// A small grasp dataset (4 participants: 2 training, 2 evaluation).
 fn dataset(dir: &Path) -> PathBuf {

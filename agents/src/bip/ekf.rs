@@ -12,7 +12,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::primitive::{FilterConfig, Primitive};
-use super::{BipError, PhaseFilter, Sample};
+use super::{BipError, PhaseFilter, Sample, check_chunk};
 
 /// The filter.
 #[derive(Debug, Clone)]
@@ -131,20 +131,7 @@ impl PhaseFilter for BipEkf {
             return Ok(());
         };
         let no = self.prim.observed.len();
-        for (i, s) in chunk.iter().enumerate() {
-            if s.y.len() != no || s.y.iter().any(|v| !v.is_finite()) {
-                return Err(BipError::bad(
-                    format!("sample {i}"),
-                    format!("{:?}: expected {no} finite observed values", s.y),
-                ));
-            }
-            if i > 0 && s.t < chunk[i - 1].t {
-                return Err(BipError::bad(
-                    format!("sample {i}"),
-                    format!("time {} before the previous sample's", s.t),
-                ));
-            }
-        }
+        check_chunk(chunk, no)?;
         self.advance(last.t);
         let times: Vec<f64> = chunk.iter().map(|s| s.t).collect();
         let (h, jac) = self.observation(&self.x, &times);

@@ -17,7 +17,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
 use super::primitive::{FilterConfig, Primitive};
-use super::{BipError, PhaseFilter, Sample};
+use super::{BipError, PhaseFilter, Sample, check_chunk};
 
 /// The filter.
 #[derive(Debug, Clone)]
@@ -133,14 +133,7 @@ impl PhaseFilter for BipEnkf {
         };
         let obs = self.prim.observed.clone();
         let no = obs.len();
-        for (i, s) in chunk.iter().enumerate() {
-            if s.y.len() != no || s.y.iter().any(|v| !v.is_finite()) {
-                return Err(BipError::bad(
-                    format!("sample {i}"),
-                    format!("{:?}: expected {no} finite observed values", s.y),
-                ));
-            }
-        }
+        check_chunk(chunk, no)?;
         self.advance(last.t);
         let nb = self.prim.bases();
         let (n, m) = (self.x.ncols(), chunk.len() * no);

@@ -62,6 +62,28 @@ pub struct Sample {
     pub y: Vec<f64>,
 }
 
+/// Checks a chunk for both filters: `observed` finite values per sample, times non-decreasing.
+pub(crate) fn check_chunk(chunk: &[Sample], observed: usize) -> Result<(), BipError> {
+    for (i, s) in chunk.iter().enumerate() {
+        if s.y.len() != observed || s.y.iter().any(|v| !v.is_finite()) {
+            return Err(BipError::bad(
+                format!("sample {i}"),
+                format!("{:?}: expected {observed} finite observed values", s.y),
+            ));
+        }
+        if !s.t.is_finite() || (i > 0 && s.t < chunk[i - 1].t) {
+            return Err(BipError::bad(
+                format!("sample {i}"),
+                format!(
+                    "time {}: expected finite times, none before the previous sample's",
+                    s.t
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// What both filters do.
 pub trait PhaseFilter: Send + std::fmt::Debug {
     /// Starts a new interaction at time `t0` (phase 0, the prior).

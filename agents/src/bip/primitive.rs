@@ -313,15 +313,18 @@ pub(crate) mod tests {
             .collect()
     }
 
-    pub(crate) fn toy_primitive() -> Primitive {
+    fn fit_toy(demos: &[Demo]) -> Result<Primitive, BipError> {
         Primitive::fit(
-            &toy_demos(),
+            demos,
             vec!["y".into(), "z".into()],
             vec![0],
             &BasisConfig::default(),
             &FilterConfig::default(),
         )
-        .unwrap()
+    }
+
+    pub(crate) fn toy_primitive() -> Primitive {
+        fit_toy(&toy_demos()).unwrap()
     }
 
     #[test]
@@ -357,25 +360,9 @@ pub(crate) mod tests {
     fn bad_demonstrations_are_named() {
         let mut demos = toy_demos();
         demos[3].values[7][1] = f64::NAN;
-        let e = Primitive::fit(
-            &demos,
-            vec!["y".into(), "z".into()],
-            vec![0],
-            &BasisConfig::default(),
-            &FilterConfig::default(),
-        )
-        .unwrap_err()
-        .to_string();
+        let e = fit_toy(&demos).unwrap_err().to_string();
         assert!(e.contains("demonstration 3 sample 7 DoF 1"), "{e}");
-        let e = Primitive::fit(
-            &demos[..1],
-            vec!["y".into(), "z".into()],
-            vec![0],
-            &BasisConfig::default(),
-            &FilterConfig::default(),
-        )
-        .unwrap_err()
-        .to_string();
+        let e = fit_toy(&demos[..1]).unwrap_err().to_string();
         assert!(e.contains("at least 2"), "{e}");
     }
 }

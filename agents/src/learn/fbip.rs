@@ -11,7 +11,8 @@
 //! predicted and the demonstrated palm position at the movement's end, `val/handover_error_P`
 //! the same for where the handover happens (h2r: the human's cube; r2h: the robot's palm),
 //! `val/phase_error_P` the phase error; then the run's primitive is fitted on every kept demonstration. The checkpoint holds
-//! the demonstrations (so a resume is exact) and the primitive; `plots/primitive.png` shows
+//! the demonstrations (so a resume is exact) and the primitive fitted on them (mean, covariance,
+//! phase-velocity prior, noise; checked against a refit when loaded); `plots/primitive.png` shows
 //! each DoF's learned distribution (prior mean +- 2 sd over phase, with the demonstrations) and
 //! `demonstrations.csv` each demonstration's seed, samples and duration.
 //! `eval-controllers --policy RUN` runs `fbip` on it; `--controller ebip --policy-run RUN`
@@ -25,7 +26,6 @@ use hrigym_sim::handles::SceneHandles;
 use hrigym_sim::policy::Driver;
 use hrigym_sim::scene::load_model;
 use hrigym_sim::task::controllers::make_controller;
-use nalgebra::{DMatrix, DVector};
 use tch::Tensor;
 
 use super::{CliInputs, LearnError, Learner, Metrics};
@@ -321,11 +321,6 @@ impl Learner for FbipLearner {
         ];
         if let Some(p) = &self.prim {
             let dim = p.mean.len() as i64;
-            let w: Vec<f64> = p
-                .demo_weights
-                .iter()
-                .flat_map(|w| w.iter().copied())
-                .collect();
             t.extend([
                 (
                     "primitive.mean".into(),
@@ -337,14 +332,6 @@ impl Learner for FbipLearner {
                 ),
                 ("primitive.velocity".into(), Tensor::from_slice(&p.velocity)),
                 ("primitive.noise".into(), Tensor::from_slice(&p.noise)),
-                (
-                    "primitive.demo_weights".into(),
-                    to_tensor(&w, &[p.demo_weights.len() as i64, dim]),
-                ),
-                (
-                    "primitive.demo_velocities".into(),
-                    Tensor::from_slice(&p.demo_velocities),
-                ),
             ]);
         }
         t
@@ -397,23 +384,23 @@ impl Learner for FbipLearner {
         }
         self.prim = None;
         if state.get("fitted") == Some(&serde_json::json!(true)) {
-            let mut p = self.fit(&self.demos)?;
-            let dim = p.mean.len();
-            let mean = from_tensor(tensor, "primitive.mean")?;
-            let cov = from_tensor(tensor, "primitive.cov")?;
-            if mean.len() != dim || cov.len() != dim * dim {
-                return Err(LearnError::bad(
-                    "checkpoint",
-                    "primitive tensors have the wrong size",
-                ));
+            // The fit is deterministic: refit from the demonstrations and check that the saved
+            // primitive (what the run folder shows a reader) is what they give.
+            let p = self.fit(&self.demos)?;
+            let saved = [
+                ("primitive.mean", p.mean.as_slice().to_vec()),
+                ("primitive.cov", p.cov.as_slice().to_vec()),
+                ("primitive.velocity", p.velocity.to_vec()),
+                ("primitive.noise", p.noise.clone()),
+            ];
+            for (name, want) in saved {
+                if from_tensor(tensor, name)? != want {
+                    return Err(LearnError::bad(
+                        "checkpoint",
+                        format!("'{name}' is not what its demonstrations give: was it edited?"),
+                    ));
+                }
             }
-            // The saved primitive is authoritative (a refit must agree, and does: the fit is
-            // deterministic), so a loaded run predicts exactly what it did when trained.
-            p.mean = DVector::from_vec(mean);
-            p.cov = DMatrix::from_vec(dim, dim, cov);
-            let v = from_tensor(tensor, "primitive.velocity")?;
-            p.velocity = [v[0], v[1]];
-            p.noise = from_tensor(tensor, "primitive.noise")?;
             self.prim = Some(p);
         }
         Ok(())

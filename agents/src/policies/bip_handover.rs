@@ -38,11 +38,10 @@ use hrigym_sim::error::{SimError, SimResult};
 use hrigym_sim::math::dist3;
 use hrigym_sim::overlay::{GoalMarker, Overlay};
 use hrigym_sim::policy::Policy;
-use hrigym_sim::task::action::ActionMode;
 
 use super::kalman_handover::{
-    CLOSE_RADIUS, LOST_RADIUS, STANDOFF, grip_offsets, grip_point, palm_axes, palm_up_rotation,
-    translation,
+    CLOSE_RADIUS, LOST_RADIUS, STANDOFF, ee_delta_limits, grip_offsets, grip_point, palm_axes,
+    palm_up_rotation, translation,
 };
 use crate::bip::{BipEkf, BipEnkf, FilterConfig, PhaseFilter, Primitive, Sample};
 use crate::fbip::dofs::{DofLayout, Onset, Side};
@@ -54,8 +53,7 @@ pub const ARRIVED_PHASE: f64 = 0.85;
 /// keypoint's displacement (normalised pixels, ~8 px; the giver rises 3 cm and withdraws 15 cm).
 pub const WITHDRAW_THRESHOLD: f64 = 0.025;
 /// h2r: a closed hand the giver has not let go of after this long opens and tries again (s);
-/// the oracle's fingers need ~1.25 s of closing before the human lets go (seed 1001: closing
-/// at 0.98 s, the robot holding at 2.24 s).
+/// the fingers need over a second of closing before the giver lets go.
 pub const RETRY_TIME: f64 = 3.0;
 /// Smoothing of the wrist keypoint (exponential, per step).
 const WRIST_SMOOTHING: f64 = 0.2;
@@ -105,7 +103,9 @@ pub struct BipHandover {
     holding: bool,
     released: bool,
     release_for: f64,
-    shown: Option<([f64; 3], Vec<[f64; 3]>, f64)>,
+    /// What it believes after the last step, for [`Policy::draw`]: the predicted handover point,
+    /// the phase, and the cube's offset from the palm (r2h: the cube rides in the hand).
+    shown: Option<([f64; 3], f64, [f64; 3])>,
 }
 
 /// Builds `variant` for `env` from primitive `prim` (learned for the same task).
@@ -115,16 +115,7 @@ pub fn new_policy(
     cfg: FilterConfig,
     variant: Variant,
 ) -> Result<BipHandover, LearnError> {
-    let ActionMode::EeDelta {
-        max_translation,
-        max_rotation,
-    } = env.task().action_mode()
-    else {
-        return Err(LearnError::bad(
-            "policy",
-            format!("{} needs action_mode = ee_delta", variant.name()),
-        ));
-    };
+    let (max_translation, max_rotation) = ee_delta_limits(env, variant.name())?;
     let dofs = DofLayout::new(env)?;
     if prim.dofs != dofs.names() {
         return Err(LearnError::bad(
@@ -342,28 +333,28 @@ impl Policy for BipHandover {
         translation(e, d_human, self.max_translation, out);
         palm_up_rotation(&axes, self.max_rotation, out);
         out[6] = if close { 1.0 } else { -1.0 };
-        // What it believes, for overlays and the prediction-error curves.
-        let path: Vec<[f64; 3]> = (0..=10)
-            .map(|k| {
-                let p = phase + (1.0 - phase) * k as f64 / 10.0;
-                let v = self.filter.predict(p);
-                match self.dofs.side {
-                    Side::HumanToRobot => [v[0], v[1], v[2]],
-                    Side::RobotToHuman => [0, 1, 2].map(|i| v[r + i] + cube[i] - palm[i]),
-                }
-            })
-            .collect();
-        self.shown = Some((handover, path, phase));
+        // What it believes, for overlays and the prediction-error curves; the path is drawn
+        // only when asked for (`draw`), off the control loop.
+        self.shown = Some((handover, phase, [0, 1, 2].map(|i| cube[i] - palm[i])));
         Ok(())
     }
 
     fn draw(&self, out: &mut Overlay) {
-        if let Some((point, path, phase)) = &self.shown {
+        if let Some((point, phase, offset)) = &self.shown {
             out.goals.push(GoalMarker {
                 pos: *point,
                 probability: 1.0,
             });
-            out.path = path.clone();
+            let r = self.dofs.robot_start();
+            out.path = (0..=10)
+                .map(|k| {
+                    let v = self.filter.predict(phase + (1.0 - phase) * k as f64 / 10.0);
+                    match self.dofs.side {
+                        Side::HumanToRobot => [v[0], v[1], v[2]],
+                        Side::RobotToHuman => [0, 1, 2].map(|i| v[r + i] + offset[i]),
+                    }
+                })
+                .collect();
             out.text = Some(format!(
                 "{}: phase {:.2}, handover ({:.2}, {:.2}, {:.2}) m{}",
                 self.variant.name(),

@@ -110,6 +110,21 @@ pub(crate) fn palm_axes(obs: &[f64], range: std::ops::Range<usize>) -> [[f64; 3]
     [x, y, z]
 }
 
+/// The palm step limits of `env`'s `ee_delta` actions, or an error naming `policy`, which needs
+/// them.
+pub(crate) fn ee_delta_limits(env: &Env, policy: &str) -> Result<(f64, f64), LearnError> {
+    match env.task().action_mode() {
+        ActionMode::EeDelta {
+            max_translation,
+            max_rotation,
+        } => Ok((max_translation, max_rotation)),
+        _ => Err(LearnError::bad(
+            "policy",
+            format!("{policy} needs action_mode = ee_delta"),
+        )),
+    }
+}
+
 /// The world-frame grip point of a palm at `palm` with axes `axes`.
 pub(crate) fn grip_point(palm: [f64; 3], axes: &[[f64; 3]; 3], offset: [f64; 3]) -> [f64; 3] {
     [0, 1, 2].map(|i| palm[i] + (0..3).map(|k| axes[k][i] * offset[k]).sum::<f64>())
@@ -139,16 +154,7 @@ pub(crate) fn translation(e: [f64; 3], d: f64, max_translation: f64, out: &mut [
 
 /// Builds the policy for `env` (a `handover-h2r` env with `ee_delta` actions).
 pub fn build(env: &Env) -> Result<Box<dyn Policy>, LearnError> {
-    let ActionMode::EeDelta {
-        max_translation,
-        max_rotation,
-    } = env.task().action_mode()
-    else {
-        return Err(LearnError::bad(
-            "policy",
-            "kalman-ca needs action_mode = ee_delta",
-        ));
-    };
+    let (max_translation, max_rotation) = ee_delta_limits(env, "kalman-ca")?;
     let layout = env.observation_layout();
     let seg = |n: &str| {
         segment_range(&layout, n)

@@ -18,10 +18,9 @@ use hrigym_sim::env::Env;
 use hrigym_sim::error::{SimError, SimResult};
 use hrigym_sim::overlay::{GoalMarker, Overlay};
 use hrigym_sim::policy::Policy;
-use hrigym_sim::task::action::ActionMode;
 use nalgebra::{DMatrix, DVector};
 
-use super::kalman_handover::{palm_axes, palm_up_rotation, translation};
+use super::kalman_handover::{ee_delta_limits, palm_axes, palm_up_rotation, translation};
 use crate::bip::Demo;
 use crate::eval::presets::{Benchmark, EvalRun};
 use crate::fbip::dofs::{DofLayout, Onset, Side};
@@ -151,16 +150,7 @@ pub struct KalmanR2h {
 
 /// Loads the policy for `env` (a `handover-r2h` env) from fbip run `run`.
 pub fn load(run: &Path, env: &Env) -> Result<Box<dyn Policy>, LearnError> {
-    let ActionMode::EeDelta {
-        max_translation,
-        max_rotation,
-    } = env.task().action_mode()
-    else {
-        return Err(LearnError::bad(
-            "policy",
-            "kalman-ca needs action_mode = ee_delta",
-        ));
-    };
+    let (max_translation, max_rotation) = ee_delta_limits(env, "kalman-ca")?;
     let dofs = DofLayout::new(env)?;
     if dofs.side != Side::RobotToHuman {
         return Err(LearnError::bad("policy", "kalman_r2h is for handover-r2h"));
