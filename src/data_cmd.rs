@@ -26,6 +26,8 @@ enum Kind {
     Grasp,
     Handover,
     Walk,
+    /// Telemanipulation intent series (robot side), split by operator.
+    Telemanip,
 }
 
 #[derive(Debug, clap::Args)]
@@ -40,6 +42,12 @@ struct GenerateArgs {
     /// walk: 2 per destination).
     #[arg(long)]
     per_goal: Option<usize>,
+    /// Operators (telemanip; default 10).
+    #[arg(long)]
+    operators: Option<usize>,
+    /// Episodes per operator (telemanip; default 20).
+    #[arg(long)]
+    episodes: Option<usize>,
     /// Master seed (default 0).
     #[arg(long)]
     seed: Option<u64>,
@@ -66,7 +74,11 @@ struct PreprocessArgs {
 /// Runs the command.
 pub fn run(args: &DataArgs) -> anyhow::Result<()> {
     match &args.command {
+        DataCommand::Generate(g) if matches!(g.kind, Some(Kind::Telemanip)) => telemanip(g),
         DataCommand::Generate(g) => {
+            if g.operators.is_some() || g.episodes.is_some() {
+                anyhow::bail!("--operators and --episodes are for --kind telemanip");
+            }
             let (mut cfg, table) = match &g.config {
                 Some(path) => {
                     let text = std::fs::read_to_string(path)
@@ -95,6 +107,7 @@ pub fn run(args: &DataArgs) -> anyhow::Result<()> {
                     Kind::Grasp => DatasetKind::Grasp,
                     Kind::Handover => DatasetKind::Handover,
                     Kind::Walk => DatasetKind::Walk,
+                    Kind::Telemanip => return telemanip(g),
                 };
                 check(
                     "kind",
@@ -159,4 +172,66 @@ pub fn run(args: &DataArgs) -> anyhow::Result<()> {
             Ok(())
         }
     }
+}
+
+/// `data generate --kind telemanip`: the robot-side intent series of a pool of operators.
+fn telemanip(g: &GenerateArgs) -> anyhow::Result<()> {
+    use hrigym_agents::intent::data::{IntentDataConfig, generate};
+    if g.participants.is_some() || g.per_goal.is_some() {
+        anyhow::bail!(
+            "--participants and --per-goal are not for telemanip: use --operators and --episodes"
+        );
+    }
+    let (mut cfg, table) = match &g.config {
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("reading {}", path.display()))?;
+            let cfg = toml::from_str::<IntentDataConfig>(&text).with_context(|| {
+                format!("parsing {} as a telemanip dataset config", path.display())
+            })?;
+            (cfg, toml::from_str::<toml::Table>(&text)?)
+        }
+        None => (IntentDataConfig::default(), toml::Table::new()),
+    };
+    for (key, flag, slot) in [
+        ("operators", g.operators, &mut cfg.operators),
+        ("episodes", g.episodes, &mut cfg.episodes),
+    ] {
+        if let Some(v) = flag {
+            if table.contains_key(key) && *slot != v {
+                anyhow::bail!("--{key} {v} contradicts {key} = {slot} in the config file");
+            }
+            *slot = v;
+        }
+    }
+    if let Some(s) = g.seed {
+        if table.contains_key("seed") && cfg.seed != s {
+            anyhow::bail!(
+                "--seed {s} contradicts seed = {} in the config file",
+                cfg.seed
+            );
+        }
+        cfg.seed = s;
+    }
+    cfg.validate()?;
+    let t0 = std::time::Instant::now();
+    let bar = indicatif::ProgressBar::new((cfg.operators * cfg.episodes) as u64).with_style(
+        indicatif::ProgressStyle::with_template(
+            "generating [{bar:40}] {pos}/{len} episodes (eta {eta})",
+        )
+        .expect("static template"),
+    );
+    let s = generate(&cfg, &g.out, &|done| bar.set_position(done as u64))?;
+    bar.finish_and_clear();
+    println!(
+        "wrote {} episodes ({} steps; windows: {} train, {} validation, {} test) to {} in {:.2} s",
+        s.episodes,
+        s.rows,
+        s.windows[0],
+        s.windows[1],
+        s.windows[2],
+        g.out.display(),
+        t0.elapsed().as_secs_f64()
+    );
+    Ok(())
 }

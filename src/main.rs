@@ -8,6 +8,7 @@ mod bench;
 mod controllers_cmd;
 mod data_cmd;
 mod eval_cmd;
+mod intent_cmd;
 mod render_cmd;
 mod train_cmd;
 
@@ -34,6 +35,8 @@ enum Command {
     Data(data_cmd::DataArgs),
     /// Evaluate the prediction baselines on a dataset and write a report.
     EvalPredictors(eval_cmd::EvalArgs),
+    /// Score intent lookahead runs per lookahead (seed 002's Table 1).
+    EvalIntent(intent_cmd::EvalIntentArgs),
     /// Run controllers and policies of a task over seeded episodes.
     EvalControllers(controllers_cmd::ControllersArgs),
     /// Train a learner through a run folder (checkpoints, TensorBoard, exact resume).
@@ -72,6 +75,7 @@ fn main() -> std::process::ExitCode {
         Command::Data(args) => data_cmd::run(&args),
         Command::EvalPredictors(args) => eval_cmd::run(&args),
         Command::EvalControllers(args) => controllers_cmd::run(&args),
+        Command::EvalIntent(args) => intent_cmd::run(&args),
         Command::Train(args) => match train_cmd::run(&args, interrupt) {
             // Interrupted: the checkpoint is written; exit as an interrupted program does.
             Ok(true) => return std::process::ExitCode::from(130),

@@ -12,7 +12,7 @@ use hrigym_agents::learn::{CliInputs, train_algo};
 /// Arguments of `hrigym train`.
 #[derive(Debug, clap::Args)]
 pub struct TrainArgs {
-    /// Algorithm (phase-ann).
+    /// Algorithm (phase-ann, fbip, intent).
     pub algo: String,
     /// Config file: `[run]` (seed, checkpoint_every, eval_every, torch_threads) and `[learner]`.
     #[arg(long)]
@@ -29,8 +29,8 @@ pub struct TrainArgs {
     /// Replace a non-empty --out folder.
     #[arg(long)]
     pub force: bool,
-    /// Dataset folder (learners that train on data).
-    #[arg(long)]
+    /// Dataset folder (learners that train on data; `--data` is the same).
+    #[arg(long, visible_alias = "data")]
     pub dataset: Option<PathBuf>,
     /// Task or benchmark (phase-ann: reach or walk; fbip: handover-h2r or handover-r2h).
     #[arg(long)]
@@ -38,6 +38,9 @@ pub struct TrainArgs {
     /// Demonstration episodes (learners that collect episodes: fbip).
     #[arg(long)]
     pub episodes: Option<usize>,
+    /// Network (intent: attention or lstm).
+    #[arg(long)]
+    pub model: Option<String>,
     /// Stop after this many iterations (checkpoint written), to be resumed later.
     #[arg(long)]
     pub stop_after: Option<usize>,
@@ -55,6 +58,7 @@ pub fn run(args: &TrainArgs, interrupt: Arc<AtomicBool>) -> anyhow::Result<bool>
             dataset: args.dataset.clone(),
             task: args.task.clone(),
             episodes: args.episodes,
+            model: args.model.clone(),
         },
         stop_after: args.stop_after,
         progress: true,

@@ -79,6 +79,7 @@ pub struct Step {
 pub struct Env {
     world: World,
     task: Box<dyn Task>,
+    task_cfg: TaskConfig,
     cfg: EnvConfig,
     rng: ChaCha8Rng,
     obs: Vec<f64>,
@@ -119,10 +120,12 @@ impl Env {
         }
         let world = World::with_handles(model, handles);
         let dt = cfg.frame_skip as f64 * world.timestep();
-        let task = task_spec(name)?.build(&world, task_cfg.into(), dt)?;
+        let task_cfg: TaskConfig = task_cfg.into();
+        let task = task_spec(name)?.build(&world, task_cfg.clone(), dt)?;
         Ok(Self {
             world,
             task,
+            task_cfg,
             cfg,
             rng: ChaCha8Rng::seed_from_u64(0),
             obs: Vec::new(),
@@ -143,6 +146,11 @@ impl Env {
         let model = Arc::new(crate::scene::load_model(scene)?);
         let handles = Arc::new(SceneHandles::resolve(&model)?);
         Self::new(model, handles, name, task_cfg, cfg)
+    }
+
+    /// The task's settings.
+    pub fn task_config(&self) -> &TaskConfig {
+        &self.task_cfg
     }
 
     /// Observation length.

@@ -15,6 +15,7 @@
 pub mod adam;
 pub mod checkpoint;
 pub mod fbip;
+pub mod intent;
 pub mod phase_ann;
 pub mod plots;
 pub mod run;
@@ -89,6 +90,8 @@ pub struct CliInputs {
     pub task: Option<String>,
     /// `--episodes N`.
     pub episodes: Option<usize>,
+    /// `--model NAME`.
+    pub model: Option<String>,
 }
 
 /// The shape every learner follows; see the module docs.
@@ -113,6 +116,11 @@ pub trait Learner: Sized {
     fn train_step(&mut self, iteration: usize) -> Result<Metrics, LearnError>;
     /// Evaluation metrics (on held-out data of the training participants, never the test split).
     fn evaluate(&mut self) -> Result<Metrics, LearnError>;
+    /// Training has converged (early stopping): the run ends before [`Learner::iterations`];
+    /// never by default.
+    fn converged(&self) -> bool {
+        false
+    }
     /// The whole state as named tensors.
     fn tensors(&self) -> Vec<(String, Tensor)>;
     /// The rest of the state as JSON.
@@ -170,7 +178,20 @@ pub const ALGOS: &[Algo] = &[
         product: Product::Policy,
         load_policy: Some(load_fbip),
     },
+    Algo {
+        name: intent::IntentLearner::ALGO,
+        summary: "telemanipulation intent lookahead (seed 002): attention or LSTM predictor of the next m intent samples; the predictive-attention and predictive-lstm policies",
+        product: Product::Policy,
+        load_policy: Some(load_intent),
+    },
 ];
+
+fn load_intent(
+    dir: &Path,
+    env: &hrigym_sim::env::Env,
+) -> Result<Box<dyn hrigym_sim::policy::Policy>, LearnError> {
+    crate::policies::predictive_intent::load(dir, env, None)
+}
 
 fn load_fbip(
     dir: &Path,
@@ -211,6 +232,7 @@ pub fn train_algo(name: &str, opts: &run::TrainOptions) -> Result<run::RunOutcom
     match algo(name)?.name {
         phase_ann::PhaseAnnLearner::ALGO => run::train::<phase_ann::PhaseAnnLearner>(opts),
         fbip::FbipLearner::ALGO => run::train::<fbip::FbipLearner>(opts),
+        intent::IntentLearner::ALGO => run::train::<intent::IntentLearner>(opts),
         other => Err(LearnError::bad(
             "algorithm",
             format!("'{other}' has no trainer"),

@@ -11,6 +11,9 @@
 //!   atomically every `checkpoint_every` iterations, at the end, on Ctrl-C and at `stop_after`;
 //! - `plots/*.png`: each metric's curve, redrawn at the end.
 //!
+//! A learner that converges early ([`Learner::converged`], e.g. early stopping) ends the run
+//! there, evaluated and checkpointed; resuming it trains no further.
+//!
 //! A new run refuses a non-empty `out` folder unless `force` is set. A resumed run takes its
 //! config from the folder (a `--config` or `--seed` beside `--resume` is an error), restores the
 //! checkpoint, drops `metrics.jsonl` lines after the checkpoint's iteration (a crash may have
@@ -106,12 +109,14 @@ pub struct RunOutcome {
     pub interrupted: bool,
     /// The last iteration's metrics.
     pub last: Metrics,
+    /// The learner stopped early ([`Learner::converged`]).
+    pub converged: bool,
 }
 
 impl RunOutcome {
-    /// All iterations are done.
+    /// All iterations are done, or the learner converged.
     pub fn finished(&self) -> bool {
-        self.iteration >= self.total
+        self.iteration >= self.total || self.converged
     }
 }
 
@@ -326,14 +331,14 @@ pub fn train<L: Learner>(opts: &TrainOptions) -> Result<RunOutcome, LearnError> 
     let mut saved = start;
     let t0 = Instant::now();
     let run = &file.run;
-    while iteration < total {
+    while iteration < total && !learner.converged() {
         if opts.stop_after.is_some_and(|n| iteration - start >= n) {
             break;
         }
         iteration += 1;
         let mut metrics = learner.train_step(iteration)?;
-        let eval_now =
-            (run.eval_every > 0 && iteration % run.eval_every == 0) || iteration == total;
+        let last_one = iteration == total || learner.converged();
+        let eval_now = (run.eval_every > 0 && iteration % run.eval_every == 0) || last_one;
         if eval_now {
             metrics.extend(learner.evaluate()?);
         }
@@ -353,7 +358,7 @@ pub fn train<L: Learner>(opts: &TrainOptions) -> Result<RunOutcome, LearnError> 
         }
         bar.set_position(iteration as u64);
         last = metrics;
-        if iteration % run.checkpoint_every == 0 || iteration == total {
+        if iteration % run.checkpoint_every == 0 || last_one {
             save(&dir, &learner, iteration)?;
             saved = iteration;
         }
@@ -378,5 +383,6 @@ pub fn train<L: Learner>(opts: &TrainOptions) -> Result<RunOutcome, LearnError> 
         total,
         interrupted,
         last,
+        converged: learner.converged(),
     })
 }

@@ -13,6 +13,7 @@
 pub mod bip_handover;
 pub mod kalman_handover;
 pub mod kalman_r2h;
+pub mod predictive_intent;
 
 use std::path::Path;
 
@@ -69,7 +70,37 @@ pub const POLICIES: &[PolicyEntry] = &[
         summary: "as fbip, conditioned by the ensemble Kalman filter over the demonstrations (an fbip run)",
         build: |env, run| bip_run(env, run, bip_handover::Variant::Enkf),
     },
+    PolicyEntry {
+        name: "predictive-attention",
+        tasks: &["telemanip"],
+        summary: "commands the intent the attention predictor of an intent run forecasts at the packet's age + the servo lag (delay compensation)",
+        build: |env, run| intent_run(env, run, crate::intent::model::ModelKind::Attention),
+    },
+    PolicyEntry {
+        name: "predictive-lstm",
+        tasks: &["telemanip"],
+        summary: "as predictive-attention, with an intent run's LSTM predictor",
+        build: |env, run| intent_run(env, run, crate::intent::model::ModelKind::Lstm),
+    },
 ];
+
+fn intent_run(
+    env: &Env,
+    run: Option<&Path>,
+    kind: crate::intent::model::ModelKind,
+) -> Result<Box<dyn Policy>, LearnError> {
+    let run = run.ok_or_else(|| {
+        LearnError::bad(
+            "policy",
+            format!(
+                "'{}' loads its predictor from a run: pass --policy-run runs/NAME (made by `hrigym train intent --model {}`)",
+                predictive_intent::policy_name(kind),
+                kind.name()
+            ),
+        )
+    })?;
+    predictive_intent::load(run, env, Some(kind))
+}
 
 fn bip_run(
     env: &Env,

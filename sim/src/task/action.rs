@@ -64,9 +64,18 @@ impl Default for ActionMode {
 /// The normalised action in [-1, 1] that commands hand joint targets `q` (rad) in
 /// [`ActionMode::HandTargets`] (clamped to the servo ranges).
 pub fn normalise_hand_targets(world: &World, q: &[f64; 16], out: &mut [f64]) {
+    normalise_in_ranges(&hand_servo_ranges(world), q, out);
+}
+
+/// The 16 hand servos' target ranges (rad), in joint order.
+pub fn hand_servo_ranges(world: &World) -> [[f64; 2]; 16] {
     let ranges = world.model().actuator_ctrlrange();
-    for ((o, j), v) in out.iter_mut().zip(&world.handles().hand).zip(q) {
-        let [lo, hi] = ranges[j.actuator];
+    std::array::from_fn(|i| ranges[world.handles().hand[i].actuator])
+}
+
+/// [`normalise_hand_targets`] with the ranges of [`hand_servo_ranges`] given.
+pub fn normalise_in_ranges(ranges: &[[f64; 2]; 16], q: &[f64; 16], out: &mut [f64]) {
+    for ((o, [lo, hi]), v) in out.iter_mut().zip(ranges).zip(q) {
         *o = (2.0 * (v - lo) / (hi - lo) - 1.0).clamp(-1.0, 1.0);
     }
 }

@@ -21,21 +21,25 @@
 //!
 //! Every random draw of an episode comes from the env's generator at reset (the operator, the
 //! dial's start angle and a seed for the glove noise and the network), so episodes are
-//! reproducible.
+//! reproducible. The operator is new every episode by default; with `operators = N` episodes
+//! draw from a seeded pool of N people (`only_operator` fixes one), which is how datasets are
+//! split by operator. The robot side of the glove (packets, estimates) is a [`stream::GloveStream`],
+//! shared with the dataset generators.
 
 pub mod grasp;
 pub mod lag;
 pub mod network;
 pub mod operator;
+pub mod stream;
 
-use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
 use self::grasp::{DialGrasp, HandRetarget};
 use self::lag::LagTracker;
-use self::network::{Link, NetworkConfig};
-use self::operator::{GLOVE_CHANNELS, Glove, IntentEstimator, OperatorConfig};
+use self::network::NetworkConfig;
+use self::operator::{GLOVE_CHANNELS, OperatorConfig};
+use self::stream::{GloveStream, draw_stream};
 use super::action::ActionMode;
 use super::motion_metrics::MotionTracker;
 use super::{EpisodeMetrics, Failure, Outcome, Privileged, Segment, Task, TeleMetrics, TeleView};
@@ -55,6 +59,13 @@ pub struct TelemanipConfig {
     pub privileged: bool,
     /// The operator and the glove.
     pub operator: OperatorConfig,
+    /// Size of the operator pool episodes draw from (0: every episode a new operator drawn from
+    /// the episode's seed, so no two episodes share a person).
+    pub operators: usize,
+    /// Seed of the operator pool (operator k is the same person for the same seed).
+    pub operator_seed: u64,
+    /// Only this operator of the pool (an index below `operators`); none: each episode draws one.
+    pub only_operator: Option<usize>,
     /// The network between glove and robot.
     pub network: NetworkConfig,
     /// The dial grasp and retargeting.
@@ -78,6 +89,9 @@ impl Default for TelemanipConfig {
             action_mode: ActionMode::HandTargets,
             privileged: false,
             operator: OperatorConfig::default(),
+            operators: 0,
+            operator_seed: 0,
+            only_operator: None,
             network: NetworkConfig::default(),
             grasp: DialGrasp::default(),
             angle_noise: 0.005,
@@ -102,6 +116,17 @@ impl TelemanipConfig {
             );
         }
         self.operator.validate()?;
+        if let Some(k) = self.only_operator {
+            if k >= self.operators {
+                return bad_input(
+                    "only_operator",
+                    format!(
+                        "{k}: expected an index below operators ({}), the pool's size",
+                        self.operators
+                    ),
+                );
+            }
+        }
         self.network.validate()?;
         self.grasp.validate()?;
         if self.operator.max_angle > self.grasp.max_angle {
@@ -133,15 +158,7 @@ impl TelemanipConfig {
 pub struct Telemanip {
     cfg: TelemanipConfig,
     retarget: HandRetarget,
-    glove: Option<Glove>,
-    link: Link<[f64; GLOVE_CHANNELS]>,
-    estimator: IntentEstimator,
-    noise: ChaCha8Rng,
-    next_send: f64,
-    current: [f64; GLOVE_CHANNELS],
-    estimate_now: f64,
-    received: Option<network::Packet<[f64; GLOVE_CHANNELS]>>,
-    estimate_received: f64,
+    stream: Option<GloveStream>,
     start_angle: f64,
     lag: LagTracker,
     grip_losses: usize,
@@ -179,17 +196,9 @@ impl Telemanip {
         let mut scratch = World::with_handles(world.model().clone(), world.handles().clone());
         let retarget = HandRetarget::build(&mut scratch, &cfg.grasp, 0.01)?;
         Ok(Self {
-            link: Link::new(cfg.network.clone())?,
             cfg,
             retarget,
-            glove: None,
-            estimator: IntentEstimator::new([0.0; GLOVE_CHANNELS]),
-            noise: ChaCha8Rng::seed_from_u64(0),
-            next_send: 0.0,
-            current: [0.0; GLOVE_CHANNELS],
-            estimate_now: 0.0,
-            received: None,
-            estimate_received: 0.0,
+            stream: None,
             start_angle: 0.0,
             lag: LagTracker::default(),
             grip_losses: 0,
@@ -206,8 +215,13 @@ impl Telemanip {
         &self.retarget
     }
 
-    fn glove(&self) -> &Glove {
-        self.glove.as_ref().expect("glove drawn at reset")
+    fn stream(&self) -> &GloveStream {
+        self.stream.as_ref().expect("stream drawn at reset")
+    }
+
+    /// The intended angle at `t` (0 before the first reset).
+    fn intent(&self, t: f64) -> f64 {
+        self.stream.as_ref().map_or(0.0, |s| s.glove().plan.at(t))
     }
 
     /// The object's angle relative to its start (rad).
@@ -216,7 +230,7 @@ impl Telemanip {
     }
 
     fn tele_metrics(&self) -> TeleMetrics {
-        let s = self.link.stats;
+        let s = self.stream.as_ref().map(|s| s.stats()).unwrap_or_default();
         TeleMetrics {
             angle_mse: self.lag.mse(),
             lag: self.lag.best_shift() as f64 * self.dt_env,
@@ -263,9 +277,8 @@ impl Task for Telemanip {
 
     fn reset(&mut self, world: &mut World, rng: &mut ChaCha8Rng) -> SimResult<()> {
         world.reset();
-        let glove = Glove::draw(&self.cfg.operator, rng);
-        self.start_angle = rng.random_range(-self.cfg.start_angle..=self.cfg.start_angle);
-        self.noise = ChaCha8Rng::seed_from_u64(rng.random());
+        let (stream, start_angle) = draw_stream(&self.cfg, rng)?;
+        self.start_angle = start_angle;
         // The hand starts at the grasp with the fingertips on the rim, jittered a little; the
         // servos then press them in by the grasp's squeeze.
         let n = Normal::new(0.0, 1.0).expect("finite");
@@ -279,16 +292,7 @@ impl Task for Telemanip {
         let (pos, quat) = self.retarget.mount;
         world.set_dial(&pos, &quat, self.start_angle)?;
         world.forward();
-        // The operator's zero pose calibrates the robot-side estimator.
-        let zero = glove.sample(0.0, &mut self.noise);
-        self.estimator = IntentEstimator::new(zero);
-        self.glove = Some(glove);
-        self.link = Link::new(self.cfg.network.clone())?;
-        self.next_send = 0.0;
-        self.current = zero;
-        self.estimate_now = 0.0;
-        self.received = None;
-        self.estimate_received = 0.0;
+        self.stream = Some(stream);
         // Lags up to 0.5 s.
         self.lag = LagTracker::new((0.5 / self.dt_env).round() as usize);
         self.grip_losses = 0;
@@ -305,24 +309,8 @@ impl Task for Telemanip {
 
     fn prepare(&mut self, world: &mut World) -> SimResult<()> {
         let t = world.time();
-        let period = 1.0 / self.cfg.network.rate;
-        while self.next_send <= t + 1e-9 {
-            let g = self
-                .glove
-                .as_ref()
-                .expect("glove drawn at reset")
-                .sample(self.next_send, &mut self.noise);
-            self.current = g;
-            self.link.send(self.next_send, g, &mut self.noise);
-            self.next_send += period;
-        }
-        self.estimate_now = self.estimator.estimate(&self.current, self.estimate_now);
-        if let Some(p) = self.link.receive(t) {
-            if self.received.is_none_or(|r| r.sent < p.sent) {
-                self.estimate_received =
-                    self.estimator.estimate(&p.payload, self.estimate_received);
-            }
-            self.received = Some(p);
+        if let Some(s) = self.stream.as_mut() {
+            s.advance(t);
         }
         Ok(())
     }
@@ -342,22 +330,18 @@ impl Task for Telemanip {
         out.push(self.angle(world) + self.cfg.angle_noise * n.sample(rng));
         out.push(speed.clamp(-50.0, 50.0));
         let t = world.time();
-        match self.received {
-            Some(p) => {
-                out.extend(p.payload);
-                out.push((t - p.sent).min(MAX_AGE));
-            }
-            None => {
-                out.extend([0.0; GLOVE_CHANNELS]);
-                out.push(MAX_AGE);
-            }
+        let stream = self.stream.as_ref();
+        match stream.and_then(|s| s.received()) {
+            Some(p) => out.extend(p.payload),
+            None => out.extend([0.0; GLOVE_CHANNELS]),
         }
-        out.push(self.estimate_received);
+        out.push(stream.map_or(MAX_AGE, |s| s.age(t)));
+        out.push(stream.map_or(0.0, |s| s.estimate_received()));
         out.push(t);
         if self.cfg.privileged {
-            out.push(self.glove.as_ref().map_or(0.0, |g| g.plan.at(t)));
-            out.push(self.estimate_now);
-            out.extend(self.current);
+            out.push(self.intent(t));
+            out.push(stream.map_or(0.0, |s| s.estimate_now()));
+            out.extend(stream.map_or([0.0; GLOVE_CHANNELS], |s| *s.current()));
         }
     }
 
@@ -367,7 +351,7 @@ impl Task for Telemanip {
             .update(world, fingertip_centre(world), self.dt_env);
         self.metrics.min_human_distance = self.tracker.min_distance();
         self.metrics.jerk = self.tracker.jerk();
-        let intent = self.glove().plan.at(t);
+        let intent = self.intent(t);
         let angle = self.angle(world);
         let err = angle - intent;
         self.lag.push(intent, angle);
@@ -384,7 +368,7 @@ impl Task for Telemanip {
         self.metrics.telemanip = Some(self.tele_metrics());
         let failure = (self.grip_lost_for >= self.cfg.drop_time - 1e-9).then_some(Failure::Drop);
         let success = failure.is_none()
-            && t >= self.glove().plan.end() + self.cfg.settle
+            && t >= self.stream().glove().plan.end() + self.cfg.settle
             && err.abs() <= self.cfg.success_tolerance;
         if success {
             self.metrics.success = true;
@@ -404,12 +388,16 @@ impl Task for Telemanip {
 
     fn privileged(&self, world: &World) -> Privileged {
         let t = world.time();
+        let (now, received) = self
+            .stream
+            .as_ref()
+            .map_or((0.0, 0.0), |s| (s.estimate_now(), s.estimate_received()));
         Privileged::Telemanip(TeleView {
-            intent: self.glove.as_ref().map_or(0.0, |g| g.plan.at(t)),
-            estimate_now: self.estimate_now,
-            estimate_received: self.estimate_received,
-            targets_now: self.retarget.targets(self.estimate_now),
-            targets_received: self.retarget.targets(self.estimate_received),
+            intent: self.intent(t),
+            estimate_now: now,
+            estimate_received: received,
+            targets_now: self.retarget.targets(now),
+            targets_received: self.retarget.targets(received),
         })
     }
 

@@ -7,12 +7,16 @@
 //! virtual knob: [`GloveModel::reading`] gives the glove's 11 channels (thumb rotation, thumb
 //! flexion, thumb interphalangeal; split and bend of index, middle, ring and little) for an
 //! angle, from the geometry of fingertips on the knob's rim with the operator's own hand sizes,
-//! plus tremor and sensor noise ([`Glove::sample`]). [`IntentEstimator`] is the robot side of
+//! plus tremor and sensor noise ([`Glove::sample`]). An [`Operator`] is one person: hand sizes,
+//! tremor and tempo (how fast they turn, scaling every rotation and pause); it is drawn fresh from
+//! the episode's generator or taken from a seeded pool ([`Operator::of_pool`]), so datasets can
+//! be split by operator. [`IntentEstimator`] is the robot side of
 //! seed 002's eq. 2: it inverts the nominal glove model (Gauss-Newton on the angle, the glove
 //! twist mapped back through the object Jacobian) relative to the reading at the start of the
 //! episode (the operator's zero pose), so different hands give different estimation errors.
 
-use rand::Rng;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
 use crate::error::{SimResult, bad_input};
@@ -43,6 +47,9 @@ pub struct OperatorConfig {
     pub sensor_noise: f64,
     /// Spread of the operator's hand sizes (relative standard deviation).
     pub hand_spread: f64,
+    /// Spread of the operators' tempo (relative standard deviation of the factor scaling their
+    /// rotations' durations and pauses; clamped to 0.6-1.6).
+    pub tempo_spread: f64,
 }
 
 impl Default for OperatorConfig {
@@ -57,6 +64,7 @@ impl Default for OperatorConfig {
             tremor: 0.004,
             sensor_noise: 0.003,
             hand_spread: 0.05,
+            tempo_spread: 0.15,
         }
     }
 }
@@ -107,6 +115,7 @@ impl OperatorConfig {
             ("operator.tremor", self.tremor),
             ("operator.sensor_noise", self.sensor_noise),
             ("operator.hand_spread", self.hand_spread),
+            ("operator.tempo_spread", self.tempo_spread),
         ] {
             if !(0.0..=0.2).contains(&v) {
                 return bad_input(what, format!("{v}: expected 0..0.2"));
@@ -115,11 +124,16 @@ impl OperatorConfig {
         Ok(())
     }
 
-    /// The longest plan this config can draw (s).
+    /// The longest plan this config can draw (s), at the slowest tempo.
     pub fn longest_plan(&self) -> f64 {
-        self.onset[1] + self.rotations[1] as f64 * (self.duration[1] + self.pause[1])
+        self.onset[1] + self.rotations[1] as f64 * MAX_TEMPO * (self.duration[1] + self.pause[1])
     }
 }
+
+/// Slowest and fastest tempo factors.
+pub const MIN_TEMPO: f64 = 0.6;
+/// See [`MIN_TEMPO`].
+pub const MAX_TEMPO: f64 = 1.6;
 
 /// One logistic rotation.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -156,8 +170,13 @@ pub struct IntentPlan {
 }
 
 impl IntentPlan {
-    /// Draws a plan.
+    /// Draws a plan at tempo 1.
     pub fn draw(cfg: &OperatorConfig, rng: &mut impl Rng) -> Self {
+        Self::draw_at_tempo(cfg, 1.0, rng)
+    }
+
+    /// Draws a plan whose rotation durations and pauses are scaled by `tempo`.
+    pub fn draw_at_tempo(cfg: &OperatorConfig, tempo: f64, rng: &mut impl Rng) -> Self {
         let n = rng.random_range(cfg.rotations[0]..=cfg.rotations[1]);
         let mut t = rng.random_range(cfg.onset[0]..=cfg.onset[1]);
         let mut angle = 0.0;
@@ -171,7 +190,7 @@ impl IntentPlan {
                     break;
                 }
             }
-            let duration = rng.random_range(cfg.duration[0]..=cfg.duration[1]);
+            let duration = tempo * rng.random_range(cfg.duration[0]..=cfg.duration[1]);
             rotations.push(Rotation {
                 start: t,
                 duration,
@@ -179,7 +198,7 @@ impl IntentPlan {
                 to,
             });
             angle = to;
-            t += duration + rng.random_range(cfg.pause[0]..=cfg.pause[1]);
+            t += duration + tempo * rng.random_range(cfg.pause[0]..=cfg.pause[1]);
         }
         Self { rotations }
     }
@@ -281,34 +300,71 @@ impl GloveModel {
     }
 }
 
-/// The operator's glove over one episode: plan, hand, tremor and sensor noise.
+/// One operator: hand sizes, tremor and tempo.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Operator {
+    /// The operator's hand.
+    pub hand: GloveModel,
+    /// Tremor of the thumb and the three Allegro fingers' channels.
+    tremor: [Tremor; 4],
+    /// Factor on the durations and pauses of the operator's rotations (1: the config's ranges).
+    pub tempo: f64,
+}
+
+impl Operator {
+    /// Draws an operator from `rng`.
+    pub fn draw(cfg: &OperatorConfig, rng: &mut impl Rng) -> Self {
+        let hand = GloveModel::draw(cfg.hand_spread, rng);
+        let tremor = std::array::from_fn(|_| Tremor::draw(cfg.tremor, rng));
+        let n: f64 = Normal::new(0.0, 1.0).expect("finite").sample(rng);
+        Self {
+            hand,
+            tremor,
+            tempo: (1.0 + cfg.tempo_spread * n).clamp(MIN_TEMPO, MAX_TEMPO),
+        }
+    }
+
+    /// Operator `index` of the pool seeded by `pool_seed`: the same pair gives the same person
+    /// whatever else is drawn (its own generator, on stream `index` of the pool's seed).
+    pub fn of_pool(cfg: &OperatorConfig, pool_seed: u64, index: usize) -> Self {
+        let mut rng = ChaCha8Rng::seed_from_u64(pool_seed);
+        rng.set_stream(index as u64);
+        Self::draw(cfg, &mut rng)
+    }
+}
+
+/// The operator's glove over one episode: the operator, their plan and the sensor noise.
 #[derive(Debug, Clone)]
 pub struct Glove {
     /// The intent.
     pub plan: IntentPlan,
-    /// The operator's hand.
-    pub hand: GloveModel,
-    tremor: [Tremor; 4],
+    /// Who wears the glove.
+    pub operator: Operator,
     sensor_noise: f64,
 }
 
 impl Glove {
-    /// Draws an operator for one episode.
+    /// A fresh operator and their plan for one episode, drawn from `rng`.
     pub fn draw(cfg: &OperatorConfig, rng: &mut impl Rng) -> Self {
+        let operator = Operator::draw(cfg, rng);
+        Self::for_operator(operator, cfg, rng)
+    }
+
+    /// `operator`'s plan for one episode, drawn from `rng`.
+    pub fn for_operator(operator: Operator, cfg: &OperatorConfig, rng: &mut impl Rng) -> Self {
         Self {
-            plan: IntentPlan::draw(cfg, rng),
-            hand: GloveModel::draw(cfg.hand_spread, rng),
-            tremor: std::array::from_fn(|_| Tremor::draw(cfg.tremor, rng)),
+            plan: IntentPlan::draw_at_tempo(cfg, operator.tempo, rng),
+            operator,
             sensor_noise: cfg.sensor_noise,
         }
     }
 
     /// The glove's reading at time `t`, with tremor and sensor noise.
     pub fn sample(&self, t: f64, rng: &mut impl Rng) -> [f64; GLOVE_CHANNELS] {
-        let mut g = self.hand.reading(self.plan.at(t));
+        let mut g = self.operator.hand.reading(self.plan.at(t));
         let n = Normal::new(0.0, 1.0).expect("finite");
         for (i, v) in g.iter_mut().enumerate() {
-            *v += self.tremor[i / 3].at(t)[i % 3] + self.sensor_noise * n.sample(rng);
+            *v += self.operator.tremor[i / 3].at(t)[i % 3] + self.sensor_noise * n.sample(rng);
         }
         g
     }

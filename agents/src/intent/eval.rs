@@ -1,0 +1,188 @@
+//! Scoring intent predictors per lookahead (seed 002's Table 1 / Fig. 6).
+//!
+//! Contract: [`mse_per_lookahead`] is the mean over windows of the squared error of the j-th
+//! predicted value, for j = 1..m (rad^2, the seed's unit for an angle in rad). [`model_mse`]
+//! scores an [`IntentModel`] on [`Windows`] in batches; [`hold_mse`] scores the hold-last-value
+//! baseline (what the naive controller effectively assumes). [`SEED_LOOKAHEADS`] with
+//! [`SEED_ATTENTION`] and [`SEED_LSTM`] are the seed's published test MSEs, for the table beside
+//! ours.
+
+use super::data::Windows;
+use super::model::IntentModel;
+
+/// The lookaheads seed 002 reports.
+pub const SEED_LOOKAHEADS: [usize; 12] = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 15, 20];
+
+/// Seed 002's attention test MSE at [`SEED_LOOKAHEADS`].
+pub const SEED_ATTENTION: [f64; 12] = [
+    0.00047, 0.00047, 0.0013, 0.0007, 0.0016, 0.00415, 0.0025, 0.00346, 0.0026, 0.0040, 0.0138,
+    0.0184,
+];
+
+/// Seed 002's LSTM test MSE (its earlier work) at [`SEED_LOOKAHEADS`].
+pub const SEED_LSTM: [f64; 12] = [
+    0.018, 0.06, 0.12, 0.11, 0.26, 0.42, 0.30, 0.54, 0.71, 0.40, 0.68, 0.78,
+];
+
+/// Mean squared error per lookahead of `pred` against `targets` (both `n * m`).
+pub fn mse_per_lookahead(pred: &[f64], targets: &[f64], m: usize) -> Vec<f64> {
+    let mut sums = vec![0.0; m];
+    let n = targets.len() / m.max(1);
+    for (p, t) in pred.chunks_exact(m).zip(targets.chunks_exact(m)) {
+        for j in 0..m {
+            let d = p[j] - t[j];
+            sums[j] += d * d;
+        }
+    }
+    sums.into_iter().map(|s| s / n.max(1) as f64).collect()
+}
+
+/// Predictions of `model` for every window (batches of 4096).
+pub fn predict_all(model: &IntentModel, w: &Windows) -> Vec<f64> {
+    let mut out = Vec::with_capacity(w.n * w.lookahead);
+    for chunk in w.inputs.chunks(4096 * w.window) {
+        out.extend(model.predict_batch(chunk));
+    }
+    out
+}
+
+/// `model`'s MSE per lookahead on `w` (its lookahead must be `w`'s).
+pub fn model_mse(model: &IntentModel, w: &Windows) -> Vec<f64> {
+    mse_per_lookahead(&predict_all(model, w), &w.targets, w.lookahead)
+}
+
+/// The hold-last-value baseline's MSE per lookahead on `w`.
+pub fn hold_mse(w: &Windows) -> Vec<f64> {
+    let pred: Vec<f64> = w
+        .inputs
+        .chunks_exact(w.window)
+        .flat_map(|win| std::iter::repeat_n(win[w.window - 1], w.lookahead))
+        .collect();
+    mse_per_lookahead(&pred, &w.targets, w.lookahead)
+}
+
+/// One predictor's MSE per lookahead on each split.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SplitScores {
+    /// Name (the run folder's, or `hold`).
+    pub name: String,
+    /// MSE per lookahead 1..m on the training operators.
+    pub train: Vec<f64>,
+    /// On the validation operators.
+    pub validation: Vec<f64>,
+    /// On the test operators.
+    pub test: Vec<f64>,
+}
+
+/// Scores of runs (and the hold baseline) on a dataset's three splits.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct IntentReport {
+    /// The dataset folder.
+    pub data: String,
+    /// Windows per split (train, validation, test).
+    pub windows: [usize; 3],
+    /// The hold-last-value baseline first, then each run.
+    pub predictors: Vec<SplitScores>,
+}
+
+impl IntentReport {
+    /// Scores the hold baseline and `models` (name, model) on `ds`; every model must share the
+    /// first one's window and lookahead.
+    pub fn score(
+        ds: &super::data::IntentDataset,
+        models: &[(String, &IntentModel)],
+    ) -> Result<Self, String> {
+        let first = models.first().ok_or("no model to score")?.1.config();
+        let (r, m) = (first.window, first.lookahead);
+        for (name, model) in models {
+            let c = model.config();
+            if (c.window, c.lookahead) != (r, m) {
+                return Err(format!(
+                    "{name}: window {} / lookahead {} differ from the first run's {r} / {m}",
+                    c.window, c.lookahead
+                ));
+            }
+        }
+        let w: Vec<Windows> = super::data::Split::ALL
+            .iter()
+            .map(|s| super::data::windows(&ds.split(*s), r, m))
+            .collect();
+        let mut predictors = vec![SplitScores {
+            name: "hold".into(),
+            train: hold_mse(&w[0]),
+            validation: hold_mse(&w[1]),
+            test: hold_mse(&w[2]),
+        }];
+        for (name, model) in models {
+            predictors.push(SplitScores {
+                name: name.clone(),
+                train: model_mse(model, &w[0]),
+                validation: model_mse(model, &w[1]),
+                test: model_mse(model, &w[2]),
+            });
+        }
+        Ok(Self {
+            data: ds.dir.display().to_string(),
+            windows: [w[0].n, w[1].n, w[2].n],
+            predictors,
+        })
+    }
+
+    /// The Markdown table: test MSE at the seed's lookaheads (those within m) for each
+    /// predictor beside the seed's two columns, then train and validation MSE.
+    pub fn markdown(&self) -> String {
+        let m = self.predictors[0].test.len();
+        let rows: Vec<(usize, usize)> = SEED_LOOKAHEADS
+            .iter()
+            .enumerate()
+            .filter(|(_, k)| **k <= m)
+            .map(|(i, k)| (i, *k))
+            .collect();
+        let mut s = format!(
+            "Intent lookahead MSE (rad^2) on {} (windows: {} train, {} validation, {} test)\n\n",
+            self.data, self.windows[0], self.windows[1], self.windows[2]
+        );
+        s.push_str("Test operators:\n\n| m |");
+        for p in &self.predictors {
+            s.push_str(&format!(" {} |", p.name));
+        }
+        s.push_str(" seed attention | seed LSTM |\n|---|");
+        for _ in 0..self.predictors.len() + 2 {
+            s.push_str("---|");
+        }
+        s.push('\n');
+        for (i, k) in &rows {
+            s.push_str(&format!("| {k} |"));
+            for p in &self.predictors {
+                s.push_str(&format!(" {:.3e} |", p.test[k - 1]));
+            }
+            s.push_str(&format!(
+                " {:.3e} | {:.3e} |\n",
+                SEED_ATTENTION[*i], SEED_LSTM[*i]
+            ));
+        }
+        for (label, pick) in [
+            ("Training operators", 0usize),
+            ("Validation operators", 1usize),
+        ] {
+            s.push_str(&format!("\n{label}:\n\n| m |"));
+            for p in &self.predictors {
+                s.push_str(&format!(" {} |", p.name));
+            }
+            s.push_str("\n|---|");
+            for _ in &self.predictors {
+                s.push_str("---|");
+            }
+            s.push('\n');
+            for (_, k) in &rows {
+                s.push_str(&format!("| {k} |"));
+                for p in &self.predictors {
+                    let v = if pick == 0 { &p.train } else { &p.validation };
+                    s.push_str(&format!(" {:.3e} |", v[k - 1]));
+                }
+                s.push('\n');
+            }
+        }
+        s
+    }
+}
