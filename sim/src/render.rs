@@ -49,6 +49,14 @@ fn segment(
 }
 
 /// Adds the overlay's geoms; the text sits 0.5 m in front of the camera, up and to the left.
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
 fn add_overlay(
     scene: &mut MjvScene,
     o: &Overlay,
@@ -76,6 +84,26 @@ fn add_overlay(
     if let Some((eye, fix)) = o.gaze {
         segment(scene, eye, fix, 0.002, [1.0, 0.9, 0.1, 0.8])?;
         sphere(scene, fix, 0.008, [1.0, 0.9, 0.1, 0.9])?;
+    }
+    if let Some(d) = &o.dial {
+        // Marks just above the face, each a little higher so none hides another.
+        let normal = cross(d.zero, d.quarter);
+        // The intended mark is the widest, so it shows beside the others when they agree.
+        for (k, (angle, width, rgba)) in [
+            (d.intended, 0.005, [0.1, 0.85, 0.2, 1.0]),
+            (d.received, 0.0025, [0.95, 0.95, 0.95, 1.0]),
+            (d.predicted, 0.0025, [1.0, 0.5, 0.0, 1.0]),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            if let Some(a) = angle {
+                // Above the wider intended mark's capsule.
+                let lift = 0.001 + 0.006 * k as f64;
+                let up = |p: [f64; 3]| std::array::from_fn(|i| p[i] + lift * normal[i]);
+                segment(scene, up(d.centre), up(d.tip(a)), width, rgba)?;
+            }
+        }
     }
     if let Some(text) = &o.text {
         // Camera frame columns: x right, y up, -z forward (MuJoCo's convention).

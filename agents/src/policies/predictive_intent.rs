@@ -10,8 +10,8 @@
 //! servos take `servo_lag` to follow a target. That angle goes through the same retargeting
 //! table as the task's own controllers (built here from the env's grasp settings and the robot
 //! model, what the robot side knows) to the 16 hand targets. Before the first packet it holds
-//! the rest grasp. The overlay text shows the received and the commanded angle and the
-//! lookahead.
+//! the rest grasp. The overlay marks the received and the commanded angle on the dial (the task
+//! marks the intended one) and its text gives them with the lookahead.
 
 use std::path::Path;
 
@@ -188,9 +188,13 @@ impl Policy for PredictiveIntent {
     }
 
     fn draw(&self, out: &mut Overlay) {
+        if let (Some(d), Some((rx, cmd, _))) = (out.dial.as_mut(), self.last) {
+            d.received = Some(rx);
+            d.predicted = Some(cmd);
+        }
         out.text = Some(match self.last {
             Some((rx, cmd, ahead)) => format!(
-                "{}: received {:+.3} rad, commanded {:+.3} rad ({:.0} ms ahead)",
+                "{}: received {:+.3}, commanded {:+.3} rad ({:.0} ms ahead)",
                 self.name,
                 rx,
                 cmd,

@@ -404,4 +404,28 @@ impl Task for Telemanip {
     fn action_mode(&self) -> ActionMode {
         self.cfg.action_mode
     }
+
+    fn draw_truth(&self, world: &World, out: &mut crate::overlay::Overlay) {
+        let d = world.handles().dial;
+        let pos = world.data().mocap_pos()[d.mocap];
+        let q = world.data().mocap_quat()[d.mocap];
+        let r = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+            q[0], q[1], q[2], q[3],
+        ));
+        // The hinge turns about the mount's z; the start mark lies at the start angle.
+        let (s, c) = self.start_angle.sin_cos();
+        let axis = |v: nalgebra::Vector3<f64>| -> [f64; 3] { (r * v).into() };
+        let zero = axis(nalgebra::Vector3::new(c, s, 0.0));
+        let quarter = axis(nalgebra::Vector3::new(-s, c, 0.0));
+        let normal = axis(nalgebra::Vector3::z());
+        out.dial = Some(crate::overlay::DialMarks {
+            centre: std::array::from_fn(|i| pos[i] + (d.half_height + 0.001) * normal[i]),
+            zero,
+            quarter,
+            radius: 0.9 * d.radius,
+            intended: Some(self.intent(world.time())),
+            received: self.stream.as_ref().map(|s| s.estimate_received()),
+            predicted: None,
+        });
+    }
 }
