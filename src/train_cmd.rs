@@ -73,6 +73,8 @@ pub fn run(args: &TrainArgs, interrupt: Arc<AtomicBool>) -> anyhow::Result<bool>
         .collect();
     let state = if out.interrupted {
         "interrupted"
+    } else if out.converged && out.iteration < out.total {
+        "converged (early stop)"
     } else if out.finished() {
         "finished"
     } else {

@@ -364,3 +364,56 @@ fn the_calibrated_retargeting_turns_the_dial_to_the_commanded_angle() {
         );
     }
 }
+
+#[test]
+fn a_pool_operator_is_the_same_person_whatever_else_is_drawn() {
+    use hrigym_sim::task::telemanip::operator::{Glove, Operator};
+    let cfg = OperatorConfig::default();
+    let a = Operator::of_pool(&cfg, 7, 3);
+    assert_eq!(a, Operator::of_pool(&cfg, 7, 3));
+    assert_ne!(
+        a,
+        Operator::of_pool(&cfg, 7, 4),
+        "operators of a pool differ"
+    );
+    assert_ne!(a, Operator::of_pool(&cfg, 8, 3), "pools differ by seed");
+    // Tempo scales the plan: the same draws at a slower tempo end later by that factor.
+    let fast = IntentPlan::draw_at_tempo(&cfg, 0.8, &mut ChaCha8Rng::seed_from_u64(1));
+    let slow = IntentPlan::draw_at_tempo(&cfg, 1.2, &mut ChaCha8Rng::seed_from_u64(1));
+    let onset = |p: &IntentPlan| {
+        (0..2000)
+            .map(|k| k as f64 * 1e-3)
+            .find(|t| p.at(*t) != 0.0)
+            .unwrap()
+    };
+    let (of, os) = (onset(&fast), onset(&slow));
+    assert!((of - os).abs() < 2e-3, "same onset: {of} vs {os}");
+    let ratio = (slow.end() - os) / (fast.end() - of);
+    assert!(
+        (ratio - 1.5).abs() < 0.01,
+        "durations scale with tempo: {ratio}"
+    );
+    // Tempos spread across a pool, within the clamp.
+    let tempos: Vec<f64> = (0..50)
+        .map(|k| Operator::of_pool(&cfg, 0, k).tempo)
+        .collect();
+    assert!(tempos.iter().all(|t| (0.6..=1.6).contains(t)));
+    let spread = tempos.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+        - tempos.iter().cloned().fold(f64::INFINITY, f64::min);
+    assert!(spread > 0.2, "tempo spread {spread}");
+    // A glove for a pool operator keeps that operator.
+    let g = Glove::for_operator(a.clone(), &cfg, &mut ChaCha8Rng::seed_from_u64(2));
+    assert_eq!(g.operator, a);
+}
+
+#[test]
+fn a_fixed_pool_operator_outside_the_pool_names_the_field() {
+    let (m, h) = shared();
+    let cfg = TelemanipConfig {
+        operators: 4,
+        only_operator: Some(4),
+        ..Default::default()
+    };
+    let err = Env::new(m, h, "telemanip", cfg, EnvConfig::default()).unwrap_err();
+    assert!(err.to_string().contains("only_operator"), "{err}");
+}

@@ -207,10 +207,9 @@ pub fn run_algo(dir: &Path) -> Result<&'static Algo, LearnError> {
         .map_err(|_| LearnError::path(dir, "is not a run folder (no config.toml)"))?;
     let table: toml::Table =
         toml::from_str(&text).map_err(|e| LearnError::path(&file, e.to_string()))?;
-    let name = table
-        .get("algo")
-        .and_then(|v| v.as_str())
-        .ok_or_else(|| LearnError::path(&file, "has no algo: not a run's config"))?;
+    let name = table.get("algo").and_then(|v| v.as_str()).ok_or_else(|| {
+        LearnError::path(dir, "is not a run folder (its config.toml names no algo)")
+    })?;
     algo(name)
 }
 

@@ -156,6 +156,15 @@ pub fn load_run<L: Learner>(dir: &Path) -> Result<(RunFile<L::Config>, L, usize)
             "is not a run folder (no config.toml)",
         ));
     }
+    // A saved run's config names its algorithm; another folder's config.toml (a dataset's)
+    // is refused as not a run before its fields are read.
+    let algo = super::run_algo(dir)?;
+    if algo.name != L::ALGO {
+        return Err(LearnError::path(
+            dir,
+            format!("is a '{}' run, not a '{}' run", algo.name, L::ALGO),
+        ));
+    }
     let (file, _) = read_run_file::<L::Config>(&cfg_path, L::ALGO)?;
     let ckpt = Checkpoint::load(&checkpoint_path(dir), L::ALGO)?;
     let mut learner = L::new(&file.learner, file.run.seed)?;

@@ -116,16 +116,16 @@ impl TelemanipConfig {
             );
         }
         self.operator.validate()?;
-        if let Some(k) = self.only_operator {
-            if k >= self.operators {
-                return bad_input(
-                    "only_operator",
-                    format!(
-                        "{k}: expected an index below operators ({}), the pool's size",
-                        self.operators
-                    ),
-                );
-            }
+        if let Some(k) = self.only_operator
+            && k >= self.operators
+        {
+            return bad_input(
+                "only_operator",
+                format!(
+                    "{k}: expected an index below operators ({}), the pool's size",
+                    self.operators
+                ),
+            );
         }
         self.network.validate()?;
         self.grasp.validate()?;
