@@ -2,7 +2,9 @@
 # The main job (README): set up, build, generate the study-sized synthetic grasp dataset, run the
 # grasp study's preprocessing, train the phase detector through `hrigym train` (a run folder with
 # TensorBoard events and a checkpoint) and evaluate the prediction baselines with it, run the scripted
-# and observation-only handover controllers and the telemanipulation controllers, render the scene, a
+# and observation-only handover controllers and the telemanipulation controllers, train the attention
+# and LSTM intent predictors briefly on generated telemanipulation data and run their delay-compensating
+# policies, render the scene, a
 # reach-to-grasp, a handover, a telemanipulation episode and a handover with prediction overlays to MP4,
 # and write a short report. Everything goes to out/ (replaced on every run).
 set -euo pipefail
@@ -34,6 +36,16 @@ $BIN render --task handover-r2h --controller fbip --policy-run out/runs/fbip-r2h
   --camera side --out out/fbip_episode.mp4
 $BIN eval-controllers --task telemanip --episodes 20 --seed 0 > out/controllers_telemanip.md
 $BIN render --task telemanip --controller naive --seed 1 --camera dial_view --seconds 4 --out out/telemanip_episode.mp4
+$BIN data generate --kind telemanip --operators 6 --episodes 10 --seed 0 --out out/telemanip_data > /dev/null
+for m in attention lstm; do
+  $BIN train intent --model $m --data out/telemanip_data --config assets/configs/intent_demo.toml \
+    --out out/runs/intent-$m > out/train_intent_$m.txt
+done
+$BIN eval-intent --run out/runs/intent-attention --run out/runs/intent-lstm > out/intent_table.md
+$BIN eval-controllers --task telemanip --controller naive --controller oracle --policy out/runs/intent-attention \
+  --policy out/runs/intent-lstm --episodes 20 --seed 1000 > out/controllers_intent.md
+$BIN render --task telemanip --policy out/runs/intent-attention --overlay --seed 1001 --camera dial_view \
+  --out out/intent_episode.mp4
 {
   echo "# hrigym demo report"
   echo
@@ -50,6 +62,10 @@ $BIN render --task telemanip --controller naive --seed 1 --camera dial_view --se
   echo "  goal in green, its predicted stop point in orange and its forecast path in blue),"
   echo "  out/fbip_episode.mp4 (robot-to-human handover by the observation-only fbip policy: predicted handover"
   echo "  point in orange, predicted path of the cube in blue)"
+  echo "  out/intent_episode.mp4 (telemanipulation by predictive-attention: intended angle green, received white,"
+  echo "  commanded from the prediction orange, on the dial)"
+  echo "- intent runs (telemanip data of 6 operators, 5 epochs each): out/runs/intent-attention ($(head -1 out/train_intent_attention.txt)),"
+  echo "  out/runs/intent-lstm ($(head -1 out/train_intent_lstm.txt))"
   echo "- FBIP run (oracle demonstrations, primitive, plots/primitive.png): out/runs/fbip-r2h ($(head -1 out/train_fbip.txt))"
   echo
   echo '```json'
@@ -73,6 +89,13 @@ $BIN render --task telemanip --controller naive --seed 1 --camera dial_view --se
   echo "## Telemanipulation controllers (20 episodes)"
   echo
   cat out/controllers_telemanip.md
+  echo
+  echo "## Telemanipulation intent lookahead: MSE per lookahead (briefly trained; test operators unseen)"
+  echo
+  sed -n '/^Test operators/,/^Training operators/p' out/intent_table.md | sed '$d'
+  echo "## Delay compensation: the predictive policies beside naive and oracle (20 episodes, seeds 1000-1019)"
+  echo
+  cat out/controllers_intent.md
 } > out/report.md
 echo "demo report: $(pwd)/out/report.md"
-echo "demo videos: $(pwd)/out/scene.mp4 $(pwd)/out/grasp_episode.mp4 $(pwd)/out/handover_episode.mp4 $(pwd)/out/telemanip_episode.mp4 $(pwd)/out/overlay_episode.mp4 $(pwd)/out/fbip_episode.mp4"
+echo "demo videos: $(pwd)/out/scene.mp4 $(pwd)/out/grasp_episode.mp4 $(pwd)/out/handover_episode.mp4 $(pwd)/out/telemanip_episode.mp4 $(pwd)/out/overlay_episode.mp4 $(pwd)/out/fbip_episode.mp4 $(pwd)/out/intent_episode.mp4"

@@ -5,10 +5,12 @@
 //! same keyframe reset. `render`: frames/s (a physics step, scene update and a 640x480 RGB read
 //! back per frame) against MuJoCo's Python `Renderer`. Medians over repeats, and their ratio.
 //! `fbip`: the BIP filters' update latency (absolute, the budget is 0.5 ms per chunk).
+//! `intent`: the intent predictors' inference latency and training time per epoch.
 
 mod env;
 mod fbip;
 mod human;
+mod intent;
 mod physics;
 mod predictors;
 
@@ -50,6 +52,8 @@ pub enum BenchKind {
     Predictors,
     /// BIP filters: EKF and EnKF update latency per chunk of 8, whole-trajectory prediction.
     Fbip,
+    /// Intent predictors: single-window inference latency, training time per epoch.
+    Intent,
     /// Share of an env step spent in its own physics steps; VecEnv throughput at 1 and 2 threads.
     Env,
 }
@@ -83,6 +87,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         BenchKind::Predictors => predictors::bench_predictors(args),
         BenchKind::Env => env::bench_env(args),
         BenchKind::Fbip => fbip::bench_fbip(args),
+        BenchKind::Intent => intent::bench_intent(args),
         BenchKind::Physics => physics::bench_against_python(args, false),
         BenchKind::Render => physics::bench_against_python(args, true),
     }

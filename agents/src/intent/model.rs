@@ -4,7 +4,8 @@
 //! estimate from its last `window` values. Both networks see the window relative to its newest
 //! sample, divided by a fixed `scale` (the RMS of the training targets' displacements), and
 //! predict displacements from the newest sample in the same units, so a flat window predicts no
-//! motion at initialisation and neither model has to learn the absolute angle. [`IntentModel::predict`]
+//! motion at initialisation and neither model has to learn the absolute angle (`relative =
+//! false` feeds and predicts absolute angles instead, for the ablation). [`IntentModel::predict`]
 //! returns absolute angles (rad). Weights live in one `VarStore`, initialised from libtorch's
 //! generator seeded with `seed` (callers serialise access to that global generator); their names
 //! and order are stable, so a checkpoint restores them exactly.
@@ -52,6 +53,9 @@ pub struct ModelConfig {
     pub window: usize,
     /// Values out (seed 002: m = 1..20; one network predicts all m).
     pub lookahead: usize,
+    /// See the window relative to its newest sample and predict displacements from it (false:
+    /// absolute angles in and out, both divided by the scale, as an ablation).
+    pub relative: bool,
     /// The attention network's sizes.
     pub attention: AttentionConfig,
     /// The LSTM's sizes.
@@ -64,6 +68,7 @@ impl Default for ModelConfig {
             kind: ModelKind::Attention,
             window: 20,
             lookahead: 20,
+            relative: true,
             attention: AttentionConfig::default(),
             lstm: LstmConfig::default(),
         }
@@ -141,22 +146,31 @@ impl IntentModel {
         self.parameters().iter().map(|p| p.numel() as i64).sum()
     }
 
+    /// The origin of a window's normalised values: its newest sample, or 0 when not relative.
+    pub fn origin(&self, window: &[f64]) -> f64 {
+        if self.cfg.relative {
+            window[window.len() - 1]
+        } else {
+            0.0
+        }
+    }
+
     /// Normalised network inputs `[n, window]` for `n` windows (flattened, oldest first), and
-    /// each window's newest sample.
+    /// each window's origin ([`IntentModel::origin`]).
     pub fn inputs(&self, windows: &[f64]) -> (Tensor, Vec<f64>) {
         let w = self.cfg.window;
         let n = windows.len() / w;
         let mut x = Vec::with_capacity(n * w);
         let mut last = Vec::with_capacity(n);
         for win in windows.chunks_exact(w) {
-            let l = win[w - 1];
+            let l = self.origin(win);
             last.push(l);
             x.extend(win.iter().map(|v| ((v - l) / self.scale) as f32));
         }
         (Tensor::from_slice(&x).view([n as i64, w as i64]), last)
     }
 
-    /// Normalised targets `[n, lookahead]` of `n` target rows given each window's newest sample.
+    /// Normalised targets `[n, lookahead]` of `n` target rows given each window's origin.
     pub fn targets(&self, targets: &[f64], last: &[f64]) -> Tensor {
         let m = self.cfg.lookahead;
         let y: Vec<f32> = targets

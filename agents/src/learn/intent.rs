@@ -149,15 +149,16 @@ fn split_windows(ds: &IntentDataset, split: Split, m: &ModelConfig, stride: usiz
     w
 }
 
-/// RMS of the training targets' displacement from each window's newest sample (rad).
-fn displacement_scale(w: &Windows) -> f64 {
+/// RMS of the training targets' displacement from each window's newest sample (rad), or of the
+/// targets themselves when the model is not `relative`.
+fn displacement_scale(w: &Windows, relative: bool) -> f64 {
     let mut s = 0.0;
     for (win, t) in w
         .inputs
         .chunks_exact(w.window)
         .zip(w.targets.chunks_exact(w.lookahead))
     {
-        let last = win[w.window - 1];
+        let last = if relative { win[w.window - 1] } else { 0.0 };
         s += t.iter().map(|v| (v - last).powi(2)).sum::<f64>();
     }
     (s / (w.n * w.lookahead).max(1) as f64).sqrt().max(1e-6)
@@ -261,7 +262,7 @@ impl Learner for IntentLearner {
                 ),
             ));
         }
-        let scale = displacement_scale(&train_w);
+        let scale = displacement_scale(&train_w, cfg.model.relative);
         let model = IntentModel::new(&cfg.model, scale, seed as i64).map_err(bad)?;
         let params = model.parameters();
         let opt = Adam::new(&params, cfg.adam.clone());

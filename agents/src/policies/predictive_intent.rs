@@ -35,7 +35,8 @@ use crate::learn::LearnError;
 pub struct PredictiveConfig {
     /// How long the hand's servos take to follow a target (s), added to the packet's age: the
     /// `oracle` controller's lag, which has no network delay (`hrigym eval-controllers --task
-    /// telemanip --controller oracle`: 150 ms on seeds 1000-1039).
+    /// telemanip --controller oracle --seed 3000 --episodes 100`: 150 ms; seeds no evaluation
+    /// uses).
     pub servo_lag: f64,
 }
 
