@@ -12,7 +12,7 @@ use hrigym_agents::learn::{CliInputs, train_algo};
 /// Arguments of `hrigym train`.
 #[derive(Debug, clap::Args)]
 pub struct TrainArgs {
-    /// Algorithm (phase-ann, fbip, intent).
+    /// Algorithm (phase-ann, fbip, intent, ppo).
     pub algo: String,
     /// Config file: `[run]` (seed, checkpoint_every, eval_every, torch_threads) and `[learner]`.
     #[arg(long)]
@@ -32,7 +32,7 @@ pub struct TrainArgs {
     /// Dataset folder (learners that train on data; `--data` is the same).
     #[arg(long, visible_alias = "data")]
     pub dataset: Option<PathBuf>,
-    /// Task or benchmark (phase-ann: reach or walk; fbip: handover-h2r or handover-r2h).
+    /// Task or benchmark (phase-ann: reach or walk; fbip: handover-h2r or handover-r2h; ppo: handover-r2h, handover-h2r or telemanip).
     #[arg(long)]
     pub task: Option<String>,
     /// Demonstration episodes (learners that collect episodes: fbip).

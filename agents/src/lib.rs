@@ -13,6 +13,7 @@ pub mod learn;
 pub mod mlp;
 pub mod policies;
 pub mod predict;
+pub mod rl;
 pub mod trial;
 
 /// Sets libtorch's intra-op thread count (default 1) and returns the count in force.

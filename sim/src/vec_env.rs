@@ -7,7 +7,9 @@
 //! threads. Environment `i` depends only on its own seed and actions, so results are identical
 //! to stepping the same environments one after another, whatever the thread count. Autoreset is
 //! Gymnasium's "next step" mode: the step after an episode ends resets that environment (its
-//! action is ignored) and returns the first observation with reward 0.
+//! action is ignored) and returns the first observation with reward 0. That reset continues the
+//! environment's own generator unless [`VecEnv::set_autoreset_seed`] named its seed (learners
+//! that must replay an episode after a resume choose every episode's seed that way).
 
 use std::sync::Arc;
 
@@ -23,6 +25,7 @@ use crate::handles::SceneHandles;
 pub struct VecEnv {
     envs: Vec<Env>,
     done: Vec<bool>,
+    next_seed: Vec<Option<u64>>,
     pool: rayon::ThreadPool,
 }
 
@@ -64,6 +67,7 @@ impl VecEnv {
         Ok(Self {
             envs,
             done: vec![false; n],
+            next_seed: vec![None; n],
             pool,
         })
     }
@@ -107,6 +111,7 @@ impl VecEnv {
             ));
         }
         self.done.iter_mut().for_each(|d| *d = false);
+        self.next_seed.iter_mut().for_each(|s| *s = None);
         let envs = &mut self.envs;
         self.pool.install(|| {
             envs.par_iter_mut()
@@ -114,6 +119,63 @@ impl VecEnv {
                 .map(|(e, s)| e.reset(Some(*s)))
                 .collect()
         })
+    }
+
+    /// Environment `i`'s next autoreset uses `seed` (once; afterwards it continues its own
+    /// generator again). An index out of range is an error.
+    pub fn set_autoreset_seed(&mut self, i: usize, seed: u64) -> SimResult<()> {
+        let n = self.envs.len();
+        let slot = self.next_seed.get_mut(i).ok_or_else(|| {
+            SimError::bad(
+                "env",
+                format!("index {i} out of range for {n} environments"),
+            )
+        })?;
+        *slot = Some(seed);
+        Ok(())
+    }
+
+    /// Rebuilds environment `i`'s episode: resets it with `seed` and applies `actions` (back to
+    /// back, `action_len` each) one step at a time, as [`VecEnv::step`] would have; returns the
+    /// last observation. Deterministic physics makes the state identical to the original
+    /// episode's, which is how a learner restores its environments after a resume. An episode
+    /// that ended before the last action is an error.
+    pub fn replay(&mut self, i: usize, seed: u64, actions: &[f64]) -> SimResult<Vec<f64>> {
+        let n = self.envs.len();
+        let env = self.envs.get_mut(i).ok_or_else(|| {
+            SimError::bad(
+                "env",
+                format!("index {i} out of range for {n} environments"),
+            )
+        })?;
+        let a = env.action_len();
+        if !actions.len().is_multiple_of(a) {
+            return Err(SimError::bad(
+                "actions",
+                format!("{} values is not a multiple of {a}", actions.len()),
+            ));
+        }
+        let mut obs = env.reset(Some(seed))?;
+        let mut done = false;
+        for (k, act) in actions.chunks_exact(a).enumerate() {
+            if done {
+                return Err(SimError::bad(
+                    "actions",
+                    format!("env {i}: the episode ended at step {k}, before its last action"),
+                ));
+            }
+            let s = env.step(act)?;
+            done = s.terminated || s.truncated;
+            obs = s.obs;
+        }
+        self.done[i] = done;
+        self.next_seed[i] = None;
+        Ok(obs)
+    }
+
+    /// Whether environment `i`'s episode has ended, so its next step is an autoreset.
+    pub fn needs_reset(&self, i: usize) -> bool {
+        self.done.get(i).copied().unwrap_or(false)
     }
 
     /// Steps all environments; `actions` holds `len() * action_len` values.
@@ -130,16 +192,17 @@ impl VecEnv {
                 ),
             });
         }
-        let (envs, done) = (&mut self.envs, &mut self.done);
+        let (envs, done, seeds) = (&mut self.envs, &mut self.done, &mut self.next_seed);
         let results: Vec<SimResult<Step>> = self.pool.install(|| {
             envs.par_iter_mut()
                 .zip(done.par_iter_mut())
+                .zip(seeds.par_iter_mut())
                 .zip(actions.par_chunks(a))
                 .enumerate()
-                .map(|(i, ((env, done), act))| {
+                .map(|(i, (((env, done), seed), act))| {
                     if *done {
                         *done = false;
-                        let obs = env.reset(None)?;
+                        let obs = env.reset(seed.take())?;
                         let time = env.world().time();
                         return Ok(Step {
                             obs,

@@ -13,9 +13,9 @@
 //! - `config.toml`: this config; `manifest.csv`: one row per episode (see [`MANIFEST_HEADER`]);
 //! - `episodes/episode_NNNN.csv`: one row per control step (see [`EPISODE_HEADER`]);
 //! - `windows_{train,validation,test}.npz`: every complete window of each split for NumPy users:
-//!   `inputs` [N, window] (the received estimate, oldest first), `targets` [N, lookahead] (its
-//!   next values), `intent_targets` [N, lookahead] (the true intent then), `age` [N] (the newest
-//!   packet's age at the window's end), `episode` [N] and `step` [N] (the window's last row).
+//!   `inputs` `[N, window]` (the received estimate, oldest first), `targets` `[N, lookahead]` (its
+//!   next values), `intent_targets` `[N, lookahead]` (the true intent then), `age` `[N]` (the newest
+//!   packet's age at the window's end), `episode` `[N]` and `step` `[N]` (the window's last row).
 //!
 //! [`load`] reads a folder back, refusing a missing or malformed file by name and line.
 //! Every episode's `seed` replays it in the env: a `telemanip` task with `operators`,

@@ -18,6 +18,7 @@ pub mod fbip;
 pub mod intent;
 pub mod phase_ann;
 pub mod plots;
+pub mod ppo;
 pub mod run;
 
 use std::path::{Path, PathBuf};
@@ -116,6 +117,11 @@ pub trait Learner: Sized {
     fn train_step(&mut self, iteration: usize) -> Result<Metrics, LearnError>;
     /// Evaluation metrics (on held-out data of the training participants, never the test split).
     fn evaluate(&mut self) -> Result<Metrics, LearnError>;
+    /// Env steps one iteration takes (learners that step envs), for the `perf/env_steps_per_s`
+    /// TensorBoard rate; none by default.
+    fn steps_per_iteration(_cfg: &Self::Config) -> Option<usize> {
+        None
+    }
     /// Training has converged (early stopping): the run ends before [`Learner::iterations`];
     /// never by default.
     fn converged(&self) -> bool {
@@ -184,7 +190,20 @@ pub const ALGOS: &[Algo] = &[
         product: Product::Policy,
         load_policy: Some(load_intent),
     },
+    Algo {
+        name: ppo::PpoLearner::ALGO,
+        summary: "PPO (clipped surrogate, GAE, SB3's defaults) on a task's native vector env: a Gaussian MLP policy on the observation",
+        product: Product::Policy,
+        load_policy: Some(load_ppo),
+    },
 ];
+
+fn load_ppo(
+    dir: &Path,
+    env: &hrigym_sim::env::Env,
+) -> Result<Box<dyn hrigym_sim::policy::Policy>, LearnError> {
+    crate::policies::ppo_policy::load(dir, env)
+}
 
 fn load_intent(
     dir: &Path,
@@ -232,6 +251,7 @@ pub fn train_algo(name: &str, opts: &run::TrainOptions) -> Result<run::RunOutcom
         phase_ann::PhaseAnnLearner::ALGO => run::train::<phase_ann::PhaseAnnLearner>(opts),
         fbip::FbipLearner::ALGO => run::train::<fbip::FbipLearner>(opts),
         intent::IntentLearner::ALGO => run::train::<intent::IntentLearner>(opts),
+        ppo::PpoLearner::ALGO => run::train::<ppo::PpoLearner>(opts),
         other => Err(LearnError::bad(
             "algorithm",
             format!("'{other}' has no trainer"),

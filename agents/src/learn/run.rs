@@ -167,6 +167,7 @@ pub fn load_run<L: Learner>(dir: &Path) -> Result<(RunFile<L::Config>, L, usize)
     }
     let (file, _) = read_run_file::<L::Config>(&cfg_path, L::ALGO)?;
     let ckpt = Checkpoint::load(&checkpoint_path(dir), L::ALGO)?;
+    crate::init_torch(Some(file.run.torch_threads));
     let mut learner = L::new(&file.learner, file.run.seed)?;
     learner
         .restore(&|n| ckpt.tensor(n), &ckpt.state)
@@ -304,6 +305,9 @@ pub fn train<L: Learner>(opts: &TrainOptions) -> Result<RunOutcome, LearnError> 
             let dir = opts.out.clone().unwrap_or_else(|| {
                 PathBuf::from(format!("runs/{}-seed{}", L::ALGO, file.run.seed))
             });
+            // The thread count is set before the weights are made: libtorch's initialisers
+            // (the orthogonal one's QR) give other last bits on other thread counts.
+            crate::init_torch(Some(file.run.torch_threads));
             let learner = L::new(&file.learner, file.run.seed)?;
             prepare_new_dir(&dir, opts.force)?;
             let text = toml::to_string_pretty(&file)
@@ -361,6 +365,14 @@ pub fn train<L: Learner>(opts: &TrainOptions) -> Result<RunOutcome, LearnError> 
         let rate = (iteration - start) as f64 / t0.elapsed().as_secs_f64().max(1e-9);
         tb.write_scalar(iteration as i64, "perf/iterations_per_s", rate as f32)
             .map_err(|e| tb_err(&dir, e))?;
+        if let Some(steps) = L::steps_per_iteration(&file.learner) {
+            tb.write_scalar(
+                iteration as i64,
+                "perf/env_steps_per_s",
+                (rate * steps as f64) as f32,
+            )
+            .map_err(|e| tb_err(&dir, e))?;
+        }
         tb.flush().map_err(|e| tb_err(&dir, e))?;
         if let Some((_, v)) = metrics.iter().find(|(k, _)| k == L::KEY_METRIC) {
             bar.set_message(format!("{} {v:.4}", L::KEY_METRIC));

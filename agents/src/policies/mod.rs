@@ -13,6 +13,7 @@
 pub mod bip_handover;
 pub mod kalman_handover;
 pub mod kalman_r2h;
+pub mod ppo_policy;
 pub mod predictive_intent;
 
 use std::path::Path;
@@ -81,6 +82,23 @@ pub const POLICIES: &[PolicyEntry] = &[
         tasks: &["telemanip"],
         summary: "as predictive-attention, with an intent run's LSTM predictor",
         build: |env, run| intent_run(env, run, crate::intent::model::ModelKind::Lstm),
+    },
+    PolicyEntry {
+        name: "ppo",
+        tasks: &["handover-h2r", "handover-r2h", "telemanip"],
+        summary: "the Gaussian MLP policy of a ppo run, its mean action on the normalised observation",
+        build: |env, run| {
+            let run = run.ok_or_else(|| {
+                LearnError::bad(
+                    "policy",
+                    format!(
+                        "'ppo' loads its network from a run: pass --policy-run runs/NAME (made by `hrigym train ppo --task {}`)",
+                        env.task().name()
+                    ),
+                )
+            })?;
+            ppo_policy::load(run, env)
+        },
     },
 ];
 

@@ -1,0 +1,537 @@
+//! `hrigym train ppo`: PPO on a task's native vector env, as a run.
+//!
+//! Contract: the learner builds `n_envs` non-privileged envs of `task` (the registry's default
+//! task config with `privileged = false`: the policy sees what a robot sees) on `threads`
+//! threads, and one iteration is one rollout of `ppo.n_steps` vector steps
+//! ([`crate::rl::rollout`]) followed by one PPO update ([`crate::rl::ppo`]). Action noise is
+//! drawn from the run's seed and stream `2 * iteration`, the minibatch order from stream
+//! `2 * iteration + 1`, so no generator state needs saving; the state is the weights, the Adam
+//! moments, the normalisers, the env bookkeeping (each env's episode seed and actions so far,
+//! replayed on resume) and the last 100 episodes, so a resume is exact. Training episodes take
+//! seeds drawn from the run's seed ([`crate::rl::rollout::episode_seed`]); evaluation runs
+//! `eval_episodes` episodes with the deterministic (mean) action on seeds `eval_seed..`
+//! (default 5000..: neither the training draws nor the README's evaluation seeds 1000-1099).
+//! Metrics: `rollout/*` over the last 100 training episodes (return, length, success rate,
+//! failure shares), `train/*` (SB3's policy and value loss, entropy, approximate KL, clip
+//! fraction, explained variance, the policy's std, learning rate), `time/env_steps`, and at
+//! evaluations `eval/*`. The env-steps rate goes to TensorBoard as `perf/env_steps_per_s`.
+//! The thread count does not change any number: each env depends only on its seed and actions,
+//! and libtorch runs on one thread.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use hrigym_sim::env::{Env, EnvConfig, TaskConfig};
+use hrigym_sim::handles::SceneHandles;
+use hrigym_sim::scene::load_model;
+use hrigym_sim::task::Failure;
+use hrigym_sim::vec_env::VecEnv;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use tch::{Kind, Tensor};
+
+use super::adam::{Adam, AdamConfig};
+use super::{CliInputs, LearnError, Learner, Metrics};
+use crate::rl::actor_critic::ActorCritic;
+use crate::rl::normalize::{RewardScaler, RunningMeanStd};
+use crate::rl::ppo::{Batch, PpoConfig, update};
+use crate::rl::rollout::{Collector, EnvBook, EpisodeStat, Rollout, gae};
+
+/// Settings of a PPO run (each field documented and defaulted).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PpoRunConfig {
+    /// Task (`--task`): handover-r2h, handover-h2r or telemanip.
+    pub task: Option<String>,
+    /// Environments stepped together.
+    pub n_envs: usize,
+    /// Threads stepping them (changes speed only, never a number).
+    pub threads: usize,
+    /// Env steps of the whole run (rounded up to whole rollouts).
+    pub total_steps: usize,
+    /// Hidden layer widths of the policy and of the value network (SB3: 64, 64).
+    pub hidden: Vec<usize>,
+    /// Initial log standard deviation of the actions (SB3: 0).
+    pub log_std_init: f64,
+    /// Normalise observations by running statistics.
+    pub norm_obs: bool,
+    /// Scale rewards by the running std of the discounted return.
+    pub norm_reward: bool,
+    /// Clip of normalised observations (SB3's VecNormalize: 10).
+    pub clip_obs: f64,
+    /// Clip of scaled rewards (SB3's VecNormalize: 10).
+    pub clip_reward: f64,
+    /// Evaluation episodes (deterministic actions).
+    pub eval_episodes: usize,
+    /// Seed of the first evaluation episode.
+    pub eval_seed: u64,
+    /// The PPO update.
+    pub ppo: PpoConfig,
+    /// Seed of the weights and every draw (set from the run's seed).
+    pub seed: u64,
+}
+
+impl Default for PpoRunConfig {
+    fn default() -> Self {
+        Self {
+            task: None,
+            n_envs: 8,
+            threads: 2,
+            total_steps: 2_000_000,
+            hidden: vec![64, 64],
+            log_std_init: 0.0,
+            norm_obs: true,
+            norm_reward: true,
+            clip_obs: 10.0,
+            clip_reward: 10.0,
+            eval_episodes: 20,
+            eval_seed: 5000,
+            ppo: PpoConfig::default(),
+            seed: 0,
+        }
+    }
+}
+
+impl PpoRunConfig {
+    /// The task, or an error saying how to give one.
+    pub fn task_name(&self) -> Result<&str, LearnError> {
+        self.task.as_deref().ok_or_else(|| {
+            LearnError::bad(
+                "learner.task",
+                "ppo needs a task: pass --task handover-r2h|handover-h2r|telemanip or set learner.task",
+            )
+        })
+    }
+
+    /// Env steps of one rollout.
+    pub fn rollout_steps(&self) -> usize {
+        self.n_envs * self.ppo.n_steps
+    }
+
+    fn validate(&self) -> Result<(), LearnError> {
+        let checks: [(&str, bool, &str); 8] = [
+            ("learner.n_envs", self.n_envs >= 1, "at least 1"),
+            ("learner.threads", self.threads >= 1, "at least 1"),
+            ("learner.ppo.n_steps", self.ppo.n_steps >= 1, "at least 1"),
+            (
+                "learner.ppo.batch_size",
+                self.ppo.batch_size >= 1,
+                "at least 1",
+            ),
+            (
+                "learner.hidden",
+                !self.hidden.is_empty() && self.hidden.iter().all(|h| *h > 0),
+                "at least one layer, widths above 0",
+            ),
+            (
+                "learner.ppo.gamma",
+                (0.0..=1.0).contains(&self.ppo.gamma) && (0.0..=1.0).contains(&self.ppo.gae_lambda),
+                "gamma and gae_lambda in 0..1",
+            ),
+            (
+                "learner.ppo.clip_range",
+                self.ppo.clip_range > 0.0 && self.ppo.max_grad_norm > 0.0,
+                "clip_range and max_grad_norm above 0",
+            ),
+            (
+                "learner.clip_obs",
+                self.clip_obs > 0.0 && self.clip_reward > 0.0,
+                "clip_obs and clip_reward above 0",
+            ),
+        ];
+        for (what, ok, expected) in checks {
+            if !ok {
+                return Err(LearnError::bad(what, format!("expected {expected}")));
+            }
+        }
+        if !(self.ppo.learning_rate > 0.0 && self.ppo.learning_rate.is_finite()) {
+            return Err(LearnError::bad(
+                "learner.ppo.learning_rate",
+                format!("{}: expected a positive number", self.ppo.learning_rate),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The default config of `task` with `privileged = false`.
+pub fn task_config(task: &str) -> Result<TaskConfig, LearnError> {
+    let mut cfg = TaskConfig::default_for(task)?;
+    match &mut cfg {
+        TaskConfig::Handover(h) => h.privileged = false,
+        TaskConfig::Telemanip(t) => t.privileged = false,
+    }
+    Ok(cfg)
+}
+
+/// The PPO learner.
+#[derive(Debug)]
+pub struct PpoLearner {
+    cfg: PpoRunConfig,
+    net: ActorCritic,
+    params: Vec<Tensor>,
+    opt: Adam,
+    obs_stats: RunningMeanStd,
+    rewards: RewardScaler,
+    collector: Collector,
+    eval_env: Env,
+    env_steps: usize,
+}
+
+/// Tensor names of the network, in a stable order.
+fn named(net: &ActorCritic) -> Vec<(String, Tensor)> {
+    let mut v: Vec<(String, Tensor)> = net.vs.variables().into_iter().collect();
+    v.sort_by(|a, b| a.0.cmp(&b.0));
+    v
+}
+
+/// Loads the network's weights from `get(name)`.
+pub fn load_net(net: &ActorCritic, get: &dyn Fn(&str) -> Option<Tensor>) -> Result<(), String> {
+    for (n, mut t) in named(net) {
+        let src = get(&format!("net.{n}")).ok_or_else(|| format!("no net.{n}"))?;
+        if src.size() != t.size() {
+            return Err(format!(
+                "net.{n} has shape {:?}, expected {:?} (another task or network size?)",
+                src.size(),
+                t.size()
+            ));
+        }
+        tch::no_grad(|| t.copy_(&src));
+    }
+    Ok(())
+}
+
+/// Writes the deterministic action of raw observation `obs` into `out` (clipped to [-1, 1]).
+pub fn mean_action(
+    net: &ActorCritic,
+    stats: &RunningMeanStd,
+    clip_obs: f64,
+    obs: &[f64],
+    out: &mut [f64],
+) {
+    let mut x = Vec::with_capacity(obs.len());
+    stats.normalize_into(obs, clip_obs, &mut x);
+    for (o, a) in out.iter_mut().zip(net.act_mean(&x)) {
+        *o = f64::from(a).clamp(-1.0, 1.0);
+    }
+}
+
+fn share(eps: &[&EpisodeStat], f: impl Fn(&EpisodeStat) -> bool) -> f64 {
+    if eps.is_empty() {
+        return 0.0;
+    }
+    eps.iter().filter(|e| f(e)).count() as f64 / eps.len() as f64
+}
+
+fn episode_metrics(prefix: &str, eps: &[&EpisodeStat]) -> Metrics {
+    let n = eps.len().max(1) as f64;
+    let fail = |f: Failure| move |e: &EpisodeStat| e.failure == Some(f);
+    vec![
+        (format!("{prefix}/episodes"), eps.len() as f64),
+        (
+            format!("{prefix}/return"),
+            eps.iter().map(|e| e.ret).sum::<f64>() / n,
+        ),
+        (
+            format!("{prefix}/length"),
+            eps.iter().map(|e| e.len as f64).sum::<f64>() / n,
+        ),
+        (format!("{prefix}/success_rate"), share(eps, |e| e.success)),
+        (
+            format!("{prefix}/contact"),
+            share(eps, fail(Failure::HumanContact)),
+        ),
+        (format!("{prefix}/drop"), share(eps, fail(Failure::Drop))),
+        (
+            format!("{prefix}/timeout"),
+            share(eps, fail(Failure::Timeout)),
+        ),
+    ]
+}
+
+impl PpoLearner {
+    fn batch(&self, r: &Rollout) -> Batch {
+        let (g, l) = (self.cfg.ppo.gamma as f32, self.cfg.ppo.gae_lambda as f32);
+        let (mut obs, mut act, mut lp, mut val, mut adv, mut ret) =
+            (vec![], vec![], vec![], vec![], vec![], vec![]);
+        for tr in &r.traces {
+            let (a, rt) = gae(tr, g, l);
+            obs.extend_from_slice(&tr.obs);
+            act.extend_from_slice(&tr.actions);
+            lp.extend_from_slice(&tr.log_probs);
+            val.extend_from_slice(&tr.values);
+            adv.extend(a);
+            ret.extend(rt);
+        }
+        let n = lp.len();
+        Batch {
+            obs: Tensor::from_slice(&obs).view([n as i64, -1]),
+            actions: Tensor::from_slice(&act).view([n as i64, -1]),
+            log_probs: Tensor::from_slice(&lp),
+            values: Tensor::from_slice(&val),
+            advantages: Tensor::from_slice(&adv),
+            returns: Tensor::from_slice(&ret),
+            n,
+        }
+    }
+
+    /// The trained network and the observation statistics it expects.
+    pub fn policy_parts(&self) -> (&ActorCritic, &RunningMeanStd) {
+        (&self.net, &self.obs_stats)
+    }
+}
+
+/// A fresh network for `obs` inputs and `act` outputs, weights from `seed`.
+pub fn new_net(cfg: &PpoRunConfig, obs: usize, act: usize, seed: u64) -> ActorCritic {
+    tch::manual_seed(seed as i64);
+    ActorCritic::new(obs, act, &cfg.hidden, cfg.log_std_init)
+}
+
+/// Reads the run's config and checkpoint in `dir` without building its envs: the network and
+/// the observation statistics, for a policy on `task` (the run's task, or an error).
+pub fn load_policy_parts(
+    dir: &Path,
+    task: &str,
+    obs: usize,
+    act: usize,
+) -> Result<(PpoRunConfig, ActorCritic, RunningMeanStd), LearnError> {
+    let algo = super::run_algo(dir)?;
+    if algo.name != PpoLearner::ALGO {
+        return Err(LearnError::path(
+            dir,
+            format!("is a '{}' run, not a 'ppo' run", algo.name),
+        ));
+    }
+    let (file, _) =
+        super::run::read_run_file::<PpoRunConfig>(&dir.join("config.toml"), PpoLearner::ALGO)?;
+    if file.learner.task.as_deref() != Some(task) {
+        return Err(LearnError::path(
+            dir,
+            format!(
+                "trained on {}, not {task}",
+                file.learner.task.as_deref().unwrap_or("no task")
+            ),
+        ));
+    }
+    let path = super::run::checkpoint_path(dir);
+    let ck = super::checkpoint::Checkpoint::load(&path, PpoLearner::ALGO)?;
+    let net = new_net(&file.learner, obs, act, file.run.seed);
+    load_net(&net, &|n| ck.tensor(n)).map_err(|e| LearnError::path(&path, e))?;
+    let mut stats = RunningMeanStd::new(obs);
+    stats
+        .from_json(&ck.state["obs_stats"])
+        .map_err(|e| LearnError::path(&path, format!("obs_stats: {e}")))?;
+    Ok((file.learner, net, stats))
+}
+
+impl Learner for PpoLearner {
+    const ALGO: &'static str = "ppo";
+    const KEY_METRIC: &'static str = "rollout/success_rate";
+    type Config = PpoRunConfig;
+
+    fn apply_cli(cfg: &mut Self::Config, cli: &CliInputs) -> Result<(), LearnError> {
+        if let Some(t) = &cli.task {
+            match &cfg.task {
+                Some(f) if f != t => {
+                    return Err(LearnError::bad(
+                        "--task",
+                        format!("{t} contradicts learner.task = {f} in the config file"),
+                    ));
+                }
+                _ => cfg.task = Some(t.clone()),
+            }
+        }
+        if cli.dataset.is_some() || cli.episodes.is_some() || cli.model.is_some() {
+            return Err(LearnError::bad(
+                "ppo",
+                "collects its own experience: --dataset, --episodes and --model do not apply",
+            ));
+        }
+        Ok(())
+    }
+
+    fn resolve(cfg: &mut Self::Config, seed: u64) {
+        cfg.seed = seed;
+    }
+
+    fn iterations(cfg: &Self::Config) -> usize {
+        cfg.total_steps.div_ceil(cfg.rollout_steps().max(1))
+    }
+
+    fn steps_per_iteration(cfg: &Self::Config) -> Option<usize> {
+        Some(cfg.rollout_steps())
+    }
+
+    fn new(cfg: &Self::Config, seed: u64) -> Result<Self, LearnError> {
+        cfg.validate()?;
+        let task = cfg.task_name()?;
+        let tcfg = task_config(task)?;
+        let model = Arc::new(load_model(Path::new(hrigym_sim::DEFAULT_SCENE))?);
+        let handles = Arc::new(SceneHandles::resolve(&model)?);
+        let vec = VecEnv::new(
+            model.clone(),
+            handles.clone(),
+            task,
+            &tcfg,
+            &EnvConfig::default(),
+            cfg.n_envs,
+            cfg.threads,
+        )?;
+        let eval_env = Env::new(model, handles, task, tcfg, EnvConfig::default())?;
+        let (obs, act) = (eval_env.observation_len(), eval_env.action_len());
+        let net = new_net(cfg, obs, act, seed);
+        let params = net.vs.trainable_variables();
+        let opt = Adam::new(
+            &params,
+            AdamConfig {
+                lr: cfg.ppo.learning_rate,
+                eps: 1e-5,
+                ..AdamConfig::default()
+            },
+        );
+        Ok(Self {
+            collector: Collector::new(vec, seed, cfg.clip_obs)?,
+            obs_stats: RunningMeanStd::new(obs),
+            rewards: RewardScaler::new(cfg.n_envs, cfg.ppo.gamma, cfg.clip_reward),
+            cfg: cfg.clone(),
+            net,
+            params,
+            opt,
+            eval_env,
+            env_steps: 0,
+        })
+    }
+
+    fn train_step(&mut self, iteration: usize) -> Result<Metrics, LearnError> {
+        let total = Self::iterations(&self.cfg) as f64;
+        if self.cfg.ppo.anneal_lr {
+            self.opt.cfg.lr = self.cfg.ppo.learning_rate * (1.0 - (iteration as f64 - 1.0) / total);
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(self.cfg.seed);
+        rng.set_stream(2 * iteration as u64);
+        let rewards = self.cfg.norm_reward.then_some(&mut self.rewards);
+        let rollout = self.collector.collect(
+            &self.net,
+            &mut self.obs_stats,
+            self.cfg.norm_obs,
+            rewards,
+            self.cfg.ppo.n_steps,
+            &mut rng,
+        )?;
+        self.env_steps += rollout.env_steps;
+        let batch = self.batch(&rollout);
+        let mut rng = ChaCha8Rng::seed_from_u64(self.cfg.seed);
+        rng.set_stream(2 * iteration as u64 + 1);
+        let st = update(
+            &self.cfg.ppo,
+            &self.net,
+            &self.params,
+            &mut self.opt,
+            &batch,
+            &mut rng,
+        );
+        let recent: Vec<&EpisodeStat> = self.collector.recent.iter().collect();
+        let mut m = episode_metrics("rollout", &recent);
+        let std = tch::no_grad(|| self.net.log_std().exp().mean(Kind::Float).double_value(&[]));
+        m.extend([
+            ("train/policy_loss".into(), st.policy_loss),
+            ("train/value_loss".into(), st.value_loss),
+            ("train/entropy".into(), st.entropy),
+            ("train/approx_kl".into(), st.approx_kl),
+            ("train/clip_fraction".into(), st.clip_fraction),
+            ("train/explained_variance".into(), st.explained_variance),
+            ("train/std".into(), std),
+            ("train/learning_rate".into(), self.opt.cfg.lr),
+            ("time/env_steps".into(), self.env_steps as f64),
+        ]);
+        Ok(m)
+    }
+
+    fn evaluate(&mut self) -> Result<Metrics, LearnError> {
+        let a = self.eval_env.action_len();
+        let mut act = vec![0.0; a];
+        let mut eps = Vec::new();
+        let mut times = Vec::new();
+        for k in 0..self.cfg.eval_episodes as u64 {
+            let mut obs = self.eval_env.reset(Some(self.cfg.eval_seed + k))?;
+            let (mut ret, mut len) = (0.0, 0usize);
+            loop {
+                mean_action(
+                    &self.net,
+                    &self.obs_stats,
+                    self.cfg.clip_obs,
+                    &obs,
+                    &mut act,
+                );
+                let s = self.eval_env.step(&act)?;
+                ret += s.reward;
+                len += 1;
+                if s.terminated || s.truncated {
+                    let m = s.info.metrics;
+                    if let Some(t) = m.execution_time.filter(|_| m.success) {
+                        times.push(t);
+                    }
+                    eps.push(EpisodeStat {
+                        ret,
+                        len,
+                        success: m.success,
+                        failure: m.failure.or(s.info.failure),
+                    });
+                    break;
+                }
+                obs = s.obs;
+            }
+        }
+        let refs: Vec<&EpisodeStat> = eps.iter().collect();
+        let mut m = episode_metrics("eval", &refs);
+        m.retain(|(k, _)| k != "eval/episodes");
+        let t = if times.is_empty() {
+            0.0
+        } else {
+            times.iter().sum::<f64>() / times.len() as f64
+        };
+        m.push(("eval/time".into(), t));
+        Ok(m)
+    }
+
+    fn tensors(&self) -> Vec<(String, Tensor)> {
+        let mut t: Vec<(String, Tensor)> = named(&self.net)
+            .into_iter()
+            .map(|(n, w)| (format!("net.{n}"), w))
+            .collect();
+        t.extend(self.opt.state_tensors());
+        t
+    }
+
+    fn state(&self) -> serde_json::Value {
+        serde_json::json!({
+            "obs_stats": self.obs_stats.to_json(),
+            "rewards": self.rewards.to_json(),
+            "env_steps": self.env_steps,
+            "envs": self.collector.books,
+            "recent": self.collector.recent,
+        })
+    }
+
+    fn restore(
+        &mut self,
+        tensor: &dyn Fn(&str) -> Option<Tensor>,
+        state: &serde_json::Value,
+    ) -> Result<(), LearnError> {
+        let ck = |e: String| LearnError::bad("checkpoint", e);
+        load_net(&self.net, tensor).map_err(ck)?;
+        self.opt.load_state(tensor).map_err(ck)?;
+        self.obs_stats
+            .from_json(&state["obs_stats"])
+            .map_err(|e| ck(format!("obs_stats: {e}")))?;
+        self.rewards
+            .from_json(&state["rewards"])
+            .map_err(|e| ck(format!("rewards: {e}")))?;
+        self.env_steps = state["env_steps"].as_u64().unwrap_or(0) as usize;
+        let books: Vec<EnvBook> =
+            serde_json::from_value(state["envs"].clone()).map_err(|e| ck(format!("envs: {e}")))?;
+        self.collector.recent = serde_json::from_value(state["recent"].clone())
+            .map_err(|e| ck(format!("recent: {e}")))?;
+        self.collector.restore(books)
+    }
+}

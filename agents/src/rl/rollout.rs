@@ -1,0 +1,310 @@
+//! Rollouts on the native vector env, and generalised advantage estimation.
+//!
+//! Contract: a [`Collector`] owns a [`VecEnv`] and steps it `n_steps` times per
+//! [`Collector::collect`] with actions sampled from an [`ActorCritic`] on normalised
+//! observations. The vector env autoresets on the step after an episode ends ("next step"
+//! mode): that step's action is ignored and its reward is not a transition, so it is left out
+//! of the rollout (one env step in each episode, counted in the env-step total). Every
+//! episode's seed comes from [`episode_seed`] (run seed, env index, episode count), set with
+//! [`VecEnv::set_autoreset_seed`], and the actions applied since each env's last reset are
+//! kept, so [`Collector::restore`] rebuilds the envs exactly after a resume
+//! ([`VecEnv::replay`]). Episode ends: a success or failure is terminal (no bootstrap); a time
+//! limit is a truncation, bootstrapped with the value of the final observation; a divergence
+//! is treated as terminal, because the final observation of a diverged simulation is not a
+//! state to bootstrap from; the rollout's end cuts the running episodes, bootstrapped with the
+//! value of the current observation. [`gae`] computes advantages and returns per env from
+//! those markers.
+
+use std::collections::VecDeque;
+
+use hrigym_sim::task::Failure;
+use hrigym_sim::vec_env::VecEnv;
+use rand::{RngCore, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use super::actor_critic::ActorCritic;
+use super::normalize::{RewardScaler, RunningMeanStd};
+use crate::learn::LearnError;
+
+/// The seed of env `env`'s `k`-th episode in a run seeded `seed`.
+pub fn episode_seed(seed: u64, env: usize, k: u64) -> u64 {
+    let mut r = ChaCha8Rng::seed_from_u64(seed);
+    r.set_stream(env as u64);
+    r.set_word_pos(u128::from(k) * 2);
+    r.next_u64()
+}
+
+/// How a transition ends its chain of advantages.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum End {
+    /// The episode goes on with the next transition.
+    Continue,
+    /// Success, failure or divergence: nothing after it.
+    Terminal,
+    /// Truncated (time limit, or the rollout's end): bootstrapped with this value.
+    Cut(f32),
+}
+
+/// One env's transitions, in order.
+#[derive(Debug, Clone, Default)]
+pub struct EnvTrace {
+    /// Normalised observations, `obs_len` each.
+    pub obs: Vec<f32>,
+    /// Unclipped actions, `action_len` each.
+    pub actions: Vec<f32>,
+    /// Log-probabilities of the actions when sampled.
+    pub log_probs: Vec<f32>,
+    /// Values when sampled.
+    pub values: Vec<f32>,
+    /// Scaled rewards.
+    pub rewards: Vec<f32>,
+    /// How each transition ends.
+    pub ends: Vec<End>,
+}
+
+/// A finished episode's summary.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct EpisodeStat {
+    /// Sum of the raw rewards.
+    pub ret: f64,
+    /// Steps.
+    pub len: usize,
+    /// Succeeded.
+    pub success: bool,
+    /// Failure class (`contact`, `drop`, `timeout`, `diverged`), if any.
+    pub failure: Option<Failure>,
+}
+
+/// A rollout's transitions and what happened in it.
+#[derive(Debug, Clone, Default)]
+pub struct Rollout {
+    /// Per env.
+    pub traces: Vec<EnvTrace>,
+    /// Episodes that ended during it.
+    pub episodes: Vec<EpisodeStat>,
+    /// Env steps taken (including autoreset steps).
+    pub env_steps: usize,
+}
+
+/// Advantages and returns (`advantage + value`) of one env's trace.
+pub fn gae(trace: &EnvTrace, gamma: f32, lambda: f32) -> (Vec<f32>, Vec<f32>) {
+    let n = trace.rewards.len();
+    let mut adv = vec![0f32; n];
+    let mut next_adv = 0f32;
+    for t in (0..n).rev() {
+        let (next_v, chain) = match trace.ends[t] {
+            End::Terminal => (0.0, 0.0),
+            End::Cut(b) => (b, 0.0),
+            End::Continue => match trace.values.get(t + 1) {
+                Some(v) => (*v, 1.0),
+                None => (0.0, 0.0),
+            },
+        };
+        let delta = trace.rewards[t] + gamma * next_v - trace.values[t];
+        next_adv = delta + gamma * lambda * chain * next_adv;
+        adv[t] = next_adv;
+    }
+    let ret = adv.iter().zip(&trace.values).map(|(a, v)| a + v).collect();
+    (adv, ret)
+}
+
+/// Per-env episode bookkeeping that survives iterations (and checkpoints).
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct EnvBook {
+    /// Episodes started (the current one is number `episodes - 1`).
+    pub episodes: u64,
+    /// The current episode's seed.
+    pub seed: u64,
+    /// Clipped actions applied in the current episode.
+    pub actions: Vec<f64>,
+    /// Raw return so far.
+    pub ret: f64,
+}
+
+/// Steps a vector env for a learner; see the module docs.
+#[derive(Debug)]
+pub struct Collector {
+    /// The environments.
+    pub vec: VecEnv,
+    /// Bookkeeping per env.
+    pub books: Vec<EnvBook>,
+    /// The newest raw observation of each env.
+    pub obs: Vec<Vec<f64>>,
+    /// Seed of the run (episode seeds).
+    pub seed: u64,
+    /// Clip of normalised observations.
+    pub clip_obs: f64,
+    /// Last finished episodes (at most 100), for the running metrics.
+    pub recent: VecDeque<EpisodeStat>,
+}
+
+/// How many finished episodes the running metrics average.
+pub const RECENT: usize = 100;
+
+impl Collector {
+    /// Starts every env on its first episode.
+    pub fn new(mut vec: VecEnv, seed: u64, clip_obs: f64) -> Result<Self, LearnError> {
+        let n = vec.len();
+        let seeds: Vec<u64> = (0..n).map(|i| episode_seed(seed, i, 0)).collect();
+        let obs = vec.reset_each(&seeds)?;
+        let books = seeds
+            .iter()
+            .map(|s| EnvBook {
+                episodes: 1,
+                seed: *s,
+                ..Default::default()
+            })
+            .collect();
+        let mut c = Self {
+            vec,
+            books,
+            obs,
+            seed,
+            clip_obs,
+            recent: VecDeque::new(),
+        };
+        c.arm_autoresets()?;
+        Ok(c)
+    }
+
+    fn arm_autoresets(&mut self) -> Result<(), LearnError> {
+        for (i, b) in self.books.iter().enumerate() {
+            self.vec
+                .set_autoreset_seed(i, episode_seed(self.seed, i, b.episodes))?;
+        }
+        Ok(())
+    }
+
+    /// Rebuilds the envs from saved bookkeeping (replaying each current episode).
+    pub fn restore(&mut self, books: Vec<EnvBook>) -> Result<(), LearnError> {
+        if books.len() != self.books.len() {
+            return Err(LearnError::bad(
+                "checkpoint",
+                format!(
+                    "{} envs saved, {} configured",
+                    books.len(),
+                    self.books.len()
+                ),
+            ));
+        }
+        for (i, b) in books.iter().enumerate() {
+            self.obs[i] = self.vec.replay(i, b.seed, &b.actions)?;
+        }
+        self.books = books;
+        self.arm_autoresets()
+    }
+
+    /// Normalised observations of every env, back to back.
+    fn normalised(&self, stats: &RunningMeanStd) -> Vec<f32> {
+        let mut out = Vec::with_capacity(self.obs.len() * stats.mean.len());
+        for o in &self.obs {
+            stats.normalize_into(o, self.clip_obs, &mut out);
+        }
+        out
+    }
+
+    /// One rollout of `n_steps` vector steps; see the module docs. `learn_stats` false keeps
+    /// `obs_stats` as they are; `rewards` none keeps the raw rewards.
+    pub fn collect(
+        &mut self,
+        net: &ActorCritic,
+        obs_stats: &mut RunningMeanStd,
+        learn_stats: bool,
+        mut rewards: Option<&mut RewardScaler>,
+        n_steps: usize,
+        rng: &mut ChaCha8Rng,
+    ) -> Result<Rollout, LearnError> {
+        let n = self.vec.len();
+        let d = obs_stats.mean.len();
+        let a = net.action_len();
+        let mut out = Rollout {
+            traces: vec![EnvTrace::default(); n],
+            ..Default::default()
+        };
+        for _ in 0..n_steps {
+            let x = self.normalised(obs_stats);
+            let (act, lp, val) = net.sample(&x, n, rng);
+            let clipped: Vec<f64> = act.iter().map(|v| f64::from(*v).clamp(-1.0, 1.0)).collect();
+            let resetting: Vec<bool> = (0..n).map(|i| self.vec.needs_reset(i)).collect();
+            let steps = self.vec.step(&clipped)?;
+            out.env_steps += n;
+            let mut raw = vec![0.0; n];
+            let mut ended = vec![false; n];
+            let active: Vec<bool> = resetting.iter().map(|r| !r).collect();
+            for (i, s) in steps.iter().enumerate() {
+                if resetting[i] {
+                    let b = &mut self.books[i];
+                    b.seed = episode_seed(self.seed, i, b.episodes);
+                    b.episodes += 1;
+                    b.actions.clear();
+                    b.ret = 0.0;
+                    continue;
+                }
+                let tr = &mut out.traces[i];
+                tr.obs.extend_from_slice(&x[i * d..(i + 1) * d]);
+                tr.actions.extend_from_slice(&act[i * a..(i + 1) * a]);
+                tr.log_probs.push(lp[i]);
+                tr.values.push(val[i]);
+                raw[i] = s.reward;
+                let b = &mut self.books[i];
+                b.actions.extend_from_slice(&clipped[i * a..(i + 1) * a]);
+                b.ret += s.reward;
+                let done = s.terminated || s.truncated;
+                ended[i] = done;
+                tr.ends.push(End::Continue);
+                if done {
+                    out.episodes.push(EpisodeStat {
+                        ret: b.ret,
+                        len: b.actions.len() / a,
+                        success: s.info.metrics.success,
+                        failure: s.info.metrics.failure.or(s.info.failure),
+                    });
+                }
+            }
+            // Statistics see the observations the step returned (SB3's VecNormalize order).
+            let fresh: Vec<f64> = steps.iter().flat_map(|s| s.obs.iter().copied()).collect();
+            if learn_stats {
+                obs_stats.update(&fresh);
+            }
+            let scaled = match rewards.as_deref_mut() {
+                Some(r) => r.scale(&raw, &active, &ended),
+                None => raw,
+            };
+            for (i, s) in steps.into_iter().enumerate() {
+                if !resetting[i] {
+                    let tr = &mut out.traces[i];
+                    tr.rewards.push(scaled[i] as f32);
+                    if s.terminated || s.info.diverged.is_some() {
+                        *tr.ends.last_mut().expect("pushed above") = End::Terminal;
+                    } else if s.truncated {
+                        let mut y = Vec::with_capacity(d);
+                        obs_stats.normalize_into(&s.obs, self.clip_obs, &mut y);
+                        let v = net.values(&y, 1)[0];
+                        *tr.ends.last_mut().expect("pushed above") = End::Cut(v);
+                    }
+                }
+                self.obs[i] = s.obs;
+            }
+            if !out.episodes.is_empty() {
+                self.arm_autoresets()?;
+            }
+        }
+        // The rollout's end cuts the running episodes.
+        let x = self.normalised(obs_stats);
+        let v = net.values(&x, n);
+        for (i, tr) in out.traces.iter_mut().enumerate() {
+            if let Some(e) = tr.ends.last_mut()
+                && *e == End::Continue
+            {
+                *e = End::Cut(v[i]);
+            }
+        }
+        for e in &out.episodes {
+            if self.recent.len() == RECENT {
+                self.recent.pop_front();
+            }
+            self.recent.push_back(*e);
+        }
+        Ok(out)
+    }
+}

@@ -1,0 +1,353 @@
+//! PPO's pieces and the learner: GAE against a hand computation, the running statistics against
+//! one pass over all the data, the Gaussian's log-density against its formula, gradient
+//! clipping, an update that moves the policy toward positive advantages, a vector env's replay
+//! that rebuilds an episode exactly, and a run that resumes bit for bit, does not depend on the
+//! thread count and drives `eval-controllers`' policy table.
+
+use std::path::Path;
+use std::sync::Mutex;
+
+use hrigym_agents::learn::Learner;
+use hrigym_agents::learn::adam::{Adam, AdamConfig};
+use hrigym_agents::learn::ppo::{PpoLearner, PpoRunConfig, task_config};
+use hrigym_agents::learn::run::{RunConfig, RunFile, TrainOptions, train};
+use hrigym_agents::policies::make_driver_with;
+use hrigym_agents::rl::actor_critic::{ActorCritic, gaussian_log_prob, to_vec};
+use hrigym_agents::rl::normalize::{RewardScaler, RunningMeanStd};
+use hrigym_agents::rl::ppo::{Batch, PpoConfig, clip_grad_norm, update};
+use hrigym_agents::rl::rollout::{End, EnvTrace, gae};
+use hrigym_sim::env::{Env, EnvConfig};
+use hrigym_sim::rollout::{NoHook, run_episode};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use tch::{Kind, Tensor};
+
+/// libtorch's global generator initialises weights: one seeded model at a time.
+static SEEDED: Mutex<()> = Mutex::new(());
+
+fn close(a: f32, b: f32) -> bool {
+    (a - b).abs() < 1e-5
+}
+
+#[test]
+fn gae_follows_its_recursion_and_stops_at_episode_ends() {
+    // Episode A: two steps then terminal; episode B: two steps, cut with bootstrap 2.0.
+    let tr = EnvTrace {
+        values: vec![1.0, 0.5, 0.2, 0.4],
+        rewards: vec![1.0, 2.0, 0.0, 1.0],
+        ends: vec![End::Continue, End::Terminal, End::Continue, End::Cut(2.0)],
+        ..Default::default()
+    };
+    let (g, l) = (0.9f32, 0.8f32);
+    let (adv, ret) = gae(&tr, g, l);
+    let d1 = 2.0 - 0.5; // terminal: no next value
+    let d0 = 1.0 + g * 0.5 - 1.0;
+    let d3 = 1.0 + g * 2.0 - 0.4; // cut: bootstrapped
+    let d2 = 0.0 + g * 0.4 - 0.2;
+    let want = [d0 + g * l * d1, d1, d2 + g * l * d3, d3];
+    for (i, (a, w)) in adv.iter().zip(want).enumerate() {
+        assert!(close(*a, w), "advantage {i}: {a} vs {w}");
+        assert!(close(ret[i], w + tr.values[i]), "return {i}");
+    }
+}
+
+#[test]
+fn running_statistics_merge_batches_like_one_pass() {
+    let rows: Vec<f64> = (0..60)
+        .map(|i| ((i * 37 % 11) as f64) * 0.3 - 1.0)
+        .collect();
+    let mut once = RunningMeanStd::new(3);
+    once.update(&rows);
+    let mut parts = RunningMeanStd::new(3);
+    for c in rows.chunks(9) {
+        parts.update(c);
+    }
+    for i in 0..3 {
+        assert!((once.mean[i] - parts.mean[i]).abs() < 1e-12);
+        assert!((once.var[i] - parts.var[i]).abs() < 1e-12);
+        // Against the direct statistics of the column (the 1e-4 prior barely shows).
+        let col: Vec<f64> = rows.iter().skip(i).step_by(3).copied().collect();
+        let m = col.iter().sum::<f64>() / col.len() as f64;
+        let v = col.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / col.len() as f64;
+        assert!((once.mean[i] - m).abs() < 1e-4, "{} vs {m}", once.mean[i]);
+        assert!((once.var[i] - v).abs() < 1e-3, "{} vs {v}", once.var[i]);
+    }
+    let mut out = Vec::new();
+    once.normalize_into(&[1e9, 0.0, -1e9], 10.0, &mut out);
+    assert_eq!((out[0], out[2]), (10.0, -10.0), "clipped");
+    // Saved and restored exactly; a wrong length is refused.
+    let mut back = RunningMeanStd::new(3);
+    back.from_json(&serde_json::from_str(&once.to_json().to_string()).unwrap())
+        .unwrap();
+    assert_eq!(back, once);
+    assert!(RunningMeanStd::new(2).from_json(&once.to_json()).is_err());
+    // Rewards: divided by the return's std, an ended env's return restarts.
+    let mut s = RewardScaler::new(2, 0.5, 10.0);
+    s.scale(&[1.0, 2.0], &[true, true], &[false, true]);
+    assert_eq!(s.returns, vec![1.0, 0.0]);
+    s.scale(&[1.0, 1.0], &[true, false], &[false, false]);
+    assert_eq!(s.returns, vec![1.5, 0.0], "an inactive env's return waits");
+}
+
+#[test]
+fn the_gaussian_density_and_gradient_clipping_match_their_formulas() {
+    let x = Tensor::from_slice(&[0.5f32, -1.0]).view([1, 2]);
+    let mean = Tensor::from_slice(&[0.0f32, 0.0]).view([1, 2]);
+    let log_std = Tensor::from_slice(&[0.0f32, (2.0f32).ln()]);
+    let lp = to_vec(&gaussian_log_prob(&x, &mean, &log_std))[0];
+    let c = -0.5 * (2.0 * std::f32::consts::PI).ln();
+    let want = (c - 0.125) + (c - 2f32.ln() - 0.125);
+    assert!(close(lp, want), "{lp} vs {want}");
+
+    let p = Tensor::from_slice(&[3.0f32, 4.0]).set_requires_grad(true);
+    (&p * &p * 0.5).sum(Kind::Float).backward(); // gradient = p, norm 5
+    let norm = clip_grad_norm(std::slice::from_ref(&p), 1.0);
+    assert!((norm - 5.0).abs() < 1e-6);
+    let g = to_vec(&p.grad());
+    assert!(close(g[0], 0.6) && close(g[1], 0.8), "{g:?}");
+}
+
+#[test]
+fn an_update_moves_the_policy_toward_positive_advantages() {
+    let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
+    tch::manual_seed(0);
+    let net = ActorCritic::new(3, 2, &[16, 16], 0.0);
+    let params = net.vs.trainable_variables();
+    let mut opt = Adam::new(
+        &params,
+        AdamConfig {
+            lr: 3e-3,
+            ..Default::default()
+        },
+    );
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let n = 256;
+    let obs: Vec<f32> = (0..n * 3)
+        .map(|i| ((i * 7 % 13) as f32) / 13.0 - 0.5)
+        .collect();
+    let (act, lp, val) = net.sample(&obs, n, &mut rng);
+    // Advantage: positive where the first action component is positive.
+    let adv: Vec<f32> = (0..n).map(|i| act[2 * i].signum()).collect();
+    let ret: Vec<f32> = vec![1.0; n];
+    let batch = Batch {
+        obs: Tensor::from_slice(&obs).view([n as i64, 3]),
+        actions: Tensor::from_slice(&act).view([n as i64, 2]),
+        log_probs: Tensor::from_slice(&lp),
+        values: Tensor::from_slice(&val),
+        advantages: Tensor::from_slice(&adv),
+        returns: Tensor::from_slice(&ret),
+        n,
+    };
+    let before = to_vec(&net.mean(&batch.obs).narrow(1, 0, 1).mean(Kind::Float))[0];
+    let v_before = to_vec(&(net.value(&batch.obs) - 1.0).square().mean(Kind::Float))[0];
+    let cfg = PpoConfig {
+        n_epochs: 4,
+        ..Default::default()
+    };
+    let st = update(&cfg, &net, &params, &mut opt, &batch, &mut rng);
+    let after = to_vec(&net.mean(&batch.obs).narrow(1, 0, 1).mean(Kind::Float))[0];
+    let v_after = to_vec(&(net.value(&batch.obs) - 1.0).square().mean(Kind::Float))[0];
+    assert!(
+        after > before + 0.05,
+        "mean of action 0: {before} -> {after}"
+    );
+    assert!(v_after < v_before, "value loss {v_before} -> {v_after}");
+    assert_eq!(st.steps, 4 * 4, "4 epochs of 4 minibatches");
+    assert!(st.clip_fraction > 0.0 && st.approx_kl > 0.0, "{st:?}");
+    // A tight target KL stops early.
+    let cfg = PpoConfig {
+        n_epochs: 4,
+        target_kl: Some(1e-9),
+        ..Default::default()
+    };
+    let st = update(&cfg, &net, &params, &mut opt, &batch, &mut rng);
+    assert!(st.steps < 16, "{st:?}");
+}
+
+fn r2h_vec(n: usize, threads: usize, env: EnvConfig) -> hrigym_sim::vec_env::VecEnv {
+    let model =
+        std::sync::Arc::new(hrigym_sim::scene::load_model(hrigym_sim::DEFAULT_SCENE).unwrap());
+    let handles = std::sync::Arc::new(hrigym_sim::handles::SceneHandles::resolve(&model).unwrap());
+    let cfg = task_config("handover-r2h").unwrap();
+    hrigym_sim::vec_env::VecEnv::new(model, handles, "handover-r2h", &cfg, &env, n, threads)
+        .unwrap()
+}
+
+fn env_of(task: &str) -> Env {
+    Env::from_scene(
+        hrigym_sim::DEFAULT_SCENE,
+        task,
+        task_config(task).unwrap(),
+        EnvConfig::default(),
+    )
+    .unwrap()
+}
+
+#[test]
+fn a_replayed_episode_continues_exactly_and_autoresets_take_the_given_seed() {
+    let mut v = r2h_vec(2, 2, EnvConfig::default());
+    v.reset_each(&[7, 8]).unwrap();
+    let a = v.envs()[0].action_len();
+    let actions: Vec<f64> = (0..30 * 2 * a)
+        .map(|i| ((i % 17) as f64 / 8.0 - 1.0) * 0.5)
+        .collect();
+    let mut history = Vec::new();
+    for k in 0..30 {
+        v.step(&actions[k * 2 * a..(k + 1) * 2 * a]).unwrap();
+        history.extend_from_slice(&actions[k * 2 * a..k * 2 * a + a]);
+    }
+    let next = vec![0.1; 2 * a];
+    let original = v.step(&next).unwrap()[0].obs.clone();
+    let mut w = r2h_vec(2, 1, EnvConfig::default());
+    w.reset_each(&[0, 0]).unwrap();
+    w.replay(0, 7, &history).unwrap();
+    let replayed = w.step(&next).unwrap()[0].obs.clone();
+    assert_eq!(original, replayed, "same state after the replay");
+    assert!(w.replay(3, 7, &history).is_err());
+
+    // An autoreset with a named seed starts the episode that seed starts.
+    let mut short = r2h_vec(
+        1,
+        1,
+        EnvConfig {
+            max_steps: Some(3),
+            ..Default::default()
+        },
+    );
+    short.reset_each(&[5]).unwrap();
+    short.set_autoreset_seed(0, 42).unwrap();
+    for _ in 0..3 {
+        short.step(&vec![0.0; a]).unwrap();
+    }
+    assert!(short.needs_reset(0));
+    let restarted = short.step(&vec![0.0; a]).unwrap().remove(0);
+    assert_eq!((restarted.reward, restarted.terminated), (0.0, false));
+    assert_eq!(
+        restarted.obs,
+        env_of("handover-r2h").reset(Some(42)).unwrap()
+    );
+    assert!(short.set_autoreset_seed(1, 0).is_err());
+}
+
+fn run_file(steps: usize, threads: usize) -> RunFile<PpoRunConfig> {
+    let mut learner = PpoRunConfig {
+        task: Some("handover-r2h".into()),
+        n_envs: 3,
+        threads,
+        total_steps: steps,
+        eval_episodes: 1,
+        hidden: vec![32, 32],
+        ..Default::default()
+    };
+    learner.ppo.n_steps = 150;
+    learner.ppo.batch_size = 150;
+    learner.ppo.n_epochs = 2;
+    RunFile {
+        algo: Some("ppo".into()),
+        run: RunConfig {
+            seed: 4,
+            checkpoint_every: 1,
+            eval_every: 2,
+            torch_threads: 1,
+        },
+        learner,
+    }
+}
+
+fn opts(dir: &Path, name: &str, file: &RunFile<PpoRunConfig>) -> TrainOptions {
+    let cfg = dir.join(format!("{name}.toml"));
+    std::fs::write(&cfg, toml::to_string(file).unwrap()).unwrap();
+    TrainOptions {
+        config: Some(cfg),
+        out: Some(dir.join(name)),
+        ..Default::default()
+    }
+}
+
+#[test]
+fn a_ppo_run_resumes_exactly_ignores_the_thread_count_and_drives_the_env() {
+    let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
+    let tmp = tempfile::tempdir().unwrap();
+    let file = run_file(4 * 450, 2);
+    assert_eq!(PpoLearner::iterations(&file.learner), 4);
+    let straight = train::<PpoLearner>(&opts(tmp.path(), "straight", &file)).unwrap();
+    assert!(straight.finished());
+    let metrics = std::fs::read_to_string(tmp.path().join("straight/metrics.jsonl")).unwrap();
+    let lines: Vec<serde_json::Value> = metrics
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), 4);
+    assert_eq!(lines[3]["time/env_steps"].as_f64(), Some(1800.0));
+    for k in [
+        "train/approx_kl",
+        "train/explained_variance",
+        "eval/success_rate",
+        "rollout/return",
+    ] {
+        assert!(
+            lines[3][k].as_f64().is_some_and(f64::is_finite),
+            "{k}: {}",
+            lines[3]
+        );
+    }
+
+    // Stopped after 1 (episodes of 150-step rollouts run across the stop), resumed.
+    let mut o = opts(tmp.path(), "resumed", &file);
+    o.stop_after = Some(1);
+    assert!(!train::<PpoLearner>(&o).unwrap().finished());
+    let o = TrainOptions {
+        resume: Some(tmp.path().join("resumed")),
+        ..Default::default()
+    };
+    assert!(train::<PpoLearner>(&o).unwrap().finished());
+    let read = |run: &str, f: &str| std::fs::read(tmp.path().join(run).join(f)).unwrap();
+    assert_eq!(
+        String::from_utf8(read("straight", "metrics.jsonl")).unwrap(),
+        String::from_utf8(read("resumed", "metrics.jsonl")).unwrap(),
+        "metrics differ after a resume"
+    );
+    assert!(
+        read("straight", "checkpoint.safetensors") == read("resumed", "checkpoint.safetensors"),
+        "the checkpoint differs after a resume"
+    );
+
+    // One thread: the same numbers.
+    let one = run_file(2 * 450, 1);
+    train::<PpoLearner>(&opts(tmp.path(), "one", &one)).unwrap();
+    let one_lines = std::fs::read_to_string(tmp.path().join("one/metrics.jsonl")).unwrap();
+    assert_eq!(
+        one_lines.lines().next(),
+        metrics.lines().next(),
+        "the first iteration does not depend on threads"
+    );
+
+    // The trained policy drives a non-privileged env; a wrong task and a privileged env are refused.
+    let run = tmp.path().join("straight");
+    let mut env = env_of("handover-r2h");
+    let mut driver = make_driver_with("ppo", &env, Some(&run)).unwrap();
+    assert!(!driver.is_privileged());
+    let end = run_episode(&mut env, &mut driver, 1000, &mut NoHook).unwrap();
+    assert!(end.steps > 0);
+    let h2r = env_of("handover-h2r");
+    let err = make_driver_with("ppo", &h2r, Some(&run))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("trained on handover-r2h"), "{err}");
+    let err = make_driver_with("ppo", &env, None).unwrap_err().to_string();
+    assert!(err.contains("--policy-run"), "{err}");
+    // A contradicting --task and a missing task are named.
+    let mut cfg = file.learner.clone();
+    let cli = hrigym_agents::learn::CliInputs {
+        task: Some("telemanip".into()),
+        ..Default::default()
+    };
+    let err = PpoLearner::apply_cli(&mut cfg, &cli)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("contradicts learner.task"), "{err}");
+    let err = PpoLearner::new(&PpoRunConfig::default(), 0)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("learner.task"), "{err}");
+}
