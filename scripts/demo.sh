@@ -4,7 +4,7 @@
 # TensorBoard events and a checkpoint) and evaluate the prediction baselines with it, run the scripted
 # and observation-only handover controllers and the telemanipulation controllers, train the attention
 # and LSTM intent predictors briefly on generated telemanipulation data and run their delay-compensating
-# policies, render the scene, a
+# policies, train PPO briefly on handover-r2h and run its policy, render the scene, a
 # reach-to-grasp, a handover, a telemanipulation episode and a handover with prediction overlays to MP4,
 # and write a short report. Everything goes to out/ (replaced on every run).
 set -euo pipefail
@@ -42,6 +42,9 @@ for m in attention lstm; do
     --out out/runs/intent-$m > out/train_intent_$m.txt
 done
 $BIN eval-intent --run out/runs/intent-attention --run out/runs/intent-lstm > out/intent_table.md
+$BIN train ppo --config assets/configs/ppo_demo.toml --out out/runs/ppo-r2h > out/train_ppo.txt
+$BIN eval-controllers --task handover-r2h --controller reactive --policy out/runs/ppo-r2h --episodes 10 \
+  --seed 1000 > out/controllers_ppo.md
 $BIN eval-controllers --task telemanip --controller naive --controller oracle --policy out/runs/intent-attention \
   --policy out/runs/intent-lstm --episodes 20 --seed 1000 > out/controllers_intent.md
 $BIN render --task telemanip --policy out/runs/intent-attention --overlay --seed 1001 --camera dial_view \
@@ -67,6 +70,7 @@ $BIN render --task telemanip --policy out/runs/intent-attention --overlay --seed
   echo "- intent runs (telemanip data of 6 operators, 5 epochs each): out/runs/intent-attention ($(head -1 out/train_intent_attention.txt)),"
   echo "  out/runs/intent-lstm ($(head -1 out/train_intent_lstm.txt))"
   echo "- FBIP run (oracle demonstrations, primitive, plots/primitive.png): out/runs/fbip-r2h ($(head -1 out/train_fbip.txt))"
+  echo "- PPO run (8192 env steps on handover-r2h, a demonstration of the machinery, not a trained policy): out/runs/ppo-r2h ($(head -1 out/train_ppo.txt))"
   echo
   echo '```json'
   cat out/grasp_mdp/summary.json
@@ -96,6 +100,10 @@ $BIN render --task telemanip --policy out/runs/intent-attention --overlay --seed
   echo "## Delay compensation: the predictive policies beside naive and oracle (20 episodes, seeds 1000-1019)"
   echo
   cat out/controllers_intent.md
+  echo
+  echo "## PPO after 8192 env steps beside the reactive controller (10 episodes, seeds 1000-1009)"
+  echo
+  cat out/controllers_ppo.md
 } > out/report.md
 echo "demo report: $(pwd)/out/report.md"
 echo "demo videos: $(pwd)/out/scene.mp4 $(pwd)/out/grasp_episode.mp4 $(pwd)/out/handover_episode.mp4 $(pwd)/out/telemanip_episode.mp4 $(pwd)/out/overlay_episode.mp4 $(pwd)/out/fbip_episode.mp4 $(pwd)/out/intent_episode.mp4"

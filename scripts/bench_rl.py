@@ -1,0 +1,112 @@
+#!/usr/bin/env python3
+"""RL throughput benchmark: Stable-Baselines3 PPO against `hrigym train ppo` on the same work.
+
+Both train PPO on hrigym/HandoverR2H-v0 (ee_delta, observation only) with the same settings: 8 envs,
+n_steps 256 per env, minibatch 64, 10 epochs, separate policy and value MLPs of 64-64 tanh, running
+observation and reward normalisation (SB3: VecNormalize), one libtorch thread, CPU. SB3 steps its
+DummyVecEnv of 8 Gymnasium envs (the registered env, through Python); ours steps the native vector
+env on 2 threads. Each side runs ROLLOUTS rollouts + updates per repeat; the rate is env steps over
+the wall time of the whole run (for ours, the `hrigym train` process including its start-up, which
+counts against it). Prints the medians and the ratio (one JSON object with --json).
+
+Run through scripts/bench_rl.sh, which keeps a venv with Python torch, SB3 2.9.2 and this package
+(.venv-bench; the project venv has libtorch only). From the repository root:
+    scripts/bench_rl.sh [--rollouts 3] [--repeats 3] [--json]
+"""
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import tempfile
+import time
+
+import gymnasium
+import torch
+
+import hrigym  # noqa: F401
+
+TASK = "handover-r2h"
+TASK_ID = "hrigym/HandoverR2H-v0"
+N_ENVS, N_STEPS, BATCH, EPOCHS = 8, 256, 64, 10
+
+
+def sb3_rate(steps, seed):
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    torch.set_num_threads(1)
+    venv = VecNormalize(make_vec_env(TASK_ID, n_envs=N_ENVS, seed=seed), norm_obs=True, norm_reward=True)
+    model = PPO(
+        "MlpPolicy",
+        venv,
+        n_steps=N_STEPS,
+        batch_size=BATCH,
+        n_epochs=EPOCHS,
+        policy_kwargs=dict(net_arch=dict(pi=[64, 64], vf=[64, 64])),
+        device="cpu",
+        seed=seed,
+        verbose=0,
+    )
+    t0 = time.perf_counter()
+    model.learn(total_timesteps=steps)
+    dt = time.perf_counter() - t0
+    venv.close()
+    return model.num_timesteps / dt
+
+
+def rust_rate(steps, seed, work):
+    cfg = os.path.join(work, "ppo.toml")
+    with open(cfg, "w") as f:
+        f.write(
+            f"[run]\nseed = {seed}\neval_every = 0\ncheckpoint_every = 1000000\n"
+            f"[learner]\ntask = \"{TASK}\"\nn_envs = {N_ENVS}\nthreads = 2\ntotal_steps = {steps}\n"
+            f"eval_episodes = 0\nhidden = [64, 64]\n"
+            f"[learner.ppo]\nn_steps = {N_STEPS}\nbatch_size = {BATCH}\nn_epochs = {EPOCHS}\n"
+        )
+    out = os.path.join(work, f"run-{seed}")
+    t0 = time.perf_counter()
+    subprocess.run(
+        ["./target/release/hrigym", "train", "ppo", "--config", cfg, "--out", out, "--force"],
+        check=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    dt = time.perf_counter() - t0
+    last = open(os.path.join(out, "metrics.jsonl")).read().splitlines()[-1]
+    return json.loads(last)["time/env_steps"] / dt
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__)
+    p.add_argument("--rollouts", type=int, default=3)
+    p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--json", action="store_true")
+    a = p.parse_args()
+    steps = a.rollouts * N_ENVS * N_STEPS
+    sb3, ours = [], []
+    with tempfile.TemporaryDirectory() as work:
+        for r in range(a.repeats):
+            ours.append(rust_rate(steps, r, work))
+            sb3.append(sb3_rate(steps, r))
+    res = {
+        "env": TASK_ID,
+        "steps_per_repeat": steps,
+        "repeats": a.repeats,
+        "sb3_ppo_env_steps_per_s": statistics.median(sb3),
+        "hrigym_ppo_env_steps_per_s": statistics.median(ours),
+        "sb3_runs": sb3,
+        "hrigym_runs": ours,
+    }
+    res["ratio"] = res["hrigym_ppo_env_steps_per_s"] / res["sb3_ppo_env_steps_per_s"]
+    if a.json:
+        print(json.dumps(res, indent=2))
+    else:
+        print(f"PPO on {TASK_ID}, {steps} env steps a repeat ({a.rollouts} rollouts of {N_ENVS} x {N_STEPS}), medians of {a.repeats}:")
+        print(f"  SB3 {res['sb3_ppo_env_steps_per_s']:.0f} env-steps/s   hrigym {res['hrigym_ppo_env_steps_per_s']:.0f} env-steps/s   ratio {res['ratio']:.2f}x")
+        print(f"  runs: SB3 {[round(x) for x in sb3]}, hrigym {[round(x) for x in ours]}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,132 @@
+//! End to end: `hrigym train ppo` makes a run folder whose policy `eval-controllers` and `render`
+//! use; a resumed run equals a straight one; mistakes are clear errors.
+
+mod common;
+
+use common::{fails, hrigym, ok, s};
+
+#[test]
+fn train_ppo_makes_a_policy_that_the_commands_use() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = tmp.path().join("tiny.toml");
+    std::fs::write(
+        &cfg,
+        "[run]\ncheckpoint_every = 1\neval_every = 0\n[learner]\nn_envs = 2\ntotal_steps = 800\neval_episodes = 1\nhidden = [16]\n[learner.ppo]\nn_steps = 200\nbatch_size = 100\nn_epochs = 2\n",
+    )
+    .unwrap();
+    let run = tmp.path().join("ppo");
+    let out = ok(&hrigym(&[
+        "train",
+        "ppo",
+        "--task",
+        "handover-r2h",
+        "--config",
+        s(&cfg),
+        "--out",
+        s(&run),
+    ]));
+    assert!(out.contains("finished at iteration 2/2"), "{out}");
+    for f in [
+        "config.toml",
+        "metrics.jsonl",
+        "checkpoint.safetensors",
+        "tb",
+    ] {
+        assert!(run.join(f).exists(), "{f} missing");
+    }
+    let table = ok(&hrigym(&[
+        "eval-controllers",
+        "--task",
+        "handover-r2h",
+        "--policy",
+        s(&run),
+        "--episodes",
+        "1",
+        "--seed",
+        "1000",
+    ]));
+    assert!(table.contains(&format!("| {} |", run.display())), "{table}");
+    let video = tmp.path().join("ppo.mp4");
+    ok(&hrigym(&[
+        "render",
+        "--task",
+        "handover-r2h",
+        "--policy",
+        s(&run),
+        "--overlay",
+        "--seed",
+        "1000",
+        "--width",
+        "160",
+        "--height",
+        "120",
+        "--out",
+        s(&video),
+    ]));
+    assert!(video.is_file());
+
+    // Resumed after one iteration: the same metrics.
+    let half = tmp.path().join("half");
+    ok(&hrigym(&[
+        "train",
+        "ppo",
+        "--task",
+        "handover-r2h",
+        "--config",
+        s(&cfg),
+        "--out",
+        s(&half),
+        "--stop-after",
+        "1",
+    ]));
+    ok(&hrigym(&["train", "ppo", "--resume", s(&half)]));
+    assert_eq!(
+        std::fs::read_to_string(run.join("metrics.jsonl")).unwrap(),
+        std::fs::read_to_string(half.join("metrics.jsonl")).unwrap()
+    );
+
+    fails(
+        &hrigym(&["train", "ppo", "--out", s(&tmp.path().join("x"))]),
+        &["learner.task", "--task"],
+    );
+    fails(
+        &hrigym(&[
+            "train",
+            "ppo",
+            "--task",
+            "handover-r2h",
+            "--dataset",
+            s(tmp.path()),
+            "--out",
+            s(&tmp.path().join("y")),
+        ]),
+        &["--dataset"],
+    );
+    fails(
+        &hrigym(&[
+            "eval-controllers",
+            "--task",
+            "telemanip",
+            "--policy",
+            s(&run),
+            "--episodes",
+            "1",
+        ]),
+        &["trained on handover-r2h, not telemanip"],
+    );
+    let bad = tmp.path().join("bad.toml");
+    std::fs::write(&bad, "[learner.ppo]\nn_stepz = 3\n").unwrap();
+    fails(
+        &hrigym(&[
+            "train",
+            "ppo",
+            "--task",
+            "handover-r2h",
+            "--config",
+            s(&bad),
+            "--out",
+            s(&tmp.path().join("z")),
+        ]),
+        &["n_stepz"],
+    );
+}
