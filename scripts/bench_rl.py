@@ -62,8 +62,8 @@ def rust_rate(steps, seed, work):
         f.write(
             f"[run]\nseed = {seed}\neval_every = 0\ncheckpoint_every = 1000000\n"
             f"[learner]\ntask = \"{TASK}\"\nn_envs = {N_ENVS}\nthreads = 2\ntotal_steps = {steps}\n"
-            f"eval_episodes = 0\nhidden = [64, 64]\n"
-            f"[learner.ppo]\nn_steps = {N_STEPS}\nbatch_size = {BATCH}\nn_epochs = {EPOCHS}\n"
+            f"eval_episodes = 0\nhidden = [64, 64]\nn_steps = {N_STEPS}\n"
+            f"[learner.update]\nbatch_size = {BATCH}\nn_epochs = {EPOCHS}\n"
         )
     out = os.path.join(work, f"run-{seed}")
     t0 = time.perf_counter()

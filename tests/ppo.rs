@@ -11,7 +11,7 @@ fn train_ppo_makes_a_policy_that_the_commands_use() {
     let cfg = tmp.path().join("tiny.toml");
     std::fs::write(
         &cfg,
-        "[run]\ncheckpoint_every = 1\neval_every = 0\n[learner]\nn_envs = 2\ntotal_steps = 800\neval_episodes = 1\nhidden = [16]\n[learner.ppo]\nn_steps = 200\nbatch_size = 100\nn_epochs = 2\n",
+        "[run]\ncheckpoint_every = 1\neval_every = 0\n[learner]\nn_envs = 2\ntotal_steps = 800\neval_episodes = 1\nhidden = [16]\nn_steps = 200\n[learner.update]\nbatch_size = 100\nn_epochs = 2\n",
     )
     .unwrap();
     let run = tmp.path().join("ppo");
@@ -115,7 +115,7 @@ fn train_ppo_makes_a_policy_that_the_commands_use() {
         &["trained on handover-r2h, not telemanip"],
     );
     let bad = tmp.path().join("bad.toml");
-    std::fs::write(&bad, "[learner.ppo]\nn_stepz = 3\n").unwrap();
+    std::fs::write(&bad, "[learner.update]\nn_epochz = 3\n").unwrap();
     fails(
         &hrigym(&[
             "train",
@@ -127,6 +127,6 @@ fn train_ppo_makes_a_policy_that_the_commands_use() {
             "--out",
             s(&tmp.path().join("z")),
         ]),
-        &["n_stepz"],
+        &["n_epochz"],
     );
 }

@@ -8,14 +8,17 @@ use std::path::Path;
 use std::sync::Mutex;
 
 use hrigym_agents::learn::Learner;
-use hrigym_agents::learn::adam::{Adam, AdamConfig};
-use hrigym_agents::learn::ppo::{PpoLearner, PpoRunConfig, task_config};
+use hrigym_agents::learn::on_policy::{
+    PpoLearner, PpoRunConfig, TrpoLearner, TrpoRunConfig, task_config,
+};
 use hrigym_agents::learn::run::{RunConfig, RunFile, TrainOptions, train};
 use hrigym_agents::policies::make_driver_with;
+use hrigym_agents::rl::UpdateRule;
 use hrigym_agents::rl::actor_critic::{ActorCritic, gaussian_log_prob, to_vec};
 use hrigym_agents::rl::normalize::{RewardScaler, RunningMeanStd};
-use hrigym_agents::rl::ppo::{Batch, PpoConfig, clip_grad_norm, update};
-use hrigym_agents::rl::rollout::{End, EnvTrace, gae};
+use hrigym_agents::rl::ppo::{Ppo, PpoConfig, clip_grad_norm};
+use hrigym_agents::rl::rollout::{Batch, End, EnvTrace, gae};
+use hrigym_agents::rl::trpo::{Trpo, TrpoConfig, conjugate_gradient, gaussian_kl};
 use hrigym_sim::env::{Env, EnvConfig};
 use hrigym_sim::rollout::{NoHook, run_episode};
 use rand::SeedableRng;
@@ -107,61 +110,128 @@ fn the_gaussian_density_and_gradient_clipping_match_their_formulas() {
     assert!(close(g[0], 0.6) && close(g[1], 0.8), "{g:?}");
 }
 
-#[test]
-fn an_update_moves_the_policy_toward_positive_advantages() {
-    let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
-    tch::manual_seed(0);
-    let net = ActorCritic::new(3, 2, &[16, 16], 0.0);
-    let params = net.vs.trainable_variables();
-    let mut opt = Adam::new(
-        &params,
-        AdamConfig {
-            lr: 3e-3,
-            ..Default::default()
-        },
-    );
-    let mut rng = ChaCha8Rng::seed_from_u64(1);
+/// A batch where the advantage is the sign of the first action component.
+fn signed_batch(net: &ActorCritic, rng: &mut ChaCha8Rng) -> Batch {
     let n = 256;
     let obs: Vec<f32> = (0..n * 3)
         .map(|i| ((i * 7 % 13) as f32) / 13.0 - 0.5)
         .collect();
-    let (act, lp, val) = net.sample(&obs, n, &mut rng);
-    // Advantage: positive where the first action component is positive.
+    let (act, lp, val) = net.sample(&obs, n, rng);
     let adv: Vec<f32> = (0..n).map(|i| act[2 * i].signum()).collect();
-    let ret: Vec<f32> = vec![1.0; n];
-    let batch = Batch {
+    Batch {
         obs: Tensor::from_slice(&obs).view([n as i64, 3]),
         actions: Tensor::from_slice(&act).view([n as i64, 2]),
         log_probs: Tensor::from_slice(&lp),
         values: Tensor::from_slice(&val),
         advantages: Tensor::from_slice(&adv),
-        returns: Tensor::from_slice(&ret),
+        returns: Tensor::from_slice(&vec![1.0f32; n]),
         n,
-    };
-    let before = to_vec(&net.mean(&batch.obs).narrow(1, 0, 1).mean(Kind::Float))[0];
-    let v_before = to_vec(&(net.value(&batch.obs) - 1.0).square().mean(Kind::Float))[0];
+    }
+}
+
+fn action0_mean(net: &ActorCritic, b: &Batch) -> f32 {
+    to_vec(&net.mean(&b.obs).narrow(1, 0, 1).mean(Kind::Float))[0]
+}
+
+fn value_error(net: &ActorCritic, b: &Batch) -> f32 {
+    to_vec(&(net.value(&b.obs) - 1.0).square().mean(Kind::Float))[0]
+}
+
+fn stat(m: &[(String, f64)], k: &str) -> f64 {
+    m.iter().find(|(n, _)| n == k).map(|(_, v)| *v).unwrap()
+}
+
+#[test]
+fn a_ppo_update_moves_the_policy_toward_positive_advantages() {
+    let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
+    tch::manual_seed(0);
+    let net = ActorCritic::new(3, 2, &[16, 16], 0.0);
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let batch = signed_batch(&net, &mut rng);
     let cfg = PpoConfig {
         n_epochs: 4,
+        learning_rate: 3e-3,
         ..Default::default()
     };
-    let st = update(&cfg, &net, &params, &mut opt, &batch, &mut rng);
-    let after = to_vec(&net.mean(&batch.obs).narrow(1, 0, 1).mean(Kind::Float))[0];
-    let v_after = to_vec(&(net.value(&batch.obs) - 1.0).square().mean(Kind::Float))[0];
+    let mut ppo = Ppo::new(&cfg, &net);
+    let (before, v_before) = (action0_mean(&net, &batch), value_error(&net, &batch));
+    let st = ppo.update(&cfg, &net, &batch, &mut rng, 0.0);
+    let (after, v_after) = (action0_mean(&net, &batch), value_error(&net, &batch));
     assert!(
         after > before + 0.05,
         "mean of action 0: {before} -> {after}"
     );
     assert!(v_after < v_before, "value loss {v_before} -> {v_after}");
-    assert_eq!(st.steps, 4 * 4, "4 epochs of 4 minibatches");
-    assert!(st.clip_fraction > 0.0 && st.approx_kl > 0.0, "{st:?}");
-    // A tight target KL stops early.
+    assert_eq!(
+        stat(&st, "train/gradient_steps"),
+        16.0,
+        "4 epochs of 4 minibatches"
+    );
+    assert!(stat(&st, "train/clip_fraction") > 0.0 && stat(&st, "train/approx_kl") > 0.0);
+    // A tight target KL stops early; annealing halves the rate half way.
     let cfg = PpoConfig {
-        n_epochs: 4,
         target_kl: Some(1e-9),
+        anneal_lr: true,
+        ..cfg
+    };
+    let st = ppo.update(&cfg, &net, &batch, &mut rng, 0.5);
+    assert!(stat(&st, "train/gradient_steps") < 16.0, "{st:?}");
+    assert!((stat(&st, "train/learning_rate") - 1.5e-3).abs() < 1e-12);
+}
+
+#[test]
+fn conjugate_gradients_and_the_gaussian_kl_match_closed_forms() {
+    // A x = b for a symmetric positive definite A.
+    let a = Tensor::from_slice(&[4.0f32, 1.0, 0.0, 1.0, 3.0, 1.0, 0.0, 1.0, 2.0]).view([3, 3]);
+    let b = Tensor::from_slice(&[1.0f32, 2.0, 3.0]);
+    let x = conjugate_gradient(&|v| a.mv(v), &b, 10);
+    let r = to_vec(&(a.mv(&x) - &b));
+    assert!(r.iter().all(|e| e.abs() < 1e-5), "{r:?}");
+    // KL of N(0, 1) || N(1, 2^2) per dimension: ln 2 + (1 + 1) / 8 - 1/2.
+    let m0 = Tensor::from_slice(&[0.0f32]).view([1, 1]);
+    let m1 = Tensor::from_slice(&[1.0f32]).view([1, 1]);
+    let s0 = Tensor::from_slice(&[0.0f32]);
+    let s1 = Tensor::from_slice(&[2f32.ln()]);
+    let kl = to_vec(&gaussian_kl(&m0, &s0, &m1, &s1))[0];
+    assert!(close(kl, 2f32.ln() + 0.25 - 0.5), "{kl}");
+    assert!(close(to_vec(&gaussian_kl(&m0, &s0, &m0, &s0))[0], 0.0));
+}
+
+#[test]
+fn a_trpo_step_stays_in_its_trust_region_and_improves_the_surrogate() {
+    let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
+    tch::manual_seed(0);
+    let net = ActorCritic::new(3, 2, &[16, 16], 0.0);
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let batch = signed_batch(&net, &mut rng);
+    let cfg = TrpoConfig::default();
+    let mut trpo = Trpo::new(&cfg, &net);
+    let (before, v_before) = (action0_mean(&net, &batch), value_error(&net, &batch));
+    let st = trpo.update(&cfg, &net, &batch, &mut rng, 0.0);
+    let (after, v_after) = (action0_mean(&net, &batch), value_error(&net, &batch));
+    assert_eq!(stat(&st, "train/step_accepted"), 1.0, "{st:?}");
+    let kl = stat(&st, "train/approx_kl");
+    assert!(kl > 0.0 && kl <= cfg.target_kl, "KL {kl}");
+    assert!(stat(&st, "train/surrogate_gain") > 0.0);
+    assert!(after > before, "mean of action 0: {before} -> {after}");
+    assert!(v_after < v_before, "value loss {v_before} -> {v_after}");
+    // A tiny trust region moves the policy less.
+    tch::manual_seed(0);
+    let small = ActorCritic::new(3, 2, &[16, 16], 0.0);
+    let small_cfg = TrpoConfig {
+        target_kl: 1e-4,
         ..Default::default()
     };
-    let st = update(&cfg, &net, &params, &mut opt, &batch, &mut rng);
-    assert!(st.steps < 16, "{st:?}");
+    let mut t2 = Trpo::new(&small_cfg, &small);
+    let st2 = t2.update(
+        &small_cfg,
+        &small,
+        &batch,
+        &mut ChaCha8Rng::seed_from_u64(1),
+        0.0,
+    );
+    assert!(stat(&st2, "train/approx_kl") <= 1e-4);
+    assert!(action0_mean(&small, &batch) - before < after - before);
 }
 
 fn r2h_vec(n: usize, threads: usize, env: EnvConfig) -> hrigym_sim::vec_env::VecEnv {
@@ -229,21 +299,32 @@ fn a_replayed_episode_continues_exactly_and_autoresets_take_the_given_seed() {
     assert!(short.set_autoreset_seed(1, 0).is_err());
 }
 
-fn run_file(steps: usize, threads: usize) -> RunFile<PpoRunConfig> {
-    let mut learner = PpoRunConfig {
+fn small<C: Default>(
+    steps: usize,
+    threads: usize,
+) -> hrigym_agents::learn::on_policy::OnPolicyConfig<C> {
+    hrigym_agents::learn::on_policy::OnPolicyConfig {
         task: Some("handover-r2h".into()),
         n_envs: 3,
         threads,
         total_steps: steps,
+        n_steps: 150,
         eval_episodes: 1,
         hidden: vec![32, 32],
         ..Default::default()
-    };
-    learner.ppo.n_steps = 150;
-    learner.ppo.batch_size = 150;
-    learner.ppo.n_epochs = 2;
+    }
+}
+
+fn run_file(steps: usize, threads: usize) -> RunFile<PpoRunConfig> {
+    let mut learner: PpoRunConfig = small(steps, threads);
+    learner.update.batch_size = 150;
+    learner.update.n_epochs = 2;
+    wrap("ppo", learner)
+}
+
+fn wrap<C>(algo: &str, learner: C) -> RunFile<C> {
     RunFile {
-        algo: Some("ppo".into()),
+        algo: Some(algo.into()),
         run: RunConfig {
             seed: 4,
             checkpoint_every: 1,
@@ -254,7 +335,7 @@ fn run_file(steps: usize, threads: usize) -> RunFile<PpoRunConfig> {
     }
 }
 
-fn opts(dir: &Path, name: &str, file: &RunFile<PpoRunConfig>) -> TrainOptions {
+fn opts<C: serde::Serialize>(dir: &Path, name: &str, file: &RunFile<C>) -> TrainOptions {
     let cfg = dir.join(format!("{name}.toml"));
     std::fs::write(&cfg, toml::to_string(file).unwrap()).unwrap();
     TrainOptions {
@@ -262,6 +343,19 @@ fn opts(dir: &Path, name: &str, file: &RunFile<PpoRunConfig>) -> TrainOptions {
         out: Some(dir.join(name)),
         ..Default::default()
     }
+}
+
+fn same_files(tmp: &Path, a: &str, b: &str) {
+    let read = |run: &str, f: &str| std::fs::read(tmp.join(run).join(f)).unwrap();
+    assert_eq!(
+        String::from_utf8(read(a, "metrics.jsonl")).unwrap(),
+        String::from_utf8(read(b, "metrics.jsonl")).unwrap(),
+        "metrics differ after a resume"
+    );
+    assert!(
+        read(a, "checkpoint.safetensors") == read(b, "checkpoint.safetensors"),
+        "the checkpoint differs after a resume"
+    );
 }
 
 #[test]
@@ -301,16 +395,7 @@ fn a_ppo_run_resumes_exactly_ignores_the_thread_count_and_drives_the_env() {
         ..Default::default()
     };
     assert!(train::<PpoLearner>(&o).unwrap().finished());
-    let read = |run: &str, f: &str| std::fs::read(tmp.path().join(run).join(f)).unwrap();
-    assert_eq!(
-        String::from_utf8(read("straight", "metrics.jsonl")).unwrap(),
-        String::from_utf8(read("resumed", "metrics.jsonl")).unwrap(),
-        "metrics differ after a resume"
-    );
-    assert!(
-        read("straight", "checkpoint.safetensors") == read("resumed", "checkpoint.safetensors"),
-        "the checkpoint differs after a resume"
-    );
+    same_files(tmp.path(), "straight", "resumed");
 
     // One thread: the same numbers.
     let one = run_file(2 * 450, 1);
@@ -350,4 +435,42 @@ fn a_ppo_run_resumes_exactly_ignores_the_thread_count_and_drives_the_env() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("learner.task"), "{err}");
+}
+
+#[test]
+fn a_trpo_run_keeps_its_trust_region_resumes_exactly_and_drives_the_env() {
+    let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
+    let tmp = tempfile::tempdir().unwrap();
+    let mut learner: TrpoRunConfig = small(3 * 450, 2);
+    learner.update.n_critic_updates = 2;
+    let file = wrap("trpo", learner);
+    train::<TrpoLearner>(&opts(tmp.path(), "straight", &file)).unwrap();
+    let text = std::fs::read_to_string(tmp.path().join("straight/metrics.jsonl")).unwrap();
+    for l in text.lines() {
+        let v: serde_json::Value = serde_json::from_str(l).unwrap();
+        let kl = v["train/approx_kl"].as_f64().unwrap();
+        assert!(kl <= 0.01, "the trust region holds: {l}");
+    }
+    let mut o = opts(tmp.path(), "resumed", &file);
+    o.stop_after = Some(2);
+    train::<TrpoLearner>(&o).unwrap();
+    let o = TrainOptions {
+        resume: Some(tmp.path().join("resumed")),
+        ..Default::default()
+    };
+    train::<TrpoLearner>(&o).unwrap();
+    same_files(tmp.path(), "straight", "resumed");
+    let mut env = env_of("handover-r2h");
+    let run = tmp.path().join("straight");
+    let mut driver = make_driver_with("trpo", &env, Some(&run)).unwrap();
+    assert!(
+        run_episode(&mut env, &mut driver, 1000, &mut NoHook)
+            .unwrap()
+            .steps
+            > 0
+    );
+    let err = make_driver_with("ppo", &env, Some(&run))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("is a 'trpo' run, not a 'ppo' run"), "{err}");
 }

@@ -16,9 +16,9 @@ pub mod adam;
 pub mod checkpoint;
 pub mod fbip;
 pub mod intent;
+pub mod on_policy;
 pub mod phase_ann;
 pub mod plots;
-pub mod ppo;
 pub mod run;
 
 use std::path::{Path, PathBuf};
@@ -191,19 +191,18 @@ pub const ALGOS: &[Algo] = &[
         load_policy: Some(load_intent),
     },
     Algo {
-        name: ppo::PpoLearner::ALGO,
-        summary: "PPO (clipped surrogate, GAE, SB3's defaults) on a task's native vector env: a Gaussian MLP policy on the observation",
+        name: <crate::rl::ppo::Ppo as crate::rl::UpdateRule>::ALGO,
+        summary: <crate::rl::ppo::Ppo as crate::rl::UpdateRule>::SUMMARY,
         product: Product::Policy,
-        load_policy: Some(load_ppo),
+        load_policy: Some(load_on_policy::<crate::rl::ppo::Ppo>),
+    },
+    Algo {
+        name: <crate::rl::trpo::Trpo as crate::rl::UpdateRule>::ALGO,
+        summary: <crate::rl::trpo::Trpo as crate::rl::UpdateRule>::SUMMARY,
+        product: Product::Policy,
+        load_policy: Some(load_on_policy::<crate::rl::trpo::Trpo>),
     },
 ];
-
-fn load_ppo(
-    dir: &Path,
-    env: &hrigym_sim::env::Env,
-) -> Result<Box<dyn hrigym_sim::policy::Policy>, LearnError> {
-    crate::policies::ppo_policy::load(dir, env)
-}
 
 fn load_intent(
     dir: &Path,
@@ -217,6 +216,13 @@ fn load_fbip(
     env: &hrigym_sim::env::Env,
 ) -> Result<Box<dyn hrigym_sim::policy::Policy>, LearnError> {
     crate::policies::bip_handover::load(dir, env, crate::policies::bip_handover::Variant::Ekf)
+}
+
+fn load_on_policy<U: crate::rl::UpdateRule>(
+    dir: &Path,
+    env: &hrigym_sim::env::Env,
+) -> Result<Box<dyn hrigym_sim::policy::Policy>, LearnError> {
+    crate::policies::rl_policy::load::<U>(dir, env)
 }
 
 /// The algorithm of run folder `dir` (its `config.toml`'s `algo`).
@@ -251,7 +257,8 @@ pub fn train_algo(name: &str, opts: &run::TrainOptions) -> Result<run::RunOutcom
         phase_ann::PhaseAnnLearner::ALGO => run::train::<phase_ann::PhaseAnnLearner>(opts),
         fbip::FbipLearner::ALGO => run::train::<fbip::FbipLearner>(opts),
         intent::IntentLearner::ALGO => run::train::<intent::IntentLearner>(opts),
-        ppo::PpoLearner::ALGO => run::train::<ppo::PpoLearner>(opts),
+        on_policy::PpoLearner::ALGO => run::train::<on_policy::PpoLearner>(opts),
+        on_policy::TrpoLearner::ALGO => run::train::<on_policy::TrpoLearner>(opts),
         other => Err(LearnError::bad(
             "algorithm",
             format!("'{other}' has no trainer"),

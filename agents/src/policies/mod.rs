@@ -13,8 +13,8 @@
 pub mod bip_handover;
 pub mod kalman_handover;
 pub mod kalman_r2h;
-pub mod ppo_policy;
 pub mod predictive_intent;
+pub mod rl_policy;
 
 use std::path::Path;
 
@@ -87,20 +87,32 @@ pub const POLICIES: &[PolicyEntry] = &[
         name: "ppo",
         tasks: &["handover-h2r", "handover-r2h", "telemanip"],
         summary: "the Gaussian MLP policy of a ppo run, its mean action on the normalised observation",
-        build: |env, run| {
-            let run = run.ok_or_else(|| {
-                LearnError::bad(
-                    "policy",
-                    format!(
-                        "'ppo' loads its network from a run: pass --policy-run runs/NAME (made by `hrigym train ppo --task {}`)",
-                        env.task().name()
-                    ),
-                )
-            })?;
-            ppo_policy::load(run, env)
-        },
+        build: |env, run| rl_run::<crate::rl::ppo::Ppo>(env, run),
+    },
+    PolicyEntry {
+        name: "trpo",
+        tasks: &["handover-h2r", "handover-r2h", "telemanip"],
+        summary: "the Gaussian MLP policy of a trpo run, its mean action on the normalised observation",
+        build: |env, run| rl_run::<crate::rl::trpo::Trpo>(env, run),
     },
 ];
+
+fn rl_run<U: crate::rl::UpdateRule>(
+    env: &Env,
+    run: Option<&Path>,
+) -> Result<Box<dyn Policy>, LearnError> {
+    let run = run.ok_or_else(|| {
+        LearnError::bad(
+            "policy",
+            format!(
+                "'{0}' loads its network from a run: pass --policy-run runs/NAME (made by `hrigym train {0} --task {1}`)",
+                U::ALGO,
+                env.task().name()
+            ),
+        )
+    })?;
+    rl_policy::load::<U>(run, env)
+}
 
 fn intent_run(
     env: &Env,

@@ -82,6 +82,31 @@ impl ActorCritic {
         }
     }
 
+    /// Every variable by name (`pi.l0.weight`, `log_std`, `vf.l1.bias`, ...), sorted by name.
+    pub fn named(&self) -> Vec<(String, Tensor)> {
+        let mut v: Vec<(String, Tensor)> = self.vs.variables().into_iter().collect();
+        v.sort_by(|a, b| a.0.cmp(&b.0));
+        v
+    }
+
+    /// The policy's parameters (mean network and log std), in [`ActorCritic::named`] order.
+    pub fn policy_params(&self) -> Vec<Tensor> {
+        self.named()
+            .into_iter()
+            .filter(|(n, _)| n.starts_with("pi.") || n == "log_std")
+            .map(|(_, t)| t)
+            .collect()
+    }
+
+    /// The value network's parameters, in [`ActorCritic::named`] order.
+    pub fn value_params(&self) -> Vec<Tensor> {
+        self.named()
+            .into_iter()
+            .filter(|(n, _)| n.starts_with("vf."))
+            .map(|(_, t)| t)
+            .collect()
+    }
+
     /// Actions per sample.
     pub fn action_len(&self) -> usize {
         self.act

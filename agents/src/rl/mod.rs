@@ -1,9 +1,10 @@
-//! Reinforcement learning against the envs: the pieces `hrigym train ppo` is made of.
+//! Reinforcement learning against the envs: the pieces `hrigym train ppo|trpo` are made of.
 //!
 //! Contract: [`normalize`] keeps the running observation and return statistics (SB3's
 //! `VecNormalize`); [`actor_critic`] is the Gaussian MLP policy with a separate value network;
 //! [`rollout`] steps the native vector env with next-step autoreset, bookkeeping that lets a
-//! resume rebuild the envs exactly, and GAE; [`ppo`] is the clipped-surrogate update. Every
+//! resume rebuild the envs exactly, and GAE; [`ppo`] (clipped surrogate) and [`trpo`] (natural
+//! gradient in a KL trust region) are the two [`UpdateRule`]s on the same rollouts. Every
 //! random draw (action noise, minibatch order) comes from a generator the learner seeds from
 //! the run's seed and the iteration, so a run is reproducible bit for bit; libtorch's
 //! generator only initialises the weights.
@@ -12,3 +13,45 @@ pub mod actor_critic;
 pub mod normalize;
 pub mod ppo;
 pub mod rollout;
+pub mod trpo;
+
+use rand_chacha::ChaCha8Rng;
+use tch::Tensor;
+
+use crate::learn::{LearnError, Metrics};
+use actor_critic::ActorCritic;
+use rollout::Batch;
+
+/// An on-policy update on one rollout's transitions; its optimiser state checkpoints.
+pub trait UpdateRule: Sized + std::fmt::Debug {
+    /// Registry name (`ppo`).
+    const ALGO: &'static str;
+    /// One line on what it does (`hrigym train --help` lists it).
+    const SUMMARY: &'static str;
+    /// Settings (the `[learner.update]` section of a run's config).
+    type Config: serde::Serialize
+        + serde::de::DeserializeOwned
+        + Default
+        + Clone
+        + std::fmt::Debug
+        + PartialEq;
+
+    /// Checks the settings; errors name the field (`learner.update.FIELD`).
+    fn validate(cfg: &Self::Config) -> Result<(), LearnError>;
+    /// Fresh optimiser state for `net`.
+    fn new(cfg: &Self::Config, net: &ActorCritic) -> Self;
+    /// Updates `net` from `batch`; `progress` is the share of the run done before this update
+    /// (0 at the first), for schedules. Returns the update's statistics (`train/...`).
+    fn update(
+        &mut self,
+        cfg: &Self::Config,
+        net: &ActorCritic,
+        batch: &Batch,
+        rng: &mut ChaCha8Rng,
+        progress: f64,
+    ) -> Metrics;
+    /// The optimiser state as named tensors.
+    fn tensors(&self) -> Vec<(String, Tensor)>;
+    /// Restores what [`UpdateRule::tensors`] saved.
+    fn restore(&mut self, get: &dyn Fn(&str) -> Option<Tensor>) -> Result<(), String>;
+}

@@ -21,6 +21,7 @@ use hrigym_sim::task::Failure;
 use hrigym_sim::vec_env::VecEnv;
 use rand::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use tch::Tensor;
 
 use super::actor_critic::ActorCritic;
 use super::normalize::{RewardScaler, RunningMeanStd};
@@ -106,6 +107,69 @@ pub fn gae(trace: &EnvTrace, gamma: f32, lambda: f32) -> (Vec<f32>, Vec<f32>) {
     }
     let ret = adv.iter().zip(&trace.values).map(|(a, v)| a + v).collect();
     (adv, ret)
+}
+
+/// A rollout flattened for an update, with advantages and returns.
+#[derive(Debug)]
+pub struct Batch {
+    /// `[n, obs]` normalised observations.
+    pub obs: Tensor,
+    /// `[n, act]` (unclipped).
+    pub actions: Tensor,
+    /// `[n]` log-probabilities at sampling.
+    pub log_probs: Tensor,
+    /// `[n]` values at sampling.
+    pub values: Tensor,
+    /// `[n]` GAE advantages.
+    pub advantages: Tensor,
+    /// `[n]` (advantage + value).
+    pub returns: Tensor,
+    /// Transitions.
+    pub n: usize,
+}
+
+impl Batch {
+    /// Every env's transitions back to back, with [`gae`]'s advantages and returns.
+    pub fn from_rollout(r: &Rollout, gamma: f32, lambda: f32) -> Self {
+        let (mut obs, mut act, mut lp, mut val, mut adv, mut ret) =
+            (vec![], vec![], vec![], vec![], vec![], vec![]);
+        for tr in &r.traces {
+            let (a, rt) = gae(tr, gamma, lambda);
+            obs.extend_from_slice(&tr.obs);
+            act.extend_from_slice(&tr.actions);
+            lp.extend_from_slice(&tr.log_probs);
+            val.extend_from_slice(&tr.values);
+            adv.extend(a);
+            ret.extend(rt);
+        }
+        let n = lp.len();
+        Self {
+            obs: Tensor::from_slice(&obs).view([n as i64, -1]),
+            actions: Tensor::from_slice(&act).view([n as i64, -1]),
+            log_probs: Tensor::from_slice(&lp),
+            values: Tensor::from_slice(&val),
+            advantages: Tensor::from_slice(&adv),
+            returns: Tensor::from_slice(&ret),
+            n,
+        }
+    }
+
+    /// `1 - Var(R - V) / Var(R)` of the values at sampling (NaN when the returns are constant).
+    pub fn explained_variance(&self) -> f64 {
+        let var_r = self.returns.var(false).double_value(&[]);
+        if var_r == 0.0 {
+            return f64::NAN;
+        }
+        1.0 - (&self.returns - &self.values).var(false).double_value(&[]) / var_r
+    }
+
+    /// Advantages normalised to zero mean and unit standard deviation.
+    pub fn normalised(adv: &Tensor) -> Tensor {
+        if adv.size()[0] < 2 {
+            return adv.shallow_clone();
+        }
+        (adv - adv.mean(tch::Kind::Float)) / (adv.std(true) + 1e-8)
+    }
 }
 
 /// Per-env episode bookkeeping that survives iterations (and checkpoints).

@@ -1,22 +1,22 @@
-//! `hrigym train ppo`: PPO on a task's native vector env, as a run.
+//! `hrigym train ppo|trpo`: an on-policy learner on a task's native vector env, as a run.
 //!
 //! Contract: the learner builds `n_envs` non-privileged envs of `task` (the registry's default
 //! task config with `privileged = false`: the policy sees what a robot sees) on `threads`
-//! threads, and one iteration is one rollout of `ppo.n_steps` vector steps
-//! ([`crate::rl::rollout`]) followed by one PPO update ([`crate::rl::ppo`]). Action noise is
-//! drawn from the run's seed and stream `2 * iteration`, the minibatch order from stream
-//! `2 * iteration + 1`, so no generator state needs saving; the state is the weights, the Adam
-//! moments, the normalisers, the env bookkeeping (each env's episode seed and actions so far,
-//! replayed on resume) and the last 100 episodes, so a resume is exact. Training episodes take
-//! seeds drawn from the run's seed ([`crate::rl::rollout::episode_seed`]); evaluation runs
-//! `eval_episodes` episodes with the deterministic (mean) action on seeds `eval_seed..`
-//! (default 5000..: neither the training draws nor the README's evaluation seeds 1000-1099).
-//! Metrics: `rollout/*` over the last 100 training episodes (return, length, success rate,
-//! failure shares), `train/*` (SB3's policy and value loss, entropy, approximate KL, clip
-//! fraction, explained variance, the policy's std, learning rate), `time/env_steps`, and at
-//! evaluations `eval/*`. The env-steps rate goes to TensorBoard as `perf/env_steps_per_s`.
-//! The thread count does not change any number: each env depends only on its seed and actions,
-//! and libtorch runs on one thread.
+//! threads, and one iteration is one rollout of `n_steps` vector steps
+//! ([`crate::rl::rollout`]) followed by one update of its [`UpdateRule`] (PPO or TRPO, the
+//! `[learner.update]` section). Action noise is drawn from the run's seed and stream
+//! `2 * iteration`, the minibatch order from stream `2 * iteration + 1`, so no generator state
+//! needs saving; the state is the weights, the optimiser moments, the normalisers, the env
+//! bookkeeping (each env's episode seed and actions so far, replayed on resume) and the last
+//! 100 episodes, so a resume is exact. Training episodes take seeds drawn from the run's seed
+//! ([`crate::rl::rollout::episode_seed`]); evaluation runs `eval_episodes` episodes with the
+//! deterministic (mean) action on seeds `eval_seed..` (default 5000..: neither the training
+//! draws nor the README's evaluation seeds 1000-1099). Metrics: `rollout/*` over the last 100
+//! training episodes (return, length, success rate, failure shares), the rule's `train/*`,
+//! `train/explained_variance` and `train/std`, `time/env_steps`, and at evaluations `eval/*`.
+//! The env-steps rate goes to TensorBoard as `perf/env_steps_per_s`. The thread count does not
+//! change any number: each env depends only on its seed and actions, and libtorch runs on one
+//! thread.
 
 use std::path::Path;
 use std::sync::Arc;
@@ -30,17 +30,18 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use tch::{Kind, Tensor};
 
-use super::adam::{Adam, AdamConfig};
 use super::{CliInputs, LearnError, Learner, Metrics};
+use crate::rl::UpdateRule;
 use crate::rl::actor_critic::ActorCritic;
 use crate::rl::normalize::{RewardScaler, RunningMeanStd};
-use crate::rl::ppo::{Batch, PpoConfig, update};
-use crate::rl::rollout::{Collector, EnvBook, EpisodeStat, Rollout, gae};
+use crate::rl::ppo::Ppo;
+use crate::rl::rollout::{Batch, Collector, EnvBook, EpisodeStat};
+use crate::rl::trpo::Trpo;
 
-/// Settings of a PPO run (each field documented and defaulted).
+/// Settings of an on-policy run (each field documented and defaulted); `update` is the rule's.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
-pub struct PpoRunConfig {
+pub struct OnPolicyConfig<C> {
     /// Task (`--task`): handover-r2h, handover-h2r or telemanip.
     pub task: Option<String>,
     /// Environments stepped together.
@@ -49,6 +50,13 @@ pub struct PpoRunConfig {
     pub threads: usize,
     /// Env steps of the whole run (rounded up to whole rollouts).
     pub total_steps: usize,
+    /// Vector steps per rollout, each stepping every env (SB3's n_steps 2048 on one env is 256
+    /// on 8).
+    pub n_steps: usize,
+    /// Discount (SB3: 0.99).
+    pub gamma: f64,
+    /// GAE lambda (SB3: 0.95).
+    pub gae_lambda: f64,
     /// Hidden layer widths of the policy and of the value network (SB3: 64, 64).
     pub hidden: Vec<usize>,
     /// Initial log standard deviation of the actions (SB3: 0).
@@ -65,19 +73,22 @@ pub struct PpoRunConfig {
     pub eval_episodes: usize,
     /// Seed of the first evaluation episode.
     pub eval_seed: u64,
-    /// The PPO update.
-    pub ppo: PpoConfig,
+    /// The update rule's settings (PPO's or TRPO's).
+    pub update: C,
     /// Seed of the weights and every draw (set from the run's seed).
     pub seed: u64,
 }
 
-impl Default for PpoRunConfig {
+impl<C: Default> Default for OnPolicyConfig<C> {
     fn default() -> Self {
         Self {
             task: None,
             n_envs: 8,
             threads: 2,
             total_steps: 2_000_000,
+            n_steps: 256,
+            gamma: 0.99,
+            gae_lambda: 0.95,
             hidden: vec![64, 64],
             log_std_init: 0.0,
             norm_obs: true,
@@ -86,52 +97,42 @@ impl Default for PpoRunConfig {
             clip_reward: 10.0,
             eval_episodes: 20,
             eval_seed: 5000,
-            ppo: PpoConfig::default(),
+            update: C::default(),
             seed: 0,
         }
     }
 }
 
-impl PpoRunConfig {
+impl<C> OnPolicyConfig<C> {
     /// The task, or an error saying how to give one.
     pub fn task_name(&self) -> Result<&str, LearnError> {
         self.task.as_deref().ok_or_else(|| {
             LearnError::bad(
                 "learner.task",
-                "ppo needs a task: pass --task handover-r2h|handover-h2r|telemanip or set learner.task",
+                "needs a task: pass --task handover-r2h|handover-h2r|telemanip or set learner.task",
             )
         })
     }
 
     /// Env steps of one rollout.
     pub fn rollout_steps(&self) -> usize {
-        self.n_envs * self.ppo.n_steps
+        self.n_envs * self.n_steps
     }
 
     fn validate(&self) -> Result<(), LearnError> {
-        let checks: [(&str, bool, &str); 8] = [
+        let checks: [(&str, bool, &str); 6] = [
             ("learner.n_envs", self.n_envs >= 1, "at least 1"),
             ("learner.threads", self.threads >= 1, "at least 1"),
-            ("learner.ppo.n_steps", self.ppo.n_steps >= 1, "at least 1"),
-            (
-                "learner.ppo.batch_size",
-                self.ppo.batch_size >= 1,
-                "at least 1",
-            ),
+            ("learner.n_steps", self.n_steps >= 1, "at least 1"),
             (
                 "learner.hidden",
                 !self.hidden.is_empty() && self.hidden.iter().all(|h| *h > 0),
                 "at least one layer, widths above 0",
             ),
             (
-                "learner.ppo.gamma",
-                (0.0..=1.0).contains(&self.ppo.gamma) && (0.0..=1.0).contains(&self.ppo.gae_lambda),
+                "learner.gamma",
+                (0.0..=1.0).contains(&self.gamma) && (0.0..=1.0).contains(&self.gae_lambda),
                 "gamma and gae_lambda in 0..1",
-            ),
-            (
-                "learner.ppo.clip_range",
-                self.ppo.clip_range > 0.0 && self.ppo.max_grad_norm > 0.0,
-                "clip_range and max_grad_norm above 0",
             ),
             (
                 "learner.clip_obs",
@@ -143,12 +144,6 @@ impl PpoRunConfig {
             if !ok {
                 return Err(LearnError::bad(what, format!("expected {expected}")));
             }
-        }
-        if !(self.ppo.learning_rate > 0.0 && self.ppo.learning_rate.is_finite()) {
-            return Err(LearnError::bad(
-                "learner.ppo.learning_rate",
-                format!("{}: expected a positive number", self.ppo.learning_rate),
-            ));
         }
         Ok(())
     }
@@ -164,13 +159,12 @@ pub fn task_config(task: &str) -> Result<TaskConfig, LearnError> {
     Ok(cfg)
 }
 
-/// The PPO learner.
+/// An on-policy learner with update rule `U`.
 #[derive(Debug)]
-pub struct PpoLearner {
-    cfg: PpoRunConfig,
+pub struct OnPolicyLearner<U: UpdateRule> {
+    cfg: OnPolicyConfig<U::Config>,
     net: ActorCritic,
-    params: Vec<Tensor>,
-    opt: Adam,
+    rule: U,
     obs_stats: RunningMeanStd,
     rewards: RewardScaler,
     collector: Collector,
@@ -178,16 +172,18 @@ pub struct PpoLearner {
     env_steps: usize,
 }
 
-/// Tensor names of the network, in a stable order.
-fn named(net: &ActorCritic) -> Vec<(String, Tensor)> {
-    let mut v: Vec<(String, Tensor)> = net.vs.variables().into_iter().collect();
-    v.sort_by(|a, b| a.0.cmp(&b.0));
-    v
-}
+/// `hrigym train ppo`.
+pub type PpoLearner = OnPolicyLearner<Ppo>;
+/// `hrigym train trpo`.
+pub type TrpoLearner = OnPolicyLearner<Trpo>;
+/// A PPO run's settings.
+pub type PpoRunConfig = OnPolicyConfig<crate::rl::ppo::PpoConfig>;
+/// A TRPO run's settings.
+pub type TrpoRunConfig = OnPolicyConfig<crate::rl::trpo::TrpoConfig>;
 
-/// Loads the network's weights from `get(name)`.
+/// Loads the network's weights from `get("net.NAME")`.
 pub fn load_net(net: &ActorCritic, get: &dyn Fn(&str) -> Option<Tensor>) -> Result<(), String> {
-    for (n, mut t) in named(net) {
+    for (n, mut t) in net.named() {
         let src = get(&format!("net.{n}")).ok_or_else(|| format!("no net.{n}"))?;
         if src.size() != t.size() {
             return Err(format!(
@@ -249,85 +245,73 @@ fn episode_metrics(prefix: &str, eps: &[&EpisodeStat]) -> Metrics {
     ]
 }
 
-impl PpoLearner {
-    fn batch(&self, r: &Rollout) -> Batch {
-        let (g, l) = (self.cfg.ppo.gamma as f32, self.cfg.ppo.gae_lambda as f32);
-        let (mut obs, mut act, mut lp, mut val, mut adv, mut ret) =
-            (vec![], vec![], vec![], vec![], vec![], vec![]);
-        for tr in &r.traces {
-            let (a, rt) = gae(tr, g, l);
-            obs.extend_from_slice(&tr.obs);
-            act.extend_from_slice(&tr.actions);
-            lp.extend_from_slice(&tr.log_probs);
-            val.extend_from_slice(&tr.values);
-            adv.extend(a);
-            ret.extend(rt);
-        }
-        let n = lp.len();
-        Batch {
-            obs: Tensor::from_slice(&obs).view([n as i64, -1]),
-            actions: Tensor::from_slice(&act).view([n as i64, -1]),
-            log_probs: Tensor::from_slice(&lp),
-            values: Tensor::from_slice(&val),
-            advantages: Tensor::from_slice(&adv),
-            returns: Tensor::from_slice(&ret),
-            n,
-        }
-    }
-
-    /// The trained network and the observation statistics it expects.
-    pub fn policy_parts(&self) -> (&ActorCritic, &RunningMeanStd) {
-        (&self.net, &self.obs_stats)
-    }
-}
-
 /// A fresh network for `obs` inputs and `act` outputs, weights from `seed`.
-pub fn new_net(cfg: &PpoRunConfig, obs: usize, act: usize, seed: u64) -> ActorCritic {
+pub fn new_net<C>(cfg: &OnPolicyConfig<C>, obs: usize, act: usize, seed: u64) -> ActorCritic {
     tch::manual_seed(seed as i64);
     ActorCritic::new(obs, act, &cfg.hidden, cfg.log_std_init)
 }
 
-/// Reads the run's config and checkpoint in `dir` without building its envs: the network and
-/// the observation statistics, for a policy on `task` (the run's task, or an error).
-pub fn load_policy_parts(
+/// What a policy needs from an on-policy run: its task, clip and the network with the
+/// observation statistics it expects.
+#[derive(Debug)]
+pub struct PolicyParts {
+    /// The run's task.
+    pub task: Option<String>,
+    /// Clip of normalised observations.
+    pub clip_obs: f64,
+    /// The network.
+    pub net: ActorCritic,
+    /// The observation statistics.
+    pub stats: RunningMeanStd,
+}
+
+/// Reads the on-policy run (rule `U`) in `dir` without building its envs, for a policy on
+/// `task` (the run's task, or an error).
+pub fn load_policy_parts<U: UpdateRule>(
     dir: &Path,
     task: &str,
     obs: usize,
     act: usize,
-) -> Result<(PpoRunConfig, ActorCritic, RunningMeanStd), LearnError> {
+) -> Result<PolicyParts, LearnError> {
     let algo = super::run_algo(dir)?;
-    if algo.name != PpoLearner::ALGO {
+    if algo.name != U::ALGO {
         return Err(LearnError::path(
             dir,
-            format!("is a '{}' run, not a 'ppo' run", algo.name),
+            format!("is a '{}' run, not a '{}' run", algo.name, U::ALGO),
         ));
     }
     let (file, _) =
-        super::run::read_run_file::<PpoRunConfig>(&dir.join("config.toml"), PpoLearner::ALGO)?;
-    if file.learner.task.as_deref() != Some(task) {
+        super::run::read_run_file::<OnPolicyConfig<U::Config>>(&dir.join("config.toml"), U::ALGO)?;
+    let cfg = file.learner;
+    if cfg.task.as_deref() != Some(task) {
         return Err(LearnError::path(
             dir,
             format!(
                 "trained on {}, not {task}",
-                file.learner.task.as_deref().unwrap_or("no task")
+                cfg.task.as_deref().unwrap_or("no task")
             ),
         ));
     }
     let path = super::run::checkpoint_path(dir);
-    let ck = super::checkpoint::Checkpoint::load(&path, PpoLearner::ALGO)?;
-    let net = new_net(&file.learner, obs, act, file.run.seed);
+    let ck = super::checkpoint::Checkpoint::load(&path, U::ALGO)?;
+    let net = new_net(&cfg, obs, act, file.run.seed);
     load_net(&net, &|n| ck.tensor(n)).map_err(|e| LearnError::path(&path, e))?;
     let mut stats = RunningMeanStd::new(obs);
     stats
         .from_json(&ck.state["obs_stats"])
         .map_err(|e| LearnError::path(&path, format!("obs_stats: {e}")))?;
-    Ok((file.learner, net, stats))
+    Ok(PolicyParts {
+        task: cfg.task,
+        clip_obs: cfg.clip_obs,
+        net,
+        stats,
+    })
 }
 
-impl Learner for PpoLearner {
-    const ALGO: &'static str = "ppo";
+impl<U: UpdateRule> Learner for OnPolicyLearner<U> {
+    const ALGO: &'static str = U::ALGO;
     const KEY_METRIC: &'static str = "rollout/success_rate";
-    type Config = PpoRunConfig;
+    type Config = OnPolicyConfig<U::Config>;
 
     fn apply_cli(cfg: &mut Self::Config, cli: &CliInputs) -> Result<(), LearnError> {
         if let Some(t) = &cli.task {
@@ -343,7 +327,7 @@ impl Learner for PpoLearner {
         }
         if cli.dataset.is_some() || cli.episodes.is_some() || cli.model.is_some() {
             return Err(LearnError::bad(
-                "ppo",
+                U::ALGO,
                 "collects its own experience: --dataset, --episodes and --model do not apply",
             ));
         }
@@ -364,6 +348,7 @@ impl Learner for PpoLearner {
 
     fn new(cfg: &Self::Config, seed: u64) -> Result<Self, LearnError> {
         cfg.validate()?;
+        U::validate(&cfg.update)?;
         let task = cfg.task_name()?;
         let tcfg = task_config(task)?;
         let model = Arc::new(load_model(Path::new(hrigym_sim::DEFAULT_SCENE))?);
@@ -380,23 +365,13 @@ impl Learner for PpoLearner {
         let eval_env = Env::new(model, handles, task, tcfg, EnvConfig::default())?;
         let (obs, act) = (eval_env.observation_len(), eval_env.action_len());
         let net = new_net(cfg, obs, act, seed);
-        let params = net.vs.trainable_variables();
-        let opt = Adam::new(
-            &params,
-            AdamConfig {
-                lr: cfg.ppo.learning_rate,
-                eps: 1e-5,
-                ..AdamConfig::default()
-            },
-        );
         Ok(Self {
             collector: Collector::new(vec, seed, cfg.clip_obs)?,
             obs_stats: RunningMeanStd::new(obs),
-            rewards: RewardScaler::new(cfg.n_envs, cfg.ppo.gamma, cfg.clip_reward),
+            rewards: RewardScaler::new(cfg.n_envs, cfg.gamma, cfg.clip_reward),
+            rule: U::new(&cfg.update, &net),
             cfg: cfg.clone(),
             net,
-            params,
-            opt,
             eval_env,
             env_steps: 0,
         })
@@ -404,9 +379,6 @@ impl Learner for PpoLearner {
 
     fn train_step(&mut self, iteration: usize) -> Result<Metrics, LearnError> {
         let total = Self::iterations(&self.cfg) as f64;
-        if self.cfg.ppo.anneal_lr {
-            self.opt.cfg.lr = self.cfg.ppo.learning_rate * (1.0 - (iteration as f64 - 1.0) / total);
-        }
         let mut rng = ChaCha8Rng::seed_from_u64(self.cfg.seed);
         rng.set_stream(2 * iteration as u64);
         let rewards = self.cfg.norm_reward.then_some(&mut self.rewards);
@@ -415,38 +387,32 @@ impl Learner for PpoLearner {
             &mut self.obs_stats,
             self.cfg.norm_obs,
             rewards,
-            self.cfg.ppo.n_steps,
+            self.cfg.n_steps,
             &mut rng,
         )?;
         self.env_steps += rollout.env_steps;
-        let batch = self.batch(&rollout);
+        let batch =
+            Batch::from_rollout(&rollout, self.cfg.gamma as f32, self.cfg.gae_lambda as f32);
         let mut rng = ChaCha8Rng::seed_from_u64(self.cfg.seed);
         rng.set_stream(2 * iteration as u64 + 1);
-        let st = update(
-            &self.cfg.ppo,
-            &self.net,
-            &self.params,
-            &mut self.opt,
-            &batch,
-            &mut rng,
-        );
+        let progress = (iteration as f64 - 1.0) / total;
+        let stats = self
+            .rule
+            .update(&self.cfg.update, &self.net, &batch, &mut rng, progress);
         let recent: Vec<&EpisodeStat> = self.collector.recent.iter().collect();
         let mut m = episode_metrics("rollout", &recent);
+        m.extend(stats);
         let std = tch::no_grad(|| self.net.log_std().exp().mean(Kind::Float).double_value(&[]));
         m.extend([
-            ("train/policy_loss".into(), st.policy_loss),
-            ("train/value_loss".into(), st.value_loss),
-            ("train/entropy".into(), st.entropy),
-            ("train/approx_kl".into(), st.approx_kl),
-            ("train/clip_fraction".into(), st.clip_fraction),
-            ("train/explained_variance".into(), st.explained_variance),
+            (
+                "train/explained_variance".into(),
+                batch.explained_variance(),
+            ),
             ("train/std".into(), std),
-            ("train/learning_rate".into(), self.opt.cfg.lr),
             ("time/env_steps".into(), self.env_steps as f64),
         ]);
         Ok(m)
     }
-
     fn evaluate(&mut self) -> Result<Metrics, LearnError> {
         let a = self.eval_env.action_len();
         let mut act = vec![0.0; a];
@@ -495,11 +461,13 @@ impl Learner for PpoLearner {
     }
 
     fn tensors(&self) -> Vec<(String, Tensor)> {
-        let mut t: Vec<(String, Tensor)> = named(&self.net)
+        let mut t: Vec<(String, Tensor)> = self
+            .net
+            .named()
             .into_iter()
             .map(|(n, w)| (format!("net.{n}"), w))
             .collect();
-        t.extend(self.opt.state_tensors());
+        t.extend(self.rule.tensors());
         t
     }
 
@@ -520,7 +488,7 @@ impl Learner for PpoLearner {
     ) -> Result<(), LearnError> {
         let ck = |e: String| LearnError::bad("checkpoint", e);
         load_net(&self.net, tensor).map_err(ck)?;
-        self.opt.load_state(tensor).map_err(ck)?;
+        self.rule.restore(tensor).map_err(ck)?;
         self.obs_stats
             .from_json(&state["obs_stats"])
             .map_err(|e| ck(format!("obs_stats: {e}")))?;
