@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
-"""RL throughput benchmark: Stable-Baselines3 PPO against `hrigym train ppo` on the same work.
+"""RL throughput benchmark: SB3 PPO and sb3-contrib TRPO against `hrigym train ppo|trpo` on the same work.
 
-Both train PPO on hrigym/HandoverR2H-v0 (ee_delta, observation only) with the same settings: 8 envs,
-n_steps 256 per env, minibatch 64, 10 epochs, separate policy and value MLPs of 64-64 tanh, running
+Each pair trains on hrigym/HandoverR2H-v0 (ee_delta, observation only) with the same settings: 8 envs,
+n_steps 256 per env, PPO minibatch 64 and 10 epochs, TRPO's defaults (value minibatch 128, 10
+critic passes, CG 15 steps, target KL 0.01), separate policy and value MLPs of 64-64 tanh, running
 observation and reward normalisation (SB3: VecNormalize), one libtorch thread, CPU. SB3 steps its
 DummyVecEnv of 8 Gymnasium envs (the registered env, through Python); ours steps the native vector
 env on 2 threads. Each side runs ROLLOUTS rollouts + updates per repeat; the rate is env steps over
@@ -29,26 +30,28 @@ import hrigym  # noqa: F401
 TASK = "handover-r2h"
 TASK_ID = "hrigym/HandoverR2H-v0"
 N_ENVS, N_STEPS, BATCH, EPOCHS = 8, 256, 64, 10
+TRPO_BATCH = 128  # sb3-contrib's default value-function minibatch, and ours
 
 
-def sb3_rate(steps, seed):
+def sb3_rate(algo, steps, seed):
     from stable_baselines3 import PPO
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import VecNormalize
+    from sb3_contrib import TRPO
 
     torch.set_num_threads(1)
     venv = VecNormalize(make_vec_env(TASK_ID, n_envs=N_ENVS, seed=seed), norm_obs=True, norm_reward=True)
-    model = PPO(
-        "MlpPolicy",
-        venv,
+    common = dict(
         n_steps=N_STEPS,
-        batch_size=BATCH,
-        n_epochs=EPOCHS,
         policy_kwargs=dict(net_arch=dict(pi=[64, 64], vf=[64, 64])),
         device="cpu",
         seed=seed,
         verbose=0,
     )
+    if algo == "ppo":
+        model = PPO("MlpPolicy", venv, batch_size=BATCH, n_epochs=EPOCHS, **common)
+    else:
+        model = TRPO("MlpPolicy", venv, batch_size=TRPO_BATCH, **common)
     t0 = time.perf_counter()
     model.learn(total_timesteps=steps)
     dt = time.perf_counter() - t0
@@ -56,19 +59,20 @@ def sb3_rate(steps, seed):
     return model.num_timesteps / dt
 
 
-def rust_rate(steps, seed, work):
-    cfg = os.path.join(work, "ppo.toml")
+def rust_rate(algo, steps, seed, work):
+    cfg = os.path.join(work, f"{algo}.toml")
+    update = f"batch_size = {BATCH}\nn_epochs = {EPOCHS}\n" if algo == "ppo" else f"batch_size = {TRPO_BATCH}\n"
     with open(cfg, "w") as f:
         f.write(
             f"[run]\nseed = {seed}\neval_every = 0\ncheckpoint_every = 1000000\n"
             f"[learner]\ntask = \"{TASK}\"\nn_envs = {N_ENVS}\nthreads = 2\ntotal_steps = {steps}\n"
             f"eval_episodes = 0\nhidden = [64, 64]\nn_steps = {N_STEPS}\n"
-            f"[learner.update]\nbatch_size = {BATCH}\nn_epochs = {EPOCHS}\n"
+            f"[learner.update]\n{update}"
         )
-    out = os.path.join(work, f"run-{seed}")
+    out = os.path.join(work, f"run-{algo}-{seed}")
     t0 = time.perf_counter()
     subprocess.run(
-        ["./target/release/hrigym", "train", "ppo", "--config", cfg, "--out", out, "--force"],
+        ["./target/release/hrigym", "train", algo, "--config", cfg, "--out", out, "--force"],
         check=True,
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
@@ -85,27 +89,30 @@ def main():
     p.add_argument("--json", action="store_true")
     a = p.parse_args()
     steps = a.rollouts * N_ENVS * N_STEPS
-    sb3, ours = [], []
+    res = {"env": TASK_ID, "steps_per_repeat": steps, "repeats": a.repeats}
     with tempfile.TemporaryDirectory() as work:
-        for r in range(a.repeats):
-            ours.append(rust_rate(steps, r, work))
-            sb3.append(sb3_rate(steps, r))
-    res = {
-        "env": TASK_ID,
-        "steps_per_repeat": steps,
-        "repeats": a.repeats,
-        "sb3_ppo_env_steps_per_s": statistics.median(sb3),
-        "hrigym_ppo_env_steps_per_s": statistics.median(ours),
-        "sb3_runs": sb3,
-        "hrigym_runs": ours,
-    }
-    res["ratio"] = res["hrigym_ppo_env_steps_per_s"] / res["sb3_ppo_env_steps_per_s"]
+        for algo in ("ppo", "trpo"):
+            sb3, ours = [], []
+            for r in range(a.repeats):
+                ours.append(rust_rate(algo, steps, r, work))
+                sb3.append(sb3_rate(algo, steps, r))
+            res[algo] = {
+                "sb3_env_steps_per_s": statistics.median(sb3),
+                "hrigym_env_steps_per_s": statistics.median(ours),
+                "sb3_runs": sb3,
+                "hrigym_runs": ours,
+            }
+            res[algo]["ratio"] = res[algo]["hrigym_env_steps_per_s"] / res[algo]["sb3_env_steps_per_s"]
     if a.json:
         print(json.dumps(res, indent=2))
-    else:
-        print(f"PPO on {TASK_ID}, {steps} env steps a repeat ({a.rollouts} rollouts of {N_ENVS} x {N_STEPS}), medians of {a.repeats}:")
-        print(f"  SB3 {res['sb3_ppo_env_steps_per_s']:.0f} env-steps/s   hrigym {res['hrigym_ppo_env_steps_per_s']:.0f} env-steps/s   ratio {res['ratio']:.2f}x")
-        print(f"  runs: SB3 {[round(x) for x in sb3]}, hrigym {[round(x) for x in ours]}")
+        return
+    print(f"{TASK_ID}, {steps} env steps a repeat ({a.rollouts} rollouts of {N_ENVS} x {N_STEPS}), medians of {a.repeats}:")
+    for algo, theirs in (("ppo", "SB3 PPO"), ("trpo", "sb3-contrib TRPO")):
+        r = res[algo]
+        print(
+            f"  {algo}: {theirs} {r['sb3_env_steps_per_s']:.0f} env-steps/s, hrigym {r['hrigym_env_steps_per_s']:.0f} env-steps/s, "
+            f"ratio {r['ratio']:.2f}x (runs: {[round(x) for x in r['sb3_runs']]} vs {[round(x) for x in r['hrigym_runs']]})"
+        )
 
 
 if __name__ == "__main__":
