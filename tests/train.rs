@@ -368,18 +368,23 @@ fn bad_configs_folders_and_checkpoints_are_clear_errors() {
         ]),
         &["trains a predictor, not a policy"],
     );
-    // A run of another algorithm.
+    // A run of another algorithm, and of an unknown one.
     let cfg_path = out.join("config.toml");
     let text = std::fs::read_to_string(&cfg_path).unwrap();
-    std::fs::write(
-        &cfg_path,
-        text.replace("algo = \"phase-ann\"", "algo = \"ppo\""),
-    )
-    .unwrap();
+    let with_algo = |a: &str| {
+        std::fs::write(
+            &cfg_path,
+            text.replace("algo = \"phase-ann\"", &format!("algo = \"{a}\"")),
+        )
+        .unwrap()
+    };
+    with_algo("ppo");
     fails(
         &train(&["--resume", o]),
-        &["config.toml", "'ppo'", "phase-ann"],
+        &["is a 'ppo' run, not a 'phase-ann' run"],
     );
+    with_algo("sac");
+    fails(&train(&["--resume", o]), &["'sac'", "phase-ann", "ppo"]);
 }
 
 #[test]
