@@ -148,7 +148,8 @@ impl UpdateRule for Ppo {
     }
 
     fn new(cfg: &PpoConfig, net: &ActorCritic) -> Self {
-        let params: Vec<Tensor> = net.named().into_iter().map(|(_, t)| t).collect();
+        // Creation order (policy, value, log std): the gradient norm sums in this order.
+        let params = net.vs.trainable_variables();
         let opt = Adam::new(
             &params,
             AdamConfig {
