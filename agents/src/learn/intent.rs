@@ -209,23 +209,7 @@ impl Learner for IntentLearner {
     type Config = IntentRunConfig;
 
     fn apply_cli(cfg: &mut Self::Config, cli: &CliInputs) -> Result<(), LearnError> {
-        if let Some(d) = &cli.dataset {
-            let abs = std::fs::canonicalize(d)
-                .map_err(|e| LearnError::path(d, format!("cannot open the dataset: {e}")))?;
-            match &cfg.data {
-                Some(f) if std::fs::canonicalize(f).ok().as_ref() != Some(&abs) => {
-                    return Err(LearnError::bad(
-                        "--data",
-                        format!(
-                            "{} contradicts learner.data = {} in the config file",
-                            d.display(),
-                            f.display()
-                        ),
-                    ));
-                }
-                _ => cfg.data = Some(abs),
-            }
-        }
+        super::merge_folder("--data", "data", cli.dataset.as_deref(), &mut cfg.data)?;
         if let Some(m) = &cli.model {
             cfg.model.kind = ModelKind::parse(m).ok_or_else(|| {
                 LearnError::bad("--model", format!("'{m}': expected attention or lstm"))

@@ -79,6 +79,48 @@ impl LearnError {
     }
 }
 
+/// Fails on the first `(field, ok, expected)` whose `ok` is false, naming `prefix` + field
+/// and what was expected (learners' config checks).
+pub fn check_fields(prefix: &str, checks: &[(&str, bool, &str)]) -> Result<(), LearnError> {
+    match checks.iter().find(|(_, ok, _)| !ok) {
+        Some((what, _, expected)) => Err(LearnError::bad(
+            format!("{prefix}{what}"),
+            format!("expected {expected}"),
+        )),
+        None => Ok(()),
+    }
+}
+
+/// Merges a folder given on the command line (`flag`) into the config's `field` (named
+/// `learner.NAME` in errors): the folder must exist; one the file already names must be the
+/// same folder.
+pub fn merge_folder(
+    flag: &str,
+    name: &str,
+    given: Option<&Path>,
+    field: &mut Option<PathBuf>,
+) -> Result<(), LearnError> {
+    let Some(d) = given else {
+        return Ok(());
+    };
+    let abs = std::fs::canonicalize(d)
+        .map_err(|e| LearnError::path(d, format!("cannot open the dataset: {e}")))?;
+    match field {
+        Some(f) if std::fs::canonicalize(&*f).ok().as_ref() != Some(&abs) => Err(LearnError::bad(
+            flag,
+            format!(
+                "{} contradicts learner.{name} = {} in the config file",
+                d.display(),
+                f.display()
+            ),
+        )),
+        _ => {
+            *field = Some(abs);
+            Ok(())
+        }
+    }
+}
+
 /// Named scalar metrics of one iteration, in a fixed order (TensorBoard tags: `train/loss`, ...).
 pub type Metrics = Vec<(String, f64)>;
 

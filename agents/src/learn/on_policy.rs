@@ -140,12 +140,7 @@ impl<C> OnPolicyConfig<C> {
                 "clip_obs and clip_reward above 0",
             ),
         ];
-        for (what, ok, expected) in checks {
-            if !ok {
-                return Err(LearnError::bad(what, format!("expected {expected}")));
-            }
-        }
-        Ok(())
+        super::check_fields("", &checks)
     }
 }
 

@@ -92,23 +92,12 @@ impl Learner for PhaseAnnLearner {
     type Config = PhaseAnnRunConfig;
 
     fn apply_cli(cfg: &mut Self::Config, cli: &CliInputs) -> Result<(), LearnError> {
-        if let Some(d) = &cli.dataset {
-            let abs = std::fs::canonicalize(d)
-                .map_err(|e| LearnError::path(d, format!("cannot open the dataset: {e}")))?;
-            match &cfg.dataset {
-                Some(f) if std::fs::canonicalize(f).ok().as_ref() != Some(&abs) => {
-                    return Err(LearnError::bad(
-                        "--dataset",
-                        format!(
-                            "{} contradicts learner.dataset = {} in the config file",
-                            d.display(),
-                            f.display()
-                        ),
-                    ));
-                }
-                _ => cfg.dataset = Some(abs),
-            }
-        }
+        super::merge_folder(
+            "--dataset",
+            "dataset",
+            cli.dataset.as_deref(),
+            &mut cfg.dataset,
+        )?;
         if let Some(t) = &cli.task {
             let b = Benchmark::parse(t).ok_or_else(|| {
                 LearnError::bad("--task", format!("'{t}': expected reach or walk"))

@@ -18,7 +18,7 @@ use super::UpdateRule;
 use super::actor_critic::ActorCritic;
 use super::rollout::Batch;
 use crate::learn::adam::{Adam, AdamConfig};
-use crate::learn::{LearnError, Metrics};
+use crate::learn::{LearnError, Metrics, check_fields};
 
 /// PPO settings (Stable-Baselines3's defaults).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -136,15 +136,7 @@ impl UpdateRule for Ppo {
                 "ent_coef and vf_coef at least 0",
             ),
         ];
-        for (what, ok, expected) in checks {
-            if !ok {
-                return Err(LearnError::bad(
-                    format!("learner.update.{what}"),
-                    format!("expected {expected}"),
-                ));
-            }
-        }
-        Ok(())
+        check_fields("learner.update.", &checks)
     }
 
     fn new(cfg: &PpoConfig, net: &ActorCritic) -> Self {

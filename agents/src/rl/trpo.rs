@@ -23,7 +23,7 @@ use super::actor_critic::ActorCritic;
 use super::ppo::zero_grad;
 use super::rollout::Batch;
 use crate::learn::adam::{Adam, AdamConfig};
-use crate::learn::{LearnError, Metrics};
+use crate::learn::{LearnError, Metrics, check_fields};
 
 /// TRPO settings (sb3-contrib's defaults).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -152,15 +152,7 @@ impl UpdateRule for Trpo {
                 "in 0..1 (exclusive)",
             ),
         ];
-        for (what, ok, expected) in checks {
-            if !ok {
-                return Err(LearnError::bad(
-                    format!("learner.update.{what}"),
-                    format!("expected {expected}"),
-                ));
-            }
-        }
-        Ok(())
+        check_fields("learner.update.", &checks)
     }
 
     fn new(cfg: &TrpoConfig, net: &ActorCritic) -> Self {
