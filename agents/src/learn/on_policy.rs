@@ -268,15 +268,7 @@ pub fn load_policy_parts<U: UpdateRule>(
     obs: usize,
     act: usize,
 ) -> Result<PolicyParts, LearnError> {
-    let algo = super::run_algo(dir)?;
-    if algo.name != U::ALGO {
-        return Err(LearnError::path(
-            dir,
-            format!("is a '{}' run, not a '{}' run", algo.name, U::ALGO),
-        ));
-    }
-    let (file, _) =
-        super::run::read_run_file::<OnPolicyConfig<U::Config>>(&dir.join("config.toml"), U::ALGO)?;
+    let (file, ck) = super::run::read_run::<OnPolicyConfig<U::Config>>(dir, U::ALGO)?;
     let cfg = file.learner;
     if cfg.task.as_deref() != Some(task) {
         return Err(LearnError::path(
@@ -288,7 +280,6 @@ pub fn load_policy_parts<U: UpdateRule>(
         ));
     }
     let path = super::run::checkpoint_path(dir);
-    let ck = super::checkpoint::Checkpoint::load(&path, U::ALGO)?;
     let net = new_net(&cfg, obs, act, file.run.seed);
     load_net(&net, &|n| ck.tensor(n)).map_err(|e| LearnError::path(&path, e))?;
     let mut stats = RunningMeanStd::new(obs);

@@ -147,8 +147,12 @@ pub fn read_run_file<C: serde::de::DeserializeOwned + Default>(
     Ok((file, table))
 }
 
-/// Loads the config and checkpoint of a finished (or stopped) run of learner `L`.
-pub fn load_run<L: Learner>(dir: &Path) -> Result<(RunFile<L::Config>, L, usize), LearnError> {
+/// Reads the config and checkpoint of run folder `dir`, which must be a run of `algo`,
+/// without building its learner (what a policy loader needs).
+pub fn read_run<C: serde::de::DeserializeOwned + Default>(
+    dir: &Path,
+    algo: &str,
+) -> Result<(RunFile<C>, Checkpoint), LearnError> {
     let cfg_path = dir.join("config.toml");
     if !cfg_path.is_file() {
         return Err(LearnError::path(
@@ -158,15 +162,21 @@ pub fn load_run<L: Learner>(dir: &Path) -> Result<(RunFile<L::Config>, L, usize)
     }
     // A saved run's config names its algorithm; another folder's config.toml (a dataset's)
     // is refused as not a run before its fields are read.
-    let algo = super::run_algo(dir)?;
-    if algo.name != L::ALGO {
+    let found = super::run_algo(dir)?;
+    if found.name != algo {
         return Err(LearnError::path(
             dir,
-            format!("is a '{}' run, not a '{}' run", algo.name, L::ALGO),
+            format!("is a '{}' run, not a '{algo}' run", found.name),
         ));
     }
-    let (file, _) = read_run_file::<L::Config>(&cfg_path, L::ALGO)?;
-    let ckpt = Checkpoint::load(&checkpoint_path(dir), L::ALGO)?;
+    let (file, _) = read_run_file::<C>(&cfg_path, algo)?;
+    let ckpt = Checkpoint::load(&checkpoint_path(dir), algo)?;
+    Ok((file, ckpt))
+}
+
+/// Loads the config and checkpoint of a finished (or stopped) run of learner `L`.
+pub fn load_run<L: Learner>(dir: &Path) -> Result<(RunFile<L::Config>, L, usize), LearnError> {
+    let (file, ckpt) = read_run::<L::Config>(dir, L::ALGO)?;
     crate::init_torch(Some(file.run.torch_threads));
     let mut learner = L::new(&file.learner, file.run.seed)?;
     learner

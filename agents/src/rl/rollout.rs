@@ -317,6 +317,9 @@ impl Collector {
                 ended[i] = done;
                 tr.ends.push(End::Continue);
                 if done {
+                    // The next episode's seed, for the autoreset of the next step.
+                    self.vec
+                        .set_autoreset_seed(i, episode_seed(self.seed, i, b.episodes))?;
                     out.episodes.push(EpisodeStat {
                         ret: b.ret,
                         len: b.actions.len() / a,
@@ -348,9 +351,6 @@ impl Collector {
                     }
                 }
                 self.obs[i] = s.obs;
-            }
-            if !out.episodes.is_empty() {
-                self.arm_autoresets()?;
             }
         }
         // The rollout's end cuts the running episodes.
