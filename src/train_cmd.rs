@@ -12,7 +12,7 @@ use hrigym_agents::learn::{CliInputs, train_algo};
 /// Arguments of `hrigym train`.
 #[derive(Debug, clap::Args)]
 pub struct TrainArgs {
-    /// Algorithm (phase-ann, fbip, intent, ppo).
+    /// Algorithm (phase-ann, fbip, intent, ppo, trpo, infogail).
     pub algo: String,
     /// Config file: `[run]` (seed, checkpoint_every, eval_every, torch_threads) and `[learner]`.
     #[arg(long)]
@@ -29,13 +29,20 @@ pub struct TrainArgs {
     /// Replace a non-empty --out folder.
     #[arg(long)]
     pub force: bool,
-    /// Dataset folder (learners that train on data; `--data` is the same).
-    #[arg(long, visible_alias = "data")]
-    pub dataset: Option<PathBuf>,
+    /// Dataset folder (learners that train on data; `--data` is the same), except for
+    /// infogail, where it names the study's dataset (A: S/M/L, B: S/L) and `--data` the folder.
+    #[arg(long)]
+    pub dataset: Option<String>,
+    /// Dataset folder (the same as `--dataset DIR` for the other learners).
+    #[arg(long)]
+    pub data: Option<PathBuf>,
+    /// Feature set (infogail: all or aperture).
+    #[arg(long)]
+    pub features: Option<String>,
     /// Task or benchmark (phase-ann: reach or walk; fbip: handover-h2r or handover-r2h; ppo: handover-r2h, handover-h2r or telemanip).
     #[arg(long)]
     pub task: Option<String>,
-    /// Demonstration episodes (learners that collect episodes: fbip).
+    /// Demonstration episodes (learners that collect episodes: fbip; infogail: InfoGAIL episodes after BC).
     #[arg(long)]
     pub episodes: Option<usize>,
     /// Network (intent: attention or lstm).
@@ -48,6 +55,21 @@ pub struct TrainArgs {
 
 /// Runs the command; `interrupt` is set by Ctrl-C. Returns whether it was interrupted.
 pub fn run(args: &TrainArgs, interrupt: Arc<AtomicBool>) -> anyhow::Result<bool> {
+    let names_dataset = args.algo == "infogail";
+    let (folder, variant) = if names_dataset {
+        (args.data.clone(), args.dataset.clone())
+    } else {
+        match (&args.data, &args.dataset) {
+            (Some(d), Some(s)) if d != &PathBuf::from(s) => anyhow::bail!(
+                "--data {} and --dataset {s} name different folders; give one",
+                d.display()
+            ),
+            (d, s) => (d.clone().or_else(|| s.as_ref().map(PathBuf::from)), None),
+        }
+    };
+    if args.features.is_some() && !names_dataset {
+        anyhow::bail!("--features is an infogail setting; {} has none", args.algo);
+    }
     let opts = TrainOptions {
         config: args.config.clone(),
         out: args.out.clone(),
@@ -55,10 +77,12 @@ pub fn run(args: &TrainArgs, interrupt: Arc<AtomicBool>) -> anyhow::Result<bool>
         seed: args.seed,
         force: args.force,
         cli: CliInputs {
-            dataset: args.dataset.clone(),
+            dataset: folder,
             task: args.task.clone(),
             episodes: args.episodes,
             model: args.model.clone(),
+            variant,
+            features: args.features.clone(),
         },
         stop_after: args.stop_after,
         progress: true,

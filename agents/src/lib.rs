@@ -8,6 +8,7 @@ pub mod bip;
 pub mod eval;
 pub mod fbip;
 pub mod grasp_data;
+pub mod infogail;
 pub mod intent;
 pub mod learn;
 pub mod mlp;

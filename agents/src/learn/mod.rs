@@ -15,6 +15,7 @@
 pub mod adam;
 pub mod checkpoint;
 pub mod fbip;
+pub mod infogail;
 pub mod intent;
 pub mod on_policy;
 pub mod phase_ann;
@@ -135,6 +136,10 @@ pub struct CliInputs {
     pub episodes: Option<usize>,
     /// `--model NAME`.
     pub model: Option<String>,
+    /// `--dataset NAME` where it names a dataset rather than a folder (infogail: A or B).
+    pub variant: Option<String>,
+    /// `--features NAME` (infogail: all or aperture).
+    pub features: Option<String>,
 }
 
 /// The shape every learner follows; see the module docs.
@@ -244,6 +249,12 @@ pub const ALGOS: &[Algo] = &[
         product: Product::Policy,
         load_policy: Some(load_on_policy::<crate::rl::trpo::Trpo>),
     },
+    Algo {
+        name: infogail::InfoGailLearner::ALGO,
+        summary: "InfoGAIL with TRPO (seed 001) on the preprocessed grasp study: a generator of reaches per object size and a posterior that recovers the size; eval-infogail scores it",
+        product: Product::Predictor,
+        load_policy: None,
+    },
 ];
 
 fn load_intent(
@@ -301,6 +312,7 @@ pub fn train_algo(name: &str, opts: &run::TrainOptions) -> Result<run::RunOutcom
         intent::IntentLearner::ALGO => run::train::<intent::IntentLearner>(opts),
         on_policy::PpoLearner::ALGO => run::train::<on_policy::PpoLearner>(opts),
         on_policy::TrpoLearner::ALGO => run::train::<on_policy::TrpoLearner>(opts),
+        infogail::InfoGailLearner::ALGO => run::train::<infogail::InfoGailLearner>(opts),
         other => Err(LearnError::bad(
             "algorithm",
             format!("'{other}' has no trainer"),

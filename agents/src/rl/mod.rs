@@ -14,6 +14,7 @@ pub mod normalize;
 pub mod ppo;
 pub mod rollout;
 pub mod trpo;
+pub mod trust_region;
 
 use rand_chacha::ChaCha8Rng;
 use tch::Tensor;

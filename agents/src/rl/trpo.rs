@@ -1,7 +1,7 @@
 //! Trust region policy optimisation's update (Schulman et al. 2015), as sb3-contrib's `TRPO`.
 //!
 //! Contract: [`TrpoConfig`] holds sb3-contrib's defaults. [`Trpo::update`] takes one natural
-//! gradient step on the whole rollout: the surrogate `L = mean(r A)` (advantages normalised
+//! gradient step on the whole rollout ([`super::trust_region::natural_step`]): the surrogate `L = mean(r A)` (advantages normalised
 //! over the rollout), its gradient `g` over the policy's parameters (mean network and log
 //! std), the search direction `x = F^-1 g` by `cg_max_steps` conjugate-gradient iterations on
 //! Fisher-vector products (the Hessian of the mean KL(old || new) of the diagonal Gaussians
@@ -22,6 +22,8 @@ use super::UpdateRule;
 use super::actor_critic::ActorCritic;
 use super::ppo::zero_grad;
 use super::rollout::Batch;
+use super::trust_region::{TrustRegion, natural_step};
+pub use super::trust_region::{conjugate_gradient, gaussian_kl};
 use crate::learn::adam::{Adam, AdamConfig};
 use crate::learn::{LearnError, Metrics, check_fields};
 
@@ -49,6 +51,19 @@ pub struct TrpoConfig {
     pub normalize_advantage: bool,
 }
 
+impl TrpoConfig {
+    /// The trust-region step's settings.
+    pub fn trust_region(&self) -> TrustRegion {
+        TrustRegion {
+            target_kl: self.target_kl,
+            cg_max_steps: self.cg_max_steps,
+            cg_damping: self.cg_damping,
+            shrink: self.line_search_shrinking_factor,
+            max_iter: self.line_search_max_iter,
+        }
+    }
+}
+
 impl Default for TrpoConfig {
     fn default() -> Self {
         Self {
@@ -63,59 +78,6 @@ impl Default for TrpoConfig {
             normalize_advantage: true,
         }
     }
-}
-
-/// Mean KL(old || new) of diagonal Gaussians over a batch.
-pub fn gaussian_kl(
-    old_mean: &Tensor,
-    old_log_std: &Tensor,
-    mean: &Tensor,
-    log_std: &Tensor,
-) -> Tensor {
-    let var_old = (old_log_std * 2.0).exp();
-    let var_new = (log_std * 2.0).exp();
-    let per =
-        log_std - old_log_std + (var_old + (old_mean - mean).square()) / (var_new * 2.0) - 0.5;
-    per.sum_dim_intlist(-1, false, Kind::Float)
-        .mean(Kind::Float)
-}
-
-fn flat(ts: &[Tensor]) -> Tensor {
-    Tensor::cat(&ts.iter().map(|t| t.reshape([-1])).collect::<Vec<_>>(), 0)
-}
-
-/// Writes the flat vector `v` into `params` (no gradient).
-fn assign(params: &[Tensor], v: &Tensor) {
-    tch::no_grad(|| {
-        let mut at = 0i64;
-        for p in params {
-            let n = p.numel() as i64;
-            let mut p = p.shallow_clone();
-            p.copy_(&v.narrow(0, at, n).view_as(&p));
-            at += n;
-        }
-    });
-}
-
-/// Solves `A x = b` by conjugate gradients with `steps` iterations, `A` given as a product.
-pub fn conjugate_gradient(avp: &dyn Fn(&Tensor) -> Tensor, b: &Tensor, steps: usize) -> Tensor {
-    let mut x = b.zeros_like();
-    let mut r = b.copy();
-    let mut p = b.copy();
-    let mut rr = r.dot(&r).double_value(&[]);
-    for _ in 0..steps {
-        if rr < 1e-10 {
-            break;
-        }
-        let ap = avp(&p);
-        let alpha = rr / p.dot(&ap).double_value(&[]).max(1e-12);
-        x = &x + &p * alpha;
-        r = &r - &ap * alpha;
-        let rr_new = r.dot(&r).double_value(&[]);
-        p = &r + &p * (rr_new / rr);
-        rr = rr_new;
-    }
-    x
 }
 
 /// TRPO's state: the value network's Adam.
@@ -199,35 +161,9 @@ impl UpdateRule for Trpo {
             )
         };
 
-        let l0 = surrogate();
-        let g = flat(&Tensor::run_backward(&[&l0], &self.policy, false, false));
-        let l0 = l0.double_value(&[]);
-        let policy = &self.policy;
-        let fvp = |v: &Tensor| -> Tensor {
-            let k = kl();
-            let grads = Tensor::run_backward(&[&k], policy, true, true);
-            let gv = (flat(&grads) * v.detach()).sum(Kind::Float);
-            let hv = Tensor::run_backward(&[&gv], policy, false, false);
-            flat(&hv) + v * cfg.cg_damping
-        };
-        let x = conjugate_gradient(&fvp, &g, cfg.cg_max_steps);
-        let xfx = x.dot(&fvp(&x)).double_value(&[]).max(1e-12);
-        let step = &x * (2.0 * cfg.target_kl / xfx).sqrt();
-        let old = tch::no_grad(|| flat(policy).copy());
-        let mut coef = 1.0;
-        let (mut accepted, mut kl_after, mut gain) = (false, 0.0, 0.0);
-        for _ in 0..cfg.line_search_max_iter.max(1) {
-            assign(policy, &(&old + &step * coef));
-            let (l, k) = tch::no_grad(|| (surrogate().double_value(&[]), kl().double_value(&[])));
-            if k <= cfg.target_kl && l - l0 > 0.0 {
-                (accepted, kl_after, gain) = (true, k, l - l0);
-                break;
-            }
-            coef *= cfg.line_search_shrinking_factor;
-        }
-        if !accepted {
-            assign(policy, &old);
-        }
+        let r = natural_step(&self.policy, &surrogate, &kl, &cfg.trust_region());
+        let (l0, accepted, kl_after, gain, coef) = (r.surrogate, r.accepted, r.kl, r.gain, r.coef);
+        let tries = r.tries;
 
         // The value network, by minibatches.
         let mut order: Vec<i64> = (0..batch.n as i64).collect();
@@ -263,6 +199,7 @@ impl UpdateRule for Trpo {
                 if accepted { 1.0 } else { 0.0 },
             ),
             ("train/step_coef".into(), if accepted { coef } else { 0.0 }),
+            ("train/line_search_tries".into(), tries as f64),
         ]
     }
 

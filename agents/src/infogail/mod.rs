@@ -1,0 +1,18 @@
+//! InfoGAIL on the grasp study (seed 001, sections 3.2, 4.4 and 5): imitate the reaches and
+//! recover the object size, the latent code, from a partial reach.
+//!
+//! Contract: [`data`] reads the preprocessed `.npz` arrays into expert trajectories and fits
+//! the input statistics; [`nets`] holds the generator, discriminator, posterior (with its
+//! target) and value networks; [`generate`] is the environment (5-frame states, frame
+//! differences as actions, episodes from the 0-80 % starts); [`eval`] is the thesis's
+//! evaluation (posterior accuracy on expert pairs, size recovery from generated trajectories,
+//! per-class precision / recall / F1 and macro averages beside the seed's values) and
+//! [`baseline`] the supervised reference on the same pairs; [`plots`] draws the figures. The
+//! training itself is [`crate::learn::infogail`] (`hrigym train infogail`).
+
+pub mod baseline;
+pub mod data;
+pub mod eval;
+pub mod generate;
+pub mod nets;
+pub mod plots;
