@@ -8,6 +8,7 @@ mod bench;
 mod controllers_cmd;
 mod data_cmd;
 mod eval_cmd;
+mod infogail_cmd;
 mod intent_cmd;
 mod render_cmd;
 mod train_cmd;
@@ -37,6 +38,8 @@ enum Command {
     EvalPredictors(eval_cmd::EvalArgs),
     /// Score intent lookahead runs per lookahead (seed 002's Table 1).
     EvalIntent(intent_cmd::EvalIntentArgs),
+    /// Score InfoGAIL runs by seed 001's evaluation (size recovery per start, beside the seed).
+    EvalInfogail(infogail_cmd::EvalInfoGailArgs),
     /// Run controllers and policies of a task over seeded episodes.
     EvalControllers(controllers_cmd::ControllersArgs),
     /// Train a learner through a run folder (checkpoints, TensorBoard, exact resume).
@@ -76,6 +79,7 @@ fn main() -> std::process::ExitCode {
         Command::EvalPredictors(args) => eval_cmd::run(&args),
         Command::EvalControllers(args) => controllers_cmd::run(&args),
         Command::EvalIntent(args) => intent_cmd::run(&args),
+        Command::EvalInfogail(args) => infogail_cmd::run(&args),
         Command::Train(args) => match train_cmd::run(&args, interrupt) {
             // Interrupted: the checkpoint is written; exit as an interrupted program does.
             Ok(true) => return std::process::ExitCode::from(130),

@@ -169,7 +169,7 @@ impl GraspSet {
         let offsets = read1(&mut npz, &file, "offsets")?;
         let labels = read1(&mut npz, &file, "labels")?;
         let dims = feats.ncols();
-        if dims == 0 || states.ncols() % dims != 0 {
+        if dims == 0 || !states.ncols().is_multiple_of(dims) {
             return Err(bad(
                 &file,
                 format!(

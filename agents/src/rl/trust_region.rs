@@ -68,6 +68,16 @@ pub fn flat(ts: &[Tensor]) -> Tensor {
     Tensor::cat(&ts.iter().map(|t| t.reshape([-1])).collect::<Vec<_>>(), 0)
 }
 
+/// Gradients as one flat vector; a parameter the output does not depend on counts as zeros.
+fn flat_grads(grads: Vec<Tensor>, params: &[Tensor]) -> Tensor {
+    let full: Vec<Tensor> = grads
+        .into_iter()
+        .zip(params)
+        .map(|(g, p)| if g.defined() { g } else { p.zeros_like() })
+        .collect();
+    flat(&full)
+}
+
 /// Writes the flat vector `v` into `params` (no gradient).
 pub fn assign(params: &[Tensor], v: &Tensor) {
     tch::no_grad(|| {
@@ -116,9 +126,13 @@ pub fn fisher_vector_product(
 ) -> Tensor {
     let k = kl();
     let grads = Tensor::run_backward(&[&k], params, true, true);
-    let gv = (flat(&grads) * v.detach()).sum(Kind::Float);
+    let gv = (flat_grads(grads, params) * v.detach()).sum(Kind::Float);
+    if !gv.requires_grad() {
+        // The KL does not depend on the parameters at all: only the damping remains.
+        return v * damping;
+    }
     let hv = Tensor::run_backward(&[&gv], params, false, false);
-    flat(&hv) + v * damping
+    flat_grads(hv, params) + v * damping
 }
 
 /// One trust-region step on `params`; see the module docs.
@@ -129,7 +143,7 @@ pub fn natural_step(
     tr: &TrustRegion,
 ) -> StepReport {
     let l0 = surrogate();
-    let g = flat(&Tensor::run_backward(&[&l0], params, false, false));
+    let g = flat_grads(Tensor::run_backward(&[&l0], params, false, false), params);
     let mut report = StepReport {
         surrogate: l0.double_value(&[]),
         ..StepReport::default()

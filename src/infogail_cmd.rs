@@ -1,0 +1,56 @@
+//! `hrigym eval-infogail`: seed 001's evaluation (section 5.3) of InfoGAIL runs, beside the
+//! seed's numbers and a supervised baseline; writes `report.md`, `scores.csv`,
+//! `infogail_eval.json` and PNGs of generated against expert trajectories, and prints the
+//! report.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use hrigym_agents::infogail::eval::{evaluate, write_report};
+use hrigym_agents::learn::infogail::load;
+
+/// Arguments of `hrigym eval-infogail`.
+#[derive(Debug, clap::Args)]
+pub struct EvalInfoGailArgs {
+    /// An infogail run folder (repeatable: one per dataset x features combination).
+    #[arg(long = "run", required = true)]
+    runs: Vec<PathBuf>,
+    /// Output folder of the report.
+    #[arg(long)]
+    out: PathBuf,
+    /// Print the results as JSON instead of the report.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Runs the command.
+pub fn run(args: &EvalInfoGailArgs) -> anyhow::Result<()> {
+    let mut learners = Vec::new();
+    let mut datas = Vec::new();
+    let mut results = Vec::new();
+    for dir in &args.runs {
+        let l = load(dir).with_context(|| format!("loading {}", dir.display()))?;
+        let data = l
+            .config()
+            .data
+            .clone()
+            .with_context(|| format!("{}: the run names no data folder", dir.display()))?;
+        let r = evaluate(&l, &data).with_context(|| format!("evaluating {}", dir.display()))?;
+        let name = dir.file_name().map_or_else(
+            || dir.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        );
+        results.push((name, r));
+        learners.push(l);
+        datas.push(data);
+    }
+    let refs: Vec<&_> = learners.iter().collect();
+    let drefs: Vec<&std::path::Path> = datas.iter().map(|d| d.as_path()).collect();
+    write_report(&results, &refs, &drefs, &args.out)?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&results)?);
+    } else {
+        print!("{}", std::fs::read_to_string(args.out.join("report.md"))?);
+    }
+    Ok(())
+}
