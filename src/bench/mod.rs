@@ -6,6 +6,7 @@
 //! back per frame) against MuJoCo's Python `Renderer`. Medians over repeats, and their ratio.
 //! `fbip`: the BIP filters' update latency (absolute, the budget is 0.5 ms per chunk).
 //! `intent`: the intent predictors' inference latency and training time per epoch.
+//! `trpo`: the time of one TRPO update, for `scripts/bench_trpo.py` against sb3-contrib.
 
 mod env;
 mod fbip;
@@ -13,6 +14,7 @@ mod human;
 mod intent;
 mod physics;
 mod predictors;
+mod trpo;
 
 use std::path::PathBuf;
 
@@ -54,6 +56,8 @@ pub enum BenchKind {
     Fbip,
     /// Intent predictors: single-window inference latency, training time per epoch.
     Intent,
+    /// One TRPO update (batch 2000, 64-64 networks, CG 10), for scripts/bench_trpo.py.
+    Trpo,
     /// Share of an env step spent in its own physics steps; VecEnv throughput at 1 and 2 threads.
     Env,
 }
@@ -88,6 +92,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         BenchKind::Env => env::bench_env(args),
         BenchKind::Fbip => fbip::bench_fbip(args),
         BenchKind::Intent => intent::bench_intent(args),
+        BenchKind::Trpo => trpo::bench_trpo(args),
         BenchKind::Physics => physics::bench_against_python(args, false),
         BenchKind::Render => physics::bench_against_python(args, true),
     }

@@ -4,8 +4,8 @@
 //! maximise and the mean KL(old || new) of the policy at the current parameters (both closures
 //! re-evaluated after each change of the parameters), and takes one step: the gradient `g` of
 //! `L`, the search direction `x = F^-1 g` by [`conjugate_gradient`] on Fisher-vector products
-//! ([`fisher_vector_product`]: the Hessian of the KL times a vector by double back-propagation,
-//! plus `cg_damping` v), the full step `sqrt(2 target_kl / x^T F x) x`, and a backtracking line
+//! ([`Fisher`]: the Hessian of the KL times a vector by double back-propagation through the
+//! KL's gradient, taken once per step, plus `cg_damping` v), the full step `sqrt(2 target_kl / x^T F x) x`, and a backtracking line
 //! search (shrinking by `shrink`, at most `max_iter` tries) that accepts the first step whose KL
 //! is at most `target_kl` and whose surrogate gain is positive. An accepted step stays applied;
 //! otherwise the old parameters are written back bit for bit. Non-positive or non-finite
@@ -124,15 +124,44 @@ pub fn fisher_vector_product(
     v: &Tensor,
     damping: f64,
 ) -> Tensor {
-    let k = kl();
-    let grads = Tensor::run_backward(&[&k], params, true, true);
-    let gv = (flat_grads(grads, params) * v.detach()).sum(Kind::Float);
-    if !gv.requires_grad() {
-        // The KL does not depend on the parameters at all: only the damping remains.
-        return v * damping;
+    Fisher::new(kl, params, damping).apply(v)
+}
+
+/// The Fisher-vector product as an operator: the KL's gradient is taken once, with its graph,
+/// and each product back-propagates only `grad . v` through it (as sb3-contrib does), which
+/// saves a forward and a backward pass per conjugate-gradient iteration.
+pub struct Fisher<'a> {
+    grad: Option<Tensor>,
+    params: &'a [Tensor],
+    damping: f64,
+}
+
+impl<'a> Fisher<'a> {
+    /// The operator of `kl` at the current parameters.
+    pub fn new(kl: &dyn Fn() -> Tensor, params: &'a [Tensor], damping: f64) -> Self {
+        let k = kl();
+        let grad = k.requires_grad().then(|| {
+            flat_grads(Tensor::run_backward(&[&k], params, true, true), params)
+        });
+        Self {
+            grad: grad.filter(|g| g.requires_grad()),
+            params,
+            damping,
+        }
     }
-    let hv = Tensor::run_backward(&[&gv], params, false, false);
-    flat_grads(hv, params) + v * damping
+
+    /// `(H + damping I) v`.
+    pub fn apply(&self, v: &Tensor) -> Tensor {
+        match &self.grad {
+            Some(g) => {
+                let gv = (g * v.detach()).sum(Kind::Float);
+                let hv = Tensor::run_backward(&[&gv], self.params, true, false);
+                flat_grads(hv, self.params) + v * self.damping
+            }
+            // The KL does not depend on the parameters (or only linearly): only the damping.
+            None => v * self.damping,
+        }
+    }
 }
 
 /// One trust-region step on `params`; see the module docs.
@@ -148,9 +177,11 @@ pub fn natural_step(
         surrogate: l0.double_value(&[]),
         ..StepReport::default()
     };
-    let fvp = |v: &Tensor| fisher_vector_product(kl, params, v, tr.cg_damping);
+    let fisher = Fisher::new(kl, params, tr.cg_damping);
+    let fvp = |v: &Tensor| fisher.apply(v);
     let x = conjugate_gradient(&fvp, &g, tr.cg_max_steps);
     let xfx = x.dot(&fvp(&x)).double_value(&[]);
+    drop(fisher);
     report.curvature = xfx;
     if !(xfx > 0.0 && xfx.is_finite()) {
         return report;
