@@ -4,7 +4,8 @@
 # TensorBoard events and a checkpoint) and evaluate the prediction baselines with it, run the scripted
 # and observation-only handover controllers and the telemanipulation controllers, train the attention
 # and LSTM intent predictors briefly on generated telemanipulation data and run their delay-compensating
-# policies, train PPO briefly on handover-r2h and run its policy, render the scene, a
+# policies, train InfoGAIL briefly on the preprocessed grasp study and score it by seed 001's
+# evaluation, train PPO briefly on handover-r2h and run its policy, render the scene, a
 # reach-to-grasp, a handover, a telemanipulation episode and a handover with prediction overlays to MP4,
 # and write a short report. Everything goes to out/ (replaced on every run).
 set -euo pipefail
@@ -42,6 +43,9 @@ for m in attention lstm; do
     --out out/runs/intent-$m > out/train_intent_$m.txt
 done
 $BIN eval-intent --run out/runs/intent-attention --run out/runs/intent-lstm > out/intent_table.md
+$BIN train infogail --data out/grasp_mdp --config assets/configs/infogail_demo.toml \
+  --out out/runs/infogail-B-all > out/train_infogail.txt
+$BIN eval-infogail --run out/runs/infogail-B-all --out out/infogail_eval > /dev/null
 $BIN train ppo --config assets/configs/ppo_demo.toml --out out/runs/ppo-r2h > out/train_ppo.txt
 $BIN eval-controllers --task handover-r2h --controller reactive --policy out/runs/ppo-r2h --episodes 10 \
   --seed 1000 > out/controllers_ppo.md
@@ -70,6 +74,8 @@ $BIN render --task telemanip --policy out/runs/intent-attention --overlay --seed
   echo "- intent runs (telemanip data of 6 operators, 5 epochs each): out/runs/intent-attention ($(head -1 out/train_intent_attention.txt)),"
   echo "  out/runs/intent-lstm ($(head -1 out/train_intent_lstm.txt))"
   echo "- FBIP run (oracle demonstrations, primitive, plots/primitive.png): out/runs/fbip-r2h ($(head -1 out/train_fbip.txt))"
+  echo "- InfoGAIL run (dataset B, all features; 5-fold BC then 150 episodes of 2000 pairs; figures fig_*.png):"
+  echo "  out/runs/infogail-B-all ($(head -1 out/train_infogail.txt)); evaluation out/infogail_eval/report.md"
   echo "- PPO run (8192 env steps on handover-r2h, a demonstration of the machinery, not a trained policy): out/runs/ppo-r2h ($(head -1 out/train_ppo.txt))"
   echo
   echo '```json'
@@ -100,6 +106,10 @@ $BIN render --task telemanip --policy out/runs/intent-attention --overlay --seed
   echo "## Delay compensation: the predictive policies beside naive and oracle (20 episodes, seeds 1000-1019)"
   echo
   cat out/controllers_intent.md
+  echo
+  echo "## InfoGAIL (briefly trained): size recovery from partial reaches, beside the baseline and seed 001"
+  echo
+  sed -n '/^Size recovery/,/^Posterior on expert/p' out/infogail_eval/report.md
   echo
   echo "## PPO after 8192 env steps beside the reactive controller (10 episodes, seeds 1000-1009)"
   echo

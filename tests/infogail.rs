@@ -71,6 +71,69 @@ fn infogail_trains_from_the_cli_and_eval_infogail_reports_the_seed_tables() {
         1 + 2 * 5 * 3,
         "2 methods x 5 starts x 3 classes"
     );
+    // An aperture-only run has no wrist path to play; an all-features run plays in the scene.
+    fails(
+        &hrigym(&[
+            "render",
+            "--infogail",
+            s(&run),
+            "--code",
+            "M",
+            "--out",
+            s(&tmp.path().join("a.mp4")),
+        ]),
+        &["aperture alone"],
+    );
+    let run_b = tmp.path().join("run_b");
+    ok(&args("B", "all", &run_b));
+    let mp4 = tmp.path().join("reach.mp4");
+    let text = ok(&hrigym(&[
+        "render",
+        "--infogail",
+        s(&run_b),
+        "--code",
+        "L",
+        "--start",
+        "0.4",
+        "--camera",
+        "sensor",
+        "--seconds",
+        "0.3",
+        "--width",
+        "160",
+        "--height",
+        "120",
+        "--out",
+        s(&mp4),
+    ]));
+    assert!(
+        text.contains("code Large, start 40 %") && mp4.is_file(),
+        "{text}"
+    );
+    fails(
+        &hrigym(&[
+            "render",
+            "--infogail",
+            s(&run_b),
+            "--code",
+            "M",
+            "--out",
+            s(&mp4),
+        ]),
+        &["--code M", "S, L"],
+    );
+    fails(
+        &hrigym(&[
+            "render",
+            "--infogail",
+            s(&run_b),
+            "--start",
+            "0.5",
+            "--out",
+            s(&mp4),
+        ]),
+        &["--start", "0, 0.2, 0.4, 0.6 or 0.8"],
+    );
     // Bad flags.
     fails(
         &args("C", "all", &tmp.path().join("c")),

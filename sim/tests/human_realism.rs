@@ -386,3 +386,34 @@ fn an_existing_output_folder_is_refused_and_nothing_partial_is_left() {
         .collect();
     assert_eq!(leftovers.len(), 1, "{leftovers:?}");
 }
+
+#[test]
+fn unprojecting_a_projected_point_at_its_depth_returns_it_and_samples_interpolate() {
+    use hrigym_sim::human::state::{HandState, Motion, SampledMotion};
+    let model = load_model(scene()).unwrap();
+    let mut data = model.make_data();
+    data.forward();
+    let cam = SensorCamera::from_data(&data, "sensor", 640, 480).unwrap();
+    for p in [[0.5, 0.1, 0.8], [0.3, -0.2, 0.75], [0.6, 0.25, 0.9]] {
+        let px = cam.project(p).expect("in front of the camera");
+        let back = cam.unproject(px, cam.depth(p));
+        for k in 0..3 {
+            assert!((back[k] - p[k]).abs() < 1e-9, "{p:?} -> {px:?} -> {back:?}");
+        }
+    }
+    let s = |t: f64, x: f64| HandState {
+        t,
+        wrist: [x, 0.0, 1.0],
+        quat: [1.0, 0.0, 0.0, 0.0],
+        aperture: x,
+        phase: t,
+    };
+    let m = SampledMotion {
+        states: vec![s(0.0, 0.0), s(1.0, 2.0)],
+    };
+    assert_eq!(m.at(0.25).wrist[0], 0.5);
+    assert_eq!(m.at(0.25).aperture, 0.5);
+    assert_eq!(m.at(-1.0).wrist[0], 0.0);
+    assert_eq!(m.at(5.0).wrist[0], 2.0);
+    assert_eq!(m.end_time(), 1.0);
+}

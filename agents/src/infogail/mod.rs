@@ -7,7 +7,8 @@
 //! differences as actions, episodes from the 0-80 % starts); [`eval`] is the thesis's
 //! evaluation (posterior accuracy on expert pairs, size recovery from generated trajectories,
 //! per-class precision / recall / F1 and macro averages beside the seed's values) and
-//! [`baseline`] the supervised reference on the same pairs; [`plots`] draws the figures. The
+//! [`baseline`] the supervised reference on the same pairs; [`plots`] draws the figures and
+//! [`reach`] maps a generated reach back to pixels for playing it in the scene. The
 //! training itself is [`crate::learn::infogail`] (`hrigym train infogail`).
 
 pub mod baseline;
@@ -16,3 +17,4 @@ pub mod eval;
 pub mod generate;
 pub mod nets;
 pub mod plots;
+pub mod reach;

@@ -140,9 +140,9 @@ impl<'a> Fisher<'a> {
     /// The operator of `kl` at the current parameters.
     pub fn new(kl: &dyn Fn() -> Tensor, params: &'a [Tensor], damping: f64) -> Self {
         let k = kl();
-        let grad = k.requires_grad().then(|| {
-            flat_grads(Tensor::run_backward(&[&k], params, true, true), params)
-        });
+        let grad = k
+            .requires_grad()
+            .then(|| flat_grads(Tensor::run_backward(&[&k], params, true, true), params));
         Self {
             grad: grad.filter(|g| g.requires_grad()),
             params,

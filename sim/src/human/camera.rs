@@ -141,6 +141,34 @@ impl SensorCamera {
         ])
     }
 
+    /// Depth of a world point along the camera's viewing axis (m; negative behind it).
+    pub fn depth(&self, p: [f64; 3]) -> f64 {
+        let d = [p[0] - self.pos[0], p[1] - self.pos[1], p[2] - self.pos[2]];
+        let m = &self.mat;
+        -(m[2] * d[0] + m[5] * d[1] + m[8] * d[2])
+    }
+
+    /// The world point that projects to pixel `px` at `depth` (the inverse of
+    /// [`SensorCamera::project`] on that depth's plane).
+    pub fn unproject(&self, px: [f64; 2], depth: f64) -> [f64; 3] {
+        let c = [
+            (px[0] - 0.5 * self.width) * depth / self.focal,
+            -(px[1] - 0.5 * self.height) * depth / self.focal,
+            -depth,
+        ];
+        let m = &self.mat;
+        [
+            self.pos[0] + m[0] * c[0] + m[1] * c[1] + m[2] * c[2],
+            self.pos[1] + m[3] * c[0] + m[4] * c[1] + m[5] * c[2],
+            self.pos[2] + m[6] * c[0] + m[7] * c[1] + m[8] * c[2],
+        ]
+    }
+
+    /// Focal length (px).
+    pub fn focal(&self) -> f64 {
+        self.focal
+    }
+
     /// Image width and height (px).
     pub fn size(&self) -> [f64; 2] {
         [self.width, self.height]

@@ -30,3 +30,42 @@ pub trait Motion {
         (0..=n).map(|i| self.at(i as f64 * dt)).collect()
     }
 }
+
+/// A motion given by samples, linearly interpolated between them (positions, aperture, phase)
+/// and held at the ends; orientations are taken from the nearest earlier sample.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SampledMotion {
+    /// The samples, by increasing time (at least one).
+    pub states: Vec<HandState>,
+}
+
+impl Motion for SampledMotion {
+    fn at(&self, t: f64) -> HandState {
+        let s = &self.states;
+        let k = s.partition_point(|x| x.t <= t);
+        if k == 0 {
+            return s[0];
+        }
+        if k >= s.len() {
+            return s[s.len() - 1];
+        }
+        let (a, b) = (&s[k - 1], &s[k]);
+        let w = if b.t > a.t {
+            (t - a.t) / (b.t - a.t)
+        } else {
+            0.0
+        };
+        let lerp = |x: f64, y: f64| x + w * (y - x);
+        HandState {
+            t,
+            wrist: [0, 1, 2].map(|i| lerp(a.wrist[i], b.wrist[i])),
+            quat: a.quat,
+            aperture: lerp(a.aperture, b.aperture),
+            phase: lerp(a.phase, b.phase),
+        }
+    }
+
+    fn end_time(&self) -> f64 {
+        self.states.last().map_or(0.0, |s| s.t)
+    }
+}
