@@ -232,6 +232,19 @@ fn bc_beats_the_zero_action_and_the_adversaries_learn() {
     let r = evaluate(&l, data()).unwrap();
     assert_eq!(r.starts.len(), 5);
     assert_eq!(r.seed_macro_f1[2], 0.91);
+    assert_eq!(r.choice_accuracy.len(), 5);
+    for j in 0..5 {
+        // Right = chose the true code and named it, or chose a wrong code and named another.
+        let (c, a, acc) = (
+            r.choice_accuracy[j],
+            r.posterior_agreement[j],
+            r.starts[j].accuracy,
+        );
+        assert!(
+            acc <= c + (1.0 - a) + 1e-9,
+            "start {j}: accuracy {acc}, choice {c}, agreement {a}"
+        );
+    }
     let n: usize = r.starts[0].support.iter().sum();
     let test = GraspSet::load(data(), DatasetId::B, FeatureSet::All, "test").unwrap();
     assert_eq!(n, test.experts.len());

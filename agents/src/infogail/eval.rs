@@ -147,6 +147,12 @@ pub struct EvalResult {
     pub baseline_starts: Vec<Scores>,
     /// Mean action RMSE of the chosen generated trajectories per start.
     pub chosen_rmse: Vec<f64>,
+    /// Per start, the share of test trajectories whose lowest-RMSE generated trajectory was
+    /// generated with the true code (the choice step alone).
+    pub choice_accuracy: Vec<f64>,
+    /// Per start, the share whose predicted code equals the code that generated the chosen
+    /// trajectory (the posterior step alone).
+    pub posterior_agreement: Vec<f64>,
     /// The seed's macro F1 per start.
     pub seed_macro_f1: [f64; 5],
     /// The seed's expert-pair accuracy and macro F1.
@@ -227,6 +233,7 @@ pub fn evaluate(l: &InfoGailLearner, data: &Path) -> Result<EvalResult, LearnErr
     let (sl, d, k) = (test.state_len(), test.dims, test.classes);
     let truth: Vec<usize> = test.experts.iter().map(|e| e.class).collect();
     let (mut starts, mut baseline_starts, mut chosen_rmse) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut choice_accuracy, mut posterior_agreement) = (Vec::new(), Vec::new());
     for j in 0..START_FRACTIONS.len() {
         let specs: Vec<Spec> = test
             .experts
@@ -243,6 +250,7 @@ pub fn evaluate(l: &InfoGailLearner, data: &Path) -> Result<EvalResult, LearnErr
             .collect();
         let roll = generate(nets, &test, &specs, None);
         let (mut pred, mut base_pred, mut rmse_sum) = (Vec::new(), Vec::new(), 0.0);
+        let (mut chose_true, mut agrees) = (0usize, 0usize);
         for (i, e) in test.experts.iter().enumerate() {
             let start = e.starts[j.min(e.starts.len() - 1)];
             let mut best = (f64::INFINITY, 0usize);
@@ -269,6 +277,9 @@ pub fn evaluate(l: &InfoGailLearner, data: &Path) -> Result<EvalResult, LearnErr
                 &roll.actions[a0 * d..a1 * d],
                 k,
             );
+            let chosen_code = t % k;
+            chose_true += usize::from(chosen_code == e.class);
+            agrees += usize::from(argmax(&pm) == chosen_code);
             pred.push(argmax(&pm));
             rmse_sum += best.0;
             let probs =
@@ -280,7 +291,10 @@ pub fn evaluate(l: &InfoGailLearner, data: &Path) -> Result<EvalResult, LearnErr
         }
         starts.push(scores(&truth, &pred, k));
         baseline_starts.push(scores(&truth, &base_pred, k));
-        chosen_rmse.push(rmse_sum / test.experts.len().max(1) as f64);
+        let nt = test.experts.len().max(1) as f64;
+        chosen_rmse.push(rmse_sum / nt);
+        choice_accuracy.push(chose_true as f64 / nt);
+        posterior_agreement.push(agrees as f64 / nt);
     }
     let all: Vec<usize> = (0..test.experts.len()).collect();
     let (s, a, c) = test.flat_pairs(&all);
@@ -312,6 +326,8 @@ pub fn evaluate(l: &InfoGailLearner, data: &Path) -> Result<EvalResult, LearnErr
         starts,
         baseline_starts,
         chosen_rmse,
+        choice_accuracy,
+        posterior_agreement,
         seed_macro_f1: seed_f1,
         seed_expert,
     })
@@ -349,20 +365,22 @@ pub fn markdown(r: &EvalResult, run: &str) -> String {
     );
     let _ = writeln!(
         out,
-        "Size recovery per start (test trajectories; macro F1 and accuracy):\n\n| start | InfoGAIL macro F1 | accuracy | baseline macro F1 | baseline accuracy | seed 001 macro F1 | chosen RMSE |\n|---|---|---|---|---|---|---|"
+        "Size recovery per start (test trajectories; macro F1 and accuracy; \"choice\": the lowest-RMSE trajectory had the true code; \"agreement\": the posterior named the chosen trajectory's code):\n\n| start | InfoGAIL macro F1 | accuracy | baseline macro F1 | baseline accuracy | seed 001 macro F1 | chosen RMSE | choice | agreement |\n|---|---|---|---|---|---|---|---|---|"
     );
     for (j, f) in START_FRACTIONS.iter().enumerate() {
         let (s, b) = (&r.starts[j], &r.baseline_starts[j]);
         let _ = writeln!(
             out,
-            "| {:.0} % | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.3} |",
+            "| {:.0} % | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.3} | {:.2} | {:.2} |",
             f * 100.0,
             s.macro_f1,
             s.accuracy,
             b.macro_f1,
             b.accuracy,
             r.seed_macro_f1[j],
-            r.chosen_rmse[j]
+            r.chosen_rmse[j],
+            r.choice_accuracy[j],
+            r.posterior_agreement[j]
         );
     }
     let _ = writeln!(
