@@ -262,6 +262,54 @@ fn bc_beats_the_zero_action_and_the_adversaries_learn() {
 }
 
 #[test]
+fn the_wgan_critic_keeps_its_weights_clipped_and_the_bonus_shifts_every_reward() {
+    let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
+    let cfg = InfoGailConfig {
+        discriminator: hrigym_agents::learn::infogail::DiscriminatorKind::Wgan,
+        d_lr: 5e-3,
+        bc_folds: 0,
+        ..small()
+    };
+    // The same seed gives the same weights: only the bonus differs.
+    let plain = InfoGailLearner::new(&cfg, 2).unwrap();
+    let bonus = InfoGailLearner::new(
+        &InfoGailConfig {
+            reward_bonus: 2.0,
+            ..cfg.clone()
+        },
+        2,
+    )
+    .unwrap();
+    let spec = [Spec {
+        expert: 0,
+        start: 0,
+        code: 0,
+    }];
+    let r0 = plain.rewards(&generate(plain.nets(), plain.set(), &spec, None));
+    let r1 = bonus.rewards(&generate(bonus.nets(), bonus.set(), &spec, None));
+    assert!(!r0.is_empty() && r0.len() == r1.len());
+    for (a, b) in r0.iter().zip(&r1) {
+        assert!((b - a - 2.0).abs() < 1e-5, "{a} + 2 != {b}");
+    }
+    let mut l = plain;
+    for it in 1..=3 {
+        let m = l.train_step(it).unwrap();
+        let d = m.iter().find(|(k, _)| k == "train/d_loss").unwrap().1;
+        assert!(d.is_finite(), "critic loss {d}");
+    }
+    let most = l
+        .nets()
+        .params("d")
+        .iter()
+        .map(|p| p.abs().max().double_value(&[]))
+        .fold(0.0, f64::max);
+    assert!(
+        most <= 0.01 + 1e-7 && most > 0.0,
+        "largest critic weight {most}"
+    );
+}
+
+#[test]
 fn a_resumed_run_continues_bit_for_bit() {
     let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
     let tmp = tempfile::tempdir().unwrap();

@@ -10,7 +10,8 @@ use plotters::prelude::*;
 use super::MethodReport;
 use crate::grasp_data::DataError;
 
-const COLORS: [RGBColor; 6] = [
+/// The line colours of every plot (matplotlib's first six).
+pub(crate) const COLORS: [RGBColor; 6] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),

@@ -19,14 +19,7 @@ use crate::learn::infogail::InfoGailLearner;
 /// One line of a plot: name, points, colour index.
 pub type Series = (String, Vec<(f64, f64)>, usize);
 
-const COLOURS: [RGBColor; 6] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-];
+use crate::eval::plots::COLORS as COLOURS;
 
 fn err(path: &Path, e: impl std::fmt::Display) -> LearnError {
     LearnError::path(path, format!("plotting failed: {e}"))
