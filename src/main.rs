@@ -46,7 +46,22 @@ enum Command {
     Train(train_cmd::TrainArgs),
 }
 
+/// Keeps large freed blocks in glibc's heap: by default every block above 128 KiB is mmapped and
+/// returned to the OS when freed, so each libtorch op on a batch of a few thousand samples
+/// page-faults its output into existence (17 % of `bench trpo`'s samples were in the kernel);
+/// thresholds of 256 / 512 MiB and a 64 MiB top pad made a TRPO update 1.5x faster. The same as
+/// setting `MALLOC_MMAP_THRESHOLD_`, `MALLOC_TRIM_THRESHOLD_` and `MALLOC_TOP_PAD_`.
+fn tune_allocator() {
+    // SAFETY: mallopt only changes glibc's allocator parameters; called before any thread starts.
+    unsafe {
+        libc::mallopt(libc::M_MMAP_THRESHOLD, 256 << 20);
+        libc::mallopt(libc::M_TRIM_THRESHOLD, 512 << 20);
+        libc::mallopt(libc::M_TOP_PAD, 64 << 20);
+    }
+}
+
 fn main() -> std::process::ExitCode {
+    tune_allocator();
     tracing_subscriber::fmt()
         .with_env_filter(tracing_subscriber::EnvFilter::from_default_env())
         .with_writer(std::io::stderr)
