@@ -1,6 +1,7 @@
 //! Property tests of the dataset readers: arbitrary bytes in a movement CSV or a manifest never
 //! panic (they give a value or an error naming the file), and a well-formed movement round-trips
-//! through its CSV exactly as written.
+//! through its CSV exactly as written; InfoGAIL's `.npz` reader gives trajectories or an error
+//! naming the file for any offsets, labels, truncation or flipped byte, and reads a valid file whole.
 
 use std::io::Write;
 
@@ -63,6 +64,75 @@ proptest! {
             for (k, (p, x, y)) in pts.iter().enumerate() {
                 prop_assert_eq!(fr.points[k], [*p, *x, *y]);
             }
+        }
+    }
+}
+
+/// A valid two-class `B_all_train.npz` of `trajs` trajectories of 8 frames.
+fn grasp_npz(dir: &std::path::Path, trajs: usize, labels: &[i64], offsets: &[i64]) -> Vec<u8> {
+    use ndarray::{Array1, Array2};
+    let f = dir.join("B_all_train.npz");
+    let mut npz = ndarray_npy::NpzWriter::new(std::fs::File::create(&f).unwrap());
+    let rows = 8 * trajs;
+    let feats = Array2::from_shape_fn((rows, 3), |(i, k)| (i * 3 + k) as f64 * 0.01);
+    npz.add_array("features", &feats).unwrap();
+    npz.add_array("codes", &Array2::<f64>::zeros((1, 2)))
+        .unwrap();
+    npz.add_array("states", &Array2::<f64>::zeros((1, 15)))
+        .unwrap();
+    npz.add_array("offsets", &Array1::from(offsets.to_vec()))
+        .unwrap();
+    npz.add_array("labels", &Array1::from(labels.to_vec()))
+        .unwrap();
+    npz.finish().unwrap();
+    std::fs::read(&f).unwrap()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig {
+        cases: 100,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(11),
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
+
+    /// InfoGAIL's `.npz` reader: any offsets and labels (unordered, out of range, negative) and
+    /// any truncation or byte flip of a valid file give trajectories or an error naming the file,
+    /// never a panic.
+    #[test]
+    fn grasp_npz_reader_never_panics(
+        labels in proptest::collection::vec(-2i64..4, 0..5),
+        offsets in proptest::collection::vec(-3i64..60, 0..7),
+        cut in 0usize..4000,
+        flip in proptest::option::of((0usize..4000, any::<u8>())),
+        valid in any::<bool>(),
+    ) {
+        use hrigym_agents::infogail::data::{DatasetId, FeatureSet, GraspSet};
+        let dir = tempfile::tempdir().unwrap();
+        let (labels, offsets) = if valid {
+            (vec![0, 1, 0, 1, 1], vec![0, 8, 16, 24, 32, 40])
+        } else {
+            (labels, offsets)
+        };
+        let mut bytes = grasp_npz(dir.path(), 5, &labels, &offsets);
+        let intact = bytes.len();
+        if let Some((at, v)) = flip {
+            let n = bytes.len();
+            bytes[at % n] ^= v;
+        }
+        bytes.truncate(bytes.len().min(cut.max(1) * 2));
+        std::fs::write(dir.path().join("B_all_train.npz"), &bytes).unwrap();
+        let untouched = valid && flip.is_none() && bytes.len() == intact;
+        match GraspSet::load(dir.path(), DatasetId::B, FeatureSet::All, "train") {
+            Ok(set) if untouched => prop_assert_eq!(set.experts.len(), 5),
+            Err(e) if untouched => prop_assert!(false, "a valid file was refused: {}", e),
+            Ok(set) => {
+                prop_assert!(!set.experts.is_empty());
+                for e in &set.experts {
+                    prop_assert!(e.class < 2 && e.len == e.rows.len() - 5);
+                }
+            }
+            Err(e) => prop_assert!(e.to_string().contains("B_all_train.npz"), "{}", e),
         }
     }
 }
