@@ -73,9 +73,19 @@ pub fn lines_png(
                 .y_label_area_size(60)
                 .build_cartesian_2d(x0..x1, y0..y1)
                 .map_err(|e| err(path, e))?;
+            // Tiny ranges (a surrogate loss near 1e-8) need more than two decimals.
+            let tiny = (y1 - y0).abs() < 1e-2;
+            let fmt = move |v: &f64| {
+                if tiny {
+                    format!("{v:.1e}")
+                } else {
+                    format!("{v:.2}")
+                }
+            };
             chart
                 .configure_mesh()
                 .x_desc(xlabel.as_str())
+                .y_label_formatter(&fmt)
                 .draw()
                 .map_err(|e| err(path, e))?;
             if !b.is_empty() {
