@@ -6,7 +6,7 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
-use hrigym_agents::infogail::eval::{evaluate, write_report};
+use hrigym_agents::infogail::eval::{evaluate_on, test_split, write_report};
 use hrigym_agents::learn::infogail::load;
 
 /// Arguments of `hrigym eval-infogail`.
@@ -26,7 +26,7 @@ pub struct EvalInfoGailArgs {
 /// Runs the command.
 pub fn run(args: &EvalInfoGailArgs) -> anyhow::Result<()> {
     let mut learners = Vec::new();
-    let mut datas = Vec::new();
+    let mut tests = Vec::new();
     let mut results = Vec::new();
     for dir in &args.runs {
         let l = load(dir).with_context(|| format!("loading {}", dir.display()))?;
@@ -35,18 +35,19 @@ pub fn run(args: &EvalInfoGailArgs) -> anyhow::Result<()> {
             .data
             .clone()
             .with_context(|| format!("{}: the run names no data folder", dir.display()))?;
-        let r = evaluate(&l, &data).with_context(|| format!("evaluating {}", dir.display()))?;
+        let test = test_split(&l, &data)?;
+        let r = evaluate_on(&l, &test).with_context(|| format!("evaluating {}", dir.display()))?;
         let name = dir.file_name().map_or_else(
             || dir.display().to_string(),
             |n| n.to_string_lossy().into_owned(),
         );
         results.push((name, r));
         learners.push(l);
-        datas.push(data);
+        tests.push(test);
     }
     let refs: Vec<&_> = learners.iter().collect();
-    let drefs: Vec<&std::path::Path> = datas.iter().map(|d| d.as_path()).collect();
-    write_report(&results, &refs, &drefs, &args.out)?;
+    let trefs: Vec<&_> = tests.iter().collect();
+    write_report(&results, &refs, &trefs, &args.out)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&results)?);
     } else {

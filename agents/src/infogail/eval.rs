@@ -218,8 +218,18 @@ pub fn per_code(nets: &Nets, test: &GraspSet, i: usize, j: usize) -> super::gene
 
 /// Runs the evaluation; see the module docs.
 pub fn evaluate(l: &InfoGailLearner, data: &Path) -> Result<EvalResult, LearnError> {
+    evaluate_on(l, &test_split(l, data)?)
+}
+
+/// The test split of the run's dataset and features under `data`.
+pub fn test_split(l: &InfoGailLearner, data: &Path) -> Result<GraspSet, LearnError> {
     let cfg = l.config();
-    let test = GraspSet::load(data, cfg.dataset, cfg.features, "test")?;
+    Ok(GraspSet::load(data, cfg.dataset, cfg.features, "test")?)
+}
+
+/// [`evaluate`] on a test split already read ([`test_split`]).
+pub fn evaluate_on(l: &InfoGailLearner, test: &GraspSet) -> Result<EvalResult, LearnError> {
+    let cfg = l.config();
     let train = l.set();
     if test.dims != train.dims || test.window != train.window || test.classes != train.classes {
         return Err(LearnError::path(
@@ -248,7 +258,7 @@ pub fn evaluate(l: &InfoGailLearner, data: &Path) -> Result<EvalResult, LearnErr
                 })
             })
             .collect();
-        let roll = generate(nets, &test, &specs, None);
+        let roll = generate(nets, test, &specs, None);
         let (mut pred, mut base_pred, mut rmse_sum) = (Vec::new(), Vec::new(), 0.0);
         let (mut chose_true, mut agrees) = (0usize, 0usize);
         for (i, e) in test.experts.iter().enumerate() {
@@ -321,7 +331,7 @@ pub fn evaluate(l: &InfoGailLearner, data: &Path) -> Result<EvalResult, LearnErr
             .map(|s| s.to_string())
             .collect(),
         expert_train: pair_scores(nets, train),
-        expert_test: pair_scores(nets, &test),
+        expert_test: pair_scores(nets, test),
         baseline_pairs: scores(&bt, &bp, k),
         starts,
         baseline_starts,
@@ -406,7 +416,7 @@ pub fn markdown(r: &EvalResult, run: &str) -> String {
 pub fn write_report(
     results: &[(String, EvalResult)],
     learners: &[&InfoGailLearner],
-    data: &[&Path],
+    tests: &[&GraspSet],
     out: &Path,
 ) -> Result<(), LearnError> {
     std::fs::create_dir_all(out).map_err(|e| LearnError::path(out, e.to_string()))?;
@@ -454,8 +464,8 @@ pub fn write_report(
     for (run, r) in results {
         md.push_str(&markdown(r, run));
     }
-    for ((_, r), (l, d)) in results.iter().zip(learners.iter().zip(data)) {
-        trajectory_plots(l, d, r, out)?;
+    for ((_, r), (l, test)) in results.iter().zip(learners.iter().zip(tests)) {
+        trajectory_plots(l, test, r, out)?;
     }
     let json = serde_json::to_string_pretty(results)
         .map_err(|e| LearnError::bad("json", e.to_string()))?;
@@ -473,12 +483,10 @@ pub fn write_report(
 /// test trajectory of each class: `generated_<dataset>_<features>_<class>.png`.
 fn trajectory_plots(
     l: &InfoGailLearner,
-    data: &Path,
+    test: &GraspSet,
     r: &EvalResult,
     out: &Path,
 ) -> Result<(), LearnError> {
-    let cfg = l.config();
-    let test = GraspSet::load(data, cfg.dataset, cfg.features, "test")?;
     let names = ["wrist x", "wrist y", "aperture"];
     for (class, cname) in r.classes.iter().enumerate() {
         let Some(i) = test.experts.iter().position(|e| e.class == class) else {
@@ -486,7 +494,7 @@ fn trajectory_plots(
         };
         let e = &test.experts[i];
         let start = e.starts[2.min(e.starts.len() - 1)];
-        let roll = per_code(l.nets(), &test, i, 2);
+        let roll = per_code(l.nets(), test, i, 2);
         let d = test.dims;
         let newest = |frames: &[f32], p: usize| {
             frames[p * test.state_len() + test.state_len() - d..(p + 1) * test.state_len()].to_vec()

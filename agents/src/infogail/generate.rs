@@ -14,6 +14,7 @@ use tch::Tensor;
 
 use super::data::GraspSet;
 use super::nets::{Nets, one_hot};
+use crate::rl::actor_critic::to_vec;
 
 /// One generated trajectory to produce.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -52,20 +53,29 @@ impl Rollouts {
         self.codes.is_empty()
     }
 
+    /// The pairs as tensors (each call copies them: build them once and pass them on).
+    pub fn tensors(&self, codes: usize) -> PairTensors {
+        let n = self.len() as i64;
+        PairTensors {
+            s: Tensor::from_slice(&self.states).view([n, -1]),
+            a: Tensor::from_slice(&self.actions).view([n, -1]),
+            one_hot: one_hot(&self.codes, codes),
+            codes: Tensor::from_slice(&self.codes),
+        }
+    }
+}
+
+/// Generated pairs as tensors.
+#[derive(Debug)]
+pub struct PairTensors {
     /// States `[n, state_len]`.
-    pub fn states_t(&self) -> Tensor {
-        Tensor::from_slice(&self.states).view([self.len() as i64, -1])
-    }
-
+    pub s: Tensor,
     /// Actions `[n, dims]`.
-    pub fn actions_t(&self) -> Tensor {
-        Tensor::from_slice(&self.actions).view([self.len() as i64, -1])
-    }
-
+    pub a: Tensor,
     /// One-hot codes `[n, codes]`.
-    pub fn codes_t(&self, codes: usize) -> Tensor {
-        one_hot(&self.codes, codes)
-    }
+    pub one_hot: Tensor,
+    /// Code indices `[n]`.
+    pub codes: Tensor,
 }
 
 /// Runs `specs` on `set`'s experts; see the module docs. `noise`: the generator of the
@@ -90,8 +100,10 @@ pub fn generate(
         &specs.iter().map(|s| s.code as i64).collect::<Vec<_>>(),
         set.classes,
     );
-    let std = tch::no_grad(|| nets.log_std().exp()).iter::<f64>().ok();
-    let std: Vec<f64> = std.map(|it| it.collect()).unwrap_or_else(|| vec![0.0; d]);
+    let std: Vec<f64> = to_vec(&tch::no_grad(|| nets.log_std().exp()))
+        .into_iter()
+        .map(f64::from)
+        .collect();
     let mut per: Vec<(Vec<f32>, Vec<f32>)> = vec![(Vec::new(), Vec::new()); b];
     let steps = lens.iter().copied().max().unwrap_or(0);
     for t in 0..steps {
@@ -102,8 +114,7 @@ pub fn generate(
                 &codes,
             )
         });
-        let mean: Vec<f32> =
-            Vec::<f32>::try_from(&mean.contiguous().view([-1])).unwrap_or_default();
+        let mean = to_vec(&mean);
         for i in 0..b {
             if t >= lens[i] {
                 continue;

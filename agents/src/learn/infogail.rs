@@ -45,7 +45,7 @@ use tch::{Kind, Tensor};
 use super::adam::{Adam, AdamConfig};
 use super::{CliInputs, LearnError, Learner, Metrics, check_fields};
 use crate::infogail::data::{DatasetId, FeatureSet, GraspSet, Normaliser};
-use crate::infogail::generate::{Rollouts, Spec, generate};
+use crate::infogail::generate::{PairTensors, Rollouts, Spec, generate};
 use crate::infogail::nets::{NetConfig, Nets, one_hot};
 use crate::rl::trust_region::{TrustRegion, gaussian_kl, natural_step};
 
@@ -479,9 +479,9 @@ impl InfoGailLearner {
         specs
     }
 
-    fn d_step(&mut self, roll: &Rollouts, rng: &mut ChaCha8Rng) -> (f64, f64, f64) {
-        let n = roll.len();
-        let (gs, ga) = (roll.states_t(), roll.actions_t());
+    fn d_step(&mut self, pairs: &PairTensors, rng: &mut ChaCha8Rng) -> (f64, f64, f64) {
+        let n = pairs.codes.size()[0] as usize;
+        let (gs, ga) = (&pairs.s, &pairs.a);
         let total = self.expert_c.len() as i64;
         let ex: Vec<i64> = (0..n).map(|_| rng.random_range(0..total)).collect();
         let (es, ea) = (select(&self.expert_s, &ex), select(&self.expert_a, &ex));
@@ -491,7 +491,7 @@ impl InfoGailLearner {
         for _ in 0..self.cfg.d_epochs {
             order.shuffle(rng);
             for chunk in order.chunks(self.cfg.minibatch) {
-                let lg = self.nets.d_logit(&select(&gs, chunk), &select(&ga, chunk));
+                let lg = self.nets.d_logit(&select(gs, chunk), &select(ga, chunk));
                 let le = self.nets.d_logit(&select(&es, chunk), &select(&ea, chunk));
                 let loss = match self.cfg.discriminator {
                     DiscriminatorKind::Bce => {
@@ -525,7 +525,7 @@ impl InfoGailLearner {
         let (dg, de) = tch::no_grad(|| {
             (
                 self.nets
-                    .d_logit(&gs, &ga)
+                    .d_logit(gs, ga)
                     .sigmoid()
                     .mean(Kind::Float)
                     .double_value(&[]),
@@ -539,10 +539,9 @@ impl InfoGailLearner {
         (sum / count.max(1) as f64, de, dg)
     }
 
-    fn q_step(&mut self, roll: &Rollouts, rng: &mut ChaCha8Rng) -> (f64, f64, f64) {
-        let n = roll.len();
-        let (gs, ga) = (roll.states_t(), roll.actions_t());
-        let codes = Tensor::from_slice(&roll.codes);
+    fn q_step(&mut self, pairs: &PairTensors, rng: &mut ChaCha8Rng) -> (f64, f64, f64) {
+        let n = pairs.codes.size()[0] as usize;
+        let (gs, ga, codes) = (&pairs.s, &pairs.a, &pairs.codes);
         let mut idx: Vec<i64> = (0..n as i64).collect();
         idx.shuffle(rng);
         let hold = self.cfg.code_sample.min(n.saturating_sub(1));
@@ -555,8 +554,8 @@ impl InfoGailLearner {
             for chunk in train.chunks(self.cfg.minibatch) {
                 let lq = self
                     .nets
-                    .q_log_probs(&select(&gs, chunk), &select(&ga, chunk), false);
-                let loss = lq.nll_loss(&select(&codes, chunk));
+                    .q_log_probs(&select(gs, chunk), &select(ga, chunk), false);
+                let loss = lq.nll_loss(&select(codes, chunk));
                 self.q_opt.backward_step(&params, &loss);
                 sum += loss.double_value(&[]);
                 count += 1;
@@ -569,8 +568,8 @@ impl InfoGailLearner {
             }
             let lq = self
                 .nets
-                .q_log_probs(&select(&gs, val), &select(&ga, val), true);
-            let c = select(&codes, val);
+                .q_log_probs(&select(gs, val), &select(ga, val), true);
+            let c = select(codes, val);
             let acc = lq
                 .argmax(-1, false)
                 .eq_tensor(&c)
@@ -584,15 +583,22 @@ impl InfoGailLearner {
 
     /// Per-pair surrogate rewards of generated pairs.
     pub fn rewards(&self, roll: &Rollouts) -> Vec<f64> {
+        self.rewards_of(&roll.tensors(self.set.classes))
+    }
+
+    fn rewards_of(&self, pairs: &PairTensors) -> Vec<f64> {
         tch::no_grad(|| {
-            let (s, a) = (roll.states_t(), roll.actions_t());
-            let d = self.nets.d_logit(&s, &a);
+            let (s, a) = (&pairs.s, &pairs.a);
+            let d = self.nets.d_logit(s, a);
             let first = match self.cfg.discriminator {
                 DiscriminatorKind::Bce => -d.sigmoid().clamp(1e-8, 1.0).log(),
                 DiscriminatorKind::Wgan => -d,
             };
-            let info = (self.nets.q_log_probs(&s, &a, true) * roll.codes_t(self.set.classes))
-                .sum_dim_intlist(-1, false, Kind::Float);
+            let info = (self.nets.q_log_probs(s, a, true) * &pairs.one_hot).sum_dim_intlist(
+                -1,
+                false,
+                Kind::Float,
+            );
             let r = first + info * self.cfg.info_weight + self.cfg.reward_bonus;
             Vec::<f64>::try_from(&r.to_kind(Kind::Double)).unwrap_or_default()
         })
@@ -602,16 +608,13 @@ impl InfoGailLearner {
         let mut rng = self.rng(iteration);
         let specs = self.draw_specs(&mut rng);
         let roll = generate(&self.nets, &self.set, &specs, Some(&mut rng));
-        let (d_loss, d_expert, d_gen) = self.d_step(&roll, &mut rng);
-        let (q_loss, qt_loss, qt_acc) = self.q_step(&roll, &mut rng);
-        let rewards = self.rewards(&roll);
-        let (s, a, c) = (
-            roll.states_t(),
-            roll.actions_t(),
-            roll.codes_t(self.set.classes),
-        );
+        let pairs = roll.tensors(self.set.classes);
+        let (d_loss, d_expert, d_gen) = self.d_step(&pairs, &mut rng);
+        let (q_loss, qt_loss, qt_acc) = self.q_step(&pairs, &mut rng);
+        let rewards = self.rewards_of(&pairs);
+        let (s, a, c) = (&pairs.s, &pairs.a, &pairs.one_hot);
         let values: Vec<f64> = tch::no_grad(|| {
-            Vec::<f64>::try_from(&self.nets.value(&s, &c).to_kind(Kind::Double)).unwrap_or_default()
+            Vec::<f64>::try_from(&self.nets.value(s, c).to_kind(Kind::Double)).unwrap_or_default()
         });
         let (adv, ret) = gae_terminal(
             &rewards,
@@ -623,22 +626,15 @@ impl InfoGailLearner {
         let adv_t = Tensor::from_slice(&f32s(&adv));
         let adv_t = (&adv_t - adv_t.mean(Kind::Float)) / (adv_t.std(true) + 1e-8);
         let (old_lp, old_mean) = tch::no_grad(|| {
-            let m = self.nets.mean(&s, &c);
+            let m = self.nets.mean(s, c);
             (
-                crate::rl::actor_critic::gaussian_log_prob(&a, &m, self.nets.log_std()),
+                crate::rl::actor_critic::gaussian_log_prob(a, &m, self.nets.log_std()),
                 m,
             )
         });
         let nets = &self.nets;
-        let surrogate = || ((nets.log_prob(&s, &c, &a) - &old_lp).exp() * &adv_t).mean(Kind::Float);
-        let kl = || {
-            gaussian_kl(
-                &old_mean,
-                nets.log_std(),
-                &nets.mean(&s, &c),
-                nets.log_std(),
-            )
-        };
+        let surrogate = || ((nets.log_prob(s, c, a) - &old_lp).exp() * &adv_t).mean(Kind::Float);
+        let kl = || gaussian_kl(&old_mean, nets.log_std(), &nets.mean(s, c), nets.log_std());
         let report = natural_step(
             &self.nets.params("pi"),
             &surrogate,
@@ -653,7 +649,7 @@ impl InfoGailLearner {
         for _ in 0..self.cfg.v_epochs {
             order.shuffle(&mut rng);
             for chunk in order.chunks(self.cfg.minibatch) {
-                let v = self.nets.value(&select(&s, chunk), &select(&c, chunk));
+                let v = self.nets.value(&select(s, chunk), &select(c, chunk));
                 let loss = (v - select(&ret_t, chunk)).square().mean(Kind::Float);
                 self.v_opt.backward_step(&vparams, &loss);
                 vsum += loss.double_value(&[]);
@@ -700,17 +696,14 @@ impl InfoGailLearner {
     }
 }
 
-fn dataset(cfg: &InfoGailConfig) -> Result<(GraspSet, PathBuf), LearnError> {
+fn dataset(cfg: &InfoGailConfig) -> Result<GraspSet, LearnError> {
     let dir = cfg.data.as_ref().ok_or_else(|| {
         LearnError::bad(
             "learner.data",
             "infogail needs the preprocessed grasp study: pass --data DIR (made by `hrigym data preprocess`) or set learner.data",
         )
     })?;
-    Ok((
-        GraspSet::load(dir, cfg.dataset, cfg.features, "train")?,
-        dir.clone(),
-    ))
+    Ok(GraspSet::load(dir, cfg.dataset, cfg.features, "train")?)
 }
 
 /// The networks and settings of InfoGAIL run folder `dir` (as last checkpointed).
@@ -755,7 +748,7 @@ impl Learner for InfoGailLearner {
 
     fn new(cfg: &Self::Config, seed: u64) -> Result<Self, LearnError> {
         cfg.validate()?;
-        let (set, _) = dataset(cfg)?;
+        let set = dataset(cfg)?;
         if cfg.bc_folds > set.experts.len() {
             return Err(LearnError::bad(
                 "learner.bc_folds",
