@@ -33,6 +33,9 @@ fn fresh() -> (nn::VarStore, Mlp) {
 
 #[test]
 fn matches_tch_adam_bit_for_bit() {
+    // One libtorch (and MKL) thread, as every learner runs: bit-identity across runs of the
+    // same ops must not depend on how many threads a busy machine grants a reduction.
+    hrigym_agents::init_torch(None);
     let _one_at_a_time = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
     let (x, y) = data();
     let (vs, net) = fresh();
@@ -60,6 +63,9 @@ fn matches_tch_adam_bit_for_bit() {
 
 #[test]
 fn a_restored_state_continues_exactly() {
+    // One libtorch (and MKL) thread, as every learner runs: bit-identity across runs of the
+    // same ops must not depend on how many threads a busy machine grants a reduction.
+    hrigym_agents::init_torch(None);
     let _one_at_a_time = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
     let (x, y) = data();
     let cfg = AdamConfig {

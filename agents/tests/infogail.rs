@@ -98,6 +98,7 @@ fn scores_and_gae_match_hand_computations() {
 
 #[test]
 fn generated_steps_add_the_action_to_the_newest_frame_and_last_as_long_as_the_expert() {
+    hrigym_agents::init_torch(None);
     let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
     let l = InfoGailLearner::new(&small(), 1).unwrap();
     let set = l.set();
@@ -263,6 +264,7 @@ fn bc_beats_the_zero_action_and_the_adversaries_learn() {
 
 #[test]
 fn the_wgan_critic_keeps_its_weights_clipped_and_the_bonus_shifts_every_reward() {
+    hrigym_agents::init_torch(None);
     let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
     let cfg = InfoGailConfig {
         discriminator: hrigym_agents::learn::infogail::DiscriminatorKind::Wgan,

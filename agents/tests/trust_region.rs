@@ -31,6 +31,7 @@ fn randn(rng: &mut ChaCha8Rng, n: usize) -> Vec<f32> {
 
 #[test]
 fn the_fisher_vector_product_matches_the_explicit_fisher_matrix() {
+    hrigym_agents::init_torch(None);
     let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
     tch::manual_seed(3);
     let net = ActorCritic::new(2, 2, &[3], -0.3);
@@ -91,6 +92,7 @@ fn the_fisher_vector_product_matches_the_explicit_fisher_matrix() {
 
 #[test]
 fn a_rejected_line_search_and_negative_curvature_leave_the_parameters_bit_for_bit() {
+    hrigym_agents::init_torch(None);
     let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
     tch::manual_seed(5);
     let net = ActorCritic::new(3, 1, &[8], 0.0);
@@ -140,6 +142,7 @@ fn a_rejected_line_search_and_negative_curvature_leave_the_parameters_bit_for_bi
 /// a = -K x with K = (sqrt 5 - 1) / 2 = 0.618 (the Riccati equation P^2 = P + 1, K = P / (1 + P)).
 #[test]
 fn trpo_solves_a_one_dimensional_linear_quadratic_regulator() {
+    hrigym_agents::init_torch(None);
     let gain = tch::Tensor::zeros([1], (Kind::Float, tch::Device::Cpu)).set_requires_grad(true);
     let log_std = Tensor::from_slice(&[0.3f32.ln()]);
     let params = vec![gain.shallow_clone()];
