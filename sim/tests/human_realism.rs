@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use hrigym_sim::human::camera::{SensorCamera, observe};
 use hrigym_sim::human::dataset::{DatasetConfig, DatasetKind, generate, grasp_movement, job_rng};
-use hrigym_sim::human::gaze::{GazeConfig, gaze_trajectory};
+use hrigym_sim::human::gaze::{GazeConfig, GazePlan, Tracker, gaze_trajectory, track};
 use hrigym_sim::human::grasp::GraspMovement;
 use hrigym_sim::human::hand::HumanHand;
 use hrigym_sim::human::walk::walk;
@@ -243,6 +243,60 @@ fn gaze_reaches_the_goal_before_the_hand() {
         mean(&leads)
     );
     assert!(leads.iter().all(|&l| l > 0.0));
+}
+
+#[test]
+fn gaze_plans_lead_the_hand_and_the_tracker_is_noisy_with_dropouts() {
+    let cfg = GazeConfig::default();
+    let goals = [[0.2, 0.1, 0.76], [0.1, 0.0, 0.76], [0.0, -0.1, 0.76]];
+    let (onset, mut leads, mut glances) = (0.15, Vec::new(), 0usize);
+    let (mut errors, mut dropped, mut frames) = (Vec::new(), 0usize, 0usize);
+    for i in 0..300 {
+        let mut rng = job_rng(5, i);
+        let goal = i % 3;
+        let plan = GazePlan::new(&cfg, [0.5, -0.06, 0.8], &goals, goal, onset, &mut rng);
+        leads.push(onset - plan.arrival());
+        assert_eq!(plan.at(plan.arrival() + 1e-6).1, Some(goal));
+        // A glance at another goal happens before the arrival, never after it.
+        let seen: Vec<Option<usize>> = (0..200)
+            .map(|k| plan.at(plan.arrival() - 1.0 + k as f64 * 0.005).1)
+            .collect();
+        glances += usize::from(seen.iter().any(|t| t.is_some_and(|g| g != goal)));
+        assert!((0..100).all(|k| plan.at(plan.arrival() + 1e-6 + k as f64 * 0.01).1 == Some(goal)));
+        let mut tracker = Tracker::default();
+        for k in 0..60 {
+            let truth = plan.sample(k as f64 / 60.0, &mut rng);
+            let obs = track(&cfg, &mut tracker, &truth, &mut rng);
+            frames += 1;
+            match obs.direction {
+                None => {
+                    dropped += 1;
+                    assert_eq!(obs.confidence, 0.0);
+                }
+                Some(d) => {
+                    let e: Vec<f64> = (0..3).map(|j| truth.point[j] - cfg.eye[j]).collect();
+                    let n = e.iter().map(|v| v * v).sum::<f64>().sqrt();
+                    let cos: f64 = (0..3).map(|j| d[j] * e[j] / n).sum();
+                    errors.push(cos.clamp(-1.0, 1.0).acos().to_degrees());
+                    assert!((0.2..=1.0).contains(&obs.confidence));
+                }
+            }
+        }
+    }
+    let lead = mean(&leads);
+    let share = glances as f64 / 300.0;
+    let drop = dropped as f64 / frames as f64;
+    errors.sort_by(f64::total_cmp);
+    let median = errors[errors.len() / 2];
+    eprintln!(
+        "gaze arrives {lead:.3} s before onset; glances {share:.2}; dropouts {drop:.3}; median tracker error {median:.2} deg"
+    );
+    assert!((0.25..=0.35).contains(&lead), "lead {lead}");
+    assert!((0.2..=0.4).contains(&share), "glances {share}");
+    // A dropout starts with p = 0.01 a frame and lasts 6 frames on average: ~5.7 % of frames.
+    assert!((0.02..=0.12).contains(&drop), "dropouts {drop}");
+    // Rayleigh median of 0.7 deg per axis: ~0.8-1.1 deg (confidence below 1 widens it).
+    assert!((0.6..=1.5).contains(&median), "median error {median}");
 }
 
 #[test]

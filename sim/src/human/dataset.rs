@@ -6,9 +6,13 @@
 //! probability, x, y for each of the 22 keypoints, with a header naming them), `manifest.csv`
 //! (file, participant, object size, goal, seed), per movement a ground-truth CSV in metres in
 //! `truth/` (3-D wrist, aperture, phase per frame) and `truth/summary.csv` (movement time, MGA and
-//! its time, contact time, index of difficulty). Walking data: `paths/` CSVs of (t, x, y)
+//! its time, contact time, index of difficulty), and per movement a gaze CSV in `gaze/` (one row
+//! per camera frame: the true point of regard and fixated goal, then the eye tracker's
+//! observation; columns in [`GAZE_HEADER`]; datasets written before gaze existed have no `gaze/`
+//! and still load). Walking data: `paths/` CSVs of (t, x, y)
 //! detections and a manifest with the destination. The resolved config is saved as `config.toml`.
-//! Movement `m` draws only from its own generator stream `(seed, m)`, so the files are
+//! Movement `m` draws only from its own generator stream `(seed, m)` (its gaze from a second
+//! stream, [`gaze_rng`], so adding gaze left the movement files unchanged), so the files are
 //! byte-identical for a seed whatever the thread count.
 
 use std::fs;
@@ -22,6 +26,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
 use super::camera::{CameraConfig, Frame, SensorCamera, observe};
+use super::gaze::{GazeConfig, GazePlan, Tracker, track};
 use super::grasp::{GraspMovement, GraspTruth};
 use super::hand::HumanHand;
 use super::handover::HandoverMotion;
@@ -103,6 +108,8 @@ pub struct DatasetConfig {
     pub walk: WalkLayout,
     /// Camera and detector.
     pub camera: CameraConfig,
+    /// Gaze and eye tracker (grasp and handover data).
+    pub gaze: GazeConfig,
     /// Scene file providing the human hand and the sensor camera.
     pub scene: PathBuf,
 }
@@ -120,6 +127,7 @@ impl Default for DatasetConfig {
             handover: HandoverLayout::default(),
             walk: WalkLayout::default(),
             camera: CameraConfig::default(),
+            gaze: GazeConfig::default(),
             scene: PathBuf::from(crate::DEFAULT_SCENE),
         }
     }
@@ -163,6 +171,69 @@ pub fn job_rng(seed: u64, index: usize) -> ChaCha8Rng {
     let mut r = ChaCha8Rng::seed_from_u64(seed ^ 0x0da7_a5e7);
     r.set_stream(1000 + index as u64);
     r
+}
+
+/// The generator of movement `index`'s gaze for a seed (a stream of its own, apart from
+/// [`job_rng`]'s).
+pub fn gaze_rng(seed: u64, index: usize) -> ChaCha8Rng {
+    let mut r = ChaCha8Rng::seed_from_u64(seed ^ 0x6a2e_0001);
+    r.set_stream(1_000_000 + index as u64);
+    r
+}
+
+/// Columns of a gaze CSV: sequence and timestamp of the camera frame; ground truth: the point of
+/// regard (m) and the goal fixated (-1: none, during saccades and on the start point); the eye
+/// tracker's observation: the eye position (m), the unit gaze direction and the confidence in
+/// [0, 1] (a dropout has confidence 0 and direction 0, 0, 0).
+pub const GAZE_HEADER: [&str; 13] = [
+    "sequence",
+    "timestamp",
+    "true_x",
+    "true_y",
+    "true_z",
+    "true_target",
+    "eye_x",
+    "eye_y",
+    "eye_z",
+    "gaze_dx",
+    "gaze_dy",
+    "gaze_dz",
+    "confidence",
+];
+
+fn write_gaze_csv(
+    path: &Path,
+    frames: &[Frame],
+    cfg: &GazeConfig,
+    plan: &GazePlan,
+    rng: &mut ChaCha8Rng,
+) -> SimResult<()> {
+    let mut w = csv::Writer::from_path(path).map_err(|e| io_err(path, e))?;
+    w.write_record(GAZE_HEADER).map_err(|e| io_err(path, e))?;
+    let mut tracker = Tracker::default();
+    for f in frames {
+        let truth = plan.sample(f.t, rng);
+        let obs = track(cfg, &mut tracker, &truth, rng);
+        let d = obs.direction.unwrap_or([0.0; 3]);
+        let target = truth.target.map_or(-1, |g| g as i64);
+        w.write_record([
+            f.seq.to_string(),
+            format!("{:.6}", f.t),
+            format!("{:.6}", truth.point[0]),
+            format!("{:.6}", truth.point[1]),
+            format!("{:.6}", truth.point[2]),
+            target.to_string(),
+            format!("{:.6}", cfg.eye[0]),
+            format!("{:.6}", cfg.eye[1]),
+            format!("{:.6}", cfg.eye[2]),
+            format!("{:.6}", d[0]),
+            format!("{:.6}", d[1]),
+            format!("{:.6}", d[2]),
+            format!("{:.4}", obs.confidence),
+        ])
+        .map_err(|e| io_err(path, e))?;
+    }
+    w.flush().map_err(|e| io_err(path, e))
 }
 
 fn write_movement_csv(path: &Path, frames: &[Frame]) -> SimResult<()> {
@@ -335,12 +406,29 @@ pub fn validate(cfg: &DatasetConfig) -> SimResult<()> {
         0.0,
         1.0,
     )?;
+    let z = &cfg.gaze;
+    all_finite("gaze.eye", &z.eye)?;
+    in_range("gaze.lead_mean", z.lead_mean, 0.0, 5.0)?;
+    in_range("gaze.lead_sd", z.lead_sd, 0.0, 5.0)?;
+    in_range(
+        "gaze.distractor_probability",
+        z.distractor_probability,
+        0.0,
+        1.0,
+    )?;
+    in_range("gaze.fixation_noise_deg", z.fixation_noise_deg, 0.0, 30.0)?;
+    positive("gaze.saccade", z.saccade, 1.0)?;
+    positive("gaze.rate_hz", z.rate_hz, 10_000.0)?;
+    in_range("gaze.tracker_noise_deg", z.tracker_noise_deg, 0.0, 30.0)?;
+    in_range("gaze.confidence_sd", z.confidence_sd, 0.0, 1.0)?;
+    probability_below_one("gaze.dropout_probability", z.dropout_probability)?;
+    in_range("gaze.dropout_frames", z.dropout_frames, 1.0, 10_000.0)?;
     Ok(())
 }
 
-/// Disk bytes of one grasp or handover movement (its CSV and its ground truth), measured on
-/// the default study (22 MB for 720 movements) and rounded up.
-pub const BYTES_PER_MOVEMENT: u64 = 32 * 1024;
+/// Disk bytes of one grasp or handover movement (its CSV, its ground truth and its gaze),
+/// measured on the default study (24 MB for 720 movements) and rounded up.
+pub const BYTES_PER_MOVEMENT: u64 = 36 * 1024;
 /// Disk bytes of one walking path, measured on the default set (1.1 MB for 252) and rounded up.
 pub const BYTES_PER_PATH: u64 = 5 * 1024;
 /// The most movements one dataset may have (about 2 hours of generation here).
@@ -452,6 +540,29 @@ pub fn generate_with_progress(
     })
 }
 
+/// Writes movement `job`'s gaze CSV (`gaze/<file>`) from its own generator stream.
+#[allow(clippy::too_many_arguments)]
+fn gaze_file(
+    cfg: &DatasetConfig,
+    dir: &Path,
+    file: &str,
+    frames: &[Frame],
+    start: [f64; 3],
+    goals: &[[f64; 3]],
+    job: &Job,
+    onset: f64,
+) -> SimResult<()> {
+    let mut rng = gaze_rng(cfg.seed, job.index);
+    let plan = GazePlan::new(&cfg.gaze, start, goals, job.goal, onset, &mut rng);
+    write_gaze_csv(
+        &dir.join("gaze").join(file),
+        frames,
+        &cfg.gaze,
+        &plan,
+        &mut rng,
+    )
+}
+
 fn generate_hand(
     cfg: &DatasetConfig,
     dir: &Path,
@@ -479,7 +590,7 @@ fn generate_hand(
         rep: index % cfg.per_goal,
     };
     let done = std::sync::atomic::AtomicU64::new(0);
-    for sub in ["movements", "truth"] {
+    for sub in ["movements", "truth", "gaze"] {
         fs::create_dir_all(dir.join(sub)).map_err(|e| io_err(dir, e))?;
     }
     let results: Vec<SimResult<(String, usize, Option<GraspTruth>)>> = (0..n)
@@ -509,6 +620,21 @@ fn generate_hand(
                         );
                         let frames = observe(&hand, data, &camera, &m, &cfg.camera, &mut rng);
                         write_truth_csv(&dir.join("truth").join(&file), &frames, &m)?;
+                        let size = cfg.sizes[job.size_index];
+                        let goals: Vec<[f64; 3]> = (0..cfg.grasp.goals.len())
+                            .map(|g| cfg.grasp.cube_center(g, size))
+                            .collect();
+                        let onset = cfg.camera.still_frames as f64 / cfg.camera.rate_hz;
+                        gaze_file(
+                            cfg,
+                            dir,
+                            &file,
+                            &frames,
+                            cfg.grasp.start,
+                            &goals,
+                            job,
+                            onset,
+                        )?;
                         (frames, Some(m.truth))
                     }
                     _ => {
@@ -524,6 +650,17 @@ fn generate_hand(
                         );
                         let frames = observe(&hand, data, &camera, &m, &cfg.camera, &mut rng);
                         write_truth_csv(&dir.join("truth").join(&file), &frames, &m)?;
+                        let start = cfg.handover.start;
+                        gaze_file(
+                            cfg,
+                            dir,
+                            &file,
+                            &frames,
+                            start,
+                            &cfg.handover.goals,
+                            job,
+                            onset,
+                        )?;
                         (frames, None)
                     }
                 };
