@@ -1,13 +1,75 @@
 //! `hrigym eval-predictors`: the baselines on a reach or walking dataset, one report.
 
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use anyhow::Context;
 use hrigym_agents::eval::data::{load_reach, load_walk};
 use hrigym_agents::eval::presets::{Benchmark, EvalRun};
 use hrigym_agents::eval::report::write_report;
 use hrigym_agents::eval::{MethodReport, evaluate};
+use hrigym_agents::irl::model::GoalModel;
+use hrigym_agents::learn::irl_runs::{IrlData, IrlSetup, irl_predictors};
+use hrigym_agents::learn::medirl::{self as irl_medirl, MedirlLearner, MedirlRunConfig};
 use hrigym_agents::learn::phase_ann::load_detector;
+use hrigym_agents::learn::smeirl::{self as irl_smeirl, SmeirlLearner, SmeirlRunConfig};
+use hrigym_agents::learn::{LearnError, Learner, run_algo};
+
+/// What the reach report says about the IRL methods.
+const IRL_NOTE: &str = " SMEIRL and MEDIRL (seed 000): a reward on a 3-D grid of the workspace learned from the training participants' reaches (all but the last training participant; that one validates), goal inference p(G | psi) proportional to p(psi | G) p(G) with p(psi | G) the path's probability under each goal's maximum-entropy policy, a uniform prior or, for medirl-gaze, the eye tracker's p(G | gaze so far); forecasts roll each goal's policy forward, timed by the demonstrations' speeds.";
+
+/// A loaded IRL run's model and settings, checked against the evaluation's goals.
+fn irl_run<C>(
+    run: &std::path::Path,
+    loaded: (Arc<GoalModel>, C, IrlSetup),
+    goals: &[Vec<f64>],
+) -> anyhow::Result<(Arc<GoalModel>, IrlData)>
+where
+    C: IrlConfigured,
+{
+    let (model, cfg, _) = loaded;
+    let same = model.demos.goals.len() == goals.len()
+        && model
+            .demos
+            .goals
+            .iter()
+            .zip(goals)
+            .all(|(a, b)| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-9));
+    anyhow::ensure!(
+        same,
+        "--checkpoint {}: the run was trained on a dataset with other goals than --dataset's",
+        run.display()
+    );
+    Ok((model, cfg.data().clone()))
+}
+
+/// Run configs that carry the shared IRL settings.
+trait IrlConfigured {
+    fn data(&self) -> &IrlData;
+}
+
+impl IrlConfigured for MedirlRunConfig {
+    fn data(&self) -> &IrlData {
+        &self.data
+    }
+}
+
+impl IrlConfigured for SmeirlRunConfig {
+    fn data(&self) -> &IrlData {
+        &self.data
+    }
+}
+
+/// Trains `learner` here until it converges or runs `iterations`; returns the iterations run.
+fn train_here<L: Learner>(learner: &mut L, iterations: usize) -> Result<usize, LearnError> {
+    for it in 1..=iterations {
+        learner.train_step(it)?;
+        if learner.converged() {
+            return Ok(it);
+        }
+    }
+    Ok(iterations)
+}
 
 /// What the walking report says about its shape against seed 000's.
 const WALK_NOTE: &str = "\n\nSeed 000 found, at 50 / 70 / 90 % observed, PF 29 / 65 / 89 %, KF 25 / 43 / 83 % and linear extrapolation 12 / 28 / 40 % (its metric is accuracy among predictions made, `accuracy (made)` here), all rising, the particle filter leading. The synthetic walkers go to nine destinations at headings 12 degrees apart and 2.4 to 6.6 m away (4 to 11 steps), starting and stopping over their first and last step; the linear, Kalman and particle forecasts score each destination by its distance to the forecast path (the segment from the current position to the forecast stop), so a destination the walker will pass through is not mistaken for a farther one. Accuracy rises from 50 to 90 % for every method but the phase detector, which rarely fires on these steady walks. Unlike the seed, the straight-line methods lead and all reach 100 % by 90 %: on these walkers the heading identifies the destination once a third of the path is walked, and nothing in the synthetic gait (one minor turn, sway, 4 cm detection noise) misleads a straight-line fit the way the seed's real walkers and camera geometry did; the acceleration-aware filters pay for their extra state with noisier early headings.";
@@ -18,10 +80,11 @@ pub struct EvalArgs {
     /// Benchmark: reach-goal prediction (grasp/handover data) or walking destinations.
     #[arg(long, value_enum)]
     pub task: Task,
-    /// Score the phase detector saved in this run folder (`hrigym train phase-ann`) instead of
-    /// training one.
+    /// Score what this run folder saved instead of training it here: a phase detector
+    /// (`hrigym train phase-ann`) or, on reaches, a MEDIRL or SMEIRL reward (`hrigym train
+    /// medirl|smeirl`). Repeatable.
     #[arg(long)]
-    pub checkpoint: Option<PathBuf>,
+    pub checkpoint: Vec<PathBuf>,
     /// Dataset folder made by `hrigym data generate`.
     #[arg(long)]
     pub dataset: PathBuf,
@@ -63,24 +126,79 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
     let (trials, goals) = (&split.eval, &split.goals);
     let dim = goals[0].len();
     let mut cfg = EvalRun::for_task(args.task.into(), args.seed);
-    let trained = match &args.checkpoint {
-        Some(run) => {
-            let (model, run_cfg) = load_detector(run).context("--checkpoint")?;
-            anyhow::ensure!(
-                run_cfg.task == Benchmark::from(args.task) && model.dim() == dim,
-                "--checkpoint {}: the detector was trained for the {:?} benchmark ({}-D), not {:?} ({dim}-D)",
-                run.display(),
-                run_cfg.task,
-                model.dim(),
-                args.task
-            );
-            cfg.phase_ann = model.config().clone();
-            Some(model)
+    let (mut trained, mut medirl, mut smeirl) = (None, None, None);
+    for run in &args.checkpoint {
+        match run_algo(run).context("--checkpoint")?.name {
+            "phase-ann" => {
+                let (model, run_cfg) = load_detector(run).context("--checkpoint")?;
+                anyhow::ensure!(
+                    run_cfg.task == Benchmark::from(args.task) && model.dim() == dim,
+                    "--checkpoint {}: the detector was trained for the {:?} benchmark ({}-D), not {:?} ({dim}-D)",
+                    run.display(),
+                    run_cfg.task,
+                    model.dim(),
+                    args.task
+                );
+                cfg.phase_ann = model.config().clone();
+                trained = Some(model);
+            }
+            "medirl" => medirl = Some(irl_run(run, irl_medirl::load_model(run)?, goals)?),
+            "smeirl" => smeirl = Some(irl_run(run, irl_smeirl::load_model(run)?, goals)?),
+            other => anyhow::bail!(
+                "--checkpoint {}: a {other} run has no predictor (expected phase-ann, medirl or smeirl)",
+                run.display()
+            ),
         }
-        None => None,
-    };
-    let reports: Vec<MethodReport> = cfg
-        .predictors(dim, &split.train, trained)?
+    }
+    anyhow::ensure!(
+        matches!(args.task, Task::Reach) || (medirl.is_none() && smeirl.is_none()),
+        "--checkpoint: MEDIRL and SMEIRL runs predict reaches, not walks"
+    );
+    let mut predictors = cfg.predictors(dim, &split.train, trained)?;
+    let mut irl_note = String::new();
+    if matches!(args.task, Task::Reach) {
+        let smeirl = match smeirl {
+            Some(m) => m,
+            None => {
+                let run_cfg = SmeirlRunConfig::default();
+                let mut l = SmeirlLearner::from_split(&run_cfg, args.seed, &split)?;
+                let its = train_here(&mut l, run_cfg.iterations)?;
+                irl_note.push_str(&format!(
+                    " SMEIRL was trained here ({its} iterations of the default settings, seed {}).",
+                    args.seed
+                ));
+                (l.model()?, run_cfg.data)
+            }
+        };
+        let medirl = match medirl {
+            Some(m) => m,
+            None => {
+                let run_cfg = MedirlRunConfig::default();
+                let mut l = MedirlLearner::from_split(&run_cfg, args.seed, &split)?;
+                let its = train_here(&mut l, run_cfg.iterations)?;
+                irl_note.push_str(&format!(
+                    " MEDIRL was trained here ({its} iterations of the default settings, seed {}).",
+                    args.seed
+                ));
+                (l.model()?, run_cfg.data)
+            }
+        };
+        predictors.extend(irl_predictors(
+            "smeirl",
+            smeirl.0,
+            &smeirl.1,
+            &split.train,
+            false,
+        )?);
+        predictors.extend(irl_predictors(
+            "medirl",
+            medirl.0,
+            &medirl.1,
+            &split.train,
+            true,
+        )?);
+    }
+    let reports: Vec<MethodReport> = predictors
         .iter_mut()
         .map(|p| evaluate(p.as_mut(), trials, goals, &cfg.eval))
         .collect();
@@ -92,12 +210,13 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
         goals.len(),
         args.seed
     );
-    if let Some(run) = &args.checkpoint {
-        notes.push_str(&format!(
-            " The phase detector was loaded from run `{}` instead of trained here.",
-            run.display()
-        ));
+    if matches!(args.task, Task::Reach) {
+        notes.push_str(IRL_NOTE);
     }
+    for run in &args.checkpoint {
+        notes.push_str(&format!(" Loaded from run `{}`.", run.display()));
+    }
+    notes.push_str(&irl_note);
     if matches!(args.task, Task::Walk) {
         notes.push_str(WALK_NOTE);
     }
@@ -106,6 +225,7 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
         &args.out,
         &format!("Predictor evaluation: {:?}", args.task),
         &reports,
+        &cfg.eval.rmse_horizons,
         &toml,
         &notes,
     )?;

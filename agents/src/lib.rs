@@ -10,6 +10,7 @@ pub mod fbip;
 pub mod grasp_data;
 pub mod infogail;
 pub mod intent;
+pub mod irl;
 pub mod learn;
 pub mod mlp;
 pub mod policies;

@@ -6,11 +6,14 @@
 //! participant and destination, `paths/*.csv` of t, x, y, and `config.toml` with the
 //! destinations). [`load_reach`] reads a grasp or handover dataset's ground-truth wrist paths
 //! (`truth/*.csv`, metres) from movement onset on; its goals are the mean final wrist positions
-//! per goal of the training participants. Errors name the file and line.
+//! per goal of the training participants, and, where the dataset has `gaze/`, each movement's
+//! eye-tracker samples ([`read_gaze`]; the true fixation columns are never read). Errors name the
+//! file and line.
 
 use std::path::Path;
 
 use super::Trial;
+use crate::trial::GazeObs;
 
 /// Training and evaluation trials and the candidate goals.
 #[derive(Debug, Clone, PartialEq)]
@@ -146,6 +149,7 @@ pub fn load_walk(dir: &Path) -> Result<Split, DataError> {
                 participant: p,
                 goal,
                 samples,
+                gaze: Vec::new(),
             },
         ));
     }
@@ -154,6 +158,59 @@ pub fn load_walk(dir: &Path) -> Result<Split, DataError> {
     }
     let (train, eval) = by_participant(all, dir)?;
     Ok(Split { train, eval, goals })
+}
+
+/// The eye tracker's columns of a gaze CSV (`hrigym_sim::human::dataset::GAZE_HEADER`): never
+/// the true fixation, which is ground truth.
+const GAZE_COLUMNS: [&str; 8] = [
+    "timestamp",
+    "eye_x",
+    "eye_y",
+    "eye_z",
+    "gaze_dx",
+    "gaze_dy",
+    "gaze_dz",
+    "confidence",
+];
+
+/// The tracker samples of one gaze CSV; a direction of confidence above 0 must be a unit vector.
+pub fn read_gaze(file: &Path) -> Result<Vec<GazeObs>, DataError> {
+    let rows = read_rows(file, &GAZE_COLUMNS)?;
+    let mut out: Vec<GazeObs> = Vec::with_capacity(rows.len());
+    for (i, v) in rows.iter().enumerate() {
+        let line = i + 2;
+        if !(0.0..=1.0).contains(&v[7]) {
+            return Err(DataError::at(
+                file,
+                line,
+                format!("confidence {} is outside [0, 1]", v[7]),
+            ));
+        }
+        if out.last().is_some_and(|g| v[0] < g.t) {
+            return Err(DataError::at(file, line, "timestamp goes backwards"));
+        }
+        let d = [v[4], v[5], v[6]];
+        let norm = d.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let direction = if v[7] > 0.0 {
+            if (norm - 1.0).abs() > 1e-3 {
+                return Err(DataError::at(
+                    file,
+                    line,
+                    format!("gaze direction has norm {norm:.4}, expected a unit vector"),
+                ));
+            }
+            Some(d)
+        } else {
+            None
+        };
+        out.push(GazeObs {
+            t: v[0],
+            eye: [v[1], v[2], v[3]],
+            direction,
+            confidence: v[7],
+        });
+    }
+    Ok(out)
 }
 
 /// Reach trials and goals calibrated on the training participants.
@@ -185,6 +242,11 @@ pub fn load_reach(dir: &Path) -> Result<Split, DataError> {
                 "has fewer than 2 samples after onset",
             ));
         }
+        let gaze = if dir.join("gaze").is_dir() {
+            read_gaze(&dir.join("gaze").join(&name))?
+        } else {
+            Vec::new()
+        };
         all.push((
             p,
             Trial {
@@ -192,6 +254,7 @@ pub fn load_reach(dir: &Path) -> Result<Split, DataError> {
                 participant: p,
                 goal,
                 samples,
+                gaze,
             },
         ));
     }

@@ -1,7 +1,8 @@
 //! The prediction evaluation harness (seed 000's criteria; definitions in
 //! `../shared/notes/algorithms.md`).
 //!
-//! Contract: [`evaluate`] runs one predictor over trials, feeding samples one at a time and
+//! Contract: [`evaluate`] runs one predictor over trials, feeding samples one at a time (and
+//! before each, the trial's eye-tracker samples up to its time) and
 //! recording, at every fraction tau of each trial's samples (a grid for sensitivity, plus the
 //! report fractions), the prediction the method makes then. From those it computes, per tau:
 //! availability (share of trials with a prediction), accuracy overall (correct / trials) and among
@@ -30,8 +31,8 @@ pub struct EvalConfig {
     pub fractions: Vec<f64>,
     /// Grid step of the sensitivity analysis.
     pub grid_step: f64,
-    /// Forecast horizon of the RMSE (s).
-    pub rmse_horizon: f64,
+    /// Forecast horizons of the RMSE (s).
+    pub rmse_horizons: Vec<f64>,
 }
 
 impl Default for EvalConfig {
@@ -39,7 +40,7 @@ impl Default for EvalConfig {
         Self {
             fractions: vec![0.5, 0.7, 0.9],
             grid_step: 0.05,
-            rmse_horizon: 1.0,
+            rmse_horizons: vec![1.0],
         }
     }
 }
@@ -59,8 +60,8 @@ pub struct AtFraction {
     pub nll: f64,
     /// Mean Brier score over predictions made.
     pub brier: f64,
-    /// Forecast RMSE at the horizon (m) over trials where the horizon stays inside the trial.
-    pub rmse: f64,
+    /// Forecast RMSE (m) at each horizon, over trials where the horizon stays inside the trial.
+    pub rmse: Vec<f64>,
     /// `confusion[true][predicted]`, last column: no prediction.
     pub confusion: Vec<Vec<usize>>,
 }
@@ -123,13 +124,18 @@ pub fn evaluate(
     // Per trial: prediction at each grid point and at each report fraction.
     let mut grid_correct = vec![vec![false; grid.len()]; trials.len()];
     let mut at_preds = vec![vec![None; cfg.fractions.len()]; trials.len()];
-    let mut at_rmse = vec![vec![None; cfg.fractions.len()]; trials.len()];
+    let nh = cfg.rmse_horizons.len();
+    let mut at_rmse = vec![vec![vec![None; nh]; cfg.fractions.len()]; trials.len()];
     for (ti, trial) in trials.iter().enumerate() {
         predictor.reset();
         let n = trial.samples.len();
         let count = |tau: f64| ((tau * n as f64).ceil() as usize).clamp(1, n);
+        let mut gaze = trial.gaze.iter().peekable();
         for (i, (t, z)) in trial.samples.iter().enumerate() {
             let t0 = Instant::now();
+            while let Some(g) = gaze.next_if(|g| g.t <= *t) {
+                predictor.observe_gaze(g);
+            }
             let ok = predictor.observe(*t, z).is_ok();
             let pred = if ok { predictor.predict(goals) } else { None };
             latencies.push(t0.elapsed().as_secs_f64() * 1e6);
@@ -142,19 +148,21 @@ pub fn evaluate(
             for (f, tau) in cfg.fractions.iter().enumerate() {
                 if count(*tau) == k {
                     at_preds[ti][f] = pred.clone();
-                    let future = *t + cfg.rmse_horizon;
-                    let inside = future <= trial.samples[n - 1].0;
-                    if let (true, Some(fc), Some(truth)) = (
-                        inside,
-                        predictor.forecast(cfg.rmse_horizon),
-                        interp(&trial.samples, future),
-                    ) {
-                        at_rmse[ti][f] = Some(
-                            fc.iter()
-                                .zip(&truth)
-                                .map(|(a, b)| (a - b).powi(2))
-                                .sum::<f64>(),
-                        );
+                    for (hi, h) in cfg.rmse_horizons.iter().enumerate() {
+                        let future = *t + h;
+                        let inside = future <= trial.samples[n - 1].0;
+                        if let (true, Some(fc), Some(truth)) = (
+                            inside,
+                            predictor.forecast(*h),
+                            interp(&trial.samples, future),
+                        ) {
+                            at_rmse[ti][f][hi] = Some(
+                                fc.iter()
+                                    .zip(&truth)
+                                    .map(|(a, b)| (a - b).powi(2))
+                                    .sum::<f64>(),
+                            );
+                        }
                     }
                 }
             }
@@ -186,7 +194,16 @@ pub fn evaluate(
                     None => confusion[trial.goal.min(ng - 1)][ng] += 1,
                 }
             }
-            let sq: Vec<f64> = at_rmse.iter().filter_map(|r| r[f]).collect();
+            let rmse = (0..nh)
+                .map(|hi| {
+                    let sq: Vec<f64> = at_rmse.iter().filter_map(|r| r[f][hi]).collect();
+                    if sq.is_empty() {
+                        f64::NAN
+                    } else {
+                        (sq.iter().sum::<f64>() / sq.len() as f64).sqrt()
+                    }
+                })
+                .collect();
             let md = made.max(1) as f64;
             AtFraction {
                 fraction,
@@ -199,11 +216,7 @@ pub fn evaluate(
                 },
                 nll: if made == 0 { f64::NAN } else { nll / md },
                 brier: if made == 0 { f64::NAN } else { brier / md },
-                rmse: if sq.is_empty() {
-                    f64::NAN
-                } else {
-                    (sq.iter().sum::<f64>() / sq.len() as f64).sqrt()
-                },
+                rmse,
                 confusion,
             }
         })
@@ -303,18 +316,20 @@ mod tests {
                 participant: 0,
                 goal: 0,
                 samples: samples.clone(),
+                gaze: Vec::new(),
             },
             Trial {
                 id: "b".into(),
                 participant: 1,
                 goal: 1,
                 samples,
+                gaze: Vec::new(),
             },
         ];
         let cfg = EvalConfig {
             fractions: vec![0.25, 0.5],
             grid_step: 0.25,
-            rmse_horizon: 1.0,
+            rmse_horizons: vec![1.0],
         };
         let r = evaluate(&mut Fixed(0), &trials, &[vec![0.0], vec![1.0]], &cfg);
         // tau = 0.25 -> 1 sample: no prediction.
@@ -334,7 +349,7 @@ mod tests {
                 < 1e-12
         );
         // Forecast 0 against truth at t + 1: trial positions are t, observed at t = 1 -> truth 2.
-        assert!((a.rmse - 2.0).abs() < 1e-12);
+        assert!((a.rmse[0] - 2.0).abs() < 1e-12);
         assert_eq!(a.confusion, vec![vec![1, 0, 0], vec![1, 0, 0]]);
         // Sensitivity: trial a is correct from tau = 0.5 on; trial b never.
         assert_eq!(r.tau_star_mean, 0.5);

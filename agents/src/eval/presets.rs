@@ -107,7 +107,7 @@ impl EvalRun {
             },
             Benchmark::Reach => Self {
                 eval: EvalConfig {
-                    rmse_horizon: 0.1,
+                    rmse_horizons: vec![0.1, 0.3],
                     ..Default::default()
                 },
                 linear: LinearConfig {

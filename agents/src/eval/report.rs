@@ -11,16 +11,18 @@ use std::path::Path;
 use super::MethodReport;
 use crate::grasp_data::DataError;
 
-/// Writes the report; `config_toml` is the resolved configuration, `notes` free Markdown.
+/// Writes the report; `horizons` are the forecast RMSE's (s), `config_toml` the resolved
+/// configuration, `notes` free Markdown.
 pub fn write_report(
     out: &Path,
     title: &str,
     reports: &[MethodReport],
+    horizons: &[f64],
     config_toml: &str,
     notes: &str,
 ) -> Result<(), DataError> {
     hrigym_sim::publish::publish_dir(out, DataError::path, |tmp| {
-        fill(tmp, title, reports, config_toml, notes)
+        fill(tmp, title, reports, horizons, config_toml, notes)
     })
 }
 
@@ -28,6 +30,7 @@ fn fill(
     tmp: &Path,
     title: &str,
     reports: &[MethodReport],
+    horizons: &[f64],
     config_toml: &str,
     notes: &str,
 ) -> Result<(), DataError> {
@@ -36,14 +39,21 @@ fn fill(
     };
 
     let mut md = format!("# {title}\n\n{notes}\n\n## Accuracy, availability and scores\n\n");
-    md.push_str("| method | observed | availability | accuracy | accuracy (made) | NLL | Brier | RMSE @h (m) |\n|---|---|---|---|---|---|---|---|\n");
-    let mut metrics =
-        String::from("method,fraction,availability,accuracy,accuracy_made,nll,brier,rmse\n");
+    md.push_str("| method | observed | availability | accuracy | accuracy (made) | NLL | Brier |");
+    let mut metrics = String::from("method,fraction,availability,accuracy,accuracy_made,nll,brier");
+    for h in horizons {
+        let _ = write!(md, " RMSE @{h} s (m) |");
+        let _ = write!(metrics, ",rmse_{h}");
+    }
+    md.push_str("\n|---|---|---|---|---|---|---|");
+    md.push_str(&"---|".repeat(horizons.len()));
+    md.push('\n');
+    metrics.push('\n');
     for r in reports {
         for a in &r.at {
-            let _ = writeln!(
+            let _ = write!(
                 md,
-                "| {} | {:.0} % | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
+                "| {} | {:.0} % | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
                 r.method,
                 100.0 * a.fraction,
                 a.availability,
@@ -51,20 +61,18 @@ fn fill(
                 a.accuracy_made,
                 a.nll,
                 a.brier,
-                a.rmse
             );
-            let _ = writeln!(
+            let _ = write!(
                 metrics,
-                "{},{},{},{},{},{},{},{}",
-                r.method,
-                a.fraction,
-                a.availability,
-                a.accuracy,
-                a.accuracy_made,
-                a.nll,
-                a.brier,
-                a.rmse
+                "{},{},{},{},{},{},{}",
+                r.method, a.fraction, a.availability, a.accuracy, a.accuracy_made, a.nll, a.brier,
             );
+            for v in &a.rmse {
+                let _ = write!(md, " {v:.3} |");
+                let _ = write!(metrics, ",{v}");
+            }
+            md.push('\n');
+            metrics.push('\n');
         }
     }
     md.push_str("\n## Sensitivity and latency\n\n| method | mean tau* | median tau* | share correct by 70 % | time left at tau* (s) | latency mean / p95 / max (us) |\n|---|---|---|---|---|---|\n");

@@ -17,10 +17,14 @@ pub mod checkpoint;
 pub mod fbip;
 pub mod infogail;
 pub mod intent;
+pub mod irl_maps;
+pub mod irl_runs;
+pub mod medirl;
 pub mod on_policy;
 pub mod phase_ann;
 pub mod plots;
 pub mod run;
+pub mod smeirl;
 
 use std::path::{Path, PathBuf};
 
@@ -255,6 +259,18 @@ pub const ALGOS: &[Algo] = &[
         product: Product::Predictor,
         load_policy: None,
     },
+    Algo {
+        name: medirl::MedirlLearner::ALGO,
+        summary: "MEDIRL (seed 000): a reward network on a 3-D grid of the reach workspace from the training participants' reaches; goal inference (uniform or gaze prior) and forecasts for eval-predictors",
+        product: Product::Predictor,
+        load_policy: None,
+    },
+    Algo {
+        name: smeirl::SmeirlLearner::ALGO,
+        summary: "SMEIRL (seed 000): a linear reward from sampled trajectories on the same grid; goal inference and forecasts for eval-predictors",
+        product: Product::Predictor,
+        load_policy: None,
+    },
 ];
 
 fn load_intent(
@@ -313,6 +329,8 @@ pub fn train_algo(name: &str, opts: &run::TrainOptions) -> Result<run::RunOutcom
         on_policy::PpoLearner::ALGO => run::train::<on_policy::PpoLearner>(opts),
         on_policy::TrpoLearner::ALGO => run::train::<on_policy::TrpoLearner>(opts),
         infogail::InfoGailLearner::ALGO => run::train::<infogail::InfoGailLearner>(opts),
+        medirl::MedirlLearner::ALGO => run::train::<medirl::MedirlLearner>(opts),
+        smeirl::SmeirlLearner::ALGO => run::train::<smeirl::SmeirlLearner>(opts),
         other => Err(LearnError::bad(
             "algorithm",
             format!("'{other}' has no trainer"),

@@ -7,6 +7,8 @@
 //! goals, or `None` when it has too little to go on (that is what availability counts). Goal
 //! distributions from a single endpoint are [`goal_distribution`]: p(G) proportional to
 //! exp(-d(G)^2 / (2 s^2)), d the distance of the goal to the endpoint, s a documented scale.
+//! Eye-tracker samples arrive through [`Predictor::observe_gaze`], each before the first position
+//! of a later time.
 //! Every random draw comes from a generator seeded through the predictor's config.
 
 pub mod fbip;
@@ -61,6 +63,8 @@ pub trait Predictor {
     fn predict(&self, goals: &[Vec<f64>]) -> Option<Prediction>;
     /// Forecast position `h` seconds after the last observation, if available.
     fn forecast(&self, h: f64) -> Option<Vec<f64>>;
+    /// Takes one eye-tracker sample (methods without a gaze model ignore it).
+    fn observe_gaze(&mut self, _gaze: &crate::trial::GazeObs) {}
 }
 
 /// How a forecast is turned into goal probabilities.

@@ -1,0 +1,223 @@
+//! MEDIRL (Wulfmeier et al. 2015): a reward network trained by the maximum-entropy gradient
+//! mu_D - E[mu].
+//!
+//! Contract: [`RewardNet`] maps a cell's features to its reward,
+//! r = -(ln 27 + cost_floor + softplus(g(f; w))), g a tanh MLP: a cost above ln 27 on every
+//! cell, so soft value iteration with gamma = 1 converges and goal inference telescopes exactly
+//! (see [`super::soft_vi`]). One network serves every goal (its inputs are that goal's features).
+//! [`medirl_step`] is one iteration: rewards of every (goal, cell); per goal (in parallel) soft
+//! value iteration to convergence, the policy exp(Q - V), the forward pass E[mu] from the
+//! demonstrations' start cells and the demonstrations' visits mu_D; the gradient
+//! n_G (mu_D - E[mu]) / M of the mean log-likelihood with respect to each reward, pushed back
+//! through the network as the output gradient (loss = -sum r * grad, so backward gives exactly
+//! that gradient); weight decay through Adam's L2 term. It reports the mean negative
+//! log-likelihood per demonstration before the step, |mu_D - E[mu]|_1 per demonstration and the
+//! largest number of value-iteration sweeps.
+
+use rayon::prelude::*;
+use tch::{Kind, Tensor, nn};
+
+use super::IrlError;
+use super::demos::Demos;
+use super::features::N_FEATURES;
+use super::soft_vi::{
+    SoftViConfig, demo_visits, expected_visits, log_policy, path_log_likelihood,
+    soft_value_iteration, start_distribution,
+};
+use crate::learn::adam::{Adam, AdamConfig};
+use crate::mlp::Mlp;
+
+/// MEDIRL settings.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MedirlConfig {
+    /// Hidden layer widths of the reward network.
+    pub hidden: Vec<i64>,
+    /// Cost added above ln 27 on every cell.
+    pub cost_floor: f64,
+    /// Optimiser (weight decay = the L2 regulariser's gradient).
+    pub adam: AdamConfig,
+    /// Soft value iteration and forward pass.
+    pub soft_vi: SoftViConfig,
+}
+
+impl Default for MedirlConfig {
+    fn default() -> Self {
+        Self {
+            hidden: vec![32, 32],
+            cost_floor: 0.01,
+            adam: AdamConfig {
+                lr: 0.01,
+                weight_decay: 1e-4,
+                ..Default::default()
+            },
+            soft_vi: SoftViConfig::default(),
+        }
+    }
+}
+
+/// The reward network.
+#[derive(Debug)]
+pub struct RewardNet {
+    vs: nn::VarStore,
+    mlp: Mlp,
+    floor: f64,
+}
+
+/// Every (goal, cell)'s features as one `[goals * cells, N_FEATURES]` tensor, goal-major.
+pub fn feature_tensor(demos: &Demos) -> Tensor {
+    let rows: Vec<f32> = (0..demos.goals.len())
+        .flat_map(|g| {
+            demos
+                .features
+                .goal_rows(g)
+                .iter()
+                .flatten()
+                .map(|v| *v as f32)
+        })
+        .collect();
+    Tensor::from_slice(&rows).view([-1, N_FEATURES as i64])
+}
+
+impl RewardNet {
+    /// A network of the configured shape, initialised from libtorch's generator seeded with
+    /// `seed`.
+    pub fn new(cfg: &MedirlConfig, seed: u64) -> Self {
+        tch::manual_seed(seed as i64);
+        let vs = nn::VarStore::new(tch::Device::Cpu);
+        let mut widths = vec![N_FEATURES as i64];
+        widths.extend(&cfg.hidden);
+        widths.push(1);
+        let mlp = Mlp::new(&(vs.root() / "reward"), &widths);
+        Self {
+            vs,
+            mlp,
+            floor: cfg.cost_floor,
+        }
+    }
+
+    /// Rewards of feature rows `x` (`[rows, N_FEATURES]` -> `[rows]`).
+    pub fn forward(&self, x: &Tensor) -> Tensor {
+        let cost = self.mlp.forward(x).squeeze_dim(-1).softplus() + ((ACTIONS_LN) + self.floor);
+        -cost
+    }
+
+    /// Rewards of every goal and cell of `demos`.
+    pub fn rewards(&self, demos: &Demos) -> Vec<Vec<f64>> {
+        let r = tch::no_grad(|| self.forward(&feature_tensor(demos)));
+        let flat: Vec<f64> = Vec::<f64>::try_from(r.to_kind(Kind::Double)).unwrap_or_default();
+        flat.chunks(demos.grid.len()).map(<[f64]>::to_vec).collect()
+    }
+
+    /// Trainable parameters, in a fixed order.
+    pub fn parameters(&self) -> Vec<Tensor> {
+        let mut v: Vec<(String, Tensor)> = self.vs.variables().into_iter().collect();
+        v.sort_by(|a, b| a.0.cmp(&b.0));
+        v.into_iter().map(|(_, t)| t).collect()
+    }
+
+    /// Named weights.
+    pub fn weights(&self) -> Vec<(String, Tensor)> {
+        let mut v: Vec<(String, Tensor)> = self
+            .vs
+            .variables()
+            .into_iter()
+            .map(|(n, t)| (n, t.detach().copy()))
+            .collect();
+        v.sort_by(|a, b| a.0.cmp(&b.0));
+        v
+    }
+
+    /// Copies in weights saved by [`RewardNet::weights`]; names what is missing or misshapen.
+    pub fn load_weights(&mut self, get: &dyn Fn(&str) -> Option<Tensor>) -> Result<(), String> {
+        for (name, mut var) in self.vs.variables() {
+            let t = get(&name).ok_or_else(|| format!("no tensor '{name}'"))?;
+            if t.size() != var.size() {
+                return Err(format!(
+                    "'{name}' has shape {:?}, expected {:?}",
+                    t.size(),
+                    var.size()
+                ));
+            }
+            tch::no_grad(|| var.copy_(&t));
+        }
+        Ok(())
+    }
+}
+
+/// ln 27, the number of moves' log.
+const ACTIONS_LN: f64 = 3.295_836_866_004_329;
+
+/// What one MEDIRL iteration measured.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepReport {
+    /// Mean negative log-likelihood per demonstration (before the step).
+    pub nll: f64,
+    /// |mu_D - E[mu]|_1 per demonstration.
+    pub svf_l1: f64,
+    /// Most value-iteration sweeps over the goals.
+    pub sweeps: usize,
+}
+
+/// Per goal: the gradient of the summed log-likelihood with respect to each cell's reward,
+/// the summed negative log-likelihood and the sweeps, for rewards `reward`.
+pub fn reward_gradient(
+    demos: &Demos,
+    reward: &[Vec<f64>],
+    vi: &SoftViConfig,
+) -> Result<Vec<(Vec<f64>, f64, usize)>, IrlError> {
+    let n = demos.grid.len();
+    (0..demos.goals.len())
+        .into_par_iter()
+        .map(|g| {
+            let goal = demos.goal_cells[g];
+            let paths = &demos.paths[g];
+            let sol = soft_value_iteration(&demos.grid, goal, &reward[g], vi)?;
+            let lp = log_policy(&demos.grid, goal, &reward[g], &sol.v, vi.gamma);
+            let p0 = start_distribution(n, paths);
+            let e_mu = expected_visits(&demos.grid, goal, &lp, &p0, vi)?;
+            let mu_d = demo_visits(n, goal, paths);
+            let k = paths.len() as f64;
+            let grad: Vec<f64> = mu_d.iter().zip(&e_mu).map(|(a, b)| k * (a - b)).collect();
+            let nll: f64 = paths
+                .iter()
+                .map(|p| -path_log_likelihood(&demos.grid, &lp, p))
+                .sum();
+            Ok((grad, nll, sol.sweeps))
+        })
+        .collect()
+}
+
+/// One MEDIRL iteration; see the module docs.
+pub fn medirl_step(
+    net: &RewardNet,
+    params: &[Tensor],
+    opt: &mut Adam,
+    demos: &Demos,
+    inputs: &Tensor,
+    vi: &SoftViConfig,
+) -> Result<StepReport, IrlError> {
+    let r = net.forward(inputs);
+    let flat: Vec<f64> = Vec::<f64>::try_from(r.detach().to_kind(Kind::Double))
+        .map_err(|e| IrlError::bad("reward network", e.to_string()))?;
+    let n = demos.grid.len();
+    let reward: Vec<Vec<f64>> = flat.chunks(n).map(<[f64]>::to_vec).collect();
+    let per_goal = reward_gradient(demos, &reward, vi)?;
+    let m = demos.count() as f64;
+    let mut grad = Vec::with_capacity(flat.len());
+    let (mut nll, mut l1, mut sweeps) = (0.0, 0.0, 0);
+    for (g, total, s) in &per_goal {
+        grad.extend(g.iter().map(|v| (v / m) as f32));
+        l1 += g.iter().map(|v| v.abs()).sum::<f64>() / m;
+        nll += total / m;
+        sweeps = sweeps.max(*s);
+    }
+    let grad = Tensor::from_slice(&grad);
+    let loss = -(r * grad).sum(Kind::Float);
+    opt.backward_step(params, &loss);
+    Ok(StepReport {
+        nll,
+        svf_l1: l1,
+        sweeps,
+    })
+}
