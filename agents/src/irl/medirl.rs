@@ -20,6 +20,7 @@ use tch::{Kind, Tensor, nn};
 use super::IrlError;
 use super::demos::Demos;
 use super::features::N_FEATURES;
+use super::grid::Grid;
 use super::soft_vi::{
     SoftViConfig, demo_visits, expected_visits, log_policy, path_log_likelihood,
     soft_value_iteration, start_distribution,
@@ -159,58 +160,98 @@ pub struct StepReport {
     pub sweeps: usize,
 }
 
-/// Per goal: the gradient of the summed log-likelihood with respect to each cell's reward,
-/// the summed negative log-likelihood and the sweeps, for rewards `reward`.
-pub fn reward_gradient(
-    demos: &Demos,
-    reward: &[Vec<f64>],
+/// One goal's gradient of the summed log-likelihood of `paths` with respect to each cell's
+/// reward (sum over paths of visits - E[mu] from their starts), the summed negative
+/// log-likelihood and the value-iteration sweeps.
+pub fn goal_gradient(
+    grid: &Grid,
+    goal: usize,
+    reward: &[f64],
+    paths: &[Vec<usize>],
     vi: &SoftViConfig,
-) -> Result<Vec<(Vec<f64>, f64, usize)>, IrlError> {
-    let n = demos.grid.len();
-    (0..demos.goals.len())
-        .into_par_iter()
-        .map(|g| {
-            let goal = demos.goal_cells[g];
-            let paths = &demos.paths[g];
-            let sol = soft_value_iteration(&demos.grid, goal, &reward[g], vi)?;
-            let lp = log_policy(&demos.grid, goal, &reward[g], &sol.v, vi.gamma);
-            let p0 = start_distribution(n, paths);
-            let e_mu = expected_visits(&demos.grid, goal, &lp, &p0, vi)?;
-            let mu_d = demo_visits(n, goal, paths);
-            let k = paths.len() as f64;
-            let grad: Vec<f64> = mu_d.iter().zip(&e_mu).map(|(a, b)| k * (a - b)).collect();
-            let nll: f64 = paths
-                .iter()
-                .map(|p| -path_log_likelihood(&demos.grid, &lp, p))
-                .sum();
-            Ok((grad, nll, sol.sweeps))
-        })
-        .collect()
+) -> Result<(Vec<f64>, f64, usize), IrlError> {
+    let n = grid.len();
+    let sol = soft_value_iteration(grid, goal, reward, vi)?;
+    let lp = log_policy(grid, goal, reward, &sol.v, vi.gamma);
+    let p0 = start_distribution(n, paths);
+    let e_mu = expected_visits(grid, goal, &lp, &p0, vi)?;
+    let mu_d = demo_visits(n, goal, paths);
+    let k = paths.len() as f64;
+    let grad: Vec<f64> = mu_d.iter().zip(&e_mu).map(|(a, b)| k * (a - b)).collect();
+    let nll: f64 = paths
+        .iter()
+        .map(|p| -path_log_likelihood(grid, &lp, p))
+        .sum();
+    Ok((grad, nll, sol.sweeps))
 }
 
-/// One MEDIRL iteration; see the module docs.
+/// The demonstrations of a maximum-entropy problem: a grid, each goal's cell and each goal's
+/// demonstration paths ([`Demos`] is one).
+#[derive(Debug, Clone, Copy)]
+pub struct Problem<'a> {
+    /// The grid.
+    pub grid: &'a Grid,
+    /// Each goal's cell.
+    pub goal_cells: &'a [usize],
+    /// Each goal's demonstration paths.
+    pub paths: &'a [Vec<Vec<usize>>],
+}
+
+impl<'a> From<&'a Demos> for Problem<'a> {
+    fn from(d: &'a Demos) -> Self {
+        Self {
+            grid: &d.grid,
+            goal_cells: &d.goal_cells,
+            paths: &d.paths,
+        }
+    }
+}
+
+/// One MEDIRL iteration; see the module docs. `inputs` are the features of every (goal, cell),
+/// goal-major ([`feature_tensor`]).
 pub fn medirl_step(
     net: &RewardNet,
     params: &[Tensor],
     opt: &mut Adam,
-    demos: &Demos,
+    problem: Problem<'_>,
     inputs: &Tensor,
     vi: &SoftViConfig,
 ) -> Result<StepReport, IrlError> {
     let r = net.forward(inputs);
     let flat: Vec<f64> = Vec::<f64>::try_from(r.detach().to_kind(Kind::Double))
         .map_err(|e| IrlError::bad("reward network", e.to_string()))?;
-    let n = demos.grid.len();
-    let reward: Vec<Vec<f64>> = flat.chunks(n).map(<[f64]>::to_vec).collect();
-    let per_goal = reward_gradient(demos, &reward, vi)?;
-    let m = demos.count() as f64;
+    let n = problem.grid.len();
+    if flat.len() != n * problem.goal_cells.len() {
+        return Err(IrlError::bad(
+            "inputs",
+            format!(
+                "{} rows for {} goals x {n} cells",
+                flat.len(),
+                problem.goal_cells.len()
+            ),
+        ));
+    }
+    let per_goal: Vec<Result<_, IrlError>> = (0..problem.goal_cells.len())
+        .into_par_iter()
+        .map(|g| {
+            goal_gradient(
+                problem.grid,
+                problem.goal_cells[g],
+                &flat[g * n..(g + 1) * n],
+                &problem.paths[g],
+                vi,
+            )
+        })
+        .collect();
+    let m = problem.paths.iter().map(Vec::len).sum::<usize>().max(1) as f64;
     let mut grad = Vec::with_capacity(flat.len());
     let (mut nll, mut l1, mut sweeps) = (0.0, 0.0, 0);
-    for (g, total, s) in &per_goal {
+    for res in per_goal {
+        let (g, total, s) = res?;
         grad.extend(g.iter().map(|v| (v / m) as f32));
         l1 += g.iter().map(|v| v.abs()).sum::<f64>() / m;
         nll += total / m;
-        sweeps = sweeps.max(*s);
+        sweeps = sweeps.max(s);
     }
     let grad = Tensor::from_slice(&grad);
     let loss = -(r * grad).sum(Kind::Float);

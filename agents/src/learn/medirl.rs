@@ -157,7 +157,7 @@ impl Learner for MedirlLearner {
             &self.net,
             &self.params,
             &mut self.opt,
-            &self.setup.demos,
+            (&self.setup.demos).into(),
             &self.inputs,
             &self.cfg.medirl.soft_vi,
         )?;

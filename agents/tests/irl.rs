@@ -1,0 +1,425 @@
+//! MEDIRL / SMEIRL building blocks: soft value iteration against a closed form, the MaxEnt
+//! gradient against finite differences, recovery of a planted reward, goal inference symmetry
+//! and convergence, the gaze prior, SMEIRL's objective gradient.
+
+use std::sync::Arc;
+
+use hrigym_agents::irl::demos::Demos;
+use hrigym_agents::irl::features::{FeatureConfig, Features, N_FEATURES};
+use hrigym_agents::irl::gaze_prior::{GazeCalibration, GazePrior, GazePriorConfig};
+use hrigym_agents::irl::grid::{Grid, STAY};
+use hrigym_agents::irl::medirl::{MedirlConfig, Problem, RewardNet, goal_gradient, medirl_step};
+use hrigym_agents::irl::model::GoalModel;
+use hrigym_agents::irl::predictor::{InferenceConfig, IrlPredictor};
+use hrigym_agents::irl::smeirl::{N_WEIGHTS, Smeirl, SmeirlConfig, SmeirlData};
+use hrigym_agents::irl::soft_vi::{
+    SoftViConfig, log_policy, path_log_likelihood, soft_value_iteration,
+};
+use hrigym_agents::learn::adam::Adam;
+use hrigym_agents::predict::Predictor;
+use hrigym_agents::trial::{GazeObs, Trial};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn tight() -> SoftViConfig {
+    SoftViConfig {
+        tolerance: 1e-13,
+        visit_tolerance: 1e-14,
+        max_sweeps: 100_000,
+        max_visit_steps: 100_000,
+        ..Default::default()
+    }
+}
+
+#[test]
+fn soft_value_iteration_matches_the_closed_form_on_a_three_state_chain() {
+    // Cells 0 - 1 - 2 in a row, goal 2; moves left, stay, right where they exist.
+    let grid = Grid::new([0.0; 3], 1.0, [3, 1, 1]).unwrap();
+    let r = [-3.4, -4.1, 0.0];
+    let sol = soft_value_iteration(&grid, 2, &r, &tight()).unwrap();
+    // With z = exp(V), a = exp(r): z0 = a0 (z0 + z1), z1 = a1 (z0 + z1 + 1).
+    let (a0, a1) = (r[0].exp(), r[1].exp());
+    let z1 = a1 / ((1.0 - a1) - a1 * a0 / (1.0 - a0));
+    let z0 = a0 * z1 / (1.0 - a0);
+    assert!(
+        (sol.v[0] - z0.ln()).abs() < 1e-10,
+        "{} vs {}",
+        sol.v[0],
+        z0.ln()
+    );
+    assert!(
+        (sol.v[1] - z1.ln()).abs() < 1e-10,
+        "{} vs {}",
+        sol.v[1],
+        z1.ln()
+    );
+    assert_eq!(sol.v[2], 0.0);
+    // The policy sums to one and pi(right | 1) = a1 / z1 (z at the goal is 1).
+    let lp = log_policy(&grid, 2, &r, &sol.v, 1.0);
+    for row in &lp[..2] {
+        let s: f64 = row.iter().map(|l| l.exp()).sum();
+        assert!((s - 1.0).abs() < 1e-10);
+    }
+    let right = grid.action_between(1, 2).unwrap();
+    assert!((lp[1][right].exp() - a1 / z1).abs() < 1e-10);
+    // A discounted chain: V1 = log(e^(r1 + g V0) + e^(r1 + g V1) + e^(r1)) holds at the fixed point.
+    let cfg = SoftViConfig {
+        gamma: 0.9,
+        ..tight()
+    };
+    let r = [0.5, -0.2, 0.0];
+    let v = soft_value_iteration(&grid, 2, &r, &cfg).unwrap().v;
+    let rhs = ((r[1] + 0.9 * v[0]).exp() + (r[1] + 0.9 * v[1]).exp() + r[1].exp()).ln();
+    assert!((v[1] - rhs).abs() < 1e-10);
+    // A reward at or above -ln 27 with gamma = 1 is refused, naming the cell.
+    let err = soft_value_iteration(&grid, 2, &[-1.0, -4.0, 0.0], &tight()).unwrap_err();
+    assert!(err.to_string().contains("cell 0"), "{err}");
+}
+
+/// A tiny grid, its goal, demonstrations and a reward.
+fn tiny() -> (Grid, usize, Vec<Vec<usize>>, Vec<f64>) {
+    let grid = Grid::new([0.0; 3], 1.0, [4, 3, 1]).unwrap();
+    let goal = grid.index([3, 2, 0]);
+    let paths = vec![
+        vec![
+            grid.index([0, 0, 0]),
+            grid.index([1, 1, 0]),
+            grid.index([2, 2, 0]),
+            goal,
+        ],
+        vec![
+            grid.index([0, 1, 0]),
+            grid.index([1, 1, 0]),
+            grid.index([2, 1, 0]),
+            grid.index([3, 1, 0]),
+            goal,
+        ],
+        vec![grid.index([1, 0, 0]), grid.index([2, 1, 0]), goal],
+    ];
+    let reward: Vec<f64> = (0..grid.len())
+        .map(|s| -3.5 - 0.37 * ((s * 7) % 5) as f64)
+        .collect();
+    (grid, goal, paths, reward)
+}
+
+fn log_lik(grid: &Grid, goal: usize, r: &[f64], paths: &[Vec<usize>]) -> f64 {
+    let v = soft_value_iteration(grid, goal, r, &tight()).unwrap().v;
+    let lp = log_policy(grid, goal, r, &v, 1.0);
+    paths
+        .iter()
+        .map(|p| path_log_likelihood(grid, &lp, p))
+        .sum()
+}
+
+#[test]
+fn the_maxent_gradient_matches_finite_differences_of_the_log_likelihood() {
+    let (grid, goal, paths, reward) = tiny();
+    let (grad, nll, _) = goal_gradient(&grid, goal, &reward, &paths, &tight()).unwrap();
+    assert!((nll + log_lik(&grid, goal, &reward, &paths)).abs() < 1e-9);
+    let h = 1e-5;
+    let mut worst = 0.0f64;
+    for s in 0..grid.len() {
+        if s == goal {
+            assert_eq!(grad[s], 0.0);
+            continue;
+        }
+        let mut up = reward.clone();
+        up[s] += h;
+        let mut down = reward.clone();
+        down[s] -= h;
+        let fd =
+            (log_lik(&grid, goal, &up, &paths) - log_lik(&grid, goal, &down, &paths)) / (2.0 * h);
+        worst = worst.max((fd - grad[s]).abs());
+        assert!(
+            (fd - grad[s]).abs() < 1e-5 * (1.0 + fd.abs()),
+            "cell {s}: finite difference {fd}, gradient {}",
+            grad[s]
+        );
+    }
+    eprintln!("largest |finite difference - gradient| = {worst:.2e}");
+}
+
+/// Samples a path from `log_pi` starting at `s` until `goal`.
+fn sample_path(
+    grid: &Grid,
+    lp: &[[f64; 27]],
+    goal: usize,
+    mut s: usize,
+    rng: &mut ChaCha8Rng,
+) -> Vec<usize> {
+    let mut path = vec![s];
+    while s != goal && path.len() < 500 {
+        let mut u: f64 = rng.random();
+        let mut a = STAY;
+        for (k, l) in lp[s].iter().enumerate() {
+            u -= l.exp();
+            if u <= 0.0 {
+                a = k;
+                break;
+            }
+        }
+        s = grid.next(s, a).unwrap_or(s);
+        // Stays are kept: they are moves of the MaxEnt policy like any other.
+        path.push(s);
+    }
+    path
+}
+
+#[test]
+fn medirl_recovers_a_planted_reward() {
+    const ITERS: usize = 500;
+    const DEMOS: usize = 1500;
+    hrigym_agents::init_torch(None);
+    // A 9 x 9 room with a costly bump in the middle; the goal in a corner.
+    let grid = Grid::new([0.0; 3], 1.0, [9, 9, 1]).unwrap();
+    let goal = grid.index([8, 8, 0]);
+    let feats: Vec<[f64; N_FEATURES]> = (0..grid.len())
+        .map(|s| {
+            let c = grid.coords(s);
+            let bump = (-(((c[0] as f64 - 4.0).powi(2) + (c[1] as f64 - 4.0).powi(2)) / 4.0)).exp();
+            [c[0] as f64 / 8.0, 0.0, bump, 0.0, 0.0]
+        })
+        .collect();
+    let truth: Vec<f64> = feats
+        .iter()
+        .map(|f| -(27f64.ln() + 0.3 + 4.0 * f[2] + 1.0 * f[0]))
+        .collect();
+    let vi = SoftViConfig::default();
+    let v = soft_value_iteration(&grid, goal, &truth, &vi).unwrap().v;
+    let lp = log_policy(&grid, goal, &truth, &v, 1.0);
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let paths: Vec<Vec<usize>> = (0..DEMOS)
+        .map(|_| {
+            let start = rng.random_range(0..grid.len() - 1);
+            sample_path(&grid, &lp, goal, start, &mut rng)
+        })
+        .collect();
+    let cfg = MedirlConfig::default();
+    let net = RewardNet::new(&cfg, 0);
+    let params = net.parameters();
+    let mut opt = Adam::new(&params, cfg.adam.clone());
+    let flat: Vec<f32> = feats.iter().flatten().map(|v| *v as f32).collect();
+    let inputs = tch::Tensor::from_slice(&flat).view([-1, N_FEATURES as i64]);
+    let all_paths = vec![paths];
+    let problem = Problem {
+        grid: &grid,
+        goal_cells: &[goal],
+        paths: &all_paths,
+    };
+    let (_, truth_nll, _) = goal_gradient(&grid, goal, &truth, &all_paths[0], &vi).unwrap();
+    let truth_nll = truth_nll / DEMOS as f64;
+    let first = medirl_step(&net, &params, &mut opt, problem, &inputs, &vi).unwrap();
+    let mut last = first.clone();
+    for _ in 0..ITERS {
+        last = medirl_step(&net, &params, &mut opt, problem, &inputs, &vi).unwrap();
+    }
+    assert!(last.nll < first.nll, "NLL {} -> {}", first.nll, last.nll);
+    // Trained to within 2 % of the planted reward's own likelihood.
+    assert!(
+        last.nll < 1.02 * truth_nll,
+        "NLL {} vs the truth's {truth_nll}",
+        last.nll
+    );
+    let learned: Vec<f64> =
+        Vec::<f64>::try_from(tch::no_grad(|| net.forward(&inputs)).to_kind(tch::Kind::Double))
+            .unwrap();
+    let cells: Vec<usize> = (0..grid.len()).filter(|&s| s != goal).collect();
+    let mean = |v: &[f64]| cells.iter().map(|&s| v[s]).sum::<f64>() / cells.len() as f64;
+    let (ml, mt) = (mean(&learned), mean(&truth));
+    let cov: f64 = cells
+        .iter()
+        .map(|&s| (learned[s] - ml) * (truth[s] - mt))
+        .sum();
+    let var = |v: &[f64], m: f64| cells.iter().map(|&s| (v[s] - m).powi(2)).sum::<f64>();
+    let corr = cov / (var(&learned, ml) * var(&truth, mt)).sqrt();
+    eprintln!(
+        "planted reward: NLL {:.3} -> {:.3} (truth {truth_nll:.3}), correlation of learned and true reward {corr:.3}",
+        first.nll, last.nll
+    );
+    assert!(corr >= 0.9, "correlation {corr}");
+}
+
+/// Straight synthetic reaches from a start to two goals mirrored in y, on a grid symmetric in y.
+fn mirrored() -> (Arc<GoalModel>, Vec<Vec<f64>>) {
+    let r = 0.02;
+    let grid = Grid::new([-0.01, -0.11, -0.01], r, [16, 11, 1]).unwrap();
+    let start = [0.29, 0.0, 0.0];
+    let goals = vec![vec![0.05, 0.1, 0.0], vec![0.05, -0.1, 0.0]];
+    let trials: Vec<Trial> = (0..2)
+        .map(|g| Trial {
+            id: format!("t{g}"),
+            participant: 0,
+            goal: g,
+            samples: (0..=30)
+                .map(|i| {
+                    let u = i as f64 / 30.0;
+                    let p = (0..3)
+                        .map(|k| start[k] + u * (goals[g][k] - start[k]))
+                        .collect();
+                    (u, p)
+                })
+                .collect(),
+            gaze: Vec::new(),
+        })
+        .collect();
+    let g3: Vec<[f64; 3]> = goals.iter().map(|g| [g[0], g[1], g[2]]).collect();
+    let features = Features::build(&grid, &trials, &g3, &FeatureConfig::default()).unwrap();
+    let goal_cells: Vec<usize> = g3.iter().map(|g| grid.cell_of(g)).collect();
+    let paths = (0..2)
+        .map(|g| {
+            vec![hrigym_agents::irl::demos::trial_path(
+                &grid,
+                &trials[g],
+                goal_cells[g],
+            )]
+        })
+        .collect();
+    let reward: Vec<Vec<f64>> = (0..2)
+        .map(|g| {
+            (0..grid.len())
+                .map(|s| -(27f64.ln() + 0.1 + 3.0 * features.of(g, s)[0]))
+                .collect()
+        })
+        .collect();
+    let demos = Demos {
+        grid,
+        goals: g3,
+        goal_cells,
+        features,
+        paths,
+    };
+    let model = GoalModel::new(demos, reward, &SoftViConfig::default()).unwrap();
+    (Arc::new(model), goals)
+}
+
+fn posterior_after(model: &Arc<GoalModel>, goals: &[Vec<f64>], points: &[[f64; 3]]) -> Vec<f64> {
+    let mut p = IrlPredictor::new("m", model.clone(), InferenceConfig::default(), None);
+    for (i, z) in points.iter().enumerate() {
+        p.observe(i as f64 * 0.02, z).unwrap();
+    }
+    p.predict(goals).unwrap().goals
+}
+
+#[test]
+fn goal_inference_is_symmetric_under_mirrored_goals_and_converges_on_a_straight_reach() {
+    let (model, goals) = mirrored();
+    // Straight down the mirror line: the two goals stay equally likely.
+    let mid: Vec<[f64; 3]> = (0..8).map(|i| [0.29 - 0.02 * i as f64, 0.0, 0.0]).collect();
+    let p = posterior_after(&model, &goals, &mid);
+    assert!((p[0] - 0.5).abs() < 1e-9, "{p:?}");
+    // A path and its mirror image give mirrored posteriors.
+    let bent: Vec<[f64; 3]> = (0..8)
+        .map(|i| [0.29 - 0.02 * i as f64, 0.012 * i as f64, 0.0])
+        .collect();
+    let mirror: Vec<[f64; 3]> = bent.iter().map(|p| [p[0], -p[1], p[2]]).collect();
+    let (a, b) = (
+        posterior_after(&model, &goals, &bent),
+        posterior_after(&model, &goals, &mirror),
+    );
+    assert!(
+        (a[0] - b[1]).abs() < 1e-9 && (a[1] - b[0]).abs() < 1e-9,
+        "{a:?} {b:?}"
+    );
+    assert!(a[0] > 0.5, "bending toward goal 0 favours it: {a:?}");
+    // Straight to goal 1: p(1) rises toward 1 as the reach goes on.
+    let mut last = 0.0;
+    let mut seen = Vec::new();
+    for n in [3usize, 6, 9, 12] {
+        let pts: Vec<[f64; 3]> = (0..n)
+            .map(|i| {
+                let u = i as f64 / 12.0;
+                [0.29 - u * 0.24, -0.1 * u, 0.0]
+            })
+            .collect();
+        let p = posterior_after(&model, &goals, &pts)[1];
+        seen.push(p);
+        assert!(p >= last - 1e-12, "p(goal 1) fell: {seen:?}");
+        last = p;
+    }
+    assert!(last > 0.99, "p(goal 1) at the end {last} ({seen:?})");
+    // The forecast of a reach toward goal 1 moves toward it.
+    let mut p = IrlPredictor::new("m", model.clone(), InferenceConfig::default(), None);
+    for i in 0..6 {
+        let u = i as f64 / 12.0;
+        p.observe(i as f64 * 0.03, &[0.29 - u * 0.24, -0.1 * u, 0.0])
+            .unwrap();
+    }
+    let here = [0.29 - 5.0 / 12.0 * 0.24, -0.1 * 5.0 / 12.0];
+    let f = p.forecast(0.2).unwrap();
+    let d = |q: &[f64]| ((q[0] - 0.05).powi(2) + (q[1] + 0.1).powi(2)).sqrt();
+    assert!(d(&f) < d(&here), "forecast {f:?} from {here:?}");
+}
+
+#[test]
+fn the_gaze_prior_follows_fixations_and_ignores_dropouts() {
+    let cal = GazeCalibration {
+        directions: vec![[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        sigma: 0.02,
+    };
+    let mut prior = GazePrior::new(cal, GazePriorConfig::default());
+    let u = prior.prior();
+    assert!(u.iter().all(|p| (p - 1.0 / 3.0).abs() < 1e-12));
+    let obs = |t: f64, d: Option<[f64; 3]>| GazeObs {
+        t,
+        eye: [0.0; 3],
+        direction: d,
+        confidence: if d.is_some() { 0.9 } else { 0.0 },
+    };
+    for i in 0..10 {
+        prior.observe(&obs(i as f64 / 60.0, Some([0.0, 0.9998, 0.02])));
+    }
+    let p = prior.prior();
+    assert!(p[1] > 0.9, "{p:?}");
+    // Dropouts only let the belief relax toward uniform (by the switch rate), never toward a goal.
+    let before = prior.prior();
+    prior.observe(&obs(11.0 / 60.0, None));
+    let after = prior.prior();
+    assert!(
+        after[1] <= before[1] && after[1] > 0.85,
+        "{before:?} -> {after:?}"
+    );
+    // The floor keeps every goal possible.
+    assert!(after.iter().all(|p| *p >= 0.05 / 3.0 - 1e-12));
+}
+
+#[test]
+fn smeirl_objective_gradient_matches_finite_differences() {
+    hrigym_agents::init_torch(None);
+    let (model, goals) = mirrored();
+    let demos = &model.demos;
+    let cfg = SmeirlConfig {
+        samples_per_goal: 50,
+        ..Default::default()
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let data = SmeirlData::new(demos, &cfg, &mut rng).unwrap();
+    let sm = Smeirl::new();
+    tch::no_grad(|| {
+        let _ = sm.w.shallow_clone().copy_(&tch::Tensor::from_slice(&[
+            -0.3f64, 0.2, 0.1, 0.0, 0.4, -0.5,
+        ]));
+    });
+    let loss = sm.loss(&data, cfg.l2);
+    loss.backward();
+    let grad = Vec::<f64>::try_from(sm.w.grad()).unwrap();
+    let w0 = sm.weights();
+    let at = |w: &[f64]| {
+        let s = Smeirl::new();
+        tch::no_grad(|| {
+            let _ = s.w.shallow_clone().copy_(&tch::Tensor::from_slice(w));
+        });
+        s.loss(&data, cfg.l2).double_value(&[])
+    };
+    for k in 0..N_WEIGHTS {
+        let (mut up, mut down) = (w0.clone(), w0.clone());
+        up[k] += 1e-6;
+        down[k] -= 1e-6;
+        let fd = (at(&up) - at(&down)) / 2e-6;
+        assert!(
+            (fd - grad[k]).abs() < 1e-5 * (1.0 + fd.abs()),
+            "w{k}: {fd} vs {}",
+            grad[k]
+        );
+    }
+    assert_eq!(goals.len(), 2);
+}
