@@ -128,7 +128,13 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
     let mut cfg = EvalRun::for_task(args.task.into(), args.seed);
     let (mut trained, mut medirl, mut smeirl) = (None, None, None);
     for run in &args.checkpoint {
-        match run_algo(run).context("--checkpoint")?.name {
+        let algo = run_algo(run).context("--checkpoint")?.name;
+        anyhow::ensure!(
+            matches!(args.task, Task::Reach) || !matches!(algo, "medirl" | "smeirl"),
+            "--checkpoint {}: MEDIRL and SMEIRL runs predict reaches, not walks",
+            run.display()
+        );
+        match algo {
             "phase-ann" => {
                 let (model, run_cfg) = load_detector(run).context("--checkpoint")?;
                 anyhow::ensure!(
@@ -150,10 +156,6 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
             ),
         }
     }
-    anyhow::ensure!(
-        matches!(args.task, Task::Reach) || (medirl.is_none() && smeirl.is_none()),
-        "--checkpoint: MEDIRL and SMEIRL runs predict reaches, not walks"
-    );
     let mut predictors = cfg.predictors(dim, &split.train, trained)?;
     let mut irl_note = String::new();
     if matches!(args.task, Task::Reach) {

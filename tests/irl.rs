@@ -1,0 +1,184 @@
+//! End to end: `hrigym train medirl|smeirl` write complete run folders (metrics, reward and
+//! value maps); a MEDIRL run stopped and resumed equals a straight run byte for byte;
+//! `eval-predictors --checkpoint` scores saved runs (smeirl, medirl, medirl-gaze beside the
+//! baselines); bad inputs are clear errors.
+
+mod common;
+
+use common::{fails, generate, hrigym, ok, s};
+
+fn train(algo: &str, args: &[&str]) -> std::process::Output {
+    let mut v = vec!["train", algo];
+    v.extend_from_slice(args);
+    hrigym(&v)
+}
+
+#[test]
+fn irl_runs_resume_exactly_and_are_scored_from_their_checkpoints() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tmp.path().join("grasp");
+    generate("grasp", 6, 2, &data);
+    let cfg = tmp.path().join("cfg.toml");
+    std::fs::write(
+        &cfg,
+        "[run]\ncheckpoint_every = 3\neval_every = 4\n[learner]\niterations = 8\n",
+    )
+    .unwrap();
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    let common = ["--config", s(&cfg), "--dataset", s(&data), "--seed", "2"];
+    let mut args = common.to_vec();
+    args.extend(["--out", s(&a)]);
+    let out = ok(&train("medirl", &args));
+    assert!(out.contains("iteration 8/8"), "{out}");
+    let mut args = common.to_vec();
+    args.extend(["--out", s(&b), "--stop-after", "5"]);
+    ok(&train("medirl", &args));
+    ok(&train("medirl", &["--resume", s(&b)]));
+    for f in ["metrics.jsonl", "checkpoint.safetensors", "config.toml"] {
+        assert_eq!(
+            std::fs::read(a.join(f)).unwrap(),
+            std::fs::read(b.join(f)).unwrap(),
+            "{f} differs"
+        );
+    }
+    let lines: Vec<serde_json::Value> = std::fs::read_to_string(a.join("metrics.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let nll = |i: usize| lines[i]["train/nll"].as_f64().unwrap();
+    assert!(nll(7) < nll(0), "the NLL falls: {} -> {}", nll(0), nll(7));
+    assert!(lines[3]["val/accuracy_50"].is_number() && lines[0]["train/svf_l1"].is_number());
+    assert!(lines[0]["train/vi_sweeps"].as_f64().unwrap() >= 1.0);
+    for f in [
+        "reward_goal_0.png",
+        "value_goal_2.png",
+        "train_nll.png",
+        "train_svf_l1.png",
+    ] {
+        assert!(a.join("plots").join(f).is_file(), "{f}");
+    }
+    // SMEIRL through the same machinery.
+    let c = tmp.path().join("sm");
+    let mut args = common.to_vec();
+    args.extend(["--out", s(&c)]);
+    ok(&train("smeirl", &args));
+    let first: serde_json::Value = serde_json::from_str(
+        std::fs::read_to_string(c.join("metrics.jsonl"))
+            .unwrap()
+            .lines()
+            .next()
+            .unwrap(),
+    )
+    .unwrap();
+    assert!(first["train/w_distance"].is_number() && first["train/loss"].is_number());
+    // Scored from the checkpoints: the three IRL methods appear beside the baselines.
+    let rep = tmp.path().join("rep");
+    let out = hrigym(&[
+        "eval-predictors",
+        "--task",
+        "reach",
+        "--dataset",
+        s(&data),
+        "--out",
+        s(&rep),
+        "--checkpoint",
+        s(&a),
+        "--checkpoint",
+        s(&c),
+        "--json",
+    ]);
+    ok(&out);
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let methods: Vec<&str> = json
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["method"].as_str().unwrap())
+        .collect();
+    for m in ["kalman-ca", "smeirl", "medirl", "medirl-gaze"] {
+        assert!(methods.contains(&m), "{m} missing from {methods:?}");
+    }
+    let md = std::fs::read_to_string(rep.join("report.md")).unwrap();
+    assert!(
+        md.contains("RMSE @0.1 s") && md.contains("RMSE @0.3 s"),
+        "{md}"
+    );
+    assert!(
+        md.contains(&format!("Loaded from run `{}`", a.display())),
+        "{md}"
+    );
+    // A dataset written before gaze existed (no gaze/) still loads; medirl-gaze then drops out.
+    std::fs::remove_dir_all(data.join("gaze")).unwrap();
+    let rep = tmp.path().join("rep_nogaze");
+    let out = hrigym(&[
+        "eval-predictors",
+        "--task",
+        "reach",
+        "--dataset",
+        s(&data),
+        "--out",
+        s(&rep),
+        "--checkpoint",
+        s(&a),
+        "--checkpoint",
+        s(&c),
+        "--json",
+    ]);
+    ok(&out);
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let methods: Vec<&str> = json
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["method"].as_str().unwrap())
+        .collect();
+    assert!(
+        methods.contains(&"medirl") && !methods.contains(&"medirl-gaze"),
+        "{methods:?}"
+    );
+    // Bad inputs.
+    fails(
+        &train("medirl", &["--out", s(&tmp.path().join("x"))]),
+        &["learner.dataset", "medirl needs a reach dataset"],
+    );
+    let walk = tmp.path().join("walk");
+    generate("walk", 3, 1, &walk);
+    fails(
+        &train(
+            "medirl",
+            &["--dataset", s(&walk), "--out", s(&tmp.path().join("y"))],
+        ),
+        &["manifest.csv"],
+    );
+    let bad = tmp.path().join("bad.toml");
+    std::fs::write(&bad, "[learner.grid]\nresolution = 0.5\n").unwrap();
+    fails(
+        &train(
+            "medirl",
+            &[
+                "--config",
+                s(&bad),
+                "--dataset",
+                s(&data),
+                "--out",
+                s(&tmp.path().join("z")),
+            ],
+        ),
+        &["grid.resolution", "puts goals"],
+    );
+    fails(
+        &hrigym(&[
+            "eval-predictors",
+            "--task",
+            "walk",
+            "--dataset",
+            s(&walk),
+            "--out",
+            s(&tmp.path().join("w")),
+            "--checkpoint",
+            s(&a),
+        ]),
+        &["MEDIRL and SMEIRL runs predict reaches"],
+    );
+}
