@@ -7,11 +7,14 @@
 //! `fbip`: the BIP filters' update latency (absolute, the budget is 0.5 ms per chunk).
 //! `intent`: the intent predictors' inference latency and training time per epoch.
 //! `trpo`: the time of one TRPO update, for `scripts/bench_trpo.py` against sb3-contrib.
+//! `irl`: MEDIRL's soft value iteration and forward pass against the same algorithm in NumPy
+//! (`scripts/bench_irl.py`), MEDIRL's training time and goal-inference latency.
 
 mod env;
 mod fbip;
 mod human;
 mod intent;
+mod irl;
 mod physics;
 mod predictors;
 mod trpo;
@@ -60,6 +63,8 @@ pub enum BenchKind {
     Trpo,
     /// Share of an env step spent in its own physics steps; VecEnv throughput at 1 and 2 threads.
     Env,
+    /// MEDIRL: soft value iteration + forward pass against NumPy, training time, inference latency.
+    Irl,
 }
 
 pub(crate) fn median(mut v: Vec<f64>) -> f64 {
@@ -93,6 +98,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         BenchKind::Fbip => fbip::bench_fbip(args),
         BenchKind::Intent => intent::bench_intent(args),
         BenchKind::Trpo => trpo::bench_trpo(args),
+        BenchKind::Irl => irl::bench_irl(args),
         BenchKind::Physics => physics::bench_against_python(args, false),
         BenchKind::Render => physics::bench_against_python(args, true),
     }

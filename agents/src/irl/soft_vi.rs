@@ -119,22 +119,43 @@ pub fn soft_value_iteration(
     let n = grid.len();
     let mut v = vec![0.0; n];
     let mut new = vec![0.0; n];
+    let mut w = vec![0.0; n];
     let mut q = [0.0f64; 27];
     let mut last = f64::NAN;
     for sweep in 1..=cfg.max_sweeps {
         let mut residual = 0.0f64;
+        // The reward is a function of the state alone, so
+        // logsumexp_a (r(s) + gamma V(s'_a)) = r(s) + c + ln sum_a exp(gamma V(s'_a) - c):
+        // one exp per cell and sweep instead of one per move (27x fewer), c the largest
+        // gamma V. A cell whose neighbours all underflow falls back to the direct logsumexp.
+        let c = v
+            .iter()
+            .fold(f64::NEG_INFINITY, |m, x| m.max(cfg.gamma * x));
+        for (wi, vi) in w.iter_mut().zip(&v) {
+            *wi = (cfg.gamma * vi - c).exp();
+        }
         for s in 0..n {
             if s == goal {
                 new[s] = 0.0;
                 continue;
             }
-            for (a, qa) in q.iter_mut().enumerate() {
-                *qa = match grid.next(s, a) {
-                    Some(to) => reward[s] + cfg.gamma * v[to],
-                    None => f64::NEG_INFINITY,
-                };
+            let mut sum = 0.0;
+            for a in 0..27 {
+                if let Some(to) = grid.next(s, a) {
+                    sum += w[to];
+                }
             }
-            new[s] = logsumexp(&q);
+            new[s] = if sum > f64::MIN_POSITIVE {
+                reward[s] + c + sum.ln()
+            } else {
+                for (a, qa) in q.iter_mut().enumerate() {
+                    *qa = match grid.next(s, a) {
+                        Some(to) => reward[s] + cfg.gamma * v[to],
+                        None => f64::NEG_INFINITY,
+                    };
+                }
+                logsumexp(&q)
+            };
             residual = residual.max((new[s] - v[s]).abs());
         }
         std::mem::swap(&mut v, &mut new);
