@@ -20,7 +20,9 @@ $BIN data preprocess out/grasp_raw --out out/grasp_mdp
 $BIN data generate --kind walk --seed 0 --out out/walk_raw
 $BIN train phase-ann --dataset out/grasp_raw --out out/runs/phase-ann-reach > out/train_phase_ann.txt
 $BIN train phase-ann --dataset out/walk_raw --task walk --out out/runs/phase-ann-walk > /dev/null
-$BIN eval-predictors --task reach --dataset out/grasp_raw --out out/predict_reach --checkpoint out/runs/phase-ann-reach
+$BIN train medirl --dataset out/grasp_raw --out out/runs/medirl > out/train_medirl.txt
+$BIN eval-predictors --task reach --dataset out/grasp_raw --out out/predict_reach --checkpoint out/runs/phase-ann-reach \
+  --checkpoint out/runs/medirl
 $BIN eval-predictors --task walk --dataset out/walk_raw --out out/predict_walk --checkpoint out/runs/phase-ann-walk
 $BIN render --scene assets/scene.xml --camera front --seconds 3 --fps 30 --width 640 --height 480 \
   --out out/scene.mp4
@@ -62,6 +64,7 @@ $BIN render --task telemanip --policy out/runs/intent-attention --overlay --seed
   echo "- phase detector runs (hrigym train: config, metrics.jsonl, TensorBoard events in tb/, checkpoint, plots):"
   echo "  out/runs/phase-ann-reach, out/runs/phase-ann-walk ($(head -1 out/train_phase_ann.txt))"
   echo "- predictor reports (the phase detector loaded from its run): out/predict_reach/report.md, out/predict_walk/report.md"
+  echo "- MEDIRL run (reward and value maps in plots/): out/runs/medirl ($(head -1 out/train_medirl.txt)); SMEIRL trained inside eval-predictors"
   echo "- videos: out/scene.mp4 (showcase), out/grasp_episode.mp4 (synthetic reach-to-grasp, sensor camera),"
   echo "  out/handover_episode.mp4 (robot-to-human handover, oracle controller),"
   echo "  out/telemanip_episode.mp4 (glove telemanipulation of the dial over a 70 ms network, naive controller),"

@@ -395,7 +395,7 @@ fn smeirl_objective_gradient_matches_finite_differences() {
     let data = SmeirlData::new(demos, &cfg, &mut rng).unwrap();
     let sm = Smeirl::new();
     tch::no_grad(|| {
-        let _ = sm.w.shallow_clone().copy_(&tch::Tensor::from_slice(&[
+        sm.w.shallow_clone().copy_(&tch::Tensor::from_slice(&[
             -0.3f64, 0.2, 0.1, 0.0, 0.4, -0.5,
         ]));
     });
@@ -406,7 +406,7 @@ fn smeirl_objective_gradient_matches_finite_differences() {
     let at = |w: &[f64]| {
         let s = Smeirl::new();
         tch::no_grad(|| {
-            let _ = s.w.shallow_clone().copy_(&tch::Tensor::from_slice(w));
+            s.w.shallow_clone().copy_(&tch::Tensor::from_slice(w));
         });
         s.loss(&data, cfg.l2).double_value(&[])
     };

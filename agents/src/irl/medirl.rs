@@ -1,17 +1,17 @@
 //! MEDIRL (Wulfmeier et al. 2015): a reward network trained by the maximum-entropy gradient
-//! mu_D - E[mu].
+//! mu_D - E\[mu\].
 //!
 //! Contract: [`RewardNet`] maps a cell's features to its reward,
 //! r = -(ln 27 + cost_floor + softplus(g(f; w))), g a tanh MLP: a cost above ln 27 on every
 //! cell, so soft value iteration with gamma = 1 converges and goal inference telescopes exactly
 //! (see [`super::soft_vi`]). One network serves every goal (its inputs are that goal's features).
 //! [`medirl_step`] is one iteration: rewards of every (goal, cell); per goal (in parallel) soft
-//! value iteration to convergence, the policy exp(Q - V), the forward pass E[mu] from the
+//! value iteration to convergence, the policy exp(Q - V), the forward pass E\[mu\] from the
 //! demonstrations' start cells and the demonstrations' visits mu_D; the gradient
-//! n_G (mu_D - E[mu]) / M of the mean log-likelihood with respect to each reward, pushed back
+//! n_G (mu_D - E\[mu\]) / M of the mean log-likelihood with respect to each reward, pushed back
 //! through the network as the output gradient (loss = -sum r * grad, so backward gives exactly
 //! that gradient); weight decay through Adam's L2 term. It reports the mean negative
-//! log-likelihood per demonstration before the step, |mu_D - E[mu]|_1 per demonstration and the
+//! log-likelihood per demonstration before the step, |mu_D - E\[mu\]|_1 per demonstration and the
 //! largest number of value-iteration sweeps.
 
 use rayon::prelude::*;
@@ -154,14 +154,14 @@ const ACTIONS_LN: f64 = 3.295_836_866_004_329;
 pub struct StepReport {
     /// Mean negative log-likelihood per demonstration (before the step).
     pub nll: f64,
-    /// |mu_D - E[mu]|_1 per demonstration.
+    /// |mu_D - E\[mu\]|_1 per demonstration.
     pub svf_l1: f64,
     /// Most value-iteration sweeps over the goals.
     pub sweeps: usize,
 }
 
 /// One goal's gradient of the summed log-likelihood of `paths` with respect to each cell's
-/// reward (sum over paths of visits - E[mu] from their starts), the summed negative
+/// reward (sum over paths of visits - E\[mu\] from their starts), the summed negative
 /// log-likelihood and the value-iteration sweeps.
 pub fn goal_gradient(
     grid: &Grid,

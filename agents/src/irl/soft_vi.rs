@@ -10,10 +10,10 @@
 //! goal, which the MDP never leaves, uniform over its moves, so a path that passes through a goal
 //! cell is scored without a special case). [`expected_visits`] is the forward pass: D_0 = p0,
 //! D_{t+1}(s') = sum_s D_t(s) pi(a|s) [s -> s'] over non-goal s (time outer, states inner),
-//! E[mu] = sum_t D_t over non-goal cells, until the mass still moving falls below a tolerance.
+//! E\[mu\] = sum_t D_t over non-goal cells, until the mass still moving falls below a tolerance.
 //! [`demo_visits`] is mu_D, the mean visits of the demonstrations' paths (up to their first arrival
 //! at the goal). With gamma = 1, sum_t log pi(a_t|s_t) of a path that ends at the goal equals
-//! sum_t r(s_t) - V(s_0), so its gradient with respect to r is (visits of the path) - E[mu] from
+//! sum_t r(s_t) - V(s_0), so its gradient with respect to r is (visits of the path) - E\[mu\] from
 //! its start: that is the MaxEnt log-likelihood gradient MEDIRL uses (a test checks it against
 //! finite differences).
 
@@ -212,7 +212,7 @@ pub fn log_policy(
         .collect()
 }
 
-/// E[mu]: expected visits of every cell from start distribution `p0`; see the module docs.
+/// E\[mu\]: expected visits of every cell from start distribution `p0`; see the module docs.
 pub fn expected_visits(
     grid: &Grid,
     goal: usize,

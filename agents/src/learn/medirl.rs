@@ -3,7 +3,7 @@
 //! Contract: the learner reads a reach dataset ([`super::irl_runs::IrlSetup`]: training
 //! participants only, the last held out for validation) and runs one [`medirl_step`] per
 //! iteration. Metrics: `train/nll` (mean negative log-likelihood of a demonstration, before the
-//! step), `train/svf_l1` (|mu_D - E[mu]|_1 per demonstration), `train/vi_sweeps`; at evaluations
+//! step), `train/svf_l1` (|mu_D - E\[mu\]|_1 per demonstration), `train/vi_sweeps`; at evaluations
 //! the validation metrics of [`super::irl_runs::validate`]. The run stops early once `train/nll`
 //! changed by less than `convergence` (relative) over the last `patience` iterations. The state is
 //! the network's weights, the Adam moments and the NLL history, so a resume is exact. At the end
