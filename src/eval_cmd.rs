@@ -216,7 +216,15 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
         notes.push_str(IRL_NOTE);
     }
     for run in &args.checkpoint {
-        notes.push_str(&format!(" Loaded from run `{}`.", run.display()));
+        let what = match run_algo(run)?.name {
+            "medirl" => "MEDIRL reward",
+            "smeirl" => "SMEIRL reward",
+            _ => "phase detector",
+        };
+        notes.push_str(&format!(
+            " The {what} was loaded from run `{}` instead of trained here.",
+            run.display()
+        ));
     }
     notes.push_str(&irl_note);
     if matches!(args.task, Task::Walk) {

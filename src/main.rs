@@ -10,6 +10,7 @@ mod data_cmd;
 mod eval_cmd;
 mod infogail_cmd;
 mod intent_cmd;
+mod irl_overlay;
 mod render_cmd;
 mod train_cmd;
 

@@ -18,6 +18,8 @@ use hrigym_sim::human::hand::HumanHand;
 use hrigym_sim::human::playback::Playback;
 use hrigym_sim::human::state::{HandState, Motion, SampledMotion};
 use hrigym_sim::overlay::Overlay;
+
+use crate::irl_overlay::IrlOverlay;
 use hrigym_sim::render::{RenderOptions, Renderer};
 use hrigym_sim::rollout::{EpisodeHook, run_episode};
 use hrigym_sim::scene::load_model;
@@ -106,6 +108,13 @@ pub struct RenderArgs {
     /// InfoGAIL: the test trajectory (default: the first of the code's size).
     #[arg(long)]
     pub trajectory: Option<usize>,
+    /// Grasp motion with --overlay: draw the goal inference and forecast of this MEDIRL or
+    /// SMEIRL run (`hrigym train medirl|smeirl`) over the reach.
+    #[arg(long)]
+    pub irl: Option<PathBuf>,
+    /// With --irl: use the gaze prior (the reach's eye-tracker samples).
+    #[arg(long)]
+    pub gaze: bool,
 }
 
 /// Records an episode to video: a frame whenever simulated time reaches the next frame time,
@@ -394,6 +403,21 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     );
     bar.set_message(format!("rendering {}", args.out.display()));
     let showcase = Showcase;
+    anyhow::ensure!(
+        args.irl.is_none()
+            || (args.overlay
+                && matches!(args.motion, MotionKind::Grasp)
+                && args.infogail.is_none()),
+        "--irl draws over a grasp motion: use it with --motion grasp --overlay"
+    );
+    anyhow::ensure!(
+        !args.gaze || args.irl.is_some(),
+        "--gaze is the gaze prior of an --irl run's predictor"
+    );
+    anyhow::ensure!(
+        !args.overlay || args.irl.is_some(),
+        "--overlay on a motion needs a predictor to draw: --irl RUN (or render a --task episode)"
+    );
     let grasp = match (&args.infogail, args.motion) {
         (Some(run), _) => Some(Driven::Sampled(Box::new(infogail_playback(
             args, run, &mut world,
@@ -402,6 +426,19 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
             Some(Driven::Grasp(Box::new(grasp_playback(args, &mut world)?)))
         }
         (None, MotionKind::Showcase) => None,
+    };
+    let mut irl = match (&args.irl, &grasp) {
+        (Some(run), Some(Driven::Grasp(p))) => {
+            let cfg = DatasetConfig {
+                seed: args.seed,
+                ..Default::default()
+            };
+            let size = cfg.sizes[args.cube];
+            Some(IrlOverlay::new(
+                run, args.gaze, &cfg, args.goal, size, &p.motion, args.seed,
+            )?)
+        }
+        _ => None,
     };
     for k in 0..frames {
         let t_frame = k as f64 / f64::from(args.fps);
@@ -415,7 +452,13 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
             }
             world.step()?;
         }
-        let rgb = renderer.render(world.data_mut())?;
+        let rgb = match (&mut irl, &grasp) {
+            (Some(ov), Some(Driven::Grasp(p))) => {
+                let overlay = ov.update(world.time() - p.offset, &p.motion)?;
+                renderer.render_overlay(world.data_mut(), &overlay)?
+            }
+            _ => renderer.render(world.data_mut())?,
+        };
         video.push(rgb)?;
         bar.inc(1);
     }

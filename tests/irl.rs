@@ -105,8 +105,50 @@ fn irl_runs_resume_exactly_and_are_scored_from_their_checkpoints() {
         "{md}"
     );
     assert!(
-        md.contains(&format!("Loaded from run `{}`", a.display())),
+        md.contains(&format!(
+            "The MEDIRL reward was loaded from run `{}`",
+            a.display()
+        )),
         "{md}"
+    );
+    // The run's goal inference drawn over a synthetic reach (and refused without its flags).
+    let video = tmp.path().join("irl.mp4");
+    let render = |extra: &[&str]| {
+        let mut v = vec![
+            "render",
+            "--motion",
+            "grasp",
+            "--goal",
+            "2",
+            "--participant",
+            "5",
+            "--seconds",
+            "0.5",
+            "--fps",
+            "10",
+            "--width",
+            "160",
+            "--height",
+            "120",
+            "--out",
+            s(&video),
+        ];
+        v.extend_from_slice(extra);
+        hrigym(&v)
+    };
+    let out = ok(&render(&["--overlay", "--irl", s(&a), "--gaze"]));
+    assert!(out.contains("5 frames") && video.is_file(), "{out}");
+    fails(
+        &render(&["--irl", s(&a)]),
+        &["--irl draws over a grasp motion"],
+    );
+    fails(
+        &render(&["--overlay"]),
+        &["--overlay on a motion needs", "--irl RUN"],
+    );
+    fails(
+        &render(&["--overlay", "--irl", s(&tmp.path().join("nope"))]),
+        &["--irl", "is not a run folder"],
     );
     // A dataset written before gaze existed (no gaze/) still loads; medirl-gaze then drops out.
     std::fs::remove_dir_all(data.join("gaze")).unwrap();
