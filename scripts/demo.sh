@@ -27,6 +27,8 @@ $BIN eval-predictors --task walk --dataset out/walk_raw --out out/predict_walk -
 $BIN render --scene assets/scene.xml --camera front --seconds 3 --fps 30 --width 640 --height 480 \
   --out out/scene.mp4
 $BIN render --motion grasp --cube 2 --goal 1 --camera sensor --seconds 2 --out out/grasp_episode.mp4
+$BIN render --motion grasp --cube 2 --goal 2 --participant 5 --camera side --seconds 1.6 --overlay \
+  --irl out/runs/medirl --gaze --out out/medirl_episode.mp4
 $BIN eval-controllers --task handover-r2h --episodes 20 --seed 0 > out/controllers_r2h.md
 $BIN render --task handover-r2h --controller oracle --seed 3 --camera side --out out/handover_episode.mp4
 $BIN eval-controllers --task handover-h2r --controller oracle --controller reactive --controller kalman-ca \
@@ -67,6 +69,7 @@ $BIN render --task telemanip --policy out/runs/intent-attention --overlay --seed
   echo "- MEDIRL run (reward and value maps in plots/): out/runs/medirl ($(head -1 out/train_medirl.txt)); SMEIRL trained inside eval-predictors"
   echo "- videos: out/scene.mp4 (showcase), out/grasp_episode.mp4 (synthetic reach-to-grasp, sensor camera),"
   echo "  out/handover_episode.mp4 (robot-to-human handover, oracle controller),"
+  echo "  out/medirl_episode.mp4 (a reach with MEDIRL's p(G) per goal in orange, its forecast path in blue, the eye tracker's gaze in yellow),"
   echo "  out/telemanip_episode.mp4 (glove telemanipulation of the dial over a 70 ms network, naive controller),"
   echo "  out/overlay_episode.mp4 (human-to-robot handover by the observation-only kalman-ca policy, with the true"
   echo "  goal in green, its predicted stop point in orange and its forecast path in blue),"

@@ -9,25 +9,21 @@ use hrigym_agents::eval::presets::{Benchmark, EvalRun};
 use hrigym_agents::eval::report::write_report;
 use hrigym_agents::eval::{MethodReport, evaluate};
 use hrigym_agents::irl::model::GoalModel;
-use hrigym_agents::learn::irl_runs::{IrlData, IrlSetup, irl_predictors};
-use hrigym_agents::learn::medirl::{self as irl_medirl, MedirlLearner, MedirlRunConfig};
+use hrigym_agents::learn::irl_runs::{IrlData, IrlLearner, irl_predictors, load_irl};
+use hrigym_agents::learn::medirl::{MedirlLearner, MedirlRunConfig};
 use hrigym_agents::learn::phase_ann::load_detector;
-use hrigym_agents::learn::smeirl::{self as irl_smeirl, SmeirlLearner, SmeirlRunConfig};
+use hrigym_agents::learn::smeirl::{SmeirlLearner, SmeirlRunConfig};
 use hrigym_agents::learn::{LearnError, Learner, run_algo};
 
 /// What the reach report says about the IRL methods.
 const IRL_NOTE: &str = " SMEIRL and MEDIRL (seed 000): a reward on a 3-D grid of the workspace learned from the training participants' reaches (all but the last training participant; that one validates), goal inference p(G | psi) proportional to p(psi | G) p(G) with p(psi | G) the path's probability under each goal's maximum-entropy policy, a uniform prior or, for medirl-gaze, the eye tracker's p(G | gaze so far); forecasts roll each goal's policy forward, timed by the demonstrations' speeds.";
 
-/// A loaded IRL run's model and settings, checked against the evaluation's goals.
-fn irl_run<C>(
+/// IRL run `run` of learner `L`: its model and settings, checked against the evaluation's goals.
+fn irl_run<L: IrlLearner>(
     run: &std::path::Path,
-    loaded: (Arc<GoalModel>, C, IrlSetup),
     goals: &[Vec<f64>],
-) -> anyhow::Result<(Arc<GoalModel>, IrlData)>
-where
-    C: IrlConfigured,
-{
-    let (model, cfg, _) = loaded;
+) -> anyhow::Result<(Arc<GoalModel>, IrlData)> {
+    let (model, cfg, _) = load_irl::<L>(run)?;
     let same = model.demos.goals.len() == goals.len()
         && model
             .demos
@@ -40,24 +36,7 @@ where
         "--checkpoint {}: the run was trained on a dataset with other goals than --dataset's",
         run.display()
     );
-    Ok((model, cfg.data().clone()))
-}
-
-/// Run configs that carry the shared IRL settings.
-trait IrlConfigured {
-    fn data(&self) -> &IrlData;
-}
-
-impl IrlConfigured for MedirlRunConfig {
-    fn data(&self) -> &IrlData {
-        &self.data
-    }
-}
-
-impl IrlConfigured for SmeirlRunConfig {
-    fn data(&self) -> &IrlData {
-        &self.data
-    }
+    Ok((model, L::data(&cfg).clone()))
 }
 
 /// Trains `learner` here until it converges or runs `iterations`; returns the iterations run.
@@ -148,8 +127,8 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
                 cfg.phase_ann = model.config().clone();
                 trained = Some(model);
             }
-            "medirl" => medirl = Some(irl_run(run, irl_medirl::load_model(run)?, goals)?),
-            "smeirl" => smeirl = Some(irl_run(run, irl_smeirl::load_model(run)?, goals)?),
+            "medirl" => medirl = Some(irl_run::<MedirlLearner>(run, goals)?),
+            "smeirl" => smeirl = Some(irl_run::<SmeirlLearner>(run, goals)?),
             other => anyhow::bail!(
                 "--checkpoint {}: a {other} run has no predictor (expected phase-ann, medirl or smeirl)",
                 run.display()

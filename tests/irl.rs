@@ -5,12 +5,39 @@
 
 mod common;
 
+use std::path::Path;
+
 use common::{fails, generate, hrigym, ok, s};
 
 fn train(algo: &str, args: &[&str]) -> std::process::Output {
     let mut v = vec!["train", algo];
     v.extend_from_slice(args);
     hrigym(&v)
+}
+
+/// The methods `eval-predictors --task reach` reports with `runs` as checkpoints.
+fn scored(data: &Path, rep: &Path, runs: &[&Path]) -> Vec<String> {
+    let mut args = vec![
+        "eval-predictors",
+        "--task",
+        "reach",
+        "--dataset",
+        s(data),
+        "--out",
+        s(rep),
+        "--json",
+    ];
+    for r in runs {
+        args.extend(["--checkpoint", s(r)]);
+    }
+    let out = hrigym(&args);
+    ok(&out);
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    json.as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["method"].as_str().unwrap().to_string())
+        .collect()
 }
 
 #[test]
@@ -74,30 +101,12 @@ fn irl_runs_resume_exactly_and_are_scored_from_their_checkpoints() {
     assert!(first["train/w_distance"].is_number() && first["train/loss"].is_number());
     // Scored from the checkpoints: the three IRL methods appear beside the baselines.
     let rep = tmp.path().join("rep");
-    let out = hrigym(&[
-        "eval-predictors",
-        "--task",
-        "reach",
-        "--dataset",
-        s(&data),
-        "--out",
-        s(&rep),
-        "--checkpoint",
-        s(&a),
-        "--checkpoint",
-        s(&c),
-        "--json",
-    ]);
-    ok(&out);
-    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    let methods: Vec<&str> = json
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|r| r["method"].as_str().unwrap())
-        .collect();
+    let methods = scored(&data, &rep, &[&a, &c]);
     for m in ["kalman-ca", "smeirl", "medirl", "medirl-gaze"] {
-        assert!(methods.contains(&m), "{m} missing from {methods:?}");
+        assert!(
+            methods.iter().any(|x| x == m),
+            "{m} missing from {methods:?}"
+        );
     }
     let md = std::fs::read_to_string(rep.join("report.md")).unwrap();
     assert!(
@@ -152,31 +161,9 @@ fn irl_runs_resume_exactly_and_are_scored_from_their_checkpoints() {
     );
     // A dataset written before gaze existed (no gaze/) still loads; medirl-gaze then drops out.
     std::fs::remove_dir_all(data.join("gaze")).unwrap();
-    let rep = tmp.path().join("rep_nogaze");
-    let out = hrigym(&[
-        "eval-predictors",
-        "--task",
-        "reach",
-        "--dataset",
-        s(&data),
-        "--out",
-        s(&rep),
-        "--checkpoint",
-        s(&a),
-        "--checkpoint",
-        s(&c),
-        "--json",
-    ]);
-    ok(&out);
-    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    let methods: Vec<&str> = json
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|r| r["method"].as_str().unwrap())
-        .collect();
+    let methods = scored(&data, &tmp.path().join("rep_nogaze"), &[&a, &c]);
     assert!(
-        methods.contains(&"medirl") && !methods.contains(&"medirl-gaze"),
+        methods.iter().any(|m| m == "medirl") && !methods.iter().any(|m| m == "medirl-gaze"),
         "{methods:?}"
     );
     // Bad inputs.

@@ -21,6 +21,7 @@ use hrigym_agents::irl::soft_vi::{
     expected_visits, log_policy, soft_value_iteration, start_distribution,
 };
 use hrigym_agents::learn::Learner;
+use hrigym_agents::learn::irl_runs::IrlLearner;
 use hrigym_agents::learn::medirl::{MedirlLearner, MedirlRunConfig};
 use hrigym_agents::predict::Predictor;
 use hrigym_sim::human::dataset::{DatasetConfig, generate};

@@ -15,7 +15,7 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use super::{LearnError, Metrics};
+use super::{CliInputs, LearnError, Learner, Metrics};
 use crate::eval::data::{Split, load_reach};
 use crate::irl::IrlError;
 use crate::irl::demos::{Demos, trial_path};
@@ -24,6 +24,7 @@ use crate::irl::gaze_prior::{GazeCalibration, GazePrior, GazePriorConfig};
 use crate::irl::grid::GridConfig;
 use crate::irl::model::GoalModel;
 use crate::irl::predictor::{InferenceConfig, IrlPredictor};
+use crate::irl::soft_vi::SoftViConfig;
 use crate::predict::Predictor;
 use crate::trial::Trial;
 
@@ -175,4 +176,58 @@ pub fn irl_predictors(
         )));
     }
     Ok(out)
+}
+
+/// What MEDIRL's and SMEIRL's learners share, so their model, loading, validation and maps are
+/// written once.
+pub trait IrlLearner: Learner {
+    /// The shared settings inside a run config.
+    fn data(cfg: &Self::Config) -> &IrlData;
+    /// The same, mutable.
+    fn data_mut(cfg: &mut Self::Config) -> &mut IrlData;
+    /// The run's settings.
+    fn config(&self) -> &Self::Config;
+    /// The current reward of every goal and cell.
+    fn rewards(&self) -> Vec<Vec<f64>>;
+    /// The soft value iteration the reward goes through.
+    fn soft_vi(&self) -> &SoftViConfig;
+    /// The data the learner trains on.
+    fn setup(&self) -> &IrlSetup;
+}
+
+/// The per-goal policies of `learner`'s current reward.
+pub fn model_of<L: IrlLearner>(learner: &L) -> Result<Arc<GoalModel>, LearnError> {
+    Ok(Arc::new(GoalModel::new(
+        learner.setup().demos.clone(),
+        learner.rewards(),
+        learner.soft_vi(),
+    )?))
+}
+
+/// The model of run folder `dir` of learner `L`, the run's settings and its setup.
+pub fn load_irl<L: IrlLearner>(
+    dir: &std::path::Path,
+) -> Result<(Arc<GoalModel>, L::Config, IrlSetup), LearnError> {
+    let (file, learner, _) = super::run::load_run::<L>(dir)?;
+    let model = model_of(&learner)?;
+    Ok((model, file.learner, learner.setup().clone()))
+}
+
+/// `--dataset DIR` into an IRL run's config.
+pub fn apply_dataset<L: IrlLearner>(
+    cfg: &mut L::Config,
+    cli: &CliInputs,
+) -> Result<(), LearnError> {
+    super::merge_folder(
+        "--dataset",
+        "dataset",
+        cli.dataset.as_deref(),
+        &mut L::data_mut(cfg).dataset,
+    )
+}
+
+/// An IRL learner's evaluation: [`validate`] on its held-out participants.
+pub fn evaluate_irl<L: IrlLearner>(learner: &L) -> Result<Metrics, LearnError> {
+    let cfg = &L::data(learner.config()).inference;
+    Ok(validate(&model_of(learner)?, &learner.setup().val, cfg))
 }

@@ -17,11 +17,14 @@ use std::sync::Arc;
 use tch::Tensor;
 
 use super::adam::Adam;
-use super::irl_runs::{IrlData, IrlSetup, validate};
+use super::irl_runs::{
+    IrlData, IrlLearner, IrlSetup, apply_dataset, evaluate_irl, load_irl, model_of,
+};
 use super::{CliInputs, LearnError, Learner, Metrics};
 use crate::eval::data::Split;
 use crate::irl::medirl::{MedirlConfig, RewardNet, feature_tensor, medirl_step};
 use crate::irl::model::GoalModel;
+use crate::irl::soft_vi::SoftViConfig;
 
 /// Settings of a MEDIRL run.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -109,25 +112,39 @@ impl MedirlLearner {
 
     /// The per-goal policies of the current reward.
     pub fn model(&self) -> Result<Arc<GoalModel>, LearnError> {
-        let reward = self.net.rewards(&self.setup.demos);
-        Ok(Arc::new(GoalModel::new(
-            self.setup.demos.clone(),
-            reward,
-            &self.cfg.medirl.soft_vi,
-        )?))
+        model_of(self)
+    }
+}
+
+impl IrlLearner for MedirlLearner {
+    fn data(cfg: &Self::Config) -> &IrlData {
+        &cfg.data
     }
 
-    /// The data the learner trains on.
-    pub fn setup(&self) -> &IrlSetup {
+    fn data_mut(cfg: &mut Self::Config) -> &mut IrlData {
+        &mut cfg.data
+    }
+
+    fn config(&self) -> &Self::Config {
+        &self.cfg
+    }
+
+    fn rewards(&self) -> Vec<Vec<f64>> {
+        self.net.rewards(&self.setup.demos)
+    }
+
+    fn soft_vi(&self) -> &SoftViConfig {
+        &self.cfg.medirl.soft_vi
+    }
+
+    fn setup(&self) -> &IrlSetup {
         &self.setup
     }
 }
 
 /// The model of MEDIRL run folder `dir`, its settings and its setup.
 pub fn load_model(dir: &Path) -> Result<(Arc<GoalModel>, MedirlRunConfig, IrlSetup), LearnError> {
-    let (file, learner, _) = super::run::load_run::<MedirlLearner>(dir)?;
-    let model = learner.model()?;
-    Ok((model, file.learner, learner.setup))
+    load_irl::<MedirlLearner>(dir)
 }
 
 impl Learner for MedirlLearner {
@@ -136,12 +153,7 @@ impl Learner for MedirlLearner {
     type Config = MedirlRunConfig;
 
     fn apply_cli(cfg: &mut Self::Config, cli: &CliInputs) -> Result<(), LearnError> {
-        super::merge_folder(
-            "--dataset",
-            "dataset",
-            cli.dataset.as_deref(),
-            &mut cfg.data.dataset,
-        )
+        apply_dataset::<Self>(cfg, cli)
     }
 
     fn iterations(cfg: &Self::Config) -> usize {
@@ -170,11 +182,7 @@ impl Learner for MedirlLearner {
     }
 
     fn evaluate(&mut self) -> Result<Metrics, LearnError> {
-        Ok(validate(
-            &self.model()?,
-            &self.setup.val,
-            &self.cfg.data.inference,
-        ))
+        evaluate_irl(self)
     }
 
     fn converged(&self) -> bool {

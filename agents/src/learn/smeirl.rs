@@ -16,13 +16,16 @@ use rand_chacha::ChaCha8Rng;
 use tch::Tensor;
 
 use super::adam::Adam;
-use super::irl_runs::{IrlData, IrlSetup, validate};
+use super::irl_runs::{
+    IrlData, IrlLearner, IrlSetup, apply_dataset, evaluate_irl, load_irl, model_of,
+};
 use super::medirl::converged;
 use super::{CliInputs, LearnError, Learner, Metrics};
 use crate::eval::data::Split;
 use crate::irl::features::FEATURE_NAMES;
 use crate::irl::model::GoalModel;
 use crate::irl::smeirl::{Smeirl, SmeirlConfig, SmeirlData};
+use crate::irl::soft_vi::SoftViConfig;
 
 /// Settings of a SMEIRL run.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -119,25 +122,39 @@ impl SmeirlLearner {
 
     /// The per-goal policies of the current reward.
     pub fn model(&self) -> Result<Arc<GoalModel>, LearnError> {
-        let reward = self.model.rewards(&self.setup.demos);
-        Ok(Arc::new(GoalModel::new(
-            self.setup.demos.clone(),
-            reward,
-            &self.cfg.smeirl.soft_vi,
-        )?))
+        model_of(self)
+    }
+}
+
+impl IrlLearner for SmeirlLearner {
+    fn data(cfg: &Self::Config) -> &IrlData {
+        &cfg.data
     }
 
-    /// The data the learner trains on.
-    pub fn setup(&self) -> &IrlSetup {
+    fn data_mut(cfg: &mut Self::Config) -> &mut IrlData {
+        &mut cfg.data
+    }
+
+    fn config(&self) -> &Self::Config {
+        &self.cfg
+    }
+
+    fn rewards(&self) -> Vec<Vec<f64>> {
+        self.model.rewards(&self.setup.demos)
+    }
+
+    fn soft_vi(&self) -> &SoftViConfig {
+        &self.cfg.smeirl.soft_vi
+    }
+
+    fn setup(&self) -> &IrlSetup {
         &self.setup
     }
 }
 
 /// The model of SMEIRL run folder `dir`, its settings and its setup.
 pub fn load_model(dir: &Path) -> Result<(Arc<GoalModel>, SmeirlRunConfig, IrlSetup), LearnError> {
-    let (file, learner, _) = super::run::load_run::<SmeirlLearner>(dir)?;
-    let model = learner.model()?;
-    Ok((model, file.learner, learner.setup))
+    load_irl::<SmeirlLearner>(dir)
 }
 
 impl Learner for SmeirlLearner {
@@ -146,12 +163,7 @@ impl Learner for SmeirlLearner {
     type Config = SmeirlRunConfig;
 
     fn apply_cli(cfg: &mut Self::Config, cli: &CliInputs) -> Result<(), LearnError> {
-        super::merge_folder(
-            "--dataset",
-            "dataset",
-            cli.dataset.as_deref(),
-            &mut cfg.data.dataset,
-        )
+        apply_dataset::<Self>(cfg, cli)
     }
 
     fn iterations(cfg: &Self::Config) -> usize {
@@ -189,11 +201,7 @@ impl Learner for SmeirlLearner {
     }
 
     fn evaluate(&mut self) -> Result<Metrics, LearnError> {
-        Ok(validate(
-            &self.model()?,
-            &self.setup.val,
-            &self.cfg.data.inference,
-        ))
+        evaluate_irl(self)
     }
 
     fn converged(&self) -> bool {
