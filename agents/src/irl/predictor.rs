@@ -32,6 +32,21 @@ pub struct InferenceConfig {
     pub max_forecast_moves: usize,
     /// Forecast mass below this in a cell is dropped.
     pub prune: f64,
+    /// How the forecast rollout is timed.
+    pub timing: ForecastTiming,
+}
+
+/// How a forecast maps the policy's rollout to time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ForecastTiming {
+    /// Each move of the spreading distribution takes its expected length over the
+    /// demonstrations' speed.
+    Moves,
+    /// The expected path (cell centres averaged over the distribution after each move) is
+    /// walked at the demonstrations' speed near each of its points: a spreading distribution's
+    /// sideways moves then cost no time.
+    MeanPath,
 }
 
 impl Default for InferenceConfig {
@@ -41,6 +56,7 @@ impl Default for InferenceConfig {
             min_speed: 0.05,
             max_forecast_moves: 100,
             prune: 1e-5,
+            timing: ForecastTiming::MeanPath,
         }
     }
 }
@@ -97,20 +113,14 @@ impl IrlPredictor {
         softmax(&logits)
     }
 
-    /// Expected position `h` s ahead under goal `g`'s policy, from the current cell.
-    fn rollout(&self, g: usize, h: f64, here: &[f64]) -> [f64; 3] {
+    /// Goal `g`'s policy rolled forward from the current cell (moves only): after each move the
+    /// expected cell centre, the expected time of the move (length over the demonstrations'
+    /// speed, scaled by `factor`) and the mass not yet at the goal.
+    fn expected_path(&self, g: usize, factor: f64, until: f64) -> Vec<([f64; 3], f64, f64)> {
         let m = &self.model;
         let grid = &m.demos.grid;
         let goal = m.demos.goal_cells[g];
         let cur = *self.path.last().expect("observed");
-        let base = m.demos.features.speed(g, cur);
-        let factor = if base > 1e-6 && self.speed > 0.0 {
-            (self.speed / base).clamp(0.5, 2.0)
-        } else {
-            1.0
-        };
-        let c0 = grid.centre(cur);
-        let offset = [0, 1, 2].map(|k| here[k] - c0[k]);
         let mean = |d: &[(usize, f64)]| {
             let mut p = [0.0; 3];
             for &(s, w) in d {
@@ -120,11 +130,12 @@ impl IrlPredictor {
             p
         };
         let mut d: Vec<(usize, f64)> = vec![(cur, 1.0)];
-        let (mut t, mut pos) = (0.0, c0);
         let mut moving = if cur == goal { 0.0 } else { 1.0 };
+        let mut out = vec![(grid.centre(cur), 0.0, moving)];
         let mut dense = vec![0.0f64; grid.len()];
+        let mut t = 0.0;
         for _ in 0..self.cfg.max_forecast_moves {
-            if moving < 1e-9 || t >= h {
+            if moving < 1e-9 || t >= until {
                 break;
             }
             let mut dt = 0.0;
@@ -157,18 +168,53 @@ impl IrlPredictor {
             let total: f64 = next.iter().map(|e| e.1).sum();
             next.iter_mut().for_each(|e| e.1 /= total.max(1e-300));
             let step = dt / moving;
-            let new_pos = mean(&next);
-            let new_moving: f64 = next.iter().filter(|e| e.0 != goal).map(|e| e.1).sum();
+            moving = next.iter().filter(|e| e.0 != goal).map(|e| e.1).sum();
+            t += step;
+            out.push((mean(&next), step, moving));
+            d = next;
+        }
+        out
+    }
+
+    /// Expected position `h` s ahead under goal `g`'s policy, from the current cell.
+    fn rollout(&self, g: usize, h: f64, here: &[f64]) -> [f64; 3] {
+        let m = &self.model;
+        let grid = &m.demos.grid;
+        let cur = *self.path.last().expect("observed");
+        let base = m.demos.features.speed(g, cur);
+        let factor = if base > 1e-6 && self.speed > 0.0 {
+            (self.speed / base).clamp(0.5, 2.0)
+        } else {
+            1.0
+        };
+        let c0 = grid.centre(cur);
+        let offset = [0, 1, 2].map(|k| here[k] - c0[k]);
+        let path = match self.cfg.timing {
+            ForecastTiming::Moves => self.expected_path(g, factor, h),
+            // The mean path is retimed below, so roll it out long enough in moves.
+            ForecastTiming::MeanPath => self.expected_path(g, factor, f64::INFINITY),
+        };
+        let (mut t, mut pos, mut moving) = (0.0, path[0].0, path[0].2);
+        for w in path.windows(2) {
+            let (a, b) = (&w[0], &w[1]);
+            let step = match self.cfg.timing {
+                ForecastTiming::Moves => b.1,
+                ForecastTiming::MeanPath => {
+                    let len = (0..3).map(|k| (b.0[k] - a.0[k]).powi(2)).sum::<f64>().sqrt();
+                    let v = (m.demos.features.speed(g, grid.cell_of(&a.0)) * factor)
+                        .max(self.cfg.min_speed);
+                    len / v
+                }
+            };
             if t + step >= h {
                 let u = ((h - t) / step.max(1e-12)).clamp(0.0, 1.0);
-                pos = [0, 1, 2].map(|k| pos[k] + u * (new_pos[k] - pos[k]));
-                moving += u * (new_moving - moving);
-                break;
+                pos = [0, 1, 2].map(|k| a.0[k] + u * (b.0[k] - a.0[k]));
+                moving = a.2 + u * (b.2 - a.2);
+                return [0, 1, 2].map(|k| pos[k] + moving * offset[k]);
             }
             t += step;
-            pos = new_pos;
-            moving = new_moving;
-            d = next;
+            pos = b.0;
+            moving = b.2;
         }
         [0, 1, 2].map(|k| pos[k] + moving * offset[k])
     }
