@@ -122,4 +122,4 @@ $BIN render --task telemanip --policy out/runs/intent-attention --overlay --seed
   cat out/controllers_ppo.md
 } > out/report.md
 echo "demo report: $(pwd)/out/report.md"
-echo "demo videos: $(pwd)/out/scene.mp4 $(pwd)/out/grasp_episode.mp4 $(pwd)/out/handover_episode.mp4 $(pwd)/out/telemanip_episode.mp4 $(pwd)/out/overlay_episode.mp4 $(pwd)/out/fbip_episode.mp4 $(pwd)/out/intent_episode.mp4"
+echo "demo videos: $(pwd)/out/scene.mp4 $(pwd)/out/grasp_episode.mp4 $(pwd)/out/handover_episode.mp4 $(pwd)/out/telemanip_episode.mp4 $(pwd)/out/overlay_episode.mp4 $(pwd)/out/fbip_episode.mp4 $(pwd)/out/intent_episode.mp4 $(pwd)/out/medirl_episode.mp4"
