@@ -200,7 +200,10 @@ impl IrlPredictor {
             let step = match self.cfg.timing {
                 ForecastTiming::Moves => b.1,
                 ForecastTiming::MeanPath => {
-                    let len = (0..3).map(|k| (b.0[k] - a.0[k]).powi(2)).sum::<f64>().sqrt();
+                    let len = (0..3)
+                        .map(|k| (b.0[k] - a.0[k]).powi(2))
+                        .sum::<f64>()
+                        .sqrt();
                     let v = (m.demos.features.speed(g, grid.cell_of(&a.0)) * factor)
                         .max(self.cfg.min_speed);
                     len / v
