@@ -21,6 +21,7 @@ use hrigym_sim::mujoco_rs::prelude::MjModel;
 use hrigym_sim::overlay::{GoalMarker, Overlay};
 use hrigym_sim::render::{RenderOptions, Renderer};
 use hrigym_sim::scene::load_model;
+use hrigym_sim::task::controllers::{Controller, make_controller};
 use hrigym_sim::vec_env::VecEnv;
 use numpy::{
     IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2,
@@ -117,6 +118,25 @@ pub struct NativeEnv {
     env: Mutex<Env>,
     id: u64,
     render_opts: Option<RenderOptions>,
+    /// Scripted controllers by name, made on first use, dropped at every reset.
+    controllers: Mutex<HashMap<String, Box<dyn Controller>>>,
+}
+
+/// The action of scripted controller `name` (made into `cache` on first use) in `env`'s state.
+fn scripted(
+    cache: &mut HashMap<String, Box<dyn Controller>>,
+    env: &Env,
+    name: &str,
+) -> PyResult<Vec<f64>> {
+    if !cache.contains_key(name) {
+        let c = make_controller(name, env.task()).map_err(to_py)?;
+        cache.insert(name.to_string(), c);
+    }
+    let c = cache.get_mut(name).expect("inserted above");
+    let mut out = vec![0.0; env.action_len()];
+    let p = env.task().privileged(env.world());
+    c.act(env.world(), &p, &mut out);
+    Ok(out)
 }
 
 impl NativeEnv {
@@ -158,6 +178,7 @@ impl NativeEnv {
             env: Mutex::new(env),
             id: NEXT_ID.fetch_add(1, Ordering::Relaxed),
             render_opts,
+            controllers: Mutex::new(HashMap::new()),
         })
     }
 
@@ -188,7 +209,21 @@ impl NativeEnv {
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let env = self.env.get_mut().map_err(poisoned)?;
         let obs = py.detach(|| env.reset(seed)).map_err(to_py)?;
+        self.controllers.get_mut().map_err(poisoned)?.clear();
         Ok(obs.into_pyarray(py))
+    }
+
+    /// The action the scripted controller `name` (`oracle`, `reactive`; telemanip: `naive`,
+    /// `oracle`) takes in the current state. Privileged: it reads the world and the task's
+    /// ground truth, not the observation.
+    fn scripted_action<'py>(
+        &mut self,
+        py: Python<'py>,
+        name: &str,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let env = self.env.get_mut().map_err(poisoned)?;
+        let cache = self.controllers.get_mut().map_err(poisoned)?;
+        Ok(scripted(cache, env, name)?.into_pyarray(py))
     }
 
     /// One step: (obs, reward, terminated, truncated, info).
@@ -285,6 +320,8 @@ impl NativeEnv {
 #[pyclass(module = "hrigym._native")]
 pub struct NativeVecEnv {
     vec: Mutex<VecEnv>,
+    /// Per environment: scripted controllers by name.
+    controllers: Mutex<Vec<HashMap<String, Box<dyn Controller>>>>,
 }
 
 #[pymethods]
@@ -303,6 +340,7 @@ impl NativeVecEnv {
         let vec = VecEnv::new(model, handles, task, &task_cfg, &env_cfg, num_envs, threads)
             .map_err(to_py)?;
         Ok(Self {
+            controllers: Mutex::new((0..vec.len()).map(|_| HashMap::new()).collect()),
             vec: Mutex::new(vec),
         })
     }
@@ -334,6 +372,24 @@ impl NativeVecEnv {
         let vec = self.vec.get_mut().map_err(poisoned)?;
         let obs = py.detach(|| vec.reset_each(&seeds)).map_err(to_py)?;
         rows(py, &obs)
+    }
+
+    /// Each environment's action of the scripted controller `name`, shape (n, action_len)
+    /// (privileged, see `NativeEnv.scripted_action`).
+    fn scripted_actions<'py>(
+        &mut self,
+        py: Python<'py>,
+        name: &str,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let vec = self.vec.get_mut().map_err(poisoned)?;
+        let caches = self.controllers.get_mut().map_err(poisoned)?;
+        let acts = vec
+            .envs()
+            .iter()
+            .zip(caches.iter_mut())
+            .map(|(env, cache)| scripted(cache, env, name))
+            .collect::<PyResult<Vec<_>>>()?;
+        rows(py, &acts)
     }
 
     /// Resets all; environment i gets seed + i.
