@@ -12,5 +12,5 @@ RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --workspace --quiet
 echo "== cargo test"
 cargo test --workspace
 echo "== Python package (pip install ., pytest)"
-PATH="$PWD/.venv/bin:$PATH" .venv/bin/python -m pip install -q --no-build-isolation --disable-pip-version-check ".[minari]"
+PATH="$PWD/.venv/bin:$PATH" .venv/bin/python -m pip install -q --no-build-isolation --disable-pip-version-check ".[minari,ray]"
 .venv/bin/python -m pytest -q tests/python

@@ -65,6 +65,26 @@ def test_the_oracle_from_python_hands_over_and_batches_on_the_vector_env():
     vec.close()
 
 
+def test_a_two_trial_ray_tune_sweep_over_cli_runs_reports_their_metrics(tmp_path):
+    pytest.importorskip("ray", reason="the optional extra .[ray] is not installed")
+    binary = ROOT / "target" / "debug" / "hrigym"
+    data = tmp_path / "grasp"
+    gen = subprocess.run([str(binary), "data", "generate", "--kind", "grasp", "--participants", "4", "--per-goal", "1", "--out", str(data)], capture_output=True, text=True)
+    assert gen.returncode == 0, gen.stderr
+    spec = importlib.util.spec_from_file_location("ray_tune_sweep", ROOT / "examples" / "ray_tune_sweep.py")
+    sweep = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(sweep)
+    out = sweep.main([
+        "--algo", "medirl", "--dataset", str(data), "--hrigym", str(binary), "--storage", str(tmp_path / "tune"),
+        "--param", "learner.medirl.adam.lr=0.01,0.05", "--set", "learner.iterations=2", "--set", "learner.validation_participants=0",
+        "--metric", "train/nll", "--mode", "min",
+    ])
+    assert out["trials"] == 2 and out["errors"] == 0, out
+    values = [t["train/nll"] for t in out["all"]]
+    assert all(np.isfinite(values)) and out["best_value"] == min(values)
+    assert out["best_config"]["learner.iterations"] == 2
+
+
 minari = pytest.importorskip("minari", reason="the optional extra .[minari] is not installed")
 
 
