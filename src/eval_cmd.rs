@@ -9,11 +9,11 @@ use hrigym_agents::eval::presets::{Benchmark, EvalRun};
 use hrigym_agents::eval::report::write_report;
 use hrigym_agents::eval::{MethodReport, evaluate};
 use hrigym_agents::irl::model::GoalModel;
-use hrigym_agents::learn::irl_runs::{IrlData, IrlLearner, irl_predictors, load_irl};
+use hrigym_agents::learn::irl_runs::{IrlData, IrlLearner, irl_predictors, load_irl, model_of};
 use hrigym_agents::learn::medirl::{MedirlLearner, MedirlRunConfig};
 use hrigym_agents::learn::phase_ann::load_detector;
 use hrigym_agents::learn::smeirl::{SmeirlLearner, SmeirlRunConfig};
-use hrigym_agents::learn::{LearnError, Learner, run_algo};
+use hrigym_agents::learn::{LearnError, run_algo};
 
 /// What the reach report says about the IRL methods.
 const IRL_NOTE: &str = " SMEIRL and MEDIRL (seed 000): a reward on a 3-D grid of the workspace learned from the training participants' reaches (all but the last training participant; that one validates), goal inference p(G | psi) proportional to p(psi | G) p(G) with p(psi | G) the path's probability under each goal's maximum-entropy policy, a uniform prior or, for medirl-gaze, the eye tracker's p(G | gaze so far); forecasts roll each goal's policy forward, timed by the demonstrations' speeds.";
@@ -39,15 +39,27 @@ fn irl_run<L: IrlLearner>(
     Ok((model, L::data(&cfg).clone()))
 }
 
-/// Trains `learner` here until it converges or runs `iterations`; returns the iterations run.
-fn train_here<L: Learner>(learner: &mut L, iterations: usize) -> Result<usize, LearnError> {
-    for it in 1..=iterations {
+/// Trains `learner` (default settings) here until it converges or runs its iterations; notes
+/// what ran in `note`; returns its model and settings.
+fn trained_here<L: IrlLearner>(
+    mut learner: L,
+    label: &str,
+    seed: u64,
+    note: &mut String,
+) -> Result<(Arc<GoalModel>, IrlData), LearnError> {
+    let total = L::iterations(learner.config());
+    let mut its = total;
+    for it in 1..=total {
         learner.train_step(it)?;
         if learner.converged() {
-            return Ok(it);
+            its = it;
+            break;
         }
     }
-    Ok(iterations)
+    note.push_str(&format!(
+        " {label} was trained here ({its} iterations of the default settings, seed {seed})."
+    ));
+    Ok((model_of(&learner)?, L::data(learner.config()).clone()))
 }
 
 /// What the walking report says about its shape against seed 000's.
@@ -140,29 +152,21 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
     if matches!(args.task, Task::Reach) {
         let smeirl = match smeirl {
             Some(m) => m,
-            None => {
-                let run_cfg = SmeirlRunConfig::default();
-                let mut l = SmeirlLearner::from_split(&run_cfg, args.seed, &split)?;
-                let its = train_here(&mut l, run_cfg.iterations)?;
-                irl_note.push_str(&format!(
-                    " SMEIRL was trained here ({its} iterations of the default settings, seed {}).",
-                    args.seed
-                ));
-                (l.model()?, run_cfg.data)
-            }
+            None => trained_here::<SmeirlLearner>(
+                SmeirlLearner::from_split(&SmeirlRunConfig::default(), args.seed, &split)?,
+                "SMEIRL",
+                args.seed,
+                &mut irl_note,
+            )?,
         };
         let medirl = match medirl {
             Some(m) => m,
-            None => {
-                let run_cfg = MedirlRunConfig::default();
-                let mut l = MedirlLearner::from_split(&run_cfg, args.seed, &split)?;
-                let its = train_here(&mut l, run_cfg.iterations)?;
-                irl_note.push_str(&format!(
-                    " MEDIRL was trained here ({its} iterations of the default settings, seed {}).",
-                    args.seed
-                ));
-                (l.model()?, run_cfg.data)
-            }
+            None => trained_here::<MedirlLearner>(
+                MedirlLearner::from_split(&MedirlRunConfig::default(), args.seed, &split)?,
+                "MEDIRL",
+                args.seed,
+                &mut irl_note,
+            )?,
         };
         predictors.extend(irl_predictors(
             "smeirl",

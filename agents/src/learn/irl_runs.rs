@@ -90,25 +90,7 @@ impl IrlSetup {
 
     /// From a split already read.
     pub fn from_split(split: &Split, cfg: &IrlData) -> Result<Self, LearnError> {
-        let mut participants: Vec<usize> = split.train.iter().map(|t| t.participant).collect();
-        participants.sort_unstable();
-        participants.dedup();
-        if cfg.validation_participants >= participants.len() {
-            return Err(LearnError::bad(
-                "learner.validation_participants",
-                format!(
-                    "{}: the training half has only {} participants",
-                    cfg.validation_participants,
-                    participants.len()
-                ),
-            ));
-        }
-        let held = &participants[participants.len() - cfg.validation_participants..];
-        let (val, fit): (Vec<Trial>, Vec<Trial>) = split
-            .train
-            .iter()
-            .cloned()
-            .partition(|t| held.contains(&t.participant));
+        let (fit, val) = super::hold_out(split.train.clone(), cfg.validation_participants)?;
         let demos = Demos::new(&fit, &split.goals, &cfg.grid, &cfg.features)?;
         Ok(Self {
             demos,

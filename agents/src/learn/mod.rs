@@ -126,6 +126,31 @@ pub fn merge_folder(
     }
 }
 
+/// Splits `trials` (a training half) by participant: the last `k` participants are held out
+/// for validation. Returns (fit, held out); `k` must leave at least one participant to fit.
+pub fn hold_out(
+    trials: Vec<crate::trial::Trial>,
+    k: usize,
+) -> Result<(Vec<crate::trial::Trial>, Vec<crate::trial::Trial>), LearnError> {
+    let mut participants: Vec<usize> = trials.iter().map(|t| t.participant).collect();
+    participants.sort_unstable();
+    participants.dedup();
+    if k >= participants.len() {
+        return Err(LearnError::bad(
+            "learner.validation_participants",
+            format!(
+                "{k}: the training half has only {} participants",
+                participants.len()
+            ),
+        ));
+    }
+    let held = &participants[participants.len() - k..];
+    let (val, fit): (Vec<_>, Vec<_>) = trials
+        .into_iter()
+        .partition(|t| held.contains(&t.participant));
+    Ok((fit, val))
+}
+
 /// Named scalar metrics of one iteration, in a fixed order (TensorBoard tags: `train/loss`, ...).
 pub type Metrics = Vec<(String, f64)>;
 

@@ -118,24 +118,7 @@ impl Learner for PhaseAnnLearner {
     fn new(cfg: &Self::Config, seed: u64) -> Result<Self, LearnError> {
         let split = split(cfg)?;
         let dim = split.goals[0].len();
-        let mut participants: Vec<usize> = split.train.iter().map(|t| t.participant).collect();
-        participants.sort_unstable();
-        participants.dedup();
-        if cfg.validation_participants >= participants.len() {
-            return Err(LearnError::bad(
-                "learner.validation_participants",
-                format!(
-                    "{}: the training half has only {} participants",
-                    cfg.validation_participants,
-                    participants.len()
-                ),
-            ));
-        }
-        let held = &participants[participants.len() - cfg.validation_participants..];
-        let (val, train): (Vec<_>, Vec<_>) = split
-            .train
-            .into_iter()
-            .partition(|t| held.contains(&t.participant));
+        let (train, val) = super::hold_out(split.train, cfg.validation_participants)?;
         let mut model_cfg = cfg.model.clone();
         model_cfg.seed = seed as i64;
         let data = PhaseData::new(&train, &model_cfg)?;
