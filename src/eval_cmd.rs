@@ -118,8 +118,10 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
     let dim = goals[0].len();
     let mut cfg = EvalRun::for_task(args.task.into(), args.seed);
     let (mut trained, mut medirl, mut smeirl) = (None, None, None);
+    let mut loaded = Vec::new();
     for run in &args.checkpoint {
         let algo = run_algo(run).context("--checkpoint")?.name;
+        loaded.push((run, algo));
         anyhow::ensure!(
             matches!(args.task, Task::Reach) || !matches!(algo, "medirl" | "smeirl"),
             "--checkpoint {}: MEDIRL and SMEIRL runs predict reaches, not walks",
@@ -198,8 +200,8 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
     if matches!(args.task, Task::Reach) {
         notes.push_str(IRL_NOTE);
     }
-    for run in &args.checkpoint {
-        let what = match run_algo(run)?.name {
+    for (run, algo) in &loaded {
+        let what = match *algo {
             "medirl" => "MEDIRL reward",
             "smeirl" => "SMEIRL reward",
             _ => "phase detector",

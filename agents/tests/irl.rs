@@ -402,7 +402,7 @@ fn smeirl_objective_gradient_matches_finite_differences() {
     let loss = sm.loss(&data, cfg.l2);
     loss.backward();
     let grad = Vec::<f64>::try_from(sm.w.grad()).unwrap();
-    let w0 = sm.weights();
+    let w0 = sm.weights().unwrap();
     let at = |w: &[f64]| {
         let s = Smeirl::new();
         tch::no_grad(|| {

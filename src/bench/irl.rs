@@ -40,7 +40,7 @@ pub fn bench_irl(args: &BenchArgs) -> anyhow::Result<()> {
     let mut learner = MedirlLearner::from_split(&cfg, 0, &split)?;
     let reward0 = {
         let net = RewardNet::new(&cfg.medirl, 0);
-        net.rewards(&learner.setup().demos)
+        net.rewards(&learner.setup().demos)?
     };
     let demos = learner.setup().demos.clone();
     let vi = &cfg.medirl.soft_vi;

@@ -160,22 +160,23 @@ pub fn load_walk(dir: &Path) -> Result<Split, DataError> {
     Ok(Split { train, eval, goals })
 }
 
-/// The eye tracker's columns of a gaze CSV (`hrigym_sim::human::dataset::GAZE_HEADER`): never
-/// the true fixation, which is ground truth.
-const GAZE_COLUMNS: [&str; 8] = [
-    "timestamp",
-    "eye_x",
-    "eye_y",
-    "eye_z",
-    "gaze_dx",
-    "gaze_dy",
-    "gaze_dz",
-    "confidence",
-];
+/// The eye tracker's columns of a gaze CSV: the timestamp and everything after the ground truth
+/// in `hrigym_sim::human::dataset::GAZE_HEADER` (eye position, direction, confidence); the true
+/// fixation columns are never read.
+fn gaze_columns() -> Vec<&'static str> {
+    use hrigym_sim::human::dataset::GAZE_HEADER;
+    let first_observed = GAZE_HEADER
+        .iter()
+        .position(|c| *c == "eye_x")
+        .expect("GAZE_HEADER names eye_x");
+    std::iter::once("timestamp")
+        .chain(GAZE_HEADER[first_observed..].iter().copied())
+        .collect()
+}
 
 /// The tracker samples of one gaze CSV; a direction of confidence above 0 must be a unit vector.
 pub fn read_gaze(file: &Path) -> Result<Vec<GazeObs>, DataError> {
-    let rows = read_rows(file, &GAZE_COLUMNS)?;
+    let rows = read_rows(file, &gaze_columns())?;
     let mut out: Vec<GazeObs> = Vec::with_capacity(rows.len());
     for (i, v) in rows.iter().enumerate() {
         let line = i + 2;

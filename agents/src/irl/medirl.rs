@@ -104,10 +104,11 @@ impl RewardNet {
     }
 
     /// Rewards of every goal and cell of `demos`.
-    pub fn rewards(&self, demos: &Demos) -> Vec<Vec<f64>> {
+    pub fn rewards(&self, demos: &Demos) -> Result<Vec<Vec<f64>>, IrlError> {
         let r = tch::no_grad(|| self.forward(&feature_tensor(demos)));
-        let flat: Vec<f64> = Vec::<f64>::try_from(r.to_kind(Kind::Double)).unwrap_or_default();
-        flat.chunks(demos.grid.len()).map(<[f64]>::to_vec).collect()
+        let flat: Vec<f64> = Vec::<f64>::try_from(r.to_kind(Kind::Double))
+            .map_err(|e| IrlError::bad("reward network", e.to_string()))?;
+        Ok(flat.chunks(demos.grid.len()).map(<[f64]>::to_vec).collect())
     }
 
     /// Trainable parameters, in a fixed order.

@@ -115,7 +115,8 @@ impl IrlPredictor {
 
     /// Goal `g`'s policy rolled forward from the current cell (moves only): after each move the
     /// expected cell centre, the expected time of the move (length over the demonstrations'
-    /// speed, scaled by `factor`) and the mass not yet at the goal.
+    /// speed, scaled by `factor`) and the mass not yet at the goal; it stops once the path's
+    /// time under the configured timing reaches `until` (later points would not be used).
     fn expected_path(&self, g: usize, factor: f64, until: f64) -> Vec<([f64; 3], f64, f64)> {
         let m = &self.model;
         let grid = &m.demos.grid;
@@ -138,6 +139,7 @@ impl IrlPredictor {
             if moving < 1e-9 || t >= until {
                 break;
             }
+            let from = out[out.len() - 1].0;
             let mut dt = 0.0;
             for &(s, w) in &d {
                 if s == goal {
@@ -169,11 +171,25 @@ impl IrlPredictor {
             next.iter_mut().for_each(|e| e.1 /= total.max(1e-300));
             let step = dt / moving;
             moving = next.iter().filter(|e| e.0 != goal).map(|e| e.1).sum();
-            t += step;
-            out.push((mean(&next), step, moving));
+            let to = mean(&next);
+            t += match self.cfg.timing {
+                ForecastTiming::Moves => step,
+                ForecastTiming::MeanPath => self.mean_path_step(g, factor, &from, &to),
+            };
+            out.push((to, step, moving));
             d = next;
         }
         out
+    }
+
+    /// Time to walk the mean path from `a` to `b`: their distance over the demonstrations' speed
+    /// near `a` toward goal `g`, scaled by `factor`, floored at `min_speed`.
+    fn mean_path_step(&self, g: usize, factor: f64, a: &[f64; 3], b: &[f64; 3]) -> f64 {
+        let m = &self.model;
+        let len = (0..3).map(|k| (b[k] - a[k]).powi(2)).sum::<f64>().sqrt();
+        let v =
+            (m.demos.features.speed(g, m.demos.grid.cell_of(a)) * factor).max(self.cfg.min_speed);
+        len / v
     }
 
     /// Expected position `h` s ahead under goal `g`'s policy, from the current cell.
@@ -189,25 +205,13 @@ impl IrlPredictor {
         };
         let c0 = grid.centre(cur);
         let offset = [0, 1, 2].map(|k| here[k] - c0[k]);
-        let path = match self.cfg.timing {
-            ForecastTiming::Moves => self.expected_path(g, factor, h),
-            // The mean path is retimed below, so roll it out long enough in moves.
-            ForecastTiming::MeanPath => self.expected_path(g, factor, f64::INFINITY),
-        };
+        let path = self.expected_path(g, factor, h);
         let (mut t, mut pos, mut moving) = (0.0, path[0].0, path[0].2);
         for w in path.windows(2) {
             let (a, b) = (&w[0], &w[1]);
             let step = match self.cfg.timing {
                 ForecastTiming::Moves => b.1,
-                ForecastTiming::MeanPath => {
-                    let len = (0..3)
-                        .map(|k| (b.0[k] - a.0[k]).powi(2))
-                        .sum::<f64>()
-                        .sqrt();
-                    let v = (m.demos.features.speed(g, grid.cell_of(&a.0)) * factor)
-                        .max(self.cfg.min_speed);
-                    len / v
-                }
+                ForecastTiming::MeanPath => self.mean_path_step(g, factor, &a.0, &b.0),
             };
             if t + step >= h {
                 let u = ((h - t) / step.max(1e-12)).clamp(0.0, 1.0);

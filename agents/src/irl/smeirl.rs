@@ -228,14 +228,14 @@ impl Smeirl {
     }
 
     /// The weights as numbers.
-    pub fn weights(&self) -> Vec<f64> {
-        Vec::<f64>::try_from(self.w.detach()).unwrap_or_default()
+    pub fn weights(&self) -> Result<Vec<f64>, IrlError> {
+        Vec::<f64>::try_from(self.w.detach()).map_err(|e| IrlError::bad("smeirl.w", e.to_string()))
     }
 
     /// Rewards of every goal and cell.
-    pub fn rewards(&self, demos: &Demos) -> Vec<Vec<f64>> {
-        let w = self.weights();
-        (0..demos.goals.len())
+    pub fn rewards(&self, demos: &Demos) -> Result<Vec<Vec<f64>>, IrlError> {
+        let w = self.weights()?;
+        Ok((0..demos.goals.len())
             .map(|g| {
                 demos
                     .features
@@ -244,7 +244,7 @@ impl Smeirl {
                     .map(|f| (0..N_FEATURES).map(|k| w[k] * f[k]).sum::<f64>() + w[N_FEATURES])
                     .collect()
             })
-            .collect()
+            .collect())
     }
 }
 

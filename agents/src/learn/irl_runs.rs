@@ -170,7 +170,7 @@ pub trait IrlLearner: Learner {
     /// The run's settings.
     fn config(&self) -> &Self::Config;
     /// The current reward of every goal and cell.
-    fn rewards(&self) -> Vec<Vec<f64>>;
+    fn rewards(&self) -> Result<Vec<Vec<f64>>, IrlError>;
     /// The soft value iteration the reward goes through.
     fn soft_vi(&self) -> &SoftViConfig;
     /// The data the learner trains on.
@@ -181,7 +181,7 @@ pub trait IrlLearner: Learner {
 pub fn model_of<L: IrlLearner>(learner: &L) -> Result<Arc<GoalModel>, LearnError> {
     Ok(Arc::new(GoalModel::new(
         learner.setup().demos.clone(),
-        learner.rewards(),
+        learner.rewards()?,
         learner.soft_vi(),
     )?))
 }
@@ -212,4 +212,14 @@ pub fn apply_dataset<L: IrlLearner>(
 pub fn evaluate_irl<L: IrlLearner>(learner: &L) -> Result<Metrics, LearnError> {
     let cfg = &L::data(learner.config()).inference;
     Ok(validate(&model_of(learner)?, &learner.setup().val, cfg))
+}
+
+/// Whether `history`'s relative change over the last `patience` values is below `tol`.
+pub fn converged(history: &[f64], patience: usize, tol: f64) -> bool {
+    let n = history.len();
+    if patience == 0 || n <= patience {
+        return false;
+    }
+    let (a, b) = (history[n - 1 - patience], history[n - 1]);
+    ((a - b) / a.abs().max(1e-12)).abs() < tol
 }

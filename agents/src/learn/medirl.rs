@@ -18,10 +18,11 @@ use tch::Tensor;
 
 use super::adam::Adam;
 use super::irl_runs::{
-    IrlData, IrlLearner, IrlSetup, apply_dataset, evaluate_irl, load_irl, model_of,
+    IrlData, IrlLearner, IrlSetup, apply_dataset, converged, evaluate_irl, load_irl, model_of,
 };
 use super::{CliInputs, LearnError, Learner, Metrics};
 use crate::eval::data::Split;
+use crate::irl::IrlError;
 use crate::irl::medirl::{MedirlConfig, RewardNet, feature_tensor, medirl_step};
 use crate::irl::model::GoalModel;
 use crate::irl::soft_vi::SoftViConfig;
@@ -129,7 +130,7 @@ impl IrlLearner for MedirlLearner {
         &self.cfg
     }
 
-    fn rewards(&self) -> Vec<Vec<f64>> {
+    fn rewards(&self) -> Result<Vec<Vec<f64>>, IrlError> {
         self.net.rewards(&self.setup.demos)
     }
 
@@ -223,14 +224,4 @@ impl Learner for MedirlLearner {
     fn artifacts(&self, dir: &Path) -> Result<(), LearnError> {
         super::irl_maps::write_maps(&*self.model()?, &dir.join("plots"))
     }
-}
-
-/// Whether `history`'s relative change over the last `patience` values is below `tol`.
-pub fn converged(history: &[f64], patience: usize, tol: f64) -> bool {
-    let n = history.len();
-    if patience == 0 || n <= patience {
-        return false;
-    }
-    let (a, b) = (history[n - 1 - patience], history[n - 1]);
-    ((a - b) / a.abs().max(1e-12)).abs() < tol
 }

@@ -17,11 +17,11 @@ use tch::Tensor;
 
 use super::adam::Adam;
 use super::irl_runs::{
-    IrlData, IrlLearner, IrlSetup, apply_dataset, evaluate_irl, load_irl, model_of,
+    IrlData, IrlLearner, IrlSetup, apply_dataset, converged, evaluate_irl, load_irl, model_of,
 };
-use super::medirl::converged;
 use super::{CliInputs, LearnError, Learner, Metrics};
 use crate::eval::data::Split;
+use crate::irl::IrlError;
 use crate::irl::features::FEATURE_NAMES;
 use crate::irl::model::GoalModel;
 use crate::irl::smeirl::{Smeirl, SmeirlConfig, SmeirlData};
@@ -139,7 +139,7 @@ impl IrlLearner for SmeirlLearner {
         &self.cfg
     }
 
-    fn rewards(&self) -> Vec<Vec<f64>> {
+    fn rewards(&self) -> Result<Vec<Vec<f64>>, IrlError> {
         self.model.rewards(&self.setup.demos)
     }
 
@@ -192,7 +192,7 @@ impl Learner for SmeirlLearner {
             ("train/loss".to_string(), value),
             ("train/grad_norm".to_string(), grad_norm),
         ];
-        let w = self.model.weights();
+        let w = self.model.weights()?;
         for (k, name) in FEATURE_NAMES.iter().enumerate() {
             m.push((format!("train/w_{name}"), w[k]));
         }
