@@ -2,5 +2,6 @@
 include!("../scripts/build_rpath.rs");
 
 fn main() {
-    emit_rpaths(true);
+    // libtorch only with the `torch` feature (the Python extension builds without it).
+    emit_rpaths(std::env::var_os("CARGO_FEATURE_TORCH").is_some());
 }

@@ -3,21 +3,31 @@
 //! Contract: libtorch runs single-threaded unless a caller asks otherwise ([`init_torch`]); on two
 //! shared cores OpenMP oversubscription made small networks ~10x slower, so parallelism comes from
 //! running environments in parallel instead.
+//!
+//! Features: `torch` (default) builds the learners and every network. Without it the crate keeps
+//! what runs without libtorch (the filters and predictors, the interaction primitives, the
+//! observation-only handover policies and the PPO/TRPO policies evaluated from their
+//! checkpoints by [`rl::mlp_policy`]); the Python extension links that build, so `pip install`
+//! needs no libtorch.
 
 pub mod bip;
 pub mod eval;
 pub mod fbip;
 pub mod grasp_data;
+#[cfg(feature = "torch")]
 pub mod infogail;
+#[cfg(feature = "torch")]
 pub mod intent;
 pub mod irl;
 pub mod learn;
+#[cfg(feature = "torch")]
 pub mod mlp;
 pub mod policies;
 pub mod predict;
 pub mod rl;
 pub mod trial;
 
+#[cfg(feature = "torch")]
 /// Sets libtorch's intra-op thread count (default 1) and returns the count in force.
 pub fn init_torch(threads: Option<i32>) -> i32 {
     let n = threads.unwrap_or(1).max(1);

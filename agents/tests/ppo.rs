@@ -9,7 +9,8 @@ use std::sync::Mutex;
 
 use hrigym_agents::learn::Learner;
 use hrigym_agents::learn::on_policy::{
-    PpoLearner, PpoRunConfig, TrpoLearner, TrpoRunConfig, task_config,
+    PpoLearner, PpoRunConfig, TrpoLearner, TrpoRunConfig, load_policy_parts, mean_action,
+    task_config,
 };
 use hrigym_agents::learn::run::{RunConfig, RunFile, TrainOptions, train};
 use hrigym_agents::policies::make_driver_with;
@@ -20,6 +21,7 @@ use hrigym_agents::rl::ppo::{Ppo, PpoConfig, clip_grad_norm};
 use hrigym_agents::rl::rollout::{Batch, End, EnvTrace, gae};
 use hrigym_agents::rl::trpo::{Trpo, TrpoConfig, conjugate_gradient, gaussian_kl};
 use hrigym_sim::env::{Env, EnvConfig};
+use hrigym_sim::policy::Driver;
 use hrigym_sim::rollout::{NoHook, run_episode};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -414,6 +416,30 @@ fn a_ppo_run_resumes_exactly_ignores_the_thread_count_and_drives_the_env() {
     assert!(!driver.is_privileged());
     let end = run_episode(&mut env, &mut driver, 1000, &mut NoHook).unwrap();
     assert!(end.steps > 0);
+    // The deployed policy (evaluated without libtorch) acts as the training network's mean.
+    let parts = load_policy_parts::<Ppo>(
+        &run,
+        "handover-r2h",
+        env.observation_len(),
+        env.action_len(),
+    )
+    .unwrap();
+    let Driver::Observation(mut policy) = make_driver_with("ppo", &env, Some(&run)).unwrap() else {
+        panic!("ppo is observation-only")
+    };
+    let mut obs = env.reset(Some(1001)).unwrap();
+    let (mut a, mut b) = (vec![0.0; env.action_len()], vec![0.0; env.action_len()]);
+    for _ in 0..60 {
+        policy.act(&obs, &mut a).unwrap();
+        mean_action(&parts.net, &parts.stats, parts.clip_obs, &obs, &mut b);
+        let worst = a
+            .iter()
+            .zip(&b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-5, "deployed vs training network: {worst}");
+        obs = env.step(&a).unwrap().obs;
+    }
     let h2r = env_of("handover-h2r");
     let err = make_driver_with("ppo", &h2r, Some(&run))
         .unwrap_err()
@@ -473,4 +499,68 @@ fn a_trpo_run_keeps_its_trust_region_resumes_exactly_and_drives_the_env() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("is a 'trpo' run, not a 'ppo' run"), "{err}");
+}
+
+#[test]
+fn the_deployed_policy_network_gives_libtorchs_mean_without_libtorch() {
+    use hrigym_agents::learn::checkpoint::{Checkpoint, RawCheckpoint};
+    use hrigym_agents::rl::mlp_policy::MlpMean;
+    let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("checkpoint.safetensors");
+    let (obs, act) = (11, 4);
+    tch::manual_seed(7);
+    let net = ActorCritic::new(obs, act, &[32, 16], -0.5);
+    // Weights of realistic size: the orthogonal init's 0.01 output gain would hide mistakes.
+    tch::no_grad(|| {
+        for (_, mut t) in net.named() {
+            let r = Tensor::randn(t.size(), (Kind::Float, tch::Device::Cpu)) * 0.7;
+            t.copy_(&r);
+        }
+    });
+    Checkpoint {
+        algo: "ppo".into(),
+        iteration: 1,
+        tensors: net
+            .named()
+            .into_iter()
+            .map(|(n, t)| (format!("net.{n}"), t))
+            .collect(),
+        state: serde_json::json!({}),
+    }
+    .save(&path)
+    .unwrap();
+    let raw = RawCheckpoint::load(&path, "ppo").unwrap();
+    let mlp = MlpMean::from_checkpoint(&raw, &path, "net.pi", obs, act).unwrap();
+    assert_eq!(mlp.input_len(), obs);
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let mut worst = 0f32;
+    for _ in 0..50 {
+        let x: Vec<f32> = (0..obs)
+            .map(|_| rand::Rng::random_range(&mut rng, -3.0..3.0))
+            .collect();
+        let want = net.act_mean(&x);
+        let got = mlp.mean(&x);
+        assert_eq!(got.len(), act);
+        for (a, b) in got.iter().zip(&want) {
+            worst = worst.max((a - b).abs());
+        }
+    }
+    assert!(worst < 1e-5, "largest difference {worst}");
+    // Another env's sizes are refused, naming the layer and shapes.
+    let err = MlpMean::from_checkpoint(&raw, &path, "net.pi", obs + 1, act)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("net.pi.l0") && err.contains("[_, 12]"),
+        "{err}"
+    );
+    let err = MlpMean::from_checkpoint(&raw, &path, "net.pi", obs, act + 2)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("4 outputs, the env 6 actions"), "{err}");
+    let err = MlpMean::from_checkpoint(&raw, &path, "net.nope", obs, act)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("has no tensor 'net.nope.l0.weight'"), "{err}");
 }

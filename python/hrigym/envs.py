@@ -41,6 +41,8 @@ class HrigymEnv(gymnasium.Env):
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
         self.render_mode = render_mode
         size = (check_positive_int(width, "width"), check_positive_int(height, "height")) if render_mode == "rgb_array" else None
+        #: The task name (a ``TASK_SPECS`` key).
+        self.task = task
         self._env = _native.NativeEnv(task, config_json(action_mode, frame_skip, time_limit, task_kwargs), scene or default_scene(), size, camera)
         n, a = self._env.observation_len, self._env.action_len
         self.observation_space = spaces.Box(-_native.OBS_BOUND, _native.OBS_BOUND, shape=(n,), dtype=np.float64)

@@ -1,38 +1,50 @@
 """Policies from Python, in Stable-Baselines3's ``predict`` shape.
 
-``make(name, env)`` returns a policy bound to an hrigym env (a single env from ``gymnasium.make``,
-wrapped or not, or the native vector env): the scripted controllers the command line knows by name
-(``TASK_SPECS[task]["controllers"]``: ``oracle`` and ``reactive`` for the handovers, ``naive`` and
-``oracle`` for telemanipulation). They are privileged: they read the bound env's world and the
-task's ground truth, not the observation they are given, so they are baselines and
-demonstrators, never a robot one could deploy (``policy.privileged`` is True).
+``make(name, env, run=None)`` returns a policy bound to an hrigym env (a single env from
+``gymnasium.make``, wrapped or not, or the native vector env), for any name the command line's
+``--controller`` knows for the env's task (``names(task)`` lists them):
+
+- the scripted controllers (``oracle`` and ``reactive`` for the handovers, ``naive`` and ``oracle``
+  for telemanipulation) are privileged: they read the bound env's world and the task's ground
+  truth, not the observation they are given, so they are baselines and demonstrators, never a
+  robot one could deploy (``policy.privileged`` is True);
+- the observation-only policies the Rust side learns or builds (``fbip``, ``ebip`` and
+  ``kalman-ca`` for the handovers, ``ppo`` and ``trpo`` for every task) act on the observation
+  passed to ``predict`` alone (``policy.privileged`` is False) and need an env made with
+  ``privileged=False``; those that learned something load it from ``run`` (a ``hrigym train``
+  run folder: ``fbip`` for fbip, ebip and kalman-ca on r2h; ``ppo``/``trpo`` runs). They are the
+  same code as ``eval-controllers`` runs, evaluated in Rust without libtorch. The env resets
+  their filters whenever an episode restarts (``reset`` or a vector env's autoreset).
 
 ``policy.predict(observation, state=None, episode_start=None, deterministic=True)`` returns
 ``(action, None)``: one action of shape ``(action_len,)`` for a single env's observation, or
-``(num_envs, action_len)`` for a vector env's batch, always for the env's current state (call it
-with the observation the env just returned). The policies Rust learns (``fbip``, PPO/TRPO runs)
-are not reachable from Python yet: they live in the ``hrigym-agents`` crate, which the extension
-does not link.
+``(num_envs, action_len)`` for a vector env's batch. Call it with the observation the env just
+returned: a scripted controller answers for the env's current state, and a filter expects the
+episode's observations in order.
 """
 
 from __future__ import annotations
 
+import itertools
+import os
 from typing import Any
 
 import numpy as np
 
-from hrigym import TASK_SPECS
+from hrigym import TASK_SPECS, _native
 from hrigym.envs import HrigymEnv
 from hrigym.vector import HrigymVectorEnv
 
-__all__ = ["ScriptedPolicy", "make", "names"]
+__all__ = ["LearnedPolicy", "ScriptedPolicy", "make", "names"]
+
+_KEYS = itertools.count()
 
 
-def names(task: str) -> list[str]:
-    """The scripted controllers of ``task``."""
+def names(task: str, privileged: bool | None = None) -> list[str]:
+    """Everything that can drive ``task``: scripted controllers first; ``privileged`` filters."""
     if task not in TASK_SPECS:
         raise ValueError(f"unknown task {task!r}; valid: {', '.join(TASK_SPECS)}")
-    return list(TASK_SPECS[task]["controllers"])
+    return [n for n, p in _native.policy_names(task) if privileged is None or p == privileged]
 
 
 def _bound(env: Any) -> HrigymEnv | HrigymVectorEnv:
@@ -42,34 +54,79 @@ def _bound(env: Any) -> HrigymEnv | HrigymVectorEnv:
     return inner
 
 
-class ScriptedPolicy:
-    """A privileged scripted controller bound to one env; see the module docs."""
-
-    privileged = True
+class _Bound:
+    """A policy bound to one env: the shape of the observations it takes and the actions it gives."""
 
     def __init__(self, name: str, env: Any) -> None:
         self._env = _bound(env)
         self.name = name
         if isinstance(self._env, HrigymVectorEnv):
-            self._act = lambda: self._env._vec.scripted_actions(name)
             self._shape = (self._env.num_envs, self._env.single_action_space.shape[0])
+            self._obs_shape = (self._env.num_envs, self._env.single_observation_space.shape[0])
+        else:
+            self._shape = self._env.action_space.shape
+            self._obs_shape = self._env.observation_space.shape
+
+    def _check(self, observation) -> np.ndarray:
+        obs = np.asarray(observation, dtype=np.float64)
+        if obs.shape != self._obs_shape:
+            raise ValueError(f"observation: expected shape {self._obs_shape}, got {obs.shape}")
+        return obs
+
+
+class ScriptedPolicy(_Bound):
+    """A privileged scripted controller bound to one env; see the module docs."""
+
+    privileged = True
+
+    def __init__(self, name: str, env: Any) -> None:
+        super().__init__(name, env)
+        if isinstance(self._env, HrigymVectorEnv):
+            self._act = lambda: self._env._vec.scripted_actions(name)
         else:
             self._act = lambda: self._env._env.scripted_action(name)
-            self._shape = self._env.action_space.shape
         # Fails now, with the valid names, if the task has no such controller.
         self._act()
 
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
-        obs = np.asarray(observation, dtype=np.float64)
-        want = (self._shape[0],) if len(self._shape) == 2 else ()
-        if obs.ndim != len(want) + 1 or obs.shape[: len(want)] != want:
-            raise ValueError(f"observation: expected {'a batch of ' + str(want[0]) if want else 'one'} observation(s), got shape {obs.shape}")
+        self._check(observation)
         action = np.asarray(self._act(), dtype=np.float64)
         return action.reshape(self._shape), None
 
 
-def make(name: str, env: Any, **kwargs: Any) -> ScriptedPolicy:
+class LearnedPolicy(_Bound):
+    """An observation-only policy of the Rust side bound to one env; see the module docs."""
+
+    privileged = False
+
+    def __init__(self, name: str, env: Any, run: str | os.PathLike | None = None) -> None:
+        super().__init__(name, env)
+        self.run = None if run is None else os.fspath(run)
+        self._key = f"{name}#{next(_KEYS)}"
+        native = self._env._vec if isinstance(self._env, HrigymVectorEnv) else self._env._env
+        native.add_policy(self._key, name, self.run)
+        if isinstance(self._env, HrigymVectorEnv):
+            self._act = lambda obs: self._env._vec.policy_actions(self._key, obs)
+        else:
+            self._act = lambda obs: self._env._env.policy_action(self._key, obs)
+
+    def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
+        obs = np.ascontiguousarray(self._check(observation))
+        return np.asarray(self._act(obs), dtype=np.float64).reshape(self._shape), None
+
+
+def make(name: str, env: Any, run: str | os.PathLike | None = None) -> ScriptedPolicy | LearnedPolicy:
     """The policy called ``name`` for ``env``; see the module docs."""
-    if kwargs:
-        raise ValueError(f"unexpected arguments for a scripted controller: {', '.join(kwargs)}")
-    return ScriptedPolicy(name, env)
+    task = _bound(env).task
+    scripted = names(task, privileged=True)
+    if name in scripted:
+        if run is not None:
+            raise ValueError(f"{name!r} is a scripted controller: it loads nothing from a run")
+        return ScriptedPolicy(name, env)
+    learned = names(task, privileged=False)
+    if name not in learned:
+        raise ValueError(
+            f"unknown policy {name!r} for {task}; valid: {', '.join(scripted)} (scripted, privileged); "
+            f"observation-only: {', '.join(learned)}"
+        )
+    return LearnedPolicy(name, env, run)

@@ -42,6 +42,8 @@ class HrigymVectorEnv(VectorEnv):
         threads = check_positive_int(threads, "threads")
         # Gymnasium's registry passes the episode length; the native env enforces it.
         cfg = config_json(action_mode, frame_skip, time_limit, task_kwargs, max_episode_steps)
+        #: The task name (a ``TASK_SPECS`` key).
+        self.task = task
         self._vec = _native.NativeVecEnv(task, cfg, scene or default_scene(), self.num_envs, int(threads))
         self.single_observation_space = spaces.Box(-_native.OBS_BOUND, _native.OBS_BOUND, shape=(self._vec.observation_len,), dtype=np.float64)
         self.single_action_space = spaces.Box(-1.0, 1.0, shape=(self._vec.action_len,), dtype=np.float64)

@@ -7,7 +7,13 @@
 //! becomes a Python exception (`ValueError` for bad input: wrong shape, non-finite or out-of-range
 //! actions, unknown task or config field, step before reset or after the end; `RuntimeError`
 //! otherwise). The task config arrives as JSON (the Python side builds it from keyword arguments)
-//! and is parsed with unknown fields refused.
+//! and is parsed with unknown fields refused. The observation-only policies of `hrigym-agents`
+//! (`policy.rs`) attach to an env by key and are reset with its episodes; `predictor.rs` gives
+//! the prediction methods and dataset trials. The extension links `hrigym-agents` without its
+//! `torch` feature, so it needs no libtorch.
+
+mod policy;
+mod predictor;
 
 use std::cell::RefCell;
 use std::collections::{BTreeSet, HashMap};
@@ -19,6 +25,7 @@ use hrigym_sim::env::{Env, EnvConfig, Step, TaskConfig};
 use hrigym_sim::handles::SceneHandles;
 use hrigym_sim::mujoco_rs::prelude::MjModel;
 use hrigym_sim::overlay::{GoalMarker, Overlay};
+use hrigym_sim::policy::Policy;
 use hrigym_sim::render::{RenderOptions, Renderer};
 use hrigym_sim::scene::load_model;
 use hrigym_sim::task::controllers::{Controller, make_controller};
@@ -120,6 +127,22 @@ pub struct NativeEnv {
     render_opts: Option<RenderOptions>,
     /// Scripted controllers by name, made on first use, dropped at every reset.
     controllers: Mutex<HashMap<String, Box<dyn Controller>>>,
+    /// Observation-only policies by key (`add_policy`), reset at every reset.
+    policies: Mutex<HashMap<String, Box<dyn Policy>>>,
+}
+
+/// The policy attached under `key`, or an error listing the keys.
+fn attached<'a>(
+    map: &'a mut HashMap<String, Box<dyn Policy>>,
+    key: &str,
+) -> PyResult<&'a mut Box<dyn Policy>> {
+    let keys = map.keys().cloned().collect::<Vec<_>>().join(", ");
+    map.get_mut(key).ok_or_else(|| {
+        PyValueError::new_err(format!(
+            "no policy attached as '{key}' (attached: {}); call add_policy first",
+            if keys.is_empty() { "none" } else { &keys }
+        ))
+    })
 }
 
 /// The action of scripted controller `name` (made into `cache` on first use) in `env`'s state.
@@ -179,6 +202,7 @@ impl NativeEnv {
             id: NEXT_ID.fetch_add(1, Ordering::Relaxed),
             render_opts,
             controllers: Mutex::new(HashMap::new()),
+            policies: Mutex::new(HashMap::new()),
         })
     }
 
@@ -210,7 +234,40 @@ impl NativeEnv {
         let env = self.env.get_mut().map_err(poisoned)?;
         let obs = py.detach(|| env.reset(seed)).map_err(to_py)?;
         self.controllers.get_mut().map_err(poisoned)?.clear();
+        for p in self.policies.get_mut().map_err(poisoned)?.values_mut() {
+            p.reset(seed.unwrap_or(0));
+        }
         Ok(obs.into_pyarray(py))
+    }
+
+    /// Attaches the observation-only policy `name` (`fbip`, `ebip`, `kalman-ca`, `ppo`,
+    /// `trpo`, loaded from run folder `run` where it needs one) under `key`; it is reset with
+    /// every episode. The env must be built with `privileged = False`.
+    #[pyo3(signature = (key, name, run=None))]
+    fn add_policy(&mut self, key: &str, name: &str, run: Option<&str>) -> PyResult<()> {
+        let env = self.env.get_mut().map_err(poisoned)?;
+        let p = policy::build(name, env, run)?;
+        self.policies
+            .get_mut()
+            .map_err(poisoned)?
+            .insert(key.to_string(), p);
+        Ok(())
+    }
+
+    /// The action of the policy attached under `key` for observation `obs`.
+    fn policy_action<'py>(
+        &mut self,
+        py: Python<'py>,
+        key: &str,
+        obs: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let o = obs
+            .as_slice()
+            .map_err(|e| PyValueError::new_err(format!("observation: {e}")))?;
+        let env = self.env.get_mut().map_err(poisoned)?;
+        let (n, a) = (env.observation_len(), env.action_len());
+        let p = attached(self.policies.get_mut().map_err(poisoned)?, key)?;
+        Ok(policy::act(p.as_mut(), o, n, a)?.into_pyarray(py))
     }
 
     /// The action the scripted controller `name` (`oracle`, `reactive`; telemanip: `naive`,
@@ -320,8 +377,21 @@ impl NativeEnv {
 #[pyclass(module = "hrigym._native")]
 pub struct NativeVecEnv {
     vec: Mutex<VecEnv>,
-    /// Per environment: scripted controllers by name.
+    /// Per environment: scripted controllers by name, dropped when its episode restarts.
     controllers: Mutex<Vec<HashMap<String, Box<dyn Controller>>>>,
+    /// Per environment: observation-only policies by key, reset when its episode restarts.
+    policies: Mutex<Vec<HashMap<String, Box<dyn Policy>>>>,
+}
+
+impl NativeVecEnv {
+    /// Environment `i`'s episode restarted (seed `seed`): its controllers and policies start over.
+    fn restarted(&mut self, i: usize, seed: u64) -> PyResult<()> {
+        self.controllers.get_mut().map_err(poisoned)?[i].clear();
+        for p in self.policies.get_mut().map_err(poisoned)?[i].values_mut() {
+            p.reset(seed);
+        }
+        Ok(())
+    }
 }
 
 #[pymethods]
@@ -341,6 +411,7 @@ impl NativeVecEnv {
             .map_err(to_py)?;
         Ok(Self {
             controllers: Mutex::new((0..vec.len()).map(|_| HashMap::new()).collect()),
+            policies: Mutex::new((0..vec.len()).map(|_| HashMap::new()).collect()),
             vec: Mutex::new(vec),
         })
     }
@@ -371,7 +442,66 @@ impl NativeVecEnv {
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let vec = self.vec.get_mut().map_err(poisoned)?;
         let obs = py.detach(|| vec.reset_each(&seeds)).map_err(to_py)?;
+        for (i, s) in seeds.iter().enumerate() {
+            self.restarted(i, *s)?;
+        }
         rows(py, &obs)
+    }
+
+    /// Attaches one copy of the observation-only policy `name` per environment under `key`
+    /// (see `NativeEnv.add_policy`).
+    #[pyo3(signature = (key, name, run=None))]
+    fn add_policy(&mut self, key: &str, name: &str, run: Option<&str>) -> PyResult<()> {
+        let vec = self.vec.get_mut().map_err(poisoned)?;
+        let built = vec
+            .envs()
+            .iter()
+            .map(|env| policy::build(name, env, run))
+            .collect::<PyResult<Vec<_>>>()?;
+        for (map, p) in self
+            .policies
+            .get_mut()
+            .map_err(poisoned)?
+            .iter_mut()
+            .zip(built)
+        {
+            map.insert(key.to_string(), p);
+        }
+        Ok(())
+    }
+
+    /// Each environment's action of its policy attached under `key`, for observations `obs`
+    /// (n, observation_len); shape (n, action_len).
+    fn policy_actions<'py>(
+        &mut self,
+        py: Python<'py>,
+        key: &str,
+        obs: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let vec = self.vec.get_mut().map_err(poisoned)?;
+        let (n, o_len, a_len) = (
+            vec.len(),
+            vec.envs()[0].observation_len(),
+            vec.envs()[0].action_len(),
+        );
+        let shape = obs.shape().to_vec();
+        if shape != [n, o_len] {
+            return Err(PyValueError::new_err(format!(
+                "observations: expected shape ({n}, {o_len}), got {shape:?}"
+            )));
+        }
+        let o = obs.as_array();
+        let maps = self.policies.get_mut().map_err(poisoned)?;
+        let acts = maps
+            .iter_mut()
+            .enumerate()
+            .map(|(i, map)| {
+                let row: Vec<f64> = o.row(i).to_vec();
+                policy::act(attached(map, key)?.as_mut(), &row, o_len, a_len)
+                    .map_err(|e| PyValueError::new_err(format!("env {i}: {e}")))
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        rows(py, &acts)
     }
 
     /// Each environment's action of the scripted controller `name`, shape (n, action_len)
@@ -396,6 +526,9 @@ impl NativeVecEnv {
     fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let vec = self.vec.get_mut().map_err(poisoned)?;
         let obs = py.detach(|| vec.reset(seed)).map_err(to_py)?;
+        for i in 0..obs.len() {
+            self.restarted(i, seed.wrapping_add(i as u64))?;
+        }
         rows(py, &obs)
     }
 
@@ -423,6 +556,8 @@ impl NativeVecEnv {
             .as_slice()
             .map_err(|e| PyValueError::new_err(format!("actions: {e}")))?
             .to_vec();
+        // A step of an env whose episode ended is its autoreset: it starts a new episode.
+        let restarting: Vec<bool> = (0..n).map(|i| vec.needs_reset(i)).collect();
         let steps = py.detach(|| vec.step(&a)).map_err(to_py)?;
         let obs_len = steps.first().map_or(0, |s| s.obs.len());
         let out = obs
@@ -455,6 +590,9 @@ impl NativeVecEnv {
             r[i] = s.reward;
             t[i] = s.terminated;
             tr[i] = s.truncated;
+        }
+        for (i, _) in restarting.iter().enumerate().filter(|(_, r)| **r) {
+            self.restarted(i, 0)?;
         }
         steps.iter().map(|s| info_dict(py, s)).collect()
     }
@@ -550,11 +688,33 @@ fn overlay_from(d: &Bound<'_, PyDict>) -> PyResult<Overlay> {
     Ok(o)
 }
 
+/// `policy_names(task)`: everything that can drive `task` as `(name, privileged)`, scripted
+/// controllers first (the command line's `--controller` names).
+#[pyfunction]
+fn policy_names(task: &str) -> PyResult<Vec<(String, bool)>> {
+    Ok(hrigym_agents::policies::driver_names(task)
+        .map_err(policy::learn_to_py)?
+        .into_iter()
+        .map(|d| (d.name.to_string(), d.privileged))
+        .collect())
+}
+
 /// The extension module.
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<NativeEnv>()?;
     m.add_class::<NativeVecEnv>()?;
+    m.add_class::<predictor::NativePredictor>()?;
+    m.add_function(wrap_pyfunction!(predictor::load_trials, m)?)?;
+    m.add_function(wrap_pyfunction!(policy_names, m)?)?;
+    m.add(
+        "PREDICTORS",
+        hrigym_agents::eval::presets::BASELINES
+            .iter()
+            .copied()
+            .chain(["fbip"])
+            .collect::<Vec<_>>(),
+    )?;
     m.add("TASKS", hrigym_sim::registry::task_names())?;
     m.add_function(wrap_pyfunction!(task_specs, m)?)?;
     m.add("OBS_BOUND", hrigym_sim::task::handover::OBS_BOUND)?;

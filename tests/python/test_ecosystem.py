@@ -39,7 +39,7 @@ def test_stubs_match_the_extension_module():
 
 
 def test_the_oracle_from_python_hands_over_and_batches_on_the_vector_env():
-    assert names("handover-r2h") == list(hrigym.TASK_SPECS["handover-r2h"]["controllers"])
+    assert names("handover-r2h", privileged=True) == list(hrigym.TASK_SPECS["handover-r2h"]["controllers"])
     env = gymnasium.make("hrigym/HandoverR2H-v0")
     policy = make("oracle", env)
     assert policy.privileged
@@ -53,7 +53,7 @@ def test_the_oracle_from_python_hands_over_and_batches_on_the_vector_env():
     assert info["success"], info
     with pytest.raises(ValueError, match="observation"):
         policy.predict(np.zeros((2, obs.shape[0])))
-    with pytest.raises(ValueError, match="unknown controller|oracle"):
+    with pytest.raises(ValueError, match="unknown policy 'nope'"):
         make("nope", env)
     with pytest.raises(TypeError, match="hrigym env"):
         make("oracle", gymnasium.make("CartPole-v1"))

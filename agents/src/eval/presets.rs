@@ -2,16 +2,25 @@
 //! benchmark (metres and seconds of a reach, of a walk).
 //!
 //! Contract: [`EvalRun::for_task`] gives every setting of one evaluation (saved as the report's
-//! `config.toml`); [`EvalRun::predictors`] builds the five baselines in report order.
+//! `config.toml`); [`EvalRun::predictors`] builds the baselines in report order;
+//! [`EvalRun::baseline`] builds one of the four extrapolating ones by name (also without the
+//! `torch` feature: the Python extension's predictors are these).
 
 use super::EvalConfig;
-use crate::predict::fbip::{FbipPredictor, FbipPredictorConfig};
+#[cfg(feature = "torch")]
+use crate::predict::fbip::FbipPredictor;
+use crate::predict::fbip::FbipPredictorConfig;
 use crate::predict::kalman::{KalmanConfig, KalmanFilter, KalmanModel};
 use crate::predict::linear::{LinearConfig, LinearExtrapolation};
 use crate::predict::particle::{ParticleConfig, ParticleFilter};
+#[cfg(feature = "torch")]
 use crate::predict::phase_ann::{PhaseAnn, PhaseAnnConfig};
-use crate::predict::{GoalScoring, PredictError, Predictor};
-use crate::trial::Trial;
+use crate::predict::{GoalScoring, Predictor};
+#[cfg(feature = "torch")]
+use crate::{predict::PredictError, trial::Trial};
+
+/// The extrapolating baselines [`EvalRun::baseline`] builds, in report order.
+pub const BASELINES: &[&str] = &["linear", "kalman-cv", "kalman-ca", "particle"];
 
 /// The prediction benchmarks.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -48,6 +57,7 @@ pub struct EvalRun {
     /// Particle filter.
     pub particle: ParticleConfig,
     /// ANN phase detector.
+    #[cfg(feature = "torch")]
     pub phase_ann: PhaseAnnConfig,
     /// FBIP (a primitive learned from the training trials, conditioned by its EKF).
     pub fbip: FbipPredictorConfig,
@@ -95,6 +105,7 @@ impl EvalRun {
                     seed,
                     ..Default::default()
                 },
+                #[cfg(feature = "torch")]
                 phase_ann: PhaseAnnConfig {
                     seed: seed as i64,
                     ..Default::default()
@@ -144,6 +155,7 @@ impl EvalRun {
                     seed,
                     ..Default::default()
                 },
+                #[cfg(feature = "torch")]
                 phase_ann: PhaseAnnConfig {
                     seed: seed as i64,
                     ..Default::default()
@@ -153,6 +165,7 @@ impl EvalRun {
         }
     }
 
+    #[cfg(feature = "torch")]
     /// The baseline predictors for `dim`-dimensional data; the phase detector is `trained`
     /// (a saved model), or else trains on `train` with these settings.
     pub fn predictors(
@@ -165,13 +178,26 @@ impl EvalRun {
             Some(p) => p,
             None => PhaseAnn::train(dim, train, self.phase_ann.clone())?,
         };
-        Ok(vec![
-            Box::new(LinearExtrapolation::new(dim, self.linear.clone())),
-            Box::new(KalmanFilter::new(dim, self.kalman_cv.clone())),
-            Box::new(KalmanFilter::new(dim, self.kalman_ca.clone())),
-            Box::new(ParticleFilter::new(dim, self.particle.clone())),
-            Box::new(phase),
+        let mut v: Vec<Box<dyn Predictor>> = BASELINES
+            .iter()
+            .filter_map(|name| self.baseline(name, dim).map(|p| p as Box<dyn Predictor>))
+            .collect();
+        v.extend([
+            Box::new(phase) as Box<dyn Predictor>,
             Box::new(FbipPredictor::train(dim, train, self.fbip.clone())?),
-        ])
+        ]);
+        Ok(v)
+    }
+
+    /// The extrapolating baseline called `name` (one of [`BASELINES`]) for `dim`-dimensional
+    /// data with these settings, or `None` for another name.
+    pub fn baseline(&self, name: &str, dim: usize) -> Option<Box<dyn Predictor + Send>> {
+        Some(match name {
+            "linear" => Box::new(LinearExtrapolation::new(dim, self.linear.clone())),
+            "kalman-cv" => Box::new(KalmanFilter::new(dim, self.kalman_cv.clone())),
+            "kalman-ca" => Box::new(KalmanFilter::new(dim, self.kalman_ca.clone())),
+            "particle" => Box::new(ParticleFilter::new(dim, self.particle.clone())),
+            _ => return None,
+        })
     }
 }

@@ -14,9 +14,11 @@ pub mod demos;
 pub mod features;
 pub mod gaze_prior;
 pub mod grid;
+#[cfg(feature = "torch")]
 pub mod medirl;
 pub mod model;
 pub mod predictor;
+#[cfg(feature = "torch")]
 pub mod smeirl;
 pub mod soft_vi;
 

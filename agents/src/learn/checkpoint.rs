@@ -8,12 +8,17 @@
 //! byte-identical files. [`Checkpoint::load`] refuses a file that is truncated, not a safetensors file, not an hrigym
 //! checkpoint or of another algorithm, naming the file and the problem. The file is standard
 //! safetensors: Python's `safetensors.safe_open` reads it, metadata included.
+//! [`RawCheckpoint`] reads a checkpoint without libtorch (the tensors as stored, convertible to
+//! `f64` values); [`Checkpoint`] (feature `torch`) holds libtorch tensors and writes them.
 
+#[cfg(feature = "torch")]
 use std::collections::HashMap;
+#[cfg(feature = "torch")]
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use safetensors::tensor::{Dtype, SafeTensors, View};
+#[cfg(feature = "torch")]
 use tch::{Kind, Tensor};
 
 use super::LearnError;
@@ -26,6 +31,7 @@ pub const FORMAT: &str = "hrigym-checkpoint-1";
 pub const META_KEY: &str = "hrigym";
 
 /// A learner's saved state.
+#[cfg(feature = "torch")]
 #[derive(Debug)]
 pub struct Checkpoint {
     /// Algorithm name (`phase-ann`, ...).
@@ -38,10 +44,58 @@ pub struct Checkpoint {
     pub state: serde_json::Value,
 }
 
-struct Raw {
+/// A learner's saved state as read from disk, without libtorch.
+#[derive(Debug)]
+pub struct RawCheckpoint {
+    /// Algorithm name.
+    pub algo: String,
+    /// Iterations completed.
+    pub iteration: usize,
+    /// Named tensors, as stored.
+    pub tensors: Vec<(String, Raw)>,
+    /// Everything else, as JSON.
+    pub state: serde_json::Value,
+}
+
+/// One stored tensor: element type, shape and little-endian bytes.
+#[derive(Debug, Clone)]
+pub struct Raw {
     dtype: Dtype,
     shape: Vec<usize>,
     data: Vec<u8>,
+}
+
+impl Raw {
+    /// The shape.
+    pub fn shape(&self) -> &[usize] {
+        &self.shape
+    }
+
+    /// The values as `f64` (exact for every stored type but 64-bit integers above 2^53).
+    pub fn to_f64(&self) -> Result<Vec<f64>, String> {
+        macro_rules! each {
+            ($t:ty, $n:expr) => {
+                self.data
+                    .chunks_exact($n)
+                    .map(|c| {
+                        <$t>::from_le_bytes(c.try_into().expect("chunk of the type's size")) as f64
+                    })
+                    .collect()
+            };
+        }
+        Ok(match self.dtype {
+            Dtype::F32 => each!(f32, 4),
+            Dtype::F64 => each!(f64, 8),
+            Dtype::I64 => each!(i64, 8),
+            Dtype::I32 => each!(i32, 4),
+            Dtype::U8 => self.data.iter().map(|&b| f64::from(b)).collect(),
+            d => {
+                return Err(format!(
+                    "element type {d:?}, which checkpoints do not store"
+                ));
+            }
+        })
+    }
 }
 
 impl View for &Raw {
@@ -59,6 +113,7 @@ impl View for &Raw {
     }
 }
 
+#[cfg(feature = "torch")]
 fn raw(name: &str, t: &Tensor) -> Result<Raw, String> {
     let t = t.detach().contiguous();
     let dtype = match t.kind() {
@@ -88,6 +143,7 @@ fn bad(path: &Path, message: impl Into<String>) -> LearnError {
     LearnError::path(path, message)
 }
 
+#[cfg(feature = "torch")]
 impl Checkpoint {
     /// The tensor called `name`, if present (a shallow copy).
     pub fn tensor(&self, name: &str) -> Option<Tensor> {
@@ -129,6 +185,13 @@ impl Checkpoint {
         })
     }
 
+    /// Reads a checkpoint of algorithm `algo`; see the module docs.
+    pub fn load(path: &Path, algo: &str) -> Result<Self, LearnError> {
+        RawCheckpoint::load(path, algo)?.into_tensors(path)
+    }
+}
+
+impl RawCheckpoint {
     /// Reads a checkpoint of algorithm `algo`; see the module docs.
     pub fn load(path: &Path, algo: &str) -> Result<Self, LearnError> {
         let bytes = std::fs::read(path).map_err(|e| bad(path, format!("cannot read: {e}")))?;
@@ -189,16 +252,64 @@ impl Checkpoint {
             .tensors()
             .into_iter()
             .map(|(n, v)| {
-                Tensor::try_from(v)
-                    .map(|t| (n.clone(), t))
-                    .map_err(|e| bad(path, format!("tensor '{n}': {e}")))
+                let raw = Raw {
+                    dtype: v.dtype(),
+                    shape: v.shape().to_vec(),
+                    data: v.data().to_vec(),
+                };
+                (n, raw)
             })
-            .collect::<Result<Vec<_>, _>>()?;
+            .collect();
         Ok(Self {
             algo: found,
             iteration,
             tensors,
             state,
+        })
+    }
+
+    /// The values of tensor `name` as `f64`, or an error naming the file and the tensor.
+    pub fn f64s(&self, path: &Path, name: &str) -> Result<Vec<f64>, LearnError> {
+        self.raw(path, name)?
+            .to_f64()
+            .map_err(|e| bad(path, format!("tensor '{name}': {e}")))
+    }
+
+    /// Tensor `name` as stored, or an error naming the file and the tensor.
+    pub fn raw(&self, path: &Path, name: &str) -> Result<&Raw, LearnError> {
+        self.tensors
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, r)| r)
+            .ok_or_else(|| bad(path, format!("has no tensor '{name}'")))
+    }
+
+    /// The same state with libtorch tensors.
+    #[cfg(feature = "torch")]
+    pub fn into_tensors(self, path: &Path) -> Result<Checkpoint, LearnError> {
+        let tensors = self
+            .tensors
+            .into_iter()
+            .map(|(n, r)| {
+                let kind = match r.dtype {
+                    Dtype::F32 => Kind::Float,
+                    Dtype::F64 => Kind::Double,
+                    Dtype::I64 => Kind::Int64,
+                    Dtype::I32 => Kind::Int,
+                    Dtype::U8 => Kind::Uint8,
+                    d => return Err(bad(path, format!("tensor '{n}': element type {d:?}"))),
+                };
+                let shape: Vec<i64> = r.shape.iter().map(|&s| s as i64).collect();
+                Tensor::f_from_data_size(&r.data, &shape, kind)
+                    .map(|t| (n.clone(), t))
+                    .map_err(|e| bad(path, format!("tensor '{n}': {e}")))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Checkpoint {
+            algo: self.algo,
+            iteration: self.iteration,
+            tensors,
+            state: self.state,
         })
     }
 }

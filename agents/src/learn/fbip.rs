@@ -26,12 +26,20 @@ use hrigym_sim::handles::SceneHandles;
 use hrigym_sim::policy::Driver;
 use hrigym_sim::scene::load_model;
 use hrigym_sim::task::controllers::make_controller;
+#[cfg(feature = "torch")]
 use tch::Tensor;
 
-use super::{CliInputs, LearnError, Learner, Metrics};
-use crate::bip::{BasisConfig, BipEkf, Demo, FilterConfig, PhaseFilter, Primitive, Sample};
+use super::LearnError;
+#[cfg(feature = "torch")]
+use super::{CliInputs, Learner, Metrics};
+use crate::bip::{BasisConfig, Demo, FilterConfig, Primitive};
+#[cfg(feature = "torch")]
+use crate::bip::{BipEkf, PhaseFilter, Sample};
+#[cfg(feature = "torch")]
 use crate::fbip::demos::collect;
-use crate::fbip::dofs::{DofLayout, Side};
+use crate::fbip::dofs::DofLayout;
+#[cfg(feature = "torch")]
+use crate::fbip::dofs::Side;
 
 /// Settings of an FBIP run.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -71,8 +79,11 @@ impl Default for FbipRunConfig {
 /// The FBIP learner.
 pub struct FbipLearner {
     cfg: FbipRunConfig,
+    // The demonstration episodes' env and demonstrator (training only).
+    #[cfg_attr(not(feature = "torch"), allow(dead_code))]
     env: Env,
     dofs: DofLayout,
+    #[cfg_attr(not(feature = "torch"), allow(dead_code))]
     oracle: Driver,
     demos: Vec<(u64, Demo)>,
     prim: Option<Primitive>,
@@ -116,6 +127,105 @@ fn task_env(task: &str, population_seed: Option<u64>) -> Result<Env, LearnError>
 }
 
 impl FbipLearner {
+    /// A learner with no demonstrations yet, for `cfg` (checked).
+    pub fn build(cfg: &FbipRunConfig) -> Result<Self, LearnError> {
+        cfg.basis.validate("learner.basis").map_err(bip)?;
+        cfg.filter.validate("learner.filter").map_err(bip)?;
+        if cfg.episodes < 3 {
+            return Err(LearnError::bad(
+                "learner.episodes",
+                format!(
+                    "{}: expected at least 3 demonstration episodes",
+                    cfg.episodes
+                ),
+            ));
+        }
+        if !(0.0..0.9).contains(&cfg.validation_share) {
+            return Err(LearnError::bad(
+                "learner.validation_share",
+                format!("{}: expected 0 <= share < 0.9", cfg.validation_share),
+            ));
+        }
+        let env = task_env(&cfg.task, Some(cfg.population_seed))?;
+        let dofs = DofLayout::new(&env)?;
+        let oracle = Driver::Privileged(make_controller("oracle", env.task())?);
+        Ok(Self {
+            cfg: cfg.clone(),
+            env,
+            dofs,
+            oracle,
+            demos: Vec::new(),
+            prim: None,
+        })
+    }
+
+    /// Restores the state [`Learner::tensors`] and [`Learner::state`] saved, reading each
+    /// tensor's values through `get` (libtorch's tensors or a [`RawCheckpoint`](super::checkpoint::RawCheckpoint)'s).
+    pub fn restore_values(
+        &mut self,
+        get: &dyn Fn(&str) -> Result<Vec<f64>, LearnError>,
+        state: &serde_json::Value,
+    ) -> Result<(), LearnError> {
+        if state.get("dofs") != Some(&serde_json::json!(self.dofs.names())) {
+            return Err(LearnError::bad(
+                "checkpoint",
+                format!(
+                    "its DoFs {:?} are not {:?}",
+                    state.get("dofs"),
+                    self.dofs.names()
+                ),
+            ));
+        }
+        let nd = self.dofs.names().len();
+        let values = get("demos.values")?;
+        let times = get("demos.times")?;
+        let lengths = get("demos.lengths")?;
+        let seeds = get("demos.seeds")?;
+        if lengths.iter().sum::<f64>() as usize != times.len() || values.len() != times.len() * nd {
+            return Err(LearnError::bad(
+                "checkpoint",
+                "demonstration tensors disagree in size",
+            ));
+        }
+        self.demos.clear();
+        let mut at = 0;
+        for (len, seed) in lengths.iter().zip(&seeds) {
+            let len = *len as usize;
+            self.demos.push((
+                *seed as u64,
+                Demo {
+                    times: times[at..at + len].to_vec(),
+                    values: (at..at + len)
+                        .map(|i| values[i * nd..(i + 1) * nd].to_vec())
+                        .collect(),
+                },
+            ));
+            at += len;
+        }
+        self.prim = None;
+        if state.get("fitted") == Some(&serde_json::json!(true)) {
+            // The fit is deterministic: refit from the demonstrations and check that the saved
+            // primitive (what the run folder shows a reader) is what they give.
+            let p = self.fit(&self.demos)?;
+            let saved = [
+                ("primitive.mean", p.mean.as_slice().to_vec()),
+                ("primitive.cov", p.cov.as_slice().to_vec()),
+                ("primitive.velocity", p.velocity.to_vec()),
+                ("primitive.noise", p.noise.clone()),
+            ];
+            for (name, want) in saved {
+                if get(name)? != want {
+                    return Err(LearnError::bad(
+                        "checkpoint",
+                        format!("'{name}' is not what its demonstrations give: was it edited?"),
+                    ));
+                }
+            }
+            self.prim = Some(p);
+        }
+        Ok(())
+    }
+
     /// The learned primitive (after an evaluation).
     pub fn primitive(&self) -> Option<&Primitive> {
         self.prim.as_ref()
@@ -141,6 +251,7 @@ impl FbipLearner {
 
 /// Conditions a fresh EKF of `prim` on the first `share` of `demo`'s human samples; returns the
 /// predicted robot DoFs at phase 1 and the phase error at the last sample.
+#[cfg(feature = "torch")]
 fn condition(
     prim: &Primitive,
     cfg: &FilterConfig,
@@ -163,10 +274,12 @@ fn condition(
     Ok((f.predict(1.0), (f.phase().0 - truth).abs()))
 }
 
+#[cfg(feature = "torch")]
 fn to_tensor(v: &[f64], shape: &[i64]) -> Tensor {
     Tensor::from_slice(v).reshape(shape)
 }
 
+#[cfg(feature = "torch")]
 fn from_tensor(
     tensor: &dyn Fn(&str) -> Option<Tensor>,
     name: &str,
@@ -177,8 +290,9 @@ fn from_tensor(
         .map_err(|e| LearnError::bad("checkpoint", format!("'{name}': {e}")))
 }
 
+#[cfg(feature = "torch")]
 impl Learner for FbipLearner {
-    const ALGO: &'static str = "fbip";
+    const ALGO: &'static str = ALGO;
     const KEY_METRIC: &'static str = "demo/kept";
     type Config = FbipRunConfig;
 
@@ -208,34 +322,7 @@ impl Learner for FbipLearner {
     }
 
     fn new(cfg: &Self::Config, _seed: u64) -> Result<Self, LearnError> {
-        cfg.basis.validate("learner.basis").map_err(bip)?;
-        cfg.filter.validate("learner.filter").map_err(bip)?;
-        if cfg.episodes < 3 {
-            return Err(LearnError::bad(
-                "learner.episodes",
-                format!(
-                    "{}: expected at least 3 demonstration episodes",
-                    cfg.episodes
-                ),
-            ));
-        }
-        if !(0.0..0.9).contains(&cfg.validation_share) {
-            return Err(LearnError::bad(
-                "learner.validation_share",
-                format!("{}: expected 0 <= share < 0.9", cfg.validation_share),
-            ));
-        }
-        let env = task_env(&cfg.task, Some(cfg.population_seed))?;
-        let dofs = DofLayout::new(&env)?;
-        let oracle = Driver::Privileged(make_controller("oracle", env.task())?);
-        Ok(Self {
-            cfg: cfg.clone(),
-            env,
-            dofs,
-            oracle,
-            demos: Vec::new(),
-            prim: None,
-        })
+        Self::build(cfg)
     }
 
     fn train_step(&mut self, iteration: usize) -> Result<Metrics, LearnError> {
@@ -346,64 +433,7 @@ impl Learner for FbipLearner {
         tensor: &dyn Fn(&str) -> Option<Tensor>,
         state: &serde_json::Value,
     ) -> Result<(), LearnError> {
-        if state.get("dofs") != Some(&serde_json::json!(self.dofs.names())) {
-            return Err(LearnError::bad(
-                "checkpoint",
-                format!(
-                    "its DoFs {:?} are not {:?}",
-                    state.get("dofs"),
-                    self.dofs.names()
-                ),
-            ));
-        }
-        let nd = self.dofs.names().len();
-        let values = from_tensor(tensor, "demos.values")?;
-        let times = from_tensor(tensor, "demos.times")?;
-        let lengths = from_tensor(tensor, "demos.lengths")?;
-        let seeds = from_tensor(tensor, "demos.seeds")?;
-        if lengths.iter().sum::<f64>() as usize != times.len() || values.len() != times.len() * nd {
-            return Err(LearnError::bad(
-                "checkpoint",
-                "demonstration tensors disagree in size",
-            ));
-        }
-        self.demos.clear();
-        let mut at = 0;
-        for (len, seed) in lengths.iter().zip(&seeds) {
-            let len = *len as usize;
-            self.demos.push((
-                *seed as u64,
-                Demo {
-                    times: times[at..at + len].to_vec(),
-                    values: (at..at + len)
-                        .map(|i| values[i * nd..(i + 1) * nd].to_vec())
-                        .collect(),
-                },
-            ));
-            at += len;
-        }
-        self.prim = None;
-        if state.get("fitted") == Some(&serde_json::json!(true)) {
-            // The fit is deterministic: refit from the demonstrations and check that the saved
-            // primitive (what the run folder shows a reader) is what they give.
-            let p = self.fit(&self.demos)?;
-            let saved = [
-                ("primitive.mean", p.mean.as_slice().to_vec()),
-                ("primitive.cov", p.cov.as_slice().to_vec()),
-                ("primitive.velocity", p.velocity.to_vec()),
-                ("primitive.noise", p.noise.clone()),
-            ];
-            for (name, want) in saved {
-                if from_tensor(tensor, name)? != want {
-                    return Err(LearnError::bad(
-                        "checkpoint",
-                        format!("'{name}' is not what its demonstrations give: was it edited?"),
-                    ));
-                }
-            }
-            self.prim = Some(p);
-        }
-        Ok(())
+        self.restore_values(&|name| from_tensor(tensor, name), state)
     }
 
     fn artifacts(&self, dir: &Path) -> Result<(), LearnError> {
@@ -419,23 +449,38 @@ impl Learner for FbipLearner {
     }
 }
 
+/// The algorithm's name in run folders.
+pub const ALGO: &str = "fbip";
+
+/// The learner of a finished (or stopped) `fbip` run folder and its config, read without
+/// libtorch.
+fn load_finished(dir: &Path) -> Result<(FbipRunConfig, FbipLearner), LearnError> {
+    let (file, ck) = super::run_folder::read_run_raw::<FbipRunConfig>(dir, ALGO)?;
+    let mut learner = FbipLearner::build(&file.learner)?;
+    let path = super::run_folder::checkpoint_path(dir);
+    learner
+        .restore_values(&|name| ck.f64s(&path, name), &ck.state)
+        .map_err(|e| LearnError::path(&path, e.to_string()))?;
+    Ok((file.learner, learner))
+}
+
 /// The primitive, filter settings and task of a finished `fbip` run folder.
 pub fn load_primitive(dir: &Path) -> Result<(Primitive, FilterConfig, String), LearnError> {
-    let (file, learner, _) = super::run::load_run::<FbipLearner>(dir)?;
+    let (cfg, learner) = load_finished(dir)?;
     let prim = learner.prim.ok_or_else(|| {
         LearnError::path(
             dir,
             "has no primitive yet: the run stopped before its first evaluation",
         )
     })?;
-    Ok((prim, file.learner.filter, file.learner.task))
+    Ok((prim, cfg.filter, cfg.task))
 }
 
 /// The demonstrations (in order) and task of an `fbip` run folder.
 pub fn load_demonstrations(dir: &Path) -> Result<(Vec<Demo>, String), LearnError> {
-    let (file, learner, _) = super::run::load_run::<FbipLearner>(dir)?;
+    let (cfg, learner) = load_finished(dir)?;
     Ok((
         learner.demos.into_iter().map(|(_, d)| d).collect(),
-        file.learner.task,
+        cfg.task,
     ))
 }

@@ -12,22 +12,34 @@
 //! libtorch's global generator is used only to initialise weights (then the weights are saved),
 //! so a resume never depends on it.
 
+#[cfg(feature = "torch")]
 pub mod adam;
 pub mod checkpoint;
 pub mod fbip;
+#[cfg(feature = "torch")]
 pub mod infogail;
+#[cfg(feature = "torch")]
 pub mod intent;
+#[cfg(feature = "torch")]
 pub mod irl_maps;
+#[cfg(feature = "torch")]
 pub mod irl_runs;
+#[cfg(feature = "torch")]
 pub mod medirl;
+#[cfg(feature = "torch")]
 pub mod on_policy;
+#[cfg(feature = "torch")]
 pub mod phase_ann;
 pub mod plots;
+#[cfg(feature = "torch")]
 pub mod run;
+pub mod run_folder;
+#[cfg(feature = "torch")]
 pub mod smeirl;
 
 use std::path::{Path, PathBuf};
 
+#[cfg(feature = "torch")]
 use tch::Tensor;
 
 use crate::grasp_data::DataError;
@@ -62,6 +74,7 @@ pub enum LearnError {
     #[error(transparent)]
     Sim(#[from] hrigym_sim::SimError),
     /// libtorch failed.
+    #[cfg(feature = "torch")]
     #[error("libtorch: {0}")]
     Torch(#[from] tch::TchError),
 }
@@ -171,6 +184,7 @@ pub struct CliInputs {
     pub features: Option<String>,
 }
 
+#[cfg(feature = "torch")]
 /// The shape every learner follows; see the module docs.
 pub trait Learner: Sized {
     /// Registry name (`phase-ann`).
@@ -220,6 +234,7 @@ pub trait Learner: Sized {
     }
 }
 
+#[cfg(feature = "torch")]
 /// What a run's product is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Product {
@@ -229,10 +244,12 @@ pub enum Product {
     Policy,
 }
 
+#[cfg(feature = "torch")]
 /// Builds the policy a run folder trained, for an env.
 pub type PolicyLoader =
     fn(&Path, &hrigym_sim::env::Env) -> Result<Box<dyn hrigym_sim::policy::Policy>, LearnError>;
 
+#[cfg(feature = "torch")]
 /// One algorithm `hrigym train` knows.
 #[derive(Debug, Clone, Copy)]
 pub struct Algo {
@@ -246,6 +263,7 @@ pub struct Algo {
     pub load_policy: Option<PolicyLoader>,
 }
 
+#[cfg(feature = "torch")]
 /// Every algorithm.
 pub const ALGOS: &[Algo] = &[
     Algo {
@@ -298,6 +316,7 @@ pub const ALGOS: &[Algo] = &[
     },
 ];
 
+#[cfg(feature = "torch")]
 fn load_intent(
     dir: &Path,
     env: &hrigym_sim::env::Env,
@@ -305,6 +324,7 @@ fn load_intent(
     crate::policies::predictive_intent::load(dir, env, None)
 }
 
+#[cfg(feature = "torch")]
 fn load_fbip(
     dir: &Path,
     env: &hrigym_sim::env::Env,
@@ -312,26 +332,36 @@ fn load_fbip(
     crate::policies::bip_handover::load(dir, env, crate::policies::bip_handover::Variant::Ekf)
 }
 
+#[cfg(feature = "torch")]
 fn load_on_policy<U: crate::rl::UpdateRule>(
     dir: &Path,
     env: &hrigym_sim::env::Env,
 ) -> Result<Box<dyn hrigym_sim::policy::Policy>, LearnError> {
-    crate::policies::rl_policy::load::<U>(dir, env)
+    crate::policies::rl_policy::load(dir, env, U::ALGO)
 }
 
-/// The algorithm of run folder `dir` (its `config.toml`'s `algo`).
-pub fn run_algo(dir: &Path) -> Result<&'static Algo, LearnError> {
+/// The name of run folder `dir`'s algorithm (its `config.toml`'s `algo`), without checking that
+/// this build knows it.
+pub fn run_algo_name(dir: &Path) -> Result<String, LearnError> {
     let file = dir.join("config.toml");
     let text = std::fs::read_to_string(&file)
         .map_err(|_| LearnError::path(dir, "is not a run folder (no config.toml)"))?;
     let table: toml::Table =
         toml::from_str(&text).map_err(|e| LearnError::path(&file, e.to_string()))?;
-    let name = table.get("algo").and_then(|v| v.as_str()).ok_or_else(|| {
-        LearnError::path(dir, "is not a run folder (its config.toml names no algo)")
-    })?;
-    algo(name)
+    table
+        .get("algo")
+        .and_then(|v| v.as_str())
+        .map(str::to_string)
+        .ok_or_else(|| LearnError::path(dir, "is not a run folder (its config.toml names no algo)"))
 }
 
+#[cfg(feature = "torch")]
+/// The algorithm of run folder `dir` (its `config.toml`'s `algo`).
+pub fn run_algo(dir: &Path) -> Result<&'static Algo, LearnError> {
+    algo(&run_algo_name(dir)?)
+}
+
+#[cfg(feature = "torch")]
 /// The algorithm called `name`, or an error listing the valid ones.
 pub fn algo(name: &str) -> Result<&'static Algo, LearnError> {
     ALGOS.iter().find(|a| a.name == name).ok_or_else(|| {
@@ -345,6 +375,7 @@ pub fn algo(name: &str) -> Result<&'static Algo, LearnError> {
     })
 }
 
+#[cfg(feature = "torch")]
 /// Trains algorithm `name` through a run folder; see [`run::train`].
 pub fn train_algo(name: &str, opts: &run::TrainOptions) -> Result<run::RunOutcome, LearnError> {
     match algo(name)?.name {

@@ -30,47 +30,10 @@ use std::time::Instant;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::checkpoint::Checkpoint;
+pub use super::run_folder::{
+    RunConfig, RunFile, checkpoint_path, read_run, read_run_file, read_run_raw, write_atomic,
+};
 use super::{CliInputs, LearnError, Learner, Metrics};
-
-/// Settings every run has (the `[run]` section).
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct RunConfig {
-    /// Seed of everything random in the run.
-    pub seed: u64,
-    /// Iterations between checkpoints (the last iteration always writes one).
-    pub checkpoint_every: usize,
-    /// Iterations between evaluations (0: only after the last iteration).
-    pub eval_every: usize,
-    /// libtorch intra-op threads (1: parallelism comes from environments).
-    pub torch_threads: i32,
-}
-
-impl Default for RunConfig {
-    fn default() -> Self {
-        Self {
-            seed: 0,
-            checkpoint_every: 100,
-            eval_every: 50,
-            torch_threads: 1,
-        }
-    }
-}
-
-/// A run's config file.
-#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RunFile<C> {
-    /// The algorithm (checked against the one being trained).
-    #[serde(default)]
-    pub algo: Option<String>,
-    /// Run settings.
-    #[serde(default)]
-    pub run: RunConfig,
-    /// The learner's settings.
-    #[serde(default)]
-    pub learner: C,
-}
 
 /// What `hrigym train` was asked.
 #[derive(Debug, Clone, Default)]
@@ -120,60 +83,6 @@ impl RunOutcome {
     }
 }
 
-/// The checkpoint file of run folder `dir`.
-pub fn checkpoint_path(dir: &Path) -> PathBuf {
-    dir.join("checkpoint.safetensors")
-}
-
-/// Reads a run folder's config file; errors name the file, line and field.
-pub fn read_run_file<C: serde::de::DeserializeOwned + Default>(
-    path: &Path,
-    algo: &str,
-) -> Result<(RunFile<C>, toml::Table), LearnError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| LearnError::path(path, format!("cannot read: {e}")))?;
-    let file: RunFile<C> =
-        toml::from_str(&text).map_err(|e| LearnError::path(path, e.to_string()))?;
-    let table: toml::Table =
-        toml::from_str(&text).map_err(|e| LearnError::path(path, e.to_string()))?;
-    if let Some(a) = &file.algo
-        && a != algo
-    {
-        return Err(LearnError::path(
-            path,
-            format!("algo = '{a}', but this is a '{algo}' run"),
-        ));
-    }
-    Ok((file, table))
-}
-
-/// Reads the config and checkpoint of run folder `dir`, which must be a run of `algo`,
-/// without building its learner (what a policy loader needs).
-pub fn read_run<C: serde::de::DeserializeOwned + Default>(
-    dir: &Path,
-    algo: &str,
-) -> Result<(RunFile<C>, Checkpoint), LearnError> {
-    let cfg_path = dir.join("config.toml");
-    if !cfg_path.is_file() {
-        return Err(LearnError::path(
-            dir,
-            "is not a run folder (no config.toml)",
-        ));
-    }
-    // A saved run's config names its algorithm; another folder's config.toml (a dataset's)
-    // is refused as not a run before its fields are read.
-    let found = super::run_algo(dir)?;
-    if found.name != algo {
-        return Err(LearnError::path(
-            dir,
-            format!("is a '{}' run, not a '{algo}' run", found.name),
-        ));
-    }
-    let (file, _) = read_run_file::<C>(&cfg_path, algo)?;
-    let ckpt = Checkpoint::load(&checkpoint_path(dir), algo)?;
-    Ok((file, ckpt))
-}
-
 /// Loads the config and checkpoint of a finished (or stopped) run of learner `L`.
 pub fn load_run<L: Learner>(dir: &Path) -> Result<(RunFile<L::Config>, L, usize), LearnError> {
     let (file, ckpt) = read_run::<L::Config>(dir, L::ALGO)?;
@@ -183,15 +92,6 @@ pub fn load_run<L: Learner>(dir: &Path) -> Result<(RunFile<L::Config>, L, usize)
         .restore(&|n| ckpt.tensor(n), &ckpt.state)
         .map_err(|e| LearnError::path(&checkpoint_path(dir), e.to_string()))?;
     Ok((file, learner, ckpt.iteration))
-}
-
-pub(crate) fn write_atomic(path: &Path, text: &str) -> Result<(), LearnError> {
-    let tmp = super::checkpoint::tmp_path(path);
-    let r = std::fs::write(&tmp, text).and_then(|_| std::fs::rename(&tmp, path));
-    r.map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        LearnError::path(path, format!("cannot write: {e}"))
-    })
 }
 
 fn prepare_new_dir(dir: &Path, force: bool) -> Result<(), LearnError> {

@@ -13,6 +13,7 @@
 pub mod bip_handover;
 pub mod kalman_handover;
 pub mod kalman_r2h;
+#[cfg(feature = "torch")]
 pub mod predictive_intent;
 pub mod rl_policy;
 
@@ -71,12 +72,14 @@ pub const POLICIES: &[PolicyEntry] = &[
         summary: "as fbip, conditioned by the ensemble Kalman filter over the demonstrations (an fbip run)",
         build: |env, run| bip_run(env, run, bip_handover::Variant::Enkf),
     },
+    #[cfg(feature = "torch")]
     PolicyEntry {
         name: "predictive-attention",
         tasks: &["telemanip"],
         summary: "commands the intent the attention predictor of an intent run forecasts at the packet's age + the servo lag (delay compensation)",
         build: |env, run| intent_run(env, run, crate::intent::model::ModelKind::Attention),
     },
+    #[cfg(feature = "torch")]
     PolicyEntry {
         name: "predictive-lstm",
         tasks: &["telemanip"],
@@ -87,33 +90,30 @@ pub const POLICIES: &[PolicyEntry] = &[
         name: "ppo",
         tasks: &["handover-h2r", "handover-r2h", "telemanip"],
         summary: "the Gaussian MLP policy of a ppo run, its mean action on the normalised observation",
-        build: |env, run| rl_run::<crate::rl::ppo::Ppo>(env, run),
+        build: |env, run| rl_run(env, run, crate::rl::PPO),
     },
     PolicyEntry {
         name: "trpo",
         tasks: &["handover-h2r", "handover-r2h", "telemanip"],
         summary: "the Gaussian MLP policy of a trpo run, its mean action on the normalised observation",
-        build: |env, run| rl_run::<crate::rl::trpo::Trpo>(env, run),
+        build: |env, run| rl_run(env, run, crate::rl::TRPO),
     },
 ];
 
-fn rl_run<U: crate::rl::UpdateRule>(
-    env: &Env,
-    run: Option<&Path>,
-) -> Result<Box<dyn Policy>, LearnError> {
+fn rl_run(env: &Env, run: Option<&Path>, algo: &str) -> Result<Box<dyn Policy>, LearnError> {
     let run = run.ok_or_else(|| {
         LearnError::bad(
             "policy",
             format!(
-                "'{0}' loads its network from a run: pass --policy-run runs/NAME (made by `hrigym train {0} --task {1}`)",
-                U::ALGO,
+                "'{algo}' loads its network from a run: pass --policy-run runs/NAME (made by `hrigym train {algo} --task {}`)",
                 env.task().name()
             ),
         )
     })?;
-    rl_policy::load::<U>(run, env)
+    rl_policy::load(run, env, algo)
 }
 
+#[cfg(feature = "torch")]
 fn intent_run(
     env: &Env,
     run: Option<&Path>,
@@ -147,8 +147,7 @@ fn bip_run(
             ),
         )
     })?;
-    use crate::learn::Learner as _;
-    if crate::learn::run_algo(run)?.name != crate::learn::fbip::FbipLearner::ALGO {
+    if crate::learn::run_algo_name(run)? != crate::learn::fbip::ALGO {
         return Err(LearnError::path(run, "is not an fbip run"));
     }
     bip_handover::load(run, env, variant)
@@ -201,6 +200,7 @@ fn observation_only(env: &Env, policy: &str) -> Result<(), LearnError> {
 
 /// The policy trained in run folder `run`, for `env` (named after the folder); a run whose
 /// algorithm produces a predictor, not a policy, is an error that says so.
+#[cfg(feature = "torch")]
 pub fn make_run_driver(run: &Path, env: &Env) -> Result<Driver, LearnError> {
     let algo = crate::learn::run_algo(run)?;
     let load = algo.load_policy.ok_or_else(|| {

@@ -4,7 +4,9 @@
 //! returns a policy for `env`, which must be the run's task with `privileged = false` and the
 //! run's observation and action lengths. Each step it normalises the observation with the run's
 //! frozen statistics and writes the Gaussian's mean, clipped to [-1, 1] (the deterministic
-//! action, as SB3's `predict(deterministic=True)`).
+//! action, as SB3's `predict(deterministic=True)`). The network is evaluated by
+//! [`MlpMean`] from the checkpoint's tensors, without libtorch, so the Python extension's
+//! build loads the same runs.
 
 use std::path::Path;
 
@@ -13,49 +15,81 @@ use hrigym_sim::error::SimResult;
 use hrigym_sim::policy::Policy;
 
 use crate::learn::LearnError;
-use crate::learn::on_policy::{PolicyParts, load_policy_parts, mean_action};
-use crate::rl::UpdateRule;
+use crate::learn::run_folder::{checkpoint_path, read_run_raw};
+use crate::rl::mlp_policy::MlpMean;
+use crate::rl::normalize::RunningMeanStd;
 
 /// A trained on-policy network as a policy.
 #[derive(Debug)]
 pub struct RlPolicy {
-    name: &'static str,
-    parts: PolicyParts,
+    name: String,
+    net: MlpMean,
+    stats: RunningMeanStd,
+    clip_obs: f64,
+    x: Vec<f32>,
 }
 
 impl Policy for RlPolicy {
     fn name(&self) -> &str {
-        self.name
+        &self.name
     }
 
     fn reset(&mut self, _seed: u64) {}
 
     fn act(&mut self, obs: &[f64], out: &mut [f64]) -> SimResult<()> {
-        let p = &self.parts;
-        mean_action(&p.net, &p.stats, p.clip_obs, obs, out);
+        self.x.clear();
+        self.stats.normalize_into(obs, self.clip_obs, &mut self.x);
+        for (o, a) in out.iter_mut().zip(self.net.mean(&self.x)) {
+            *o = f64::from(a).clamp(-1.0, 1.0);
+        }
         Ok(())
     }
 }
 
-/// The policy of run `dir` (trained by rule `U`) for `env`; see the module docs.
-pub fn load<U: UpdateRule>(dir: &Path, env: &Env) -> Result<Box<dyn Policy>, LearnError> {
+/// What a policy reads from an on-policy run's `[learner]` section (the saved config is
+/// resolved, so both are present; other fields are the trainer's business).
+#[derive(Debug, Default, serde::Deserialize)]
+struct Learner {
+    task: Option<String>,
+    clip_obs: Option<f64>,
+}
+
+/// The policy of run `dir` of algorithm `algo` (`ppo` or `trpo`) for `env`; see the module docs.
+pub fn load(dir: &Path, env: &Env, algo: &str) -> Result<Box<dyn Policy>, LearnError> {
     if env.observation_layout().iter().any(|s| s.privileged) {
         return Err(LearnError::bad(
             "policy",
+            format!("'{algo}' sees the observation only: build the env with privileged = false"),
+        ));
+    }
+    let task = env.task().name();
+    let (file, ck) = read_run_raw::<Learner>(dir, algo)?;
+    let cfg = dir.join("config.toml");
+    if file.learner.task.as_deref() != Some(task) {
+        return Err(LearnError::path(
+            dir,
             format!(
-                "'{}' sees the observation only: build the env with privileged = false",
-                U::ALGO
+                "trained on {}, not {task}",
+                file.learner.task.as_deref().unwrap_or("no task")
             ),
         ));
     }
-    let parts = load_policy_parts::<U>(
-        dir,
-        env.task().name(),
-        env.observation_len(),
-        env.action_len(),
-    )?;
+    let clip_obs = file
+        .learner
+        .clip_obs
+        .ok_or_else(|| LearnError::path(&cfg, "[learner] has no clip_obs"))?;
+    let path = checkpoint_path(dir);
+    let (obs, act) = (env.observation_len(), env.action_len());
+    let net = MlpMean::from_checkpoint(&ck, &path, "net.pi", obs, act)?;
+    let mut stats = RunningMeanStd::new(obs);
+    stats
+        .from_json(&ck.state["obs_stats"])
+        .map_err(|e| LearnError::path(&path, format!("obs_stats: {e}")))?;
     Ok(Box::new(RlPolicy {
-        name: U::ALGO,
-        parts,
+        name: algo.to_string(),
+        net,
+        stats,
+        clip_obs,
+        x: Vec::with_capacity(obs),
     }))
 }

@@ -15,6 +15,7 @@ pub mod fbip;
 pub mod kalman;
 pub mod linear;
 pub mod particle;
+#[cfg(feature = "torch")]
 pub mod phase_ann;
 
 /// Errors of the predictors.

@@ -7,23 +7,42 @@
 //! gradient in a KL trust region) are the two [`UpdateRule`]s on the same rollouts. Every
 //! random draw (action noise, minibatch order) comes from a generator the learner seeds from
 //! the run's seed and the iteration, so a run is reproducible bit for bit; libtorch's
-//! generator only initialises the weights.
+//! generator only initialises the weights. [`mlp_policy`] evaluates a trained policy's mean
+//! action without libtorch (the only part, with [`normalize`], built without the `torch`
+//! feature).
 
+#[cfg(feature = "torch")]
 pub mod actor_critic;
+pub mod mlp_policy;
 pub mod normalize;
+#[cfg(feature = "torch")]
 pub mod ppo;
+#[cfg(feature = "torch")]
 pub mod rollout;
+#[cfg(feature = "torch")]
 pub mod trpo;
+#[cfg(feature = "torch")]
 pub mod trust_region;
 
+#[cfg(feature = "torch")]
 use rand_chacha::ChaCha8Rng;
+#[cfg(feature = "torch")]
 use tch::Tensor;
 
+#[cfg(feature = "torch")]
 use crate::learn::{LearnError, Metrics};
+#[cfg(feature = "torch")]
 use actor_critic::ActorCritic;
+#[cfg(feature = "torch")]
 use rollout::Batch;
 
+/// PPO's name in run folders.
+pub const PPO: &str = "ppo";
+/// TRPO's name in run folders.
+pub const TRPO: &str = "trpo";
+
 /// An on-policy update on one rollout's transitions; its optimiser state checkpoints.
+#[cfg(feature = "torch")]
 pub trait UpdateRule: Sized + std::fmt::Debug {
     /// Registry name (`ppo`).
     const ALGO: &'static str;

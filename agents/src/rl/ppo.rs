@@ -109,7 +109,7 @@ pub struct Ppo {
 }
 
 impl UpdateRule for Ppo {
-    const ALGO: &'static str = "ppo";
+    const ALGO: &'static str = super::PPO;
     const SUMMARY: &'static str = "PPO (clipped surrogate, GAE, SB3's defaults) on a task's native vector env: a Gaussian MLP policy on the observation";
     type Config = PpoConfig;
 

@@ -89,7 +89,7 @@ pub struct Trpo {
 }
 
 impl UpdateRule for Trpo {
-    const ALGO: &'static str = "trpo";
+    const ALGO: &'static str = super::TRPO;
     const SUMMARY: &'static str = "TRPO (natural gradient by conjugate gradients in a KL trust region, sb3-contrib's defaults) on the same rollouts as ppo";
     type Config = TrpoConfig;
 
