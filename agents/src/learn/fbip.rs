@@ -47,7 +47,8 @@ use crate::fbip::dofs::Side;
 pub struct FbipRunConfig {
     /// Handover task (`--task`): `handover-h2r` or `handover-r2h`.
     pub task: String,
-    /// Demonstration episodes (`--episodes`), one per iteration.
+    /// Demonstration episodes (`--episodes`), one per iteration (600: chosen on the
+    /// demonstrators' population, seeds 3000-3199; success stopped rising beyond it).
     pub episodes: usize,
     /// Seed of the first demonstration episode; unset: 100 000 + 10 000 x the run's seed.
     pub first_seed: Option<u64>,
@@ -66,7 +67,7 @@ impl Default for FbipRunConfig {
     fn default() -> Self {
         Self {
             task: "handover-h2r".into(),
-            episodes: 100,
+            episodes: 600,
             first_seed: None,
             population_seed: 1,
             validation_share: 0.1,
