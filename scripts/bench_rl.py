@@ -59,8 +59,9 @@ def sb3_rate(algo, steps, seed):
     return model.num_timesteps / dt
 
 
-def rust_rate(algo, steps, seed, work):
-    cfg = os.path.join(work, f"{algo}.toml")
+def rust_train(algo, steps, seed, work):
+    """Trains `hrigym train ALGO` with the settings above; returns (run folder, wall s, env steps)."""
+    cfg = os.path.join(work, f"{algo}-{seed}.toml")
     update = f"batch_size = {BATCH}\nn_epochs = {EPOCHS}\n" if algo == "ppo" else f"batch_size = {TRPO_BATCH}\n"
     with open(cfg, "w") as f:
         f.write(
@@ -79,7 +80,12 @@ def rust_rate(algo, steps, seed, work):
     )
     dt = time.perf_counter() - t0
     last = open(os.path.join(out, "metrics.jsonl")).read().splitlines()[-1]
-    return json.loads(last)["time/env_steps"] / dt
+    return out, dt, json.loads(last)["time/env_steps"]
+
+
+def rust_rate(algo, steps, seed, work):
+    _, dt, done = rust_train(algo, steps, seed, work)
+    return done / dt
 
 
 def main():

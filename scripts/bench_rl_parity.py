@@ -13,9 +13,9 @@ Run through scripts/bench_rl_parity.sh (the .venv-bench venv with Python torch a
 """
 import argparse
 import json
-import os
+import pathlib
 import statistics
-import subprocess
+import sys
 import tempfile
 import time
 
@@ -26,9 +26,10 @@ import torch
 import hrigym  # noqa: F401
 from hrigym import policies
 
-TASK = "handover-r2h"
-TASK_ID = "hrigym/HandoverR2H-v0"
-N_ENVS, N_STEPS, BATCH, EPOCHS = 8, 256, 64, 10
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import bench_rl  # noqa: E402  (the throughput benchmark's settings and its Rust trainer)
+
+TASK_ID, N_ENVS, N_STEPS, BATCH, EPOCHS = bench_rl.TASK_ID, bench_rl.N_ENVS, bench_rl.N_STEPS, bench_rl.BATCH, bench_rl.EPOCHS
 
 
 def score(act, episodes):
@@ -70,25 +71,12 @@ def sb3_run(steps, seed, episodes):
 
 
 def rust_run(steps, seed, episodes, work):
-    cfg = os.path.join(work, f"ppo-{seed}.toml")
-    with open(cfg, "w") as f:
-        f.write(
-            f"[run]\nseed = {seed}\neval_every = 0\ncheckpoint_every = 1000000\n"
-            f"[learner]\ntask = \"{TASK}\"\nn_envs = {N_ENVS}\nthreads = 2\ntotal_steps = {steps}\n"
-            f"eval_episodes = 0\nhidden = [64, 64]\nn_steps = {N_STEPS}\n"
-            f"[learner.update]\nbatch_size = {BATCH}\nn_epochs = {EPOCHS}\n"
-        )
-    out = os.path.join(work, f"run-ppo-{seed}")
-    t0 = time.perf_counter()
-    subprocess.run(["./target/release/hrigym", "train", "ppo", "--config", cfg, "--out", out, "--force"],
-                   check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    wall = time.perf_counter() - t0
-    last = json.loads(open(os.path.join(out, "metrics.jsonl")).read().splitlines()[-1])
+    out, wall, done = bench_rl.rust_train("ppo", steps, seed, work)
     env = gymnasium.make(TASK_ID)
     policy = policies.make("ppo", env, run=out)
     success, ret = score(lambda obs: policy.predict(obs)[0], episodes)
     env.close()
-    return {"success": success, "return": ret, "train_s": wall, "env_steps": last["time/env_steps"]}
+    return {"success": success, "return": ret, "train_s": wall, "env_steps": done}
 
 
 def main():
