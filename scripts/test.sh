@@ -11,6 +11,7 @@ cargo clippy --workspace --all-targets --quiet -- -D warnings
 cargo clippy -p hrigym-agents --no-default-features --quiet -- -D warnings
 echo "== cargo doc (warnings are errors)"
 RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --workspace --quiet
+RUSTDOCFLAGS="-D warnings" cargo doc --no-deps -p hrigym-agents --no-default-features --quiet
 echo "== cargo test"
 cargo test --workspace
 echo "== Python package (pip install ., pytest)"

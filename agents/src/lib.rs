@@ -10,6 +10,10 @@
 //! checkpoints by [`rl::mlp_policy`]); the Python extension links that build, so `pip install`
 //! needs no libtorch.
 
+// The module docs link the learners; without `torch` those items are not built, and the links
+// are expected to dangle there (the default build's docs check them).
+#![cfg_attr(not(feature = "torch"), allow(rustdoc::broken_intra_doc_links))]
+
 pub mod bip;
 pub mod eval;
 pub mod fbip;
