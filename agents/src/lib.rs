@@ -6,9 +6,9 @@
 //!
 //! Features: `torch` (default) builds the learners and every network. Without it the crate keeps
 //! what runs without libtorch (the filters and predictors, the interaction primitives, the
-//! observation-only handover policies and the PPO/TRPO policies evaluated from their
-//! checkpoints by [`rl::mlp_policy`]); the Python extension links that build, so `pip install`
-//! needs no libtorch.
+//! observation-only policies, with the PPO/TRPO and intent networks evaluated from their
+//! checkpoints by [`rl::mlp_policy`] and [`intent::infer`]); the Python extension links that
+//! build, so `pip install` needs no libtorch.
 
 // The module docs link the learners; without `torch` those items are not built, and the links
 // are expected to dangle there (the default build's docs check them).
@@ -20,7 +20,6 @@ pub mod fbip;
 pub mod grasp_data;
 #[cfg(feature = "torch")]
 pub mod infogail;
-#[cfg(feature = "torch")]
 pub mod intent;
 pub mod irl;
 pub mod learn;

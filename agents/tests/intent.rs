@@ -11,6 +11,8 @@ use hrigym_agents::intent::data::{
     IntentDataConfig, Split, generate, load, record, window_ends, windows,
 };
 use hrigym_agents::intent::eval::{hold_mse, model_mse};
+use hrigym_agents::intent::infer::IntentNet;
+use hrigym_agents::learn::checkpoint::RawCheckpoint;
 use hrigym_agents::learn::intent::{IntentLearner, IntentRunConfig, load_model};
 use hrigym_agents::learn::run::{RunConfig, RunFile, TrainOptions, train};
 use hrigym_agents::policies::make_driver_with;
@@ -223,6 +225,31 @@ fn both_networks_learn_resume_exactly_and_stop_early() {
         assert!(loss(3) < loss(0), "{kind}: training loss falls: {lines:?}");
         // The trained network beats holding the last value a few steps ahead.
         let (model, _) = load_model(&straight).unwrap();
+        // The libtorch-free network the policies (and Python) use predicts what libtorch does.
+        let path = straight.join("checkpoint.safetensors");
+        let ck = RawCheckpoint::load(&path, "intent").unwrap();
+        let net = IntentNet::from_checkpoint(&ck, &path, model.config(), model.scale()).unwrap();
+        let mut worst = 0f64;
+        for win in val.inputs.chunks_exact(val.window).take(200) {
+            for (a, b) in net.predict(win).iter().zip(model.predict(win)) {
+                worst = worst.max((a - b).abs() / model.scale());
+            }
+        }
+        assert!(
+            worst < 1e-4,
+            "{kind}: largest difference {worst} (in scale units)"
+        );
+        // A config the weights do not fit (the LSTM's width, the attention's convolution).
+        let mut other = model.config().clone();
+        other.lstm.hidden += 1;
+        other.attention.ff += 1;
+        let err = IntentNet::from_checkpoint(&ck, &path, &other, model.scale())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("has shape") && err.contains("another model config"),
+            "{err}"
+        );
         let (mse, hold) = (model_mse(&model, &val), hold_mse(&val));
         assert!(
             mse[9] < hold[9],

@@ -240,8 +240,9 @@ impl NativeEnv {
         Ok(obs.into_pyarray(py))
     }
 
-    /// Attaches the observation-only policy `name` (`fbip`, `ebip`, `kalman-ca`, `ppo`,
-    /// `trpo`, loaded from run folder `run` where it needs one) under `key`; it is reset with
+    /// Attaches the observation-only policy `name` (`fbip`, `ebip`, `kalman-ca`, `ppo`, `trpo`,
+    /// `predictive-attention`, `predictive-lstm`, loaded from run folder `run` where it needs
+    /// one) under `key`; it is reset with
     /// every episode. The env must be built with `privileged = False`.
     #[pyo3(signature = (key, name, run=None))]
     fn add_policy(&mut self, key: &str, name: &str, run: Option<&str>) -> PyResult<()> {

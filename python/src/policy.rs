@@ -3,7 +3,7 @@
 //! Contract: [`build`] makes the policy called `name` for `env` through
 //! `hrigym_agents::policies::make_driver_with` (the table the command line uses), loading from
 //! run folder `run` where the policy needs one (`fbip`, `ebip`, `kalman-ca` on r2h, `ppo`,
-//! `trpo`); a scripted (privileged) controller's name is refused here (the Python side drives
+//! `trpo`, `predictive-attention`, `predictive-lstm`); a scripted (privileged) controller's name is refused here (the Python side drives
 //! those through `scripted_action`). [`act`] checks one observation (its length, finite values)
 //! and returns the policy's action. The envs keep their policies and reset them whenever the
 //! episode restarts (reset, or a vector env's autoreset), so a filter never carries one

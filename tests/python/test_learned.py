@@ -47,15 +47,26 @@ def episodes(policy, env, seeds) -> list[dict]:
     return out
 
 
-@pytest.mark.parametrize("name", ["fbip", "ebip", "kalman-ca", "ppo"])
-def test_a_learned_policy_from_python_scores_what_eval_controllers_scores(runs, name):
-    run = runs["ppo" if name == "ppo" else "fbip"]
-    env = gymnasium.make("hrigym/HandoverR2H-v0")
+@pytest.fixture(scope="module")
+def intent_runs(tmp_path_factory) -> dict[str, pathlib.Path]:
+    tmp = tmp_path_factory.mktemp("intent")
+    cli("data", "generate", "--kind", "telemanip", "--operators", "3", "--episodes", "2", "--seed", "4", "--out", str(tmp / "tele"))
+    (tmp / "tiny.toml").write_text("[learner]\nepochs = 2\nstride = 4\n")
+    for model in ("lstm", "attention"):
+        cli("train", "intent", "--model", model, "--data", str(tmp / "tele"), "--config", str(tmp / "tiny.toml"), "--out", str(tmp / model))
+    return {"predictive-lstm": tmp / "lstm", "predictive-attention": tmp / "attention"}
+
+
+@pytest.mark.parametrize("name", ["fbip", "ebip", "kalman-ca", "ppo", "predictive-lstm", "predictive-attention"])
+def test_a_learned_policy_from_python_scores_what_eval_controllers_scores(runs, intent_runs, name):
+    task, env_id = ("telemanip", "hrigym/Telemanip-v0") if name.startswith("predictive") else ("handover-r2h", "hrigym/HandoverR2H-v0")
+    run = intent_runs[name] if name.startswith("predictive") else runs["ppo" if name == "ppo" else "fbip"]
+    env = gymnasium.make(env_id)
     policy = policies.make(name, env, run=run)
-    assert not policy.privileged and name in policies.names("handover-r2h", privileged=False)
+    assert not policy.privileged and name in policies.names(task, privileged=False)
     infos = episodes(policy, env, [1000, 1001])
     flag = ["--policy", str(run)] if name == "ppo" else ["--controller", name, "--policy-run", str(run)]
-    (want,) = json.loads(cli("eval-controllers", "--task", "handover-r2h", *flag, "--episodes", "2", "--seed", "1000", "--json"))
+    (want,) = json.loads(cli("eval-controllers", "--task", task, *flag, "--episodes", "2", "--seed", "1000", "--json"))
     assert np.mean([i["success"] for i in infos]) == want["success_rate"]
     times = [i["execution_time"] for i in infos if i["execution_time"] is not None]
     # No success: the mean time is NaN, which JSON writes as null.

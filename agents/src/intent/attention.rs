@@ -14,65 +14,7 @@
 use tch::nn::{self, Module};
 use tch::{Kind, Tensor};
 
-/// Sizes of the attention predictor (each field documented and defaulted).
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct AttentionConfig {
-    /// Width of the embedded samples.
-    pub d_model: i64,
-    /// Attention heads (must divide `d_model`).
-    pub heads: i64,
-    /// Channels of the first convolution of each block.
-    pub ff: i64,
-    /// Kernel of the first convolution (odd; the second is 1).
-    pub kernel: i64,
-    /// Encoder blocks (seed 002: 4).
-    pub blocks: usize,
-    /// Width of the hidden dense layer.
-    pub hidden: i64,
-    /// Add a learned positional embedding (the seed adds none).
-    pub positional: bool,
-}
-
-impl Default for AttentionConfig {
-    fn default() -> Self {
-        Self {
-            d_model: 32,
-            heads: 4,
-            ff: 64,
-            kernel: 3,
-            blocks: 4,
-            hidden: 64,
-            positional: false,
-        }
-    }
-}
-
-impl AttentionConfig {
-    /// Checks the sizes; the error names the field.
-    pub fn validate(&self) -> Result<(), (String, String)> {
-        let bad = |f: &str, m: String| Err((format!("attention.{f}"), m));
-        if self.d_model < 1 || self.heads < 1 || self.d_model % self.heads != 0 {
-            return bad(
-                "heads",
-                format!(
-                    "{} heads: expected a divisor of d_model ({})",
-                    self.heads, self.d_model
-                ),
-            );
-        }
-        if self.kernel < 1 || self.kernel % 2 == 0 {
-            return bad("kernel", format!("{}: expected an odd width", self.kernel));
-        }
-        if self.ff < 1 || self.hidden < 1 || self.blocks == 0 {
-            return bad(
-                "blocks",
-                "ff, hidden and blocks must be at least 1".to_string(),
-            );
-        }
-        Ok(())
-    }
-}
+pub use super::config::AttentionConfig;
 
 /// Multi-head scaled dot-product self-attention.
 #[derive(Debug)]

@@ -8,40 +8,7 @@
 use tch::Tensor;
 use tch::nn::{self, Module, RNN};
 
-/// Sizes of the LSTM predictor (each field documented and defaulted).
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct LstmConfig {
-    /// Hidden width of each LSTM layer.
-    pub hidden: i64,
-    /// Stacked LSTM layers.
-    pub layers: i64,
-    /// Width of the dense layer after the LSTM.
-    pub dense: i64,
-}
-
-impl Default for LstmConfig {
-    fn default() -> Self {
-        Self {
-            hidden: 64,
-            layers: 2,
-            dense: 64,
-        }
-    }
-}
-
-impl LstmConfig {
-    /// Checks the sizes; the error names the field.
-    pub fn validate(&self) -> Result<(), (String, String)> {
-        if self.hidden < 1 || self.layers < 1 || self.dense < 1 {
-            return Err((
-                "lstm.layers".into(),
-                "hidden, layers and dense must be at least 1".into(),
-            ));
-        }
-        Ok(())
-    }
-}
+pub use super::config::LstmConfig;
 
 /// The LSTM predictor; see the module docs.
 #[derive(Debug)]

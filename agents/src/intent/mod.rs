@@ -5,12 +5,19 @@
 //! Contract: [`data`] generates and reads the datasets (episodes split by operator, windows);
 //! [`attention`] and [`lstm`] are the two networks; [`model`] wraps either with the shared
 //! normalisation and the weights' save and restore; [`eval`] scores predictors per lookahead on
-//! each split beside a hold-last-value baseline. Training runs are `hrigym train intent`
+//! each split beside a hold-last-value baseline; [`config`] holds their shapes and [`infer`]
+//! runs a trained network without libtorch (what the predictive policies use). Training runs are `hrigym train intent`
 //! ([`crate::learn::intent`]); the delay-compensating policies are
 //! [`crate::policies::predictive_intent`].
 
+#[cfg(feature = "torch")]
 pub mod attention;
+pub mod config;
 pub mod data;
+#[cfg(feature = "torch")]
 pub mod eval;
+pub mod infer;
+#[cfg(feature = "torch")]
 pub mod lstm;
+#[cfg(feature = "torch")]
 pub mod model;

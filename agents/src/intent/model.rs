@@ -13,83 +13,9 @@
 use tch::nn::{self, Module};
 use tch::{Device, Kind, Tensor};
 
-use super::attention::{AttentionConfig, AttentionNet};
-use super::lstm::{LstmConfig, LstmNet};
-
-/// Which network.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum ModelKind {
-    /// Seed 002's attention encoder.
-    Attention,
-    /// The LSTM baseline.
-    Lstm,
-}
-
-impl ModelKind {
-    /// Name on the command line and in files.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Attention => "attention",
-            Self::Lstm => "lstm",
-        }
-    }
-
-    /// Parses a name.
-    pub fn parse(s: &str) -> Option<Self> {
-        [Self::Attention, Self::Lstm]
-            .into_iter()
-            .find(|k| k.name() == s)
-    }
-}
-
-/// A predictor's shape (each field documented and defaulted).
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct ModelConfig {
-    /// Which network (`--model`).
-    pub kind: ModelKind,
-    /// Samples in (seed 002: r = 20).
-    pub window: usize,
-    /// Values out (seed 002: m = 1..20; one network predicts all m).
-    pub lookahead: usize,
-    /// See the window relative to its newest sample and predict displacements from it (false:
-    /// absolute angles in and out, both divided by the scale, as an ablation).
-    pub relative: bool,
-    /// The attention network's sizes.
-    pub attention: AttentionConfig,
-    /// The LSTM's sizes.
-    pub lstm: LstmConfig,
-}
-
-impl Default for ModelConfig {
-    fn default() -> Self {
-        Self {
-            kind: ModelKind::Attention,
-            window: 20,
-            lookahead: 20,
-            relative: true,
-            attention: AttentionConfig::default(),
-            lstm: LstmConfig::default(),
-        }
-    }
-}
-
-impl ModelConfig {
-    /// Checks the shape; the error is (field, message).
-    pub fn validate(&self) -> Result<(), (String, String)> {
-        if self.window == 0 || self.lookahead == 0 {
-            return Err((
-                "model.window".into(),
-                "window and lookahead must be at least 1".into(),
-            ));
-        }
-        match self.kind {
-            ModelKind::Attention => self.attention.validate(),
-            ModelKind::Lstm => self.lstm.validate(),
-        }
-    }
-}
+use super::attention::AttentionNet;
+pub use super::config::{ModelConfig, ModelKind};
+use super::lstm::LstmNet;
 
 /// A predictor and its normalisation; see the module docs.
 #[derive(Debug)]

@@ -13,7 +13,6 @@
 pub mod bip_handover;
 pub mod kalman_handover;
 pub mod kalman_r2h;
-#[cfg(feature = "torch")]
 pub mod predictive_intent;
 pub mod rl_policy;
 
@@ -72,19 +71,17 @@ pub const POLICIES: &[PolicyEntry] = &[
         summary: "as fbip, conditioned by the ensemble Kalman filter over the demonstrations (an fbip run)",
         build: |env, run| bip_run(env, run, bip_handover::Variant::Enkf),
     },
-    #[cfg(feature = "torch")]
     PolicyEntry {
         name: "predictive-attention",
         tasks: &["telemanip"],
         summary: "commands the intent the attention predictor of an intent run forecasts at the packet's age + the servo lag (delay compensation)",
-        build: |env, run| intent_run(env, run, crate::intent::model::ModelKind::Attention),
+        build: |env, run| intent_run(env, run, crate::intent::config::ModelKind::Attention),
     },
-    #[cfg(feature = "torch")]
     PolicyEntry {
         name: "predictive-lstm",
         tasks: &["telemanip"],
         summary: "as predictive-attention, with an intent run's LSTM predictor",
-        build: |env, run| intent_run(env, run, crate::intent::model::ModelKind::Lstm),
+        build: |env, run| intent_run(env, run, crate::intent::config::ModelKind::Lstm),
     },
     PolicyEntry {
         name: "ppo",
@@ -113,11 +110,10 @@ fn rl_run(env: &Env, run: Option<&Path>, algo: &str) -> Result<Box<dyn Policy>, 
     rl_policy::load(run, env, algo)
 }
 
-#[cfg(feature = "torch")]
 fn intent_run(
     env: &Env,
     run: Option<&Path>,
-    kind: crate::intent::model::ModelKind,
+    kind: crate::intent::config::ModelKind,
 ) -> Result<Box<dyn Policy>, LearnError> {
     let run = run.ok_or_else(|| {
         LearnError::bad(

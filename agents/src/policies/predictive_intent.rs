@@ -26,7 +26,8 @@ use hrigym_sim::task::telemanip::MAX_AGE;
 use hrigym_sim::task::telemanip::grasp::HandRetarget;
 use hrigym_sim::world::World;
 
-use crate::intent::model::{IntentModel, ModelKind};
+use crate::intent::config::{ModelConfig, ModelKind};
+use crate::intent::infer::IntentNet;
 use crate::learn::LearnError;
 
 /// Settings of the delay-compensating policy (each field documented and defaulted).
@@ -49,7 +50,7 @@ impl Default for PredictiveConfig {
 /// The policy; see the module docs.
 pub struct PredictiveIntent {
     name: &'static str,
-    model: IntentModel,
+    model: IntentNet,
     retarget: HandRetarget,
     ranges: [[f64; 2]; 16],
     estimate_at: usize,
@@ -75,14 +76,31 @@ pub fn policy_name(kind: ModelKind) -> &'static str {
     }
 }
 
+/// What a policy reads from an intent run's `[learner]` section (the saved config is resolved;
+/// the training fields are the trainer's business).
+#[derive(Debug, Default, serde::Deserialize)]
+struct Learner {
+    #[serde(default)]
+    model: ModelConfig,
+    #[serde(default)]
+    policy: PredictiveConfig,
+}
+
+/// The algorithm's name in run folders.
+pub const INTENT_ALGO: &str = "intent";
+
 /// Builds the policy of intent run `dir` for `env`; with `want`, the run must have trained that
-/// network.
+/// network. The network runs without libtorch ([`IntentNet`]).
 pub fn load(dir: &Path, env: &Env, want: Option<ModelKind>) -> Result<Box<dyn Policy>, LearnError> {
-    use crate::learn::Learner as _;
-    if crate::learn::run_algo(dir)?.name != crate::learn::intent::IntentLearner::ALGO {
+    if crate::learn::run_algo_name(dir)? != INTENT_ALGO {
         return Err(LearnError::path(dir, "is not an intent run"));
     }
-    let (model, cfg) = crate::learn::intent::load_model(dir)?;
+    let (file, ck) = crate::learn::run_folder::read_run_raw::<Learner>(dir, INTENT_ALGO)?;
+    let path = crate::learn::run_folder::checkpoint_path(dir);
+    let scale = ck.state["scale"]
+        .as_f64()
+        .ok_or_else(|| LearnError::path(&path, "has no 'scale' in its state"))?;
+    let model = IntentNet::from_checkpoint(&ck, &path, &file.learner.model, scale)?;
     let kind = model.config().kind;
     if let Some(w) = want.filter(|w| *w != kind) {
         return Err(LearnError::path(
@@ -95,12 +113,16 @@ pub fn load(dir: &Path, env: &Env, want: Option<ModelKind>) -> Result<Box<dyn Po
             ),
         ));
     }
-    Ok(Box::new(PredictiveIntent::new(model, &cfg.policy, env)?))
+    Ok(Box::new(PredictiveIntent::new(
+        model,
+        &file.learner.policy,
+        env,
+    )?))
 }
 
 impl PredictiveIntent {
     /// The policy of `model` for `env` (a non-privileged `telemanip` env).
-    pub fn new(model: IntentModel, cfg: &PredictiveConfig, env: &Env) -> Result<Self, LearnError> {
+    pub fn new(model: IntentNet, cfg: &PredictiveConfig, env: &Env) -> Result<Self, LearnError> {
         let name = policy_name(model.config().kind);
         let TaskConfig::Telemanip(task) = env.task_config() else {
             return Err(LearnError::bad(
