@@ -599,9 +599,13 @@ impl NativeVecEnv {
     }
 }
 
-fn rows<'py>(py: Python<'py>, rows: &[Vec<f64>]) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let n = rows.first().map_or(0, Vec::len);
-    let flat: Vec<f64> = rows.iter().flatten().copied().collect();
+/// Equal-length rows as a 2-D array (0 columns when there are none).
+fn rows<'py, R: AsRef<[f64]>>(py: Python<'py>, rows: &[R]) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let n = rows.first().map_or(0, |r| r.as_ref().len());
+    let flat: Vec<f64> = rows
+        .iter()
+        .flat_map(|r| r.as_ref().iter().copied())
+        .collect();
     let arr = numpy::ndarray::Array2::from_shape_vec((rows.len(), n), flat)
         .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
     Ok(arr.into_pyarray(py))

@@ -21,7 +21,7 @@ use hrigym_agents::predict::Predictor;
 use hrigym_agents::predict::fbip::FbipPredictor;
 use hrigym_agents::trial::Trial;
 use numpy::PyUntypedArrayMethods;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{PyFileNotFoundError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -66,7 +66,7 @@ impl NativePredictor {
     }
 }
 
-fn point(z: &[f64], dim: usize, what: &str) -> PyResult<()> {
+fn check_len(z: &[f64], dim: usize, what: &str) -> PyResult<()> {
     if z.len() != dim {
         return Err(PyValueError::new_err(format!(
             "{what}: expected {dim} values, got {}",
@@ -139,7 +139,7 @@ impl NativePredictor {
         let z = z
             .as_slice()
             .map_err(|e| PyValueError::new_err(format!("z: {e}")))?;
-        point(z, self.dim, "z")?;
+        check_len(z, self.dim, "z")?;
         self.inner()?
             .observe(t, z)
             .map_err(|e| PyValueError::new_err(e.to_string()))
@@ -220,23 +220,9 @@ fn trial_dict<'py>(py: Python<'py>, t: &Trial) -> PyResult<Bound<'py, PyDict>> {
     d.set_item("goal", t.goal)?;
     let times: Vec<f64> = t.samples.iter().map(|(t, _)| *t).collect();
     d.set_item("times", times.into_pyarray(py))?;
-    d.set_item(
-        "points",
-        rows(py, t.samples.iter().map(|(_, p)| p.as_slice()))?,
-    )?;
+    let points: Vec<&[f64]> = t.samples.iter().map(|(_, p)| p.as_slice()).collect();
+    d.set_item("points", crate::rows(py, &points)?)?;
     Ok(d)
-}
-
-fn rows<'a, 'py>(
-    py: Python<'py>,
-    rows: impl ExactSizeIterator<Item = &'a [f64]>,
-) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let n = rows.len();
-    let flat: Vec<f64> = rows.flat_map(|r| r.iter().copied()).collect();
-    let width = flat.len().checked_div(n).unwrap_or(0);
-    numpy::ndarray::Array2::from_shape_vec((n, width), flat)
-        .map(|a| a.into_pyarray(py))
-        .map_err(|e| PyRuntimeError::new_err(e.to_string()))
 }
 
 /// `load_trials(dataset, benchmark)`: `{"train": [...], "eval": [...], "goals": (k, dim)}`, each
@@ -257,6 +243,6 @@ pub fn load_trials<'py>(
             .collect::<PyResult<Vec<_>>>()?;
         d.set_item(key, list)?;
     }
-    d.set_item("goals", rows(py, s.goals.iter().map(Vec::as_slice))?)?;
+    d.set_item("goals", crate::rows(py, &s.goals)?)?;
     Ok(d)
 }

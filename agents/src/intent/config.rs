@@ -66,6 +66,16 @@ impl Default for ModelConfig {
 }
 
 impl ModelConfig {
+    /// The origin of a window's normalised values (oldest first): its newest sample, or 0 when
+    /// not relative. Training and the libtorch-free forward pass both normalise with it.
+    pub fn origin(&self, window: &[f64]) -> f64 {
+        if self.relative {
+            window[window.len() - 1]
+        } else {
+            0.0
+        }
+    }
+
     /// Checks the shape; the error is (field, message).
     pub fn validate(&self) -> Result<(), (String, String)> {
         if self.window == 0 || self.lookahead == 0 {

@@ -378,11 +378,7 @@ impl IntentNet {
 
     /// Absolute predictions (rad) of the next `lookahead` values after `window` (oldest first).
     pub fn predict(&self, window: &[f64]) -> Vec<f64> {
-        let origin = if self.cfg.relative {
-            window[window.len() - 1]
-        } else {
-            0.0
-        };
+        let origin = self.cfg.origin(window);
         let x: Vec<f32> = window
             .iter()
             .map(|v| ((v - origin) / self.scale) as f32)

@@ -74,11 +74,7 @@ impl IntentModel {
 
     /// The origin of a window's normalised values: its newest sample, or 0 when not relative.
     pub fn origin(&self, window: &[f64]) -> f64 {
-        if self.cfg.relative {
-            window[window.len() - 1]
-        } else {
-            0.0
-        }
+        self.cfg.origin(window)
     }
 
     /// Normalised network inputs `[n, window]` for `n` windows (flattened, oldest first), and
