@@ -93,6 +93,9 @@ fn info_dict<'py>(py: Python<'py>, s: &Step) -> PyResult<Bound<'py, PyDict>> {
     d.set_item("execution_time", m.execution_time)?;
     d.set_item("min_human_distance", m.min_human_distance)?;
     d.set_item("jerk", m.jerk)?;
+    if let Some(c) = m.closest_handover {
+        d.set_item("closest_handover", c)?;
+    }
     if let Some(t) = m.telemanip {
         d.set_item("angle_mse", t.angle_mse)?;
         d.set_item("lag", t.lag)?;

@@ -287,9 +287,20 @@ impl Env {
             self.state = State::Done;
         }
         let metrics = self.metrics();
+        let mut reward = outcome.reward;
+        if outcome.success && outcome.failure.is_none() {
+            let dt = self.dt();
+            let mut left = ((self.cfg.time_limit - self.world.time()) / dt)
+                .round()
+                .max(0.0);
+            if let Some(m) = self.cfg.max_steps {
+                left = left.min(m.saturating_sub(self.steps) as f64);
+            }
+            reward += self.task.success_keeps() * left;
+        }
         Ok(Step {
             obs: self.obs.clone(),
-            reward: outcome.reward,
+            reward,
             terminated,
             truncated,
             info: StepInfo {

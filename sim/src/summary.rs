@@ -2,7 +2,8 @@
 //! size and by handover location.
 //!
 //! Contract: [`summarise`] turns episode metrics into shares (success, each failure class) and
-//! means (execution time over successes, minimum human distance, jerk, telemanipulation means);
+//! means (execution time over successes, minimum human distance, jerk, telemanipulation means)
+//! and the median closest approach of the cube to the receiver's grip (handover);
 //! [`breakdown`] groups the same shares by the episode's cube and goal. Empty groups are left
 //! out; a mean over no episodes is NaN.
 
@@ -39,6 +40,9 @@ pub struct Summary {
     pub min_human_distance: f64,
     /// Mean palm (handover) or fingertip (telemanip) jerk (m^2/s^6).
     pub jerk: f64,
+    /// Median over episodes of the closest the cube came to the receiver's grip (m; handover
+    /// tasks).
+    pub median_closest_handover: Option<f64>,
     /// Telemanipulation means over episodes (none for handover).
     pub telemanip: Option<TeleSummary>,
 }
@@ -109,8 +113,18 @@ pub fn summarise(controller: &str, ms: &[EpisodeMetrics]) -> Summary {
         outcomes: outcomes(&refs),
         min_human_distance: ms.iter().map(|m| m.min_human_distance).sum::<f64>() / n,
         jerk: ms.iter().map(|m| m.jerk).sum::<f64>() / n,
+        median_closest_handover: median(ms.iter().filter_map(|m| m.closest_handover).collect()),
         telemanip: tele_summary(ms),
     }
+}
+
+/// The median of `v` (the mean of the two middle values of an even count); none when empty.
+pub fn median(mut v: Vec<f64>) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    Some(0.5 * (v[(v.len() - 1) / 2] + v[v.len() / 2]))
 }
 
 fn tele_summary(ms: &[EpisodeMetrics]) -> Option<TeleSummary> {
@@ -185,5 +199,16 @@ mod tests {
         assert_eq!((b.by_cube[1].key, b.by_cube[1].outcomes.timeout), (2, 0.5));
         assert_eq!(b.by_cube[1].outcomes.mean_execution_time, 4.0);
         assert_eq!(b.by_goal.iter().map(|g| g.key).collect::<Vec<_>>(), [0, 1]);
+        assert_eq!(summarise("x", &ms).median_closest_handover, None);
+        let near: Vec<EpisodeMetrics> = [0.3, 0.01, 0.2, 0.05]
+            .iter()
+            .map(|c| EpisodeMetrics {
+                closest_handover: Some(*c),
+                ..Default::default()
+            })
+            .collect();
+        let m = summarise("x", &near).median_closest_handover.unwrap();
+        assert!((m - 0.125).abs() < 1e-15, "{m}");
+        assert_eq!(median(vec![3.0, 1.0, 2.0]), Some(2.0));
     }
 }

@@ -1,23 +1,99 @@
-//! Handover rewards and failures in closed form: the step reward is exp(-(d / 0.1)^2) for the
-//! distance between the cube and where it must go; a robot that rams the human's hand fails
-//! with human contact; a robot that opens its hand before the human holds the cube drops it.
+//! Handover rewards and failures in closed form: the shaped reward is the outcome's +-10 plus the
+//! discounted change of the progress potential, recomputed here from the privileged view, and
+//! its discounted return telescopes; the distance reward is exp(-(d / 0.1)^2) for the distance
+//! between the cube and where it must go; a robot that rams the human's hand fails with human
+//! contact; a robot that opens its hand before the human holds the cube drops it.
 
 mod common;
 use common::shared;
 
 use hrigym_sim::env::{Env, EnvConfig, TaskConfig};
 use hrigym_sim::math::dist3;
-use hrigym_sim::task::handover::HandoverConfig;
-use hrigym_sim::task::{Failure, segment_range};
+use hrigym_sim::task::controllers::make_controller;
+use hrigym_sim::task::handover::{HandoverConfig, HandoverReward, hand_closure};
+use hrigym_sim::task::{Failure, Privileged, segment_range};
 
-fn env(task: &str) -> Env {
+fn env_with(task: &str, reward: HandoverReward) -> Env {
     let (m, h) = shared();
     let cfg: TaskConfig = HandoverConfig {
         privileged: true,
+        reward,
         ..Default::default()
     }
     .into();
     Env::new(m, h, task, cfg, EnvConfig::default()).unwrap()
+}
+
+fn env(task: &str) -> Env {
+    env_with(task, HandoverReward::default())
+}
+
+/// The handover's progress (both dense rewards' P), from the privileged view and the world.
+fn potential(e: &Env, task: &str) -> (f64, bool) {
+    let Privileged::Handover(p) = e.task().privileged(e.world()) else {
+        panic!("a handover view");
+    };
+    let cube = e.world().cube_pose(p.cube).unwrap().0;
+    let r2h = task == "handover-r2h";
+    let (receiver, giver, holds) = if r2h {
+        (p.hold_point, p.grip_point, p.human_holds)
+    } else {
+        (p.grip_point, p.hold_point, p.robot_holds)
+    };
+    let d = dist3(receiver, cube);
+    let mut phi = 1.0 - (5.0 * d).tanh() + (-(d / 0.03f64).powi(2)).exp();
+    if holds {
+        phi += 1.0 + (dist3(giver, cube) / 0.05).min(1.0);
+        if r2h {
+            phi += 1.0 - hand_closure(e.world());
+        }
+    }
+    (phi, holds)
+}
+
+#[test]
+fn the_shaped_reward_is_the_discounted_change_of_progress_and_telescopes() {
+    let gamma = 0.99;
+    for task in ["handover-r2h", "handover-h2r"] {
+        let mut e = env_with(task, HandoverReward::Shaped);
+        e.reset(Some(3)).unwrap();
+        let mut ctrl = make_controller("oracle", e.task()).unwrap();
+        let (phi0, _) = potential(&e, task);
+        let (mut phi, mut held, mut ret, mut disc) = (phi0, false, 0.0, 1.0);
+        let mut a = vec![0.0; 7];
+        for _ in 0..400 {
+            let p = e.task().privileged(e.world());
+            ctrl.act(e.world(), &p, &mut a);
+            let s = e.step(&a).unwrap();
+            let end = s.terminated;
+            let (next, holds) = potential(&e, task);
+            held |= holds;
+            let next = if end { 0.0 } else { next };
+            let base = if s.info.metrics.success { 10.0 } else { 0.0 }
+                - if s.info.failure.is_some() { 10.0 } else { 0.0 };
+            let want = base + gamma * next - phi;
+            assert!(
+                (s.reward - want).abs() < 1e-12,
+                "{task}: reward {} vs {want}",
+                s.reward
+            );
+            ret += disc * s.reward;
+            disc *= gamma;
+            phi = next;
+            if end || s.truncated {
+                break;
+            }
+        }
+        assert!(e.metrics().success, "{task}: the oracle hands over");
+        assert!(held, "{task}: the receiver's hold raised the potential");
+        // Sum of gamma^t r_t = gamma^(T-1) * 10 - P(s_0): the shaping adds nothing but -P(s_0).
+        let sparse = 10.0 * disc / gamma;
+        assert!(
+            (ret - (sparse - phi0)).abs() < 1e-9,
+            "{task}: discounted return {ret} vs {}",
+            sparse - phi0
+        );
+    }
 }
 
 fn part(e: &Env, obs: &[f64], name: &str) -> [f64; 3] {
@@ -26,8 +102,50 @@ fn part(e: &Env, obs: &[f64], name: &str) -> [f64; 3] {
 }
 
 #[test]
-fn the_reward_is_the_gaussian_of_the_cube_to_target_distance() {
-    let mut e = env("handover-r2h");
+fn the_staged_reward_pays_progress_and_a_success_pays_the_steps_left() {
+    for task in ["handover-r2h", "handover-h2r"] {
+        let mut e = env(task);
+        e.reset(Some(4)).unwrap();
+        let mut ctrl = make_controller("oracle", e.task()).unwrap();
+        let mut a = vec![0.0; 7];
+        let mut last = None;
+        for _ in 0..400 {
+            let p = e.task().privileged(e.world());
+            ctrl.act(e.world(), &p, &mut a);
+            let s = e.step(&a).unwrap();
+            let (phi, _) = potential(&e, task);
+            assert!((0.0..=5.0).contains(&phi));
+            let mut want = phi;
+            if s.info.metrics.success {
+                // 8 s limit, 0.02 s steps.
+                let left = ((8.0 - s.info.time) / 0.02).round();
+                assert!(left > 100.0, "{task}: the oracle finishes early");
+                want += 10.0 + 5.0 * left;
+            }
+            assert!(
+                (s.reward - want).abs() < 1e-9,
+                "{task}: reward {} vs {want}",
+                s.reward
+            );
+            if s.terminated || s.truncated {
+                last = Some(s);
+                break;
+            }
+        }
+        let s = last.expect("the episode ended");
+        assert!(s.terminated && s.info.metrics.success, "{task}");
+        assert!(s.reward > 500.0, "{task}: {}", s.reward);
+        let closest = s.info.metrics.closest_handover.unwrap();
+        assert!(
+            closest < 0.03,
+            "{task}: the cube reached the grip: {closest}"
+        );
+    }
+}
+
+#[test]
+fn the_distance_reward_is_the_gaussian_of_the_cube_to_target_distance() {
+    let mut e = env_with("handover-r2h", HandoverReward::Distance);
     e.reset(Some(5)).unwrap();
     let mut a = vec![0.0; 7];
     a[6] = 1.0;

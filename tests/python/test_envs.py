@@ -38,6 +38,10 @@ def test_spaces_and_step_api(env_id):
     assert env.observation_space.contains(obs)
     assert isinstance(reward, float) and isinstance(terminated, bool) and isinstance(truncated, bool)
     assert {"success", "failure", "min_human_distance", "jerk", "time"} <= set(info)
+    if env_id != IDS[2]:
+        assert 0.0 <= info["closest_handover"] < 2.0
+    else:
+        assert "closest_handover" not in info
     if env_id == IDS[2]:
         assert {"angle_mse", "lag", "packet_loss", "mean_delay", "grip_losses"} <= set(info)
         with pytest.raises(ValueError, match="hand_targets"):

@@ -24,7 +24,9 @@ use std::sync::Arc;
 use hrigym_sim::env::{Env, EnvConfig, TaskConfig};
 use hrigym_sim::handles::SceneHandles;
 use hrigym_sim::scene::load_model;
+use hrigym_sim::summary::median;
 use hrigym_sim::task::Failure;
+use hrigym_sim::task::handover::HandoverReward;
 use hrigym_sim::vec_env::VecEnv;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -69,6 +71,9 @@ pub struct OnPolicyConfig<C> {
     pub clip_obs: f64,
     /// Clip of scaled rewards (SB3's VecNormalize: 10).
     pub clip_reward: f64,
+    /// Reward of the handover tasks: `shaped` (its shaping discounted by `gamma`) or
+    /// `distance` (the reward the first PPO and TRPO results were measured with).
+    pub handover_reward: HandoverReward,
     /// Evaluation episodes (deterministic actions).
     pub eval_episodes: usize,
     /// Seed of the first evaluation episode.
@@ -95,6 +100,7 @@ impl<C: Default> Default for OnPolicyConfig<C> {
             norm_reward: true,
             clip_obs: 10.0,
             clip_reward: 10.0,
+            handover_reward: HandoverReward::default(),
             eval_episodes: 20,
             eval_seed: 5000,
             update: C::default(),
@@ -217,7 +223,7 @@ fn share(eps: &[&EpisodeStat], f: impl Fn(&EpisodeStat) -> bool) -> f64 {
 fn episode_metrics(prefix: &str, eps: &[&EpisodeStat]) -> Metrics {
     let n = eps.len().max(1) as f64;
     let fail = |f: Failure| move |e: &EpisodeStat| e.failure == Some(f);
-    vec![
+    let mut m = vec![
         (format!("{prefix}/episodes"), eps.len() as f64),
         (
             format!("{prefix}/return"),
@@ -237,7 +243,12 @@ fn episode_metrics(prefix: &str, eps: &[&EpisodeStat]) -> Metrics {
             format!("{prefix}/timeout"),
             share(eps, fail(Failure::Timeout)),
         ),
-    ]
+    ];
+    // Handover tasks: the median closest approach of the cube to the receiver's grip (cm).
+    if let Some(c) = median(eps.iter().filter_map(|e| e.closest_handover).collect()) {
+        m.push((format!("{prefix}/closest_handover_cm"), 100.0 * c));
+    }
+    m
 }
 
 /// A fresh network for `obs` inputs and `act` outputs, weights from `seed`.
@@ -336,7 +347,11 @@ impl<U: UpdateRule> Learner for OnPolicyLearner<U> {
         cfg.validate()?;
         U::validate(&cfg.update)?;
         let task = cfg.task_name()?;
-        let tcfg = task_config(task)?;
+        let mut tcfg = task_config(task)?;
+        if let TaskConfig::Handover(h) = &mut tcfg {
+            h.reward = cfg.handover_reward;
+            h.shaping_discount = cfg.gamma;
+        }
         let model = Arc::new(load_model(Path::new(hrigym_sim::DEFAULT_SCENE))?);
         let handles = Arc::new(SceneHandles::resolve(&model)?);
         let vec = VecEnv::new(
@@ -428,6 +443,7 @@ impl<U: UpdateRule> Learner for OnPolicyLearner<U> {
                         len,
                         success: m.success,
                         failure: m.failure.or(s.info.failure),
+                        closest_handover: m.closest_handover,
                     });
                     break;
                 }

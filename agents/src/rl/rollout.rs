@@ -74,6 +74,9 @@ pub struct EpisodeStat {
     pub success: bool,
     /// Failure class (`contact`, `drop`, `timeout`, `diverged`), if any.
     pub failure: Option<Failure>,
+    /// Closest the cube came to the receiver's grip (m; handover tasks).
+    #[serde(default)]
+    pub closest_handover: Option<f64>,
 }
 
 /// A rollout's transitions and what happened in it.
@@ -325,6 +328,7 @@ impl Collector {
                         len: b.actions.len() / a,
                         success: s.info.metrics.success,
                         failure: s.info.metrics.failure.or(s.info.failure),
+                        closest_handover: s.info.metrics.closest_handover,
                     });
                 }
             }

@@ -70,6 +70,10 @@ pub struct EpisodeMetrics {
     /// Index of the handover location of the episode (handover tasks).
     #[serde(default)]
     pub goal: Option<usize>,
+    /// Closest the cube came to where it must go, the receiver's grip (m; handover tasks): how
+    /// near a learner got to a handover it did not complete.
+    #[serde(default)]
+    pub closest_handover: Option<f64>,
 }
 
 impl EpisodeMetrics {
@@ -204,6 +208,12 @@ pub trait Task: Send + std::fmt::Debug {
     fn observe(&mut self, world: &World, rng: &mut ChaCha8Rng, out: &mut Vec<f64>);
     /// Reward and termination after an environment step.
     fn evaluate(&mut self, world: &World) -> Outcome;
+    /// The step reward a success is deemed to keep earning until the time limit: the env adds
+    /// it once per step left when an episode succeeds, so that finishing never earns less than
+    /// lingering in a rewarded state (0: nothing added).
+    fn success_keeps(&self) -> f64 {
+        0.0
+    }
     /// The episode's metrics so far.
     fn metrics(&self) -> EpisodeMetrics;
     /// Ground truth for scripted controllers.

@@ -40,6 +40,36 @@ pub struct HandoverConfig {
     pub grasp_tolerance: f64,
     /// Keypoint pixel noise of the camera observation (px).
     pub keypoint_noise: f64,
+    /// The step reward: potential-based shaping of the sparse outcome (default) or the
+    /// distance reward of the first releases.
+    pub reward: HandoverReward,
+    /// Discount the shaping's potential difference assumes (`shaped` only): set it to the
+    /// learner's discount (PPO's and TRPO's default 0.99) and the shaped task has the optimal
+    /// policies of the sparse one.
+    pub shaping_discount: f64,
+}
+
+/// How a handover step is rewarded. Both dense variants are built on the handover's progress
+/// `P` ([`crate::task::handover::Handover::progress`], 0 to 5): the cube's closeness to where it
+/// must go, then the receiver's hold, the giver letting go and clearing the cube.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HandoverReward {
+    /// `P` every step, +10 on success plus the largest `P` (5) for every step left to the time
+    /// limit (finishing never earns less than lingering in a good state), -10 on failure: the
+    /// staged dense reward of manipulation benchmarks.
+    #[default]
+    Staged,
+    /// Potential-based shaping of the sparse outcome (Ng, Harada and Russell 1999): +10 on
+    /// success, -10 on failure, plus `shaping_discount * P(next) - P(now)` with `P` = 0 in a
+    /// terminal state, so a discounted return is the sparse return minus the first state's
+    /// `P` and the optimal policies are the sparse task's.
+    Shaped,
+    /// exp(-(d / 0.1)^2) for the distance d of the cube to where it must go, +1 while the
+    /// receiver holds it, +10 on success, -10 on failure. A robot that holds the cube jointly
+    /// with the human until the time limit earns more than one that completes the handover; kept
+    /// to reproduce the results measured with it.
+    Distance,
 }
 
 impl Default for HandoverConfig {
@@ -59,6 +89,8 @@ impl Default for HandoverConfig {
             clear_distance: 0.05,
             grasp_tolerance: 0.03,
             keypoint_noise: 2.0,
+            reward: HandoverReward::default(),
+            shaping_discount: 0.99,
         }
     }
 }
@@ -95,6 +127,12 @@ impl HandoverConfig {
             return bad_input(
                 "contact_force_limit",
                 format!("{}: expected a positive force", self.contact_force_limit),
+            );
+        }
+        if !(self.shaping_discount > 0.0 && self.shaping_discount <= 1.0) {
+            return bad_input(
+                "shaping_discount",
+                format!("{}: expected a discount in (0, 1]", self.shaping_discount),
             );
         }
         Ok(())

@@ -14,8 +14,10 @@
 //! - Failures: human contact (a robot geom pushes a human geom harder than
 //!   `contact_force_limit`), drop (nobody holds the cube and it has fallen to the table or below),
 //!   timeout (decided by the env), divergence.
-//! - Reward: exp(-(d / 0.1)^2) for the distance d between where the cube must go and where it
-//!   is, +1 while the receiver holds it, +10 on success, -10 on failure.
+//! - Reward ([`HandoverReward`]): +10 on success, -10 on failure, and by default the handover's
+//!   progress ([`Handover::progress`]) every step, a success also paying the largest progress
+//!   for every step left; or potential-based shaping by the progress; or the first releases'
+//!   distance reward.
 //!
 //! The robot's "grasp assist" is a weld activated by finger contact: it stands in for a stable
 //! multi-finger grasp, which this task does not ask a learner to find.
@@ -23,7 +25,7 @@
 pub mod config;
 pub mod grip;
 
-pub use config::HandoverConfig;
+pub use config::{HandoverConfig, HandoverReward};
 use grip::{carry, weld_relpose};
 pub use grip::{hand_closure, robot_grip_point};
 
@@ -45,6 +47,10 @@ use crate::human::state::Motion;
 use crate::math::{dist3, quat_mul};
 use crate::overlay::Overlay;
 use crate::world::World;
+
+/// The largest handover progress ([`Handover::progress`]): 2 for the cube's closeness, 3 once
+/// the receiver holds it.
+pub const MAX_PROGRESS: f64 = 5.0;
 
 /// Normalised keypoint coordinates are clamped to this magnitude (points far off the image).
 pub const OBS_PIXEL_LIMIT: f64 = 10.0;
@@ -94,6 +100,7 @@ pub struct Handover {
     metrics: EpisodeMetrics,
     motion_metrics: MotionTracker,
     dt_env: f64,
+    potential: f64,
 }
 
 impl Handover {
@@ -115,6 +122,7 @@ impl Handover {
             metrics: EpisodeMetrics::default(),
             motion_metrics: MotionTracker::new(),
             dt_env: dt,
+            potential: 0.0,
         })
     }
 
@@ -159,6 +167,38 @@ impl Handover {
     fn robot_grips(&self, world: &World) -> bool {
         let touched = world.fingers_touching(world.handles().cubes[self.cube].geom);
         touched[3] && touched[..3].iter().filter(|t| **t).count() >= 2
+    }
+
+    /// The handover's progress now, 0 to [`MAX_PROGRESS`] (see [`HandoverReward`]):
+    /// `1 - tanh(5 d) + exp(-(d / 0.03)^2)` for the distance `d` (m) of the cube to the receiver's
+    /// grip (a pull from the robot's start half a metre away, and the last centimetres of the
+    /// 3 cm the human's grasp tolerates), and once the receiver holds the cube 1 more, plus the
+    /// giver's grip clearing the cube, `min(1, e / clear_distance)` for the distance `e` of the
+    /// cube to the giver's grip, and (r2h) the robot hand's opening `1 - closure`.
+    pub fn progress(&self, world: &World) -> f64 {
+        let cube = self.cube_pos(world);
+        let g = |d: f64, s: f64| (-(d / s).powi(2)).exp();
+        let (receiver, giver, holds) = match self.dir {
+            Direction::HumanToRobot => (
+                self.grip_point(world),
+                self.hold_point(world),
+                self.robot_holds(world),
+            ),
+            Direction::RobotToHuman => (
+                self.hold_point(world),
+                self.grip_point(world),
+                self.human_holds(world),
+            ),
+        };
+        let d = dist3(receiver, cube);
+        let mut p = 1.0 - (5.0 * d).tanh() + g(d, 0.03);
+        if holds {
+            p += 1.0 + (dist3(giver, cube) / self.cfg.clear_distance).min(1.0);
+            if self.dir == Direction::RobotToHuman {
+                p += 1.0 - hand_closure(world);
+            }
+        }
+        p
     }
 
     fn cube_pos(&self, world: &World) -> [f64; 3] {
@@ -339,6 +379,7 @@ impl Task for Handover {
             ..Default::default()
         };
         self.motion_metrics.reset();
+        self.potential = self.progress(world);
         Ok(())
     }
 
@@ -465,6 +506,7 @@ impl Task for Handover {
             Direction::RobotToHuman => (self.hold_point(world), human_holds),
         };
         let d = dist3(target, cube);
+        self.metrics.closest_handover = Some(self.metrics.closest_handover.map_or(d, |c| c.min(d)));
         let success = failure.is_none()
             && match self.dir {
                 Direction::HumanToRobot => {
@@ -485,7 +527,24 @@ impl Task for Handover {
                     self.timer >= 0.2
                 }
             };
-        let mut reward = (-(d / 0.1).powi(2)).exp() + if receiver_holds { 1.0 } else { 0.0 };
+        let mut reward = match self.cfg.reward {
+            HandoverReward::Distance => {
+                (-(d / 0.1).powi(2)).exp() + if receiver_holds { 1.0 } else { 0.0 }
+            }
+            HandoverReward::Staged => self.progress(world),
+            HandoverReward::Shaped => {
+                // A terminal state's potential is 0 (the shaping then leaves the optimal
+                // policies of the sparse reward unchanged).
+                let next = if success || failure.is_some() {
+                    0.0
+                } else {
+                    self.progress(world)
+                };
+                let shaping = self.cfg.shaping_discount * next - self.potential;
+                self.potential = next;
+                shaping
+            }
+        };
         if success {
             reward += 10.0;
             self.metrics.success = true;
@@ -504,6 +563,13 @@ impl Task for Handover {
 
     fn metrics(&self) -> EpisodeMetrics {
         self.metrics
+    }
+
+    fn success_keeps(&self) -> f64 {
+        match self.cfg.reward {
+            HandoverReward::Staged => MAX_PROGRESS,
+            HandoverReward::Shaped | HandoverReward::Distance => 0.0,
+        }
     }
 
     fn privileged(&self, world: &World) -> Privileged {
