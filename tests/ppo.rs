@@ -129,4 +129,55 @@ fn train_ppo_makes_a_policy_that_the_commands_use() {
         ]),
         &["n_epochz"],
     );
+    let tele = tmp.path().join("tele.toml");
+    std::fs::write(&tele, "[learner]\nhandover_reward = \"distance\"\n").unwrap();
+    fails(
+        &hrigym(&[
+            "train",
+            "ppo",
+            "--task",
+            "telemanip",
+            "--config",
+            s(&tele),
+            "--out",
+            s(&tmp.path().join("t")),
+        ]),
+        &["learner.handover_reward", "not telemanip"],
+    );
+
+    // An oracle diagnostic trains on the privileged observation and is scored by its own
+    // evaluation episodes only: no command drives a robot with it.
+    let oracle_cfg = tmp.path().join("oracle.toml");
+    let tiny = std::fs::read_to_string(&cfg).unwrap();
+    std::fs::write(
+        &oracle_cfg,
+        tiny.replace("[learner]\n", "[learner]\nprivileged = true\n")
+            .replace("eval_every = 0", "eval_every = 1"),
+    )
+    .unwrap();
+    let oracle = tmp.path().join("oracle");
+    ok(&hrigym(&[
+        "train",
+        "ppo",
+        "--task",
+        "handover-r2h",
+        "--config",
+        s(&oracle_cfg),
+        "--out",
+        s(&oracle),
+    ]));
+    let metrics = std::fs::read_to_string(oracle.join("metrics.jsonl")).unwrap();
+    assert!(metrics.contains("eval/success_rate"), "{metrics}");
+    fails(
+        &hrigym(&[
+            "eval-controllers",
+            "--task",
+            "handover-r2h",
+            "--policy",
+            s(&oracle),
+            "--episodes",
+            "1",
+        ]),
+        &["oracle diagnostic", "config.toml"],
+    );
 }

@@ -1,8 +1,9 @@
 //! `hrigym train ppo|trpo`: an on-policy learner on a task's native vector env, as a run.
 //!
 //! Contract: the learner builds `n_envs` non-privileged envs of `task` (the registry's default
-//! task config with `privileged = false`: the policy sees what a robot sees) on `threads`
-//! threads, and one iteration is one rollout of `n_steps` vector steps
+//! task config with `privileged = false`: the policy sees what a robot sees; `privileged = true`
+//! is an oracle diagnostic whose policy no robot loads; the handover reward `handover_reward`)
+//! on `threads` threads, and one iteration is one rollout of `n_steps` vector steps
 //! ([`crate::rl::rollout`]) followed by one update of its [`UpdateRule`] (PPO or TRPO, the
 //! `[learner.update]` section). Action noise is drawn from the run's seed and stream
 //! `2 * iteration`, the minibatch order from stream `2 * iteration + 1`, so no generator state
@@ -74,6 +75,11 @@ pub struct OnPolicyConfig<C> {
     /// Reward of the handover tasks: `shaped` (its shaping discounted by `gamma`) or
     /// `distance` (the reward the first PPO and TRPO results were measured with).
     pub handover_reward: HandoverReward,
+    /// Oracle diagnostic, labelled so: the policy also sees the task's ground truth (the
+    /// privileged observation segments: hold point, handover point, phase), to separate what
+    /// perception limits from what control and exploration limit. Such a run's policy drives no
+    /// robot: `eval-controllers` and the Python policies refuse it.
+    pub privileged: bool,
     /// Evaluation episodes (deterministic actions).
     pub eval_episodes: usize,
     /// Seed of the first evaluation episode.
@@ -101,6 +107,7 @@ impl<C: Default> Default for OnPolicyConfig<C> {
             clip_obs: 10.0,
             clip_reward: 10.0,
             handover_reward: HandoverReward::default(),
+            privileged: false,
             eval_episodes: 20,
             eval_seed: 5000,
             update: C::default(),
@@ -348,9 +355,19 @@ impl<U: UpdateRule> Learner for OnPolicyLearner<U> {
         U::validate(&cfg.update)?;
         let task = cfg.task_name()?;
         let mut tcfg = task_config(task)?;
-        if let TaskConfig::Handover(h) = &mut tcfg {
-            h.reward = cfg.handover_reward;
-            h.shaping_discount = cfg.gamma;
+        match &mut tcfg {
+            TaskConfig::Handover(h) => {
+                h.reward = cfg.handover_reward;
+                h.shaping_discount = cfg.gamma;
+                h.privileged = cfg.privileged;
+            }
+            TaskConfig::Telemanip(_) if cfg.handover_reward != HandoverReward::default() => {
+                return Err(LearnError::bad(
+                    "learner.handover_reward",
+                    format!("applies to the handover tasks, not {task}"),
+                ));
+            }
+            TaskConfig::Telemanip(t) => t.privileged = cfg.privileged,
         }
         let model = Arc::new(load_model(Path::new(hrigym_sim::DEFAULT_SCENE))?);
         let handles = Arc::new(SceneHandles::resolve(&model)?);

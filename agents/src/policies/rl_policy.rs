@@ -52,6 +52,8 @@ impl Policy for RlPolicy {
 struct Learner {
     task: Option<String>,
     clip_obs: Option<f64>,
+    #[serde(default)]
+    privileged: bool,
 }
 
 /// The policy of run `dir` of algorithm `algo` (`ppo` or `trpo`) for `env`; see the module docs.
@@ -72,6 +74,13 @@ pub fn load(dir: &Path, env: &Env, algo: &str) -> Result<Box<dyn Policy>, LearnE
                 "trained on {}, not {task}",
                 file.learner.task.as_deref().unwrap_or("no task")
             ),
+        ));
+    }
+    if file.learner.privileged {
+        return Err(LearnError::path(
+            &cfg,
+            "an oracle diagnostic (learner.privileged = true: its policy saw ground truth); \
+             only its own evaluation episodes score it",
         ));
     }
     let clip_obs = file
