@@ -365,6 +365,17 @@ fn bad_input_is_a_clear_error() {
         EnvConfig::default(),
     );
     assert!(msg.contains("goal_jitter"), "{msg}");
+    for bad in [0.0, 1.5, f64::NAN] {
+        let msg = build_error(
+            "handover-r2h",
+            HandoverConfig {
+                shaping_discount: bad,
+                ..Default::default()
+            },
+            EnvConfig::default(),
+        );
+        assert!(msg.contains("shaping_discount"), "{msg}");
+    }
     let msg = build_error(
         "handover-r2h",
         HandoverConfig::default(),
