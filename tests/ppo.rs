@@ -4,6 +4,22 @@
 mod common;
 
 use common::{fails, hrigym, ok, s};
+use std::path::Path;
+use std::process::Output;
+
+/// `hrigym train ppo --task TASK --config CFG --out OUT`.
+fn train(task: &str, cfg: &Path, out: &Path) -> Output {
+    hrigym(&[
+        "train",
+        "ppo",
+        "--task",
+        task,
+        "--config",
+        s(cfg),
+        "--out",
+        s(out),
+    ])
+}
 
 #[test]
 fn train_ppo_makes_a_policy_that_the_commands_use() {
@@ -15,16 +31,7 @@ fn train_ppo_makes_a_policy_that_the_commands_use() {
     )
     .unwrap();
     let run = tmp.path().join("ppo");
-    let out = ok(&hrigym(&[
-        "train",
-        "ppo",
-        "--task",
-        "handover-r2h",
-        "--config",
-        s(&cfg),
-        "--out",
-        s(&run),
-    ]));
+    let out = ok(&train("handover-r2h", &cfg, &run));
     assert!(out.contains("finished at iteration 2/2"), "{out}");
     for f in [
         "config.toml",
@@ -117,31 +124,13 @@ fn train_ppo_makes_a_policy_that_the_commands_use() {
     let bad = tmp.path().join("bad.toml");
     std::fs::write(&bad, "[learner.update]\nn_epochz = 3\n").unwrap();
     fails(
-        &hrigym(&[
-            "train",
-            "ppo",
-            "--task",
-            "handover-r2h",
-            "--config",
-            s(&bad),
-            "--out",
-            s(&tmp.path().join("z")),
-        ]),
+        &train("handover-r2h", &bad, &tmp.path().join("z")),
         &["n_epochz"],
     );
     let tele = tmp.path().join("tele.toml");
     std::fs::write(&tele, "[learner]\nhandover_reward = \"distance\"\n").unwrap();
     fails(
-        &hrigym(&[
-            "train",
-            "ppo",
-            "--task",
-            "telemanip",
-            "--config",
-            s(&tele),
-            "--out",
-            s(&tmp.path().join("t")),
-        ]),
+        &train("telemanip", &tele, &tmp.path().join("t")),
         &["learner.handover_reward", "not telemanip"],
     );
 
@@ -156,16 +145,7 @@ fn train_ppo_makes_a_policy_that_the_commands_use() {
     )
     .unwrap();
     let oracle = tmp.path().join("oracle");
-    ok(&hrigym(&[
-        "train",
-        "ppo",
-        "--task",
-        "handover-r2h",
-        "--config",
-        s(&oracle_cfg),
-        "--out",
-        s(&oracle),
-    ]));
+    ok(&train("handover-r2h", &oracle_cfg, &oracle));
     let metrics = std::fs::read_to_string(oracle.join("metrics.jsonl")).unwrap();
     assert!(metrics.contains("eval/success_rate"), "{metrics}");
     fails(
