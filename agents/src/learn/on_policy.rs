@@ -72,8 +72,8 @@ pub struct OnPolicyConfig<C> {
     pub clip_obs: f64,
     /// Clip of scaled rewards (SB3's VecNormalize: 10).
     pub clip_reward: f64,
-    /// Reward of the handover tasks: `shaped` (its shaping discounted by `gamma`) or
-    /// `distance` (the reward the first PPO and TRPO results were measured with).
+    /// Reward of the handover tasks: `staged` (default), `shaped` (its shaping discounted by
+    /// `gamma`) or `distance` (the reward the first PPO and TRPO results were measured with).
     pub handover_reward: HandoverReward,
     /// Oracle diagnostic, labelled so: the policy also sees the task's ground truth (the
     /// privileged observation segments: hold point, handover point, phase), to separate what

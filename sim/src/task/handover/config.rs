@@ -40,8 +40,8 @@ pub struct HandoverConfig {
     pub grasp_tolerance: f64,
     /// Keypoint pixel noise of the camera observation (px).
     pub keypoint_noise: f64,
-    /// The step reward: potential-based shaping of the sparse outcome (default) or the
-    /// distance reward of the first releases.
+    /// The step reward: the handover's staged progress (default), potential-based shaping of
+    /// the sparse outcome by it, or the distance reward of the first releases.
     pub reward: HandoverReward,
     /// Discount the shaping's potential difference assumes (`shaped` only): set it to the
     /// learner's discount (PPO's and TRPO's default 0.99) and the shaped task has the optimal
