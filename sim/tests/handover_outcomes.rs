@@ -29,7 +29,7 @@ fn env(task: &str) -> Env {
 }
 
 /// The handover's progress (both dense rewards' P), from the privileged view and the world.
-fn potential(e: &Env, task: &str) -> (f64, bool) {
+fn progress(e: &Env, task: &str) -> (f64, bool) {
     let Privileged::Handover(p) = e.task().privileged(e.world()) else {
         panic!("a handover view");
     };
@@ -58,7 +58,7 @@ fn the_shaped_reward_is_the_discounted_change_of_progress_and_telescopes() {
         let mut e = env_with(task, HandoverReward::Shaped);
         e.reset(Some(3)).unwrap();
         let mut ctrl = make_controller("oracle", e.task()).unwrap();
-        let (phi0, _) = potential(&e, task);
+        let (phi0, _) = progress(&e, task);
         let (mut phi, mut held, mut ret, mut disc) = (phi0, false, 0.0, 1.0);
         let mut a = vec![0.0; 7];
         for _ in 0..400 {
@@ -66,7 +66,7 @@ fn the_shaped_reward_is_the_discounted_change_of_progress_and_telescopes() {
             ctrl.act(e.world(), &p, &mut a);
             let s = e.step(&a).unwrap();
             let end = s.terminated;
-            let (next, holds) = potential(&e, task);
+            let (next, holds) = progress(&e, task);
             held |= holds;
             let next = if end { 0.0 } else { next };
             let base = if s.info.metrics.success { 10.0 } else { 0.0 }
@@ -113,7 +113,7 @@ fn the_staged_reward_pays_progress_and_a_success_pays_the_steps_left() {
             let p = e.task().privileged(e.world());
             ctrl.act(e.world(), &p, &mut a);
             let s = e.step(&a).unwrap();
-            let (phi, _) = potential(&e, task);
+            let (phi, _) = progress(&e, task);
             assert!((0.0..=5.0).contains(&phi));
             let mut want = phi;
             if s.info.metrics.success {

@@ -47,23 +47,28 @@ impl Source<'_> {
             ));
         }
         // Stored as f32; f64 -> f32 gives the values back exactly.
-        Ok(self
-            .ck
-            .f64s(self.path, &full)?
-            .into_iter()
-            .map(|v| v as f32)
-            .collect())
+        let values = raw
+            .to_f64()
+            .map_err(|e| LearnError::path(self.path, format!("tensor '{full}': {e}")))?;
+        Ok(values.into_iter().map(|v| v as f32).collect())
+    }
+
+    /// `y = W x + b` from tensors `weight` (`[out, inp]`) and `bias` (`[out]`).
+    fn dense_of(
+        &self,
+        weight: &str,
+        bias: &str,
+        inp: usize,
+        out: usize,
+    ) -> Result<Dense, LearnError> {
+        Ok(Dense {
+            w: DMatrix::from_row_slice(out, inp, &self.get(weight, &[out, inp])?),
+            b: DVector::from_vec(self.get(bias, &[out])?),
+        })
     }
 
     fn dense(&self, name: &str, inp: usize, out: usize) -> Result<Dense, LearnError> {
-        Ok(Dense {
-            w: DMatrix::from_row_slice(
-                out,
-                inp,
-                &self.get(&format!("{name}.weight"), &[out, inp])?,
-            ),
-            b: DVector::from_vec(self.get(&format!("{name}.bias"), &[out])?),
-        })
+        self.dense_of(&format!("{name}.weight"), &format!("{name}.bias"), inp, out)
     }
 
     fn norm(&self, name: &str, d: usize) -> Result<Norm, LearnError> {
@@ -288,17 +293,12 @@ impl IntentNet {
                 let layers = (0..layers)
                     .map(|l| {
                         let inp = if l == 0 { 1 } else { hd };
-                        let read = |kind: &str, inp: usize| -> Result<Dense, LearnError> {
-                            Ok(Dense {
-                                w: DMatrix::from_row_slice(
-                                    4 * hd,
-                                    inp,
-                                    &src.get(&format!("lstm.weight_{kind}_l{l}"), &[4 * hd, inp])?,
-                                ),
-                                b: DVector::from_vec(
-                                    src.get(&format!("lstm.bias_{kind}_l{l}"), &[4 * hd])?,
-                                ),
-                            })
+                        let read = |kind: &str, inp: usize| {
+                            let (w, b) = (
+                                format!("lstm.weight_{kind}_l{l}"),
+                                format!("lstm.bias_{kind}_l{l}"),
+                            );
+                            src.dense_of(&w, &b, inp, 4 * hd)
                         };
                         Ok((read("ih", inp)?, read("hh", hd)?))
                     })

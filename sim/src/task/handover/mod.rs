@@ -59,6 +59,13 @@ pub const OBS_PIXEL_LIMIT: f64 = 10.0;
 /// positions under its 50, pixel coordinates under [`OBS_PIXEL_LIMIT`], time under the limit.
 pub const OBS_BOUND: f64 = 500.0;
 
+/// The two sides of a handover at one instant (see [`Handover::progress`]).
+struct Roles {
+    receiver: [f64; 3],
+    giver: [f64; 3],
+    holds: bool,
+}
+
 /// Which way the cube goes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -176,24 +183,33 @@ impl Handover {
     /// giver's grip clearing the cube, `min(1, e / clear_distance)` for the distance `e` of the
     /// cube to the giver's grip, and (r2h) the robot hand's opening `1 - closure`.
     pub fn progress(&self, world: &World) -> f64 {
-        let cube = self.cube_pos(world);
+        self.progress_of(world, self.cube_pos(world), &self.roles(world))
+    }
+
+    /// Where the cube must go and whence it comes now: the receiver's grip, the giver's grip,
+    /// and whether the receiver holds the cube.
+    fn roles(&self, world: &World) -> Roles {
+        match self.dir {
+            Direction::HumanToRobot => Roles {
+                receiver: self.grip_point(world),
+                giver: self.hold_point(world),
+                holds: self.robot_holds(world),
+            },
+            Direction::RobotToHuman => Roles {
+                receiver: self.hold_point(world),
+                giver: self.grip_point(world),
+                holds: self.human_holds(world),
+            },
+        }
+    }
+
+    /// [`Self::progress`] with the cube's position and the roles already read.
+    fn progress_of(&self, world: &World, cube: [f64; 3], r: &Roles) -> f64 {
         let g = |d: f64, s: f64| (-(d / s).powi(2)).exp();
-        let (receiver, giver, holds) = match self.dir {
-            Direction::HumanToRobot => (
-                self.grip_point(world),
-                self.hold_point(world),
-                self.robot_holds(world),
-            ),
-            Direction::RobotToHuman => (
-                self.hold_point(world),
-                self.grip_point(world),
-                self.human_holds(world),
-            ),
-        };
-        let d = dist3(receiver, cube);
+        let d = dist3(r.receiver, cube);
         let mut p = 1.0 - (5.0 * d).tanh() + g(d, 0.03);
-        if holds {
-            p += 1.0 + (dist3(giver, cube) / self.cfg.clear_distance).min(1.0);
+        if r.holds {
+            p += 1.0 + (dist3(r.giver, cube) / self.cfg.clear_distance).min(1.0);
             if self.dir == Direction::RobotToHuman {
                 p += 1.0 - hand_closure(world);
             }
@@ -501,11 +517,8 @@ impl Task for Handover {
         } else if !human_holds && !robot_holds && cube[2] < 0.75 + 0.5 * edge + 0.02 {
             failure = Some(Failure::Drop);
         }
-        let (target, receiver_holds) = match self.dir {
-            Direction::HumanToRobot => (self.grip_point(world), robot_holds),
-            Direction::RobotToHuman => (self.hold_point(world), human_holds),
-        };
-        let d = dist3(target, cube);
+        let roles = self.roles(world);
+        let d = dist3(roles.receiver, cube);
         self.metrics.closest_handover = Some(self.metrics.closest_handover.map_or(d, |c| c.min(d)));
         let success = failure.is_none()
             && match self.dir {
@@ -529,16 +542,16 @@ impl Task for Handover {
             };
         let mut reward = match self.cfg.reward {
             HandoverReward::Distance => {
-                (-(d / 0.1).powi(2)).exp() + if receiver_holds { 1.0 } else { 0.0 }
+                (-(d / 0.1).powi(2)).exp() + if roles.holds { 1.0 } else { 0.0 }
             }
-            HandoverReward::Staged => self.progress(world),
+            HandoverReward::Staged => self.progress_of(world, cube, &roles),
             HandoverReward::Shaped => {
                 // A terminal state's potential is 0 (the shaping then leaves the optimal
                 // policies of the sparse reward unchanged).
                 let next = if success || failure.is_some() {
                     0.0
                 } else {
-                    self.progress(world)
+                    self.progress_of(world, cube, &roles)
                 };
                 let shaping = self.cfg.shaping_discount * next - self.potential;
                 self.potential = next;
