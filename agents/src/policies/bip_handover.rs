@@ -21,8 +21,9 @@
 //!   takes the cube down and back as the oracle does. A hand closed for [`RETRY_TIME`] without
 //!   the giver letting go opens and tries again, as does one whose cube is lost.
 //! - r2h: the hand stays closed on the cube until the estimated phase has stayed at or above
-//!   [`RELEASE_PHASE`] for [`RELEASE_DELAY`] (the human has closed on the cube), then opens and
-//!   backs off 10 cm as the oracle does.
+//!   [`RELEASE_PHASE`] for [`RELEASE_DELAY`] (the human has closed on the cube); then it opens
+//!   and takes its hand away by [`super::r2h_exit`]: still while the fingers open, then
+//!   straight down out from under the cube, then back.
 //!
 //! The grip point is the robot's own calibration for the cube of the observed edge
 //! (`cube_size`). `ebip`'s ensemble noise restarts from one fixed seed at every episode, so an
@@ -43,6 +44,7 @@ use super::kalman_handover::{
     CLOSE_RADIUS, LOST_RADIUS, STANDOFF, ee_delta_limits, grip_offsets, grip_point, palm_axes,
     palm_up_rotation, translation,
 };
+use super::r2h_exit::{Exit, Stage};
 use crate::bip::{BipEkf, BipEnkf, FilterConfig, PhaseFilter, Primitive, Sample};
 use crate::fbip::dofs::{DofLayout, Onset, Side};
 use crate::learn::LearnError;
@@ -101,8 +103,9 @@ pub struct BipHandover {
     closed_at: Option<([f64; 2], [f64; 3])>,
     wrist: Option<[f64; 2]>,
     holding: bool,
-    released: bool,
     release_for: f64,
+    /// r2h: the exit, once the hand has begun to open.
+    exit: Option<Exit>,
     /// What it believes after the last step, for [`Policy::draw`]: the predicted handover point,
     /// the phase, and the cube's offset from the palm (r2h: the cube rides in the hand).
     shown: Option<([f64; 3], f64, [f64; 3])>,
@@ -149,8 +152,8 @@ pub fn new_policy(
         closed_at: None,
         wrist: None,
         holding: false,
-        released: false,
         release_for: 0.0,
+        exit: None,
         shown: None,
     })
 }
@@ -197,6 +200,33 @@ fn arr(v: &[f64]) -> [f64; 3] {
     [v[0], v[1], v[2]]
 }
 
+impl BipHandover {
+    /// r2h: the palm target, whether the hand stays closed, and the distance that sets the
+    /// speed limit near the human (module docs: present, then exit).
+    fn present(
+        &mut self,
+        phase: f64,
+        dt: f64,
+        palm: [f64; 3],
+        near: f64,
+        path_palm: [f64; 3],
+    ) -> ([f64; 3], bool, f64) {
+        if self.exit.is_none() {
+            self.release_for = if phase >= RELEASE_PHASE {
+                self.release_for + dt
+            } else {
+                0.0
+            };
+            if self.release_for < RELEASE_DELAY {
+                return (path_palm, true, near);
+            }
+        }
+        let exit = self.exit.get_or_insert_with(|| Exit::new(palm));
+        let (target, d) = exit.step(dt, palm, near);
+        (target, false, d)
+    }
+}
+
 impl Policy for BipHandover {
     fn name(&self) -> &str {
         self.variant.name()
@@ -212,8 +242,8 @@ impl Policy for BipHandover {
         self.closed_at = None;
         self.wrist = None;
         self.holding = false;
-        self.released = false;
         self.release_for = 0.0;
+        self.exit = None;
         self.shown = None;
     }
 
@@ -312,22 +342,7 @@ impl Policy for BipHandover {
                 };
                 (target, closing, dist3(grip, cube))
             }
-            Side::RobotToHuman => {
-                if !self.released {
-                    self.release_for = if phase >= RELEASE_PHASE {
-                        self.release_for + dt
-                    } else {
-                        0.0
-                    };
-                    self.released = self.release_for >= RELEASE_DELAY;
-                }
-                let target = if self.released {
-                    [palm[0] - 0.1, palm[1], palm[2]]
-                } else {
-                    path_palm
-                };
-                (target, !self.released, dist3(cube, handover))
-            }
+            Side::RobotToHuman => self.present(phase, dt, palm, dist3(cube, handover), path_palm),
         };
         let e = [0, 1, 2].map(|i| target_palm[i] - palm[i]);
         translation(e, d_human, self.max_translation, out);
@@ -364,8 +379,11 @@ impl Policy for BipHandover {
                 point[2],
                 if self.holding {
                     ", holding"
-                } else if self.released {
-                    ", released"
+                } else if let Some(e) = &self.exit {
+                    match e.stage() {
+                        Stage::Opening => ", opening",
+                        _ => ", released",
+                    }
                 } else {
                     ""
                 }

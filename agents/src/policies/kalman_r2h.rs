@@ -9,8 +9,8 @@
 //! policy carries the cube, hand closed, palm up, toward the demonstrations' mean handover palm
 //! until the track predicts, then toward the regressed palm position with the
 //! oracle's gain and speed limit; once the track has come to rest (speed under
-//! [`REST_SPEED`] after travelling [`MIN_TRAVEL`]) for [`RELEASE_DELAY`] it opens and backs off
-//! 10 cm as the oracle does. Nothing privileged is read.
+//! [`REST_SPEED`] after travelling [`MIN_TRAVEL`]) for [`RELEASE_DELAY`] it opens and takes its
+//! hand away as `fbip` does ([`super::r2h_exit`]). Nothing privileged is read.
 
 use std::path::Path;
 
@@ -21,6 +21,7 @@ use hrigym_sim::policy::Policy;
 use nalgebra::{DMatrix, DVector};
 
 use super::kalman_handover::{ee_delta_limits, palm_axes, palm_up_rotation, translation};
+use super::r2h_exit::Exit;
 use crate::bip::Demo;
 use crate::eval::presets::{Benchmark, EvalRun};
 use crate::fbip::dofs::{DofLayout, Onset, Side};
@@ -144,7 +145,7 @@ pub struct KalmanR2h {
     max_rotation: f64,
     last_t: f64,
     rest_for: f64,
-    released: bool,
+    exit: Option<Exit>,
     shown: Option<[f64; 3]>,
 }
 
@@ -173,7 +174,7 @@ pub fn load(run: &Path, env: &Env) -> Result<Box<dyn Policy>, LearnError> {
         max_rotation,
         last_t: 0.0,
         rest_for: 0.0,
-        released: false,
+        exit: None,
         shown: None,
     }))
 }
@@ -189,7 +190,7 @@ impl Policy for KalmanR2h {
         self.start = None;
         self.last_t = 0.0;
         self.rest_for = 0.0;
-        self.released = false;
+        self.exit = None;
         self.shown = None;
     }
 
@@ -220,20 +221,20 @@ impl Policy for KalmanR2h {
             } else {
                 0.0
             };
-            if self.rest_for >= RELEASE_DELAY {
-                self.released = true;
+            if self.rest_for >= RELEASE_DELAY && self.exit.is_none() {
+                self.exit = Some(Exit::new(palm));
             }
         }
-        if self.released {
-            target = [palm[0] - 0.1, palm[1], palm[2]];
-        }
-        let e = [0, 1, 2].map(|i| target[i] - palm[i]);
-        let d = self.shown.map_or(1.0, |h| {
+        let mut d = self.shown.map_or(1.0, |h| {
             hrigym_sim::math::dist3([cube[0], cube[1], cube[2]], h)
         });
+        if let Some(exit) = &mut self.exit {
+            (target, d) = exit.step(dt, palm, d);
+        }
+        let e = [0, 1, 2].map(|i| target[i] - palm[i]);
         translation(e, d, self.max_translation, out);
         palm_up_rotation(&axes, self.max_rotation, out);
-        out[6] = if self.released { -1.0 } else { 1.0 };
+        out[6] = if self.exit.is_some() { -1.0 } else { 1.0 };
         Ok(())
     }
 
@@ -248,7 +249,11 @@ impl Policy for KalmanR2h {
                 p[0],
                 p[1],
                 p[2],
-                if self.released { ", released" } else { "" }
+                if self.exit.is_some() {
+                    ", released"
+                } else {
+                    ""
+                }
             ));
         }
     }

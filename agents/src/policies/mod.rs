@@ -14,6 +14,7 @@ pub mod bip_handover;
 pub mod kalman_handover;
 pub mod kalman_r2h;
 pub mod predictive_intent;
+pub mod r2h_exit;
 pub mod rl_policy;
 
 use std::path::Path;
