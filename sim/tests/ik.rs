@@ -116,3 +116,45 @@ fn ee_delta_turns_the_palm_about_the_commanded_axis() {
     );
     assert!(axis[2] / n > 0.95, "about {:?}", axis.map(|v| v / n));
 }
+
+#[test]
+fn ee_delta_retreat_from_r2h_start_drifts_no_worse_than_measured() {
+    // A known limitation (README, action modes): from r2h's start pose joint 4 sits at its limit,
+    // and a full-rate retreat (-x) after a short advance drifts sideways and up about as far as it
+    // goes back (measured: 0.18 m back, 0.19 m sideways, 0.11 m up, 121 % of the retreat). The
+    // bounds fail a retreat that stalls or drifts worse; `-- --nocapture` prints the numbers.
+    let (m, h) = shared();
+    let cfg = TaskConfig::default_for("handover-r2h").unwrap();
+    let mut e = Env::new(m, h, "handover-r2h", cfg, EnvConfig::default()).unwrap();
+    e.reset(Some(3012)).unwrap();
+    let mut a = vec![0.0; 7];
+    a[6] = 1.0;
+    a[0] = 1.0;
+    for _ in 0..8 {
+        e.step(&a).unwrap();
+    }
+    let start = palm(&e).0;
+    a[0] = -1.0;
+    for _ in 0..25 {
+        e.step(&a).unwrap();
+    }
+    let end = palm(&e).0;
+    let d: Vec<f64> = (0..3).map(|i| end[i] - start[i]).collect();
+    let off = (d[1] * d[1] + d[2] * d[2]).sqrt();
+    let j4 = e.world().handles().arm[3];
+    let range = e.world().model().jnt_range()[j4.joint];
+    eprintln!(
+        "retreat: moved {:.3} m back, {:.3} m sideways, {:.3} m up ({:.0} % of the retreat off \
+         it); joint 4 at {:.3} rad (range {:.3}..{:.3}), its servo target {:.3}",
+        -d[0],
+        d[1].abs(),
+        d[2],
+        100.0 * off / d[0].abs(),
+        e.world().arm_qpos()[3],
+        range[0],
+        range[1],
+        e.world().data().ctrl()[j4.actuator]
+    );
+    assert!(d[0] < -0.12, "retreated only {:.3} m ({d:?})", d[0]);
+    assert!(off < 1.5 * d[0].abs(), "{off:.3} m off the line ({d:?})");
+}
