@@ -15,6 +15,15 @@ fn palm(e: &Env) -> ([f64; 3], [f64; 9]) {
     )
 }
 
+/// A `handover-r2h` env reset with `seed`.
+fn r2h_env(seed: u64) -> Env {
+    let (m, h) = shared();
+    let cfg = TaskConfig::default_for("handover-r2h").unwrap();
+    let mut e = Env::new(m, h, "handover-r2h", cfg, EnvConfig::default()).unwrap();
+    e.reset(Some(seed)).unwrap();
+    e
+}
+
 /// The palm after 10 settling steps, 10 steps of `command` on `axis` and 15 still steps.
 fn palm_after(axis: usize, command: f64) -> [f64; 3] {
     let (m, h) = shared();
@@ -76,10 +85,7 @@ fn ee_delta_moves_the_palm_as_commanded() {
 
 #[test]
 fn ee_delta_turns_the_palm_about_the_commanded_axis() {
-    let (m, h) = shared();
-    let cfg = TaskConfig::default_for("handover-r2h").unwrap();
-    let mut e = Env::new(m, h, "handover-r2h", cfg, EnvConfig::default()).unwrap();
-    e.reset(Some(1)).unwrap();
+    let mut e = r2h_env(1);
     let mut a = vec![0.0; 7];
     a[6] = 1.0;
     for _ in 0..10 {
@@ -123,10 +129,7 @@ fn ee_delta_retreat_from_r2h_start_drifts_no_worse_than_measured() {
     // and a full-rate retreat (-x) after a short advance drifts sideways and up about as far as it
     // goes back (measured: 0.18 m back, 0.19 m sideways, 0.11 m up, 121 % of the retreat). The
     // bounds fail a retreat that stalls or drifts worse; `-- --nocapture` prints the numbers.
-    let (m, h) = shared();
-    let cfg = TaskConfig::default_for("handover-r2h").unwrap();
-    let mut e = Env::new(m, h, "handover-r2h", cfg, EnvConfig::default()).unwrap();
-    e.reset(Some(3012)).unwrap();
+    let mut e = r2h_env(3012);
     let mut a = vec![0.0; 7];
     a[6] = 1.0;
     a[0] = 1.0;
