@@ -12,9 +12,10 @@
 //!
 //! Backing away level, the open fingers still under the cube, drags the cube out of a grasp the
 //! human has only just closed: on the demonstrators' population (population seed 1, seeds
-//! 3000-3199, `ebip`) the level exit left 9.5 % drops, this one 5.0 %; the stall rule was added
-//! after a second validation population (seed 2, seeds 4000-4199) showed palms that could not
-//! drop sliding into the human's hand. Neither was chosen on the evaluation participants.
+//! 3000-3199, `ebip`) the level exit left 9.5 % drops, this one 5.0 %. The stall rule was
+//! looked for after the evaluation seeds had shown the plain drop's contacts (6 %), and found and
+//! chosen on a second validation population (seed 2, seeds 4000-4199), where palms that could
+//! not drop slid into the human's hand; no constant was tuned on the evaluation participants.
 
 /// How long the opening palm holds still before it withdraws (s).
 pub const SETTLE_TIME: f64 = 0.1;
