@@ -431,7 +431,14 @@ fn a_ppo_run_resumes_exactly_ignores_the_thread_count_and_drives_the_env() {
     let (mut a, mut b) = (vec![0.0; env.action_len()], vec![0.0; env.action_len()]);
     for _ in 0..60 {
         policy.act(&obs, &mut a).unwrap();
-        mean_action(&parts.net, &parts.stats, parts.clip_obs, &obs, &mut b);
+        mean_action(
+            &parts.net,
+            &parts.stats,
+            parts.clip_obs,
+            &parts.action_scale,
+            &obs,
+            &mut b,
+        );
         let worst = a
             .iter()
             .zip(&b)
@@ -563,4 +570,147 @@ fn the_deployed_policy_network_gives_libtorchs_mean_without_libtorch() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("has no tensor 'net.nope.l0.weight'"), "{err}");
+}
+
+#[test]
+fn an_action_scale_caps_what_training_and_the_deployed_policy_command() {
+    let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
+    let tmp = tempfile::tempdir().unwrap();
+    let scale = vec![0.1, 0.2, 0.3, 0.05, 0.05, 0.05, 0.5];
+    let mut file = run_file(450, 2);
+    file.learner.action_scale = scale.clone();
+    // log std 1: most samples fall outside [-1, 1] and clip, so the caps are reached.
+    file.learner.log_std_init = 1.0;
+    train::<PpoLearner>(&opts(tmp.path(), "scaled", &file)).unwrap();
+    // The actions the envs received (kept in the checkpoint for the replay on resume).
+    let run = tmp.path().join("scaled");
+    let ck = hrigym_agents::learn::checkpoint::RawCheckpoint::load(
+        &hrigym_agents::learn::run_folder::checkpoint_path(&run),
+        "ppo",
+    )
+    .unwrap();
+    let books: Vec<hrigym_agents::rl::rollout::EnvBook> =
+        serde_json::from_value(ck.state["envs"].clone()).unwrap();
+    let applied: Vec<f64> = books.iter().flat_map(|b| b.actions.clone()).collect();
+    assert!(applied.len() >= 7 * 100, "{} actions", applied.len());
+    for (i, s) in scale.iter().enumerate() {
+        let col: Vec<f64> = applied.iter().skip(i).step_by(7).copied().collect();
+        let top = col.iter().fold(0.0_f64, |m, a| m.max(a.abs()));
+        assert!(top <= s + 1e-12, "element {i}: {top} above its scale {s}");
+        assert!(
+            top >= 0.999 * s,
+            "element {i}: its cap {s} never reached ({top})"
+        );
+    }
+    // The deployed policy scales its mean the same way, as the training network's mean does.
+    let mut env = env_of("handover-r2h");
+    let Driver::Observation(mut policy) = make_driver_with("ppo", &env, Some(&run)).unwrap() else {
+        panic!("ppo is observation-only")
+    };
+    let parts = load_policy_parts::<Ppo>(&run, "handover-r2h", env.observation_len(), 7).unwrap();
+    assert_eq!(parts.action_scale, scale);
+    let obs = env.reset(Some(1001)).unwrap();
+    let (mut a, mut b) = (vec![0.0; 7], vec![0.0; 7]);
+    policy.act(&obs, &mut a).unwrap();
+    mean_action(
+        &parts.net,
+        &parts.stats,
+        parts.clip_obs,
+        &scale,
+        &obs,
+        &mut b,
+    );
+    for i in 0..7 {
+        assert!(
+            a[i].abs() <= scale[i] + 1e-12,
+            "deployed element {i}: {}",
+            a[i]
+        );
+        assert!(
+            (a[i] - b[i]).abs() < 1e-5,
+            "deployed {a:?} vs training {b:?}"
+        );
+    }
+    // A scale of the wrong length or outside (0, 1] is refused, naming the field.
+    for bad in [vec![0.5; 6], vec![0.0; 7], vec![1.5; 7]] {
+        let mut cfg = file.learner.clone();
+        cfg.action_scale = bad;
+        let err = PpoLearner::new(&cfg, 0).unwrap_err().to_string();
+        assert!(err.contains("learner.action_scale"), "{err}");
+    }
+}
+
+#[test]
+fn correlated_action_noise_keeps_unit_variance_and_its_correlation_and_resumes_exactly() {
+    use hrigym_agents::rl::rollout::correlated_noise;
+    use rand_distr::{Distribution, StandardNormal};
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    for rho in [0.0_f32, 0.5, 0.9] {
+        let rhos = [rho, 0.0];
+        let mut state = Vec::new();
+        let mut xs = Vec::new();
+        for k in 0..40_000 {
+            let z: Vec<f32> = (0..2).map(|_| StandardNormal.sample(&mut rng)).collect();
+            correlated_noise(&mut state, &z, &rhos);
+            if k == 0 {
+                assert_eq!(state, z, "an episode's first noise is the draw itself");
+            }
+            assert_eq!(state[1], z[1], "an element with rho 0 takes its draw");
+            xs.push(f64::from(state[0]));
+        }
+        let n = xs.len() as f64;
+        let mean = xs.iter().sum::<f64>() / n;
+        let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n;
+        let lag1 = xs
+            .windows(2)
+            .map(|w| (w[0] - mean) * (w[1] - mean))
+            .sum::<f64>()
+            / n
+            / var;
+        assert!((var - 1.0).abs() < 0.05, "rho {rho}: variance {var}");
+        assert!(
+            (lag1 - f64::from(rho)).abs() < 0.03,
+            "rho {rho}: lag-1 correlation {lag1}"
+        );
+    }
+    // A run with correlated noise resumes bit for bit (each env's noise state is checkpointed)
+    // and differs from the same run with independent noise.
+    let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
+    let tmp = tempfile::tempdir().unwrap();
+    let mut file = run_file(3 * 450, 2);
+    file.learner.noise_correlation = vec![0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.9];
+    train::<PpoLearner>(&opts(tmp.path(), "straight", &file)).unwrap();
+    let mut o = opts(tmp.path(), "resumed", &file);
+    o.stop_after = Some(1);
+    train::<PpoLearner>(&o).unwrap();
+    let o = TrainOptions {
+        resume: Some(tmp.path().join("resumed")),
+        ..Default::default()
+    };
+    train::<PpoLearner>(&o).unwrap();
+    same_files(tmp.path(), "straight", "resumed");
+    let mut white = file.clone();
+    white.learner.noise_correlation = Vec::new();
+    let mut o = opts(tmp.path(), "white", &white);
+    o.stop_after = Some(1);
+    train::<PpoLearner>(&o).unwrap();
+    let first = |run: &str| {
+        std::fs::read_to_string(tmp.path().join(run).join("metrics.jsonl"))
+            .unwrap()
+            .lines()
+            .next()
+            .unwrap()
+            .to_string()
+    };
+    assert_ne!(
+        first("straight"),
+        first("white"),
+        "the noise changed nothing"
+    );
+    for bad in [vec![0.9; 6], vec![1.0; 7], vec![-0.1; 7]] {
+        let mut cfg = file.learner.clone();
+        cfg.noise_correlation = bad;
+        let err = PpoLearner::new(&cfg, 0).unwrap_err().to_string();
+        assert!(err.contains("learner.noise_correlation"), "{err}");
+    }
 }

@@ -75,6 +75,19 @@ pub struct OnPolicyConfig<C> {
     /// Reward of the handover tasks: `staged` (default), `shaped` (its shaping discounted by
     /// `gamma`) or `distance` (the reward the first PPO and TRPO results were measured with).
     pub handover_reward: HandoverReward,
+    /// Scale of each action element after the clip to [-1, 1] (empty: 1 for every element):
+    /// the env receives `clip(a) * scale`, so a scale below 1 caps what the policy can command,
+    /// e.g. `[0.25, 0.25, 0.25, 0.25, 0.25, 0.25, 1.0]` on the handover tasks' `ee_delta` keeps
+    /// the palm under a quarter of the mode's largest step. The trained policy applies it too.
+    pub action_scale: Vec<f64>,
+    /// Step-to-step correlation of each action element's noise in the rollouts, one value per
+    /// element in 0 to below 1 (empty: SB3's independent draws). Above 0 an element's noise is
+    /// an AR(1) process with standard normal steps (`Collector::noise_correlation`), correlated
+    /// over about `1 / (1 - rho)` steps: "colored" exploration noise (Hollenstein et al., 2022),
+    /// which a low-pass plant such as the hand's servos follows where it averages independent
+    /// draws away. E.g. `[0, 0, 0, 0, 0, 0, 0.95]` on the handover tasks' `ee_delta`: the
+    /// closure's noise held for about 20 steps (0.4 s), the palm's independent.
+    pub noise_correlation: Vec<f64>,
     /// Oracle diagnostic, labelled so: the policy also sees the task's ground truth (the
     /// privileged observation segments: hold point, handover point, phase), to separate what
     /// perception limits from what control and exploration limit. Such a run's policy drives no
@@ -107,6 +120,8 @@ impl<C: Default> Default for OnPolicyConfig<C> {
             clip_obs: 10.0,
             clip_reward: 10.0,
             handover_reward: HandoverReward::default(),
+            action_scale: Vec::new(),
+            noise_correlation: Vec::new(),
             privileged: false,
             eval_episodes: 20,
             eval_seed: 5000,
@@ -133,7 +148,14 @@ impl<C> OnPolicyConfig<C> {
     }
 
     fn validate(&self) -> Result<(), LearnError> {
-        let checks: [(&str, bool, &str); 6] = [
+        let checks: [(&str, bool, &str); 7] = [
+            (
+                "learner.noise_correlation",
+                self.noise_correlation
+                    .iter()
+                    .all(|r| (0.0..1.0).contains(r)),
+                "values in 0..1 (0 included, 1 not)",
+            ),
             ("learner.n_envs", self.n_envs >= 1, "at least 1"),
             ("learner.threads", self.threads >= 1, "at least 1"),
             ("learner.n_steps", self.n_steps >= 1, "at least 1"),
@@ -205,11 +227,13 @@ pub fn load_net(net: &ActorCritic, get: &dyn Fn(&str) -> Option<Tensor>) -> Resu
     Ok(())
 }
 
-/// Writes the deterministic action of raw observation `obs` into `out` (clipped to [-1, 1]).
+/// Writes the deterministic action of raw observation `obs` into `out` (clipped to [-1, 1],
+/// then multiplied by `scale`, see [`OnPolicyConfig::action_scale`]).
 pub fn mean_action(
     net: &ActorCritic,
     stats: &RunningMeanStd,
     clip_obs: f64,
+    scale: &[f64],
     obs: &[f64],
     out: &mut [f64],
 ) {
@@ -218,6 +242,7 @@ pub fn mean_action(
     for (o, a) in out.iter_mut().zip(net.act_mean(&x)) {
         *o = f64::from(a).clamp(-1.0, 1.0);
     }
+    crate::rl::rollout::scale_actions(scale, out);
 }
 
 fn share(eps: &[&EpisodeStat], f: impl Fn(&EpisodeStat) -> bool) -> f64 {
@@ -276,6 +301,8 @@ pub struct PolicyParts {
     pub net: ActorCritic,
     /// The observation statistics.
     pub stats: RunningMeanStd,
+    /// Scale of the clipped actions ([`OnPolicyConfig::action_scale`]).
+    pub action_scale: Vec<f64>,
 }
 
 /// Reads the on-policy run (rule `U`) in `dir` without building its envs, for a policy on
@@ -307,6 +334,7 @@ pub fn load_policy_parts<U: UpdateRule>(
     Ok(PolicyParts {
         task: cfg.task,
         clip_obs: cfg.clip_obs,
+        action_scale: cfg.action_scale,
         net,
         stats,
     })
@@ -382,9 +410,36 @@ impl<U: UpdateRule> Learner for OnPolicyLearner<U> {
         )?;
         let eval_env = Env::new(model, handles, task, tcfg, EnvConfig::default())?;
         let (obs, act) = (eval_env.observation_len(), eval_env.action_len());
+        if !cfg.noise_correlation.is_empty() && cfg.noise_correlation.len() != act {
+            return Err(LearnError::bad(
+                "learner.noise_correlation",
+                format!(
+                    "expected {act} values (the action length of {task}), got {}",
+                    cfg.noise_correlation.len()
+                ),
+            ));
+        }
+        if !cfg.action_scale.is_empty()
+            && (cfg.action_scale.len() != act
+                || cfg
+                    .action_scale
+                    .iter()
+                    .any(|s| !s.is_finite() || *s <= 0.0 || *s > 1.0))
+        {
+            return Err(LearnError::bad(
+                "learner.action_scale",
+                format!(
+                    "expected {act} values (the action length of {task}) in (0, 1], got {:?}",
+                    cfg.action_scale
+                ),
+            ));
+        }
         let net = new_net(cfg, obs, act, seed);
+        let mut collector = Collector::new(vec, seed, cfg.clip_obs)?;
+        collector.action_scale = cfg.action_scale.clone();
+        collector.noise_correlation = cfg.noise_correlation.iter().map(|r| *r as f32).collect();
         Ok(Self {
-            collector: Collector::new(vec, seed, cfg.clip_obs)?,
+            collector,
             obs_stats: RunningMeanStd::new(obs),
             rewards: RewardScaler::new(cfg.n_envs, cfg.gamma, cfg.clip_reward),
             rule: U::new(&cfg.update, &net),
@@ -444,6 +499,7 @@ impl<U: UpdateRule> Learner for OnPolicyLearner<U> {
                     &self.net,
                     &self.obs_stats,
                     self.cfg.clip_obs,
+                    &self.cfg.action_scale,
                     &obs,
                     &mut act,
                 );

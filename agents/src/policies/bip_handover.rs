@@ -44,7 +44,7 @@ use super::kalman_handover::{
     CLOSE_RADIUS, LOST_RADIUS, STANDOFF, ee_delta_limits, grip_offsets, grip_point, palm_axes,
     palm_up_rotation, translation,
 };
-use super::r2h_exit::{Exit, Stage};
+use super::r2h_exit::{Exit, ReleaseTimer, Stage};
 use crate::bip::{BipEkf, BipEnkf, FilterConfig, PhaseFilter, Primitive, Sample};
 use crate::fbip::dofs::{DofLayout, Onset, Side};
 use crate::learn::LearnError;
@@ -103,7 +103,7 @@ pub struct BipHandover {
     closed_at: Option<([f64; 2], [f64; 3])>,
     wrist: Option<[f64; 2]>,
     holding: bool,
-    release_for: f64,
+    release_for: ReleaseTimer,
     /// r2h: the exit, once the hand has begun to open.
     exit: Option<Exit>,
     /// What it believes after the last step, for [`Policy::draw`]: the predicted handover point,
@@ -152,7 +152,7 @@ pub fn new_policy(
         closed_at: None,
         wrist: None,
         holding: false,
-        release_for: 0.0,
+        release_for: ReleaseTimer::default(),
         exit: None,
         shown: None,
     })
@@ -211,15 +211,12 @@ impl BipHandover {
         near: f64,
         path_palm: [f64; 3],
     ) -> ([f64; 3], bool, f64) {
-        if self.exit.is_none() {
-            self.release_for = if phase >= RELEASE_PHASE {
-                self.release_for + dt
-            } else {
-                0.0
-            };
-            if self.release_for < RELEASE_DELAY {
-                return (path_palm, true, near);
-            }
+        if self.exit.is_none()
+            && !self
+                .release_for
+                .due(phase >= RELEASE_PHASE, dt, RELEASE_DELAY)
+        {
+            return (path_palm, true, near);
         }
         let exit = self.exit.get_or_insert_with(|| Exit::new(palm));
         let (target, d) = exit.step(dt, palm, near);
@@ -242,7 +239,7 @@ impl Policy for BipHandover {
         self.closed_at = None;
         self.wrist = None;
         self.holding = false;
-        self.release_for = 0.0;
+        self.release_for = ReleaseTimer::default();
         self.exit = None;
         self.shown = None;
     }

@@ -21,7 +21,7 @@ use hrigym_sim::policy::Policy;
 use nalgebra::{DMatrix, DVector};
 
 use super::kalman_handover::{ee_delta_limits, palm_axes, palm_up_rotation, translation};
-use super::r2h_exit::Exit;
+use super::r2h_exit::{Exit, ReleaseTimer};
 use crate::bip::Demo;
 use crate::eval::presets::{Benchmark, EvalRun};
 use crate::fbip::dofs::{DofLayout, Onset, Side};
@@ -144,7 +144,7 @@ pub struct KalmanR2h {
     max_translation: f64,
     max_rotation: f64,
     last_t: f64,
-    rest_for: f64,
+    rest_for: ReleaseTimer,
     exit: Option<Exit>,
     shown: Option<[f64; 3]>,
 }
@@ -173,7 +173,7 @@ pub fn load(run: &Path, env: &Env) -> Result<Box<dyn Policy>, LearnError> {
         max_translation,
         max_rotation,
         last_t: 0.0,
-        rest_for: 0.0,
+        rest_for: ReleaseTimer::default(),
         exit: None,
         shown: None,
     }))
@@ -189,7 +189,7 @@ impl Policy for KalmanR2h {
         self.onset.reset();
         self.start = None;
         self.last_t = 0.0;
-        self.rest_for = 0.0;
+        self.rest_for = ReleaseTimer::default();
         self.exit = None;
         self.shown = None;
     }
@@ -216,12 +216,8 @@ impl Policy for KalmanR2h {
             let (_, v, _) = self.kf.state();
             let speed = (v[0] * v[0] + v[1] * v[1]).sqrt();
             let travel = ((w[0] - start[0]).powi(2) + (w[1] - start[1]).powi(2)).sqrt();
-            self.rest_for = if travel > MIN_TRAVEL && speed < REST_SPEED {
-                self.rest_for + dt
-            } else {
-                0.0
-            };
-            if self.rest_for >= RELEASE_DELAY && self.exit.is_none() {
+            let rest = travel > MIN_TRAVEL && speed < REST_SPEED;
+            if self.rest_for.due(rest, dt, RELEASE_DELAY) && self.exit.is_none() {
                 self.exit = Some(Exit::new(palm));
             }
         }

@@ -31,6 +31,20 @@ const BACK_AWAY: f64 = 0.1;
 /// translation: the open palm moving down and away does not approach the human.
 pub const AWAY: f64 = 1.0;
 
+/// How long a policy's release condition has held without a break (s); the policy lets go once
+/// it has held for the policy's delay, starting an [`Exit`].
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ReleaseTimer(f64);
+
+impl ReleaseTimer {
+    /// Counts `dt` while `holds` and restarts from 0 when it does not; true once the condition
+    /// has held for `delay`.
+    pub fn due(&mut self, holds: bool, dt: f64, delay: f64) -> bool {
+        self.0 = if holds { self.0 + dt } else { 0.0 };
+        self.0 >= delay
+    }
+}
+
 /// Where an exit is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Stage {

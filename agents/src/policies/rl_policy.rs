@@ -4,7 +4,8 @@
 //! returns a policy for `env`, which must be the run's task with `privileged = false` and the
 //! run's observation and action lengths. Each step it normalises the observation with the run's
 //! frozen statistics and writes the Gaussian's mean, clipped to [-1, 1] (the deterministic
-//! action, as SB3's `predict(deterministic=True)`). The network is evaluated by
+//! action, as SB3's `predict(deterministic=True)`) and multiplied by the run's
+//! `action_scale` (none by default). The network is evaluated by
 //! [`MlpMean`] from the checkpoint's tensors, without libtorch, so the Python extension's
 //! build loads the same runs.
 
@@ -26,6 +27,7 @@ pub struct RlPolicy {
     net: MlpMean,
     stats: RunningMeanStd,
     clip_obs: f64,
+    scale: Vec<f64>,
     x: Vec<f32>,
 }
 
@@ -42,6 +44,7 @@ impl Policy for RlPolicy {
         for (o, a) in out.iter_mut().zip(self.net.mean(&self.x)) {
             *o = f64::from(a).clamp(-1.0, 1.0);
         }
+        crate::rl::rollout::scale_actions(&self.scale, out);
         Ok(())
     }
 }
@@ -54,6 +57,8 @@ struct Learner {
     clip_obs: Option<f64>,
     #[serde(default)]
     privileged: bool,
+    #[serde(default)]
+    action_scale: Vec<f64>,
 }
 
 /// The policy of run `dir` of algorithm `algo` (`ppo` or `trpo`) for `env`; see the module docs.
@@ -89,6 +94,16 @@ pub fn load(dir: &Path, env: &Env, algo: &str) -> Result<Box<dyn Policy>, LearnE
         .ok_or_else(|| LearnError::path(&cfg, "[learner] has no clip_obs"))?;
     let path = checkpoint_path(dir);
     let (obs, act) = (env.observation_len(), env.action_len());
+    let scale = &file.learner.action_scale;
+    if !scale.is_empty() && scale.len() != act {
+        return Err(LearnError::path(
+            &cfg,
+            format!(
+                "[learner] action_scale has {} values, the env's action has {act}",
+                scale.len()
+            ),
+        ));
+    }
     let net = MlpMean::from_checkpoint(&ck, &path, "net.pi", obs, act)?;
     let mut stats = RunningMeanStd::new(obs);
     stats
@@ -99,6 +114,7 @@ pub fn load(dir: &Path, env: &Env, algo: &str) -> Result<Box<dyn Policy>, LearnE
         net,
         stats,
         clip_obs,
+        scale: file.learner.action_scale.clone(),
         x: Vec::with_capacity(obs),
     }))
 }

@@ -143,13 +143,24 @@ impl ActorCritic {
         n: usize,
         rng: &mut impl Rng,
     ) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
+        let noise: Vec<f32> = (0..n * self.act)
+            .map(|_| rng.sample::<f32, _>(StandardNormal))
+            .collect();
+        self.sample_with(obs, n, &noise)
+    }
+
+    /// [`Self::sample`] with the standard normal noise given (`n` rows of `action_len`): the
+    /// actions are `mean + std * noise`, their log-probabilities those of the Gaussian policy.
+    pub fn sample_with(
+        &self,
+        obs: &[f32],
+        n: usize,
+        noise: &[f32],
+    ) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
         tch::no_grad(|| {
             let x = Tensor::from_slice(obs).view([n as i64, -1]);
             let mean = self.mean(&x);
-            let noise: Vec<f32> = (0..n * self.act)
-                .map(|_| rng.sample::<f32, _>(StandardNormal))
-                .collect();
-            let eps = Tensor::from_slice(&noise).view([n as i64, self.act as i64]);
+            let eps = Tensor::from_slice(noise).view([n as i64, self.act as i64]);
             let a = &mean + self.log_std.exp() * eps;
             let lp = gaussian_log_prob(&a, &mean, &self.log_std);
             let v = self.value(&x);

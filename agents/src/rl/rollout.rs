@@ -2,7 +2,8 @@
 //!
 //! Contract: a [`Collector`] owns a [`VecEnv`] and steps it `n_steps` times per
 //! [`Collector::collect`] with actions sampled from an [`ActorCritic`] on normalised
-//! observations. The vector env autoresets on the step after an episode ends ("next step"
+//! observations (independent or step-to-step correlated noise, [`correlated_noise`]), clipped
+//! to [-1, 1] and scaled ([`scale_actions`]) for the env. The vector env autoresets on the step after an episode ends ("next step"
 //! mode): that step's action is ignored and its reward is not a transition, so it is left out
 //! of the rollout (one env step in each episode, counted in the env-step total). Every
 //! episode's seed comes from [`episode_seed`] (run seed, env index, episode count), set with
@@ -19,8 +20,9 @@ use std::collections::VecDeque;
 
 use hrigym_sim::task::Failure;
 use hrigym_sim::vec_env::VecEnv;
-use rand::{RngCore, SeedableRng};
+use rand::{Rng, RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
 use tch::Tensor;
 
 use super::actor_critic::ActorCritic;
@@ -182,10 +184,14 @@ pub struct EnvBook {
     pub episodes: u64,
     /// The current episode's seed.
     pub seed: u64,
-    /// Clipped actions applied in the current episode.
+    /// Actions applied in the current episode (clipped, then scaled).
     pub actions: Vec<f64>,
     /// Raw return so far.
     pub ret: f64,
+    /// The action noise's state in the current episode with correlated noise
+    /// ([`Collector::noise_correlation`]; empty: none yet, the next draw starts it).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub noise: Vec<f32>,
 }
 
 /// Steps a vector env for a learner; see the module docs.
@@ -201,8 +207,42 @@ pub struct Collector {
     pub seed: u64,
     /// Clip of normalised observations.
     pub clip_obs: f64,
+    /// Scale of each clipped action element ([`scale_actions`]; empty: none).
+    pub action_scale: Vec<f64>,
+    /// Correlation `rho` of each action element's noise from one step to the next, per element
+    /// (empty: independent draws, SB3's default): the noise follows
+    /// `e' = rho e + sqrt(1 - rho^2) z` with standard normal `z`, starting from `z` in every
+    /// episode, so each step's noise is still standard normal and the log-probabilities stay
+    /// the Gaussian policy's ([`correlated_noise`]).
+    pub noise_correlation: Vec<f32>,
     /// Last finished episodes (at most 100), for the running metrics.
     pub recent: VecDeque<EpisodeStat>,
+}
+
+/// Multiplies each action of `actions` (one after another, `scale.len()` elements each)
+/// element by element by `scale`; an empty `scale` leaves them as they are.
+pub fn scale_actions(scale: &[f64], actions: &mut [f64]) {
+    if scale.is_empty() {
+        return;
+    }
+    for chunk in actions.chunks_mut(scale.len()) {
+        for (a, s) in chunk.iter_mut().zip(scale) {
+            *a *= s;
+        }
+    }
+}
+
+/// One step of AR(1) noise with standard normal marginals: element `i` of `state` becomes
+/// `rho[i] state[i] + sqrt(1 - rho[i]^2) z[i]`, or `state` becomes `z` itself when it holds
+/// no state yet (an episode's first step).
+pub fn correlated_noise(state: &mut Vec<f32>, z: &[f32], rho: &[f32]) {
+    if state.len() == z.len() {
+        for ((e, z), r) in state.iter_mut().zip(z).zip(rho) {
+            *e = r * *e + (1.0 - r * r).sqrt() * z;
+        }
+    } else {
+        *state = z.to_vec();
+    }
 }
 
 /// How many finished episodes the running metrics average.
@@ -228,6 +268,8 @@ impl Collector {
             obs,
             seed,
             clip_obs,
+            action_scale: Vec::new(),
+            noise_correlation: Vec::new(),
             recent: VecDeque::new(),
         };
         c.arm_autoresets()?;
@@ -261,6 +303,23 @@ impl Collector {
         self.arm_autoresets()
     }
 
+    /// The next step's standard normal action noise of every env (`a` each, back to back):
+    /// `n * a` fresh draws from `rng`, carried through each env's noise state when
+    /// [`Self::noise_correlation`] is above 0.
+    fn noise(&mut self, n: usize, a: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
+        let z: Vec<f32> = (0..n * a).map(|_| rng.sample(StandardNormal)).collect();
+        let rho = &self.noise_correlation;
+        if rho.is_empty() {
+            return z;
+        }
+        let mut out = Vec::with_capacity(n * a);
+        for (b, z) in self.books.iter_mut().zip(z.chunks(a)) {
+            correlated_noise(&mut b.noise, z, rho);
+            out.extend_from_slice(&b.noise);
+        }
+        out
+    }
+
     /// Normalised observations of every env, back to back.
     fn normalised(&self, stats: &RunningMeanStd) -> Vec<f32> {
         let mut out = Vec::with_capacity(self.obs.len() * stats.mean.len());
@@ -290,8 +349,11 @@ impl Collector {
         };
         for _ in 0..n_steps {
             let x = self.normalised(obs_stats);
-            let (act, lp, val) = net.sample(&x, n, rng);
-            let clipped: Vec<f64> = act.iter().map(|v| f64::from(*v).clamp(-1.0, 1.0)).collect();
+            let noise = self.noise(n, a, rng);
+            let (act, lp, val) = net.sample_with(&x, n, &noise);
+            let mut clipped: Vec<f64> =
+                act.iter().map(|v| f64::from(*v).clamp(-1.0, 1.0)).collect();
+            scale_actions(&self.action_scale, &mut clipped);
             let resetting: Vec<bool> = (0..n).map(|i| self.vec.needs_reset(i)).collect();
             let steps = self.vec.step(&clipped)?;
             out.env_steps += n;
@@ -304,6 +366,7 @@ impl Collector {
                     b.seed = episode_seed(self.seed, i, b.episodes);
                     b.episodes += 1;
                     b.actions.clear();
+                    b.noise.clear();
                     b.ret = 0.0;
                     continue;
                 }

@@ -189,16 +189,21 @@ impl Handover {
     /// Where the cube must go and whence it comes now: the receiver's grip, the giver's grip,
     /// and whether the receiver holds the cube.
     fn roles(&self, world: &World) -> Roles {
+        self.roles_with(world, self.human_holds(world), self.robot_holds(world))
+    }
+
+    /// [`Self::roles`] with the two holds already read.
+    fn roles_with(&self, world: &World, human_holds: bool, robot_holds: bool) -> Roles {
         match self.dir {
             Direction::HumanToRobot => Roles {
                 receiver: self.grip_point(world),
                 giver: self.hold_point(world),
-                holds: self.robot_holds(world),
+                holds: robot_holds,
             },
             Direction::RobotToHuman => Roles {
                 receiver: self.hold_point(world),
                 giver: self.grip_point(world),
-                holds: self.human_holds(world),
+                holds: human_holds,
             },
         }
     }
@@ -517,7 +522,7 @@ impl Task for Handover {
         } else if !human_holds && !robot_holds && cube[2] < 0.75 + 0.5 * edge + 0.02 {
             failure = Some(Failure::Drop);
         }
-        let roles = self.roles(world);
+        let roles = self.roles_with(world, human_holds, robot_holds);
         let d = dist3(roles.receiver, cube);
         self.metrics.closest_handover = Some(self.metrics.closest_handover.map_or(d, |c| c.min(d)));
         let success = failure.is_none()
