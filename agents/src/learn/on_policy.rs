@@ -242,7 +242,7 @@ pub fn mean_action(
     for (o, a) in out.iter_mut().zip(net.act_mean(&x)) {
         *o = f64::from(a).clamp(-1.0, 1.0);
     }
-    crate::rl::rollout::scale_actions(scale, out);
+    crate::rl::mlp_policy::scale_actions(scale, out);
 }
 
 fn share(eps: &[&EpisodeStat], f: impl Fn(&EpisodeStat) -> bool) -> f64 {

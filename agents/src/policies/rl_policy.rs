@@ -44,7 +44,7 @@ impl Policy for RlPolicy {
         for (o, a) in out.iter_mut().zip(self.net.mean(&self.x)) {
             *o = f64::from(a).clamp(-1.0, 1.0);
         }
-        crate::rl::rollout::scale_actions(&self.scale, out);
+        crate::rl::mlp_policy::scale_actions(&self.scale, out);
         Ok(())
     }
 }

@@ -8,6 +8,8 @@
 //! computes it (the sums may round differently: agreement is to ~1e-6, not bit for bit). This is
 //! what deployment needs: the Python extension evaluates a PPO/TRPO run's policy through it
 //! without linking libtorch, and `eval-controllers --policy` uses the same code.
+//! [`scale_actions`] applies a run's `action_scale` to clipped actions, for training and
+//! deployment alike.
 
 use std::path::Path;
 
@@ -106,5 +108,18 @@ impl MlpMean {
             }
         }
         h.as_slice().to_vec()
+    }
+}
+
+/// Multiplies each action of `actions` (one after another, `scale.len()` elements each)
+/// element by element by `scale`; an empty `scale` leaves them as they are.
+pub fn scale_actions(scale: &[f64], actions: &mut [f64]) {
+    if scale.is_empty() {
+        return;
+    }
+    for chunk in actions.chunks_mut(scale.len()) {
+        for (a, s) in chunk.iter_mut().zip(scale) {
+            *a *= s;
+        }
     }
 }

@@ -1,20 +1,19 @@
 //! Rollouts on the native vector env, and generalised advantage estimation.
 //!
 //! Contract: a [`Collector`] owns a [`VecEnv`] and steps it `n_steps` times per
-//! [`Collector::collect`] with actions sampled from an [`ActorCritic`] on normalised
-//! observations (independent or step-to-step correlated noise, [`correlated_noise`]), clipped
-//! to [-1, 1] and scaled ([`scale_actions`]) for the env. The vector env autoresets on the step after an episode ends ("next step"
-//! mode): that step's action is ignored and its reward is not a transition, so it is left out
-//! of the rollout (one env step in each episode, counted in the env-step total). Every
+//! [`Collector::collect`] with actions sampled from an [`ActorCritic`] on normalised observations
+//! (independent or step-to-step correlated noise, [`correlated_noise`]), clipped to [-1, 1] and
+//! scaled ([`scale_actions`]) for the env. The vector env autoresets on the step after an episode
+//! ends ("next step" mode): that step's action is ignored and its reward is not a transition, so it
+//! is left out of the rollout (one env step in each episode, counted in the env-step total). Every
 //! episode's seed comes from [`episode_seed`] (run seed, env index, episode count), set with
-//! [`VecEnv::set_autoreset_seed`], and the actions applied since each env's last reset are
-//! kept, so [`Collector::restore`] rebuilds the envs exactly after a resume
-//! ([`VecEnv::replay`]). Episode ends: a success or failure is terminal (no bootstrap); a time
-//! limit is a truncation, bootstrapped with the value of the final observation; a divergence
-//! is treated as terminal, because the final observation of a diverged simulation is not a
-//! state to bootstrap from; the rollout's end cuts the running episodes, bootstrapped with the
-//! value of the current observation. [`gae`] computes advantages and returns per env from
-//! those markers.
+//! [`VecEnv::set_autoreset_seed`], and the actions applied since each env's last reset are kept, so
+//! [`Collector::restore`] rebuilds the envs exactly after a resume ([`VecEnv::replay`]). Episode
+//! ends: a success or failure is terminal (no bootstrap); a time limit is a truncation,
+//! bootstrapped with the value of the final observation; a divergence is treated as terminal,
+//! because the final observation of a diverged simulation is not a state to bootstrap from; the
+//! rollout's end cuts the running episodes, bootstrapped with the value of the current observation.
+//! [`gae`] computes advantages and returns per env from those markers.
 
 use std::collections::VecDeque;
 
@@ -26,6 +25,7 @@ use rand_distr::StandardNormal;
 use tch::Tensor;
 
 use super::actor_critic::ActorCritic;
+use super::mlp_policy::scale_actions;
 use super::normalize::{RewardScaler, RunningMeanStd};
 use crate::learn::LearnError;
 
@@ -217,19 +217,6 @@ pub struct Collector {
     pub noise_correlation: Vec<f32>,
     /// Last finished episodes (at most 100), for the running metrics.
     pub recent: VecDeque<EpisodeStat>,
-}
-
-/// Multiplies each action of `actions` (one after another, `scale.len()` elements each)
-/// element by element by `scale`; an empty `scale` leaves them as they are.
-pub fn scale_actions(scale: &[f64], actions: &mut [f64]) {
-    if scale.is_empty() {
-        return;
-    }
-    for chunk in actions.chunks_mut(scale.len()) {
-        for (a, s) in chunk.iter_mut().zip(scale) {
-            *a *= s;
-        }
-    }
 }
 
 /// One step of AR(1) noise with standard normal marginals: element `i` of `state` becomes
