@@ -3,7 +3,8 @@
 //!
 //! Runs a `ppo` or `trpo` run's deterministic policy on episode seeds `SEED..` and prints, per
 //! episode, when the human took hold of the cube, when the robot's grasp let go, the hand's
-//! smallest closure after the hold and the outcome, then the counts of outcomes. With
+//! smallest closure after the hold and the outcome, then the counts of outcomes and of holds
+//! and, when forced open, how long the hand took from the open command to letting go. With
 //! `OPEN_AFTER` (s) the closure action is replaced by -1 (open) from that long after the human's
 //! hold on, the other actions staying the policy's; with `PALM_NOISE` independent Gaussian noise
 //! of that standard deviation is added to the six palm actions (then clipped to [-1, 1]), as a
@@ -64,6 +65,7 @@ fn main() {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut action = vec![0.0; env.action_len()];
     let mut outcomes: BTreeMap<String, usize> = BTreeMap::new();
+    let (mut holds, mut delays) = (0usize, Vec::new());
     for k in 0..episodes {
         let mut obs = env.reset(Some(seed + k)).unwrap_or_else(|e| fail(&e));
         let (mut hold, mut release, mut closure) = (None::<f64>, None::<f64>, None::<f64>);
@@ -109,10 +111,27 @@ fn main() {
                     show(release),
                 );
                 *outcomes.entry(outcome).or_default() += 1;
+                if let Some(h) = hold {
+                    holds += 1;
+                    // How long the forced open command took to let go of the cube.
+                    if let Some(r) = release.filter(|r| *r > h + open_after) {
+                        delays.push(r - h - open_after);
+                    }
+                }
                 break;
             }
             obs = s.obs;
         }
     }
-    println!("{episodes} episodes: {outcomes:?}");
+    println!("{episodes} episodes: {outcomes:?}; the human took hold in {holds}");
+    if !delays.is_empty() {
+        delays.sort_by(f64::total_cmp);
+        println!(
+            "forced open to letting go: {:.2}-{:.2} s, median {:.2} s ({} episodes)",
+            delays[0],
+            delays[delays.len() - 1],
+            delays[delays.len() / 2],
+            delays.len()
+        );
+    }
 }

@@ -360,6 +360,24 @@ fn same_files(tmp: &Path, a: &str, b: &str) {
     );
 }
 
+/// Trains `file` as run "resumed" stopped after `stop` iterations, resumes it to the end and
+/// checks it against the straight run "straight" in `tmp` (metrics and checkpoint, byte for byte).
+fn stopped_and_resumed_equals_straight<L: Learner>(
+    tmp: &Path,
+    file: &RunFile<L::Config>,
+    stop: usize,
+) {
+    let mut o = opts(tmp, "resumed", file);
+    o.stop_after = Some(stop);
+    assert!(!train::<L>(&o).unwrap().finished());
+    let o = TrainOptions {
+        resume: Some(tmp.join("resumed")),
+        ..Default::default()
+    };
+    assert!(train::<L>(&o).unwrap().finished());
+    same_files(tmp, "straight", "resumed");
+}
+
 #[test]
 fn a_ppo_run_resumes_exactly_ignores_the_thread_count_and_drives_the_env() {
     let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
@@ -389,15 +407,7 @@ fn a_ppo_run_resumes_exactly_ignores_the_thread_count_and_drives_the_env() {
     }
 
     // Stopped after 1 (episodes of 150-step rollouts run across the stop), resumed.
-    let mut o = opts(tmp.path(), "resumed", &file);
-    o.stop_after = Some(1);
-    assert!(!train::<PpoLearner>(&o).unwrap().finished());
-    let o = TrainOptions {
-        resume: Some(tmp.path().join("resumed")),
-        ..Default::default()
-    };
-    assert!(train::<PpoLearner>(&o).unwrap().finished());
-    same_files(tmp.path(), "straight", "resumed");
+    stopped_and_resumed_equals_straight::<PpoLearner>(tmp.path(), &file, 1);
 
     // One thread: the same numbers.
     let one = run_file(2 * 450, 1);
@@ -484,15 +494,7 @@ fn a_trpo_run_keeps_its_trust_region_resumes_exactly_and_drives_the_env() {
         let kl = v["train/approx_kl"].as_f64().unwrap();
         assert!(kl <= 0.01, "the trust region holds: {l}");
     }
-    let mut o = opts(tmp.path(), "resumed", &file);
-    o.stop_after = Some(2);
-    train::<TrpoLearner>(&o).unwrap();
-    let o = TrainOptions {
-        resume: Some(tmp.path().join("resumed")),
-        ..Default::default()
-    };
-    train::<TrpoLearner>(&o).unwrap();
-    same_files(tmp.path(), "straight", "resumed");
+    stopped_and_resumed_equals_straight::<TrpoLearner>(tmp.path(), &file, 2);
     let mut env = env_of("handover-r2h");
     let run = tmp.path().join("straight");
     let mut driver = make_driver_with("trpo", &env, Some(&run)).unwrap();
@@ -680,15 +682,7 @@ fn correlated_action_noise_keeps_unit_variance_and_its_correlation_and_resumes_e
     let mut file = run_file(3 * 450, 2);
     file.learner.noise_correlation = vec![0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.9];
     train::<PpoLearner>(&opts(tmp.path(), "straight", &file)).unwrap();
-    let mut o = opts(tmp.path(), "resumed", &file);
-    o.stop_after = Some(1);
-    train::<PpoLearner>(&o).unwrap();
-    let o = TrainOptions {
-        resume: Some(tmp.path().join("resumed")),
-        ..Default::default()
-    };
-    train::<PpoLearner>(&o).unwrap();
-    same_files(tmp.path(), "straight", "resumed");
+    stopped_and_resumed_equals_straight::<PpoLearner>(tmp.path(), &file, 1);
     let mut white = file.clone();
     white.learner.noise_correlation = Vec::new();
     let mut o = opts(tmp.path(), "white", &white);

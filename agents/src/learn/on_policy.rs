@@ -148,13 +148,18 @@ impl<C> OnPolicyConfig<C> {
     }
 
     fn validate(&self) -> Result<(), LearnError> {
-        let checks: [(&str, bool, &str); 7] = [
+        let checks: [(&str, bool, &str); 8] = [
             (
                 "learner.noise_correlation",
                 self.noise_correlation
                     .iter()
                     .all(|r| (0.0..1.0).contains(r)),
                 "values in 0..1 (0 included, 1 not)",
+            ),
+            (
+                "learner.action_scale",
+                self.action_scale.iter().all(|s| *s > 0.0 && *s <= 1.0),
+                "values in (0, 1]",
             ),
             ("learner.n_envs", self.n_envs >= 1, "at least 1"),
             ("learner.threads", self.threads >= 1, "at least 1"),
@@ -239,10 +244,7 @@ pub fn mean_action(
 ) {
     let mut x = Vec::with_capacity(obs.len());
     stats.normalize_into(obs, clip_obs, &mut x);
-    for (o, a) in out.iter_mut().zip(net.act_mean(&x)) {
-        *o = f64::from(a).clamp(-1.0, 1.0);
-    }
-    crate::rl::mlp_policy::scale_actions(scale, out);
+    crate::rl::mlp_policy::env_actions(&net.act_mean(&x), scale, out);
 }
 
 fn share(eps: &[&EpisodeStat], f: impl Fn(&EpisodeStat) -> bool) -> f64 {
@@ -410,29 +412,16 @@ impl<U: UpdateRule> Learner for OnPolicyLearner<U> {
         )?;
         let eval_env = Env::new(model, handles, task, tcfg, EnvConfig::default())?;
         let (obs, act) = (eval_env.observation_len(), eval_env.action_len());
-        if !cfg.noise_correlation.is_empty() && cfg.noise_correlation.len() != act {
-            return Err(LearnError::bad(
-                "learner.noise_correlation",
-                format!(
-                    "expected {act} values (the action length of {task}), got {}",
-                    cfg.noise_correlation.len()
-                ),
-            ));
-        }
-        if !cfg.action_scale.is_empty()
-            && (cfg.action_scale.len() != act
-                || cfg
-                    .action_scale
-                    .iter()
-                    .any(|s| !s.is_finite() || *s <= 0.0 || *s > 1.0))
-        {
-            return Err(LearnError::bad(
-                "learner.action_scale",
-                format!(
-                    "expected {act} values (the action length of {task}) in (0, 1], got {:?}",
-                    cfg.action_scale
-                ),
-            ));
+        for (field, len) in [
+            ("learner.noise_correlation", cfg.noise_correlation.len()),
+            ("learner.action_scale", cfg.action_scale.len()),
+        ] {
+            if len != 0 && len != act {
+                return Err(LearnError::bad(
+                    field,
+                    format!("expected {act} values (the action length of {task}), got {len}"),
+                ));
+            }
         }
         let net = new_net(cfg, obs, act, seed);
         let mut collector = Collector::new(vec, seed, cfg.clip_obs)?;

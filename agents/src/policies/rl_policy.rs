@@ -41,10 +41,7 @@ impl Policy for RlPolicy {
     fn act(&mut self, obs: &[f64], out: &mut [f64]) -> SimResult<()> {
         self.x.clear();
         self.stats.normalize_into(obs, self.clip_obs, &mut self.x);
-        for (o, a) in out.iter_mut().zip(self.net.mean(&self.x)) {
-            *o = f64::from(a).clamp(-1.0, 1.0);
-        }
-        crate::rl::mlp_policy::scale_actions(&self.scale, out);
+        crate::rl::mlp_policy::env_actions(&self.net.mean(&self.x), &self.scale, out);
         Ok(())
     }
 }

@@ -8,8 +8,8 @@
 //! computes it (the sums may round differently: agreement is to ~1e-6, not bit for bit). This is
 //! what deployment needs: the Python extension evaluates a PPO/TRPO run's policy through it
 //! without linking libtorch, and `eval-controllers --policy` uses the same code.
-//! [`scale_actions`] applies a run's `action_scale` to clipped actions, for training and
-//! deployment alike.
+//! [`env_actions`] clips and scales (a run's `action_scale`) raw outputs into the env's
+//! actions, for training and deployment alike.
 
 use std::path::Path;
 
@@ -111,13 +111,19 @@ impl MlpMean {
     }
 }
 
-/// Multiplies each action of `actions` (one after another, `scale.len()` elements each)
-/// element by element by `scale`; an empty `scale` leaves them as they are.
-pub fn scale_actions(scale: &[f64], actions: &mut [f64]) {
+/// The env's actions of raw policy outputs: each of `raw` clipped to [-1, 1] into `out`, then
+/// multiplied element by element by `scale` (one action after another, `scale.len()` elements
+/// each; an empty `scale` multiplies nothing). Training, its evaluations and the deployed
+/// policy all map actions through here.
+pub fn env_actions<T: Into<f64> + Copy>(raw: &[T], scale: &[f64], out: &mut [f64]) {
+    for (o, a) in out.iter_mut().zip(raw) {
+        let a: f64 = (*a).into();
+        *o = a.clamp(-1.0, 1.0);
+    }
     if scale.is_empty() {
         return;
     }
-    for chunk in actions.chunks_mut(scale.len()) {
+    for chunk in out.chunks_mut(scale.len()) {
         for (a, s) in chunk.iter_mut().zip(scale) {
             *a *= s;
         }

@@ -3,7 +3,7 @@
 //! Contract: a [`Collector`] owns a [`VecEnv`] and steps it `n_steps` times per
 //! [`Collector::collect`] with actions sampled from an [`ActorCritic`] on normalised observations
 //! (independent or step-to-step correlated noise, [`correlated_noise`]), clipped to [-1, 1] and
-//! scaled ([`scale_actions`]) for the env. The vector env autoresets on the step after an episode
+//! scaled ([`env_actions`]) for the env. The vector env autoresets on the step after an episode
 //! ends ("next step" mode): that step's action is ignored and its reward is not a transition, so it
 //! is left out of the rollout (one env step in each episode, counted in the env-step total). Every
 //! episode's seed comes from [`episode_seed`] (run seed, env index, episode count), set with
@@ -25,7 +25,7 @@ use rand_distr::StandardNormal;
 use tch::Tensor;
 
 use super::actor_critic::ActorCritic;
-use super::mlp_policy::scale_actions;
+use super::mlp_policy::env_actions;
 use super::normalize::{RewardScaler, RunningMeanStd};
 use crate::learn::LearnError;
 
@@ -207,7 +207,7 @@ pub struct Collector {
     pub seed: u64,
     /// Clip of normalised observations.
     pub clip_obs: f64,
-    /// Scale of each clipped action element ([`scale_actions`]; empty: none).
+    /// Scale of each clipped action element ([`env_actions`]; empty: none).
     pub action_scale: Vec<f64>,
     /// Correlation `rho` of each action element's noise from one step to the next, per element
     /// (empty: independent draws, SB3's default): the noise follows
@@ -292,7 +292,7 @@ impl Collector {
 
     /// The next step's standard normal action noise of every env (`a` each, back to back):
     /// `n * a` fresh draws from `rng`, carried through each env's noise state when
-    /// [`Self::noise_correlation`] is above 0.
+    /// [`Self::noise_correlation`] is given.
     fn noise(&mut self, n: usize, a: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
         let z: Vec<f32> = (0..n * a).map(|_| rng.sample(StandardNormal)).collect();
         let rho = &self.noise_correlation;
@@ -338,9 +338,8 @@ impl Collector {
             let x = self.normalised(obs_stats);
             let noise = self.noise(n, a, rng);
             let (act, lp, val) = net.sample_with(&x, n, &noise);
-            let mut clipped: Vec<f64> =
-                act.iter().map(|v| f64::from(*v).clamp(-1.0, 1.0)).collect();
-            scale_actions(&self.action_scale, &mut clipped);
+            let mut clipped = vec![0.0; act.len()];
+            env_actions(&act, &self.action_scale, &mut clipped);
             let resetting: Vec<bool> = (0..n).map(|i| self.vec.needs_reset(i)).collect();
             let steps = self.vec.step(&clipped)?;
             out.env_steps += n;
