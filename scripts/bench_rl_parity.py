@@ -9,6 +9,8 @@ seeds (100 000 + k, never used in training): its deterministic action (SB3: `pre
 deterministic=True)` on observations normalised by the frozen VecNormalize statistics; ours:
 `hrigym.policies.make("ppo", env, run=...)`, the run's mean action), success rate and mean
 undiscounted return. Prints every run and the medians over seeds (one JSON object with --json).
+`--closure latched` trains and scores both on the task with the hand's closure latched (the
+task config's `closure`, the Rust learner's `handover_closure`).
 Run through scripts/bench_rl_parity.sh (the .venv-bench venv with Python torch and SB3).
 """
 import argparse
@@ -32,9 +34,9 @@ import bench_rl  # noqa: E402  (the throughput benchmark's settings and its Rust
 TASK_ID, N_ENVS, N_STEPS, BATCH, EPOCHS = bench_rl.TASK_ID, bench_rl.N_ENVS, bench_rl.N_STEPS, bench_rl.BATCH, bench_rl.EPOCHS
 
 
-def score(act, episodes):
+def score(act, episodes, closure):
     """Success rate and mean return of `act(obs) -> action` on seeds 100000..100000+episodes-1."""
-    env = gymnasium.make(TASK_ID)
+    env = gymnasium.make(TASK_ID, closure=closure)
     wins, returns = 0, []
     for k in range(episodes):
         obs, _ = env.reset(seed=100_000 + k)
@@ -49,13 +51,13 @@ def score(act, episodes):
     return wins / episodes, float(np.mean(returns))
 
 
-def sb3_run(steps, seed, episodes):
+def sb3_run(steps, seed, episodes, closure):
     from stable_baselines3 import PPO
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import VecNormalize
 
     torch.set_num_threads(1)
-    venv = VecNormalize(make_vec_env(TASK_ID, n_envs=N_ENVS, seed=seed), norm_obs=True, norm_reward=True)
+    venv = VecNormalize(make_vec_env(TASK_ID, n_envs=N_ENVS, seed=seed, env_kwargs=dict(closure=closure)), norm_obs=True, norm_reward=True)
     model = PPO(
         "MlpPolicy", venv, n_steps=N_STEPS, batch_size=BATCH, n_epochs=EPOCHS,
         policy_kwargs=dict(net_arch=dict(pi=[64, 64], vf=[64, 64])), device="cpu", seed=seed, verbose=0,
@@ -65,16 +67,16 @@ def sb3_run(steps, seed, episodes):
     wall = time.perf_counter() - t0
     venv.training = False
     act = lambda obs: model.predict(venv.normalize_obs(obs), deterministic=True)[0]
-    success, ret = score(act, episodes)
+    success, ret = score(act, episodes, closure)
     venv.close()
     return {"success": success, "return": ret, "train_s": wall, "env_steps": model.num_timesteps}
 
 
-def rust_run(steps, seed, episodes, work):
-    out, wall, done = bench_rl.rust_train("ppo", steps, seed, work)
-    env = gymnasium.make(TASK_ID)
+def rust_run(steps, seed, episodes, work, closure):
+    out, wall, done = bench_rl.rust_train("ppo", steps, seed, work, f'handover_closure = "{closure}"\n')
+    env = gymnasium.make(TASK_ID, closure=closure)
     policy = policies.make("ppo", env, run=out)
-    success, ret = score(lambda obs: policy.predict(obs)[0], episodes)
+    success, ret = score(lambda obs: policy.predict(obs)[0], episodes, closure)
     env.close()
     return {"success": success, "return": ret, "train_s": wall, "env_steps": done}
 
@@ -84,21 +86,23 @@ def main():
     p.add_argument("--steps", type=int, default=100_352, help="env steps per run (a multiple of 8 x 256)")
     p.add_argument("--seeds", type=int, default=3)
     p.add_argument("--episodes", type=int, default=30, help="evaluation episodes per trained policy")
+    p.add_argument("--closure", choices=("continuous", "latched"), default="continuous",
+                   help="the hand closure of the task (both learners)")
     p.add_argument("--json", action="store_true")
     a = p.parse_args()
-    res = {"env": TASK_ID, "steps": a.steps, "seeds": a.seeds, "episodes": a.episodes, "sb3": [], "hrigym": []}
+    res = {"env": TASK_ID, "closure": a.closure, "steps": a.steps, "seeds": a.seeds, "episodes": a.episodes, "sb3": [], "hrigym": []}
     with tempfile.TemporaryDirectory() as work:
         for seed in range(a.seeds):
-            res["hrigym"].append(rust_run(a.steps, seed, a.episodes, work))
+            res["hrigym"].append(rust_run(a.steps, seed, a.episodes, work, a.closure))
             print(f"seed {seed} hrigym: {res['hrigym'][-1]}", flush=True)
-            res["sb3"].append(sb3_run(a.steps, seed, a.episodes))
+            res["sb3"].append(sb3_run(a.steps, seed, a.episodes, a.closure))
             print(f"seed {seed} sb3: {res['sb3'][-1]}", flush=True)
     for side in ("sb3", "hrigym"):
         res[f"{side}_median"] = {k: statistics.median(r[k] for r in res[side]) for k in ("success", "return", "train_s")}
     if a.json:
         print(json.dumps(res, indent=2))
         return
-    print(f"{TASK_ID}, {a.steps} env steps, {a.seeds} seeds, {a.episodes} evaluation episodes each (seeds from 100000), medians:")
+    print(f"{TASK_ID} (closure {a.closure}), {a.steps} env steps, {a.seeds} seeds, {a.episodes} evaluation episodes each (seeds from 100000), medians:")
     for side, name in (("sb3", "SB3 PPO"), ("hrigym", "hrigym PPO")):
         m = res[f"{side}_median"]
         print(f"  {name}: success {m['success']:.3f}, return {m['return']:.2f}, training {m['train_s']:.0f} s")

@@ -643,6 +643,52 @@ fn an_action_scale_caps_what_training_and_the_deployed_policy_command() {
 }
 
 #[test]
+fn a_latched_closure_run_needs_a_latched_env_and_only_handover_tasks_take_it() {
+    use hrigym_sim::env::TaskConfig;
+    use hrigym_sim::task::handover::ClosureMode;
+    let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
+    let tmp = tempfile::tempdir().unwrap();
+    let mut file = run_file(450, 2);
+    file.learner.handover_closure = ClosureMode::Latched;
+    train::<PpoLearner>(&opts(tmp.path(), "latched", &file)).unwrap();
+    let run = tmp.path().join("latched");
+    // The env the policy drives must latch too: the default (continuous) one is refused.
+    let plain = env_of("handover-r2h");
+    let err = match make_driver_with("ppo", &plain, Some(&run)) {
+        Ok(_) => panic!("a latched run loaded into a continuous env"),
+        Err(e) => e.to_string(),
+    };
+    assert!(
+        err.contains("handover_closure") && err.contains("latched") && err.contains("continuous"),
+        "{err}"
+    );
+    let mut cfg = task_config("handover-r2h").unwrap();
+    let TaskConfig::Handover(h) = &mut cfg else {
+        panic!("a handover config")
+    };
+    h.closure = ClosureMode::Latched;
+    let mut env = Env::from_scene(
+        hrigym_sim::DEFAULT_SCENE,
+        "handover-r2h",
+        cfg,
+        EnvConfig::default(),
+    )
+    .unwrap();
+    let Driver::Observation(mut policy) = make_driver_with("ppo", &env, Some(&run)).unwrap() else {
+        panic!("ppo is observation-only")
+    };
+    let obs = env.reset(Some(1001)).unwrap();
+    let mut a = vec![0.0; 7];
+    policy.act(&obs, &mut a).unwrap();
+    assert!(a.iter().all(|v| v.is_finite() && v.abs() <= 1.0), "{a:?}");
+    // The telemanipulation task has no handover closure.
+    let mut tele = file.learner.clone();
+    tele.task = Some("telemanip".into());
+    let err = PpoLearner::new(&tele, 0).unwrap_err().to_string();
+    assert!(err.contains("learner.handover_closure"), "{err}");
+}
+
+#[test]
 fn correlated_action_noise_keeps_unit_variance_and_its_correlation_and_resumes_exactly() {
     use hrigym_agents::rl::rollout::correlated_noise;
     use rand_distr::{Distribution, StandardNormal};

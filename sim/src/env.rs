@@ -233,7 +233,7 @@ impl Env {
             }
             State::Running => {}
         }
-        self.task.action_mode().apply(&mut self.world, action)?;
+        self.task.apply_action(&mut self.world, action)?;
         let mut diverged = self
             .task
             .prepare(&mut self.world)

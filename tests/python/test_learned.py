@@ -135,6 +135,9 @@ def test_learned_policies_refuse_what_they_cannot_use(runs, tmp_path):
         policies.make("fbip", gymnasium.make("hrigym/HandoverR2H-v0", privileged=True), run=runs["fbip"])
     with pytest.raises(ValueError, match="trained on handover-r2h, not handover-h2r"):
         policies.make("ppo", gymnasium.make("hrigym/HandoverH2R-v0"), run=runs["ppo"])
+    # A run trained with the continuous closure needs an env with the same closure.
+    with pytest.raises(ValueError, match='handover_closure = "continuous", the env\'s closure is "latched"'):
+        policies.make("ppo", gymnasium.make("hrigym/HandoverR2H-v0", closure="latched"), run=runs["ppo"])
     with pytest.raises(ValueError, match="scripted controller: it loads nothing"):
         policies.make("oracle", env, run=runs["fbip"])
     with pytest.raises(ValueError, match="observation-only: kalman-ca, fbip, ebip, ppo, trpo"):

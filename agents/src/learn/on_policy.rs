@@ -27,7 +27,7 @@ use hrigym_sim::handles::SceneHandles;
 use hrigym_sim::scene::load_model;
 use hrigym_sim::summary::median;
 use hrigym_sim::task::Failure;
-use hrigym_sim::task::handover::HandoverReward;
+use hrigym_sim::task::handover::{ClosureMode, HandoverReward};
 use hrigym_sim::vec_env::VecEnv;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -75,6 +75,10 @@ pub struct OnPolicyConfig<C> {
     /// Reward of the handover tasks: `staged` (default), `shaped` (its shaping discounted by
     /// `gamma`) or `distance` (the reward the first PPO and TRPO results were measured with).
     pub handover_reward: HandoverReward,
+    /// Hand closure of the handover tasks' `ee_delta` action: `continuous` (default, every
+    /// step) or `latched` (one release or grasp per episode; `ClosureMode::Latched`). The
+    /// trained policy then needs an env with the same `closure` (its task config).
+    pub handover_closure: ClosureMode,
     /// Scale of each action element after the clip to [-1, 1] (empty: 1 for every element):
     /// the env receives `clip(a) * scale`, so a scale below 1 caps what the policy can command,
     /// e.g. `[0.25, 0.25, 0.25, 0.25, 0.25, 0.25, 1.0]` on the handover tasks' `ee_delta` keeps
@@ -120,6 +124,7 @@ impl<C: Default> Default for OnPolicyConfig<C> {
             clip_obs: 10.0,
             clip_reward: 10.0,
             handover_reward: HandoverReward::default(),
+            handover_closure: ClosureMode::default(),
             action_scale: Vec::new(),
             noise_correlation: Vec::new(),
             privileged: false,
@@ -388,12 +393,19 @@ impl<U: UpdateRule> Learner for OnPolicyLearner<U> {
         match &mut tcfg {
             TaskConfig::Handover(h) => {
                 h.reward = cfg.handover_reward;
+                h.closure = cfg.handover_closure;
                 h.shaping_discount = cfg.gamma;
                 h.privileged = cfg.privileged;
             }
             TaskConfig::Telemanip(_) if cfg.handover_reward != HandoverReward::default() => {
                 return Err(LearnError::bad(
                     "learner.handover_reward",
+                    format!("applies to the handover tasks, not {task}"),
+                ));
+            }
+            TaskConfig::Telemanip(_) if cfg.handover_closure != ClosureMode::default() => {
+                return Err(LearnError::bad(
+                    "learner.handover_closure",
                     format!("applies to the handover tasks, not {task}"),
                 ));
             }

@@ -1,8 +1,9 @@
 //! The policy a `ppo` or `trpo` run trained, on the observation.
 //!
 //! Contract: [`load`] reads an on-policy run folder's config and checkpoint (not its envs) and
-//! returns a policy for `env`, which must be the run's task with `privileged = false` and the
-//! run's observation and action lengths. Each step it normalises the observation with the run's
+//! returns a policy for `env`, which must be the run's task with `privileged = false`, the
+//! run's hand closure (`learner.handover_closure` against the env's `closure`) and the run's
+//! observation and action lengths. Each step it normalises the observation with the run's
 //! frozen statistics and writes the Gaussian's mean, clipped to [-1, 1] (the deterministic
 //! action, as SB3's `predict(deterministic=True)`) and multiplied by the run's
 //! `action_scale` (none by default). The network is evaluated by
@@ -11,9 +12,10 @@
 
 use std::path::Path;
 
-use hrigym_sim::env::Env;
+use hrigym_sim::env::{Env, TaskConfig};
 use hrigym_sim::error::SimResult;
 use hrigym_sim::policy::Policy;
+use hrigym_sim::task::handover::ClosureMode;
 
 use crate::learn::LearnError;
 use crate::learn::run_folder::{checkpoint_path, read_run_raw};
@@ -56,6 +58,8 @@ struct Learner {
     privileged: bool,
     #[serde(default)]
     action_scale: Vec<f64>,
+    #[serde(default)]
+    handover_closure: ClosureMode,
 }
 
 /// The policy of run `dir` of algorithm `algo` (`ppo` or `trpo`) for `env`; see the module docs.
@@ -83,6 +87,27 @@ pub fn load(dir: &Path, env: &Env, algo: &str) -> Result<Box<dyn Policy>, LearnE
             &cfg,
             "an oracle diagnostic (learner.privileged = true: its policy saw ground truth); \
              only its own evaluation episodes score it",
+        ));
+    }
+    let env_closure = match env.task_config() {
+        TaskConfig::Handover(h) => h.closure,
+        TaskConfig::Telemanip(_) => ClosureMode::default(),
+    };
+    if file.learner.handover_closure != env_closure {
+        let name = |c: ClosureMode| match c {
+            ClosureMode::Continuous => "continuous",
+            ClosureMode::Latched => "latched",
+        };
+        return Err(LearnError::path(
+            &cfg,
+            format!(
+                "trained with learner.handover_closure = \"{}\", the env's closure is \"{}\": \
+                 give the env a task config with closure = \"{}\" (eval-controllers and render: \
+                 --config)",
+                name(file.learner.handover_closure),
+                name(env_closure),
+                name(file.learner.handover_closure)
+            ),
         ));
     }
     let clip_obs = file

@@ -108,8 +108,8 @@ impl ActionMode {
         false
     }
 
-    /// Validates `action` and sets the servo targets of `world`.
-    pub fn apply(&self, world: &mut World, action: &[f64]) -> SimResult<()> {
+    /// Checks `action`: the mode's length, finite, within [-1, 1]; errors name the element.
+    pub fn check(&self, action: &[f64]) -> SimResult<()> {
         if action.len() != self.len() {
             return Err(SimError::BadInput {
                 what: "action",
@@ -128,6 +128,12 @@ impl ActionMode {
                 message: format!("element {i} is {}, expected a value in [-1, 1]", action[i]),
             });
         }
+        Ok(())
+    }
+
+    /// Validates `action` ([`Self::check`]) and sets the servo targets of `world`.
+    pub fn apply(&self, world: &mut World, action: &[f64]) -> SimResult<()> {
+        self.check(action)?;
         match *self {
             Self::HandTargets => {
                 let ranges = world.model().actuator_ctrlrange();

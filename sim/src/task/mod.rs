@@ -220,6 +220,12 @@ pub trait Task: Send + std::fmt::Debug {
     fn privileged(&self, world: &World) -> Privileged;
     /// How actions command the robot.
     fn action_mode(&self) -> action::ActionMode;
+    /// Sets the servo targets for one env step's `action` (default: the action mode's
+    /// [`action::ActionMode::apply`]; a task with per-episode action state, such as the
+    /// handover's closure latch, maps the action first).
+    fn apply_action(&mut self, world: &mut World, action: &[f64]) -> SimResult<()> {
+        self.action_mode().apply(world, action)
+    }
     /// Draws the task's ground truth into `out` (for videos; the true goal, ...).
     fn draw_truth(&self, _world: &World, _out: &mut crate::overlay::Overlay) {}
 }

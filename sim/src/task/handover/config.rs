@@ -7,6 +7,7 @@ use crate::error::{SimResult, bad_input};
 use crate::human::layout::HandoverLayout;
 use crate::human::participant::Population;
 use crate::task::action::ActionMode;
+use crate::task::handover::latch::ClosureMode;
 
 /// Settings of the handover tasks (TOML-loadable; each field documented and defaulted).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -14,6 +15,10 @@ use crate::task::action::ActionMode;
 pub struct HandoverConfig {
     /// How actions command the robot.
     pub action_mode: ActionMode,
+    /// How the closure element of an `ee_delta` action commands the hand: `continuous`
+    /// (default: every step) or `latched` (one release or grasp per episode,
+    /// [`ClosureMode::Latched`]).
+    pub closure: ClosureMode,
     /// Append ground truth (hold point, handover point, phase) to the observation.
     pub privileged: bool,
     /// Cubes that may be handed over (0 small, 1 medium, 2 large).
@@ -76,6 +81,7 @@ impl Default for HandoverConfig {
     fn default() -> Self {
         Self {
             action_mode: ActionMode::default(),
+            closure: ClosureMode::default(),
             privileged: false,
             cubes: vec![0, 1, 2],
             goal_jitter: 0.03,
@@ -108,6 +114,14 @@ impl HandoverConfig {
             return bad_input(
                 "goal_jitter",
                 format!("{} m: expected 0..0.2", self.goal_jitter),
+            );
+        }
+        if self.closure == ClosureMode::Latched
+            && !matches!(self.action_mode, ActionMode::EeDelta { .. })
+        {
+            return bad_input(
+                "closure",
+                "latched applies to action_mode ee_delta (the hand's closure element)",
             );
         }
         self.population.validate()?;

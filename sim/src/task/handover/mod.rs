@@ -24,10 +24,12 @@
 
 pub mod config;
 pub mod grip;
+pub mod latch;
 
 pub use config::{HandoverConfig, HandoverReward};
 use grip::{carry, weld_relpose};
 pub use grip::{hand_closure, robot_grip_point};
+pub use latch::{ClosureLatch, ClosureMode};
 
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -108,6 +110,7 @@ pub struct Handover {
     motion_metrics: MotionTracker,
     dt_env: f64,
     potential: f64,
+    latch: ClosureLatch,
 }
 
 impl Handover {
@@ -130,6 +133,7 @@ impl Handover {
             motion_metrics: MotionTracker::new(),
             dt_env: dt,
             potential: 0.0,
+            latch: ClosureLatch::new(dir == Direction::RobotToHuman),
         })
     }
 
@@ -401,6 +405,7 @@ impl Task for Handover {
         };
         self.motion_metrics.reset();
         self.potential = self.progress(world);
+        self.latch = ClosureLatch::new(self.dir == Direction::RobotToHuman);
         Ok(())
     }
 
@@ -607,6 +612,18 @@ impl Task for Handover {
 
     fn action_mode(&self) -> ActionMode {
         self.cfg.action_mode
+    }
+
+    fn apply_action(&mut self, world: &mut World, action: &[f64]) -> SimResult<()> {
+        let mode = self.cfg.action_mode;
+        if self.cfg.closure == ClosureMode::Continuous {
+            return mode.apply(world, action);
+        }
+        // Checked before the latch reads it, so a bad action never flips the latch.
+        mode.check(action)?;
+        let mut a = action.to_vec();
+        a[6] = self.latch.command(a[6]);
+        mode.apply(world, &a)
     }
 
     fn draw_truth(&self, world: &World, out: &mut Overlay) {
