@@ -83,6 +83,24 @@ fn a_stopped_and_resumed_run_equals_a_straight_run() {
         2,
         "one event file per invocation"
     );
+    // One machine line per invocation, with the iteration it started from.
+    let hosts = |d: &Path| -> Vec<serde_json::Value> {
+        std::fs::read_to_string(d.join("hosts.jsonl"))
+            .unwrap()
+            .lines()
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect()
+    };
+    let (ha, hb) = (hosts(&a), hosts(&b));
+    assert_eq!(ha.len(), 1);
+    assert_eq!(
+        hb.iter()
+            .map(|h| h["iteration"].as_u64().unwrap())
+            .collect::<Vec<_>>(),
+        [0, 20]
+    );
+    assert_eq!(ha[0]["cpu"], hb[1]["cpu"]);
+    assert_eq!(hb[1]["torch_threads"], 1);
     // Resuming a finished run changes nothing.
     ok(&train(&["--resume", s(&a)]));
     assert_eq!(

@@ -17,6 +17,8 @@ pub mod adam;
 pub mod checkpoint;
 pub mod fbip;
 #[cfg(feature = "torch")]
+pub mod host;
+#[cfg(feature = "torch")]
 pub mod infogail;
 #[cfg(feature = "torch")]
 pub mod intent;

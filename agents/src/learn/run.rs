@@ -9,7 +9,10 @@
 //!   invocation, as TensorBoard expects);
 //! - `checkpoint.safetensors`: the learner's whole state ([`super::checkpoint`]), written
 //!   atomically every `checkpoint_every` iterations, at the end, on Ctrl-C and at `stop_after`;
-//! - `plots/*.png`: each metric's curve, redrawn at the end.
+//! - `plots/*.png`: each metric's curve, redrawn at the end;
+//! - `hosts.jsonl`: the machine of each invocation ([`super::host`]); a resume on a machine
+//!   whose kernels may round otherwise prints a note on stderr (the same seed is bit-identical
+//!   on one machine, not across CPUs).
 //!
 //! A learner that converges early ([`Learner::converged`], e.g. early stopping) ends the run
 //! there, evaluated and checkpointed; resuming it trains no further.
@@ -228,7 +231,10 @@ pub fn train<L: Learner>(opts: &TrainOptions) -> Result<RunOutcome, LearnError> 
             (dir, file, learner, 0)
         }
     };
-    crate::init_torch(Some(file.run.torch_threads));
+    let threads = crate::init_torch(Some(file.run.torch_threads));
+    if let Some(note) = super::host::record(&dir, &super::host::Host::current(start, threads))? {
+        eprintln!("{note}");
+    }
     let total = L::iterations(&file.learner);
     let mut tb = tboard::EventWriter::create(dir.join("tb")).map_err(|e| tb_err(&dir, e))?;
     let mut log = std::fs::OpenOptions::new()
