@@ -58,6 +58,18 @@ impl Host {
         }
     }
 
+    /// What [`Host::same_numerics`] compares, for a message.
+    fn kernels(&self) -> String {
+        format!(
+            "{} ({}, torch_threads {}, ATEN_CPU_CAPABILITY {:?}, MKL_CBWR {:?})",
+            self.cpu,
+            self.vector_extensions.join(" "),
+            self.torch_threads,
+            self.aten_cpu_capability,
+            self.mkl_cbwr
+        )
+    }
+
     /// Whether libtorch and MKL pick the same kernels here as on `other`: the same CPU model,
     /// vector extensions, thread count and overrides (the core count and version do not enter).
     pub fn same_numerics(&self, other: &Host) -> bool {
@@ -135,29 +147,16 @@ pub fn record(dir: &Path, host: &Host) -> Result<Option<String>, LearnError> {
     writeln!(f, "{line}")
         .and_then(|_| f.flush())
         .map_err(|e| LearnError::path(&path, e.to_string()))?;
-    Ok(previous
-        .last()
-        .filter(|p| !p.same_numerics(host))
-        .map(|p| {
-            format!(
-                "note: iterations from {} ran on {} ({}, torch_threads {}, ATEN_CPU_CAPABILITY {:?}, \
-                 MKL_CBWR {:?}); this machine is {} ({}, torch_threads {}, ATEN_CPU_CAPABILITY {:?}, \
-                 MKL_CBWR {:?}): libtorch and MKL may round otherwise, so the resumed curve is not \
-                 bit-identical to a straight run ({})",
-                p.iteration,
-                p.cpu,
-                p.vector_extensions.join(" "),
-                p.torch_threads,
-                p.aten_cpu_capability,
-                p.mkl_cbwr,
-                host.cpu,
-                host.vector_extensions.join(" "),
-                host.torch_threads,
-                host.aten_cpu_capability,
-                host.mkl_cbwr,
-                path.display()
-            )
-        }))
+    Ok(previous.last().filter(|p| !p.same_numerics(host)).map(|p| {
+        format!(
+            "note: iterations from {} ran on {}; this machine is {}: libtorch and MKL may \
+                 round otherwise, so the resumed curve is not bit-identical to a straight run ({})",
+            p.iteration,
+            p.kernels(),
+            host.kernels(),
+            path.display()
+        )
+    }))
 }
 
 #[cfg(test)]
