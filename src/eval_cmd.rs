@@ -63,7 +63,7 @@ fn trained_here<L: IrlLearner>(
 }
 
 /// What the walking report says about its shape against seed 000's.
-const WALK_NOTE: &str = "\n\nSeed 000 found, at 50 / 70 / 90 % observed, PF 29 / 65 / 89 %, KF 25 / 43 / 83 % and linear extrapolation 12 / 28 / 40 % (its metric is accuracy among predictions made, `accuracy (made)` here), all rising, the particle filter leading. The synthetic walkers go to nine destinations at headings 12 degrees apart and 2.4 to 6.6 m away (4 to 11 steps), starting and stopping over their first and last step; the linear, Kalman and particle forecasts score each destination by its distance to the forecast path (the segment from the current position to the forecast stop), so a destination the walker will pass through is not mistaken for a farther one. Accuracy rises from 50 to 90 % for every method but the phase detector, which rarely fires on these steady walks. Unlike the seed, the straight-line methods lead and all reach 100 % by 90 %: on these walkers the heading identifies the destination once a third of the path is walked, and nothing in the synthetic gait (one minor turn, sway, 4 cm detection noise) misleads a straight-line fit the way the seed's real walkers and camera geometry did; the acceleration-aware filters pay for their extra state with noisier early headings.";
+const WALK_NOTE: &str = "\n\nSeed 000 found, at 50 / 70 / 90 % observed, PF 29 / 65 / 89 %, KF 25 / 43 / 83 % and linear extrapolation 12 / 28 / 40 % (its metric is accuracy among predictions made, `accuracy (made)` here), all rising, the particle filter leading. The default synthetic walkers go to nine destinations at headings 12 degrees apart and 2.4 to 6.6 m away (4 to 11 steps), starting and stopping over their first and last step, seen by a detector with jitter and gross errors (the dataset's `walk.detection_noise`, `walk.outlier_probability` and `walk.outlier_sd`; by default 4 cm, 5 % and 0.5 m). The linear and Kalman forecasts score each destination by its distance to the forecast path (the segment from the current position to the forecast stop); the particle filter is goal-directed (each particle walks to its own destination under a social force, the goal distribution is the particles' weight on each destination) and models the detector's gross errors. On the default walkers accuracy rises from 50 to 90 % for every method; the goal-directed filter leads early, when the heading is still ambiguous, because its evidence accumulates over the whole path; once the heading identifies the destination the straight-line methods are as good, so later it leads or trails by a few trials.";
 
 /// Arguments of `hrigym eval-predictors`.
 #[derive(Debug, clap::Args)]
@@ -116,7 +116,7 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
     };
     let (trials, goals) = (&split.eval, &split.goals);
     let dim = goals[0].len();
-    let mut cfg = EvalRun::for_task(args.task.into(), args.seed);
+    let mut cfg = EvalRun::for_task(args.task.into(), args.seed).with_goals(goals);
     let (mut trained, mut medirl, mut smeirl) = (None, None, None);
     let mut loaded = Vec::new();
     for run in &args.checkpoint {
@@ -190,7 +190,7 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
         .map(|p| evaluate(p.as_mut(), trials, goals, &cfg.eval))
         .collect();
     let mut notes = format!(
-        "Dataset `{}`: {} evaluation trials of the second half of the participants ({} training trials of the first half: goal calibration for reaches, the phase detector's training), {} goals (dimension {dim}); seed {}. Goal distributions: Gaussian scoring of the forecast stop point (linear, Kalman), the share of particles whose own stop point is nearest each goal (particle filter), the nearest goal in the direction of movement once the homing phase is detected (phase ANN), or Gaussian scoring of the phase-1 position of a Bayesian interaction primitive learned from the training trials and conditioned by its EKF (fbip).",
+        "Dataset `{}`: {} evaluation trials of the second half of the participants ({} training trials of the first half: goal calibration for reaches, the phase detector's training), {} goals (dimension {dim}); seed {}. Goal distributions: Gaussian scoring of the forecast stop point (linear, Kalman), the share of particles whose own stop point is nearest each goal (particle filter on reaches; on walks the goal-directed particles' weight on each destination), the nearest goal in the direction of movement once the homing phase is detected (phase ANN), or Gaussian scoring of the phase-1 position of a Bayesian interaction primitive learned from the training trials and conditioned by its EKF (fbip).",
         args.dataset.display(),
         trials.len(),
         split.train.len(),

@@ -157,6 +157,14 @@ fn every_dataset_field_is_range_checked_by_its_full_path_and_flags_may_not_contr
             "walk.detection_noise",
         ),
         (
+            "kind = \"walk\"\n[walk]\noutlier_probability = 1.0\n",
+            "walk.outlier_probability",
+        ),
+        (
+            "kind = \"walk\"\n[walk]\noutlier_sd = -0.5\n",
+            "walk.outlier_sd",
+        ),
+        (
             "[camera]\ndrop_probability = 1.0\n",
             "camera.drop_probability",
         ),

@@ -3,7 +3,8 @@
 //! Contract: [`NativePredictor`] wraps one `hrigym_agents::predict::Predictor` with the
 //! settings `eval-predictors` uses for a benchmark (`reach`: 3-D wrist positions in metres;
 //! `walk`: 2-D positions): the extrapolating baselines by name (`linear`, `kalman-cv`,
-//! `kalman-ca`, `particle`), or `fbip` trained on the training participants of a dataset folder.
+//! `kalman-ca`, `particle`: on walks goal-directed, to the default layout's destinations or those
+//! of `dataset`), or `fbip` trained on the training participants of a dataset folder.
 //! `observe(t, z)` takes one sample (time in seconds, strictly increasing, finite values of the
 //! benchmark's dimension), `predict(goals)` returns `(endpoint, probabilities)` over the candidate
 //! goals or `None` before a prediction can be made, `forecast(h)` the position `h` seconds after
@@ -79,12 +80,17 @@ fn check_len(z: &[f64], dim: usize, what: &str) -> PyResult<()> {
 #[pymethods]
 impl NativePredictor {
     /// `NativePredictor(name, benchmark, seed=0, dataset=None)`: a baseline by name, or
-    /// `fbip` trained on `dataset`'s training participants.
+    /// `fbip` trained on `dataset`'s training participants; `particle` on walks takes
+    /// `dataset`'s destinations (default: the default layout's).
     #[new]
     #[pyo3(signature = (name, benchmark, seed=0, dataset=None))]
     fn new(name: &str, benchmark: &str, seed: u64, dataset: Option<&str>) -> PyResult<Self> {
         let (bench, dim) = self::benchmark(benchmark)?;
-        let run = EvalRun::for_task(bench, seed);
+        let mut run = EvalRun::for_task(bench, seed);
+        if let (Some(data), "particle") = (dataset, name) {
+            // The walking particle filter walks to the dataset's own destinations.
+            run = run.with_goals(&split(data, bench)?.goals);
+        }
         let inner: Box<dyn Predictor + Send> = if name == "fbip" {
             let data = dataset.ok_or_else(|| {
                 PyValueError::new_err(
@@ -97,9 +103,9 @@ impl NativePredictor {
                     .map_err(|e| PyValueError::new_err(format!("fbip: {e}")))?,
             )
         } else {
-            if dataset.is_some() {
+            if dataset.is_some() && name != "particle" {
                 return Err(PyValueError::new_err(format!(
-                    "'{name}' learns nothing from a dataset: pass dataset only for fbip"
+                    "'{name}' learns nothing from a dataset: pass dataset only for fbip (its primitive) or particle (its walking destinations)"
                 )));
             }
             run.baseline(name, dim).ok_or_else(|| {

@@ -9,7 +9,7 @@ use hrigym_sim::human::dataset::{DatasetConfig, DatasetKind, generate, grasp_mov
 use hrigym_sim::human::gaze::{GazeConfig, GazePlan, Tracker, gaze_trajectory, track};
 use hrigym_sim::human::grasp::GraspMovement;
 use hrigym_sim::human::hand::HumanHand;
-use hrigym_sim::human::walk::walk;
+use hrigym_sim::human::walk::{WalkLayout, walk};
 use hrigym_sim::scene::load_model;
 
 fn scene() -> PathBuf {
@@ -302,13 +302,28 @@ fn gaze_plans_lead_the_hand_and_the_tracker_is_noisy_with_dropouts() {
 #[test]
 fn walking_paths_match_the_digital_twin_study() {
     let cfg = DatasetConfig::default();
-    let mut counts = Vec::new();
-    let mut longest = Vec::new();
+    // The walked path itself: the detector's gross errors off (they are checked below).
+    let clean = WalkLayout {
+        outlier_probability: 0.0,
+        ..cfg.walk.clone()
+    };
+    let (mut counts, mut longest) = (Vec::new(), Vec::new());
+    let (mut detections, mut gross) = (0usize, 0usize);
     for p in 0..14 {
         let part = cfg.population.participant(0, p);
         for d in 0..9 {
-            let mut rng = job_rng(0, p * 9 + d);
-            let w = walk(&part, &cfg.walk, d, &mut rng);
+            let w = walk(&part, &clean, d, &mut job_rng(0, p * 9 + d));
+            // The same seed with the detector's outliers: the same path, a share of the
+            // detections displaced (by more than 4 jitter s.d. for most of them).
+            let noisy = walk(&part, &cfg.walk, d, &mut job_rng(0, p * 9 + d));
+            assert_eq!(noisy.samples.len(), w.samples.len());
+            detections += w.samples.len();
+            gross += w
+                .samples
+                .iter()
+                .zip(&noisy.samples)
+                .filter(|(a, b)| (a[1] - b[1]).hypot(a[2] - b[2]) > 1e-12)
+                .count();
             assert!(w.length <= 6.6 + 0.5, "path length {}", w.length);
             let dt = w.samples[1][0] - w.samples[0][0];
             assert!((1.0 / 8.0..=1.0 / 7.0).contains(&dt), "rate {}", 1.0 / dt);
@@ -335,6 +350,12 @@ fn walking_paths_match_the_digital_twin_study() {
         "detections per path: mean {:.1}; on the longest paths (> 6 m) {lo}-{hi}, mean {:.1}",
         mean(&counts),
         mean(&longest)
+    );
+    let share = gross as f64 / detections as f64;
+    assert!(
+        (cfg.walk.outlier_probability - share).abs() < 0.01,
+        "{gross} of {detections} detections are gross errors ({share}), expected a share of {}",
+        cfg.walk.outlier_probability
     );
     // Seed 000: 80-100 detections on the longest (6.6 m) paths at 7-8 Hz.
     assert!(

@@ -27,7 +27,7 @@ pub fn bench_predictors(args: &BenchArgs) -> anyhow::Result<()> {
     )?;
     let split = load_walk(&dir)?;
     let (trials, goals) = (&split.eval, &split.goals);
-    let run = EvalRun::for_task(Benchmark::Walk, 0);
+    let run = EvalRun::for_task(Benchmark::Walk, 0).with_goals(goals);
     let mut pf = ParticleFilter::new(
         2,
         ParticleConfig {

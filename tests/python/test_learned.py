@@ -222,3 +222,22 @@ def test_a_predictor_forecasts_a_steady_motion_and_refuses_bad_samples():
         predictors.make("fbip")
     with pytest.raises(FileNotFoundError, match="no such folder"):
         predictors.load_trials("/nonexistent/dataset")
+
+
+def test_the_walking_particle_filter_walks_to_the_datasets_own_destinations(tmp_path):
+    cfg = tmp_path / "room.toml"
+    cfg.write_text('kind = "walk"\n[walk]\ndestinations = [[3.0, -1.5], [4.0, 0.0], [3.0, 1.5]]\n')
+    data = tmp_path / "walk"
+    cli("data", "generate", "--config", str(cfg), "--participants", "2", "--per-goal", "1", "--seed", "4", "--out", str(data))
+    trials = predictors.load_trials(data, "walk")
+    assert trials["goals"].shape == (3, 2)
+    p = predictors.make("particle", "walk", dataset=data)
+    for trial in trials["eval"]:
+        p.reset()
+        p.observe_many(trial["times"], trial["points"])
+        endpoint, probs = p.predict(trials["goals"])
+        # At the end of the walk the filter's weight is on the walker's own destination.
+        assert probs.shape == (3,) and int(np.argmax(probs)) == trial["goal"], (trial["goal"], probs)
+        assert np.allclose(endpoint, trials["goals"][trial["goal"]])
+    with pytest.raises(ValueError, match="'linear' learns nothing from a dataset"):
+        predictors.make("linear", "walk", dataset=data)

@@ -18,6 +18,7 @@ use crate::predict::phase_ann::{PhaseAnn, PhaseAnnConfig};
 use crate::predict::{GoalScoring, Predictor};
 #[cfg(feature = "torch")]
 use crate::{predict::PredictError, trial::Trial};
+use hrigym_sim::human::walk::WalkLayout;
 
 /// The extrapolating baselines [`EvalRun::baseline`] builds, in report order.
 pub const BASELINES: &[&str] = &["linear", "kalman-cv", "kalman-ca", "particle"];
@@ -93,11 +94,23 @@ impl EvalRun {
                     goal_scoring: GoalScoring::Path,
                     ..Default::default()
                 },
+                // Goal-directed (social force) towards the default layout's destinations; a
+                // dataset's own layout replaces them ([`EvalRun::with_goals`]). The detector
+                // model (outliers 5 %, 0.5 m) is the walking data's; r, accel_noise and
+                // relaxation_time were chosen on datasets of seeds 1 and 2.
                 particle: ParticleConfig {
                     particles: 2000,
-                    r: 0.05,
-                    accel_noise: 1.5,
-                    max_acceleration: 2.0,
+                    r: 0.1,
+                    outlier_probability: 0.05,
+                    outlier_sd: 0.5,
+                    destinations: WalkLayout::default()
+                        .destinations
+                        .iter()
+                        .map(|g| g.to_vec())
+                        .collect(),
+                    relaxation_time: 0.3,
+                    accel_noise: 0.1,
+                    max_acceleration: 3.0,
                     init_velocity_sd: 0.2,
                     init_acceleration_sd: 0.5,
                     horizon: 4.0,
@@ -163,6 +176,15 @@ impl EvalRun {
                 fbip: FbipPredictorConfig::default(),
             },
         }
+    }
+
+    /// These settings for a dataset whose goals are `goals`: the goal-directed particle filter
+    /// walks to them (a no-op for the kinematic filter of reaches).
+    pub fn with_goals(mut self, goals: &[Vec<f64>]) -> Self {
+        if !self.particle.destinations.is_empty() {
+            self.particle.destinations = goals.to_vec();
+        }
+        self
     }
 
     #[cfg(feature = "torch")]

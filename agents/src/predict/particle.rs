@@ -1,12 +1,29 @@
 //! A particle filter over position, velocity and acceleration.
 //!
-//! Contract: `particles` (1000-3000) states (p, v, a) per axis, initialised around the first
-//! observation (velocity from the second); the motion model integrates the acceleration, which
-//! takes a bounded random walk (s.d. `accel_noise` per sqrt(s), clamped to `max_acceleration`); weights are the Gaussian likelihood of
-//! each observation (s.d. `r`); systematic resampling whenever the effective sample size falls
-//! under half the particles. The goal distribution is the share of particles whose own stop
-//! point ([`super::stop_point`]) lies nearest each goal, mixed with a small floor so no goal has
-//! zero probability. Seeded: the same seed gives the same estimates.
+//! Contract: `particles` (1000-3000) states (p, v, a) per axis, initialised around the second
+//! observation. Two motion models:
+//! - kinematic (`destinations` empty): velocity from the first difference; the acceleration
+//!   takes a bounded random walk (s.d. `accel_noise` per sqrt(s), clamped to
+//!   `max_acceleration`) and is integrated;
+//! - goal-directed (`destinations` given, the pedestrian social-force model of Helbing and
+//!   Molnar, 1995): each particle also carries a destination (an even share each) and a desired
+//!   speed (uniform over `speed_prior`), starts near rest, and its acceleration relaxes its
+//!   velocity towards the desired one, pointed at its destination and slowing over the last
+//!   `arrival_distance` (gait termination), within `relaxation_time`, plus a random force
+//!   (velocity diffusion `accel_noise` per sqrt(s)); the desired speed diffuses (`speed_noise`)
+//!   and a particle draws a new destination at `goal_switch_rate`, so no hypothesis dies for
+//!   good. The filter needs no training data, only the room's destinations.
+//!
+//! Weights are the Gaussian likelihood of each observation (s.d. `r`), or, with
+//! `outlier_probability` above 0, a mixture with a gross-error component (s.d. `outlier_sd`), so
+//! one outlier cannot empty the particle set the way it drags a Gaussian update; with it a share
+//! `outlier_probability` of the particles also starts spread by `outlier_sd`, in case the first
+//! detections are gross errors. Systematic resampling whenever the effective sample size falls
+//! under half the particles. The goal distribution, mixed with a small floor so no goal has zero
+//! probability: kinematic, the share of particles whose own stop point ([`super::stop_point`])
+//! lies nearest each goal; goal-directed, the particles' weight on the destination nearest each
+//! goal (evidence accumulated over the whole path, not only the last heading), its endpoint the
+//! most probable destination. Seeded: the same seed gives the same estimates.
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -24,6 +41,10 @@ pub struct ParticleConfig {
     pub particles: usize,
     /// Observation noise s.d. (m).
     pub r: f64,
+    /// Share of observations modelled as gross errors (0: a plain Gaussian likelihood).
+    pub outlier_probability: f64,
+    /// S.d. of the gross-error component (m, per axis).
+    pub outlier_sd: f64,
     /// Acceleration random walk s.d. (m/s^2 per sqrt(s)).
     pub accel_noise: f64,
     /// Bound on each acceleration component (m/s^2): people do not accelerate without limit, and
@@ -33,6 +54,20 @@ pub struct ParticleConfig {
     pub init_velocity_sd: f64,
     /// Initial acceleration s.d. (m/s^2).
     pub init_acceleration_sd: f64,
+    /// Destinations of the goal-directed motion model (each of the data's dimension); empty: the
+    /// kinematic model.
+    pub destinations: Vec<Vec<f64>>,
+    /// Goal-directed: time within which the velocity relaxes to the desired one (s; Helbing and
+    /// Molnar's pedestrians: 0.5).
+    pub relaxation_time: f64,
+    /// Goal-directed: range of the desired walking speeds drawn at the start (m/s).
+    pub speed_prior: [f64; 2],
+    /// Goal-directed: diffusion of each particle's desired speed (m/s per sqrt(s)).
+    pub speed_noise: f64,
+    /// Goal-directed: distance from its destination over which a walker slows to rest (m).
+    pub arrival_distance: f64,
+    /// Goal-directed: rate at which a particle draws a new destination (per s).
+    pub goal_switch_rate: f64,
     /// Observations needed before predicting.
     pub min_observations: usize,
     /// Forecast horizon (s).
@@ -51,15 +86,60 @@ impl Default for ParticleConfig {
         Self {
             particles: 2000,
             r: 0.05,
+            outlier_probability: 0.0,
+            outlier_sd: 0.5,
             accel_noise: 1.0,
             max_acceleration: 3.0,
             init_velocity_sd: 0.3,
             init_acceleration_sd: 0.3,
+            destinations: Vec::new(),
+            relaxation_time: 0.5,
+            speed_prior: [0.3, 1.5],
+            speed_noise: 0.05,
+            arrival_distance: 0.6,
+            goal_switch_rate: 0.05,
             min_observations: 3,
             horizon: 3.0,
             floor: 0.01,
             goal_scoring: GoalScoring::Endpoint,
             seed: 0,
+        }
+    }
+}
+
+/// The observation log-likelihood of a particle (up to a constant), by its squared distance.
+struct Likelihood {
+    inv: f64,
+    /// Outlier mixture: (log weight of the inlier component, log weight of the outlier
+    /// component including its density ratio, its 1 / (2 s^2)); `None` for a plain Gaussian.
+    mixture: Option<(f64, f64, f64)>,
+}
+
+impl Likelihood {
+    fn new(cfg: &ParticleConfig, dim: usize) -> Self {
+        let inv = 1.0 / (2.0 * cfg.r * cfg.r);
+        let eps = cfg.outlier_probability.clamp(0.0, 1.0);
+        let mixture = (eps > 0.0 && cfg.outlier_sd > 0.0).then(|| {
+            // Both components normalised: the outlier's density carries (r / s)^dim.
+            let ratio = dim as f64 * (cfg.r / cfg.outlier_sd).ln();
+            (
+                (1.0 - eps).ln(),
+                eps.ln() + ratio,
+                1.0 / (2.0 * cfg.outlier_sd * cfg.outlier_sd),
+            )
+        });
+        Self { inv, mixture }
+    }
+
+    fn log(&self, d2: f64) -> f64 {
+        let inlier = -d2 * self.inv;
+        match self.mixture {
+            None => inlier,
+            Some((li, lo, inv_o)) => {
+                let (a, b) = (li + inlier, lo - d2 * inv_o);
+                let m = a.max(b);
+                m + ((a - m).exp() + (b - m).exp()).ln()
+            }
         }
     }
 }
@@ -72,6 +152,9 @@ pub struct ParticleFilter {
     /// Particle states, 3 * dim each: p, v, a.
     states: Vec<f64>,
     weights: Vec<f64>,
+    /// Goal-directed: each particle's destination and desired speed.
+    goal: Vec<usize>,
+    speed: Vec<f64>,
     rng: ChaCha8Rng,
     first: Option<(f64, Vec<f64>)>,
     last_t: Option<f64>,
@@ -87,6 +170,8 @@ impl ParticleFilter {
             dim,
             states: Vec::new(),
             weights: Vec::new(),
+            goal: Vec::new(),
+            speed: Vec::new(),
             rng,
             first: None,
             last_t: None,
@@ -100,15 +185,27 @@ impl ParticleFilter {
         let d = self.dim;
         let n = self.cfg.particles.max(1);
         let std = Normal::new(0.0, 1.0).expect("finite");
+        let eps = self.cfg.outlier_probability;
+        let directed = !self.cfg.destinations.is_empty();
         self.states = Vec::with_capacity(3 * d * n);
         for _ in 0..n {
+            // With an outlier model a share `eps` starts spread as widely as a gross error, so a
+            // first detection that is one does not leave the filter without a particle near the
+            // walker.
+            let spread = if eps > 0.0 && self.rng.random::<f64>() < eps {
+                self.cfg.outlier_sd
+            } else {
+                self.cfg.r
+            };
             for zk in z {
-                self.states
-                    .push(zk + self.cfg.r * std.sample(&mut self.rng));
+                self.states.push(zk + spread * std.sample(&mut self.rng));
             }
             for (zk, z0k) in z.iter().zip(&z0) {
+                // Goal-directed: the social force sets the velocity within `relaxation_time`, so
+                // the first difference (two detections, the noisiest estimate) is not used.
+                let v0 = if directed { 0.0 } else { (zk - z0k) / dt };
                 self.states
-                    .push((zk - z0k) / dt + self.cfg.init_velocity_sd * std.sample(&mut self.rng));
+                    .push(v0 + self.cfg.init_velocity_sd * std.sample(&mut self.rng));
             }
             for _ in 0..d {
                 self.states
@@ -116,27 +213,76 @@ impl ParticleFilter {
             }
         }
         self.weights = vec![1.0 / n as f64; n];
+        let k = self.cfg.destinations.len();
+        if k > 0 {
+            // Destinations in turn (an even share each), desired speeds uniform over the prior.
+            let [lo, hi] = self.cfg.speed_prior;
+            self.goal = (0..n).map(|i| i % k).collect();
+            self.speed = (0..n)
+                .map(|_| lo + (hi - lo) * self.rng.random::<f64>())
+                .collect();
+        }
+    }
+
+    /// Goal-directed motion of particle `i` over `dt`: the social force towards its destination
+    /// plus a random force (`noise`: one standard normal draw per axis, or none for a forecast).
+    fn social_step(&self, i: usize, s: &mut [f64], dt: f64, noise: Option<&[f64]>) {
+        let d = self.dim;
+        let g = &self.cfg.destinations[self.goal[i]];
+        let dist = (0..d).map(|k| (g[k] - s[k]).powi(2)).sum::<f64>().sqrt();
+        let slow = (dist / self.cfg.arrival_distance.max(1e-9)).min(1.0);
+        let tau = self.cfg.relaxation_time.max(1e-3);
+        let amax = self.cfg.max_acceleration;
+        for k in 0..d {
+            let desired = if dist > 1e-9 {
+                self.speed[i] * slow * (g[k] - s[k]) / dist
+            } else {
+                0.0
+            };
+            let kick = noise.map_or(0.0, |z| self.cfg.accel_noise * z[k] / dt.sqrt());
+            let a = ((desired - s[d + k]) / tau + kick).clamp(-amax, amax);
+            s[2 * d + k] = a;
+            s[k] += s[d + k] * dt + 0.5 * a * dt * dt;
+            s[d + k] += a * dt;
+        }
     }
 
     fn propagate_and_weigh(&mut self, dt: f64, z: &[f64]) {
         let d = self.dim;
         let std = Normal::new(0.0, 1.0).expect("finite");
         let sa = self.cfg.accel_noise * dt.sqrt();
-        let inv = 1.0 / (2.0 * self.cfg.r * self.cfg.r);
+        let like = Likelihood::new(&self.cfg, d);
         let mut log_w = Vec::with_capacity(self.weights.len());
+        let k_goals = self.cfg.destinations.len();
+        let switch = 1.0 - (-self.cfg.goal_switch_rate.max(0.0) * dt).exp();
+        let mut states = std::mem::take(&mut self.states);
         for (i, w) in self.weights.iter().enumerate() {
-            let s = &mut self.states[3 * d * i..3 * d * (i + 1)];
-            let mut d2 = 0.0;
-            for k in 0..d {
-                let amax = self.cfg.max_acceleration;
-                s[2 * d + k] = (s[2 * d + k] + sa * std.sample(&mut self.rng)).clamp(-amax, amax);
-                let a = s[2 * d + k];
-                s[k] += s[d + k] * dt + 0.5 * a * dt * dt;
-                s[d + k] += a * dt;
-                d2 += (s[k] - z[k]).powi(2);
+            let s = &mut states[3 * d * i..3 * d * (i + 1)];
+            if k_goals > 0 {
+                let kicks: Vec<f64> = (0..d).map(|_| std.sample(&mut self.rng)).collect();
+                let (u, pick): (f64, usize) =
+                    (self.rng.random(), self.rng.random_range(0..k_goals));
+                let ds = self.cfg.speed_noise * dt.sqrt() * std.sample(&mut self.rng);
+                if u < switch {
+                    self.goal[i] = pick;
+                }
+                let [lo, hi] = self.cfg.speed_prior;
+                self.speed[i] = (self.speed[i] + ds).clamp(lo.min(hi), hi.max(lo));
+                self.social_step(i, s, dt, Some(&kicks));
+            } else {
+                for k in 0..d {
+                    let amax = self.cfg.max_acceleration;
+                    s[2 * d + k] =
+                        (s[2 * d + k] + sa * std.sample(&mut self.rng)).clamp(-amax, amax);
+                    let a = s[2 * d + k];
+                    s[k] += s[d + k] * dt + 0.5 * a * dt * dt;
+                    s[d + k] += a * dt;
+                }
             }
-            log_w.push(w.ln() - d2 * inv);
+            let d2: f64 = (0..d).map(|k| (s[k] - z[k]).powi(2)).sum();
+            log_w.push(w.ln() + like.log(d2));
         }
+        self.states = states;
         let m = log_w.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
         let mut sum = 0.0;
         for (w, l) in self.weights.iter_mut().zip(&log_w) {
@@ -156,6 +302,7 @@ impl ParticleFilter {
         let d3 = 3 * self.dim;
         let u0: f64 = self.rng.random_range(0.0..1.0 / n as f64);
         let mut out = Vec::with_capacity(self.states.len());
+        let mut picked = Vec::with_capacity(n);
         let (mut c, mut i) = (self.weights[0], 0);
         for j in 0..n {
             let u = u0 + j as f64 / n as f64;
@@ -164,8 +311,13 @@ impl ParticleFilter {
                 c += self.weights[i];
             }
             out.extend_from_slice(&self.states[d3 * i..d3 * (i + 1)]);
+            picked.push(i);
         }
         self.states = out;
+        if !self.goal.is_empty() {
+            self.goal = picked.iter().map(|&i| self.goal[i]).collect();
+            self.speed = picked.iter().map(|&i| self.speed[i]).collect();
+        }
         self.weights = vec![1.0 / n as f64; n];
     }
 
@@ -196,6 +348,12 @@ impl Predictor for ParticleFilter {
 
     fn observe(&mut self, t: f64, z: &[f64]) -> Result<(), PredictError> {
         check_obs(self.dim, self.last_t, t, z)?;
+        if let Some(g) = self.cfg.destinations.iter().find(|g| g.len() != self.dim) {
+            return Err(PredictError::Dimension {
+                expected: self.dim,
+                got: g.len(),
+            });
+        }
         match self.last_t {
             None => self.first = Some((t, z.to_vec())),
             Some(last) if self.states.is_empty() => {
@@ -215,13 +373,35 @@ impl Predictor for ParticleFilter {
         }
         let d = self.dim;
         let mut mass = vec![0.0; goals.len()];
+        let floor = self.cfg.floor.clamp(0.0, 1.0);
+        let k = goals.len() as f64;
+        if !self.goal.is_empty() {
+            // Each destination's weight goes to the goal nearest it (the same goals: itself).
+            let to_goal: Vec<usize> = self
+                .cfg
+                .destinations
+                .iter()
+                .map(|g| nearest_goal(GoalScoring::Endpoint, g, g, goals))
+                .collect();
+            let mut on_dest = vec![0.0; self.cfg.destinations.len()];
+            for (w, g) in self.weights.iter().zip(&self.goal) {
+                on_dest[*g] += w;
+            }
+            for (j, m) in on_dest.iter().enumerate() {
+                mass[to_goal[j]] += m;
+            }
+            let probs: Vec<f64> = mass.iter().map(|m| (1.0 - floor) * m + floor / k).collect();
+            let best = (0..on_dest.len()).max_by(|a, b| on_dest[*a].total_cmp(&on_dest[*b]))?;
+            return Some(Prediction {
+                endpoint: self.cfg.destinations[best].clone(),
+                goals: probs,
+            });
+        }
         for (i, w) in self.weights.iter().enumerate() {
             let s = &self.states[3 * d * i..3 * d * (i + 1)];
             let e = stop_point(&s[..d], &s[d..2 * d], &s[2 * d..], self.cfg.horizon);
             mass[nearest_goal(self.cfg.goal_scoring, &s[..d], &e, goals)] += w;
         }
-        let floor = self.cfg.floor.clamp(0.0, 1.0);
-        let k = goals.len() as f64;
         let probs: Vec<f64> = mass.iter().map(|m| (1.0 - floor) * m + floor / k).collect();
         let (p, v, a) = self.mean()?;
         Some(Prediction {
@@ -231,6 +411,25 @@ impl Predictor for ParticleFilter {
     }
 
     fn forecast(&self, h: f64) -> Option<Vec<f64>> {
+        if !self.goal.is_empty() {
+            // Goal-directed: every particle follows its own social force (no random force) in
+            // steps of at most 0.1 s; the forecast is their weighted mean.
+            let d = self.dim;
+            let steps = (h / 0.1).ceil().max(1.0) as usize;
+            let dt = h / steps as f64;
+            let mut out = vec![0.0; d];
+            let mut s = vec![0.0; 3 * d];
+            for (i, w) in self.weights.iter().enumerate() {
+                s.copy_from_slice(&self.states[3 * d * i..3 * d * (i + 1)]);
+                for _ in 0..steps {
+                    self.social_step(i, &mut s, dt, None);
+                }
+                for k in 0..d {
+                    out[k] += w * s[k];
+                }
+            }
+            return Some(out);
+        }
         let (p, v, a) = self.mean()?;
         Some(
             (0..self.dim)
@@ -278,6 +477,103 @@ mod tests {
                 pf.observe(t, &[t, -t]).unwrap();
             }
             pf.mean().unwrap().0
+        };
+        assert_eq!(run(), run());
+    }
+
+    /// Three destinations at headings 20 degrees apart, 3 m away.
+    fn fan() -> Vec<Vec<f64>> {
+        [-20.0f64, 0.0, 20.0]
+            .iter()
+            .map(|a| vec![3.0 * a.to_radians().cos(), 3.0 * a.to_radians().sin()])
+            .collect()
+    }
+
+    fn directed(outliers: bool) -> ParticleConfig {
+        ParticleConfig {
+            r: 0.1,
+            destinations: fan(),
+            relaxation_time: 0.3,
+            accel_noise: 0.1,
+            outlier_probability: if outliers { 0.05 } else { 0.0 },
+            ..Default::default()
+        }
+    }
+
+    /// Detections (7.5 Hz) of a walk at 0.6 m/s from the origin to `goal` over its first
+    /// `until` seconds.
+    fn walk_to(goal: &[f64], until: f64) -> Vec<(f64, [f64; 2])> {
+        let len = goal[0].hypot(goal[1]);
+        (0..)
+            .map(|i| i as f64 / 7.5)
+            .take_while(|t| *t <= until)
+            .map(|t| {
+                let s = (0.6 * t / len).min(1.0);
+                (t, [s * goal[0], s * goal[1]])
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_goal_directed_filter_names_the_destination_a_third_of_the_way_there() {
+        let goals = fan();
+        for (g, goal) in goals.iter().enumerate() {
+            let mut pf = ParticleFilter::new(2, directed(true));
+            for (t, z) in walk_to(goal, 1.7) {
+                pf.observe(t, &z).unwrap();
+            }
+            let p = pf.predict(&goals).unwrap();
+            assert_eq!(p.best(), g, "walking to {goal:?}: {:?}", p.goals);
+            assert!(p.goals[g] > 0.8, "{:?}", p.goals);
+            assert_eq!(p.endpoint, *goal);
+            // Its forecast keeps walking towards the destination at about the walking speed.
+            let (now, later) = (pf.forecast(0.0).unwrap(), pf.forecast(1.0).unwrap());
+            let step = (later[0] - now[0]).hypot(later[1] - now[1]);
+            assert!((0.3..0.9).contains(&step), "forecast step {step} m in 1 s");
+        }
+    }
+
+    #[test]
+    fn the_outlier_model_shrugs_off_a_gross_detection_error() {
+        let goal = &fan()[1];
+        let mut path = walk_to(goal, 2.5);
+        let k = path.len() - 1;
+        path[k].1[1] += 1.0; // the detector jumps 1 m sideways on the last detection
+        let lateral = |outliers: bool| {
+            let mut pf = ParticleFilter::new(2, directed(outliers));
+            for (t, z) in &path {
+                pf.observe(*t, z).unwrap();
+            }
+            pf.mean().unwrap().0[1].abs()
+        };
+        let (robust, gaussian) = (lateral(true), lateral(false));
+        assert!(
+            robust < 0.1,
+            "with the outlier model the estimate moved {robust} m"
+        );
+        assert!(
+            gaussian > 2.0 * robust,
+            "plain Gaussian {gaussian} m vs {robust} m"
+        );
+    }
+
+    #[test]
+    fn destinations_of_another_dimension_are_refused_and_the_same_seed_repeats() {
+        let mut pf = ParticleFilter::new(3, directed(true));
+        let e = pf.observe(0.0, &[0.0, 0.0, 0.0]).unwrap_err();
+        assert_eq!(
+            e,
+            PredictError::Dimension {
+                expected: 3,
+                got: 2
+            }
+        );
+        let run = || {
+            let mut pf = ParticleFilter::new(2, directed(true));
+            for (t, z) in walk_to(&fan()[0], 1.0) {
+                pf.observe(t, &z).unwrap();
+            }
+            (pf.mean().unwrap(), pf.predict(&fan()).unwrap())
         };
         assert_eq!(run(), run());
     }

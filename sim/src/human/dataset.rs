@@ -355,6 +355,8 @@ pub fn validate(cfg: &DatasetConfig) -> SimResult<()> {
     all_finite("walk.destinations", &w.destinations.concat())?;
     positive("walk.rate_hz", w.rate_hz, 1000.0)?;
     in_range("walk.detection_noise", w.detection_noise, 0.0, 10.0)?;
+    probability_below_one("walk.outlier_probability", w.outlier_probability)?;
+    in_range("walk.outlier_sd", w.outlier_sd, 0.0, 10.0)?;
     in_range("walk.turn_sd", w.turn_sd, 0.0, std::f64::consts::PI)?;
     positive("walk.step_length", w.step_length, 3.0)?;
     in_range("walk.ramp", w.ramp, 0.0, 10.0)?;

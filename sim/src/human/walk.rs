@@ -6,7 +6,11 @@
 //! smooth lateral deviation), gait initiation and termination take the first and last `ramp`
 //! steps (speed rising from and falling to rest), the body sways laterally once per two steps,
 //! and detections carry noise, at the layout's camera rate (7-8 Hz: 80-100 detections on the
-//! longest path at the default walking speed).
+//! longest path at the default walking speed). Detections are what a person detector on a fixed
+//! camera gives: Gaussian jitter of `detection_noise` on every one and, with probability
+//! `outlier_probability`, a gross error (the box put on a limb, a second person or the
+//! background: displaced by `outlier_sd` per axis). The outlier draws are made for every
+//! detection whatever the probability, so one seed gives the same path with and without them.
 
 use rand::Rng;
 use rand_distr::{Distribution, Normal};
@@ -28,6 +32,10 @@ pub struct WalkLayout {
     pub rate_hz: f64,
     /// Detection noise (m, standard deviation).
     pub detection_noise: f64,
+    /// Share of detections that are gross errors of the detector (0 to below 1).
+    pub outlier_probability: f64,
+    /// Displacement of a gross error (m, standard deviation per axis).
+    pub outlier_sd: f64,
     /// Standard deviation of the minor turn's lateral deviation (m).
     pub turn_sd: f64,
     /// Step length (m): the step rate is the walking speed over it.
@@ -65,6 +73,8 @@ impl Default for WalkLayout {
             destinations,
             rate_hz: 7.5,
             detection_noise: 0.04,
+            outlier_probability: 0.05,
+            outlier_sd: 0.5,
             turn_sd: 0.12,
             step_length: 0.6,
             ramp: 1.0,
@@ -141,10 +151,17 @@ pub fn walk(
                 * moving
                 * (std::f64::consts::PI * step_frequency * t + phase0).sin();
             let lat = turn * bump + sway;
+            let jitter = [std.sample(rng), std.sample(rng)];
+            let (u, gross): (f64, [f64; 2]) = (rng.random(), [std.sample(rng), std.sample(rng)]);
+            let out = if u < layout.outlier_probability {
+                layout.outlier_sd
+            } else {
+                0.0
+            };
             [
                 t,
-                start[0] + s * dx + lat * nx + layout.detection_noise * std.sample(rng),
-                start[1] + s * dy + lat * ny + layout.detection_noise * std.sample(rng),
+                start[0] + s * dx + lat * nx + layout.detection_noise * jitter[0] + out * gross[0],
+                start[1] + s * dy + lat * ny + layout.detection_noise * jitter[1] + out * gross[1],
             ]
         })
         .collect();
