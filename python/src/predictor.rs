@@ -87,7 +87,8 @@ impl NativePredictor {
     fn new(name: &str, benchmark: &str, seed: u64, dataset: Option<&str>) -> PyResult<Self> {
         let (bench, dim) = self::benchmark(benchmark)?;
         let mut run = EvalRun::for_task(bench, seed);
-        if let (Some(data), "particle") = (dataset, name) {
+        let walk_particle = name == "particle" && bench == Benchmark::Walk;
+        if let (Some(data), true) = (dataset, walk_particle) {
             // The walking particle filter walks to the dataset's own destinations.
             run = run.with_goals(&split(data, bench)?.goals);
         }
@@ -103,9 +104,9 @@ impl NativePredictor {
                     .map_err(|e| PyValueError::new_err(format!("fbip: {e}")))?,
             )
         } else {
-            if dataset.is_some() && name != "particle" {
+            if dataset.is_some() && !walk_particle {
                 return Err(PyValueError::new_err(format!(
-                    "'{name}' learns nothing from a dataset: pass dataset only for fbip (its primitive) or particle (its walking destinations)"
+                    "'{name}' learns nothing from a dataset here: pass dataset only for fbip (its primitive) or, on walks, particle (its destinations)"
                 )));
             }
             run.baseline(name, dim).ok_or_else(|| {

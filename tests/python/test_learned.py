@@ -241,3 +241,5 @@ def test_the_walking_particle_filter_walks_to_the_datasets_own_destinations(tmp_
         assert np.allclose(endpoint, trials["goals"][trial["goal"]])
     with pytest.raises(ValueError, match="'linear' learns nothing from a dataset"):
         predictors.make("linear", "walk", dataset=data)
+    with pytest.raises(ValueError, match="'particle' learns nothing from a dataset here"):
+        predictors.make("particle", "reach", dataset=data)
