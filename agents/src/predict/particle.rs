@@ -107,6 +107,14 @@ impl Default for ParticleConfig {
     }
 }
 
+/// Axis `k` of a state (p, v, a; `d` values each) under acceleration `a` for `dt`: both motion
+/// models integrate the same way.
+fn accelerate(s: &mut [f64], d: usize, k: usize, a: f64, dt: f64) {
+    s[2 * d + k] = a;
+    s[k] += s[d + k] * dt + 0.5 * a * dt * dt;
+    s[d + k] += a * dt;
+}
+
 /// The observation log-likelihood of a particle (up to a constant), by its squared distance.
 struct Likelihood {
     inv: f64,
@@ -241,9 +249,7 @@ impl ParticleFilter {
             };
             let kick = noise.map_or(0.0, |z| self.cfg.accel_noise * z[k] / dt.sqrt());
             let a = ((desired - s[d + k]) / tau + kick).clamp(-amax, amax);
-            s[2 * d + k] = a;
-            s[k] += s[d + k] * dt + 0.5 * a * dt * dt;
-            s[d + k] += a * dt;
+            accelerate(s, d, k, a, dt);
         }
     }
 
@@ -272,11 +278,8 @@ impl ParticleFilter {
             } else {
                 for k in 0..d {
                     let amax = self.cfg.max_acceleration;
-                    s[2 * d + k] =
-                        (s[2 * d + k] + sa * std.sample(&mut self.rng)).clamp(-amax, amax);
-                    let a = s[2 * d + k];
-                    s[k] += s[d + k] * dt + 0.5 * a * dt * dt;
-                    s[d + k] += a * dt;
+                    let a = (s[2 * d + k] + sa * std.sample(&mut self.rng)).clamp(-amax, amax);
+                    accelerate(s, d, k, a, dt);
                 }
             }
             let d2: f64 = (0..d).map(|k| (s[k] - z[k]).powi(2)).sum();
