@@ -97,7 +97,8 @@ impl EvalRun {
                 // Goal-directed (social force) towards the default layout's destinations; a
                 // dataset's own layout replaces them ([`EvalRun::with_goals`]). The detector
                 // model (outliers 5 %, 0.5 m) is the walking data's; r, accel_noise and
-                // relaxation_time were chosen on datasets of seeds 1 and 2.
+                // relaxation_time were chosen on datasets of seeds 1 and 2, line_lookahead (and
+                // those three rechecked with it) on seeds 1, 2 and 101-106.
                 particle: ParticleConfig {
                     particles: 2000,
                     r: 0.1,
@@ -109,6 +110,7 @@ impl EvalRun {
                         .map(|g| g.to_vec())
                         .collect(),
                     relaxation_time: 0.3,
+                    line_lookahead: 1.0,
                     accel_noise: 0.1,
                     max_acceleration: 3.0,
                     init_velocity_sd: 0.2,

@@ -32,6 +32,9 @@ pub enum PredictError {
     /// A non-finite observation or time, or time going backwards.
     #[error("bad observation: {0}")]
     Bad(String),
+    /// A setting out of its range, named by its field.
+    #[error("bad setting: {0}")]
+    Config(String),
 }
 
 /// A prediction made at one time.

@@ -12,7 +12,14 @@
 //!   `arrival_distance` (gait termination), within `relaxation_time`, plus a random force
 //!   (velocity diffusion `accel_noise` per sqrt(s)); the desired speed diffuses (`speed_noise`)
 //!   and a particle draws a new destination at `goal_switch_rate`, so no hypothesis dies for
-//!   good. The filter needs no training data, only the room's destinations.
+//!   good. With `line_lookahead` above 0 a particle steers not at its destination but at the
+//!   point that far ahead on the straight line from where its walk started (its initial
+//!   position, kept through resampling and goal switches) to its destination, so where the
+//!   walker is relative to each start-destination line, not only where it heads now, weighs
+//!   the destinations. The filter needs no training data, only the room's destinations.
+//!
+//! Settings out of range are an error of the first `observe` ([`ParticleConfig::check`] names
+//! the field), never clamped silently.
 //!
 //! Weights are the Gaussian likelihood of each observation (s.d. `r`), or, with
 //! `outlier_probability` above 0, a mixture with a gross-error component (s.d. `outlier_sd`), so
@@ -66,8 +73,15 @@ pub struct ParticleConfig {
     pub speed_noise: f64,
     /// Goal-directed: distance from its destination over which a walker slows to rest (m).
     pub arrival_distance: f64,
-    /// Goal-directed: rate at which a particle draws a new destination (per s).
+    /// Goal-directed: rate at which a particle draws a new destination (per s): a new
+    /// hypothesis of where the same walk, from the same start, is going.
     pub goal_switch_rate: f64,
+    /// Goal-directed: 0 steers each particle straight at its destination from wherever it is;
+    /// above 0 it follows the straight line from where its walk started to its destination,
+    /// steering at the point this far (m) ahead of its projection on that line (pure pursuit),
+    /// so a walker drifting off a destination's line counts against that destination instead
+    /// of only re-aiming it.
+    pub line_lookahead: f64,
     /// Observations needed before predicting.
     pub min_observations: usize,
     /// Forecast horizon (s).
@@ -98,12 +112,75 @@ impl Default for ParticleConfig {
             speed_noise: 0.05,
             arrival_distance: 0.6,
             goal_switch_rate: 0.05,
+            line_lookahead: 0.0,
             min_observations: 3,
             horizon: 3.0,
             floor: 0.01,
             goal_scoring: GoalScoring::Endpoint,
             seed: 0,
         }
+    }
+}
+
+impl ParticleConfig {
+    /// `Ok` when every field is in its range, or the first that is not, by name (`particle.r`)
+    /// with the range it needs and the value it has.
+    pub fn check(&self) -> Result<(), String> {
+        let bad = |field: &str, need: &str, got: String| {
+            Err(format!("particle.{field} must be {need}, got {got}"))
+        };
+        let positive = [
+            ("r", self.r),
+            ("outlier_sd", self.outlier_sd),
+            ("max_acceleration", self.max_acceleration),
+            ("relaxation_time", self.relaxation_time),
+            ("arrival_distance", self.arrival_distance),
+            ("horizon", self.horizon),
+        ];
+        for (field, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return bad(field, "finite and above 0", v.to_string());
+            }
+        }
+        let non_negative = [
+            ("accel_noise", self.accel_noise),
+            ("init_velocity_sd", self.init_velocity_sd),
+            ("init_acceleration_sd", self.init_acceleration_sd),
+            ("speed_noise", self.speed_noise),
+            ("goal_switch_rate", self.goal_switch_rate),
+            ("line_lookahead", self.line_lookahead),
+        ];
+        for (field, v) in non_negative {
+            if !(v.is_finite() && v >= 0.0) {
+                return bad(field, "finite and at least 0", v.to_string());
+            }
+        }
+        if self.particles == 0 {
+            return bad("particles", "at least 1", "0".into());
+        }
+        if !(0.0..1.0).contains(&self.outlier_probability) {
+            let got = self.outlier_probability.to_string();
+            return bad("outlier_probability", "in [0, 1)", got);
+        }
+        if !(0.0..=1.0).contains(&self.floor) {
+            return bad("floor", "in [0, 1]", self.floor.to_string());
+        }
+        let [lo, hi] = self.speed_prior;
+        if !(lo.is_finite() && hi.is_finite() && 0.0 <= lo && lo <= hi) {
+            return bad(
+                "speed_prior",
+                "[low, high] with 0 <= low <= high",
+                format!("[{lo}, {hi}]"),
+            );
+        }
+        if let Some(j) = (self.destinations.iter()).position(|g| g.iter().any(|v| !v.is_finite())) {
+            return bad(
+                &format!("destinations[{j}]"),
+                "finite",
+                format!("{:?}", self.destinations[j]),
+            );
+        }
+        Ok(())
     }
 }
 
@@ -163,6 +240,7 @@ pub struct ParticleFilter {
     /// Goal-directed: each particle's destination and desired speed.
     goal: Vec<usize>,
     speed: Vec<f64>,
+    origin: Vec<f64>,
     rng: ChaCha8Rng,
     first: Option<(f64, Vec<f64>)>,
     last_t: Option<f64>,
@@ -180,6 +258,7 @@ impl ParticleFilter {
             weights: Vec::new(),
             goal: Vec::new(),
             speed: Vec::new(),
+            origin: Vec::new(),
             rng,
             first: None,
             last_t: None,
@@ -226,6 +305,10 @@ impl ParticleFilter {
             // Destinations in turn (an even share each), desired speeds uniform over the prior.
             let [lo, hi] = self.cfg.speed_prior;
             self.goal = (0..n).map(|i| i % k).collect();
+            // Each particle's walk starts where it starts.
+            self.origin = (0..n)
+                .flat_map(|i| self.states[3 * d * i..3 * d * i + d].iter().copied())
+                .collect();
             self.speed = (0..n)
                 .map(|_| lo + (hi - lo) * self.rng.random::<f64>())
                 .collect();
@@ -239,11 +322,22 @@ impl ParticleFilter {
         let g = &self.cfg.destinations[self.goal[i]];
         let dist = (0..d).map(|k| (g[k] - s[k]).powi(2)).sum::<f64>().sqrt();
         let slow = (dist / self.cfg.arrival_distance.max(1e-9)).min(1.0);
+        // The point steered at: the destination itself, or with `line_lookahead` the point that
+        // far ahead of the particle's projection on the line from its walk's start to its
+        // destination (pure pursuit), which draws a particle that drifted off back to the line.
+        let o = &self.origin[d * i..d * (i + 1)];
+        let len2: f64 = (0..d).map(|k| (g[k] - o[k]).powi(2)).sum();
+        let on_line = (self.cfg.line_lookahead > 0.0 && len2 > 1e-12).then(|| {
+            let along = (0..d).map(|k| (s[k] - o[k]) * (g[k] - o[k])).sum::<f64>() / len2;
+            (along + self.cfg.line_lookahead / len2.sqrt()).clamp(0.0, 1.0)
+        });
+        let aim = |k: usize| on_line.map_or(g[k], |u| o[k] + u * (g[k] - o[k]));
+        let to_aim = (0..d).map(|k| (aim(k) - s[k]).powi(2)).sum::<f64>().sqrt();
         let tau = self.cfg.relaxation_time.max(1e-3);
         let amax = self.cfg.max_acceleration;
         for k in 0..d {
-            let desired = if dist > 1e-9 {
-                self.speed[i] * slow * (g[k] - s[k]) / dist
+            let desired = if to_aim > 1e-9 {
+                self.speed[i] * slow * (aim(k) - s[k]) / to_aim
             } else {
                 0.0
             };
@@ -320,6 +414,11 @@ impl ParticleFilter {
         if !self.goal.is_empty() {
             self.goal = picked.iter().map(|&i| self.goal[i]).collect();
             self.speed = picked.iter().map(|&i| self.speed[i]).collect();
+            let d = self.dim;
+            self.origin = picked
+                .iter()
+                .flat_map(|&i| self.origin[d * i..d * (i + 1)].iter().copied())
+                .collect();
         }
         self.weights = vec![1.0 / n as f64; n];
     }
@@ -350,6 +449,8 @@ impl Predictor for ParticleFilter {
     }
 
     fn observe(&mut self, t: f64, z: &[f64]) -> Result<(), PredictError> {
+        // Settings are checked here, where an error can be returned, rather than clamped.
+        self.cfg.check().map_err(PredictError::Config)?;
         check_obs(self.dim, self.last_t, t, z)?;
         if let Some(g) = self.cfg.destinations.iter().find(|g| g.len() != self.dim) {
             return Err(PredictError::Dimension {
@@ -579,5 +680,122 @@ mod tests {
             (pf.mean().unwrap(), pf.predict(&fan()).unwrap())
         };
         assert_eq!(run(), run());
+    }
+
+    #[test]
+    fn line_following_draws_a_walker_who_drifted_off_back_to_the_line() {
+        // One destination 6 m ahead; the walker drifts 0.25 m to the side over its first 2 s
+        // and walks on parallel to the line from its start to the destination.
+        let path: Vec<(f64, [f64; 2])> = (0..=22)
+            .map(|i| {
+                let t = i as f64 / 7.5;
+                let drift = 0.25 * (t / 2.0).min(1.0);
+                (t, [0.6 * t, drift])
+            })
+            .collect();
+        let ahead = |lookahead: f64| {
+            let cfg = ParticleConfig {
+                destinations: vec![vec![6.0, 0.0]],
+                line_lookahead: lookahead,
+                // Tight detections: the start (hence the line) is known to a few cm.
+                r: 0.03,
+                ..directed(false)
+            };
+            let mut pf = ParticleFilter::new(2, cfg);
+            for (t, z) in &path {
+                pf.observe(*t, z).unwrap();
+            }
+            // How far the forecast comes back towards the line over 1.5 s.
+            pf.forecast(0.0).unwrap()[1] - pf.forecast(1.5).unwrap()[1]
+        };
+        let (line, direct) = (ahead(1.0), ahead(0.0));
+        // Steering at the destination 4 m away barely turns (about 0.05 m back); steering at
+        // the line 1 m ahead comes back about twice as far (about 0.1 m).
+        assert!(direct > 0.0, "direct: {direct} m back");
+        assert!(
+            line > 1.5 * direct,
+            "line {line} m back vs direct {direct} m"
+        );
+        assert!(line < 0.25, "the line forecast overshoots: {line} m back");
+    }
+
+    #[test]
+    fn out_of_range_settings_are_refused_by_name() {
+        let cases: Vec<(ParticleConfig, &str)> = vec![
+            (
+                ParticleConfig {
+                    r: 0.0,
+                    ..Default::default()
+                },
+                "particle.r",
+            ),
+            (
+                ParticleConfig {
+                    particles: 0,
+                    ..Default::default()
+                },
+                "particle.particles",
+            ),
+            (
+                ParticleConfig {
+                    relaxation_time: -0.3,
+                    ..directed(true)
+                },
+                "particle.relaxation_time",
+            ),
+            (
+                ParticleConfig {
+                    arrival_distance: f64::NAN,
+                    ..directed(true)
+                },
+                "particle.arrival_distance",
+            ),
+            (
+                ParticleConfig {
+                    speed_prior: [1.5, 0.3],
+                    ..directed(true)
+                },
+                "particle.speed_prior",
+            ),
+            (
+                ParticleConfig {
+                    goal_switch_rate: -1.0,
+                    ..directed(true)
+                },
+                "particle.goal_switch_rate",
+            ),
+            (
+                ParticleConfig {
+                    line_lookahead: f64::INFINITY,
+                    ..directed(true)
+                },
+                "particle.line_lookahead",
+            ),
+            (
+                ParticleConfig {
+                    outlier_probability: 1.0,
+                    ..directed(true)
+                },
+                "particle.outlier_probability",
+            ),
+            (
+                ParticleConfig {
+                    destinations: vec![vec![1.0, f64::NAN]],
+                    ..directed(true)
+                },
+                "particle.destinations[0]",
+            ),
+        ];
+        for (cfg, field) in cases {
+            let mut pf = ParticleFilter::new(2, cfg);
+            match pf.observe(0.0, &[0.0, 0.0]) {
+                Err(PredictError::Config(msg)) => {
+                    assert!(msg.starts_with(field), "{field}: {msg}")
+                }
+                other => panic!("{field}: expected a settings error, got {other:?}"),
+            }
+        }
+        assert_eq!(ParticleConfig::default().check(), Ok(()));
+        assert_eq!(directed(true).check(), Ok(()));
     }
 }
