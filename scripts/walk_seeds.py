@@ -3,7 +3,8 @@
 
 For each seed, `hrigym data generate --kind walk --seed S` and `hrigym eval-predictors --task
 walk --json` (the particle filter's own seed stays 0), then prints, per method, the median
-accuracy over the datasets at 50 / 70 / 90 % observed; the particle filter against Kalman CV
+accuracy over the datasets at 50 / 70 / 90 % observed and on how many datasets it is higher
+at 90 % than at 50 %; the particle filter against Kalman CV
 paired by dataset (ahead / tied / behind, in trials, and the two-sided sign test's p, ties
 dropped); and the particle filter's errors at 70 % summed over the datasets (true destination
 -> predicted, counts). Needs a release build (`cargo build --release`), or `--hrigym` naming
@@ -86,10 +87,12 @@ def main():
             print(f"seed {s}: " + ", ".join(f"{m} {a[-1][1]:.3f}" for m, a in acc.items()) + " at 70 %", file=sys.stderr)
     print(f"median accuracy over {len(seeds)} walking datasets (seeds {args.seeds}), at {' / '.join(FRACTIONS)}:")
     summary = {"seeds": seeds, "median": {}, "particle_vs_kalman_cv": {}, "particle_errors_at_70": {}}
+    summary["rises"] = {}
     for m, rows in acc.items():
         med = [statistics.median(r[i] for r in rows) for i in range(3)]
-        summary["median"][m] = med
-        print(f"  {m:10s} " + " / ".join(f"{x:.3f}" for x in med))
+        rises = sum(r[2] > r[0] for r in rows)
+        summary["median"][m], summary["rises"][m] = med, rises
+        print(f"  {m:10s} " + " / ".join(f"{x:.3f}" for x in med) + f"   (higher at 90 % than at 50 % on {rises} of {len(rows)})")
     if "particle" in acc and "kalman-cv" in acc:
         print("particle filter against Kalman CV, paired by dataset (difference in trials):")
         for i, f in enumerate(FRACTIONS):

@@ -268,6 +268,43 @@ fn eval_predictors_scores_the_saved_detector_as_in_process_training_would() {
         ]),
         &["Reach", "not Walk"],
     );
+    // A walking detector trained with the defaults gets eval-predictors' walking settings
+    // (features over samples 10 apart, labels by displacement) and scores as the in-process one.
+    let walk_run = tmp.path().join("walk_run");
+    ok(&train(&[
+        "--config",
+        s(&cfg),
+        "--task",
+        "walk",
+        "--dataset",
+        s(&walk),
+        "--out",
+        s(&walk_run),
+    ]));
+    let resolved = std::fs::read_to_string(walk_run.join("config.toml")).unwrap();
+    assert!(
+        resolved.contains("span = 10") && resolved.contains("homing_by = \"displacement\""),
+        "{resolved}"
+    );
+    let walk_eval = |extra: &[&str], out: &str| {
+        let o = tmp.path().join(out);
+        let mut a = vec![
+            "eval-predictors",
+            "--task",
+            "walk",
+            "--dataset",
+            s(&walk),
+            "--json",
+            "--out",
+            o.to_str().unwrap(),
+        ];
+        a.extend_from_slice(extra);
+        strip_latency(&ok(&hrigym(&a)))
+    };
+    assert_eq!(
+        walk_eval(&[], "w1"),
+        walk_eval(&["--checkpoint", s(&walk_run)], "w2")
+    );
 }
 
 #[test]

@@ -7,7 +7,8 @@ use hrigym_agents::eval::presets::{Benchmark, EvalRun};
 use super::{BenchArgs, median};
 
 /// `bench predictors`: wall time per walking trajectory of the 3000-particle filter (the seed's
-/// MATLAB/Python took 12-20 s) and the per-update latency of every baseline.
+/// MATLAB/Python took 12-20 s), the time of its forecast at each RMSE horizon, and the
+/// per-update latency of every baseline.
 pub fn bench_predictors(args: &BenchArgs) -> anyhow::Result<()> {
     use hrigym_agents::eval::data::load_walk;
     use hrigym_agents::eval::evaluate;
@@ -36,6 +37,10 @@ pub fn bench_predictors(args: &BenchArgs) -> anyhow::Result<()> {
         },
     );
     let mut per_traj = Vec::new();
+    // The goal-directed forecast simulates every particle to the horizon: timed once per
+    // trajectory, at its end, for each of the benchmark's RMSE horizons.
+    let horizons = run.eval.rmse_horizons.clone();
+    let mut per_forecast = vec![Vec::new(); horizons.len()];
     for _ in 0..args.repeats {
         for t in trials {
             let t0 = Instant::now();
@@ -45,8 +50,18 @@ pub fn bench_predictors(args: &BenchArgs) -> anyhow::Result<()> {
                 std::hint::black_box(pf.predict(goals));
             }
             per_traj.push(t0.elapsed().as_secs_f64() * 1e3);
+            for (h, out) in horizons.iter().zip(per_forecast.iter_mut()) {
+                let t0 = Instant::now();
+                std::hint::black_box(pf.forecast(*h));
+                out.push(t0.elapsed().as_secs_f64() * 1e3);
+            }
         }
     }
+    let forecast_ms: Vec<(f64, f64)> = horizons
+        .iter()
+        .zip(per_forecast)
+        .map(|(h, v)| (*h, median(v)))
+        .collect();
     let samples =
         trials.iter().map(|t| t.samples.len()).sum::<usize>() as f64 / trials.len() as f64;
     let pf_ms = median(per_traj.clone());
@@ -71,7 +86,9 @@ pub fn bench_predictors(args: &BenchArgs) -> anyhow::Result<()> {
         println!(
             "{}",
             serde_json::json!({"bench": "predictors", "trajectories": trials.len(), "repeats": args.repeats,
-            "samples_per_trajectory": samples, "particle3000_ms_per_trajectory_median": pf_ms, "latency": lat})
+            "samples_per_trajectory": samples, "particle3000_ms_per_trajectory_median": pf_ms,
+            "particle3000_forecast_ms_median": forecast_ms.iter().map(|(h, ms)| serde_json::json!({"horizon_s": h, "ms": ms})).collect::<Vec<_>>(),
+            "latency": lat})
         );
     } else {
         println!(
@@ -82,6 +99,11 @@ pub fn bench_predictors(args: &BenchArgs) -> anyhow::Result<()> {
         println!(
             "  particle filter, 3000 particles: {pf_ms:.2} ms a trajectory (median; observe + predict every sample)"
         );
+        for (h, ms) in &forecast_ms {
+            println!(
+                "  its goal-directed forecast {h} s ahead: {ms:.2} ms a call (median; every particle simulated)"
+            );
+        }
         for (m, l) in &latencies {
             println!(
                 "  {m:<10} update latency mean {:.1} us, p95 {:.1} us, max {:.1} us",

@@ -14,7 +14,7 @@ use crate::predict::kalman::{KalmanConfig, KalmanFilter, KalmanModel};
 use crate::predict::linear::{LinearConfig, LinearExtrapolation};
 use crate::predict::particle::{ParticleConfig, ParticleFilter};
 #[cfg(feature = "torch")]
-use crate::predict::phase_ann::{PhaseAnn, PhaseAnnConfig};
+use crate::predict::phase_ann::{PhaseAnn, PhaseAnnConfig, Progress};
 use crate::predict::{GoalScoring, Predictor};
 #[cfg(feature = "torch")]
 use crate::{predict::PredictError, trial::Trial};
@@ -120,9 +120,15 @@ impl EvalRun {
                     seed,
                     ..Default::default()
                 },
+                // A person detector's jitter at 7.5 Hz (4 cm, 0.4 m/s of speed noise on a
+                // 0.6 m/s walk) and gross errors drown the consecutive-sample features and
+                // arc-length labels of the seed's 60 Hz detector: features over samples 10
+                // apart (1.3 s) and labels by displacement, chosen on seeds 1, 2, 101-104.
                 #[cfg(feature = "torch")]
                 phase_ann: PhaseAnnConfig {
                     seed: seed as i64,
+                    homing_by: Progress::Displacement,
+                    span: 10,
                     ..Default::default()
                 },
                 fbip: FbipPredictorConfig {

@@ -30,7 +30,9 @@ pub struct PhaseAnnRunConfig {
     pub task: Benchmark,
     /// Training participants held out for validation (the last ones of the training half).
     pub validation_participants: usize,
-    /// The detector (`model.seed` is set from the run's seed).
+    /// The detector (`model.seed` is set from the run's seed); left at the defaults with
+    /// `task = "walk"`, `eval-predictors`' walking settings (features over samples 10 apart,
+    /// labels by displacement) replace them.
     pub model: PhaseAnnConfig,
 }
 
@@ -108,6 +110,13 @@ impl Learner for PhaseAnnLearner {
     }
 
     fn resolve(cfg: &mut Self::Config, seed: u64) {
+        let untouched = PhaseAnnConfig {
+            seed: cfg.model.seed,
+            ..Default::default()
+        };
+        if cfg.task == Benchmark::Walk && cfg.model == untouched {
+            cfg.model = EvalRun::for_task(Benchmark::Walk, 0).phase_ann;
+        }
         cfg.model.seed = seed as i64;
     }
 

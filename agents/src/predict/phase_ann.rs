@@ -4,8 +4,10 @@
 //!
 //! Contract: [`PhaseAnn::train`] fits a tanh MLP (3 -> 16 -> 16 -> 1, sigmoid output, binary
 //! cross-entropy, full-batch Adam, [`crate::learn::adam`]) on training trials, labelling each sample homing when the path already
-//! travelled is at least `homing_fraction` of the trial's whole path length; features are
-//! standardised with the training statistics. Before the detector fires the method makes no
+//! travelled is at least `homing_fraction` of the trial's whole path length (`homing_by =
+//! "arc"`, the seed's) or the distance from the start that share of the start-to-end distance
+//! (`"displacement"`); features come from the latest sample and those `span` and `2 span`
+//! before it (1: consecutive samples) and are standardised with the training statistics. Before the detector fires the method makes no
 //! prediction (availability < 1). "In the direction of movement": among goals within
 //! `cone_deg` of the current heading, the nearest; the distribution puts `confidence` on it and
 //! spreads the rest evenly. Training is seeded (`tch::manual_seed`) and single-threaded.
@@ -24,6 +26,14 @@ use crate::trial::Trial;
 pub struct PhaseAnnConfig {
     /// Share of the path after which a sample counts as homing.
     pub homing_fraction: f64,
+    /// How that share is measured on a training trial: along the path (`arc`, the seed's) or
+    /// as the straight-line distance from the start over the start-to-end distance
+    /// (`displacement`), which a noisy detector's jitter and gross errors do not inflate.
+    pub homing_by: Progress,
+    /// Samples between the three points the step features (and the heading) are taken from:
+    /// 1 uses consecutive samples (the seed's 60 Hz keypoints); more averages a noisy
+    /// detector's jitter out of the speed, acceleration and turn.
+    pub span: usize,
     /// Hidden width.
     pub hidden: i64,
     /// Training epochs (full batch).
@@ -44,6 +54,8 @@ impl Default for PhaseAnnConfig {
     fn default() -> Self {
         Self {
             homing_fraction: 0.75,
+            homing_by: Progress::Arc,
+            span: 1,
             hidden: 16,
             epochs: 400,
             lr: 1e-2,
@@ -53,6 +65,16 @@ impl Default for PhaseAnnConfig {
             seed: 0,
         }
     }
+}
+
+/// How a training trial's progress is measured for the homing labels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Progress {
+    /// Path length travelled over the whole path length.
+    Arc,
+    /// Distance from the start over the distance from start to end.
+    Displacement,
 }
 
 /// The trained detector and its online state.
@@ -68,13 +90,15 @@ pub struct PhaseAnn {
     homing: bool,
 }
 
-/// Angle change (rad), speed and acceleration of the step ending at the last of three samples.
-fn step_features(s: &[(f64, Vec<f64>)]) -> Option<[f64; 3]> {
+/// Angle change (rad), speed and acceleration of the step ending at the last sample, from the
+/// samples `span`, `2 span` before it.
+fn step_features(s: &[(f64, Vec<f64>)], span: usize) -> Option<[f64; 3]> {
     let n = s.len();
-    if n < 3 {
+    let span = span.max(1);
+    if n < 2 * span + 1 {
         return None;
     }
-    let (a, b, c) = (&s[n - 3], &s[n - 2], &s[n - 1]);
+    let (a, b, c) = (&s[n - 1 - 2 * span], &s[n - 1 - span], &s[n - 1]);
     let d1: Vec<f64> = b.1.iter().zip(&a.1).map(|(x, y)| x - y).collect();
     let d2: Vec<f64> = c.1.iter().zip(&b.1).map(|(x, y)| x - y).collect();
     let n1 = d1.iter().map(|v| v * v).sum::<f64>().sqrt();
@@ -118,13 +142,26 @@ fn raw_features(trials: &[Trial], cfg: &PhaseAnnConfig) -> (Vec<[f64; 3]>, Vec<f
                 .sqrt();
             arc.push(arc.last().copied().unwrap_or(0.0) + d);
         }
-        let total = arc.last().copied().unwrap_or(0.0).max(1e-9);
+        let from_start = |k: usize| {
+            (s[k].1.iter().zip(&s[0].1))
+                .map(|(x, y)| (x - y).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        };
+        let progress: Vec<f64> = match cfg.homing_by {
+            Progress::Arc => {
+                let total = arc.last().copied().unwrap_or(0.0).max(1e-9);
+                arc.iter().map(|a| a / total).collect()
+            }
+            Progress::Displacement => {
+                let total = s.len().checked_sub(1).map_or(0.0, from_start).max(1e-9);
+                (0..s.len()).map(|k| from_start(k) / total).collect()
+            }
+        };
         for k in 3..=s.len() {
-            if let Some(f) = step_features(&s[..k]) {
+            if let Some(f) = step_features(&s[..k], cfg.span) {
                 xs.push(f);
-                ys.push(f64::from(u8::from(
-                    arc[k - 1] / total >= cfg.homing_fraction,
-                )));
+                ys.push(f64::from(u8::from(progress[k - 1] >= cfg.homing_fraction)));
             }
         }
     }
@@ -292,7 +329,7 @@ impl PhaseAnn {
 
     /// Probability that the latest step is in the homing phase.
     pub fn p_homing(&self) -> Option<f64> {
-        let f = step_features(&self.hist)?;
+        let f = step_features(&self.hist, self.cfg.span)?;
         let z: Vec<f32> = (0..3)
             .map(|j| ((f[j] - self.mean[j]) / self.sd[j]) as f32)
             .collect();
@@ -326,13 +363,12 @@ impl Predictor for PhaseAnn {
     }
 
     fn predict(&self, goals: &[Vec<f64>]) -> Option<Prediction> {
-        if !self.homing || goals.is_empty() || self.hist.len() < 2 {
+        let n = self.hist.len();
+        let span = self.cfg.span.max(1).min(n.saturating_sub(1));
+        if !self.homing || goals.is_empty() || n < 2 {
             return None;
         }
-        let (b, c) = (
-            &self.hist[self.hist.len() - 2].1,
-            &self.hist[self.hist.len() - 1].1,
-        );
+        let (b, c) = (&self.hist[n - 1 - span].1, &self.hist[n - 1].1);
         let heading: Vec<f64> = c.iter().zip(b).map(|(x, y)| x - y).collect();
         let hn = heading.iter().map(|v| v * v).sum::<f64>().sqrt().max(1e-12);
         let cone = self.cfg.cone_deg.to_radians().cos();
@@ -396,5 +432,72 @@ impl Predictor for PhaseAnn {
                 .map(|(x, y)| x + (x - y) / dt * h)
                 .collect(),
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A straight walk along x at 0.6 m/s, 7.5 Hz, with `lateral(i)` added to y.
+    fn walk(n: usize, lateral: impl Fn(usize) -> f64) -> Vec<(f64, Vec<f64>)> {
+        (0..n)
+            .map(|i| {
+                let t = i as f64 / 7.5;
+                (t, vec![0.6 * t, lateral(i)])
+            })
+            .collect()
+    }
+
+    #[test]
+    fn features_over_a_span_average_the_detectors_jitter_out() {
+        // 4 cm of jitter alternating side to side, as a detector's at 7.5 Hz can be.
+        let s = walk(20, |i| if i % 2 == 0 { 0.04 } else { -0.04 });
+        let [turn1, speed1, _] = step_features(&s, 1).unwrap();
+        let [turn5, speed5, _] = step_features(&s, 5).unwrap();
+        assert!(
+            turn1 > 1.0 && (speed1 - 0.6).abs() > 0.2,
+            "span 1: {turn1} rad, {speed1} m/s"
+        );
+        assert!(
+            turn5 < 0.5 && (speed5 - 0.6).abs() < 0.05,
+            "span 5: {turn5} rad, {speed5} m/s"
+        );
+        // Too few samples for the span: no features.
+        assert_eq!(step_features(&s[..10], 5), None);
+    }
+
+    #[test]
+    fn displacement_labels_ignore_a_gross_error_that_arc_labels_count() {
+        let trial = |samples| Trial {
+            id: "w".into(),
+            participant: 0,
+            goal: 0,
+            samples,
+            gaze: Vec::new(),
+        };
+        let clean = [trial(walk(40, |_| 0.0))];
+        // One detection 1 m to the side (a gross error) a quarter of the way.
+        let gross = [trial(walk(40, |i| if i == 10 { 1.0 } else { 0.0 }))];
+        let labels = |trials: &[Trial], homing_by| {
+            let cfg = PhaseAnnConfig {
+                homing_by,
+                ..Default::default()
+            };
+            raw_features(trials, &cfg).1
+        };
+        let truth = labels(&clean, Progress::Displacement);
+        assert_eq!(truth, labels(&clean, Progress::Arc));
+        assert_eq!(labels(&gross, Progress::Displacement), truth);
+        let arc = labels(&gross, Progress::Arc);
+        let count = |l: &[f64]| l.iter().filter(|y| **y > 0.5).count();
+        // The 2 m the error adds to the path count as progress: homing labelled from 60 %
+        // of the walk on.
+        assert!(
+            count(&arc) > count(&truth) + 5,
+            "arc {} vs {}",
+            count(&arc),
+            count(&truth)
+        );
     }
 }
