@@ -3,7 +3,7 @@
 
 For each seed, `hrigym data generate --kind walk --seed S` and `hrigym eval-predictors --task
 walk --json` (the particle filter's own seed stays 0), then prints, per method, the median
-accuracy over the datasets at 50 / 70 / 90 % observed and on how many datasets it is higher
+(and mean) accuracy over the datasets at 50 / 70 / 90 % observed and on how many datasets it is higher
 at 90 % than at 50 %; the particle filter against Kalman CV
 paired by dataset (ahead / tied / behind, in trials, and the two-sided sign test's p, ties
 dropped); and the particle filter's errors at 70 % summed over the datasets (true destination
@@ -85,14 +85,19 @@ def main():
                             if p != g and c:
                                 confusion[(g, p)] = confusion.get((g, p), 0) + c
             print(f"seed {s}: " + ", ".join(f"{m} {a[-1][1]:.3f}" for m, a in acc.items()) + " at 70 %", file=sys.stderr)
-    print(f"median accuracy over {len(seeds)} walking datasets (seeds {args.seeds}), at {' / '.join(FRACTIONS)}:")
+    print(f"median (mean) accuracy over {len(seeds)} walking datasets (seeds {args.seeds}), at {' / '.join(FRACTIONS)}:")
     summary = {"seeds": seeds, "median": {}, "particle_vs_kalman_cv": {}, "particle_errors_at_70": {}}
-    summary["rises"] = {}
+    summary["rises"], summary["mean"] = {}, {}
     for m, rows in acc.items():
         med = [statistics.median(r[i] for r in rows) for i in range(3)]
+        mean = [statistics.mean(r[i] for r in rows) for i in range(3)]
         rises = sum(r[2] > r[0] for r in rows)
-        summary["median"][m], summary["rises"][m] = med, rises
-        print(f"  {m:10s} " + " / ".join(f"{x:.3f}" for x in med) + f"   (higher at 90 % than at 50 % on {rises} of {len(rows)})")
+        summary["median"][m], summary["mean"][m], summary["rises"][m] = med, mean, rises
+        print(
+            f"  {m:10s} " + " / ".join(f"{x:.3f}" for x in med)
+            + "   (mean " + " / ".join(f"{x:.3f}" for x in mean)
+            + f"; higher at 90 % than at 50 % on {rises} of {len(rows)})"
+        )
     if "particle" in acc and "kalman-cv" in acc:
         print("particle filter against Kalman CV, paired by dataset (difference in trials):")
         for i, f in enumerate(FRACTIONS):

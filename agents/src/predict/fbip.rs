@@ -12,7 +12,7 @@
 
 use nalgebra::DVector;
 
-use super::{GoalScoring, PredictError, Prediction, Predictor, score_goals};
+use super::{GoalScoring, PredictError, Prediction, Predictor, distance, score_goals};
 use crate::bip::{BasisConfig, BipEkf, Demo, FilterConfig, PhaseFilter, Primitive, Sample};
 use crate::trial::Trial;
 
@@ -56,14 +56,6 @@ pub struct FbipPredictor {
     last: Option<Vec<f64>>,
 }
 
-fn moved(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).powi(2))
-        .sum::<f64>()
-        .sqrt()
-}
-
 fn bad(e: crate::bip::BipError) -> PredictError {
     PredictError::Bad(e.to_string())
 }
@@ -83,7 +75,7 @@ impl FbipPredictor {
             let Some(k) = t
                 .samples
                 .iter()
-                .position(|(_, z)| moved(z, &first.1) > cfg.onset_distance)
+                .position(|(_, z)| distance(z, &first.1) > cfg.onset_distance)
             else {
                 continue;
             };
@@ -153,7 +145,7 @@ impl Predictor for FbipPredictor {
         }
         self.last = Some(z.to_vec());
         let first = self.first.get_or_insert_with(|| z.to_vec());
-        if !self.started && moved(z, first) > self.cfg.onset_distance {
+        if !self.started && distance(z, first) > self.cfg.onset_distance {
             self.started = true;
             self.ekf.reset(t);
         }

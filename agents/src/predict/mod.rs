@@ -171,6 +171,15 @@ pub fn stop_point(p: &[f64], v: &[f64], a: &[f64], horizon: f64) -> Vec<f64> {
     }
 }
 
+/// Euclidean distance between two points.
+pub(crate) fn distance(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
 pub(crate) fn check_obs(
     dim: usize,
     last_t: Option<f64>,

@@ -129,30 +129,29 @@ impl ParticleConfig {
         let bad = |field: &str, need: &str, got: String| {
             Err(format!("particle.{field} must be {need}, got {got}"))
         };
-        let positive = [
-            ("r", self.r),
-            ("outlier_sd", self.outlier_sd),
-            ("max_acceleration", self.max_acceleration),
-            ("relaxation_time", self.relaxation_time),
-            ("arrival_distance", self.arrival_distance),
-            ("horizon", self.horizon),
+        // (field, value, whether 0 is allowed): every one finite, above 0 or at least 0.
+        let ranges = [
+            ("r", self.r, false),
+            ("outlier_sd", self.outlier_sd, false),
+            ("max_acceleration", self.max_acceleration, false),
+            ("relaxation_time", self.relaxation_time, false),
+            ("arrival_distance", self.arrival_distance, false),
+            ("horizon", self.horizon, false),
+            ("accel_noise", self.accel_noise, true),
+            ("init_velocity_sd", self.init_velocity_sd, true),
+            ("init_acceleration_sd", self.init_acceleration_sd, true),
+            ("speed_noise", self.speed_noise, true),
+            ("goal_switch_rate", self.goal_switch_rate, true),
+            ("line_lookahead", self.line_lookahead, true),
         ];
-        for (field, v) in positive {
-            if !(v.is_finite() && v > 0.0) {
-                return bad(field, "finite and above 0", v.to_string());
-            }
-        }
-        let non_negative = [
-            ("accel_noise", self.accel_noise),
-            ("init_velocity_sd", self.init_velocity_sd),
-            ("init_acceleration_sd", self.init_acceleration_sd),
-            ("speed_noise", self.speed_noise),
-            ("goal_switch_rate", self.goal_switch_rate),
-            ("line_lookahead", self.line_lookahead),
-        ];
-        for (field, v) in non_negative {
-            if !(v.is_finite() && v >= 0.0) {
-                return bad(field, "finite and at least 0", v.to_string());
+        for (field, v, zero) in ranges {
+            if !(v.is_finite() && (v > 0.0 || zero && v == 0.0)) {
+                let need = if zero {
+                    "finite and at least 0"
+                } else {
+                    "finite and above 0"
+                };
+                return bad(field, need, v.to_string());
             }
         }
         if self.particles == 0 {
@@ -449,10 +448,17 @@ impl Predictor for ParticleFilter {
     }
 
     fn observe(&mut self, t: f64, z: &[f64]) -> Result<(), PredictError> {
-        // Settings are checked here, where an error can be returned, rather than clamped.
-        self.cfg.check().map_err(PredictError::Config)?;
+        // The settings never change after construction: checked at the first observation
+        // only, where an error can be returned, rather than clamped.
+        let first = self.last_t.is_none();
+        if first {
+            self.cfg.check().map_err(PredictError::Config)?;
+        }
         check_obs(self.dim, self.last_t, t, z)?;
-        if let Some(g) = self.cfg.destinations.iter().find(|g| g.len() != self.dim) {
+        let wrong = first
+            .then(|| self.cfg.destinations.iter().find(|g| g.len() != self.dim))
+            .flatten();
+        if let Some(g) = wrong {
             return Err(PredictError::Dimension {
                 expected: self.dim,
                 got: g.len(),

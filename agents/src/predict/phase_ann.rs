@@ -15,7 +15,7 @@
 use tch::nn;
 use tch::{Device, Tensor};
 
-use super::{PredictError, Prediction, Predictor, check_obs};
+use super::{PredictError, Prediction, Predictor, check_obs, distance};
 use crate::learn::adam::{Adam, AdamConfig};
 use crate::mlp::Mlp;
 use crate::trial::Trial;
@@ -131,33 +131,18 @@ fn raw_features(trials: &[Trial], cfg: &PhaseAnnConfig) -> (Vec<[f64; 3]>, Vec<f
     let mut ys = Vec::new();
     for t in trials {
         let s = &t.samples;
-        let mut arc = vec![0.0];
-        for w in s.windows(2) {
-            let d = w[1]
-                .1
-                .iter()
-                .zip(&w[0].1)
-                .map(|(x, y)| (x - y).powi(2))
-                .sum::<f64>()
-                .sqrt();
-            arc.push(arc.last().copied().unwrap_or(0.0) + d);
-        }
-        let from_start = |k: usize| {
-            (s[k].1.iter().zip(&s[0].1))
-                .map(|(x, y)| (x - y).powi(2))
-                .sum::<f64>()
-                .sqrt()
+        // Each sample's progress: path length so far, or distance from the start.
+        let so_far: Vec<f64> = match cfg.homing_by {
+            Progress::Arc => std::iter::once(0.0)
+                .chain(s.windows(2).scan(0.0, |arc, w| {
+                    *arc += distance(&w[1].1, &w[0].1);
+                    Some(*arc)
+                }))
+                .collect(),
+            Progress::Displacement => s.iter().map(|(_, z)| distance(z, &s[0].1)).collect(),
         };
-        let progress: Vec<f64> = match cfg.homing_by {
-            Progress::Arc => {
-                let total = arc.last().copied().unwrap_or(0.0).max(1e-9);
-                arc.iter().map(|a| a / total).collect()
-            }
-            Progress::Displacement => {
-                let total = s.len().checked_sub(1).map_or(0.0, from_start).max(1e-9);
-                (0..s.len()).map(|k| from_start(k) / total).collect()
-            }
-        };
+        let total = so_far.last().copied().unwrap_or(0.0).max(1e-9);
+        let progress: Vec<f64> = so_far.iter().map(|d| d / total).collect();
         for k in 3..=s.len() {
             if let Some(f) = step_features(&s[..k], cfg.span) {
                 xs.push(f);
