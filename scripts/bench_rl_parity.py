@@ -43,10 +43,9 @@ from hrigym import policies
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import bench_rl  # noqa: E402  (the throughput benchmark's settings and its Rust trainer)
+from rl_curve import MARKS, near  # noqa: E402  (the marks and windows the README's curves use)
 
 TASK_ID, N_ENVS, N_STEPS, BATCH, EPOCHS = bench_rl.TASK_ID, bench_rl.N_ENVS, bench_rl.N_STEPS, bench_rl.BATCH, bench_rl.EPOCHS
-MARKS = (0.2, 0.5, 1.0, 1.5, 2.0)  # million env steps, as scripts/rl_curve.py
-WINDOW = 50_000
 
 
 def score(act, a, env=None):
@@ -78,7 +77,7 @@ def curve(points):
     """(env steps, success rate of the last 100 training episodes) per rollout -> median per mark."""
     out = {}
     for m in MARKS:
-        w = [s for t, s in points if abs(t - m * 1e6) <= WINDOW]
+        w = [s for _, s in near(points, lambda p: p[0], m)]
         if w:
             out[f"{m:g}M"] = {"median": statistics.median(w), "min": min(w), "max": max(w), "rollouts": len(w)}
     return out

@@ -17,6 +17,15 @@ import statistics
 import sys
 
 
+MARKS = [0.2, 0.5, 1.0, 1.5, 2.0]  # million env steps
+WINDOW = 50_000  # env steps either side of a mark
+
+
+def near(rows, steps_of, mark, window=WINDOW):
+    """The rows whose env-step count (`steps_of(row)`) is within `window` of `mark` million."""
+    return [r for r in rows if abs(steps_of(r) - mark * 1e6) <= window]
+
+
 def load(run):
     path = pathlib.Path(run) / "metrics.jsonl"
     rows = []
@@ -35,8 +44,8 @@ def load(run):
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("run")
-    p.add_argument("--marks", type=float, nargs="+", default=[0.2, 0.5, 1.0, 1.5, 2.0], help="million env steps")
-    p.add_argument("--window", type=float, default=50_000, help="env steps either side of a mark")
+    p.add_argument("--marks", type=float, nargs="+", default=MARKS, help="million env steps")
+    p.add_argument("--window", type=float, default=WINDOW, help="env steps either side of a mark")
     a = p.parse_args()
     path, rows = load(a.run)
     roll = [r for r in rows if "rollout/success_rate" in r and "time/env_steps" in r]
@@ -47,7 +56,7 @@ def main():
           f"(at most {max(r['rollout/success_rate'] for r in roll):.0%}), last at {roll[-1]['time/env_steps']:.0f} env steps")
     med = lambda w, k: statistics.median(r[k] for r in w)
     for m in a.marks:
-        w = [r for r in roll if abs(r["time/env_steps"] - m * 1e6) <= a.window]
+        w = near(roll, lambda r: r["time/env_steps"], m, a.window)
         if not w:
             print(f"  {m:.2f} M: no rollouts")
             continue

@@ -268,22 +268,37 @@ fn eval_predictors_scores_the_saved_detector_as_in_process_training_would() {
         ]),
         &["Reach", "not Walk"],
     );
+    // Trains a walking detector from config file `cfg` into `out`; its resolved config.
+    let train_walk = |cfg: &Path, out: &Path| {
+        ok(&train(&[
+            "--config",
+            s(cfg),
+            "--task",
+            "walk",
+            "--dataset",
+            s(&walk),
+            "--out",
+            s(out),
+        ]));
+        std::fs::read_to_string(out.join("config.toml")).unwrap()
+    };
     // A walking detector trained with the defaults gets eval-predictors' walking settings
     // (features over samples 10 apart, labels by displacement) and scores as the in-process one.
     let walk_run = tmp.path().join("walk_run");
-    ok(&train(&[
-        "--config",
-        s(&cfg),
-        "--task",
-        "walk",
-        "--dataset",
-        s(&walk),
-        "--out",
-        s(&walk_run),
-    ]));
-    let resolved = std::fs::read_to_string(walk_run.join("config.toml")).unwrap();
+    let resolved = train_walk(&cfg, &walk_run);
     assert!(
         resolved.contains("span = 10") && resolved.contains("homing_by = \"displacement\""),
+        "{resolved}"
+    );
+    // A field the file sets keeps its value; the others take the walking settings.
+    let partial = config(
+        tmp.path(),
+        "partial.toml",
+        "[learner]\nvalidation_participants = 0\n[learner.model]\nspan = 4\nepochs = 5\n",
+    );
+    let resolved = train_walk(&partial, &tmp.path().join("partial_run"));
+    assert!(
+        resolved.contains("span = 4") && resolved.contains("homing_by = \"displacement\""),
         "{resolved}"
     );
     let walk_eval = |extra: &[&str], out: &str| {

@@ -313,7 +313,7 @@ impl Learner for FbipLearner {
         Ok(())
     }
 
-    fn resolve(cfg: &mut Self::Config, seed: u64) {
+    fn resolve(cfg: &mut Self::Config, seed: u64, _given: &toml::Table) {
         cfg.first_seed
             .get_or_insert(100_000u64.saturating_add(seed.saturating_mul(10_000)));
     }

@@ -734,7 +734,7 @@ impl Learner for InfoGailLearner {
         Ok(())
     }
 
-    fn resolve(cfg: &mut Self::Config, seed: u64) {
+    fn resolve(cfg: &mut Self::Config, seed: u64, _given: &toml::Table) {
         cfg.seed = seed;
     }
 

@@ -218,7 +218,7 @@ impl Learner for IntentLearner {
         Ok(())
     }
 
-    fn resolve(cfg: &mut Self::Config, seed: u64) {
+    fn resolve(cfg: &mut Self::Config, seed: u64, _given: &toml::Table) {
         cfg.seed = seed;
     }
 

@@ -200,7 +200,9 @@ pub trait Learner: Sized {
     /// contradicts the file is an error.
     fn apply_cli(cfg: &mut Self::Config, cli: &CliInputs) -> Result<(), LearnError>;
     /// Writes into `cfg` what the run's seed decides, so the saved config says what ran.
-    fn resolve(_cfg: &mut Self::Config, _seed: u64) {}
+    /// `given` is the `[learner]` table of the config file as written (empty without a file),
+    /// for defaults that depend on which fields the file set.
+    fn resolve(_cfg: &mut Self::Config, _seed: u64, _given: &toml::Table) {}
     /// Iterations of a whole run.
     fn iterations(cfg: &Self::Config) -> usize;
     /// A fresh learner (weights initialised from `seed`).

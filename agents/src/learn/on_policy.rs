@@ -373,7 +373,7 @@ impl<U: UpdateRule> Learner for OnPolicyLearner<U> {
         Ok(())
     }
 
-    fn resolve(cfg: &mut Self::Config, seed: u64) {
+    fn resolve(cfg: &mut Self::Config, seed: u64, _given: &toml::Table) {
         cfg.seed = seed;
     }
 

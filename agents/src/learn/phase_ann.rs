@@ -21,7 +21,7 @@ use crate::predict::phase_ann::{PhaseAnn, PhaseAnnConfig, PhaseData};
 
 /// Settings of a phase-detector run.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(try_from = "RawRunConfig")]
+#[serde(default, deny_unknown_fields)]
 pub struct PhaseAnnRunConfig {
     /// Dataset folder made by `hrigym data generate` (`--dataset`); none by default, and a run
     /// needs one.
@@ -31,13 +31,9 @@ pub struct PhaseAnnRunConfig {
     /// Training participants held out for validation (the last ones of the training half).
     pub validation_participants: usize,
     /// The detector (`model.seed` is set from the run's seed). Its defaults are the task's:
-    /// with `task = "walk"` every field a config file leaves out takes `eval-predictors`'
+    /// with `task = "walk"` every field the config file leaves out takes `eval-predictors`'
     /// walking setting (features over samples 10 apart, labels by displacement).
     pub model: PhaseAnnConfig,
-    /// The `model` fields a config file set (filled when one is read, not saved; `None` for a
-    /// config built in code, where a `model` equal to the reach defaults counts as unset).
-    #[serde(skip)]
-    pub model_given: Option<Vec<String>>,
 }
 
 impl Default for PhaseAnnRunConfig {
@@ -47,51 +43,7 @@ impl Default for PhaseAnnRunConfig {
             task: Benchmark::Reach,
             validation_participants: 1,
             model: EvalRun::for_task(Benchmark::Reach, 0).phase_ann,
-            model_given: None,
         }
-    }
-}
-
-/// [`PhaseAnnRunConfig`] as a file has it: `model` kept as a table until its keys are recorded
-/// (serde's derive cannot say which fields a file set, and the task's defaults need to know).
-#[derive(serde::Deserialize)]
-#[serde(default, deny_unknown_fields)]
-struct RawRunConfig {
-    dataset: Option<PathBuf>,
-    task: Benchmark,
-    validation_participants: usize,
-    model: Option<toml::Table>,
-}
-
-impl Default for RawRunConfig {
-    fn default() -> Self {
-        let d = PhaseAnnRunConfig::default();
-        Self {
-            dataset: d.dataset,
-            task: d.task,
-            validation_participants: d.validation_participants,
-            model: None,
-        }
-    }
-}
-
-impl TryFrom<RawRunConfig> for PhaseAnnRunConfig {
-    type Error = String;
-
-    fn try_from(raw: RawRunConfig) -> Result<Self, String> {
-        let mut cfg = Self {
-            dataset: raw.dataset,
-            task: raw.task,
-            validation_participants: raw.validation_participants,
-            ..Default::default()
-        };
-        if let Some(table) = raw.model {
-            cfg.model_given = Some(table.keys().cloned().collect());
-            cfg.model = toml::Value::Table(table)
-                .try_into()
-                .map_err(|e| format!("learner.model: {e}"))?;
-        }
-        Ok(cfg)
     }
 }
 
@@ -157,23 +109,16 @@ impl Learner for PhaseAnnLearner {
         Ok(())
     }
 
-    fn resolve(cfg: &mut Self::Config, seed: u64) {
+    fn resolve(cfg: &mut Self::Config, seed: u64, given: &toml::Table) {
         if cfg.task == Benchmark::Walk {
             let walk = EvalRun::for_task(Benchmark::Walk, seed).phase_ann;
-            let untouched = PhaseAnnConfig {
-                seed: cfg.model.seed,
-                ..Default::default()
-            };
-            let unset = |field: &str| match &cfg.model_given {
-                Some(given) => !given.iter().any(|g| g == field),
-                None => cfg.model == untouched,
-            };
+            let model = given.get("model").and_then(|m| m.as_table());
+            let unset = |field: &str| !model.is_some_and(|m| m.contains_key(field));
             // The fields whose walking setting differs from the reach one.
-            let (span, homing_by) = (unset("span"), unset("homing_by"));
-            if span {
+            if unset("span") {
                 cfg.model.span = walk.span;
             }
-            if homing_by {
+            if unset("homing_by") {
                 cfg.model.homing_by = walk.homing_by;
             }
         }
@@ -274,52 +219,47 @@ mod tests {
     use super::*;
     use crate::predict::phase_ann::Progress;
 
-    fn resolved(text: &str) -> Result<PhaseAnnRunConfig, toml::de::Error> {
-        let mut cfg: PhaseAnnRunConfig = toml::from_str(text)?;
-        PhaseAnnLearner::resolve(&mut cfg, 4);
-        Ok(cfg)
+    /// `text` as the `[learner]` section of a config file, resolved as `train` does.
+    fn resolved(text: &str) -> PhaseAnnRunConfig {
+        let given: toml::Table = toml::from_str(text).unwrap();
+        let mut cfg: PhaseAnnRunConfig = toml::from_str(text).unwrap();
+        PhaseAnnLearner::resolve(&mut cfg, 4, &given);
+        cfg
     }
 
     #[test]
     fn walking_defaults_fill_the_fields_a_file_leaves_out() {
-        let cfg = resolved("task = \"walk\"\n[model]\nepochs = 40\n").unwrap();
+        let cfg = resolved("task = \"walk\"\n[model]\nepochs = 40\n");
         assert_eq!(
             (cfg.model.span, cfg.model.homing_by, cfg.model.epochs),
             (10, Progress::Displacement, 40)
         );
         assert_eq!(cfg.model.seed, 4);
-        let cfg = resolved("task = \"walk\"\n[model]\nspan = 3\n").unwrap();
+        let cfg = resolved("task = \"walk\"\n[model]\nspan = 3\n");
         assert_eq!(
             (cfg.model.span, cfg.model.homing_by),
             (3, Progress::Displacement)
         );
-        let cfg = resolved("task = \"walk\"\n[model]\nhoming_by = \"arc\"\n").unwrap();
+        let cfg = resolved("task = \"walk\"\n[model]\nhoming_by = \"arc\"\n");
         assert_eq!((cfg.model.span, cfg.model.homing_by), (10, Progress::Arc));
-        let cfg = resolved("task = \"walk\"\n").unwrap();
+        let cfg = resolved("task = \"walk\"\n");
         let walk = EvalRun::for_task(Benchmark::Walk, 4).phase_ann;
         assert_eq!(cfg.model, walk);
         // Reaches keep the reach defaults, and so does a walk whose file sets both fields.
-        let cfg = resolved("[model]\nepochs = 40\n").unwrap();
+        let cfg = resolved("[model]\nepochs = 40\n");
         assert_eq!((cfg.model.span, cfg.model.homing_by), (1, Progress::Arc));
-        let cfg = resolved("task = \"walk\"\n[model]\nspan = 1\nhoming_by = \"arc\"\n").unwrap();
+        let cfg = resolved("task = \"walk\"\n[model]\nspan = 1\nhoming_by = \"arc\"\n");
         assert_eq!((cfg.model.span, cfg.model.homing_by), (1, Progress::Arc));
     }
 
     #[test]
-    fn a_config_built_in_code_counts_reach_defaults_as_unset() {
+    fn without_a_file_a_walk_takes_the_walking_settings() {
         let mut cfg = PhaseAnnRunConfig {
             task: Benchmark::Walk,
             ..Default::default()
         };
-        PhaseAnnLearner::resolve(&mut cfg, 2);
+        PhaseAnnLearner::resolve(&mut cfg, 2, &toml::Table::new());
         assert_eq!(cfg.model, EvalRun::for_task(Benchmark::Walk, 2).phase_ann);
-        let mut cfg = PhaseAnnRunConfig {
-            task: Benchmark::Walk,
-            ..Default::default()
-        };
-        cfg.model.span = 4;
-        PhaseAnnLearner::resolve(&mut cfg, 2);
-        assert_eq!((cfg.model.span, cfg.model.homing_by), (4, Progress::Arc));
     }
 
     #[test]
@@ -338,12 +278,14 @@ mod tests {
     }
 
     #[test]
-    fn bad_model_fields_are_named() {
-        let e = resolved("[model]\nspna = 3\n").unwrap_err().to_string();
-        assert!(e.contains("learner.model") && e.contains("spna"), "{e}");
-        let e = resolved("[model]\nepochs = -5\n").unwrap_err().to_string();
-        assert!(e.contains("epochs"), "{e}");
-        let e = resolved("dataset_dir = \"x\"\n").unwrap_err().to_string();
-        assert!(e.contains("dataset_dir"), "{e}");
+    fn bad_model_fields_are_named_with_their_line() {
+        let e = toml::from_str::<PhaseAnnRunConfig>("[model]\nspna = 3\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("line 2") && e.contains("spna"), "{e}");
+        let e = toml::from_str::<PhaseAnnRunConfig>("[model]\nepochs = -5\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("line 2") && e.contains("epochs"), "{e}");
     }
 }

@@ -207,7 +207,12 @@ pub fn train<L: Learner>(opts: &TrainOptions) -> Result<RunOutcome, LearnError> 
                 file.run.seed = s;
             }
             L::apply_cli(&mut file.learner, &opts.cli)?;
-            L::resolve(&mut file.learner, file.run.seed);
+            let given = table.get("learner").and_then(|l| l.as_table());
+            L::resolve(
+                &mut file.learner,
+                file.run.seed,
+                given.unwrap_or(&toml::Table::new()),
+            );
             file.algo = Some(L::ALGO.to_string());
             if file.run.checkpoint_every == 0 {
                 return Err(LearnError::bad(
