@@ -20,7 +20,11 @@ Prints every run and the medians over seeds (one JSON object with --json).
 task config's `closure`, the Rust learner's `handover_closure`). `--side sb3` trains SB3 only
 (when ours was trained and evaluated by `hrigym train` / `eval-controllers` already);
 `--jobs N` trains N seeds at once in separate processes; `--save DIR` keeps the SB3 models and
-their VecNormalize statistics there.
+their VecNormalize statistics there. `--load DIR` scores the SB3 models a `--save DIR` kept (seeds
+0..N-1) and `--runs RUN...` scores `hrigym train ppo` run folders, both without training.
+`--sample` also scores every policy with actions drawn from its Gaussian (as its training
+rollouts act: SB3's `predict(deterministic=False)` with torch seeded by each episode's seed; ours
+`policies.make(..., sample=True)`, its generator seeded by the reset seed), besides the mean.
 Run through scripts/bench_rl_parity.sh (the .venv-bench venv with Python torch and SB3).
 """
 import argparse
@@ -48,12 +52,15 @@ from rl_curve import MARKS, near  # noqa: E402  (the marks and windows the READM
 TASK_ID, N_ENVS, N_STEPS, BATCH, EPOCHS = bench_rl.TASK_ID, bench_rl.N_ENVS, bench_rl.N_STEPS, bench_rl.BATCH, bench_rl.EPOCHS
 
 
-def score(act, a, env=None):
+def score(act, a, env=None, reset=None):
     """Success rate and mean return of `act(obs) -> action` on seeds a.eval_seed.. (a.episodes),
-    stepping `env` (a new one when None; a scripted controller reads the env it is bound to)."""
+    stepping `env` (a new one when None; a scripted controller reads the env it is bound to);
+    `reset(seed)`, where given, is called before each episode."""
     env = env or gymnasium.make(TASK_ID, closure=a.closure)
     wins, returns = 0, []
     for k in range(a.episodes):
+        if reset:
+            reset(a.eval_seed + k)
         obs, _ = env.reset(seed=a.eval_seed + k)
         done, ret, info = False, 0.0, {}
         while not done:
@@ -118,6 +125,8 @@ def sb3_run(seed, a):
     model.learn(total_timesteps=a.steps, callback=cb)
     wall = time.perf_counter() - t0
     venv.training = False
+    out = {"seed": seed, "train_s": wall, "env_steps": model.num_timesteps,
+           "rollout_success": curve(cb.points), "rollouts_with_success": sum(s > 0 for _, s in cb.points)}
     if a.save:
         os.makedirs(a.save, exist_ok=True)
         stem = os.path.join(a.save, f"sb3-ppo-seed{seed}")
@@ -125,25 +134,64 @@ def sb3_run(seed, a):
         os.replace(stem + ".tmp.zip", stem + ".zip")
         venv.save(stem + "-vecnormalize.tmp.pkl")
         os.replace(stem + "-vecnormalize.tmp.pkl", stem + "-vecnormalize.pkl")
-    act = lambda obs: model.predict(venv.normalize_obs(obs), deterministic=True)[0]
-    success, ret = score(act, a)
+    out.update(sb3_score(model, venv, a))
     venv.close()
-    return {"seed": seed, "success": success, "return": ret, "train_s": wall, "env_steps": model.num_timesteps,
-            "rollout_success": curve(cb.points), "rollouts_with_success": sum(s > 0 for _, s in cb.points),
-            "std": float(torch.exp(model.policy.log_std.detach()).mean())}
+    return out
+
+
+def sb3_score(model, venv, a):
+    """A trained SB3 model's scores with its frozen VecNormalize statistics `venv`: the mean action's
+    and, with --sample, the sampled action's."""
+    out = {"std": float(torch.exp(model.policy.log_std.detach()).mean())}
+    for mode in ("mean", "sampled") if a.sample else ("mean",):
+        act = lambda obs: model.predict(venv.normalize_obs(obs), deterministic=mode == "mean")[0]
+        success, ret = score(act, a, reset=torch.manual_seed)
+        key = "" if mode == "mean" else "sampled_"
+        out.update({f"{key}success": success, f"{key}return": ret})
+    return out
+
+
+def sb3_load(seed, a):
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    torch.set_num_threads(1)
+    stem = os.path.join(a.load, f"sb3-ppo-seed{seed}")
+    venv = VecNormalize.load(stem + "-vecnormalize.pkl", make_vec_env(TASK_ID, n_envs=1, env_kwargs=dict(closure=a.closure)))
+    venv.training = False
+    model = PPO.load(stem + ".zip", device="cpu")
+    out = {"seed": seed, "model": stem + ".zip"}
+    out.update(sb3_score(model, venv, a))
+    venv.close()
+    return out
+
+
+def rust_score(run, a):
+    """A `hrigym train ppo` run's scores in the same loop: the mean action's and, with --sample,
+    the sampled action's."""
+    out = {}
+    for sample in (False, True) if a.sample else (False,):
+        env = gymnasium.make(TASK_ID, closure=a.closure)
+        policy = policies.make("ppo", env, run=run, sample=sample)
+        success, ret = score(lambda obs: policy.predict(obs)[0], a, env)
+        key = "sampled_" if sample else ""
+        out.update({f"{key}success": success, f"{key}return": ret})
+    return out
 
 
 def rust_run(seed, a, work):
+    if a.runs:
+        return {"seed": seed, "run": a.runs[seed], **rust_score(a.runs[seed], a)}
     update = "".join(f"{k} = {v}\n" for k, v in (("ent_coef", a.ent_coef), ("target_kl", a.target_kl)) if v)
     out, wall, done = bench_rl.rust_train("ppo", a.steps, seed, work, f'handover_closure = "{a.closure}"\n', update)
-    env = gymnasium.make(TASK_ID, closure=a.closure)
-    policy = policies.make("ppo", env, run=out)
-    success, ret = score(lambda obs: policy.predict(obs)[0], a, env)
-    return {"seed": seed, "success": success, "return": ret, "train_s": wall, "env_steps": done}
+    return {"seed": seed, "train_s": wall, "env_steps": done, **rust_score(out, a)}
 
 
 def one(side, seed, a, work):
-    return side, sb3_run(seed, a) if side == "sb3" else rust_run(seed, a, work)
+    if side == "sb3":
+        return side, sb3_load(seed, a) if a.load else sb3_run(seed, a)
+    return side, rust_run(seed, a, work)
 
 
 def main():
@@ -160,13 +208,32 @@ def main():
     p.add_argument("--controller", action="append", default=[], help="scripted controller scored in the same loop")
     p.add_argument("--jobs", type=int, default=1, help="runs trained at once, each in its own process")
     p.add_argument("--save", help="folder for the SB3 models and VecNormalize statistics")
+    p.add_argument("--load", help="score the SB3 models --save kept in this folder instead of training SB3")
+    p.add_argument("--runs", nargs="+", default=[], help="score these hrigym ppo run folders instead of training ours")
+    p.add_argument("--sample", action="store_true", help="also score the actions sampled from each Gaussian")
     p.add_argument("--json", action="store_true")
     a = p.parse_args()
     if a.steps <= 0 or a.seeds <= 0 or a.episodes <= 0 or a.jobs <= 0:
         p.error("--steps, --seeds, --episodes and --jobs must be positive")
     if a.target_kl is not None and not a.target_kl > 0:
         p.error(f"--target-kl must be above 0, got {a.target_kl}")
+    if a.runs:
+        a.seeds = len(a.runs)
     sides = ("sb3", "hrigym") if a.side == "both" else (a.side,)
+    for side, given in (("sb3", a.load), ("hrigym", a.runs)):
+        if given and side not in sides:
+            p.error(f"--side {a.side} leaves out {side}, whose policies --{'load' if side == 'sb3' else 'runs'} names")
+    if a.load and a.save:
+        p.error("--load scores saved models; --save is for models trained here")
+    for r in a.runs:
+        if not os.path.isfile(os.path.join(r, "config.toml")):
+            p.error(f"--runs: {r} is not a run folder (no config.toml)")
+    if a.load:
+        for seed in range(a.seeds):
+            stem = os.path.join(a.load, f"sb3-ppo-seed{seed}")
+            for f in (stem + ".zip", stem + "-vecnormalize.pkl"):
+                if not os.path.isfile(f):
+                    p.error(f"--load: {f} is missing (--seeds {a.seeds} needs seeds 0..{a.seeds - 1})")
     res = {"env": TASK_ID, "closure": a.closure, "steps": a.steps, "seeds": a.seeds, "episodes": a.episodes,
            "eval_seed": a.eval_seed, "ent_coef": a.ent_coef, "target_kl": a.target_kl,
            "controllers": {n: score_controller(n, a) for n in a.controller}}
@@ -184,16 +251,23 @@ def main():
                 print(f"seed {r['seed']} {side}: {r}", flush=True)
     for side in sides:
         res[side] = [done[(side, s)] for s in range(a.seeds)]
-        res[f"{side}_median"] = {k: statistics.median(r[k] for r in res[side]) for k in ("success", "return", "train_s")}
+        keys = [k for k in ("success", "return", "sampled_success", "sampled_return", "train_s") if k in res[side][0]]
+        res[f"{side}_median"] = {k: statistics.median(r[k] for r in res[side]) for k in keys}
     if a.json:
         print(json.dumps(res, indent=2))
         return
-    print(f"{TASK_ID} (closure {a.closure}, ent_coef {a.ent_coef}, target_kl {a.target_kl}), {a.steps} env steps, "
+    budget = "policies trained elsewhere" if (a.load or "sb3" not in sides) and (a.runs or "hrigym" not in sides) else f"{a.steps} env steps"
+    print(f"{TASK_ID} (closure {a.closure}, ent_coef {a.ent_coef}, target_kl {a.target_kl}), {budget}, "
           f"{a.seeds} seeds, {a.episodes} evaluation episodes each (seeds from {a.eval_seed}), medians:")
     for side, name in (("sb3", "SB3 PPO"), ("hrigym", "hrigym PPO")):
         if side in sides:
             m = res[f"{side}_median"]
-            print(f"  {name}: success {m['success']:.3f}, return {m['return']:.2f}, training {m['train_s']:.0f} s")
+            line = f"  {name}: success {m['success']:.3f}, return {m['return']:.2f}"
+            if "sampled_success" in m:
+                line += f"; sampled actions: success {m['sampled_success']:.3f}, return {m['sampled_return']:.2f}"
+            if "train_s" in m:
+                line += f", training {m['train_s']:.0f} s"
+            print(line)
 
 
 if __name__ == "__main__":

@@ -7,7 +7,8 @@
 //! `--out DIR` also writes `report.md`, `summary.json` (summaries and breakdowns), the
 //! `config.toml` used and, for policies that draw a predicted handover point, its error against
 //! the time to contact (`prediction_error.csv` and `.png`, successful episodes;
-//! `hrigym_agents::eval::handover_error`).
+//! `hrigym_agents::eval::handover_error`). `--sample` makes the `--policy` runs (ppo, trpo) act
+//! with actions drawn from their Gaussian, seeded by each episode's seed, instead of its mean.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -15,7 +16,8 @@ use std::sync::Arc;
 
 use anyhow::Context;
 use hrigym_agents::eval::handover_error::{ErrorCurve, ErrorHook, write_curves};
-use hrigym_agents::policies::{driver_names, make_driver_with, make_run_driver};
+use hrigym_agents::policies::rl_policy::ActionMode;
+use hrigym_agents::policies::{driver_names, make_driver_with, make_run_driver_with};
 use hrigym_sim::env::{Env, EnvConfig, TaskConfig};
 use hrigym_sim::handles::SceneHandles;
 use hrigym_sim::registry::task_spec;
@@ -38,6 +40,11 @@ pub struct ControllersArgs {
     /// A run folder whose trained policy runs too (repeatable; named by the folder).
     #[arg(long = "policy")]
     pub policies: Vec<PathBuf>,
+    /// The --policy runs (ppo, trpo) act with actions drawn from their Gaussian, seeded by each
+    /// episode's seed (as their training rollouts act), instead of its mean; labelled
+    /// "(sampled)".
+    #[arg(long)]
+    pub sample: bool,
     /// The run folder that named policies which learn from one (fbip, ebip) load it from.
     #[arg(long)]
     pub policy_run: Option<PathBuf>,
@@ -78,21 +85,22 @@ pub fn task_config(task: &str, file: Option<&Path>) -> anyhow::Result<TaskConfig
 #[derive(Debug, Clone)]
 enum Named {
     Name(String),
-    Run(PathBuf),
+    Run(PathBuf, ActionMode),
 }
 
 impl Named {
     fn label(&self) -> String {
         match self {
             Self::Name(n) => n.clone(),
-            Self::Run(p) => p.display().to_string(),
+            Self::Run(p, ActionMode::Mean) => p.display().to_string(),
+            Self::Run(p, ActionMode::Sample) => format!("{} (sampled)", p.display()),
         }
     }
 
     fn driver(&self, env: &Env, run: Option<&Path>) -> anyhow::Result<hrigym_sim::policy::Driver> {
         Ok(match self {
             Self::Name(n) => make_driver_with(n, env, run)?,
-            Self::Run(p) => make_run_driver(p, env)?,
+            Self::Run(p, mode) => make_run_driver_with(p, env, *mode)?,
         })
     }
 }
@@ -152,6 +160,15 @@ fn run_driver(
 /// Runs the command.
 pub fn run(args: &ControllersArgs) -> anyhow::Result<()> {
     anyhow::ensure!(args.episodes > 0, "--episodes must be at least 1");
+    anyhow::ensure!(
+        !args.sample || !args.policies.is_empty(),
+        "--sample draws the actions of --policy runs: name at least one --policy runs/NAME"
+    );
+    let mode = if args.sample {
+        ActionMode::Sample
+    } else {
+        ActionMode::Mean
+    };
     let spec = task_spec(&args.task)?;
     let mut drivers: Vec<Named> = if args.controllers.is_empty() && args.policies.is_empty() {
         spec.controllers
@@ -161,7 +178,7 @@ pub fn run(args: &ControllersArgs) -> anyhow::Result<()> {
     } else {
         args.controllers.iter().cloned().map(Named::Name).collect()
     };
-    drivers.extend(args.policies.iter().cloned().map(Named::Run));
+    drivers.extend(args.policies.iter().map(|p| Named::Run(p.clone(), mode)));
     let names: Vec<String> = drivers.iter().map(Named::label).collect();
     let cfg = task_config(&args.task, args.config.as_deref())?;
     let model = Arc::new(load_model(&args.scene)?);

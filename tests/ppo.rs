@@ -53,6 +53,47 @@ fn train_ppo_makes_a_policy_that_the_commands_use() {
         "1000",
     ]));
     assert!(table.contains(&format!("| {} |", run.display())), "{table}");
+    // --sample: the Gaussian's draws, seeded by the episode: the same seeds give the same
+    // episodes, which differ from the mean's.
+    let eval_json = |extra: &[&str]| {
+        let mut a = vec![
+            "eval-controllers",
+            "--task",
+            "handover-r2h",
+            "--policy",
+            s(&run),
+            "--episodes",
+            "2",
+            "--seed",
+            "1000",
+            "--json",
+        ];
+        a.extend_from_slice(extra);
+        let v: serde_json::Value = serde_json::from_str(&ok(&hrigym(&a))).unwrap();
+        v
+    };
+    let sampled = eval_json(&["--sample"]);
+    assert_eq!(
+        sampled[0]["controller"].as_str(),
+        Some(format!("{} (sampled)", run.display()).as_str()),
+        "{sampled}"
+    );
+    assert_eq!(sampled, eval_json(&["--sample"]));
+    let mean = eval_json(&[]);
+    assert_ne!(sampled[0]["jerk"], mean[0]["jerk"], "{sampled} {mean}");
+    fails(
+        &hrigym(&[
+            "eval-controllers",
+            "--task",
+            "handover-r2h",
+            "--controller",
+            "reactive",
+            "--sample",
+            "--episodes",
+            "1",
+        ]),
+        &["--sample", "--policy"],
+    );
     let video = tmp.path().join("ppo.mp4");
     ok(&hrigym(&[
         "render",

@@ -1,6 +1,6 @@
 """Policies from Python, in Stable-Baselines3's ``predict`` shape.
 
-``make(name, env, run=None)`` returns a policy bound to an hrigym env (a single env from
+``make(name, env, run=None, sample=False)`` returns a policy bound to an hrigym env (a single env from
 ``gymnasium.make``, wrapped or not, or the native vector env), for any name the command line's
 ``--controller`` knows for the env's task (``names(task)`` lists them):
 
@@ -17,6 +17,13 @@
   policies; ``ppo``/``trpo`` runs). They are the
   same code as ``eval-controllers`` runs, evaluated in Rust without libtorch. The env resets
   their filters whenever an episode restarts (``reset`` or a vector env's autoreset).
+
+``make("ppo", env, run=..., sample=True)`` (or ``"trpo"``) acts with actions drawn from the run's
+Gaussian, ``mean + exp(log_std) * N(0, 1)`` clipped to [-1, 1], as its training rollouts acted
+(SB3's ``predict(deterministic=False)``), from a generator seeded with each episode's reset seed (0
+when ``reset`` got none); without ``sample`` it acts with the mean, as SB3's evaluation does. The
+mode is fixed when the policy is made: ``predict``'s ``deterministic`` argument is accepted for
+SB3's signature and ignored.
 
 ``policy.predict(observation, state=None, episode_start=None, deterministic=True)`` returns
 ``(action, None)``: one action of shape ``(action_len,)`` for a single env's observation, or
@@ -101,12 +108,13 @@ class LearnedPolicy(_Bound):
 
     privileged = False
 
-    def __init__(self, name: str, env: Any, run: str | os.PathLike | None = None) -> None:
+    def __init__(self, name: str, env: Any, run: str | os.PathLike | None = None, sample: bool = False) -> None:
         super().__init__(name, env)
         self.run = None if run is None else os.fspath(run)
+        self.sample = bool(sample)
         self._key = f"{name}#{next(_KEYS)}"
         native = self._env._vec if isinstance(self._env, HrigymVectorEnv) else self._env._env
-        native.add_policy(self._key, name, self.run)
+        native.add_policy(self._key, name, self.run, self.sample)
         if isinstance(self._env, HrigymVectorEnv):
             self._act = lambda obs: self._env._vec.policy_actions(self._key, obs)
         else:
@@ -117,13 +125,17 @@ class LearnedPolicy(_Bound):
         return np.asarray(self._act(obs), dtype=np.float64).reshape(self._shape), None
 
 
-def make(name: str, env: Any, run: str | os.PathLike | None = None) -> ScriptedPolicy | LearnedPolicy:
+def make(
+    name: str, env: Any, run: str | os.PathLike | None = None, sample: bool = False
+) -> ScriptedPolicy | LearnedPolicy:
     """The policy called ``name`` for ``env``; see the module docs."""
     task = _bound(env).task
     scripted = names(task, privileged=True)
     if name in scripted:
         if run is not None:
             raise ValueError(f"{name!r} is a scripted controller: it loads nothing from a run")
+        if sample:
+            raise ValueError(f"{name!r} is a scripted controller: it has no Gaussian to sample")
         return ScriptedPolicy(name, env)
     learned = names(task, privileged=False)
     if name not in learned:
@@ -131,4 +143,4 @@ def make(name: str, env: Any, run: str | os.PathLike | None = None) -> ScriptedP
             f"unknown policy {name!r} for {task}; valid: {', '.join(scripted)} (scripted, privileged); "
             f"observation-only: {', '.join(learned)}"
         )
-    return LearnedPolicy(name, env, run)
+    return LearnedPolicy(name, env, run, sample)

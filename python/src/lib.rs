@@ -246,11 +246,18 @@ impl NativeEnv {
     /// Attaches the observation-only policy `name` (`fbip`, `ebip`, `kalman-ca`, `ppo`, `trpo`,
     /// `predictive-attention`, `predictive-lstm`, loaded from run folder `run` where it needs
     /// one) under `key`; it is reset with
-    /// every episode. The env must be built with `privileged = False`.
-    #[pyo3(signature = (key, name, run=None))]
-    fn add_policy(&mut self, key: &str, name: &str, run: Option<&str>) -> PyResult<()> {
+    /// every episode. The env must be built with `privileged = False`. With `sample`, a ppo or
+    /// trpo policy draws its actions from its Gaussian, seeded by each episode's reset seed.
+    #[pyo3(signature = (key, name, run=None, sample=false))]
+    fn add_policy(
+        &mut self,
+        key: &str,
+        name: &str,
+        run: Option<&str>,
+        sample: bool,
+    ) -> PyResult<()> {
         let env = self.env.get_mut().map_err(poisoned)?;
-        let p = policy::build(name, env, run)?;
+        let p = policy::build(name, env, run, sample)?;
         self.policies
             .get_mut()
             .map_err(poisoned)?
@@ -454,13 +461,19 @@ impl NativeVecEnv {
 
     /// Attaches one copy of the observation-only policy `name` per environment under `key`
     /// (see `NativeEnv.add_policy`).
-    #[pyo3(signature = (key, name, run=None))]
-    fn add_policy(&mut self, key: &str, name: &str, run: Option<&str>) -> PyResult<()> {
+    #[pyo3(signature = (key, name, run=None, sample=false))]
+    fn add_policy(
+        &mut self,
+        key: &str,
+        name: &str,
+        run: Option<&str>,
+        sample: bool,
+    ) -> PyResult<()> {
         let vec = self.vec.get_mut().map_err(poisoned)?;
         let built = vec
             .envs()
             .iter()
-            .map(|env| policy::build(name, env, run))
+            .map(|env| policy::build(name, env, run, sample))
             .collect::<PyResult<Vec<_>>>()?;
         for (map, p) in self
             .policies

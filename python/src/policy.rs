@@ -4,7 +4,9 @@
 //! `hrigym_agents::policies::make_driver_with` (the table the command line uses), loading from
 //! run folder `run` where the policy needs one (`fbip`, `ebip`, `kalman-ca` on r2h, `ppo`,
 //! `trpo`, `predictive-attention`, `predictive-lstm`); a scripted (privileged) controller's name is refused here (the Python side drives
-//! those through `scripted_action`). [`act`] checks one observation (its length, finite values)
+//! those through `scripted_action`). With `sample`, a `ppo` or `trpo` run's policy draws its
+//! actions from its Gaussian, seeded by each episode's reset seed
+//! (`hrigym_agents::policies::rl_policy::ActionMode::Sample`); any other name is refused. [`act`] checks one observation (its length, finite values)
 //! and returns the policy's action. The envs keep their policies and reset them whenever the
 //! episode restarts (reset, or a vector env's autoreset), so a filter never carries one
 //! episode's state into the next.
@@ -13,6 +15,7 @@ use std::path::Path;
 
 use hrigym_agents::learn::LearnError;
 use hrigym_agents::policies::make_driver_with;
+use hrigym_agents::policies::rl_policy::{ActionMode, load_with};
 use hrigym_sim::env::Env;
 use hrigym_sim::policy::{Driver, Policy};
 use pyo3::exceptions::{PyFileNotFoundError, PyRuntimeError, PyValueError};
@@ -34,14 +37,32 @@ pub fn learn_to_py(e: LearnError) -> PyErr {
     }
 }
 
-/// The observation-only policy `name` for `env`, from run folder `run` where it needs one.
-pub fn build(name: &str, env: &Env, run: Option<&str>) -> PyResult<Box<dyn Policy>> {
+/// The observation-only policy `name` for `env`, from run folder `run` where it needs one,
+/// sampling its actions where `sample` (ppo and trpo only).
+pub fn build(name: &str, env: &Env, run: Option<&str>, sample: bool) -> PyResult<Box<dyn Policy>> {
     if let Some(r) = run
         && !Path::new(r).exists()
     {
         return Err(PyFileNotFoundError::new_err(format!(
             "run: {r}: no such folder"
         )));
+    }
+    if sample {
+        let algo = [hrigym_agents::rl::PPO, hrigym_agents::rl::TRPO]
+            .into_iter()
+            .find(|a| *a == name)
+            .ok_or_else(|| {
+                PyValueError::new_err(format!(
+                    "sample: only ppo and trpo have a Gaussian policy to sample, not '{name}'"
+                ))
+            })?;
+        let run = run.ok_or_else(|| {
+            PyValueError::new_err(format!("'{name}' loads its network from a run: pass run="))
+        })?;
+        let mut p =
+            load_with(Path::new(run), env, algo, ActionMode::Sample).map_err(learn_to_py)?;
+        p.reset(0);
+        return Ok(p);
     }
     match make_driver_with(name, env, run.map(Path::new)).map_err(learn_to_py)? {
         Driver::Observation(mut p) => {

@@ -79,6 +79,26 @@ def test_a_learned_policy_from_python_scores_what_eval_controllers_scores(runs, 
     env.close()
 
 
+def test_a_sampled_ppo_policy_from_python_replays_eval_controllers_sample(runs):
+    # Both seed the Gaussian's draws with the episode's seed: the same episodes, bit for bit.
+    env = gymnasium.make("hrigym/HandoverR2H-v0")
+    policy = policies.make("ppo", env, run=runs["ppo"], sample=True)
+    assert policy.sample
+    infos = episodes(policy, env, [1000, 1001])
+    flag = ["--policy", str(runs["ppo"]), "--sample", "--episodes", "2", "--seed", "1000", "--json"]
+    (want,) = json.loads(cli("eval-controllers", "--task", "handover-r2h", *flag))
+    assert want["controller"].endswith("(sampled)")
+    assert np.mean([i["min_human_distance"] for i in infos]) == pytest.approx(want["min_human_distance"], rel=1e-12)
+    assert np.mean([i["jerk"] for i in infos]) == pytest.approx(want["jerk"], rel=1e-12)
+    (mean,) = json.loads(cli("eval-controllers", "--task", "handover-r2h", *[f for f in flag if f != "--sample"]))
+    assert mean["jerk"] != want["jerk"]
+    with pytest.raises(ValueError, match="only ppo and trpo have a Gaussian policy to sample, not 'fbip'"):
+        policies.make("fbip", env, run=runs["fbip"], sample=True)
+    with pytest.raises(ValueError, match="scripted controller: it has no Gaussian"):
+        policies.make("oracle", env, sample=True)
+    env.close()
+
+
 def test_learned_policies_restart_with_every_episode_and_batch_on_the_vector_env(runs):
     # Two episodes back to back (the second continues the env's generator): the single env's
     # reset and the vector env's autoreset both restart the filter, so the actions agree.

@@ -8,7 +8,8 @@
 //! up a new policy without a match of their own. Policies that load what they learned from a
 //! run folder (`fbip`, `ebip`, `kalman-ca` on r2h) get it through [`make_driver_with`]
 //! (`--policy-run`) and say so when it is missing; [`make_run_driver`] builds the policy a run
-//! folder itself names (`--policy`).
+//! folder itself names (`--policy`), and [`make_run_driver_with`] a `ppo`/`trpo` run's policy
+//! acting with sampled actions (`--sample`).
 
 pub mod bip_handover;
 pub mod kalman_handover;
@@ -199,7 +200,33 @@ fn observation_only(env: &Env, policy: &str) -> Result<(), LearnError> {
 /// algorithm produces a predictor, not a policy, is an error that says so.
 #[cfg(feature = "torch")]
 pub fn make_run_driver(run: &Path, env: &Env) -> Result<Driver, LearnError> {
+    make_run_driver_with(run, env, rl_policy::ActionMode::Mean)
+}
+
+/// As [`make_run_driver`], with the actions `mode` says; only a `ppo` or `trpo` run's Gaussian
+/// policy can sample ([`rl_policy::ActionMode::Sample`]), any other run is an error that says so.
+#[cfg(feature = "torch")]
+pub fn make_run_driver_with(
+    run: &Path,
+    env: &Env,
+    mode: rl_policy::ActionMode,
+) -> Result<Driver, LearnError> {
     let algo = crate::learn::run_algo(run)?;
+    if mode == rl_policy::ActionMode::Sample {
+        if ![crate::rl::PPO, crate::rl::TRPO].contains(&algo.name) {
+            return Err(LearnError::path(
+                run,
+                format!(
+                    "is a '{}' run: only ppo and trpo runs have a Gaussian policy to sample",
+                    algo.name
+                ),
+            ));
+        }
+        observation_only(env, &run.display().to_string())?;
+        return Ok(Driver::Observation(rl_policy::load_with(
+            run, env, algo.name, mode,
+        )?));
+    }
     let load = algo.load_policy.ok_or_else(|| {
         LearnError::path(
             run,

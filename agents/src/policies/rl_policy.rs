@@ -6,9 +6,13 @@
 //! observation and action lengths. Each step it normalises the observation with the run's
 //! frozen statistics and writes the Gaussian's mean, clipped to [-1, 1] (the deterministic
 //! action, as SB3's `predict(deterministic=True)`) and multiplied by the run's
-//! `action_scale` (none by default). The network is evaluated by
-//! [`MlpMean`] from the checkpoint's tensors, without libtorch, so the Python extension's
-//! build loads the same runs.
+//! `action_scale` (none by default). [`load_with`] and [`ActionMode::Sample`] instead draw
+//! the action from the Gaussian, `mean + exp(log_std) * N(0, 1)` with the checkpoint's
+//! `net.log_std`, before the same clip (SB3's `predict(deterministic=False)`): the policy as
+//! its training rollouts ran it. The draws come from a ChaCha8 generator seeded with each
+//! episode's seed at `reset`, so an episode's actions depend on its seed alone. The network is
+//! evaluated by [`MlpMean`] from the checkpoint's tensors, without libtorch, so the Python
+//! extension's build loads the same runs.
 
 use std::path::Path;
 
@@ -16,11 +20,41 @@ use hrigym_sim::env::{Env, TaskConfig};
 use hrigym_sim::error::SimResult;
 use hrigym_sim::policy::Policy;
 use hrigym_sim::task::handover::ClosureMode;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
 
 use crate::learn::LearnError;
 use crate::learn::run_folder::{checkpoint_path, read_run_raw};
 use crate::rl::mlp_policy::MlpMean;
 use crate::rl::normalize::RunningMeanStd;
+
+/// Which action a trained Gaussian policy takes.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum ActionMode {
+    /// The Gaussian's mean (deterministic; the default, as SB3 evaluates).
+    #[default]
+    Mean,
+    /// A draw from the Gaussian, seeded by the episode's seed (as the training rollouts act).
+    Sample,
+}
+
+/// The Gaussian's standard deviations and the episode's generator, for [`ActionMode::Sample`].
+#[derive(Debug)]
+struct Sampler {
+    std: Vec<f32>,
+    rng: ChaCha8Rng,
+}
+
+impl Sampler {
+    /// Turns the means `a` into one draw of the Gaussian, `a + std * N(0, 1)` element-wise.
+    fn draw(&mut self, a: &mut [f32]) {
+        for (a, std) in a.iter_mut().zip(&self.std) {
+            let z: f32 = StandardNormal.sample(&mut self.rng);
+            *a += std * z;
+        }
+    }
+}
 
 /// A trained on-policy network as a policy.
 #[derive(Debug)]
@@ -31,6 +65,7 @@ pub struct RlPolicy {
     clip_obs: f64,
     scale: Vec<f64>,
     x: Vec<f32>,
+    sampler: Option<Sampler>,
 }
 
 impl Policy for RlPolicy {
@@ -38,12 +73,20 @@ impl Policy for RlPolicy {
         &self.name
     }
 
-    fn reset(&mut self, _seed: u64) {}
+    fn reset(&mut self, seed: u64) {
+        if let Some(s) = &mut self.sampler {
+            s.rng = ChaCha8Rng::seed_from_u64(seed);
+        }
+    }
 
     fn act(&mut self, obs: &[f64], out: &mut [f64]) -> SimResult<()> {
         self.x.clear();
         self.stats.normalize_into(obs, self.clip_obs, &mut self.x);
-        crate::rl::mlp_policy::env_actions(&self.net.mean(&self.x), &self.scale, out);
+        let mut a = self.net.mean(&self.x);
+        if let Some(s) = &mut self.sampler {
+            s.draw(&mut a);
+        }
+        crate::rl::mlp_policy::env_actions(&a, &self.scale, out);
         Ok(())
     }
 }
@@ -62,8 +105,19 @@ struct Learner {
     handover_closure: ClosureMode,
 }
 
-/// The policy of run `dir` of algorithm `algo` (`ppo` or `trpo`) for `env`; see the module docs.
+/// The policy of run `dir` of algorithm `algo` (`ppo` or `trpo`) for `env`, acting with the
+/// Gaussian's mean; see the module docs.
 pub fn load(dir: &Path, env: &Env, algo: &str) -> Result<Box<dyn Policy>, LearnError> {
+    load_with(dir, env, algo, ActionMode::Mean)
+}
+
+/// As [`load`], taking the actions `mode` says.
+pub fn load_with(
+    dir: &Path,
+    env: &Env,
+    algo: &str,
+    mode: ActionMode,
+) -> Result<Box<dyn Policy>, LearnError> {
     if env.observation_layout().iter().any(|s| s.privileged) {
         return Err(LearnError::bad(
             "policy",
@@ -131,12 +185,77 @@ pub fn load(dir: &Path, env: &Env, algo: &str) -> Result<Box<dyn Policy>, LearnE
     stats
         .from_json(&ck.state["obs_stats"])
         .map_err(|e| LearnError::path(&path, format!("obs_stats: {e}")))?;
+    let sampler = match mode {
+        ActionMode::Mean => None,
+        ActionMode::Sample => {
+            let log_std = ck.f64s(&path, "net.log_std")?;
+            if log_std.len() != act {
+                return Err(LearnError::path(
+                    &path,
+                    format!(
+                        "net.log_std has {} values, the env's action has {act}",
+                        log_std.len()
+                    ),
+                ));
+            }
+            Some(Sampler {
+                // Stored as f32: f64 -> f32 gives the value back exactly.
+                std: log_std.iter().map(|v| (*v as f32).exp()).collect(),
+                rng: ChaCha8Rng::seed_from_u64(0),
+            })
+        }
+    };
     Ok(Box::new(RlPolicy {
-        name: algo.to_string(),
+        name: match mode {
+            ActionMode::Mean => algo.to_string(),
+            ActionMode::Sample => format!("{algo} (sampled)"),
+        },
         net,
         stats,
         clip_obs,
         scale: file.learner.action_scale.clone(),
         x: Vec::with_capacity(obs),
+        sampler,
     }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn draws(seed: u64, n: usize) -> Vec<[f32; 2]> {
+        let mut s = Sampler {
+            std: vec![0.5, 2.0],
+            rng: ChaCha8Rng::seed_from_u64(seed),
+        };
+        (0..n)
+            .map(|_| {
+                let mut a = [0.1_f32, -0.3];
+                s.draw(&mut a);
+                a
+            })
+            .collect()
+    }
+
+    #[test]
+    fn draws_have_the_gaussians_mean_and_spread_and_repeat_with_the_seed() {
+        let n = 20_000;
+        let d = draws(7, n);
+        for (k, (mean, std)) in [(0.1_f64, 0.5_f64), (-0.3, 2.0)].into_iter().enumerate() {
+            let m = d.iter().map(|a| f64::from(a[k])).sum::<f64>() / n as f64;
+            let v = d.iter().map(|a| (f64::from(a[k]) - m).powi(2)).sum::<f64>() / n as f64;
+            // Standard errors: std / sqrt(n) for the mean, about std / sqrt(2n) for the std.
+            assert!(
+                (m - mean).abs() < 4.0 * std / (n as f64).sqrt(),
+                "element {k}: mean {m}"
+            );
+            assert!(
+                (v.sqrt() - std).abs() < 4.0 * std / (2.0 * n as f64).sqrt(),
+                "element {k}: std {}",
+                v.sqrt()
+            );
+        }
+        assert_eq!(d, draws(7, n));
+        assert_ne!(d[..10], draws(8, 10)[..]);
+    }
 }
