@@ -139,16 +139,25 @@ def sb3_run(seed, a):
     return out
 
 
+def modes(a, one_mode):
+    """The result keys of `one_mode(sampled) -> (success, return)` for the mean action
+    (`success`, `return`) and, with --sample, the sampled one (`sampled_success`, ...)."""
+    out = {}
+    for sampled in (False, True) if a.sample else (False,):
+        success, ret = one_mode(sampled)
+        key = "sampled_" if sampled else ""
+        out.update({f"{key}success": success, f"{key}return": ret})
+    return out
+
+
 def sb3_score(model, venv, a):
     """A trained SB3 model's scores with its frozen VecNormalize statistics `venv`: the mean action's
     and, with --sample, the sampled action's."""
-    out = {"std": float(torch.exp(model.policy.log_std.detach()).mean())}
-    for mode in ("mean", "sampled") if a.sample else ("mean",):
-        act = lambda obs: model.predict(venv.normalize_obs(obs), deterministic=mode == "mean")[0]
-        success, ret = score(act, a, reset=torch.manual_seed)
-        key = "" if mode == "mean" else "sampled_"
-        out.update({f"{key}success": success, f"{key}return": ret})
-    return out
+    def one_mode(sampled):
+        act = lambda obs: model.predict(venv.normalize_obs(obs), deterministic=not sampled)[0]
+        return score(act, a, reset=torch.manual_seed)
+
+    return {"std": float(torch.exp(model.policy.log_std.detach()).mean()), **modes(a, one_mode)}
 
 
 def sb3_load(seed, a):
@@ -170,14 +179,12 @@ def sb3_load(seed, a):
 def rust_score(run, a):
     """A `hrigym train ppo` run's scores in the same loop: the mean action's and, with --sample,
     the sampled action's."""
-    out = {}
-    for sample in (False, True) if a.sample else (False,):
+    def one_mode(sampled):
         env = gymnasium.make(TASK_ID, closure=a.closure)
-        policy = policies.make("ppo", env, run=run, sample=sample)
-        success, ret = score(lambda obs: policy.predict(obs)[0], a, env)
-        key = "sampled_" if sample else ""
-        out.update({f"{key}success": success, f"{key}return": ret})
-    return out
+        policy = policies.make("ppo", env, run=run, sample=sampled)
+        return score(lambda obs: policy.predict(obs)[0], a, env)
+
+    return modes(a, one_mode)
 
 
 def rust_run(seed, a, work):
@@ -256,7 +263,8 @@ def main():
     if a.json:
         print(json.dumps(res, indent=2))
         return
-    budget = "policies trained elsewhere" if (a.load or "sb3" not in sides) and (a.runs or "hrigym" not in sides) else f"{a.steps} env steps"
+    trains = ("sb3" in sides and not a.load) or ("hrigym" in sides and not a.runs)
+    budget = f"{a.steps} env steps" if trains else "policies trained elsewhere"
     print(f"{TASK_ID} (closure {a.closure}, ent_coef {a.ent_coef}, target_kl {a.target_kl}), {budget}, "
           f"{a.seeds} seeds, {a.episodes} evaluation episodes each (seeds from {a.eval_seed}), medians:")
     for side, name in (("sb3", "SB3 PPO"), ("hrigym", "hrigym PPO")):

@@ -41,36 +41,28 @@ fn train_ppo_makes_a_policy_that_the_commands_use() {
     ] {
         assert!(run.join(f).exists(), "{f} missing");
     }
-    let table = ok(&hrigym(&[
-        "eval-controllers",
-        "--task",
-        "handover-r2h",
-        "--policy",
-        s(&run),
-        "--episodes",
-        "1",
-        "--seed",
-        "1000",
-    ]));
-    assert!(table.contains(&format!("| {} |", run.display())), "{table}");
-    // --sample: the Gaussian's draws, seeded by the episode: the same seeds give the same
-    // episodes, which differ from the mean's.
-    let eval_json = |extra: &[&str]| {
+    // eval-controllers on the run's policy, seeds from 1000, with `extra` arguments.
+    let eval = |extra: &[&str]| {
         let mut a = vec![
             "eval-controllers",
             "--task",
             "handover-r2h",
             "--policy",
             s(&run),
-            "--episodes",
-            "2",
             "--seed",
             "1000",
-            "--json",
         ];
         a.extend_from_slice(extra);
-        let v: serde_json::Value = serde_json::from_str(&ok(&hrigym(&a))).unwrap();
-        v
+        ok(&hrigym(&a))
+    };
+    let table = eval(&["--episodes", "1"]);
+    assert!(table.contains(&format!("| {} |", run.display())), "{table}");
+    // --sample: the Gaussian's draws, seeded by the episode: the same seeds give the same
+    // episodes, which differ from the mean's.
+    let eval_json = |extra: &[&str]| -> serde_json::Value {
+        let mut a = vec!["--episodes", "2", "--json"];
+        a.extend_from_slice(extra);
+        serde_json::from_str(&eval(&a)).unwrap()
     };
     let sampled = eval_json(&["--sample"]);
     assert_eq!(

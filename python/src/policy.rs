@@ -6,7 +6,7 @@
 //! `trpo`, `predictive-attention`, `predictive-lstm`); a scripted (privileged) controller's name is refused here (the Python side drives
 //! those through `scripted_action`). With `sample`, a `ppo` or `trpo` run's policy draws its
 //! actions from its Gaussian, seeded by each episode's reset seed
-//! (`hrigym_agents::policies::rl_policy::ActionMode::Sample`); any other name is refused. [`act`] checks one observation (its length, finite values)
+//! (`hrigym_agents::policies::rl_policy::load_sampled`); any other name is refused. [`act`] checks one observation (its length, finite values)
 //! and returns the policy's action. The envs keep their policies and reset them whenever the
 //! episode restarts (reset, or a vector env's autoreset), so a filter never carries one
 //! episode's state into the next.
@@ -15,7 +15,7 @@ use std::path::Path;
 
 use hrigym_agents::learn::LearnError;
 use hrigym_agents::policies::make_driver_with;
-use hrigym_agents::policies::rl_policy::{ActionMode, load_with};
+use hrigym_agents::policies::rl_policy::load_sampled;
 use hrigym_sim::env::Env;
 use hrigym_sim::policy::{Driver, Policy};
 use pyo3::exceptions::{PyFileNotFoundError, PyRuntimeError, PyValueError};
@@ -48,19 +48,12 @@ pub fn build(name: &str, env: &Env, run: Option<&str>, sample: bool) -> PyResult
         )));
     }
     if sample {
-        let algo = [hrigym_agents::rl::PPO, hrigym_agents::rl::TRPO]
-            .into_iter()
-            .find(|a| *a == name)
-            .ok_or_else(|| {
-                PyValueError::new_err(format!(
-                    "sample: only ppo and trpo have a Gaussian policy to sample, not '{name}'"
-                ))
-            })?;
         let run = run.ok_or_else(|| {
-            PyValueError::new_err(format!("'{name}' loads its network from a run: pass run="))
+            PyValueError::new_err(
+                "sample=True samples the Gaussian policy of a ppo or trpo run: pass run=",
+            )
         })?;
-        let mut p =
-            load_with(Path::new(run), env, algo, ActionMode::Sample).map_err(learn_to_py)?;
+        let mut p = load_sampled(Path::new(run), env, name).map_err(learn_to_py)?;
         p.reset(0);
         return Ok(p);
     }

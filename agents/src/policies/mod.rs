@@ -212,21 +212,6 @@ pub fn make_run_driver_with(
     mode: rl_policy::ActionMode,
 ) -> Result<Driver, LearnError> {
     let algo = crate::learn::run_algo(run)?;
-    if mode == rl_policy::ActionMode::Sample {
-        if ![crate::rl::PPO, crate::rl::TRPO].contains(&algo.name) {
-            return Err(LearnError::path(
-                run,
-                format!(
-                    "is a '{}' run: only ppo and trpo runs have a Gaussian policy to sample",
-                    algo.name
-                ),
-            ));
-        }
-        observation_only(env, &run.display().to_string())?;
-        return Ok(Driver::Observation(rl_policy::load_with(
-            run, env, algo.name, mode,
-        )?));
-    }
     let load = algo.load_policy.ok_or_else(|| {
         LearnError::path(
             run,
@@ -238,7 +223,10 @@ pub fn make_run_driver_with(
         )
     })?;
     observation_only(env, &run.display().to_string())?;
-    Ok(Driver::Observation(load(run, env)?))
+    Ok(Driver::Observation(match mode {
+        rl_policy::ActionMode::Mean => load(run, env)?,
+        rl_policy::ActionMode::Sample => rl_policy::load_sampled(run, env, algo.name)?,
+    }))
 }
 
 /// The driver called `name` for `env`'s task; see the module docs.

@@ -6,7 +6,7 @@
 //! observation and action lengths. Each step it normalises the observation with the run's
 //! frozen statistics and writes the Gaussian's mean, clipped to [-1, 1] (the deterministic
 //! action, as SB3's `predict(deterministic=True)`) and multiplied by the run's
-//! `action_scale` (none by default). [`load_with`] and [`ActionMode::Sample`] instead draw
+//! `action_scale` (none by default). [`load_sampled`] ([`ActionMode::Sample`]) instead draws
 //! the action from the Gaussian, `mean + exp(log_std) * N(0, 1)` with the checkpoint's
 //! `net.log_std`, before the same clip (SB3's `predict(deterministic=False)`): the policy as
 //! its training rollouts ran it. The draws come from a ChaCha8 generator seeded with each
@@ -111,8 +111,21 @@ pub fn load(dir: &Path, env: &Env, algo: &str) -> Result<Box<dyn Policy>, LearnE
     load_with(dir, env, algo, ActionMode::Mean)
 }
 
+/// The policy of run `dir` of algorithm `algo` for `env`, acting with draws from its Gaussian
+/// ([`ActionMode::Sample`]); only `ppo` and `trpo` have one, any other `algo` is an error that
+/// names the run and says so.
+pub fn load_sampled(dir: &Path, env: &Env, algo: &str) -> Result<Box<dyn Policy>, LearnError> {
+    if ![crate::rl::PPO, crate::rl::TRPO].contains(&algo) {
+        return Err(LearnError::path(
+            dir,
+            format!("sample: only ppo and trpo have a Gaussian policy to sample, not '{algo}'"),
+        ));
+    }
+    load_with(dir, env, algo, ActionMode::Sample)
+}
+
 /// As [`load`], taking the actions `mode` says.
-pub fn load_with(
+fn load_with(
     dir: &Path,
     env: &Env,
     algo: &str,
