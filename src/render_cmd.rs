@@ -8,7 +8,8 @@ use std::sync::Arc;
 
 use anyhow::Context;
 use hrigym_agents::infogail::reach::generated_reach;
-use hrigym_agents::policies::{make_driver_with, make_run_driver};
+use hrigym_agents::policies::rl_policy::ActionMode;
+use hrigym_agents::policies::{make_driver_with, make_run_driver_with};
 use hrigym_sim::env::{Env, EnvConfig, Step};
 use hrigym_sim::handles::SceneHandles;
 use hrigym_sim::human::camera::{CameraConfig, SensorCamera};
@@ -84,6 +85,11 @@ pub struct RenderArgs {
     /// Run the policy trained in this run folder instead of --controller.
     #[arg(long)]
     pub policy: Option<PathBuf>,
+    /// The --policy run (ppo, trpo) acts with actions drawn from its Gaussian, seeded by the
+    /// episode's seed (the episode `eval-controllers --sample` scores on that seed), instead of
+    /// its mean.
+    #[arg(long)]
+    pub sample: bool,
     /// The run folder that a named policy which learns from one (fbip, ebip) loads it from.
     #[arg(long)]
     pub policy_run: Option<PathBuf>,
@@ -179,8 +185,13 @@ fn render_episode(
 ) -> anyhow::Result<String> {
     let cfg = crate::controllers_cmd::task_config(task, args.config.as_deref())?;
     let mut env = Env::new(model, handles, task, cfg, EnvConfig::default())?;
+    let mode = if args.sample {
+        ActionMode::Sample
+    } else {
+        ActionMode::Mean
+    };
     let mut driver = match &args.policy {
-        Some(run) => make_run_driver(run, &env)?,
+        Some(run) => make_run_driver_with(run, &env, mode)?,
         None => make_driver_with(&args.controller, &env, args.policy_run.as_deref())?,
     };
     let bar = ProgressBar::new_spinner();
@@ -359,6 +370,10 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         "--seconds must be a positive number, got {}",
         args.seconds
     );
+    anyhow::ensure!(
+        !args.sample || (args.policy.is_some() && args.task.is_some()),
+        "--sample draws the actions of a --policy run: give --task and --policy runs/NAME"
+    );
     check_writable(&args.out)?;
     let options = RenderOptions {
         width: args.width,
@@ -381,6 +396,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         let n = video.frames();
         let out = video.finish()?;
         let driver = match &args.policy {
+            Some(run) if args.sample => format!("{} (sampled)", run.display()),
             Some(run) => run.display().to_string(),
             None => args.controller.clone(),
         };

@@ -111,6 +111,20 @@ pub fn run(args: &TrainArgs, interrupt: Arc<AtomicBool>) -> anyhow::Result<bool>
         last.join(", "),
         out.dir.display()
     );
+    if let Some(b) = &out.best {
+        let v: Vec<String> = b
+            .select_by
+            .iter()
+            .zip(&b.values)
+            .map(|(k, v)| format!("{k} {v:.4}"))
+            .collect();
+        println!(
+            "best evaluation: iteration {}, {} (policy: {})",
+            b.iteration,
+            v.join(", "),
+            hrigym_agents::learn::best::best_dir(&out.dir).display()
+        );
+    }
     if !out.finished() {
         println!(
             "continue with: hrigym train {} --resume {}",

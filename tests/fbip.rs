@@ -144,6 +144,20 @@ fn an_fbip_run_drives_both_policies_without_ground_truth() {
         ]),
         &["learned primitives for handover-r2h"],
     );
+    // Only a Gaussian policy (ppo, trpo) can act with sampled actions.
+    fails(
+        &hrigym(&[
+            "eval-controllers",
+            "--task",
+            "handover-r2h",
+            "--policy",
+            s(&run),
+            "--sample",
+            "--episodes",
+            "1",
+        ]),
+        &["sample", "only ppo and trpo", "'fbip'"],
+    );
     let cfg = tmp.path().join("privileged.toml");
     std::fs::write(&cfg, "privileged = true\n").unwrap();
     fails(

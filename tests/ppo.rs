@@ -41,20 +41,31 @@ fn train_ppo_makes_a_policy_that_the_commands_use() {
     ] {
         assert!(run.join(f).exists(), "{f} missing");
     }
-    // eval-controllers on the run's policy, seeds from 1000, with `extra` arguments.
-    let eval = |extra: &[&str]| {
+    // eval-controllers on a run's policy, seeds from 1000, with `extra` arguments.
+    let eval_of = |policy: &Path, extra: &[&str]| {
         let mut a = vec![
             "eval-controllers",
             "--task",
             "handover-r2h",
             "--policy",
-            s(&run),
+            s(policy),
             "--seed",
             "1000",
         ];
         a.extend_from_slice(extra);
         ok(&hrigym(&a))
     };
+    let eval = |extra: &[&str]| eval_of(&run, extra);
+    // eval_every = 0: the one evaluation, after the last iteration, is the best, and its
+    // folder scores as the run does.
+    assert!(out.contains("best evaluation: iteration 2,"), "{out}");
+    let score = |policy: &Path| -> serde_json::Value {
+        let text = eval_of(policy, &["--episodes", "1", "--json"]);
+        let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        v[0]["controller"] = serde_json::Value::Null;
+        v
+    };
+    assert_eq!(score(&run.join("best")), score(&run));
     let table = eval(&["--episodes", "1"]);
     assert!(table.contains(&format!("| {} |", run.display())), "{table}");
     // --sample: the Gaussian's draws, seeded by the episode: the same seeds give the same
@@ -86,24 +97,60 @@ fn train_ppo_makes_a_policy_that_the_commands_use() {
         ]),
         &["--sample", "--policy"],
     );
+    // render of the run's policy on seed 1000 into `video`, with `extra` arguments.
+    let render = |video: &Path, extra: &[&str]| {
+        let mut a = vec![
+            "render",
+            "--task",
+            "handover-r2h",
+            "--policy",
+            s(&run),
+            "--seed",
+            "1000",
+            "--width",
+            "160",
+            "--height",
+            "120",
+            "--out",
+            s(video),
+        ];
+        a.extend_from_slice(extra);
+        ok(&hrigym(&a))
+    };
     let video = tmp.path().join("ppo.mp4");
-    ok(&hrigym(&[
-        "render",
-        "--task",
-        "handover-r2h",
-        "--policy",
-        s(&run),
-        "--overlay",
-        "--seed",
-        "1000",
-        "--width",
-        "160",
-        "--height",
-        "120",
-        "--out",
-        s(&video),
-    ]));
+    render(&video, &["--overlay"]);
     assert!(video.is_file());
+    // render --sample shows the episode eval-controllers --sample scores on that seed.
+    let one: serde_json::Value =
+        serde_json::from_str(&eval(&["--episodes", "1", "--json", "--sample"])).unwrap();
+    let end = if one[0]["success_rate"].as_f64() == Some(1.0) {
+        "success"
+    } else {
+        ["contact", "drop", "timeout", "diverged"]
+            .into_iter()
+            .zip(["HumanContact", "Drop", "Timeout", "Diverged"])
+            .find(|(k, _)| one[0][*k].as_f64() == Some(1.0))
+            .map(|(_, v)| v)
+            .expect("one episode ends one way")
+    };
+    let sampled_video = tmp.path().join("sampled.mp4");
+    let printed = render(&sampled_video, &["--sample"]);
+    assert!(
+        printed.contains("(sampled), seed 1000: ") && printed.contains(end),
+        "{printed} {one}"
+    );
+    assert!(sampled_video.is_file());
+    fails(
+        &hrigym(&[
+            "render",
+            "--task",
+            "handover-r2h",
+            "--sample",
+            "--out",
+            s(&tmp.path().join("no.mp4")),
+        ]),
+        &["--sample", "--policy"],
+    );
 
     // Resumed after one iteration: the same metrics.
     let half = tmp.path().join("half");

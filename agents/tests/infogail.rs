@@ -57,6 +57,7 @@ fn run_opts(dir: &Path, name: &str, learner: InfoGailConfig) -> TrainOptions {
             checkpoint_every: 1,
             eval_every: 4,
             torch_threads: 1,
+            ..Default::default()
         },
         learner,
     };

@@ -184,6 +184,7 @@ fn run_config(data: &Path, kind: &str, epochs: usize) -> RunFile<IntentRunConfig
             checkpoint_every: 1,
             eval_every: 1,
             torch_threads: 1,
+            ..Default::default()
         },
         learner,
     }

@@ -1,13 +1,15 @@
 //! PPO's pieces and the learner: GAE against a hand computation, the running statistics against
 //! one pass over all the data, the Gaussian's log-density against its formula, gradient
 //! clipping, an update that moves the policy toward positive advantages, a vector env's replay
-//! that rebuilds an episode exactly, and a run that resumes bit for bit, does not depend on the
-//! thread count and drives `eval-controllers`' policy table.
+//! that rebuilds an episode exactly, and a run that resumes bit for bit (its best checkpoint
+//! too), keeps its best evaluation's state in `best/`, does not depend on the thread count and
+//! drives `eval-controllers`' policy table.
 
 use std::path::Path;
 use std::sync::Mutex;
 
 use hrigym_agents::learn::Learner;
+use hrigym_agents::learn::best::Best;
 use hrigym_agents::learn::on_policy::{
     PpoLearner, PpoRunConfig, TrpoLearner, TrpoRunConfig, load_policy_parts, mean_action,
     task_config,
@@ -332,6 +334,7 @@ fn wrap<C>(algo: &str, learner: C) -> RunFile<C> {
             checkpoint_every: 1,
             eval_every: 2,
             torch_threads: 1,
+            ..Default::default()
         },
         learner,
     }
@@ -358,6 +361,10 @@ fn same_files(tmp: &Path, a: &str, b: &str) {
         read(a, "checkpoint.safetensors") == read(b, "checkpoint.safetensors"),
         "the checkpoint differs after a resume"
     );
+    // The best evaluation's record and state too.
+    for f in ["best/selection.json", "best/checkpoint.safetensors"] {
+        assert!(read(a, f) == read(b, f), "{f} differs after a resume");
+    }
 }
 
 /// Trains `file` as run "resumed" stopped after `stop` iterations, resumes it to the end and
@@ -406,12 +413,70 @@ fn a_ppo_run_resumes_exactly_ignores_the_thread_count_and_drives_the_env() {
         );
     }
 
+    // The best evaluation (success rate, then return; the earliest of equals) is kept in
+    // straight/best, with its record.
+    let evals: Vec<(usize, f64, f64)> = lines
+        .iter()
+        .filter_map(|l| {
+            Some((
+                l["iteration"].as_u64()? as usize,
+                l["eval/success_rate"].as_f64()?,
+                l["eval/return"].as_f64()?,
+            ))
+        })
+        .collect();
+    assert_eq!(evals.iter().map(|e| e.0).collect::<Vec<_>>(), [2, 4]);
+    let want = evals
+        .iter()
+        .fold(None, |b: Option<&(usize, f64, f64)>, e| match b {
+            Some(b) if (e.1, e.2) <= (b.1, b.2) => Some(b),
+            _ => Some(e),
+        })
+        .unwrap();
+    let best = straight
+        .best
+        .clone()
+        .expect("ppo keeps its best evaluation");
+    assert_eq!(best.iteration, want.0);
+    assert_eq!(best.values, [want.1, want.2]);
+    let record = tmp.path().join("straight/best/selection.json");
+    let saved: Best = serde_json::from_str(&std::fs::read_to_string(&record).unwrap()).unwrap();
+    assert_eq!(saved, best);
+    // Its checkpoint is the state of that iteration: a run stopped there saved the same bytes.
+    let mut o = opts(tmp.path(), "upto", &file);
+    o.stop_after = Some(best.iteration);
+    train::<PpoLearner>(&o).unwrap();
+    assert!(
+        std::fs::read(tmp.path().join("upto/checkpoint.safetensors")).unwrap()
+            == std::fs::read(tmp.path().join("straight/best/checkpoint.safetensors")).unwrap(),
+        "best/ holds iteration {}'s state",
+        best.iteration
+    );
+    // A record of other metrics is refused on resume, naming the file.
+    std::fs::write(
+        tmp.path().join("upto/best/selection.json"),
+        r#"{"iteration": 1, "select_by": ["eval/return"], "values": [1.0]}"#,
+    )
+    .unwrap();
+    let err = train::<PpoLearner>(&TrainOptions {
+        resume: Some(tmp.path().join("upto")),
+        ..Default::default()
+    })
+    .unwrap_err()
+    .to_string();
+    assert!(
+        err.contains("upto/best/selection.json") && err.contains("select_by"),
+        "{err}"
+    );
+
     // Stopped after 1 (episodes of 150-step rollouts run across the stop), resumed.
     stopped_and_resumed_equals_straight::<PpoLearner>(tmp.path(), &file, 1);
 
-    // One thread: the same numbers.
-    let one = run_file(2 * 450, 1);
-    train::<PpoLearner>(&opts(tmp.path(), "one", &one)).unwrap();
+    // One thread: the same numbers. Without keep_best no best/ is written.
+    let mut one = run_file(2 * 450, 1);
+    one.run.keep_best = false;
+    let out = train::<PpoLearner>(&opts(tmp.path(), "one", &one)).unwrap();
+    assert!(out.best.is_none() && !tmp.path().join("one/best").exists());
     let one_lines = std::fs::read_to_string(tmp.path().join("one/metrics.jsonl")).unwrap();
     assert_eq!(
         one_lines.lines().next(),
@@ -457,6 +522,14 @@ fn a_ppo_run_resumes_exactly_ignores_the_thread_count_and_drives_the_env() {
         assert!(worst < 1e-5, "deployed vs training network: {worst}");
         obs = env.step(&a).unwrap().obs;
     }
+    // The best checkpoint's folder loads and drives the env like a run.
+    let mut best_driver = make_driver_with("ppo", &env, Some(&run.join("best"))).unwrap();
+    assert!(
+        run_episode(&mut env, &mut best_driver, 1000, &mut NoHook)
+            .unwrap()
+            .steps
+            > 0
+    );
     let h2r = env_of("handover-h2r");
     let err = make_driver_with("ppo", &h2r, Some(&run))
         .unwrap_err()

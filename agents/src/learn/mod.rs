@@ -14,6 +14,8 @@
 
 #[cfg(feature = "torch")]
 pub mod adam;
+#[cfg(feature = "torch")]
+pub mod best;
 pub mod checkpoint;
 pub mod fbip;
 #[cfg(feature = "torch")]
@@ -193,6 +195,9 @@ pub trait Learner: Sized {
     const ALGO: &'static str;
     /// The metric the progress bar shows.
     const KEY_METRIC: &'static str;
+    /// Evaluation metrics that rank a run's checkpoints, most important first, higher better
+    /// (`RUN/best/`, [`best`]); none by default (no best checkpoint is kept).
+    const SELECT_BY: &'static [&'static str] = &[];
     /// Settings (the `[learner]` section of a run's config).
     type Config: serde::Serialize + serde::de::DeserializeOwned + Default + Clone + std::fmt::Debug;
 

@@ -350,6 +350,7 @@ pub fn load_policy_parts<U: UpdateRule>(
 impl<U: UpdateRule> Learner for OnPolicyLearner<U> {
     const ALGO: &'static str = U::ALGO;
     const KEY_METRIC: &'static str = "rollout/success_rate";
+    const SELECT_BY: &'static [&'static str] = &["eval/success_rate", "eval/return"];
     type Config = OnPolicyConfig<U::Config>;
 
     fn apply_cli(cfg: &mut Self::Config, cli: &CliInputs) -> Result<(), LearnError> {

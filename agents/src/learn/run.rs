@@ -10,6 +10,8 @@
 //! - `checkpoint.safetensors`: the learner's whole state ([`super::checkpoint`]), written
 //!   atomically every `checkpoint_every` iterations, at the end, on Ctrl-C and at `stop_after`;
 //! - `plots/*.png`: each metric's curve, redrawn at the end;
+//! - `best/`: the best evaluation's checkpoint, a run folder of its own, for learners that rank
+//!   their evaluations (ppo, trpo; [`super::best`]) unless `[run] keep_best = false`;
 //! - `hosts.jsonl`: the machine of each invocation ([`super::host`]); a resume on a machine
 //!   whose kernels may round otherwise prints a note on stderr (the same seed is bit-identical
 //!   on one machine, not across CPUs).
@@ -32,6 +34,7 @@ use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressStyle};
 
+use super::best::{Best, best_dir, offer, read_best};
 use super::checkpoint::Checkpoint;
 pub use super::run_folder::{
     RunConfig, RunFile, checkpoint_path, read_run, read_run_file, read_run_raw, write_atomic,
@@ -77,6 +80,8 @@ pub struct RunOutcome {
     pub last: Metrics,
     /// The learner stopped early ([`Learner::converged`]).
     pub converged: bool,
+    /// The best evaluation so far (`RUN/best/`), for learners that keep one.
+    pub best: Option<Best>,
 }
 
 impl RunOutcome {
@@ -150,13 +155,22 @@ fn metrics_line(iteration: usize, metrics: &Metrics) -> String {
 }
 
 fn save<L: Learner>(dir: &Path, learner: &L, iteration: usize) -> Result<(), LearnError> {
+    write_checkpoint(&checkpoint_path(dir), learner, iteration)
+}
+
+/// Writes `learner`'s whole state at `iteration` to checkpoint file `path` (atomically).
+pub(super) fn write_checkpoint<L: Learner>(
+    path: &Path,
+    learner: &L,
+    iteration: usize,
+) -> Result<(), LearnError> {
     Checkpoint {
         algo: L::ALGO.to_string(),
         iteration,
         tensors: learner.tensors(),
         state: learner.state(),
     }
-    .save(&checkpoint_path(dir))
+    .save(path)
 }
 
 fn tb_err(dir: &Path, e: impl std::fmt::Display) -> LearnError {
@@ -177,6 +191,9 @@ pub fn train<L: Learner>(opts: &TrainOptions) -> Result<RunOutcome, LearnError> 
             // A killed invocation may have left partial files; this one replaces them.
             for f in ["checkpoint.safetensors", "metrics.jsonl", "config.toml"] {
                 hrigym_sim::partial::sweep_stale(&dir.join(f));
+            }
+            for f in ["checkpoint.safetensors", "config.toml", "selection.json"] {
+                hrigym_sim::partial::sweep_stale(&best_dir(dir).join(f));
             }
             truncate_metrics(&dir.join("metrics.jsonl"), iteration)?;
             (dir.clone(), file, learner, iteration)
@@ -259,6 +276,12 @@ pub fn train<L: Learner>(opts: &TrainOptions) -> Result<RunOutcome, LearnError> 
     );
     bar.set_prefix(format!("train {}", L::ALGO));
     bar.set_position(start as u64);
+    let keep_best = file.run.keep_best && !L::SELECT_BY.is_empty();
+    let mut best = if keep_best {
+        read_best(&dir, L::SELECT_BY)?
+    } else {
+        None
+    };
     let mut iteration = start;
     let mut last = Vec::new();
     let mut interrupted = false;
@@ -274,7 +297,11 @@ pub fn train<L: Learner>(opts: &TrainOptions) -> Result<RunOutcome, LearnError> 
         let last_one = iteration == total || learner.converged();
         let eval_now = (run.eval_every > 0 && iteration % run.eval_every == 0) || last_one;
         if eval_now {
-            metrics.extend(learner.evaluate()?);
+            let eval = learner.evaluate()?;
+            if keep_best {
+                offer(&dir, &learner, iteration, &eval, &mut best)?;
+            }
+            metrics.extend(eval);
         }
         writeln!(log, "{}", metrics_line(iteration, &metrics))
             .and_then(|_| log.flush())
@@ -326,5 +353,6 @@ pub fn train<L: Learner>(opts: &TrainOptions) -> Result<RunOutcome, LearnError> 
         interrupted,
         last,
         converged: learner.converged(),
+        best,
     })
 }

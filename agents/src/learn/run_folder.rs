@@ -24,6 +24,9 @@ pub struct RunConfig {
     pub eval_every: usize,
     /// libtorch intra-op threads (1: parallelism comes from environments).
     pub torch_threads: i32,
+    /// Keep the best evaluation's checkpoint in `best/` (learners that rank evaluations:
+    /// ppo, trpo; see `learn::best`).
+    pub keep_best: bool,
 }
 
 impl Default for RunConfig {
@@ -33,6 +36,7 @@ impl Default for RunConfig {
             checkpoint_every: 100,
             eval_every: 50,
             torch_threads: 1,
+            keep_best: true,
         }
     }
 }
