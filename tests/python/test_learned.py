@@ -99,6 +99,19 @@ def test_a_sampled_ppo_policy_from_python_replays_eval_controllers_sample(runs):
     env.close()
 
 
+def test_a_runs_best_checkpoint_loads_from_python_as_a_run(runs):
+    # RUN/best is a run folder of its own: Python's policy scores what eval-controllers scores.
+    best = runs["ppo"] / "best"
+    record = json.loads((best / "selection.json").read_text())
+    assert record["iteration"] == 1 and record["select_by"] == ["eval/success_rate", "eval/return"]
+    env = gymnasium.make("hrigym/HandoverR2H-v0")
+    infos = episodes(policies.make("ppo", env, run=best), env, [1000])
+    (want,) = json.loads(cli("eval-controllers", "--task", "handover-r2h", "--policy", str(best), "--episodes", "1", "--seed", "1000", "--json"))
+    assert infos[0]["jerk"] == pytest.approx(want["jerk"], rel=1e-12)
+    assert infos[0]["min_human_distance"] == pytest.approx(want["min_human_distance"], rel=1e-12)
+    env.close()
+
+
 def test_learned_policies_restart_with_every_episode_and_batch_on_the_vector_env(runs):
     # Two episodes back to back (the second continues the env's generator): the single env's
     # reset and the vector env's autoreset both restart the filter, so the actions agree.
