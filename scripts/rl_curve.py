@@ -6,7 +6,8 @@ prints: how many rollouts (iterations) had a success among their last 100 traini
 the largest such rate; then, around each of the given env-step marks, the median over the
 iterations within +-50 000 steps of the rollout success rate (with its range), drop, contact and
 timeout shares, the median closest approach and the policy std at the window's end; then the
-periodic evaluations' largest success rate and the last five. Standard library only.
+periodic evaluations' largest success rate and the last five, and which of them the run kept as
+its best (RUN/best/selection.json, when there is one). Standard library only.
 
     python3 scripts/rl_curve.py RUN [--marks 0.2 0.5 1 1.5 2] [--window 50000]
 """
@@ -70,6 +71,17 @@ def main():
     if ev:
         last = ", ".join(f"{r['eval/success_rate']:.0%}" for r in ev[-5:])
         print(f"  evaluations: {len(ev)}, best {max(r['eval/success_rate'] for r in ev):.0%}, last five {last}")
+    record = pathlib.Path(a.run) / "best" / "selection.json"
+    if record.is_file():
+        try:
+            best = json.loads(record.read_text())
+            it = best["iteration"]
+            values = ", ".join(f"{k} {v:.4g}" for k, v in zip(best["select_by"], best["values"]))
+        except (json.JSONDecodeError, KeyError, TypeError) as e:
+            sys.exit(f"{record}: not a selection record ({e})")
+        steps = next((r["time/env_steps"] for r in rows if r.get("iteration") == it), None)
+        at = f" ({steps / 1e6:.2f} M steps)" if steps is not None else ""
+        print(f"  kept as best/: iteration {it}{at}, {values}")
 
 
 if __name__ == "__main__":

@@ -110,6 +110,10 @@ def test_a_runs_best_checkpoint_loads_from_python_as_a_run(runs):
     assert infos[0]["jerk"] == pytest.approx(want["jerk"], rel=1e-12)
     assert infos[0]["min_human_distance"] == pytest.approx(want["min_human_distance"], rel=1e-12)
     env.close()
+    # scripts/rl_curve.py names the evaluation the run kept.
+    curve = subprocess.run(["python3", str(ROOT / "scripts" / "rl_curve.py"), str(runs["ppo"])], capture_output=True, text=True)
+    assert curve.returncode == 0, curve.stderr
+    assert "kept as best/: iteration 1 (0.00 M steps), eval/success_rate" in curve.stdout, curve.stdout
 
 
 def test_learned_policies_restart_with_every_episode_and_batch_on_the_vector_env(runs):
