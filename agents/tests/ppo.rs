@@ -469,6 +469,18 @@ fn a_ppo_run_resumes_exactly_ignores_the_thread_count_and_drives_the_env() {
         "{err}"
     );
 
+    // RUN/best is for loading, not for resuming: its run rewrites it.
+    let err = train::<PpoLearner>(&TrainOptions {
+        resume: Some(tmp.path().join("straight/best")),
+        ..Default::default()
+    })
+    .unwrap_err()
+    .to_string();
+    assert!(
+        err.contains("best checkpoint") && err.contains("resume the run"),
+        "{err}"
+    );
+
     // Stopped after 1 (episodes of 150-step rollouts run across the stop), resumed.
     stopped_and_resumed_equals_straight::<PpoLearner>(tmp.path(), &file, 1);
 

@@ -17,12 +17,15 @@
 //! run ends with the same best as an uninterrupted one: a crash between the two writes leaves a
 //! checkpoint newer than the record, and the resumed run's replay of that evaluation, which
 //! beats the record, writes both again. A `selection.json` whose `select_by` is not the
-//! learner's is an error naming the file.
+//! learner's is an error naming the file; so is resuming `RUN/best` itself (its run rewrites it).
 
 use std::path::{Path, PathBuf};
 
 use super::run_folder::{checkpoint_path, write_atomic};
 use super::{LearnError, Learner, Metrics};
+
+/// The record's file name in `RUN/best/`.
+pub const SELECTION: &str = "selection.json";
 
 /// The folder of run `dir`'s best checkpoint.
 pub fn best_dir(dir: &Path) -> PathBuf {
@@ -69,7 +72,7 @@ fn better(a: &[f64], b: &[f64]) -> bool {
 
 /// Reads run `dir`'s record of its best evaluation (none yet: `None`).
 pub fn read_best(dir: &Path, select_by: &[&str]) -> Result<Option<Best>, LearnError> {
-    let path = best_dir(dir).join("selection.json");
+    let path = best_dir(dir).join(SELECTION);
     let text = match std::fs::read_to_string(&path) {
         Ok(t) => t,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
@@ -119,7 +122,7 @@ pub fn offer<L: Learner>(
     };
     let json = serde_json::to_string_pretty(&record)
         .map_err(|e| LearnError::bad("selection", e.to_string()))?;
-    write_atomic(&folder.join("selection.json"), &json)?;
+    write_atomic(&folder.join(SELECTION), &json)?;
     *best = Some(record);
     Ok(true)
 }

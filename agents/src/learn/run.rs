@@ -34,7 +34,7 @@ use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressStyle};
 
-use super::best::{Best, best_dir, offer, read_best};
+use super::best::{Best, SELECTION, best_dir, offer, read_best};
 use super::checkpoint::Checkpoint;
 pub use super::run_folder::{
     RunConfig, RunFile, checkpoint_path, read_run, read_run_file, read_run_raw, write_atomic,
@@ -187,12 +187,18 @@ pub fn train<L: Learner>(opts: &TrainOptions) -> Result<RunOutcome, LearnError> 
                     "a resumed run keeps the config in its folder; drop --config, --seed, --dataset and --task",
                 ));
             }
+            if dir.join(SELECTION).is_file() {
+                return Err(LearnError::path(
+                    dir,
+                    "is a run's best checkpoint (RUN/best), which its run rewrites; resume the run",
+                ));
+            }
             let (file, learner, iteration) = load_run::<L>(dir)?;
             // A killed invocation may have left partial files; this one replaces them.
             for f in ["checkpoint.safetensors", "metrics.jsonl", "config.toml"] {
                 hrigym_sim::partial::sweep_stale(&dir.join(f));
             }
-            for f in ["checkpoint.safetensors", "config.toml", "selection.json"] {
+            for f in ["checkpoint.safetensors", "config.toml", SELECTION] {
                 hrigym_sim::partial::sweep_stale(&best_dir(dir).join(f));
             }
             truncate_metrics(&dir.join("metrics.jsonl"), iteration)?;
