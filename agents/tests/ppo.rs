@@ -458,24 +458,22 @@ fn a_ppo_run_resumes_exactly_ignores_the_thread_count_and_drives_the_env() {
         r#"{"iteration": 1, "select_by": ["eval/return"], "values": [1.0]}"#,
     )
     .unwrap();
-    let err = train::<PpoLearner>(&TrainOptions {
-        resume: Some(tmp.path().join("upto")),
-        ..Default::default()
-    })
-    .unwrap_err()
-    .to_string();
+    let resume_err = |run: &str| {
+        train::<PpoLearner>(&TrainOptions {
+            resume: Some(tmp.path().join(run)),
+            ..Default::default()
+        })
+        .unwrap_err()
+        .to_string()
+    };
+    let err = resume_err("upto");
     assert!(
         err.contains("upto/best/selection.json") && err.contains("select_by"),
         "{err}"
     );
 
     // RUN/best is for loading, not for resuming: its run rewrites it.
-    let err = train::<PpoLearner>(&TrainOptions {
-        resume: Some(tmp.path().join("straight/best")),
-        ..Default::default()
-    })
-    .unwrap_err()
-    .to_string();
+    let err = resume_err("straight/best");
     assert!(
         err.contains("best checkpoint") && err.contains("resume the run"),
         "{err}"

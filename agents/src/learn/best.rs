@@ -109,11 +109,14 @@ pub fn offer<L: Learner>(
         return Ok(false);
     }
     let folder = best_dir(dir);
-    std::fs::create_dir_all(&folder).map_err(|e| LearnError::path(&folder, e.to_string()))?;
-    let config = dir.join("config.toml");
-    let text = std::fs::read_to_string(&config)
-        .map_err(|e| LearnError::path(&config, format!("cannot read: {e}")))?;
-    write_atomic(&folder.join("config.toml"), &text)?;
+    // The run's config never changes, so the copy is written once, with the first best.
+    if !folder.join("config.toml").is_file() {
+        std::fs::create_dir_all(&folder).map_err(|e| LearnError::path(&folder, e.to_string()))?;
+        let config = dir.join("config.toml");
+        let text = std::fs::read_to_string(&config)
+            .map_err(|e| LearnError::path(&config, format!("cannot read: {e}")))?;
+        write_atomic(&folder.join("config.toml"), &text)?;
+    }
     super::run::write_checkpoint(&checkpoint_path(&folder), learner, iteration)?;
     let record = Best {
         iteration,
