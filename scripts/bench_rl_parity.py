@@ -25,6 +25,17 @@ their VecNormalize statistics there. `--load DIR` scores the SB3 models a `--sav
 `--sample` also scores every policy with actions drawn from its Gaussian (as its training
 rollouts act: SB3's `predict(deterministic=False)` with torch seeded by each episode's seed; ours
 `policies.make(..., sample=True)`, its generator seeded by the reset seed), besides the mean.
+`--keep-best` makes SB3 keep its best evaluation as `hrigym train` keeps `RUN/best/` (the
+counterpart of SB3's `EvalCallback(best_model_save_path=...)`, with our schedule and ranking):
+after every `--best-every`-th update (25, `[run] eval_every` of ppo_r2h_latched.toml) and after
+the last, the mean action is scored on the 20 validation episodes of seeds 5000-5019
+(`eval_episodes`, `eval_seed`; never the test seeds) with the observation statistics of that
+moment, and a policy ranking strictly above the best so far (success rate, then mean return)
+replaces it. The kept policy and its statistics are then scored as `best`. `--save` keeps it as
+`sb3-ppo-seed{S}-best.zip`, its statistics and a `-best.json` naming the iteration, which
+`--load --keep-best` scores; `--runs --keep-best` scores each RUN/best, and a run of ours
+trained here evaluates on the same schedule. The validation episodes step an env of their own
+and draw nothing at random, so the training run is the one without `--keep-best`.
 Run through scripts/bench_rl_parity.sh (the .venv-bench venv with Python torch and SB3).
 """
 import argparse
@@ -50,6 +61,9 @@ import bench_rl  # noqa: E402  (the throughput benchmark's settings and its Rust
 from rl_curve import MARKS, near  # noqa: E402  (the marks and windows the README's curves use)
 
 TASK_ID, N_ENVS, N_STEPS, BATCH, EPOCHS = bench_rl.TASK_ID, bench_rl.N_ENVS, bench_rl.N_STEPS, bench_rl.BATCH, bench_rl.EPOCHS
+# --keep-best's validation: the on-policy learners' default `eval_episodes` and `eval_seed`, on
+# which `RUN/best/` is chosen (its schedule, `[run] eval_every`, is --best-every).
+BEST_EPISODES, BEST_SEED = 20, 5000
 
 
 def score(act, a, env=None, reset=None):
@@ -90,7 +104,14 @@ def curve(points):
     return out
 
 
+def rank(success, ret):
+    """The key `--keep-best` ranks evaluations by: success rate, then mean return (ours:
+    `Learner::SELECT_BY` of ppo, `eval/success_rate` then `eval/return`)."""
+    return (success, ret)
+
+
 def sb3_run(seed, a):
+    import copy
     from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import BaseCallback
     from stable_baselines3.common.env_util import make_vec_env
@@ -114,29 +135,74 @@ def sb3_run(seed, a):
                 last = self.ends[-100:]
                 self.points.append((self.num_timesteps, sum(last) / len(last)))
 
+    class KeepBest(BaseCallback):
+        """`--keep-best`: after every `--best-every`-th update, scores the mean action on the
+        validation seeds and keeps the best-ranked policy and observation statistics in memory."""
+
+        def __init__(self):
+            super().__init__()
+            self.updates = -1  # _on_rollout_start runs before the first rollout and after each update
+            self.best = None
+
+        def _on_step(self):
+            return True
+
+        def _on_rollout_start(self):
+            self.updates += 1
+            if self.updates > 0 and self.updates % a.best_every == 0:
+                self.offer(self.updates)
+
+        def offer(self, iteration):
+            venv = self.model.get_env()
+            val = argparse.Namespace(**{**vars(a), "eval_seed": BEST_SEED, "episodes": BEST_EPISODES})
+            success, ret = score(lambda obs: self.model.predict(venv.normalize_obs(obs), deterministic=True)[0], val)
+            if self.best is None or rank(success, ret) > rank(*self.best["values"]):
+                self.best = {"iteration": iteration, "values": (success, ret),
+                             "policy": copy.deepcopy(self.model.policy.state_dict()), "obs_rms": copy.deepcopy(venv.obs_rms)}
+
     torch.set_num_threads(1)
     venv = VecNormalize(make_vec_env(TASK_ID, n_envs=N_ENVS, seed=seed, env_kwargs=dict(closure=a.closure)), norm_obs=True, norm_reward=True)
     model = PPO(
         "MlpPolicy", venv, n_steps=N_STEPS, batch_size=BATCH, n_epochs=EPOCHS, ent_coef=a.ent_coef, target_kl=a.target_kl,
         policy_kwargs=dict(net_arch=dict(pi=[64, 64], vf=[64, 64])), device="cpu", seed=seed, verbose=0,
     )
-    cb = Successes()
+    cb, keep = Successes(), KeepBest() if a.keep_best else None
     t0 = time.perf_counter()
-    model.learn(total_timesteps=a.steps, callback=cb)
+    model.learn(total_timesteps=a.steps, callback=[cb, keep] if keep else cb)
     wall = time.perf_counter() - t0
+    if keep:  # ours evaluates after the last update too
+        keep.offer(model.num_timesteps // (N_ENVS * N_STEPS))
     venv.training = False
     out = {"seed": seed, "train_s": wall, "env_steps": model.num_timesteps,
            "rollout_success": curve(cb.points), "rollouts_with_success": sum(s > 0 for _, s in cb.points)}
-    if a.save:
-        os.makedirs(a.save, exist_ok=True)
-        stem = os.path.join(a.save, f"sb3-ppo-seed{seed}")
-        model.save(stem + ".tmp.zip")  # then renamed: nothing half-written under the final name
-        os.replace(stem + ".tmp.zip", stem + ".zip")
-        venv.save(stem + "-vecnormalize.tmp.pkl")
-        os.replace(stem + "-vecnormalize.tmp.pkl", stem + "-vecnormalize.pkl")
+    stem = os.path.join(a.save, f"sb3-ppo-seed{seed}") if a.save else None
+    if stem:
+        sb3_save(model, venv, stem)
     out.update(sb3_score(model, venv, a))
+    if keep:
+        b = keep.best
+        model.policy.load_state_dict(b["policy"])
+        venv.obs_rms = b["obs_rms"]
+        kept = {"iteration": b["iteration"], "env_steps": b["iteration"] * N_ENVS * N_STEPS,
+                "validation": {"success": b["values"][0], "return": b["values"][1]}}
+        if stem:
+            sb3_save(model, venv, stem + "-best")
+            with open(stem + "-best.tmp.json", "w") as f:
+                json.dump(kept, f)
+            os.replace(stem + "-best.tmp.json", stem + "-best.json")
+        out["best"] = {**kept, **sb3_score(model, venv, a)}
     venv.close()
     return out
+
+
+def sb3_save(model, venv, stem):
+    """Saves `model` as STEM.zip and its VecNormalize statistics as STEM-vecnormalize.pkl, each
+    written under a temporary name and renamed: nothing half-written under the final name."""
+    os.makedirs(os.path.dirname(stem), exist_ok=True)
+    model.save(stem + ".tmp.zip")
+    os.replace(stem + ".tmp.zip", stem + ".zip")
+    venv.save(stem + "-vecnormalize.tmp.pkl")
+    os.replace(stem + "-vecnormalize.tmp.pkl", stem + "-vecnormalize.pkl")
 
 
 def modes(a, one_mode):
@@ -173,6 +239,12 @@ def sb3_load(seed, a):
     out = {"seed": seed, "model": stem + ".zip"}
     out.update(sb3_score(model, venv, a))
     venv.close()
+    if a.keep_best:
+        best = VecNormalize.load(stem + "-best-vecnormalize.pkl", make_vec_env(TASK_ID, n_envs=1, env_kwargs=dict(closure=a.closure)))
+        best.training = False
+        kept = json.load(open(stem + "-best.json"))
+        out["best"] = {"model": stem + "-best.zip", **kept, **sb3_score(PPO.load(stem + "-best.zip", device="cpu"), best, a)}
+        best.close()
     return out
 
 
@@ -187,12 +259,25 @@ def rust_score(run, a):
     return modes(a, one_mode)
 
 
+def rust_best(run, a):
+    """With --keep-best, the scores of RUN/best/ and which evaluation it kept."""
+    if not a.keep_best:
+        return {}
+    best = os.path.join(run, "best")
+    sel = json.load(open(os.path.join(best, "selection.json")))
+    values = dict(zip(sel["select_by"], sel["values"]))
+    return {"best": {"iteration": sel["iteration"], "env_steps": sel["iteration"] * N_ENVS * N_STEPS,
+                     "validation": {"success": values["eval/success_rate"], "return": values["eval/return"]},
+                     **rust_score(best, a)}}
+
+
 def rust_run(seed, a, work):
     if a.runs:
-        return {"seed": seed, "run": a.runs[seed], **rust_score(a.runs[seed], a)}
+        return {"seed": seed, "run": a.runs[seed], **rust_score(a.runs[seed], a), **rust_best(a.runs[seed], a)}
     update = "".join(f"{k} = {v}\n" for k, v in (("ent_coef", a.ent_coef), ("target_kl", a.target_kl)) if v)
-    out, wall, done = bench_rl.rust_train("ppo", a.steps, seed, work, f'handover_closure = "{a.closure}"\n', update)
-    return {"seed": seed, "train_s": wall, "env_steps": done, **rust_score(out, a)}
+    evals = dict(eval_every=a.best_every, eval_episodes=BEST_EPISODES) if a.keep_best else {}
+    out, wall, done = bench_rl.rust_train("ppo", a.steps, seed, work, f'handover_closure = "{a.closure}"\n', update, **evals)
+    return {"seed": seed, "train_s": wall, "env_steps": done, **rust_score(out, a), **rust_best(out, a)}
 
 
 def one(side, seed, a, work):
@@ -218,10 +303,14 @@ def main():
     p.add_argument("--load", help="score the SB3 models --save kept in this folder instead of training SB3")
     p.add_argument("--runs", nargs="+", default=[], help="score these hrigym ppo run folders instead of training ours")
     p.add_argument("--sample", action="store_true", help="also score the actions sampled from each Gaussian")
+    p.add_argument("--keep-best", action="store_true",
+                   help="also score each run's best evaluation on the validation seeds (SB3: kept by a callback; ours: RUN/best)")
+    p.add_argument("--best-every", type=int, default=25,
+                   help="--keep-best's evaluation every N updates (assets/configs/ppo_r2h_latched.toml's eval_every)")
     p.add_argument("--json", action="store_true")
     a = p.parse_args()
-    if a.steps <= 0 or a.seeds <= 0 or a.episodes <= 0 or a.jobs <= 0:
-        p.error("--steps, --seeds, --episodes and --jobs must be positive")
+    if a.steps <= 0 or a.seeds <= 0 or a.episodes <= 0 or a.jobs <= 0 or a.best_every <= 0:
+        p.error("--steps, --seeds, --episodes, --jobs and --best-every must be positive")
     if a.target_kl is not None and not a.target_kl > 0:
         p.error(f"--target-kl must be above 0, got {a.target_kl}")
     if a.runs:
@@ -235,10 +324,14 @@ def main():
     for r in a.runs:
         if not os.path.isfile(os.path.join(r, "config.toml")):
             p.error(f"--runs: {r} is not a run folder (no config.toml)")
+    for r in a.runs if a.keep_best else ():
+        if not os.path.isfile(os.path.join(r, "best", "selection.json")):
+            p.error(f"--keep-best: {r} kept no best evaluation ({os.path.join(r, 'best', 'selection.json')} is missing)")
     if a.load:
         for seed in range(a.seeds):
             stem = os.path.join(a.load, f"sb3-ppo-seed{seed}")
-            for f in (stem + ".zip", stem + "-vecnormalize.pkl"):
+            kept = (stem + "-best.zip", stem + "-best-vecnormalize.pkl", stem + "-best.json") if a.keep_best else ()
+            for f in (stem + ".zip", stem + "-vecnormalize.pkl", *kept):
                 if not os.path.isfile(f):
                     p.error(f"--load: {f} is missing (--seeds {a.seeds} needs seeds 0..{a.seeds - 1})")
     res = {"env": TASK_ID, "closure": a.closure, "steps": a.steps, "seeds": a.seeds, "episodes": a.episodes,
@@ -260,6 +353,9 @@ def main():
         res[side] = [done[(side, s)] for s in range(a.seeds)]
         keys = [k for k in ("success", "return", "sampled_success", "sampled_return", "train_s") if k in res[side][0]]
         res[f"{side}_median"] = {k: statistics.median(r[k] for r in res[side]) for k in keys}
+        if a.keep_best:
+            kb = [k for k in ("success", "return", "sampled_success", "sampled_return") if k in res[side][0]["best"]]
+            res[f"{side}_best_median"] = {k: statistics.median(r["best"][k] for r in res[side]) for k in kb}
     if a.json:
         print(json.dumps(res, indent=2))
         return
@@ -276,6 +372,13 @@ def main():
             if "train_s" in m:
                 line += f", training {m['train_s']:.0f} s"
             print(line)
+            if a.keep_best:
+                b = res[f"{side}_best_median"]
+                line = f"  {name}, best evaluation: success {b['success']:.3f}, return {b['return']:.2f}"
+                if "sampled_success" in b:
+                    line += f"; sampled actions: success {b['sampled_success']:.3f}, return {b['sampled_return']:.2f}"
+                kept = ", ".join(f"seed {r['seed']}: iteration {r['best']['iteration']}" for r in res[side])
+                print(f"{line} (kept {kept})")
 
 
 if __name__ == "__main__":
