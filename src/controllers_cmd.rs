@@ -164,11 +164,7 @@ pub fn run(args: &ControllersArgs) -> anyhow::Result<()> {
         !args.sample || !args.policies.is_empty(),
         "--sample draws the actions of --policy runs: name at least one --policy runs/NAME"
     );
-    let mode = if args.sample {
-        ActionMode::Sample
-    } else {
-        ActionMode::Mean
-    };
+    let mode = ActionMode::sampled_if(args.sample);
     let spec = task_spec(&args.task)?;
     let mut drivers: Vec<Named> = if args.controllers.is_empty() && args.policies.is_empty() {
         spec.controllers

@@ -185,11 +185,7 @@ fn render_episode(
 ) -> anyhow::Result<String> {
     let cfg = crate::controllers_cmd::task_config(task, args.config.as_deref())?;
     let mut env = Env::new(model, handles, task, cfg, EnvConfig::default())?;
-    let mode = if args.sample {
-        ActionMode::Sample
-    } else {
-        ActionMode::Mean
-    };
+    let mode = ActionMode::sampled_if(args.sample);
     let mut driver = match &args.policy {
         Some(run) => make_run_driver_with(run, &env, mode)?,
         None => make_driver_with(&args.controller, &env, args.policy_run.as_deref())?,

@@ -39,6 +39,14 @@ pub enum ActionMode {
     Sample,
 }
 
+impl ActionMode {
+    /// The mode a command's `--sample` flag names: [`ActionMode::Sample`] when set, else
+    /// [`ActionMode::Mean`].
+    pub fn sampled_if(sample: bool) -> Self {
+        if sample { Self::Sample } else { Self::Mean }
+    }
+}
+
 /// The Gaussian's standard deviations and the episode's generator, for [`ActionMode::Sample`].
 #[derive(Debug)]
 struct Sampler {
