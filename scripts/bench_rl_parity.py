@@ -104,12 +104,6 @@ def curve(points):
     return out
 
 
-def rank(success, ret):
-    """The key `--keep-best` ranks evaluations by: success rate, then mean return (ours:
-    `Learner::SELECT_BY` of ppo, `eval/success_rate` then `eval/return`)."""
-    return (success, ret)
-
-
 def sb3_run(seed, a):
     import copy
     from stable_baselines3 import PPO
@@ -156,7 +150,8 @@ def sb3_run(seed, a):
             venv = self.model.get_env()
             val = argparse.Namespace(**{**vars(a), "eval_seed": BEST_SEED, "episodes": BEST_EPISODES})
             success, ret = score(lambda obs: self.model.predict(venv.normalize_obs(obs), deterministic=True)[0], val)
-            if self.best is None or rank(success, ret) > rank(*self.best["values"]):
+            # (success, return) tuples compare as ours ranks (`Learner::SELECT_BY` of ppo)
+            if self.best is None or (success, ret) > self.best["values"]:
                 self.best = {"iteration": iteration, "values": (success, ret),
                              "policy": copy.deepcopy(self.model.policy.state_dict()), "obs_rms": copy.deepcopy(venv.obs_rms)}
 
@@ -232,19 +227,17 @@ def sb3_load(seed, a):
     from stable_baselines3.common.vec_env import VecNormalize
 
     torch.set_num_threads(1)
+    def scored(stem):  # the model sb3_save kept under STEM, with its statistics
+        venv = VecNormalize.load(stem + "-vecnormalize.pkl", make_vec_env(TASK_ID, n_envs=1, env_kwargs=dict(closure=a.closure)))
+        venv.training = False
+        out = {"model": stem + ".zip", **sb3_score(PPO.load(stem + ".zip", device="cpu"), venv, a)}
+        venv.close()
+        return out
+
     stem = os.path.join(a.load, f"sb3-ppo-seed{seed}")
-    venv = VecNormalize.load(stem + "-vecnormalize.pkl", make_vec_env(TASK_ID, n_envs=1, env_kwargs=dict(closure=a.closure)))
-    venv.training = False
-    model = PPO.load(stem + ".zip", device="cpu")
-    out = {"seed": seed, "model": stem + ".zip"}
-    out.update(sb3_score(model, venv, a))
-    venv.close()
+    out = {"seed": seed, **scored(stem)}
     if a.keep_best:
-        best = VecNormalize.load(stem + "-best-vecnormalize.pkl", make_vec_env(TASK_ID, n_envs=1, env_kwargs=dict(closure=a.closure)))
-        best.training = False
-        kept = json.load(open(stem + "-best.json"))
-        out["best"] = {"model": stem + "-best.zip", **kept, **sb3_score(PPO.load(stem + "-best.zip", device="cpu"), best, a)}
-        best.close()
+        out["best"] = {**json.load(open(stem + "-best.json")), **scored(stem + "-best")}
     return out
 
 
