@@ -21,7 +21,8 @@ task config's `closure`, the Rust learner's `handover_closure`). `--side sb3` tr
 (when ours was trained and evaluated by `hrigym train` / `eval-controllers` already);
 `--jobs N` trains N seeds at once in separate processes; `--save DIR` keeps the SB3 models and
 their VecNormalize statistics there. `--load DIR` scores the SB3 models a `--save DIR` kept (seeds
-0..N-1) and `--runs RUN...` scores `hrigym train ppo` run folders, both without training.
+0..N-1; `--first-seed F` makes the seeds F..F+N-1, trained or loaded) and `--runs RUN...` scores
+`hrigym train ppo` run folders, both without training.
 `--sample` also scores every policy with actions drawn from its Gaussian (as its training
 rollouts act: SB3's `predict(deterministic=False)` with torch seeded by each episode's seed; ours
 `policies.make(..., sample=True)`, its generator seeded by the reset seed), besides the mean.
@@ -283,6 +284,8 @@ def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--steps", type=int, default=100_352, help="env steps per run (a multiple of 8 x 256)")
     p.add_argument("--seeds", type=int, default=3)
+    p.add_argument("--first-seed", type=int, default=0,
+                   help="the runs are seeds FIRST..FIRST+N-1 (trained or, with --load, loaded); not with --runs")
     p.add_argument("--episodes", type=int, default=30, help="evaluation episodes per trained policy")
     p.add_argument("--eval-seed", type=int, default=100_000, help="seed of the first evaluation episode")
     p.add_argument("--closure", choices=("continuous", "latched"), default="continuous",
@@ -306,8 +309,13 @@ def main():
         p.error("--steps, --seeds, --episodes, --jobs and --best-every must be positive")
     if a.target_kl is not None and not a.target_kl > 0:
         p.error(f"--target-kl must be above 0, got {a.target_kl}")
+    if a.first_seed < 0:
+        p.error(f"--first-seed must be 0 or above, got {a.first_seed}")
+    if a.runs and a.first_seed:
+        p.error("--runs numbers its runs 0..N-1 in the order given; --first-seed is for SB3's seeds")
     if a.runs:
         a.seeds = len(a.runs)
+    seeds = range(a.first_seed, a.first_seed + a.seeds)
     sides = ("sb3", "hrigym") if a.side == "both" else (a.side,)
     for side, given in (("sb3", a.load), ("hrigym", a.runs)):
         if given and side not in sides:
@@ -321,19 +329,19 @@ def main():
         if not os.path.isfile(os.path.join(r, "best", "selection.json")):
             p.error(f"--keep-best: {r} kept no best evaluation ({os.path.join(r, 'best', 'selection.json')} is missing)")
     if a.load:
-        for seed in range(a.seeds):
+        for seed in seeds:
             stem = os.path.join(a.load, f"sb3-ppo-seed{seed}")
             kept = (stem + "-best.zip", stem + "-best-vecnormalize.pkl", stem + "-best.json") if a.keep_best else ()
             for f in (stem + ".zip", stem + "-vecnormalize.pkl", *kept):
                 if not os.path.isfile(f):
-                    p.error(f"--load: {f} is missing (--seeds {a.seeds} needs seeds 0..{a.seeds - 1})")
-    res = {"env": TASK_ID, "closure": a.closure, "steps": a.steps, "seeds": a.seeds, "episodes": a.episodes,
+                    p.error(f"--load: {f} is missing (--first-seed {a.first_seed} --seeds {a.seeds} needs seeds {seeds[0]}..{seeds[-1]})")
+    res = {"env": TASK_ID, "closure": a.closure, "steps": a.steps, "seeds": a.seeds, "first_seed": a.first_seed, "episodes": a.episodes,
            "eval_seed": a.eval_seed, "ent_coef": a.ent_coef, "target_kl": a.target_kl,
            "controllers": {n: score_controller(n, a) for n in a.controller}}
     for n, r in res["controllers"].items():
         print(f"{n} (scripted, privileged) in the same loop: {r}", flush=True)
     with tempfile.TemporaryDirectory() as work:
-        jobs = [(side, seed) for seed in range(a.seeds) for side in sides]
+        jobs = [(side, seed) for seed in seeds for side in sides]
         done = {}
         ctx = multiprocessing.get_context("spawn")  # each run starts its own torch, one thread each
         with concurrent.futures.ProcessPoolExecutor(a.jobs, mp_context=ctx) as pool:
@@ -343,7 +351,7 @@ def main():
                 done[(side, r["seed"])] = r
                 print(f"seed {r['seed']} {side}: {r}", flush=True)
     for side in sides:
-        res[side] = [done[(side, s)] for s in range(a.seeds)]
+        res[side] = [done[(side, s)] for s in seeds]
         keys = [k for k in ("success", "return", "sampled_success", "sampled_return", "train_s") if k in res[side][0]]
         res[f"{side}_median"] = {k: statistics.median(r[k] for r in res[side]) for k in keys}
         if a.keep_best:
@@ -355,7 +363,7 @@ def main():
     trains = ("sb3" in sides and not a.load) or ("hrigym" in sides and not a.runs)
     budget = f"{a.steps} env steps" if trains else "policies trained elsewhere"
     print(f"{TASK_ID} (closure {a.closure}, ent_coef {a.ent_coef}, target_kl {a.target_kl}), {budget}, "
-          f"{a.seeds} seeds, {a.episodes} evaluation episodes each (seeds from {a.eval_seed}), medians:")
+          f"seeds {seeds[0]}-{seeds[-1]}, {a.episodes} evaluation episodes each (seeds from {a.eval_seed}), medians:")
     for side, name in (("sb3", "SB3 PPO"), ("hrigym", "hrigym PPO")):
         if side in sides:
             m = res[f"{side}_median"]
