@@ -29,8 +29,8 @@ rollouts act: SB3's `predict(deterministic=False)` with torch seeded by each epi
 `--keep-best` makes SB3 keep its best evaluation as `hrigym train` keeps `RUN/best/` (the
 counterpart of SB3's `EvalCallback(best_model_save_path=...)`, with our schedule and ranking):
 after every `--best-every`-th update (25, `[run] eval_every` of ppo_r2h_latched.toml) and after
-the last, the mean action is scored on the 20 validation episodes of seeds 5000-5019
-(`eval_episodes`, `eval_seed`; never the test seeds) with the observation statistics of that
+the last, the mean action is scored on the `--best-episodes` validation episodes from seed 5000 (20:
+seeds 5000-5019, ours' `eval_episodes` and `eval_seed`; never the test seeds) with the observation statistics of that
 moment, and a policy ranking strictly above the best so far (success rate, then mean return)
 replaces it. The kept policy and its statistics are then scored as `best`. `--save` keeps it as
 `sb3-ppo-seed{S}-best.zip`, its statistics and a `-best.json` naming the iteration, which
@@ -49,6 +49,7 @@ import statistics
 import sys
 import tempfile
 import time
+import tomllib
 
 import gymnasium
 import numpy as np
@@ -62,8 +63,8 @@ import bench_rl  # noqa: E402  (the throughput benchmark's settings and its Rust
 from rl_curve import MARKS, near  # noqa: E402  (the marks and windows the README's curves use)
 
 TASK_ID, N_ENVS, N_STEPS, BATCH, EPOCHS = bench_rl.TASK_ID, bench_rl.N_ENVS, bench_rl.N_STEPS, bench_rl.BATCH, bench_rl.EPOCHS
-# --keep-best's validation: the on-policy learners' default `eval_episodes` and `eval_seed`, on
-# which `RUN/best/` is chosen (its schedule, `[run] eval_every`, is --best-every).
+# --keep-best's validation: the on-policy learners' default `eval_episodes` (--best-episodes) and
+# `eval_seed`, on which `RUN/best/` is chosen (its schedule, `[run] eval_every`, is --best-every).
 BEST_EPISODES, BEST_SEED = 20, 5000
 
 
@@ -149,7 +150,7 @@ def sb3_run(seed, a):
 
         def offer(self, iteration):
             venv = self.model.get_env()
-            val = argparse.Namespace(**{**vars(a), "eval_seed": BEST_SEED, "episodes": BEST_EPISODES})
+            val = argparse.Namespace(**{**vars(a), "eval_seed": BEST_SEED, "episodes": a.best_episodes})
             success, ret = score(lambda obs: self.model.predict(venv.normalize_obs(obs), deterministic=True)[0], val)
             # (success, return) tuples compare as ours ranks (`Learner::SELECT_BY` of ppo)
             if self.best is None or (success, ret) > self.best["values"]:
@@ -180,7 +181,7 @@ def sb3_run(seed, a):
         model.policy.load_state_dict(b["policy"])
         venv.obs_rms = b["obs_rms"]
         kept = {"iteration": b["iteration"], "env_steps": b["iteration"] * N_ENVS * N_STEPS,
-                "validation": {"success": b["values"][0], "return": b["values"][1]}}
+                "validation": {"success": b["values"][0], "return": b["values"][1], "episodes": a.best_episodes}}
         if stem:
             sb3_save(model, venv, stem + "-best")
             with open(stem + "-best.tmp.json", "w") as f:
@@ -260,8 +261,11 @@ def rust_best(run, a):
     best = os.path.join(run, "best")
     sel = json.load(open(os.path.join(best, "selection.json")))
     values = dict(zip(sel["select_by"], sel["values"]))
+    with open(os.path.join(run, "config.toml"), "rb") as f:
+        episodes = tomllib.load(f)["learner"]["eval_episodes"]  # the resolved config names every field
     return {"best": {"iteration": sel["iteration"], "env_steps": sel["iteration"] * N_ENVS * N_STEPS,
-                     "validation": {"success": values["eval/success_rate"], "return": values["eval/return"]},
+                     "validation": {"success": values["eval/success_rate"], "return": values["eval/return"],
+                                    "episodes": episodes},
                      **rust_score(best, a)}}
 
 
@@ -269,7 +273,7 @@ def rust_run(seed, a, work):
     if a.runs:
         return {"seed": seed, "run": a.runs[seed], **rust_score(a.runs[seed], a), **rust_best(a.runs[seed], a)}
     update = "".join(f"{k} = {v}\n" for k, v in (("ent_coef", a.ent_coef), ("target_kl", a.target_kl)) if v)
-    evals = dict(eval_every=a.best_every, eval_episodes=BEST_EPISODES) if a.keep_best else {}
+    evals = dict(eval_every=a.best_every, eval_episodes=a.best_episodes) if a.keep_best else {}
     out, wall, done = bench_rl.rust_train("ppo", a.steps, seed, work, f'handover_closure = "{a.closure}"\n', update, **evals)
     return {"seed": seed, "train_s": wall, "env_steps": done, **rust_score(out, a), **rust_best(out, a)}
 
@@ -303,10 +307,13 @@ def main():
                    help="also score each run's best evaluation on the validation seeds (SB3: kept by a callback; ours: RUN/best)")
     p.add_argument("--best-every", type=int, default=25,
                    help="--keep-best's evaluation every N updates (assets/configs/ppo_r2h_latched.toml's eval_every)")
+    p.add_argument("--best-episodes", type=int, default=BEST_EPISODES,
+                   help="--keep-best's validation episodes, from seed 5000 (ours' eval_episodes: 20, or 100 in "
+                        "assets/configs/ppo_r2h_latched_eval100.toml)")
     p.add_argument("--json", action="store_true")
     a = p.parse_args()
-    if a.steps <= 0 or a.seeds <= 0 or a.episodes <= 0 or a.jobs <= 0 or a.best_every <= 0:
-        p.error("--steps, --seeds, --episodes, --jobs and --best-every must be positive")
+    if min(a.steps, a.seeds, a.episodes, a.jobs, a.best_every, a.best_episodes) <= 0:
+        p.error("--steps, --seeds, --episodes, --jobs, --best-every and --best-episodes must be positive")
     if a.target_kl is not None and not a.target_kl > 0:
         p.error(f"--target-kl must be above 0, got {a.target_kl}")
     if a.first_seed < 0:
