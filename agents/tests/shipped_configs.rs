@@ -44,7 +44,7 @@ fn task(path: &Path, name: &str) -> Result<(), String> {
     let cfg = TaskConfig::from_toml(name, &text, &path.display().to_string())
         .map_err(|e| e.to_string())?;
     let back = TaskConfig::from_toml(name, &cfg.to_toml(), "saved").map_err(|e| e.to_string())?;
-    if format!("{back:?}") != format!("{cfg:?}") {
+    if back != cfg {
         return Err("saved and reloaded differs".into());
     }
     Ok(())
