@@ -10,6 +10,12 @@ env on 2 threads. Each side runs ROLLOUTS rollouts + updates per repeat; the rat
 the wall time of the whole run (for ours, the `hrigym train` process including its start-up, which
 counts against it). Prints the medians and the ratio (one JSON object with --json).
 
+In the same invocation it measures the ceiling any learner on this machine has: the native vector
+env alone (8 envs, 2 threads, the same number of steps, seeded uniform random actions in [-1, 1],
+no policy and no update), and SB3's DummyVecEnv alone on the same actions. The first over SB3's
+training rate bounds the ratio a Rust learner can reach here (its rollouts step the same physics
+and its updates only add time).
+
 Run through scripts/bench_rl.sh, which keeps a venv with Python torch, SB3 2.9.2 and this package
 (.venv-bench; the project venv has libtorch only). From the repository root:
     scripts/bench_rl.sh [--rollouts 3] [--repeats 3] [--json]
@@ -57,6 +63,31 @@ def sb3_rate(algo, steps, seed):
     dt = time.perf_counter() - t0
     venv.close()
     return model.num_timesteps / dt
+
+
+def env_only_rate(native, steps, seed):
+    """Env steps/s of the vector env alone on seeded uniform random actions: the native vector env
+    on 2 threads (`native`), or SB3's DummyVecEnv of the registered Gymnasium envs."""
+    import numpy as np
+
+    if native:
+        venv = gymnasium.make_vec(TASK_ID, num_envs=N_ENVS, vectorization_mode="vector_entry_point", threads=2)
+        venv.reset(seed=seed)
+        step = venv.step
+    else:
+        from stable_baselines3.common.env_util import make_vec_env
+
+        venv = make_vec_env(TASK_ID, n_envs=N_ENVS, seed=seed)
+        venv.reset()
+        step = venv.step
+    rng = np.random.default_rng(seed)
+    actions = rng.uniform(-1.0, 1.0, size=(steps // N_ENVS, N_ENVS, venv.action_space.shape[-1]))
+    t0 = time.perf_counter()
+    for a in actions:
+        step(a)
+    dt = time.perf_counter() - t0
+    venv.close()
+    return steps / dt
 
 
 def rust_train(algo, steps, seed, work, learner_extra="", update_extra="", eval_every=0, eval_episodes=0):
@@ -111,6 +142,18 @@ def main():
                 "hrigym_runs": ours,
             }
             res[algo]["ratio"] = res[algo]["hrigym_env_steps_per_s"] / res[algo]["sb3_env_steps_per_s"]
+        native, dummy = [], []
+        for r in range(a.repeats):
+            native.append(env_only_rate(True, steps, r))
+            dummy.append(env_only_rate(False, steps, r))
+        res["env_only"] = {
+            "native_vec_env_steps_per_s": statistics.median(native),
+            "sb3_dummy_vec_env_steps_per_s": statistics.median(dummy),
+            "native_runs": native,
+            "sb3_dummy_runs": dummy,
+        }
+        for algo in ("ppo", "trpo"):
+            res[algo]["ceiling_ratio"] = res["env_only"]["native_vec_env_steps_per_s"] / res[algo]["sb3_env_steps_per_s"]
     if a.json:
         print(json.dumps(res, indent=2))
         return
@@ -120,6 +163,17 @@ def main():
         print(
             f"  {algo}: {theirs} {r['sb3_env_steps_per_s']:.0f} env-steps/s, hrigym {r['hrigym_env_steps_per_s']:.0f} env-steps/s, "
             f"ratio {r['ratio']:.2f}x (runs: {[round(x) for x in r['sb3_runs']]} vs {[round(x) for x in r['hrigym_runs']]})"
+        )
+    e = res["env_only"]
+    print(
+        f"  env alone (random actions, no learner): native vector env {e['native_vec_env_steps_per_s']:.0f} env-steps/s, "
+        f"SB3 DummyVecEnv {e['sb3_dummy_vec_env_steps_per_s']:.0f} (runs: {[round(x) for x in e['native_runs']]} vs "
+        f"{[round(x) for x in e['sb3_dummy_runs']]})"
+    )
+    for algo, theirs in (("ppo", "SB3 PPO"), ("trpo", "sb3-contrib TRPO")):
+        print(
+            f"  ceiling for {algo}: the native vector env alone is {res[algo]['ceiling_ratio']:.2f}x {theirs}'s training rate "
+            f"(a Rust learner adds its policy and update to the same physics)"
         )
 
 

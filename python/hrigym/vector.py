@@ -75,10 +75,38 @@ class HrigymVectorEnv(VectorEnv):
     def step(self, actions):
         a = check_actions(actions, self.action_space.shape)
         infos = self._vec.step_into(a, self._obs, self._rewards, self._terminated, self._truncated)
-        # Gymnasium's vector info: one array per key, and a boolean mask `_key` saying which envs
-        # reported it (all of them: every env reports every key at every step).
-        info: dict[str, Any] = {}
-        for k in infos[0].keys() if infos else []:
-            info[k] = np.array([i[k] for i in infos], dtype=object if k in ("failure", "diverged", "execution_time") else None)
-            info[f"_{k}"] = np.ones(self.num_envs, dtype=np.bool_)
-        return self._obs, self._rewards, self._terminated, self._truncated, info
+        return self._obs, self._rewards, self._terminated, self._truncated, batch_infos(infos, self.num_envs)
+
+
+#: Info keys whose values may be ``None`` or a string; batched as object arrays.
+OBJECT_KEYS = ("failure", "diverged", "execution_time")
+
+
+def batch_infos(infos: list[dict[str, Any]], num_envs: int) -> dict[str, Any]:
+    """Gymnasium's vector info from one dict per env: one array per key that any env reported, and
+    a boolean mask ``_key`` saying which envs reported it.
+
+    Not every env reports every key: ``closest_handover`` is absent from the step that resets an
+    env (its episode has no step yet) while the others report it. Where an env did not report a
+    key its entry is what Gymnasium's own vector envs put there: 0 of the array's type for numbers
+    and booleans, ``None`` in object arrays.
+    """
+    if len(infos) != num_envs:
+        raise ValueError(f"info: expected one dict per env ({num_envs}), got {len(infos)}")
+    keys: dict[str, None] = {}
+    for i in infos:
+        keys.update(dict.fromkeys(i))
+    info: dict[str, Any] = {}
+    for k in keys:
+        mask = np.array([k in i for i in infos], dtype=np.bool_)
+        present = [i[k] for i in infos if k in i]
+        if k in OBJECT_KEYS or not all(isinstance(v, (bool, int, float, np.number, np.bool_)) for v in present):
+            values = np.full(num_envs, None, dtype=object)
+        else:
+            values = np.zeros(num_envs, dtype=np.asarray(present).dtype)
+        for e, i in enumerate(infos):
+            if k in i:
+                values[e] = i[k]
+        info[k] = values
+        info[f"_{k}"] = mask
+    return info

@@ -268,6 +268,41 @@ def test_python_edges_get_one_validation_path_and_clear_errors():
         gymnasium.make_vec("hrigym/HandoverR2H-v0", num_envs=-1, vectorization_mode="vector_entry_point")
 
 
+@pytest.mark.parametrize("opens", [0, 1])
+def test_vector_infos_batch_keys_some_envs_did_not_report(opens):
+    """An env that drops its cube resets a step before the other: the reset step has no
+    `closest_handover` yet, the other env has one. Both orders are batched, with the mask saying who
+    reported it (this raised KeyError with env 1 resetting, and lost the key with env 0)."""
+    from hrigym.vector import HrigymVectorEnv
+
+    vec = HrigymVectorEnv(num_envs=2, task="handover-r2h", closure="latched")
+    vec.reset(seed=[3, 4])
+    act = np.zeros(vec.action_space.shape)
+    act[opens, -1] = -1.0  # the latched closure element: open the hand on the cube
+    for _ in range(200):
+        _, _, term, trunc, info = vec.step(act)
+        if term[opens] or trunc[opens]:
+            break
+    assert term[opens] and not (term[1 - opens] or trunc[1 - opens]), "the opened hand drops its cube first"
+    _, _, _, _, info = vec.step(act)
+    mask = info["_closest_handover"]
+    assert mask.dtype == np.bool_ and not mask[opens] and mask[1 - opens]
+    assert info["closest_handover"][opens] == 0.0 and info["closest_handover"][1 - opens] > 0.0
+    assert info["_success"].all() and info["success"].dtype == np.bool_
+
+
+def test_batch_infos_fills_what_an_env_did_not_report():
+    from hrigym.vector import batch_infos
+
+    info = batch_infos([{"failure": "drop"}, {"failure": None, "jerk": 2.5, "success": True}], 2)
+    assert list(info["_jerk"]) == [False, True] and list(info["jerk"]) == [0.0, 2.5]
+    assert info["jerk"].dtype == np.float64 and info["success"].dtype == np.bool_
+    assert info["failure"].dtype == object and list(info["failure"]) == ["drop", None]
+    assert info["_failure"].all()
+    with pytest.raises(ValueError, match=r"one dict per env \(3\), got 2"):
+        batch_infos([{}, {}], 3)
+
+
 @pytest.mark.parametrize("task", ["handover-h2r", "handover-r2h", "telemanip"])
 def test_vector_autoreset_is_next_step_and_infos_are_batched(task):
     from hrigym.vector import HrigymVectorEnv
