@@ -1,0 +1,137 @@
+//! The trained policy's two networks on the same episodes: libtorch's, which the training run's
+//! periodic evaluations (and so the choice of `best/`) use, and the libtorch-free deployed one
+//! (`rl::mlp_policy::MlpMean`), which `eval-controllers`, `render` and Python use.
+//!
+//! Both act with the Gaussian's mean on episode seeds `SEED..SEED+EPISODES-1` in an env with the
+//! run's task and hand closure (the training run's evaluation env). Prints each network's
+//! successes, the number of episodes whose outcome or length differs between the two, and the
+//! largest difference of one action element over every step either network was asked for.
+//!
+//! ```sh
+//! cargo run --release -p hrigym-agents --example deployed_vs_libtorch -- RUN [EPISODES=100] [SEED=5000]
+//! ```
+
+use std::path::Path;
+
+use hrigym_agents::learn::on_policy::{PolicyParts, load_policy_parts, mean_action, task_config};
+use hrigym_agents::policies::make_driver_with;
+use hrigym_agents::rl::ppo::Ppo;
+use hrigym_agents::rl::trpo::Trpo;
+use hrigym_sim::env::{Env, EnvConfig, TaskConfig};
+use hrigym_sim::policy::Driver;
+use hrigym_sim::task::handover::ClosureMode;
+
+fn fail(e: &dyn std::fmt::Display) -> ! {
+    eprintln!("error: {e}");
+    std::process::exit(1)
+}
+
+fn arg(args: &[String], i: usize, name: &str, default: u64) -> u64 {
+    args.get(i).map_or(default, |s| {
+        s.parse()
+            .unwrap_or_else(|_| fail(&format!("{name} '{s}' is not a whole number")))
+    })
+}
+
+/// The run's `learner.task` and `learner.handover_closure` from its resolved `config.toml`.
+fn task_and_closure(run: &Path) -> (String, ClosureMode) {
+    let path = run.join("config.toml");
+    let text = std::fs::read_to_string(&path)
+        .unwrap_or_else(|e| fail(&format!("{}: {e}", path.display())));
+    let file: toml::Table =
+        toml::from_str(&text).unwrap_or_else(|e| fail(&format!("{}: {e}", path.display())));
+    let learner = file.get("learner").and_then(|l| l.as_table());
+    let task = learner
+        .and_then(|l| l.get("task"))
+        .and_then(|t| t.as_str())
+        .unwrap_or_else(|| fail(&format!("{}: no learner.task", path.display())));
+    let closure = learner
+        .and_then(|l| l.get("handover_closure"))
+        .map_or(Ok(ClosureMode::default()), |c| c.clone().try_into())
+        .unwrap_or_else(|e| {
+            fail(&format!(
+                "{}: learner.handover_closure: {e}",
+                path.display()
+            ))
+        });
+    (task.to_string(), closure)
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let Some(run) = args.first().map(Path::new) else {
+        eprintln!("usage: deployed_vs_libtorch RUN [EPISODES] [SEED]");
+        std::process::exit(2)
+    };
+    let episodes = arg(&args, 1, "EPISODES", 100);
+    let seed = arg(&args, 2, "SEED", 5000);
+    let (task, closure) = task_and_closure(run);
+    let mut cfg = task_config(&task).unwrap_or_else(|e| fail(&e));
+    if let TaskConfig::Handover(h) = &mut cfg {
+        h.closure = closure;
+    }
+    let mut env = Env::from_scene(hrigym_sim::DEFAULT_SCENE, &task, cfg, EnvConfig::default())
+        .unwrap_or_else(|e| fail(&e));
+    let algo = hrigym_agents::learn::run_algo_name(run).unwrap_or_else(|e| fail(&e));
+    let Driver::Observation(mut deployed) =
+        make_driver_with(&algo, &env, Some(run)).unwrap_or_else(|e| fail(&e))
+    else {
+        fail(&"the run's policy reads ground truth")
+    };
+    let (obs_len, act_len) = (env.observation_len(), env.action_len());
+    let parts: PolicyParts = match algo.as_str() {
+        "ppo" => load_policy_parts::<Ppo>(run, &task, obs_len, act_len),
+        "trpo" => load_policy_parts::<Trpo>(run, &task, obs_len, act_len),
+        other => fail(&format!(
+            "{}: a '{other}' run, not ppo or trpo",
+            run.display()
+        )),
+    }
+    .unwrap_or_else(|e| fail(&e));
+    let (mut wins, mut outcome_differs, mut length_differs) = ([0usize; 2], 0, 0);
+    let mut worst = 0f64;
+    let (mut a, mut b) = (vec![0.0; act_len], vec![0.0; act_len]);
+    for k in 0..episodes {
+        let mut ends = [(false, 0usize); 2];
+        // net 0: libtorch (the training run's evaluation); net 1: the deployed network.
+        for (net, end) in ends.iter_mut().enumerate() {
+            let mut obs = env.reset(Some(seed + k)).unwrap_or_else(|e| fail(&e));
+            deployed.reset(seed + k);
+            let mut steps = 0;
+            loop {
+                deployed.act(&obs, &mut a).unwrap_or_else(|e| fail(&e));
+                let (stats, clip, scale) = (&parts.stats, parts.clip_obs, &parts.action_scale);
+                mean_action(&parts.net, stats, clip, scale, &obs, &mut b);
+                for (x, y) in a.iter().zip(&b) {
+                    worst = worst.max((x - y).abs());
+                }
+                let s = env
+                    .step(if net == 0 { &b } else { &a })
+                    .unwrap_or_else(|e| fail(&e));
+                steps += 1;
+                if s.terminated || s.truncated {
+                    *end = (s.info.metrics.success, steps);
+                    break;
+                }
+                obs = s.obs;
+            }
+        }
+        for (w, e) in wins.iter_mut().zip(&ends) {
+            *w += e.0 as usize;
+        }
+        outcome_differs += (ends[0].0 != ends[1].0) as usize;
+        length_differs += (ends[0].1 != ends[1].1) as usize;
+    }
+    println!(
+        "{}: {episodes} episodes, seeds {seed}..{}, closure {closure:?}",
+        run.display(),
+        seed + episodes - 1
+    );
+    println!(
+        "  successes: libtorch (training evaluation) {}, deployed (eval-controllers) {}",
+        wins[0], wins[1]
+    );
+    println!(
+        "  episodes whose outcome differs: {outcome_differs}; whose length differs: {length_differs}; largest action difference {worst:.2e}"
+    );
+}
