@@ -73,18 +73,16 @@ def env_only_rate(native, steps, seed):
     if native:
         venv = gymnasium.make_vec(TASK_ID, num_envs=N_ENVS, vectorization_mode="vector_entry_point", threads=2)
         venv.reset(seed=seed)
-        step = venv.step
     else:
         from stable_baselines3.common.env_util import make_vec_env
 
         venv = make_vec_env(TASK_ID, n_envs=N_ENVS, seed=seed)
         venv.reset()
-        step = venv.step
     rng = np.random.default_rng(seed)
     actions = rng.uniform(-1.0, 1.0, size=(steps // N_ENVS, N_ENVS, venv.action_space.shape[-1]))
     t0 = time.perf_counter()
     for a in actions:
-        step(a)
+        venv.step(a)
     dt = time.perf_counter() - t0
     venv.close()
     return steps / dt

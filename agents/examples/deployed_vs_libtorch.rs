@@ -13,13 +13,15 @@
 
 use std::path::Path;
 
-use hrigym_agents::learn::on_policy::{PolicyParts, load_policy_parts, mean_action, task_config};
+use hrigym_agents::learn::on_policy::{
+    PolicyParts, PpoRunConfig, TrpoRunConfig, load_policy_parts, mean_action, task_config,
+};
+use hrigym_agents::learn::run_folder::read_run_file;
 use hrigym_agents::policies::make_driver_with;
 use hrigym_agents::rl::ppo::Ppo;
 use hrigym_agents::rl::trpo::Trpo;
 use hrigym_sim::env::{Env, EnvConfig, TaskConfig};
 use hrigym_sim::policy::Driver;
-use hrigym_sim::task::handover::ClosureMode;
 
 fn fail(e: &dyn std::fmt::Display) -> ! {
     eprintln!("error: {e}");
@@ -33,30 +35,6 @@ fn arg(args: &[String], i: usize, name: &str, default: u64) -> u64 {
     })
 }
 
-/// The run's `learner.task` and `learner.handover_closure` from its resolved `config.toml`.
-fn task_and_closure(run: &Path) -> (String, ClosureMode) {
-    let path = run.join("config.toml");
-    let text = std::fs::read_to_string(&path)
-        .unwrap_or_else(|e| fail(&format!("{}: {e}", path.display())));
-    let file: toml::Table =
-        toml::from_str(&text).unwrap_or_else(|e| fail(&format!("{}: {e}", path.display())));
-    let learner = file.get("learner").and_then(|l| l.as_table());
-    let task = learner
-        .and_then(|l| l.get("task"))
-        .and_then(|t| t.as_str())
-        .unwrap_or_else(|| fail(&format!("{}: no learner.task", path.display())));
-    let closure = learner
-        .and_then(|l| l.get("handover_closure"))
-        .map_or(Ok(ClosureMode::default()), |c| c.clone().try_into())
-        .unwrap_or_else(|e| {
-            fail(&format!(
-                "{}: learner.handover_closure: {e}",
-                path.display()
-            ))
-        });
-    (task.to_string(), closure)
-}
-
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let Some(run) = args.first().map(Path::new) else {
@@ -65,14 +43,27 @@ fn main() {
     };
     let episodes = arg(&args, 1, "EPISODES", 100);
     let seed = arg(&args, 2, "SEED", 5000);
-    let (task, closure) = task_and_closure(run);
+    let algo = hrigym_agents::learn::run_algo_name(run).unwrap_or_else(|e| fail(&e));
+    // The run's task and hand closure, from its resolved config (errors name file and field).
+    let cfg_path = run.join("config.toml");
+    let (task, closure) = match algo.as_str() {
+        "ppo" => read_run_file::<PpoRunConfig>(&cfg_path, &algo)
+            .map(|(f, _)| (f.learner.task, f.learner.handover_closure)),
+        "trpo" => read_run_file::<TrpoRunConfig>(&cfg_path, &algo)
+            .map(|(f, _)| (f.learner.task, f.learner.handover_closure)),
+        other => fail(&format!(
+            "{}: a '{other}' run, not ppo or trpo",
+            run.display()
+        )),
+    }
+    .unwrap_or_else(|e| fail(&e));
+    let task = task.unwrap_or_else(|| fail(&format!("{}: no learner.task", cfg_path.display())));
     let mut cfg = task_config(&task).unwrap_or_else(|e| fail(&e));
     if let TaskConfig::Handover(h) = &mut cfg {
         h.closure = closure;
     }
     let mut env = Env::from_scene(hrigym_sim::DEFAULT_SCENE, &task, cfg, EnvConfig::default())
         .unwrap_or_else(|e| fail(&e));
-    let algo = hrigym_agents::learn::run_algo_name(run).unwrap_or_else(|e| fail(&e));
     let Driver::Observation(mut deployed) =
         make_driver_with(&algo, &env, Some(run)).unwrap_or_else(|e| fail(&e))
     else {
@@ -82,10 +73,7 @@ fn main() {
     let parts: PolicyParts = match algo.as_str() {
         "ppo" => load_policy_parts::<Ppo>(run, &task, obs_len, act_len),
         "trpo" => load_policy_parts::<Trpo>(run, &task, obs_len, act_len),
-        other => fail(&format!(
-            "{}: a '{other}' run, not ppo or trpo",
-            run.display()
-        )),
+        _ => unreachable!("the config was read as a ppo or trpo run above"),
     }
     .unwrap_or_else(|e| fail(&e));
     let (mut wins, mut outcome_differs, mut length_differs) = ([0usize; 2], 0, 0);
