@@ -13,14 +13,13 @@
 
 use std::path::Path;
 
-use hrigym_agents::learn::on_policy::{
-    PolicyParts, PpoRunConfig, TrpoRunConfig, load_policy_parts, mean_action, task_config,
-};
+use hrigym_agents::learn::on_policy::{OnPolicyConfig, load_policy_parts, mean_action};
 use hrigym_agents::learn::run_folder::read_run_file;
 use hrigym_agents::policies::make_driver_with;
+use hrigym_agents::rl::UpdateRule;
 use hrigym_agents::rl::ppo::Ppo;
 use hrigym_agents::rl::trpo::Trpo;
-use hrigym_sim::env::{Env, EnvConfig, TaskConfig};
+use hrigym_sim::env::{Env, EnvConfig};
 use hrigym_sim::policy::Driver;
 
 fn fail(e: &dyn std::fmt::Display) -> ! {
@@ -43,39 +42,42 @@ fn main() {
     };
     let episodes = arg(&args, 1, "EPISODES", 100);
     let seed = arg(&args, 2, "SEED", 5000);
-    let algo = hrigym_agents::learn::run_algo_name(run).unwrap_or_else(|e| fail(&e));
-    // The run's task and hand closure, from its resolved config (errors name file and field).
-    let cfg_path = run.join("config.toml");
-    let (task, closure) = match algo.as_str() {
-        "ppo" => read_run_file::<PpoRunConfig>(&cfg_path, &algo)
-            .map(|(f, _)| (f.learner.task, f.learner.handover_closure)),
-        "trpo" => read_run_file::<TrpoRunConfig>(&cfg_path, &algo)
-            .map(|(f, _)| (f.learner.task, f.learner.handover_closure)),
+    if episodes == 0 {
+        fail(&"EPISODES must be at least 1")
+    }
+    match hrigym_agents::learn::run_algo_name(run)
+        .unwrap_or_else(|e| fail(&e))
+        .as_str()
+    {
+        "ppo" => compare::<Ppo>(run, episodes, seed),
+        "trpo" => compare::<Trpo>(run, episodes, seed),
         other => fail(&format!(
             "{}: a '{other}' run, not ppo or trpo",
             run.display()
         )),
     }
-    .unwrap_or_else(|e| fail(&e));
-    let task = task.unwrap_or_else(|| fail(&format!("{}: no learner.task", cfg_path.display())));
-    let mut cfg = task_config(&task).unwrap_or_else(|e| fail(&e));
-    if let TaskConfig::Handover(h) = &mut cfg {
-        h.closure = closure;
-    }
-    let mut env = Env::from_scene(hrigym_sim::DEFAULT_SCENE, &task, cfg, EnvConfig::default())
+}
+
+/// Plays the on-policy run (rule `U`) in `run` with both networks and prints the comparison.
+fn compare<U: UpdateRule>(run: &Path, episodes: u64, seed: u64) {
+    // The run's evaluation env: its resolved config's task and task settings, built as the
+    // learner builds it (errors name file and field).
+    let (file, _) = read_run_file::<OnPolicyConfig<U::Config>>(&run.join("config.toml"), U::ALGO)
+        .unwrap_or_else(|e| fail(&e));
+    let cfg = &file.learner;
+    let task = cfg.task_name().unwrap_or_else(|e| fail(&e));
+    let tcfg = cfg.env_task_config().unwrap_or_else(|e| fail(&e));
+    let mut env = Env::from_scene(hrigym_sim::DEFAULT_SCENE, task, tcfg, EnvConfig::default())
         .unwrap_or_else(|e| fail(&e));
     let Driver::Observation(mut deployed) =
-        make_driver_with(&algo, &env, Some(run)).unwrap_or_else(|e| fail(&e))
+        make_driver_with(U::ALGO, &env, Some(run)).unwrap_or_else(|e| fail(&e))
     else {
         fail(&"the run's policy reads ground truth")
     };
-    let (obs_len, act_len) = (env.observation_len(), env.action_len());
-    let parts: PolicyParts = match algo.as_str() {
-        "ppo" => load_policy_parts::<Ppo>(run, &task, obs_len, act_len),
-        "trpo" => load_policy_parts::<Trpo>(run, &task, obs_len, act_len),
-        _ => unreachable!("the config was read as a ppo or trpo run above"),
-    }
-    .unwrap_or_else(|e| fail(&e));
+    let act_len = env.action_len();
+    let parts = load_policy_parts::<U>(run, task, env.observation_len(), act_len)
+        .unwrap_or_else(|e| fail(&e));
+    let (stats, clip, scale) = (&parts.stats, parts.clip_obs, &parts.action_scale);
     let (mut wins, mut outcome_differs, mut length_differs) = ([0usize; 2], 0, 0);
     let mut worst = 0f64;
     let (mut a, mut b) = (vec![0.0; act_len], vec![0.0; act_len]);
@@ -88,7 +90,6 @@ fn main() {
             let mut steps = 0;
             loop {
                 deployed.act(&obs, &mut a).unwrap_or_else(|e| fail(&e));
-                let (stats, clip, scale) = (&parts.stats, parts.clip_obs, &parts.action_scale);
                 mean_action(&parts.net, stats, clip, scale, &obs, &mut b);
                 for (x, y) in a.iter().zip(&b) {
                     worst = worst.max((x - y).abs());
@@ -111,9 +112,10 @@ fn main() {
         length_differs += (ends[0].1 != ends[1].1) as usize;
     }
     println!(
-        "{}: {episodes} episodes, seeds {seed}..{}, closure {closure:?}",
+        "{}: {episodes} episodes, seeds {seed}..{}, closure {:?}",
         run.display(),
-        seed + episodes - 1
+        seed + episodes - 1,
+        cfg.handover_closure
     );
     println!(
         "  successes: libtorch (training evaluation) {}, deployed (eval-controllers) {}",

@@ -147,6 +147,36 @@ impl<C> OnPolicyConfig<C> {
         })
     }
 
+    /// The task config of the run's envs, training and evaluation alike: the task's default
+    /// ([`task_config`]) with this config's reward, hand closure, shaping discount (`gamma`) and
+    /// `privileged`. The handover fields on the telemanipulation task are an error naming them.
+    pub fn env_task_config(&self) -> Result<TaskConfig, LearnError> {
+        let task = self.task_name()?;
+        let mut tcfg = task_config(task)?;
+        match &mut tcfg {
+            TaskConfig::Handover(h) => {
+                h.reward = self.handover_reward;
+                h.closure = self.handover_closure;
+                h.shaping_discount = self.gamma;
+                h.privileged = self.privileged;
+            }
+            TaskConfig::Telemanip(_) if self.handover_reward != HandoverReward::default() => {
+                return Err(LearnError::bad(
+                    "learner.handover_reward",
+                    format!("applies to the handover tasks, not {task}"),
+                ));
+            }
+            TaskConfig::Telemanip(_) if self.handover_closure != ClosureMode::default() => {
+                return Err(LearnError::bad(
+                    "learner.handover_closure",
+                    format!("applies to the handover tasks, not {task}"),
+                ));
+            }
+            TaskConfig::Telemanip(t) => t.privileged = self.privileged,
+        }
+        Ok(tcfg)
+    }
+
     /// Env steps of one rollout.
     pub fn rollout_steps(&self) -> usize {
         self.n_envs * self.n_steps
@@ -390,28 +420,7 @@ impl<U: UpdateRule> Learner for OnPolicyLearner<U> {
         cfg.validate()?;
         U::validate(&cfg.update)?;
         let task = cfg.task_name()?;
-        let mut tcfg = task_config(task)?;
-        match &mut tcfg {
-            TaskConfig::Handover(h) => {
-                h.reward = cfg.handover_reward;
-                h.closure = cfg.handover_closure;
-                h.shaping_discount = cfg.gamma;
-                h.privileged = cfg.privileged;
-            }
-            TaskConfig::Telemanip(_) if cfg.handover_reward != HandoverReward::default() => {
-                return Err(LearnError::bad(
-                    "learner.handover_reward",
-                    format!("applies to the handover tasks, not {task}"),
-                ));
-            }
-            TaskConfig::Telemanip(_) if cfg.handover_closure != ClosureMode::default() => {
-                return Err(LearnError::bad(
-                    "learner.handover_closure",
-                    format!("applies to the handover tasks, not {task}"),
-                ));
-            }
-            TaskConfig::Telemanip(t) => t.privileged = cfg.privileged,
-        }
+        let tcfg = cfg.env_task_config()?;
         let model = Arc::new(load_model(Path::new(hrigym_sim::DEFAULT_SCENE))?);
         let handles = Arc::new(SceneHandles::resolve(&model)?);
         let vec = VecEnv::new(
