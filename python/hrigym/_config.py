@@ -31,7 +31,7 @@ def action_modes() -> tuple[str, ...]:
     return tuple(modes)
 
 
-def config_json(action_mode: str | None, frame_skip: int | None, time_limit: float | None, task_kwargs: dict[str, Any], max_steps: int | None = None) -> str:
+def config_json(action_mode: str | dict[str, Any] | None, frame_skip: int | None, time_limit: float | None, task_kwargs: dict[str, Any], max_steps: int | None = None) -> str:
     """Builds the native config: task fields (nested settings as dicts) plus an ``env`` section.
 
     ``None`` keeps the Rust default (the task's own action mode, the env's frame skip and time
@@ -42,6 +42,10 @@ def config_json(action_mode: str | None, frame_skip: int | None, time_limit: flo
     if action_mode == "ee_delta":
         # The step limits keep the Rust defaults (ActionMode::EeDelta's serde defaults).
         cfg["action_mode"] = {"ee_delta": {}}
+    elif isinstance(action_mode, dict):
+        # A mode with its settings, as in the TOML config: {"ee_delta": {"track": True}} for the
+        # closed-loop palm tracking. The Rust side checks it and names a wrong field.
+        cfg["action_mode"] = action_mode
     elif action_mode in modes:
         cfg["action_mode"] = action_mode
     elif action_mode is not None:

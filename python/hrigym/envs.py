@@ -18,7 +18,9 @@ class HrigymEnv(gymnasium.Env):
     ``frame_skip`` and ``time_limit`` default to the Rust env's (10 physics steps of 2 ms, 8 s).
     With ``overlay=True``, ``render()`` draws the task's true goal and whatever was last given to
     :meth:`set_overlay` (predicted goals, a forecast path, a gaze ray, a text line) into the scene.
-    ``observation_layout`` names the observation's segments.
+    ``observation_layout`` names the observation's segments. ``action_mode`` is a mode's name
+    (``"ee_delta"``, ``"joint_targets"``, ``"hand_targets"``) or a mode with its settings, as in
+    the TOML config: ``{"ee_delta": {"track": True}}`` closes the loop on a commanded palm pose.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
@@ -28,7 +30,7 @@ class HrigymEnv(gymnasium.Env):
         task: str = "handover-h2r",
         render_mode: str | None = None,
         scene: str | None = None,
-        action_mode: str | None = None,
+        action_mode: str | dict[str, Any] | None = None,
         frame_skip: int | None = None,
         time_limit: float | None = None,
         width: int = 640,

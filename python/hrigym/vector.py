@@ -29,7 +29,7 @@ class HrigymVectorEnv(VectorEnv):
         task: str = "handover-h2r",
         threads: int = 2,
         scene: str | None = None,
-        action_mode: str | None = None,
+        action_mode: str | dict[str, Any] | None = None,
         frame_skip: int | None = None,
         time_limit: float | None = None,
         render_mode: str | None = None,

@@ -49,6 +49,12 @@ def test_spaces_and_step_api(env_id):
     else:
         joint = gymnasium.make(env_id, action_mode="joint_targets")
         assert joint.action_space.shape == (23,)
+        tracked = gymnasium.make(env_id, action_mode={"ee_delta": {"track": True}})
+        assert tracked.action_space.shape == (7,)
+        tracked.reset(seed=3)
+        tracked.step(tracked.action_space.sample())
+        with pytest.raises(ValueError, match="trak"):
+            gymnasium.make(env_id, action_mode={"ee_delta": {"trak": True}})
 
 
 @pytest.mark.parametrize("env_id", IDS)

@@ -117,6 +117,7 @@ pub(crate) fn ee_delta_limits(env: &Env, policy: &str) -> Result<(f64, f64), Lea
         ActionMode::EeDelta {
             max_translation,
             max_rotation,
+            ..
         } => Ok((max_translation, max_rotation)),
         _ => Err(LearnError::bad(
             "policy",

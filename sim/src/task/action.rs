@@ -6,11 +6,13 @@
 //! hand). The end-effector mode moves the palm by up to `max_translation` metres and
 //! `max_rotation` radians per environment step (x, y, z, then rotation vector) by damped
 //! least-squares inverse kinematics on the arm, and sets the hand along a grasp synergy from
-//! open (-1) to closed (1).
+//! open (-1) to closed (1). With `track = true` the delta moves a commanded palm pose that the
+//! task keeps and the arm closes the loop on it ([`ActionMode::apply_tracked`], `palm_track`).
 
 use nalgebra::DVector;
 
 use super::ik::{dls_step, site_jacobian};
+use super::palm_track::PalmTracker;
 
 use crate::error::{SimError, SimResult};
 use crate::world::World;
@@ -27,7 +29,7 @@ pub const HAND_OPEN: [f64; 16] = [
 
 /// How actions command the robot.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "snake_case")]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum ActionMode {
     /// 23 normalised joint targets (7 arm, 16 hand).
     JointTargets,
@@ -41,6 +43,12 @@ pub enum ActionMode {
         /// Largest palm rotation per step (rad).
         #[serde(default = "default_max_rotation")]
         max_rotation: f64,
+        /// Close the loop on a commanded palm pose that each step's delta moves
+        /// ([`PalmTracker`]), so the palm does not drift off the commanded path; false (the
+        /// default, every result in the README): integrate each step's delta into the servo
+        /// targets, open loop. Needs a task that keeps the command (the handover tasks).
+        #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+        track: bool,
     },
 }
 
@@ -57,6 +65,7 @@ impl Default for ActionMode {
         Self::EeDelta {
             max_translation: default_max_translation(),
             max_rotation: default_max_rotation(),
+            track: false,
         }
     }
 }
@@ -171,9 +180,16 @@ impl ActionMode {
                 world.set_arm_targets(&arm)?;
                 world.set_hand_targets(&hand)
             }
+            Self::EeDelta { track: true, .. } => Err(SimError::BadInput {
+                what: "action_mode",
+                message: "ee_delta with track = true needs a task that keeps the palm command \
+                          (the handover tasks)"
+                    .into(),
+            }),
             Self::EeDelta {
                 max_translation,
                 max_rotation,
+                track: false,
             } => {
                 let dp: Vec<f64> = action[..3].iter().map(|a| a * max_translation).collect();
                 let dr: Vec<f64> = action[3..6].iter().map(|a| a * max_rotation).collect();
@@ -197,6 +213,30 @@ impl ActionMode {
                 world.set_arm_targets(&targets)?;
                 world.set_hand_targets(&hand_synergy(0.5 * (action[6] + 1.0)))
             }
+        }
+    }
+
+    /// [`Self::apply`], with `tracker` keeping the palm command of `ee_delta` with
+    /// `track = true` (other modes ignore it).
+    pub fn apply_tracked(
+        &self,
+        world: &mut World,
+        action: &[f64],
+        tracker: &mut PalmTracker,
+    ) -> SimResult<()> {
+        match *self {
+            Self::EeDelta {
+                max_translation,
+                max_rotation,
+                track: true,
+            } => {
+                self.check(action)?;
+                let dp = std::array::from_fn(|i| action[i] * max_translation);
+                let dr = std::array::from_fn(|i| action[3 + i] * max_rotation);
+                tracker.step(world, dp, dr, max_translation, max_rotation)?;
+                world.set_hand_targets(&hand_synergy(0.5 * (action[6] + 1.0)))
+            }
+            _ => self.apply(world, action),
         }
     }
 }

@@ -100,6 +100,7 @@ pub fn make_controller(name: &str, task: &dyn Task) -> SimResult<Box<dyn Control
         super::action::ActionMode::EeDelta {
             max_translation,
             max_rotation,
+            ..
         } => (max_translation, max_rotation),
         super::action::ActionMode::JointTargets | super::action::ActionMode::HandTargets => {
             return Err(SimError::BadInput {

@@ -15,6 +15,7 @@ pub mod controllers;
 pub mod handover;
 pub mod ik;
 pub mod motion_metrics;
+pub mod palm_track;
 pub mod telemanip;
 
 use rand_chacha::ChaCha8Rng;

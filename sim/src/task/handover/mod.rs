@@ -37,6 +37,7 @@ use rand_distr::{Distribution, Normal};
 
 use super::action::{ActionMode, PALM_UP, solve_palm_pose};
 use super::motion_metrics::MotionTracker;
+use super::palm_track::PalmTracker;
 use super::{EpisodeMetrics, Failure, HandoverView, Outcome, Privileged, Segment, Task};
 use crate::error::SimResult;
 use crate::handles::ARM_HOME;
@@ -111,6 +112,7 @@ pub struct Handover {
     dt_env: f64,
     potential: f64,
     latch: ClosureLatch,
+    palm: PalmTracker,
 }
 
 impl Handover {
@@ -134,6 +136,7 @@ impl Handover {
             dt_env: dt,
             potential: 0.0,
             latch: ClosureLatch::new(dir == Direction::RobotToHuman),
+            palm: PalmTracker::new(),
         })
     }
 
@@ -406,6 +409,7 @@ impl Task for Handover {
         self.motion_metrics.reset();
         self.potential = self.progress(world);
         self.latch = ClosureLatch::new(self.dir == Direction::RobotToHuman);
+        self.palm.reset();
         Ok(())
     }
 
@@ -617,13 +621,13 @@ impl Task for Handover {
     fn apply_action(&mut self, world: &mut World, action: &[f64]) -> SimResult<()> {
         let mode = self.cfg.action_mode;
         if self.cfg.closure == ClosureMode::Continuous {
-            return mode.apply(world, action);
+            return mode.apply_tracked(world, action, &mut self.palm);
         }
         // Checked before the latch reads it, so a bad action never flips the latch.
         mode.check(action)?;
         let mut a = action.to_vec();
         a[6] = self.latch.command(a[6]);
-        mode.apply(world, &a)
+        mode.apply_tracked(world, &a, &mut self.palm)
     }
 
     fn draw_truth(&self, world: &World, out: &mut Overlay) {
