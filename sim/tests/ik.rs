@@ -219,13 +219,13 @@ fn ee_delta_retreat_from_r2h_start_drifts_no_worse_than_measured() {
 
 #[test]
 fn tracked_ee_delta_retreats_from_r2h_start_along_the_line() {
-    // The same retreat with `track = true`. Measured: 0.159 m back, 0.038 m sideways, 0.015 m
-    // down, 26 % of the retreat off the line (121 % open loop). Not quite straight: joint 4 (the
-    // elbow) starts at its limit, which fixes the shoulder-wrist distance until the other joints
-    // have moved the wrist, and the least-squares step trades what cannot be met.
+    // The same retreat with `track = true`. Measured: 0.175 m back, 0.088 m sideways, 0.010 m
+    // down, 50 % of the retreat off the line (121 % open loop). Not straight: joint 4 (the elbow)
+    // starts at its limit, which fixes the shoulder-wrist distance until the other joints have
+    // moved the wrist, and the command the palm cannot follow is pulled back toward it.
     let (d, off) = retreat(true);
     assert!(d[0] < -0.12, "retreated only {:.3} m ({d:?})", d[0]);
-    assert!(off < 0.4 * d[0].abs(), "{off:.3} m off the line ({d:?})");
+    assert!(off < 0.7 * d[0].abs(), "{off:.3} m off the line ({d:?})");
 }
 
 #[test]

@@ -3,10 +3,9 @@
 //! Contract: a [`PalmTracker`] keeps one episode's commanded palm pose (position and
 //! orientation, world frame). It starts at the measured palm pose on the first step after
 //! [`PalmTracker::reset`]; every step moves it by the action's delta (translation added, the
-//! rotation vector composed on the left), except that a delta taking the position (or the
-//! orientation) further than [`LEAD_STEPS`] steps' travel from the measured pose is dropped
-//! (anti-wind-up; the command is never dragged toward the palm, so it keeps its place on the
-//! commanded path). The arm's servo targets are then the measured joint angles plus the damped
+//! rotation vector composed on the left), then pulled back to within [`LEAD_STEPS`] steps'
+//! travel of the measured pose if it got further (anti-wind-up: a blocked palm drags its command
+//! along). The arm's servo targets are then the measured joint angles plus the damped
 //! least-squares step that closes the whole remaining pose error at the measured configuration,
 //! the orientation error weighted by [`ROTATION_WEIGHT`] so that where the pose cannot be met in
 //! full the position is. Joints near a limit that the step would push toward it have their
@@ -31,9 +30,10 @@ use crate::world::World;
 pub const LEAD_STEPS: f64 = 6.0;
 
 /// Within this distance of a limit (rad), a joint the step moves toward it has its Jacobian
-/// column scaled down in proportion (to 0 at the limit). A hard switch at the limit made the
-/// palm's jerk 20 times the open-loop mode's (the oracle's r2h episodes, seeds 1000-1019); 0.1
-/// was chosen there and on `sim/tests/ik.rs`'s moves among 0.01, 0.05, 0.1 and 0.2.
+/// column scaled down in proportion (to 0 at the limit). Chosen on the oracle's r2h episodes with
+/// seeds 1000-1019 (palm jerk; open loop 12307 m^2/s^6) and `sim/tests/ik.rs`'s retreat: a hard
+/// switch at the limit (1e-7) gave jerk 67751 and 130 % off the retreat line, 0.05 gave 13199 and
+/// 82 %, 0.1 13711 and 50 %, 0.2 16246 and 39 %.
 const LIMIT_ZONE: f64 = 0.1;
 
 /// Weight of the orientation error against the position error in the IK (m per rad).
@@ -91,17 +91,20 @@ impl PalmTracker {
         let (p, r) = measured_palm(world);
         let (old_p, old_r) = self.cmd.unwrap_or((p, r));
         let (lead_p, lead_r) = (LEAD_STEPS * max_translation, LEAD_STEPS * max_rotation);
-        // Anti-wind-up: a delta that would take the command further than the lead from the
-        // measured pose is not applied (the command keeps its place on the path, never dragged
-        // toward a blocked palm, so sideways error is not absorbed into it).
+        // Anti-wind-up: a command that the delta takes further than the lead from the measured
+        // pose is pulled back onto the lead's sphere around it, so a blocked palm drags its
+        // command along instead of the command running away (or freezing: dropping such deltas
+        // instead deadlocked a palm pressed on the table, 24 of 40 h2r reactive episodes timed out
+        // against 6).
         let mut cp = old_p + Vector3::from(dp);
-        if (cp - p).norm() > lead_p && (cp - p).norm() > (old_p - p).norm() {
-            cp = old_p;
+        let gap = cp - p;
+        if gap.norm() > lead_p {
+            cp = p + gap * (lead_p / gap.norm());
         }
         let mut cr = Rotation3::new(Vector3::from(dr)) * old_r;
-        let angle = |c: &Rotation3<f64>| (c * r.inverse()).angle();
-        if angle(&cr) > lead_r && angle(&cr) > angle(&old_r) {
-            cr = old_r;
+        let turn = (cr * r.inverse()).scaled_axis();
+        if turn.norm() > lead_r {
+            cr = Rotation3::new(turn * (lead_r / turn.norm())) * r;
         }
         self.cmd = Some((cp, cr));
         let ep = cp - p;
