@@ -44,9 +44,10 @@ pub enum ActionMode {
         #[serde(default = "default_max_rotation")]
         max_rotation: f64,
         /// Close the loop on a commanded palm pose that each step's delta moves
-        /// ([`PalmTracker`]), so the palm does not drift off the commanded path; false (the
-        /// default, every result in the README): integrate each step's delta into the servo
-        /// targets, open loop. Needs a task that keeps the command (the handover tasks).
+        /// ([`PalmTracker`]), so sideways drift does not accumulate where the arm can follow;
+        /// false (the default, every result in the README): integrate each step's delta into
+        /// the servo targets, open loop. Needs a task that keeps the command (the handover
+        /// tasks).
         #[serde(default, skip_serializing_if = "std::ops::Not::not")]
         track: bool,
     },
