@@ -31,7 +31,8 @@ pub const LEAD_STEPS: f64 = 6.0;
 
 /// Within this distance of a limit (rad), a joint the step moves toward it has its Jacobian
 /// column scaled down in proportion (to 0 at the limit). Chosen on the oracle's r2h episodes with
-/// seeds 1000-1019 (palm jerk; open loop 12307 m^2/s^6) and `sim/tests/ik.rs`'s retreat: a hard
+/// seeds 1000-1019 (palm jerk; open loop 12307 m^2/s^6) and `sim/tests/ik.rs`'s retreat, with a
+/// temporary override not kept: a hard
 /// switch at the limit (1e-7) gave jerk 67751 and 130 % off the retreat line, 0.05 gave 13199 and
 /// 82 %, 0.1 13711 and 50 %, 0.2 16246 and 39 %.
 const LIMIT_ZONE: f64 = 0.1;
@@ -94,21 +95,18 @@ impl PalmTracker {
         // Anti-wind-up: a command that the delta takes further than the lead from the measured
         // pose is pulled back onto the lead's sphere around it, so a blocked palm drags its
         // command along instead of the command running away (or freezing: dropping such deltas
-        // instead deadlocked a palm pressed on the table, 24 of 40 h2r reactive episodes timed out
-        // against 6).
-        let mut cp = old_p + Vector3::from(dp);
-        let gap = cp - p;
-        if gap.norm() > lead_p {
-            cp = p + gap * (lead_p / gap.norm());
+        // instead deadlocked a palm pressed on the table: in a scratch test not kept, 24 of 40 h2r
+        // reactive episodes timed out against 6).
+        let mut ep = old_p + Vector3::from(dp) - p;
+        if ep.norm() > lead_p {
+            ep *= lead_p / ep.norm();
         }
-        let mut cr = Rotation3::new(Vector3::from(dr)) * old_r;
-        let turn = (cr * r.inverse()).scaled_axis();
-        if turn.norm() > lead_r {
-            cr = Rotation3::new(turn * (lead_r / turn.norm())) * r;
+        let mut er = (Rotation3::new(Vector3::from(dr)) * old_r * r.inverse()).scaled_axis();
+        if er.norm() > lead_r {
+            er *= lead_r / er.norm();
         }
-        self.cmd = Some((cp, cr));
-        let ep = cp - p;
-        let er = (cr * r.inverse()).scaled_axis();
+        // The errors are the command relative to the measured pose, computed once.
+        self.cmd = Some((p + ep, Rotation3::new(er) * r));
 
         let h = world.handles();
         let dofs: Vec<usize> = h.arm.iter().map(|j| j.dof).collect();
