@@ -88,10 +88,11 @@ def env_only_rate(native, steps, seed):
     return steps / dt
 
 
-def rust_train(algo, steps, seed, work, learner_extra="", update_extra="", eval_every=0, eval_episodes=0):
-    """Trains `hrigym train ALGO` with the settings above (plus `learner_extra` and `update_extra`,
-    TOML lines of the [learner] and [learner.update] sections; `eval_episodes` evaluation episodes
-    every `eval_every` iterations, none by default); returns (run folder, wall s, env steps)."""
+def rust_train(algo, steps, seed, work, learner_extra="", update_extra="", eval_every=0, eval_episodes=0, task_extra=""):
+    """Trains `hrigym train ALGO` with the settings above (plus `learner_extra`, `update_extra` and
+    `task_extra`, TOML lines of the [learner], [learner.update] and [learner.task_overrides]
+    sections; `eval_episodes` evaluation episodes every `eval_every` iterations, none by default);
+    returns (run folder, wall s, env steps)."""
     cfg = os.path.join(work, f"{algo}-{seed}.toml")
     update = f"batch_size = {BATCH}\nn_epochs = {EPOCHS}\n" if algo == "ppo" else f"batch_size = {TRPO_BATCH}\n"
     with open(cfg, "w") as f:
@@ -99,6 +100,7 @@ def rust_train(algo, steps, seed, work, learner_extra="", update_extra="", eval_
             f"[run]\nseed = {seed}\neval_every = {eval_every}\ncheckpoint_every = 1000000\n"
             f"[learner]\ntask = \"{TASK}\"\nn_envs = {N_ENVS}\nthreads = 2\ntotal_steps = {steps}\n"
             f"eval_episodes = {eval_episodes}\nhidden = [64, 64]\nn_steps = {N_STEPS}\n{learner_extra}"
+            f"[learner.task_overrides]\n{task_extra}"
             f"[learner.update]\n{update}{update_extra}"
         )
     out = os.path.join(work, f"run-{algo}-{seed}")

@@ -17,7 +17,7 @@ scripts/rl_curve.py does for ours: after each rollout the success rate of the la
 episodes, its median over the rollouts within 50 000 steps of each mark.
 Prints every run and the medians over seeds (one JSON object with --json).
 `--closure latched` trains and scores both on the task with the hand's closure latched (the
-task config's `closure`, the Rust learner's `handover_closure`). `--side sb3` trains SB3 only
+task config's `closure`, the Rust learner's `task_overrides.closure`). `--side sb3` trains SB3 only
 (when ours was trained and evaluated by `hrigym train` / `eval-controllers` already);
 `--jobs N` trains N seeds at once in separate processes; `--save DIR` keeps the SB3 models and
 their VecNormalize statistics there. `--load DIR` scores the SB3 models a `--save DIR` kept (seeds
@@ -274,7 +274,7 @@ def rust_run(seed, a, work):
         return {"seed": seed, "run": a.runs[seed], **rust_score(a.runs[seed], a), **rust_best(a.runs[seed], a)}
     update = "".join(f"{k} = {v}\n" for k, v in (("ent_coef", a.ent_coef), ("target_kl", a.target_kl)) if v)
     evals = dict(eval_every=a.best_every, eval_episodes=a.best_episodes) if a.keep_best else {}
-    out, wall, done = bench_rl.rust_train("ppo", a.steps, seed, work, f'handover_closure = "{a.closure}"\n', update, **evals)
+    out, wall, done = bench_rl.rust_train("ppo", a.steps, seed, work, "", update, task_extra=f'closure = "{a.closure}"\n', **evals)
     return {"seed": seed, "train_s": wall, "env_steps": done, **rust_score(out, a), **rust_best(out, a)}
 
 
@@ -309,7 +309,7 @@ def main():
                    help="--keep-best's evaluation every N updates (assets/configs/ppo_r2h_latched.toml's eval_every)")
     p.add_argument("--best-episodes", type=int, default=BEST_EPISODES,
                    help="--keep-best's validation episodes, from seed 5000 (ours' eval_episodes: 20, or 100 in "
-                        "assets/configs/ppo_r2h_latched_eval100.toml)")
+                        "reports/configs/2026-12-22-rl-handover-r2h/ppo_r2h_latched_eval100.toml)")
     p.add_argument("--json", action="store_true")
     a = p.parse_args()
     if min(a.steps, a.seeds, a.episodes, a.jobs, a.best_every, a.best_episodes) <= 0:

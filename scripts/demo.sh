@@ -4,7 +4,7 @@
 # TensorBoard events and a checkpoint) and evaluate the prediction baselines with it, run the scripted
 # and observation-only handover controllers and the telemanipulation controllers, train the attention
 # and LSTM intent predictors briefly on generated telemanipulation data and run their delay-compensating
-# policies, train InfoGAIL briefly on the preprocessed grasp study and score it by seed 001's
+# policies, train InfoGAIL briefly on the preprocessed grasp study and score it by [infogail-thesis]'s
 # evaluation, train PPO briefly on handover-r2h and run its policy, render the scene, a
 # reach-to-grasp, a handover, a telemanipulation episode and a handover with prediction overlays to MP4,
 # and write a short report. Everything goes to out/ (replaced on every run).
@@ -113,7 +113,7 @@ $BIN render --task telemanip --policy out/runs/intent-attention --overlay --seed
   echo
   cat out/controllers_intent.md
   echo
-  echo "## InfoGAIL (briefly trained): size recovery from partial reaches, beside the baseline and seed 001"
+  echo "## InfoGAIL (briefly trained): size recovery from partial reaches, beside the baseline and [infogail-thesis]"
   echo
   sed -n '/^Size recovery/,/^Posterior on expert/p' out/infogail_eval/report.md
   echo

@@ -1,7 +1,7 @@
 //! `hrigym eval-controllers`: controllers and policies over many seeded episodes, a
 //! HandoverSim-style table per driver, broken down by cube and handover location.
 //!
-//! Names resolve through the registries (`hrigym_agents::policies::make_driver`: the task's
+//! Names resolve through the registries (`hrigym_agents::drivers::make_driver`: the task's
 //! scripted, privileged controllers and the observation-only policies), so a policy added in
 //! `agents` appears here without a match of its own. `--json` prints the summaries only;
 //! `--out DIR` also writes `report.md`, `summary.json` (summaries and breakdowns), the
@@ -15,9 +15,9 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use anyhow::Context;
+use hrigym_agents::drivers::{driver_names, make_driver_with, make_run_driver_with};
 use hrigym_agents::eval::handover_error::{ErrorCurve, ErrorHook, write_curves};
-use hrigym_agents::policies::rl_policy::ActionMode;
-use hrigym_agents::policies::{driver_names, make_driver_with, make_run_driver_with};
+use hrigym_agents::rl::policy::ActionMode;
 use hrigym_sim::env::{Env, EnvConfig, TaskConfig};
 use hrigym_sim::handles::SceneHandles;
 use hrigym_sim::registry::task_spec;
@@ -169,7 +169,7 @@ pub fn run(args: &ControllersArgs) -> anyhow::Result<()> {
     let mut drivers: Vec<Named> = if args.controllers.is_empty() && args.policies.is_empty() {
         spec.controllers
             .iter()
-            .map(|s| Named::Name(s.to_string()))
+            .map(|c| Named::Name(c.name.to_string()))
             .collect()
     } else {
         args.controllers.iter().cloned().map(Named::Name).collect()

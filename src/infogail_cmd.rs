@@ -1,5 +1,5 @@
-//! `hrigym eval-infogail`: seed 001's evaluation (section 5.3) of InfoGAIL runs, beside the
-//! seed's numbers and a supervised baseline; writes `report.md`, `scores.csv`,
+//! `hrigym eval-infogail`: [infogail-thesis]'s evaluation (section 5.3) of InfoGAIL runs, beside the
+//! paper's numbers and a supervised baseline; writes `report.md`, `scores.csv`,
 //! `infogail_eval.json` and PNGs of generated against expert trajectories, and prints the
 //! report.
 
@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use hrigym_agents::infogail::eval::{evaluate_on, test_split, write_report};
-use hrigym_agents::learn::infogail::load;
+use hrigym_agents::infogail::learner::load;
 
 /// Arguments of `hrigym eval-infogail`.
 #[derive(Debug, clap::Args)]

@@ -1,12 +1,12 @@
-//! `hrigym eval-intent`: seed 002's Table 1 for intent runs (test MSE per lookahead beside the
-//! seed's numbers, plus train and validation).
+//! `hrigym eval-intent`: [glove-telemanip]'s Table 1 for intent runs (test MSE per lookahead beside the
+//! paper's numbers, plus train and validation).
 
 use std::path::PathBuf;
 
 use anyhow::Context;
 use hrigym_agents::intent::data::load;
 use hrigym_agents::intent::eval::IntentReport;
-use hrigym_agents::learn::intent::load_model;
+use hrigym_agents::intent::learner::load_model;
 
 /// Arguments of `hrigym eval-intent`.
 #[derive(Debug, clap::Args)]

@@ -10,8 +10,8 @@ mod data_cmd;
 mod eval_cmd;
 mod infogail_cmd;
 mod intent_cmd;
-mod irl_overlay;
 mod render_cmd;
+mod tables_cmd;
 mod train_cmd;
 
 use std::sync::Arc;
@@ -37,14 +37,16 @@ enum Command {
     Data(data_cmd::DataArgs),
     /// Evaluate the prediction baselines on a dataset and write a report.
     EvalPredictors(eval_cmd::EvalArgs),
-    /// Score intent lookahead runs per lookahead (seed 002's Table 1).
+    /// Score intent lookahead runs per lookahead ([glove-telemanip]'s Table 1).
     EvalIntent(intent_cmd::EvalIntentArgs),
-    /// Score InfoGAIL runs by seed 001's evaluation (size recovery per start, beside the seed).
+    /// Score InfoGAIL runs by [infogail-thesis]'s evaluation (size recovery per start, beside the paper's).
     EvalInfogail(infogail_cmd::EvalInfoGailArgs),
     /// Run controllers and policies of a task over seeded episodes.
     EvalControllers(controllers_cmd::ControllersArgs),
     /// Train a learner through a run folder (checkpoints, TensorBoard, exact resume).
     Train(train_cmd::TrainArgs),
+    /// Print the tables of tasks, algorithms and policies (Markdown, from the registries).
+    Tables(tables_cmd::TablesArgs),
 }
 
 /// Keeps large freed blocks in glibc's heap: by default every block above 128 KiB is mmapped and
@@ -97,6 +99,7 @@ fn main() -> std::process::ExitCode {
         Command::EvalControllers(args) => controllers_cmd::run(&args),
         Command::EvalIntent(args) => intent_cmd::run(&args),
         Command::EvalInfogail(args) => infogail_cmd::run(&args),
+        Command::Tables(args) => tables_cmd::run(&args),
         Command::Train(args) => match train_cmd::run(&args, interrupt) {
             // Interrupted: the checkpoint is written; exit as an interrupted program does.
             Ok(true) => return std::process::ExitCode::from(130),

@@ -7,9 +7,9 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use anyhow::Context;
+use hrigym_agents::drivers::{make_driver_with, make_run_driver_with};
 use hrigym_agents::infogail::reach::generated_reach;
-use hrigym_agents::policies::rl_policy::ActionMode;
-use hrigym_agents::policies::{make_driver_with, make_run_driver_with};
+use hrigym_agents::rl::policy::ActionMode;
 use hrigym_sim::env::{Env, EnvConfig, Step};
 use hrigym_sim::handles::SceneHandles;
 use hrigym_sim::human::camera::{CameraConfig, SensorCamera};
@@ -20,7 +20,7 @@ use hrigym_sim::human::playback::Playback;
 use hrigym_sim::human::state::{HandState, Motion, SampledMotion};
 use hrigym_sim::overlay::Overlay;
 
-use crate::irl_overlay::IrlOverlay;
+use hrigym_agents::irl::overlay::IrlOverlay;
 use hrigym_sim::render::{RenderOptions, Renderer};
 use hrigym_sim::rollout::{EpisodeHook, run_episode};
 use hrigym_sim::scene::load_model;
@@ -210,7 +210,7 @@ fn render_episode(
 pub enum MotionKind {
     /// Arm sway, hand closing, human reaching (exercises every actuator group).
     Showcase,
-    /// A synthetic human reach-to-grasp of one cube (seed 001's movements).
+    /// A synthetic human reach-to-grasp of one cube ([infogail-thesis]'s movements).
     Grasp,
 }
 
@@ -281,7 +281,7 @@ fn infogail_playback(
     run: &std::path::Path,
     world: &mut World,
 ) -> anyhow::Result<Playback<SampledMotion>> {
-    let l = hrigym_agents::learn::infogail::load(run)
+    let l = hrigym_agents::infogail::learner::load(run)
         .with_context(|| format!("loading {}", run.display()))?;
     let names = l.config().dataset.class_names();
     let code = names
@@ -446,9 +446,10 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
                 ..Default::default()
             };
             let size = cfg.sizes[args.cube];
-            Some(IrlOverlay::new(
-                run, args.gaze, &cfg, args.goal, size, &p.motion, args.seed,
-            )?)
+            Some(
+                IrlOverlay::new(run, args.gaze, &cfg, args.goal, size, &p.motion, args.seed)
+                    .context("--irl")?,
+            )
         }
         _ => None,
     };

@@ -1,18 +1,20 @@
 //! `hrigym train <algo>`: trains a learner through a run folder (see
-//! `hrigym_agents::learn::run`): resolved config, metrics.jsonl, TensorBoard events, atomic
+//! `hrigym_agents::run::train`): resolved config, metrics.jsonl, TensorBoard events, atomic
 //! checkpoints, plots; `--resume` continues exactly; Ctrl-C writes a checkpoint and stops.
 
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
-use hrigym_agents::learn::run::TrainOptions;
-use hrigym_agents::learn::{CliInputs, train_algo};
+use hrigym_agents::algos::train_algo;
+use hrigym_agents::run::CliInputs;
+use hrigym_agents::run::train::TrainOptions;
 
 /// Arguments of `hrigym train`.
 #[derive(Debug, clap::Args)]
 pub struct TrainArgs {
-    /// Algorithm (phase-ann, fbip, intent, ppo, trpo, infogail).
+    /// Algorithm (the table `hrigym_agents::algos::ALGOS`).
+    #[arg(value_parser = clap::builder::PossibleValuesParser::new(hrigym_agents::algos::names()))]
     pub algo: String,
     /// Config file: `[run]` (seed, checkpoint_every, eval_every, torch_threads) and `[learner]`.
     #[arg(long)]
@@ -55,7 +57,7 @@ pub struct TrainArgs {
 
 /// Runs the command; `interrupt` is set by Ctrl-C. Returns whether it was interrupted.
 pub fn run(args: &TrainArgs, interrupt: Arc<AtomicBool>) -> anyhow::Result<bool> {
-    let names_dataset = args.algo == "infogail";
+    let names_dataset = hrigym_agents::algos::algo(&args.algo)?.dataset_is_name;
     let (folder, variant) = if names_dataset {
         (args.data.clone(), args.dataset.clone())
     } else {
@@ -122,7 +124,7 @@ pub fn run(args: &TrainArgs, interrupt: Arc<AtomicBool>) -> anyhow::Result<bool>
             "best evaluation: iteration {}, {} (policy: {})",
             b.iteration,
             v.join(", "),
-            hrigym_agents::learn::best::best_dir(&out.dir).display()
+            hrigym_agents::run::best::best_dir(&out.dir).display()
         );
     }
     if !out.finished() {

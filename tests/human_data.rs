@@ -1,5 +1,5 @@
 //! End to end: the study-sized synthetic grasp dataset, generated and preprocessed through the
-//! command line, shows the study's separability (seed 001): object size is recognised from the
+//! command line, shows the study's separability ([infogail-thesis]): object size is recognised from the
 //! aperture clearly better between small and large than among small, medium and large.
 
 mod common;

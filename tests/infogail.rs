@@ -1,6 +1,6 @@
 //! `hrigym train infogail` and `hrigym eval-infogail` end to end on a small generated study:
 //! the CLI's `--dataset A|B`, `--features` and `--data` reach the run's config, the evaluation
-//! writes the seed's tables beside ours, and bad flags are named.
+//! writes the paper's tables beside ours, and bad flags are named.
 
 mod common;
 
@@ -52,7 +52,7 @@ fn infogail_trains_from_the_cli_and_eval_infogail_reports_the_seed_tables() {
         s(&report),
     ]));
     assert!(text.contains("## Dataset A, features aperture"), "{text}");
-    // The seed's macro F1 for A / aperture at 40 % (table 5.5) stands beside ours.
+    // The paper's macro F1 for A / aperture at 40 % (table 5.5) stands beside ours.
     assert!(
         text.contains("| 40 % |") && text.contains("| 0.63 |"),
         "{text}"

@@ -1,5 +1,5 @@
 //! End to end: `hrigym data generate --kind telemanip`, `hrigym train intent`, `hrigym
-//! eval-intent` (the seed's table beside ours) and the run's policy in `eval-controllers`;
+//! eval-intent` (the paper's table beside ours) and the run's policy in `eval-controllers`;
 //! mistakes are clear errors.
 
 mod common;
@@ -54,7 +54,7 @@ fn telemanip_data_trains_an_intent_run_that_drives_the_hand() {
 
     let table = ok(&hrigym(&["eval-intent", "--run", s(&run)]));
     for needle in [
-        "| m | hold | lstm | seed attention | seed LSTM |",
+        "| m | hold | lstm | paper attention | paper LSTM |",
         "| 20 |",
         "Validation operators",
     ] {

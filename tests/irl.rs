@@ -208,6 +208,6 @@ fn irl_runs_resume_exactly_and_are_scored_from_their_checkpoints() {
             "--checkpoint",
             s(&a),
         ]),
-        &["MEDIRL and SMEIRL runs predict reaches"],
+        &["a medirl run predicts reach, not walk"],
     );
 }

@@ -208,10 +208,10 @@ fn train_ppo_makes_a_policy_that_the_commands_use() {
         &["n_epochz"],
     );
     let tele = tmp.path().join("tele.toml");
-    std::fs::write(&tele, "[learner]\nhandover_reward = \"distance\"\n").unwrap();
+    std::fs::write(&tele, "[learner.task_overrides]\nreward = \"distance\"\n").unwrap();
     fails(
         &train("telemanip", &tele, &tmp.path().join("t")),
-        &["learner.handover_reward", "not telemanip"],
+        &["learner.task_overrides", "unknown field `reward`"],
     );
 
     // An oracle diagnostic trains on the privileged observation and is scored by its own

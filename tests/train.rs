@@ -362,7 +362,7 @@ fn bad_configs_folders_and_checkpoints_are_clear_errors() {
     assert!(!out.exists(), "a failed start leaves no run folder");
     fails(
         &hrigym(&["train", "ppo-wizard", "--dataset", d]),
-        &["unknown algorithm 'ppo-wizard'", "phase-ann"],
+        &["invalid value 'ppo-wizard'", "phase-ann"],
     );
     // A non-empty --out is refused unless --force.
     std::fs::create_dir_all(&out).unwrap();

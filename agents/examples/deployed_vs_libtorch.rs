@@ -13,12 +13,12 @@
 
 use std::path::Path;
 
-use hrigym_agents::learn::on_policy::{OnPolicyConfig, load_policy_parts, mean_action};
-use hrigym_agents::learn::run_folder::read_run_file;
-use hrigym_agents::policies::make_driver_with;
+use hrigym_agents::drivers::make_driver_with;
 use hrigym_agents::rl::UpdateRule;
+use hrigym_agents::rl::learner::{OnPolicyConfig, load_policy_parts, mean_action};
 use hrigym_agents::rl::ppo::Ppo;
 use hrigym_agents::rl::trpo::Trpo;
+use hrigym_agents::run::folder::read_run_file;
 use hrigym_sim::env::{Env, EnvConfig};
 use hrigym_sim::policy::Driver;
 
@@ -45,7 +45,7 @@ fn main() {
     if episodes == 0 {
         fail(&"EPISODES must be at least 1")
     }
-    match hrigym_agents::learn::run_algo_name(run)
+    match hrigym_agents::run::folder::run_algo_name(run)
         .unwrap_or_else(|e| fail(&e))
         .as_str()
     {
@@ -112,10 +112,10 @@ fn compare<U: UpdateRule>(run: &Path, episodes: u64, seed: u64) {
         length_differs += (ends[0].1 != ends[1].1) as usize;
     }
     println!(
-        "{}: {episodes} episodes, seeds {seed}..{}, closure {:?}",
+        "{}: {episodes} episodes, seeds {seed}..{}, task overrides {:?}",
         run.display(),
         seed + episodes - 1,
-        cfg.handover_closure
+        cfg.task_overrides
     );
     println!(
         "  successes: libtorch (training evaluation) {}, deployed (eval-controllers) {}",

@@ -18,8 +18,8 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use hrigym_agents::learn::on_policy::task_config;
-use hrigym_agents::policies::make_driver_with;
+use hrigym_agents::drivers::make_driver_with;
+use hrigym_agents::rl::learner::task_config;
 use hrigym_sim::env::{Env, EnvConfig};
 use hrigym_sim::policy::Driver;
 use hrigym_sim::task::Privileged;
@@ -56,7 +56,7 @@ fn main() {
     let cfg = task_config(task).unwrap_or_else(|e| fail(&e));
     let mut env = Env::from_scene(hrigym_sim::DEFAULT_SCENE, task, cfg, EnvConfig::default())
         .unwrap_or_else(|e| fail(&e));
-    let algo = hrigym_agents::learn::run_algo_name(run).unwrap_or_else(|e| fail(&e));
+    let algo = hrigym_agents::run::folder::run_algo_name(run).unwrap_or_else(|e| fail(&e));
     let Driver::Observation(mut policy) =
         make_driver_with(&algo, &env, Some(run)).unwrap_or_else(|e| fail(&e))
     else {

@@ -14,21 +14,32 @@
 // are expected to dangle there (the default build's docs check them).
 #![cfg_attr(not(feature = "torch"), allow(rustdoc::broken_intra_doc_links))]
 
-pub mod bip;
-pub mod eval;
-pub mod fbip;
+// Bottom: the error type, data and the generic machinery (no algorithm imported).
+pub mod error;
 pub mod grasp_data;
 #[cfg(feature = "torch")]
+pub mod nn;
+pub mod run;
+pub mod trial;
+
+// Roles: interfaces, registries and the baselines.
+pub mod eval;
+pub mod policies;
+pub mod predict;
+
+// One folder per algorithm: its model, learner, policy or predictor, plots.
+pub mod bip;
 pub mod infogail;
 pub mod intent;
 pub mod irl;
-pub mod learn;
-#[cfg(feature = "torch")]
-pub mod mlp;
-pub mod policies;
-pub mod predict;
+pub mod phase_ann;
 pub mod rl;
-pub mod trial;
+
+// Top: the one table of algorithms, and the registries that read it.
+pub mod algos;
+pub mod drivers;
+#[cfg(feature = "torch")]
+pub mod lineup;
 
 #[cfg(feature = "torch")]
 /// Sets libtorch's intra-op thread count (default 1) and returns the count in force.

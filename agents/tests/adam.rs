@@ -1,8 +1,8 @@
 //! The saveable Adam is libtorch's Adam: bit-identical parameters to `tch::nn::Adam` after
 //! hundreds of steps, and a state saved and restored mid-way continues bit-identically.
 
-use hrigym_agents::learn::adam::{Adam, AdamConfig};
-use hrigym_agents::mlp::Mlp;
+use hrigym_agents::nn::adam::{Adam, AdamConfig};
+use hrigym_agents::nn::mlp::Mlp;
 use tch::nn::{self, OptimizerConfig};
 use tch::{Device, Kind, Tensor};
 

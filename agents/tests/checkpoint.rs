@@ -1,7 +1,7 @@
 //! Checkpoints round-trip exactly; a truncated, foreign or other-algorithm file is refused
 //! with the file named; a write leaves no temporary file and a failed one keeps the old file.
 
-use hrigym_agents::learn::checkpoint::Checkpoint;
+use hrigym_agents::run::checkpoint::Checkpoint;
 use tch::{Kind, Tensor};
 
 fn sample() -> Checkpoint {

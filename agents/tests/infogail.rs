@@ -6,12 +6,14 @@ use std::path::{Path, PathBuf};
 use std::sync::{Mutex, OnceLock};
 
 use hrigym_agents::grasp_data::{PreprocessConfig, preprocess_dir};
+use hrigym_agents::infogail::config::InfoGailConfig;
 use hrigym_agents::infogail::data::{DatasetId, FeatureSet, GraspSet};
 use hrigym_agents::infogail::eval::{evaluate, scores};
 use hrigym_agents::infogail::generate::{Spec, generate};
-use hrigym_agents::learn::Learner;
-use hrigym_agents::learn::infogail::{InfoGailConfig, InfoGailLearner, gae_terminal, load};
-use hrigym_agents::learn::run::{RunConfig, RunFile, TrainOptions, train};
+use hrigym_agents::infogail::learner::{InfoGailLearner, load};
+use hrigym_agents::rl::gae::gae_episodes;
+use hrigym_agents::run::Learner;
+use hrigym_agents::run::train::{RunConfig, RunFile, TrainOptions, train};
 
 static SEEDED: Mutex<()> = Mutex::new(());
 
@@ -90,7 +92,7 @@ fn scores_and_gae_match_hand_computations() {
     assert!((s.accuracy - 0.6).abs() < 1e-12);
     assert!((s.macro_f1 - (0.5 + 0.8) / 3.0).abs() < 1e-12);
     // Two trajectories, [1, 2] and [3]; gamma 0.5, lambda 0.5.
-    let (adv, ret) = gae_terminal(&[1.0, 2.0, 3.0], &[0.5, 1.0, 2.0], &[0, 2, 3], 0.5, 0.5);
+    let (adv, ret) = gae_episodes(&[1.0, 2.0, 3.0], &[0.5, 1.0, 2.0], &[0, 2, 3], 0.5, 0.5);
     let d1 = 2.0 - 1.0; // the end is terminal
     let d0 = 1.0 + 0.5 * 1.0 - 0.5;
     assert_eq!(adv, vec![d0 + 0.25 * d1, d1, 1.0]);
@@ -229,11 +231,11 @@ fn bc_beats_the_zero_action_and_the_adversaries_learn() {
     ] {
         assert!(dir.join(f).is_file(), "{f}");
     }
-    // The evaluation: five starts, the seed's values beside, scores in range.
+    // The evaluation: five starts, the paper's values beside, scores in range.
     let l = load(&dir).unwrap();
     let r = evaluate(&l, data()).unwrap();
     assert_eq!(r.starts.len(), 5);
-    assert_eq!(r.seed_macro_f1[2], 0.91);
+    assert_eq!(r.paper_macro_f1[2], 0.91);
     assert_eq!(r.choice_accuracy.len(), 5);
     for j in 0..5 {
         // Right = chose the true code and named it, or chose a wrong code and named another.
@@ -268,7 +270,7 @@ fn the_wgan_critic_keeps_its_weights_clipped_and_the_bonus_shifts_every_reward()
     hrigym_agents::init_torch(None);
     let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
     let cfg = InfoGailConfig {
-        discriminator: hrigym_agents::learn::infogail::DiscriminatorKind::Wgan,
+        discriminator: hrigym_agents::infogail::config::DiscriminatorKind::Wgan,
         d_lr: 5e-3,
         bc_folds: 0,
         ..small()

@@ -6,16 +6,16 @@
 use std::path::Path;
 use std::sync::Mutex;
 
+use hrigym_agents::drivers::make_driver_with;
 use hrigym_agents::intent::attention::MultiHeadAttention;
 use hrigym_agents::intent::data::{
     IntentDataConfig, Split, generate, load, record, window_ends, windows,
 };
 use hrigym_agents::intent::eval::{hold_mse, model_mse};
 use hrigym_agents::intent::infer::IntentNet;
-use hrigym_agents::learn::checkpoint::RawCheckpoint;
-use hrigym_agents::learn::intent::{IntentLearner, IntentRunConfig, load_model};
-use hrigym_agents::learn::run::{RunConfig, RunFile, TrainOptions, train};
-use hrigym_agents::policies::make_driver_with;
+use hrigym_agents::intent::learner::{IntentLearner, IntentRunConfig, load_model};
+use hrigym_agents::run::checkpoint::RawCheckpoint;
+use hrigym_agents::run::train::{RunConfig, RunFile, TrainOptions, train};
 use hrigym_sim::env::{Env, EnvConfig};
 use hrigym_sim::rollout::{NoHook, run_episode};
 use hrigym_sim::task::segment_range;

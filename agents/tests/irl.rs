@@ -15,7 +15,7 @@ use hrigym_agents::irl::smeirl::{N_WEIGHTS, Smeirl, SmeirlConfig, SmeirlData};
 use hrigym_agents::irl::soft_vi::{
     SoftViConfig, log_policy, path_log_likelihood, soft_value_iteration,
 };
-use hrigym_agents::learn::adam::Adam;
+use hrigym_agents::nn::adam::Adam;
 use hrigym_agents::predict::Predictor;
 use hrigym_agents::trial::{GazeObs, Trial};
 use rand::{Rng, SeedableRng};

@@ -1,7 +1,7 @@
 //! tch is linked and trains: a tiny MLP fits a smooth function and its loss falls.
 
 use hrigym_agents::init_torch;
-use hrigym_agents::mlp::Mlp;
+use hrigym_agents::nn::mlp::Mlp;
 use tch::nn::{self, OptimizerConfig};
 use tch::{Device, Kind, Tensor};
 

@@ -8,20 +8,20 @@
 use std::path::Path;
 use std::sync::Mutex;
 
-use hrigym_agents::learn::Learner;
-use hrigym_agents::learn::best::Best;
-use hrigym_agents::learn::on_policy::{
+use hrigym_agents::drivers::make_driver_with;
+use hrigym_agents::rl::UpdateRule;
+use hrigym_agents::rl::actor_critic::{ActorCritic, gaussian_log_prob, to_vec};
+use hrigym_agents::rl::learner::{
     PpoLearner, PpoRunConfig, TrpoLearner, TrpoRunConfig, load_policy_parts, mean_action,
     task_config,
 };
-use hrigym_agents::learn::run::{RunConfig, RunFile, TrainOptions, train};
-use hrigym_agents::policies::make_driver_with;
-use hrigym_agents::rl::UpdateRule;
-use hrigym_agents::rl::actor_critic::{ActorCritic, gaussian_log_prob, to_vec};
 use hrigym_agents::rl::normalize::{RewardScaler, RunningMeanStd};
 use hrigym_agents::rl::ppo::{Ppo, PpoConfig, clip_grad_norm};
 use hrigym_agents::rl::rollout::{Batch, End, EnvTrace, gae};
 use hrigym_agents::rl::trpo::{Trpo, TrpoConfig, conjugate_gradient, gaussian_kl};
+use hrigym_agents::run::Learner;
+use hrigym_agents::run::best::Best;
+use hrigym_agents::run::train::{RunConfig, RunFile, TrainOptions, train};
 use hrigym_sim::env::{Env, EnvConfig};
 use hrigym_sim::policy::Driver;
 use hrigym_sim::rollout::{NoHook, run_episode};
@@ -306,8 +306,8 @@ fn a_replayed_episode_continues_exactly_and_autoresets_take_the_given_seed() {
 fn small<C: Default>(
     steps: usize,
     threads: usize,
-) -> hrigym_agents::learn::on_policy::OnPolicyConfig<C> {
-    hrigym_agents::learn::on_policy::OnPolicyConfig {
+) -> hrigym_agents::rl::learner::OnPolicyConfig<C> {
+    hrigym_agents::rl::learner::OnPolicyConfig {
         task: Some("handover-r2h".into()),
         n_envs: 3,
         threads,
@@ -549,7 +549,7 @@ fn a_ppo_run_resumes_exactly_ignores_the_thread_count_and_drives_the_env() {
     assert!(err.contains("--policy-run"), "{err}");
     // A contradicting --task and a missing task are named.
     let mut cfg = file.learner.clone();
-    let cli = hrigym_agents::learn::CliInputs {
+    let cli = hrigym_agents::run::CliInputs {
         task: Some("telemanip".into()),
         ..Default::default()
     };
@@ -595,8 +595,8 @@ fn a_trpo_run_keeps_its_trust_region_resumes_exactly_and_drives_the_env() {
 
 #[test]
 fn the_deployed_policy_network_gives_libtorchs_mean_without_libtorch() {
-    use hrigym_agents::learn::checkpoint::{Checkpoint, RawCheckpoint};
     use hrigym_agents::rl::mlp_policy::MlpMean;
+    use hrigym_agents::run::checkpoint::{Checkpoint, RawCheckpoint};
     let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
     let tmp = tempfile::tempdir().unwrap();
     let path = tmp.path().join("checkpoint.safetensors");
@@ -669,8 +669,8 @@ fn an_action_scale_caps_what_training_and_the_deployed_policy_command() {
     train::<PpoLearner>(&opts(tmp.path(), "scaled", &file)).unwrap();
     // The actions the envs received (kept in the checkpoint for the replay on resume).
     let run = tmp.path().join("scaled");
-    let ck = hrigym_agents::learn::checkpoint::RawCheckpoint::load(
-        &hrigym_agents::learn::run_folder::checkpoint_path(&run),
+    let ck = hrigym_agents::run::checkpoint::RawCheckpoint::load(
+        &hrigym_agents::run::folder::checkpoint_path(&run),
         "ppo",
     )
     .unwrap();
@@ -732,7 +732,9 @@ fn a_latched_closure_run_needs_a_latched_env_and_only_handover_tasks_take_it() {
     let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
     let tmp = tempfile::tempdir().unwrap();
     let mut file = run_file(450, 2);
-    file.learner.handover_closure = ClosureMode::Latched;
+    file.learner
+        .task_overrides
+        .insert("closure".into(), toml::Value::String("latched".into()));
     train::<PpoLearner>(&opts(tmp.path(), "latched", &file)).unwrap();
     let run = tmp.path().join("latched");
     // The env the policy drives must latch too: the default (continuous) one is refused.
@@ -742,7 +744,7 @@ fn a_latched_closure_run_needs_a_latched_env_and_only_handover_tasks_take_it() {
         Err(e) => e.to_string(),
     };
     assert!(
-        err.contains("handover_closure") && err.contains("latched") && err.contains("continuous"),
+        err.contains("closure = \"latched\"") && err.contains("closure is \"continuous\""),
         "{err}"
     );
     let mut cfg = task_config("handover-r2h").unwrap();
@@ -764,11 +766,21 @@ fn a_latched_closure_run_needs_a_latched_env_and_only_handover_tasks_take_it() {
     let mut a = vec![0.0; 7];
     policy.act(&obs, &mut a).unwrap();
     assert!(a.iter().all(|v| v.is_finite() && v.abs() <= 1.0), "{a:?}");
-    // The telemanipulation task has no handover closure.
+    // The telemanipulation task has no handover closure: its settings type refuses the field.
     let mut tele = file.learner.clone();
     tele.task = Some("telemanip".into());
     let err = PpoLearner::new(&tele, 0).unwrap_err().to_string();
-    assert!(err.contains("learner.handover_closure"), "{err}");
+    assert!(
+        err.contains("learner.task_overrides") && err.contains("unknown field `closure`"),
+        "{err}"
+    );
+    // privileged is the learner's own, labelled setting.
+    let mut sneaky = file.learner.clone();
+    sneaky
+        .task_overrides
+        .insert("privileged".into(), toml::Value::Boolean(true));
+    let err = PpoLearner::new(&sneaky, 0).unwrap_err().to_string();
+    assert!(err.contains("learner.privileged"), "{err}");
 }
 
 #[test]

@@ -1,24 +1,36 @@
-//! Every config the repository ships (`assets/configs/*.toml`, which the README's commands and
-//! the scripts name) parses as the type its command reads, with unknown fields refused, and
+//! Every config the repository ships (`assets/configs/*.toml`, which the docs' commands and the
+//! scripts name, and the experiment variants beside their reports in `reports/configs/*/`)
+//! parses as the type its command reads, with unknown fields refused, and
 //! survives a save and reload unchanged (run folders save the resolved config). A renamed field
 //! therefore fails here, not only when a user runs a README command. A file whose name matches
 //! no rule below fails too, so a new config cannot go unchecked.
 
 use std::path::{Path, PathBuf};
 
-use hrigym_agents::learn::infogail::InfoGailConfig;
-use hrigym_agents::learn::intent::IntentRunConfig;
-use hrigym_agents::learn::on_policy::{PpoRunConfig, TrpoRunConfig};
-use hrigym_agents::learn::run::{RunFile, read_run_file};
+use hrigym_agents::infogail::config::InfoGailConfig;
+use hrigym_agents::intent::learner::IntentRunConfig;
+use hrigym_agents::rl::learner::{PpoRunConfig, TrpoRunConfig};
+use hrigym_agents::run::train::{RunFile, read_run_file};
 use hrigym_sim::registry::TaskConfig;
 
-fn shipped() -> Vec<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/configs");
-    let mut v: Vec<PathBuf> = std::fs::read_dir(&dir)
+fn tomls(dir: &Path) -> Vec<PathBuf> {
+    std::fs::read_dir(dir)
         .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-        .collect();
+        .collect()
+}
+
+fn shipped() -> Vec<PathBuf> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let mut v = tomls(&root.join("assets/configs"));
+    let reports = root.join("reports/configs");
+    for e in std::fs::read_dir(&reports).unwrap_or_else(|e| panic!("{}: {e}", reports.display())) {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            v.extend(tomls(&p));
+        }
+    }
     v.sort();
     v
 }
@@ -63,7 +75,7 @@ fn every_shipped_config_parses_as_what_its_command_reads() {
     let files = shipped();
     assert!(
         files.len() >= 19,
-        "only {} configs found in assets/configs",
+        "only {} configs found in assets/configs and reports/configs",
         files.len()
     );
     let mut failures = Vec::new();

@@ -105,3 +105,11 @@ def check_actions(actions: Any, shape: tuple[int, ...]) -> np.ndarray:
     if a.dtype == np.bool_ or not (np.issubdtype(a.dtype, np.floating) or np.issubdtype(a.dtype, np.integer)):
         raise ValueError(f"action has dtype {a.dtype}, expected a real number type")
     return np.ascontiguousarray(a, dtype=np.float64)
+
+
+def observation_bound(task: str) -> float:
+    """The bound of ``task``'s observation space: the task registry's ``observation_bound``."""
+    for spec in _native.task_specs():
+        if spec["name"] == task:
+            return float(spec["observation_bound"])
+    raise ValueError(f"task: unknown {task!r}; valid: {', '.join(s['name'] for s in _native.task_specs())}")

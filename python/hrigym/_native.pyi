@@ -6,7 +6,6 @@ import numpy.typing as npt
 TASKS: list[str]
 
 def task_specs() -> list[dict]: ...
-OBS_BOUND: float
 SOURCE_SCENE: str
 PREDICTORS: list[str]
 

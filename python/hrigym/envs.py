@@ -9,7 +9,7 @@ import numpy as np
 from gymnasium import spaces
 
 from hrigym import _native
-from hrigym._config import check_actions, check_options, check_positive_int, check_seed, config_json, default_scene
+from hrigym._config import check_actions, check_options, check_positive_int, check_seed, config_json, default_scene, observation_bound
 
 
 class HrigymEnv(gymnasium.Env):
@@ -47,7 +47,7 @@ class HrigymEnv(gymnasium.Env):
         self.task = task
         self._env = _native.NativeEnv(task, config_json(action_mode, frame_skip, time_limit, task_kwargs), scene or default_scene(), size, camera)
         n, a = self._env.observation_len, self._env.action_len
-        self.observation_space = spaces.Box(-_native.OBS_BOUND, _native.OBS_BOUND, shape=(n,), dtype=np.float64)
+        self.observation_space = spaces.Box(-observation_bound(task), observation_bound(task), shape=(n,), dtype=np.float64)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(a,), dtype=np.float64)
         self.metadata = dict(self.metadata, render_fps=int(round(1.0 / self._env.dt)))
         self._seeded = False

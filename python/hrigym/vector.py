@@ -10,7 +10,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from hrigym import _native
-from hrigym._config import check_actions, check_options, check_positive_int, check_seed, config_json, default_scene
+from hrigym._config import check_actions, check_options, check_positive_int, check_seed, config_json, default_scene, observation_bound
 
 
 class HrigymVectorEnv(VectorEnv):
@@ -45,7 +45,7 @@ class HrigymVectorEnv(VectorEnv):
         #: The task name (a ``TASK_SPECS`` key).
         self.task = task
         self._vec = _native.NativeVecEnv(task, cfg, scene or default_scene(), self.num_envs, int(threads))
-        self.single_observation_space = spaces.Box(-_native.OBS_BOUND, _native.OBS_BOUND, shape=(self._vec.observation_len,), dtype=np.float64)
+        self.single_observation_space = spaces.Box(-observation_bound(task), observation_bound(task), shape=(self._vec.observation_len,), dtype=np.float64)
         self.single_action_space = spaces.Box(-1.0, 1.0, shape=(self._vec.action_len,), dtype=np.float64)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)

@@ -26,9 +26,10 @@ use hrigym_sim::handles::SceneHandles;
 use hrigym_sim::mujoco_rs::prelude::MjModel;
 use hrigym_sim::overlay::{GoalMarker, Overlay};
 use hrigym_sim::policy::Policy;
+use hrigym_sim::registry::make_controller;
 use hrigym_sim::render::{RenderOptions, Renderer};
 use hrigym_sim::scene::load_model;
-use hrigym_sim::task::controllers::{Controller, make_controller};
+use hrigym_sim::task::controllers::Controller;
 use hrigym_sim::vec_env::VecEnv;
 use numpy::{
     IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2,
@@ -628,7 +629,7 @@ fn rows<'py, R: AsRef<[f64]>>(py: Python<'py>, rows: &[R]) -> PyResult<Bound<'py
 }
 
 /// The task registry: one dict per task (name, gym_id, summary, controllers, action_modes,
-/// max_episode_steps, frame_skip, time_limit, default_config as JSON).
+/// observation_bound, max_episode_steps, frame_skip, time_limit, default_config as JSON).
 #[pyfunction]
 fn task_specs(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
     let env = EnvConfig::default();
@@ -639,9 +640,10 @@ fn task_specs(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
             d.set_item("name", t.name)?;
             d.set_item("gym_id", t.gym_id)?;
             d.set_item("summary", t.summary)?;
-            d.set_item("controllers", t.controllers.to_vec())?;
+            d.set_item("controllers", t.controller_names())?;
             d.set_item("action_modes", t.action_modes.to_vec())?;
-            d.set_item("max_episode_steps", t.max_episode_steps())?;
+            d.set_item("observation_bound", t.observation_bound)?;
+            d.set_item("max_episode_steps", env.max_episode_steps())?;
             d.set_item("frame_skip", env.frame_skip)?;
             d.set_item("time_limit", env.time_limit)?;
             let cfg = serde_json::to_string(&t.default_config())
@@ -713,7 +715,7 @@ fn overlay_from(d: &Bound<'_, PyDict>) -> PyResult<Overlay> {
 /// controllers first (the command line's `--controller` names).
 #[pyfunction]
 fn policy_names(task: &str) -> PyResult<Vec<(String, bool)>> {
-    Ok(hrigym_agents::policies::driver_names(task)
+    Ok(hrigym_agents::drivers::driver_names(task)
         .map_err(policy::learn_to_py)?
         .into_iter()
         .map(|d| (d.name.to_string(), d.privileged))
@@ -738,7 +740,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     )?;
     m.add("TASKS", hrigym_sim::registry::task_names())?;
     m.add_function(wrap_pyfunction!(task_specs, m)?)?;
-    m.add("OBS_BOUND", hrigym_sim::task::handover::OBS_BOUND)?;
     // The scene of the checkout this module was built from (a development install).
     m.add(
         "SOURCE_SCENE",

@@ -1,21 +1,21 @@
 //! The observation-only policies the Rust side knows, for the envs of this extension.
 //!
 //! Contract: [`build`] makes the policy called `name` for `env` through
-//! `hrigym_agents::policies::make_driver_with` (the table the command line uses), loading from
+//! `hrigym_agents::drivers::make_driver_with` (the table the command line uses), loading from
 //! run folder `run` where the policy needs one (`fbip`, `ebip`, `kalman-ca` on r2h, `ppo`,
 //! `trpo`, `predictive-attention`, `predictive-lstm`); a scripted (privileged) controller's name is refused here (the Python side drives
 //! those through `scripted_action`). With `sample`, a `ppo` or `trpo` run's policy draws its
 //! actions from its Gaussian, seeded by each episode's reset seed
-//! (`hrigym_agents::policies::rl_policy::load_sampled`); any other name is refused. [`act`] checks one observation (its length, finite values)
+//! (`hrigym_agents::rl::policy::load_sampled`); any other name is refused. [`act`] checks one observation (its length, finite values)
 //! and returns the policy's action. The envs keep their policies and reset them whenever the
 //! episode restarts (reset, or a vector env's autoreset), so a filter never carries one
 //! episode's state into the next.
 
 use std::path::Path;
 
-use hrigym_agents::learn::LearnError;
-use hrigym_agents::policies::make_driver_with;
-use hrigym_agents::policies::rl_policy::load_sampled;
+use hrigym_agents::drivers::make_driver_with;
+use hrigym_agents::error::Error;
+use hrigym_agents::rl::policy::load_sampled;
 use hrigym_sim::env::Env;
 use hrigym_sim::policy::{Driver, Policy};
 use pyo3::exceptions::{PyFileNotFoundError, PyRuntimeError, PyValueError};
@@ -23,15 +23,13 @@ use pyo3::prelude::*;
 
 /// A learner's error as the Python exception a user expects: a missing file or folder is
 /// `FileNotFoundError`, a bad name, run or setting `ValueError`, anything else `RuntimeError`.
-pub fn learn_to_py(e: LearnError) -> PyErr {
+pub fn learn_to_py(e: Error) -> PyErr {
     match &e {
-        LearnError::Path { path, .. } if !path.exists() => {
-            PyFileNotFoundError::new_err(e.to_string())
-        }
-        LearnError::Path { .. } | LearnError::Bad { .. } | LearnError::Data(_) => {
+        Error::Path { path, .. } if !path.exists() => PyFileNotFoundError::new_err(e.to_string()),
+        Error::Path { .. } | Error::Bad { .. } | Error::Data(_) => {
             PyValueError::new_err(e.to_string())
         }
-        LearnError::Predict(_) => PyValueError::new_err(e.to_string()),
+        Error::Predict(_) => PyValueError::new_err(e.to_string()),
         // The simulation, and libtorch where a workspace build unifies the `torch` feature in.
         _ => PyRuntimeError::new_err(e.to_string()),
     }

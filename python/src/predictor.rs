@@ -16,10 +16,10 @@
 use std::path::Path;
 use std::sync::Mutex;
 
+use hrigym_agents::bip::predictor::{FbipPredictor, FbipPredictorConfig};
 use hrigym_agents::eval::data::{Split, load_reach, load_walk};
-use hrigym_agents::eval::presets::{BASELINES, Benchmark, EvalRun};
+use hrigym_agents::eval::presets::{BASELINES, Baselines, Benchmark};
 use hrigym_agents::predict::Predictor;
-use hrigym_agents::predict::fbip::FbipPredictor;
 use hrigym_agents::trial::Trial;
 use numpy::PyUntypedArrayMethods;
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1, PyReadonlyArray2};
@@ -86,7 +86,7 @@ impl NativePredictor {
     #[pyo3(signature = (name, benchmark, seed=0, dataset=None))]
     fn new(name: &str, benchmark: &str, seed: u64, dataset: Option<&str>) -> PyResult<Self> {
         let (bench, dim) = self::benchmark(benchmark)?;
-        let mut run = EvalRun::for_task(bench, seed);
+        let mut run = Baselines::for_task(bench, seed);
         let walk_particle = name == "particle" && bench == Benchmark::Walk;
         if let (Some(data), true) = (dataset, walk_particle) {
             // The walking particle filter walks to the dataset's own destinations.
@@ -100,7 +100,7 @@ impl NativePredictor {
             })?;
             let s = split(data, bench)?;
             Box::new(
-                FbipPredictor::train(dim, &s.train, run.fbip.clone())
+                FbipPredictor::train(dim, &s.train, FbipPredictorConfig::for_benchmark(bench))
                     .map_err(|e| PyValueError::new_err(format!("fbip: {e}")))?,
             )
         } else {

@@ -17,7 +17,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::error::{SimError, SimResult};
 use crate::handles::SceneHandles;
-use crate::registry::task_spec;
+use crate::registry::{SCENE_TIMESTEP, task_spec};
 use crate::task::{EpisodeMetrics, Failure, Segment, Task};
 use crate::world::World;
 
@@ -43,6 +43,14 @@ impl Default for EnvConfig {
             time_limit: 8.0,
             max_steps: None,
         }
+    }
+}
+
+impl EnvConfig {
+    /// The time limit in environment steps on the shipped scene (its physics step is
+    /// [`SCENE_TIMESTEP`]): Gymnasium's `max_episode_steps`.
+    pub fn max_episode_steps(&self) -> usize {
+        (self.time_limit / (self.frame_skip as f64 * SCENE_TIMESTEP)).round() as usize
     }
 }
 

@@ -1,15 +1,23 @@
 //! The task registry: one table of every task, read by [`crate::env::Env`], the command line and
 //! the Python package.
 //!
-//! Contract: [`TASKS`] lists each task once with its name, its Gymnasium id, its default settings,
-//! its scripted (privileged) controllers, its action modes and its default episode length;
-//! [`task_spec`] looks a name up (an unknown one is an error listing the valid names) and
-//! [`TaskSpec::build`] makes the task for a world. The observation layout of a built task is
-//! [`crate::task::Task::observation_layout`]. Nothing else restates these facts: the Python
-//! package registers its environments from [`TASKS`].
+//! Contract: [`TASKS`] lists each task once with its name, its Gymnasium id, its settings type
+//! (default, parsers), its scripted (privileged) controllers with their builders, its action
+//! modes and the bound of its observation space (the episode length is the env's,
+//! [`crate::env::EnvConfig::max_episode_steps`]); [`task_spec`] looks a name up (an unknown one
+//! is an error listing the valid names), [`TaskSpec::build`] makes the task for a world and
+//! [`make_controller`] a scripted controller for it. A task's settings are a [`TaskConfig`];
+//! what learners and tools change on any task goes through [`TaskSettings`] (`privileged`, the
+//! learner's discount) and [`TaskConfig::with_overrides`] (a table of fields, checked by the
+//! task's own type). Nothing else restates these facts: the Python package registers its
+//! environments from [`TASKS`]. Adding a task: `docs/guides/add-a-task.md`.
+
+use serde::Serialize;
+use serde::de::DeserializeOwned;
 
 use crate::error::{SimError, SimResult};
 use crate::task::Task;
+use crate::task::controllers::{Controller, HandoverController, Kind, TeleController};
 use crate::task::handover::{Direction, Handover, HandoverConfig};
 use crate::task::telemanip::{Telemanip, TelemanipConfig};
 use crate::world::World;
@@ -39,13 +47,88 @@ impl From<TelemanipConfig> for TaskConfig {
     }
 }
 
-/// Which family of settings a task takes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ConfigKind {
-    /// [`HandoverConfig`].
-    Handover,
-    /// [`TelemanipConfig`].
-    Telemanip,
+/// What learners and tools set on any task's settings.
+pub trait TaskSettings {
+    /// Appends ground truth to the observation (`privileged = true`) or not.
+    fn set_privileged(&mut self, privileged: bool);
+    /// Whether the observation carries ground truth.
+    fn privileged(&self) -> bool;
+    /// The discount of the learner that trains on the task: a task whose reward shaping is
+    /// potential-based takes it so the shaped task keeps the optimal policies of the unshaped
+    /// one (Ng, Harada and Russell 1999); others ignore it.
+    fn set_discount(&mut self, _gamma: f64) {}
+    /// Fields a trained policy needs the same where it is deployed: they change what its
+    /// actions mean (none by default).
+    fn deployment_fields(&self) -> &'static [&'static str] {
+        &[]
+    }
+}
+
+impl TaskSettings for HandoverConfig {
+    fn set_privileged(&mut self, privileged: bool) {
+        self.privileged = privileged;
+    }
+    fn privileged(&self) -> bool {
+        self.privileged
+    }
+    fn set_discount(&mut self, gamma: f64) {
+        self.shaping_discount = gamma;
+    }
+    fn deployment_fields(&self) -> &'static [&'static str] {
+        &["action_mode", "closure"]
+    }
+}
+
+impl TaskSettings for TelemanipConfig {
+    fn set_privileged(&mut self, privileged: bool) {
+        self.privileged = privileged;
+    }
+    fn privileged(&self) -> bool {
+        self.privileged
+    }
+    fn deployment_fields(&self) -> &'static [&'static str] {
+        &["action_mode"]
+    }
+}
+
+/// How a task's settings type is made and read.
+#[derive(Debug, Clone, Copy)]
+pub struct SettingsType {
+    default: fn() -> TaskConfig,
+    from_toml: fn(&str) -> Result<TaskConfig, String>,
+    from_json: fn(serde_json::Value) -> Result<TaskConfig, String>,
+}
+
+impl SettingsType {
+    /// The settings type `C`.
+    pub const fn of<C>() -> Self
+    where
+        C: Default + Serialize + DeserializeOwned + Into<TaskConfig>,
+    {
+        Self {
+            default: || C::default().into(),
+            from_toml: |t| {
+                toml::from_str::<C>(t)
+                    .map(Into::into)
+                    .map_err(|e| e.to_string())
+            },
+            from_json: |v| {
+                serde_json::from_value::<C>(v)
+                    .map(Into::into)
+                    .map_err(|e| e.to_string())
+            },
+        }
+    }
+}
+
+/// One scripted controller of a task; every one reads privileged ground truth.
+#[derive(Debug, Clone, Copy)]
+pub struct ControllerSpec {
+    /// Name (`oracle`, ...).
+    pub name: &'static str,
+    /// One line on what it does.
+    pub summary: &'static str,
+    build: fn(&dyn Task) -> SimResult<Box<dyn Controller>>,
 }
 
 /// One registered task.
@@ -57,12 +140,15 @@ pub struct TaskSpec {
     pub gym_id: &'static str,
     /// One line on what the task is.
     pub summary: &'static str,
-    /// Which settings it takes.
-    pub config_kind: ConfigKind,
+    /// Its settings type.
+    pub settings: SettingsType,
     /// Its scripted controllers; all of them read privileged ground truth.
-    pub controllers: &'static [&'static str],
+    pub controllers: &'static [ControllerSpec],
     /// Action modes it accepts, the default first.
     pub action_modes: &'static [&'static str],
+    /// Bound on every observation element (the Gymnasium observation space is
+    /// `[-bound, bound]`).
+    pub observation_bound: f64,
     build: fn(&World, TaskConfig, f64) -> SimResult<Box<dyn Task>>,
 }
 
@@ -73,38 +159,44 @@ fn mismatch(name: &str, expected: &str) -> SimError {
     )
 }
 
-fn build_handover(
-    dir: Direction,
-    world: &World,
-    cfg: TaskConfig,
-    dt: f64,
-) -> SimResult<Box<dyn Task>> {
-    match cfg {
-        TaskConfig::Handover(c) => Ok(Box::new(Handover::new(world, dir, c, dt)?)),
-        TaskConfig::Telemanip(_) => {
-            let name = match dir {
-                Direction::HumanToRobot => "handover-h2r",
-                Direction::RobotToHuman => "handover-r2h",
-            };
-            Err(mismatch(name, "handover"))
-        }
-    }
-}
+const HANDOVER_CONTROLLERS_H2R: &[ControllerSpec] = &[
+    ControllerSpec {
+        name: "oracle",
+        summary: "goes straight for the true handover point (the bound predictors chase)",
+        build: |t| HandoverController::build(Kind::Oracle, Direction::HumanToRobot, t),
+    },
+    ControllerSpec {
+        name: "reactive",
+        summary: "servoes toward where the human's grip is now, then grasps",
+        build: |t| HandoverController::build(Kind::Reactive, Direction::HumanToRobot, t),
+    },
+];
 
-fn build_h2r(world: &World, cfg: TaskConfig, dt: f64) -> SimResult<Box<dyn Task>> {
-    build_handover(Direction::HumanToRobot, world, cfg, dt)
-}
+const HANDOVER_CONTROLLERS_R2H: &[ControllerSpec] = &[
+    ControllerSpec {
+        name: "oracle",
+        summary: "goes straight for the true handover point (the bound predictors chase)",
+        build: |t| HandoverController::build(Kind::Oracle, Direction::RobotToHuman, t),
+    },
+    ControllerSpec {
+        name: "reactive",
+        summary: "servoes toward where the human's grip is now, then releases",
+        build: |t| HandoverController::build(Kind::Reactive, Direction::RobotToHuman, t),
+    },
+];
 
-fn build_r2h(world: &World, cfg: TaskConfig, dt: f64) -> SimResult<Box<dyn Task>> {
-    build_handover(Direction::RobotToHuman, world, cfg, dt)
-}
-
-fn build_telemanip(world: &World, cfg: TaskConfig, dt: f64) -> SimResult<Box<dyn Task>> {
-    match cfg {
-        TaskConfig::Telemanip(c) => Ok(Box::new(Telemanip::new(world, c, dt)?)),
-        TaskConfig::Handover(_) => Err(mismatch("telemanip", "telemanip")),
-    }
-}
+const TELEMANIP_CONTROLLERS: &[ControllerSpec] = &[
+    ControllerSpec {
+        name: "naive",
+        summary: "applies the retargeted glove commands as they arrive over the network",
+        build: |_| Ok(TeleController::build(true)),
+    },
+    ControllerSpec {
+        name: "oracle",
+        summary: "applies them without the network (no delay, no loss): the bound a delay-compensating predictor chases",
+        build: |_| Ok(TeleController::build(false)),
+    },
+];
 
 /// Every task.
 pub const TASKS: &[TaskSpec] = &[
@@ -112,28 +204,44 @@ pub const TASKS: &[TaskSpec] = &[
         name: "handover-h2r",
         gym_id: "hrigym/HandoverH2R-v0",
         summary: "the synthetic human hands a cube to the robot",
-        config_kind: ConfigKind::Handover,
-        controllers: &["oracle", "reactive"],
+        settings: SettingsType::of::<HandoverConfig>(),
+        controllers: HANDOVER_CONTROLLERS_H2R,
         action_modes: &["ee_delta", "joint_targets"],
-        build: build_h2r,
+        observation_bound: crate::task::handover::OBS_BOUND,
+        build: |w, cfg, dt| match cfg {
+            TaskConfig::Handover(c) => {
+                Ok(Box::new(Handover::new(w, Direction::HumanToRobot, c, dt)?))
+            }
+            _ => Err(mismatch("handover-h2r", "handover")),
+        },
     },
     TaskSpec {
         name: "handover-r2h",
         gym_id: "hrigym/HandoverR2H-v0",
         summary: "the robot hands a cube to the synthetic human",
-        config_kind: ConfigKind::Handover,
-        controllers: &["oracle", "reactive"],
+        settings: SettingsType::of::<HandoverConfig>(),
+        controllers: HANDOVER_CONTROLLERS_R2H,
         action_modes: &["ee_delta", "joint_targets"],
-        build: build_r2h,
+        observation_bound: crate::task::handover::OBS_BOUND,
+        build: |w, cfg, dt| match cfg {
+            TaskConfig::Handover(c) => {
+                Ok(Box::new(Handover::new(w, Direction::RobotToHuman, c, dt)?))
+            }
+            _ => Err(mismatch("handover-r2h", "handover")),
+        },
     },
     TaskSpec {
         name: "telemanip",
         gym_id: "hrigym/Telemanip-v0",
         summary: "a glove operator turns a dial in the Allegro hand over a delayed network",
-        config_kind: ConfigKind::Telemanip,
-        controllers: &["naive", "oracle"],
+        settings: SettingsType::of::<TelemanipConfig>(),
+        controllers: TELEMANIP_CONTROLLERS,
         action_modes: &["hand_targets"],
-        build: build_telemanip,
+        observation_bound: crate::task::telemanip::OBS_BOUND,
+        build: |w, cfg, dt| match cfg {
+            TaskConfig::Telemanip(c) => Ok(Box::new(Telemanip::new(w, c, dt)?)),
+            _ => Err(mismatch("telemanip", "telemanip")),
+        },
     },
 ];
 
@@ -155,22 +263,55 @@ pub fn task_spec(name: &str) -> SimResult<&'static TaskSpec> {
 impl TaskSpec {
     /// The default settings.
     pub fn default_config(&self) -> TaskConfig {
-        match self.config_kind {
-            ConfigKind::Handover => HandoverConfig::default().into(),
-            ConfigKind::Telemanip => TelemanipConfig::default().into(),
-        }
-    }
-
-    /// Default episode length in environment steps (the default env's time limit over its
-    /// step, on the shipped scene): Gymnasium's `max_episode_steps`.
-    pub fn max_episode_steps(&self) -> usize {
-        let e = crate::env::EnvConfig::default();
-        (e.time_limit / (e.frame_skip as f64 * SCENE_TIMESTEP)).round() as usize
+        (self.settings.default)()
     }
 
     /// Builds the task for `world` with environment step `dt` (s).
     pub fn build(&self, world: &World, cfg: TaskConfig, dt: f64) -> SimResult<Box<dyn Task>> {
         (self.build)(world, cfg, dt)
+    }
+
+    /// The names of its scripted controllers, in table order.
+    pub fn controller_names(&self) -> Vec<&'static str> {
+        self.controllers.iter().map(|c| c.name).collect()
+    }
+
+    /// Whether `name` is one of its scripted controllers.
+    pub fn has_controller(&self, name: &str) -> bool {
+        self.controllers.iter().any(|c| c.name == name)
+    }
+}
+
+/// The scripted controller `name` for `task`, or an error listing the task's controllers.
+pub fn make_controller(name: &str, task: &dyn Task) -> SimResult<Box<dyn Controller>> {
+    let spec = task_spec(task.name())?;
+    match spec.controllers.iter().find(|c| c.name == name) {
+        Some(c) => (c.build)(task),
+        None => Err(SimError::BadInput {
+            what: "controller",
+            message: format!(
+                "unknown controller '{name}' for {}; valid: {}",
+                task.name(),
+                spec.controller_names().join(", ")
+            ),
+        }),
+    }
+}
+
+/// Sets `base[k]` to `v` for every field of `overrides`, descending into tables (a field `base`
+/// lacks is added: the settings type then refuses it by name, or takes an optional field).
+fn merge(
+    base: &mut serde_json::Map<String, serde_json::Value>,
+    overrides: &serde_json::Map<String, serde_json::Value>,
+) {
+    for (k, v) in overrides {
+        match (base.get_mut(k), v) {
+            (Some(serde_json::Value::Object(b)), serde_json::Value::Object(o)) => merge(b, o),
+            (Some(slot), _) => *slot = v.clone(),
+            (None, _) => {
+                base.insert(k.clone(), v.clone());
+            }
+        }
     }
 }
 
@@ -183,30 +324,62 @@ impl TaskConfig {
     /// Parses task `name`'s settings from TOML text (unknown fields refused); `origin` names
     /// the source in errors.
     pub fn from_toml(name: &str, text: &str, origin: &str) -> SimResult<Self> {
-        let err = |e: toml::de::Error| SimError::bad("task config", format!("{origin}: {e}"));
-        match task_spec(name)?.config_kind {
-            ConfigKind::Handover => Ok(Self::Handover(toml::from_str(text).map_err(err)?)),
-            ConfigKind::Telemanip => Ok(Self::Telemanip(toml::from_str(text).map_err(err)?)),
-        }
+        (task_spec(name)?.settings.from_toml)(text)
+            .map_err(|e| SimError::bad("task config", format!("{origin}: {e}")))
     }
 
     /// Parses task `name`'s settings from a JSON value (unknown fields refused).
     pub fn from_json(name: &str, value: serde_json::Value) -> SimResult<Self> {
-        let err = |e: serde_json::Error| SimError::bad("task config", e.to_string());
-        match task_spec(name)?.config_kind {
-            ConfigKind::Handover => Ok(Self::Handover(serde_json::from_value(value).map_err(err)?)),
-            ConfigKind::Telemanip => {
-                Ok(Self::Telemanip(serde_json::from_value(value).map_err(err)?))
-            }
-        }
+        (task_spec(name)?.settings.from_json)(value).map_err(|e| SimError::bad("task config", e))
+    }
+
+    /// The settings as a JSON value (every field; JSON keeps 64-bit seeds that TOML integers
+    /// cannot hold).
+    pub fn to_json(&self) -> serde_json::Value {
+        // Plain data of numbers, strings and tables: serialising it cannot fail.
+        serde_json::to_value(self).unwrap_or(serde_json::Value::Null)
     }
 
     /// Serialises the settings as TOML (what run folders and reports save).
     pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(self).unwrap_or_else(|e| format!("# not serialisable: {e}\n"))
+    }
+
+    /// What every task's settings have in common.
+    pub fn settings(&self) -> &dyn TaskSettings {
         match self {
-            Self::Handover(c) => toml::to_string_pretty(c),
-            Self::Telemanip(c) => toml::to_string_pretty(c),
+            Self::Handover(c) => c,
+            Self::Telemanip(c) => c,
         }
-        .unwrap_or_else(|e| format!("# not serialisable: {e}\n"))
+    }
+
+    /// As [`TaskConfig::settings`], to change them.
+    pub fn settings_mut(&mut self) -> &mut dyn TaskSettings {
+        match self {
+            Self::Handover(c) => c,
+            Self::Telemanip(c) => c,
+        }
+    }
+
+    /// These settings of task `name` with the fields of `overrides` replaced (nested tables
+    /// merged field by field); the result is parsed by the task's settings type, so an unknown
+    /// field or a wrong value is an error naming it and `origin`.
+    pub fn with_overrides(
+        &self,
+        name: &str,
+        overrides: &toml::Table,
+        origin: &str,
+    ) -> SimResult<Self> {
+        let err = |e: String| SimError::bad("task config", format!("{origin}: {e}"));
+        let serde_json::Value::Object(mut base) = self.to_json() else {
+            return Err(err("the settings are not a table".into()));
+        };
+        let serde_json::Value::Object(o) =
+            serde_json::to_value(overrides).map_err(|e| err(e.to_string()))?
+        else {
+            return Err(err("the overrides are not a table".into()));
+        };
+        merge(&mut base, &o);
+        (task_spec(name)?.settings.from_json)(serde_json::Value::Object(base)).map_err(err)
     }
 }

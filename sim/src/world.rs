@@ -62,11 +62,6 @@ impl World {
         }
     }
 
-    /// Sets the bounds of the divergence check.
-    pub fn set_divergence_limits(&mut self, limits: DivergenceLimits) {
-        self.guard.limits = limits;
-    }
-
     /// The shared model.
     pub fn model(&self) -> &Arc<MjModel> {
         &self.model

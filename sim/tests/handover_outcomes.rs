@@ -9,7 +9,7 @@ use common::shared;
 
 use hrigym_sim::env::{Env, EnvConfig, TaskConfig};
 use hrigym_sim::math::dist3;
-use hrigym_sim::task::controllers::make_controller;
+use hrigym_sim::registry::make_controller;
 use hrigym_sim::task::handover::{HandoverConfig, HandoverReward, hand_closure};
 use hrigym_sim::task::{Failure, Privileged, segment_range};
 

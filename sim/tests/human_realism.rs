@@ -1,4 +1,4 @@
-//! The synthetic human behaves like the people of the seed studies (facts and sources in
+//! The synthetic human behaves like the people of the source studies (facts and sources in
 //! ../shared/notes/human-motion.md): Fitts-law timing, early peak speed, MGA scaling and timing,
 //! OpenPose-like confidence, gaze leading the hand, walking paths; and it is deterministic.
 
@@ -357,7 +357,7 @@ fn walking_paths_match_the_digital_twin_study() {
         "{gross} of {detections} detections are gross errors ({share}), expected a share of {}",
         cfg.walk.outlier_probability
     );
-    // Seed 000: 80-100 detections on the longest (6.6 m) paths at 7-8 Hz.
+    // [target-pred]: 80-100 detections on the longest (6.6 m) paths at 7-8 Hz.
     assert!(
         (80.0..=100.0).contains(&mean(&longest)),
         "{}",

@@ -22,7 +22,11 @@ fn every_task_builds_and_its_layout_matches_its_observation() {
     assert_eq!(task_names(), ["handover-h2r", "handover-r2h", "telemanip"]);
     for spec in TASKS {
         assert!(spec.gym_id.starts_with("hrigym/") && spec.gym_id.ends_with("-v0"));
-        assert_eq!(spec.max_episode_steps(), 400, "8 s at 50 Hz");
+        assert_eq!(
+            hrigym_sim::env::EnvConfig::default().max_episode_steps(),
+            400,
+            "8 s at 50 Hz"
+        );
         let mut e = Env::new(
             m.clone(),
             h.clone(),

@@ -11,8 +11,8 @@ use hrigym_sim::env::{Env, EnvConfig, Step, TaskConfig};
 use hrigym_sim::error::SimResult;
 use hrigym_sim::overlay::Overlay;
 use hrigym_sim::policy::{Driver, Policy};
+use hrigym_sim::registry::make_controller;
 use hrigym_sim::rollout::{BatchPolicy, EpisodeHook, NoHook, VecRunner, run_episode};
-use hrigym_sim::task::controllers::make_controller;
 use hrigym_sim::vec_env::VecEnv;
 
 fn env(task: &str, max_steps: Option<usize>) -> Env {

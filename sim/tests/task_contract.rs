@@ -11,8 +11,8 @@ use common::shared;
 
 use hrigym_sim::env::{Env, EnvConfig, TaskConfig};
 use hrigym_sim::handles::SceneHandles;
+use hrigym_sim::registry::make_controller;
 use hrigym_sim::registry::task_names;
-use hrigym_sim::task::controllers::make_controller;
 use hrigym_sim::task::handover::HandoverConfig;
 use hrigym_sim::task::telemanip::TelemanipConfig;
 use hrigym_sim::vec_env::VecEnv;

@@ -8,8 +8,8 @@ use common::shared;
 
 use hrigym_sim::env::{Env, EnvConfig};
 use hrigym_sim::policy::Driver;
+use hrigym_sim::registry::make_controller;
 use hrigym_sim::rollout::{NoHook, run_episode};
-use hrigym_sim::task::controllers::make_controller;
 use hrigym_sim::task::handover::HandoverConfig;
 use hrigym_sim::task::telemanip::TelemanipConfig;
 use hrigym_sim::task::telemanip::network::{Link, NetworkConfig};

@@ -3,9 +3,9 @@
 
 use std::time::Instant;
 
+use hrigym_agents::bip::learner::{FbipLearner, FbipRunConfig};
 use hrigym_agents::bip::{BipEkf, BipEnkf, FilterConfig, PhaseFilter, Sample};
-use hrigym_agents::learn::Learner;
-use hrigym_agents::learn::fbip::{FbipLearner, FbipRunConfig};
+use hrigym_agents::run::Learner;
 
 use super::{BenchArgs, median};
 

@@ -1,13 +1,13 @@
 //! `bench intent`: the intent predictors' single-window inference latency (single-threaded
-//! libtorch; seed 002 reports 11-32 ms, the budget is 1 ms) and their training time
+//! libtorch; [glove-telemanip] reports 11-32 ms, the budget is 1 ms) and their training time
 //! per epoch on the default telemanip dataset (10 operators x 20 episodes, generated here).
 
 use std::time::Instant;
 
 use hrigym_agents::intent::data::{IntentDataConfig, generate};
+use hrigym_agents::intent::learner::{IntentLearner, IntentRunConfig};
 use hrigym_agents::intent::model::ModelKind;
-use hrigym_agents::learn::Learner;
-use hrigym_agents::learn::intent::{IntentLearner, IntentRunConfig};
+use hrigym_agents::run::Learner;
 
 use super::{BenchArgs, median};
 

@@ -16,14 +16,14 @@ use std::time::Instant;
 use anyhow::{Context, bail};
 use hrigym_agents::eval::data::load_reach;
 use hrigym_agents::irl::medirl::RewardNet;
+use hrigym_agents::irl::medirl_run::{MedirlLearner, MedirlRunConfig};
 use hrigym_agents::irl::predictor::IrlPredictor;
+use hrigym_agents::irl::runs::IrlLearner;
 use hrigym_agents::irl::soft_vi::{
     expected_visits, log_policy, soft_value_iteration, start_distribution,
 };
-use hrigym_agents::learn::Learner;
-use hrigym_agents::learn::irl_runs::IrlLearner;
-use hrigym_agents::learn::medirl::{MedirlLearner, MedirlRunConfig};
 use hrigym_agents::predict::Predictor;
+use hrigym_agents::run::Learner;
 use hrigym_sim::human::dataset::{DatasetConfig, generate};
 
 use super::{BenchArgs, median, project_root};

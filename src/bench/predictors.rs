@@ -2,11 +2,13 @@
 
 use std::time::Instant;
 
-use hrigym_agents::eval::presets::{Benchmark, EvalRun};
+use hrigym_agents::eval::EvalConfig;
+use hrigym_agents::eval::presets::{Baselines, Benchmark};
+use hrigym_agents::lineup::lineup;
 
 use super::{BenchArgs, median};
 
-/// `bench predictors`: wall time per walking trajectory of the 3000-particle filter (the seed's
+/// `bench predictors`: wall time per walking trajectory of the 3000-particle filter (the paper's
 /// MATLAB/Python took 12-20 s), the time of its forecast at each RMSE horizon, and the
 /// per-update latency of every baseline.
 pub fn bench_predictors(args: &BenchArgs) -> anyhow::Result<()> {
@@ -28,7 +30,7 @@ pub fn bench_predictors(args: &BenchArgs) -> anyhow::Result<()> {
     )?;
     let split = load_walk(&dir)?;
     let (trials, goals) = (&split.eval, &split.goals);
-    let run = EvalRun::for_task(Benchmark::Walk, 0).with_goals(goals);
+    let run = Baselines::for_task(Benchmark::Walk, 0).with_goals(goals);
     let mut pf = ParticleFilter::new(
         2,
         ParticleConfig {
@@ -39,7 +41,8 @@ pub fn bench_predictors(args: &BenchArgs) -> anyhow::Result<()> {
     let mut per_traj = Vec::new();
     // The goal-directed forecast simulates every particle to the horizon: timed once per
     // trajectory, at its end, for each of the benchmark's RMSE horizons.
-    let horizons = run.eval.rmse_horizons.clone();
+    let eval_cfg = EvalConfig::for_benchmark(Benchmark::Walk);
+    let horizons = eval_cfg.rmse_horizons.clone();
     let mut per_forecast = vec![Vec::new(); horizons.len()];
     for _ in 0..args.repeats {
         for t in trials {
@@ -65,11 +68,11 @@ pub fn bench_predictors(args: &BenchArgs) -> anyhow::Result<()> {
     let samples =
         trials.iter().map(|t| t.samples.len()).sum::<usize>() as f64 / trials.len() as f64;
     let pf_ms = median(per_traj.clone());
-    let latencies: Vec<(String, [f64; 3])> = run
-        .predictors(2, &split.train, None)?
+    let latencies: Vec<(String, [f64; 3])> = lineup(Benchmark::Walk, &dir, &split, 0, &[])?
+        .predictors
         .iter_mut()
         .map(|p| {
-            let r = evaluate(p.as_mut(), trials, goals, &run.eval);
+            let r = evaluate(p.as_mut(), trials, goals, &eval_cfg);
             (r.method, r.latency_us)
         })
         .collect();

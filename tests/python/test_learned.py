@@ -173,7 +173,7 @@ def test_learned_policies_refuse_what_they_cannot_use(runs, tmp_path):
     with pytest.raises(ValueError, match="trained on handover-r2h, not handover-h2r"):
         policies.make("ppo", gymnasium.make("hrigym/HandoverH2R-v0"), run=runs["ppo"])
     # A run trained with the continuous closure needs an env with the same closure.
-    with pytest.raises(ValueError, match='handover_closure = "continuous", the env\'s closure is "latched"'):
+    with pytest.raises(ValueError, match='trained with closure = "continuous" .*, the env\'s closure is "latched"'):
         policies.make("ppo", gymnasium.make("hrigym/HandoverR2H-v0", closure="latched"), run=runs["ppo"])
     with pytest.raises(ValueError, match="scripted controller: it loads nothing"):
         policies.make("oracle", env, run=runs["fbip"])

@@ -83,11 +83,6 @@ impl BipEnkf {
         Ok(f)
     }
 
-    /// Sets the generator's seed for the next reset.
-    pub fn reseed(&mut self, seed: u64) {
-        self.seed = seed;
-    }
-
     /// Members (columns).
     pub fn members(&self) -> &DMatrix<f64> {
         &self.x

@@ -1,4 +1,4 @@
-//! Bayesian interaction primitives (seed 000's FBIP; Campbell and Ben Amor's BIP and its
+//! Bayesian interaction primitives ([target-pred]'s FBIP; Campbell and Ben Amor's BIP and its
 //! ensemble variant).
 //!
 //! Contract: a [`Primitive`] describes every degree of freedom (DoF) of an interaction (the
@@ -18,8 +18,14 @@
 //! Weights are stored DoF-major: weight `k` of DoF `d` is element `d * bases + k`.
 
 pub mod basis;
+pub mod demos;
+pub mod dofs;
 pub mod ekf;
 pub mod enkf;
+pub mod learner;
+pub mod plots;
+pub mod policy;
+pub mod predictor;
 pub mod primitive;
 
 pub use basis::{Basis, BasisConfig};

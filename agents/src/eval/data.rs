@@ -13,6 +13,7 @@
 use std::path::Path;
 
 use super::Trial;
+use crate::error::Error;
 use crate::trial::GazeObs;
 
 /// Training and evaluation trials and the candidate goals.
@@ -283,4 +284,26 @@ pub fn load_reach(dir: &Path) -> Result<Split, DataError> {
         g.iter_mut().for_each(|v| *v /= *c as f64);
     }
     Ok(Split { train, eval, goals })
+}
+
+/// Splits `trials` (a training half) by participant: the last `k` participants are held out
+/// for validation. Returns (fit, held out); `k` must leave at least one participant to fit.
+pub fn hold_out(trials: Vec<Trial>, k: usize) -> Result<(Vec<Trial>, Vec<Trial>), Error> {
+    let mut participants: Vec<usize> = trials.iter().map(|t| t.participant).collect();
+    participants.sort_unstable();
+    participants.dedup();
+    if k >= participants.len() {
+        return Err(Error::bad(
+            "learner.validation_participants",
+            format!(
+                "{k}: the training half has only {} participants",
+                participants.len()
+            ),
+        ));
+    }
+    let held = &participants[participants.len() - k..];
+    let (val, fit): (Vec<_>, Vec<_>) = trials
+        .into_iter()
+        .partition(|t| held.contains(&t.participant));
+    Ok((fit, val))
 }

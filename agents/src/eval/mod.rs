@@ -1,4 +1,4 @@
-//! The prediction evaluation harness (seed 000's criteria; definitions in
+//! The prediction evaluation harness ([target-pred]'s criteria; definitions in
 //! `../shared/notes/algorithms.md`).
 //!
 //! Contract: [`evaluate`] runs one predictor over trials, feeding samples one at a time (and
@@ -17,6 +17,8 @@ pub mod handover_error;
 pub mod plots;
 pub mod presets;
 pub mod report;
+#[cfg(feature = "torch")]
+pub mod source;
 
 use std::time::Instant;
 
@@ -27,7 +29,7 @@ pub use crate::trial::Trial;
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct EvalConfig {
-    /// Fractions reported in the tables (the seed's 50 / 70 / 90 %).
+    /// Fractions reported in the tables (the paper's 50 / 70 / 90 %).
     pub fractions: Vec<f64>,
     /// Grid step of the sensitivity analysis.
     pub grid_step: f64,

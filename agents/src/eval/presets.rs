@@ -1,26 +1,20 @@
 //! The prediction baselines as `eval-predictors` runs them: settings tuned to the scale of each
 //! benchmark (metres and seconds of a reach, of a walk).
 //!
-//! Contract: [`EvalRun::for_task`] gives every setting of one evaluation (saved as the report's
-//! `config.toml`); [`EvalRun::predictors`] builds the baselines in report order;
-//! [`EvalRun::baseline`] builds one of the four extrapolating ones by name (also without the
-//! `torch` feature: the Python extension's predictors are these).
+//! Contract: [`Benchmark`] names the two prediction benchmarks; [`EvalConfig::for_benchmark`]
+//! is the harness's setting of each; [`Baselines::for_task`] gives the settings of the four
+//! extrapolating baselines (saved in the report's `config.toml`) and [`Baselines::baseline`]
+//! builds one by name (also without the `torch` feature: the Python extension's predictors are
+//! these). The learned predictors' settings live with their algorithms.
 
 use super::EvalConfig;
-#[cfg(feature = "torch")]
-use crate::predict::fbip::FbipPredictor;
-use crate::predict::fbip::FbipPredictorConfig;
 use crate::predict::kalman::{KalmanConfig, KalmanFilter, KalmanModel};
 use crate::predict::linear::{LinearConfig, LinearExtrapolation};
 use crate::predict::particle::{ParticleConfig, ParticleFilter};
-#[cfg(feature = "torch")]
-use crate::predict::phase_ann::{PhaseAnn, PhaseAnnConfig, Progress};
 use crate::predict::{GoalScoring, Predictor};
-#[cfg(feature = "torch")]
-use crate::{predict::PredictError, trial::Trial};
 use hrigym_sim::human::walk::WalkLayout;
 
-/// The extrapolating baselines [`EvalRun::baseline`] builds, in report order.
+/// The extrapolating baselines [`Baselines::baseline`] builds, in report order.
 pub const BASELINES: &[&str] = &["linear", "kalman-cv", "kalman-ca", "particle"];
 
 /// The prediction benchmarks.
@@ -34,6 +28,14 @@ pub enum Benchmark {
 }
 
 impl Benchmark {
+    /// Its name (`reach`, `walk`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Reach => "reach",
+            Self::Walk => "walk",
+        }
+    }
+
     /// By name (`reach`, `walk`).
     pub fn parse(name: &str) -> Option<Self> {
         match name {
@@ -44,11 +46,23 @@ impl Benchmark {
     }
 }
 
-/// Every setting of one evaluation (saved as config.toml beside the report).
+impl EvalConfig {
+    /// The harness's settings on `task`: on reaches the forecast RMSE at 0.1 and 0.3 s (a reach
+    /// lasts about a second), on walks at 1 s.
+    pub fn for_benchmark(task: Benchmark) -> Self {
+        match task {
+            Benchmark::Walk => Self::default(),
+            Benchmark::Reach => Self {
+                rmse_horizons: vec![0.1, 0.3],
+                ..Default::default()
+            },
+        }
+    }
+}
+
+/// The baselines' settings of one evaluation (saved in config.toml beside the report).
 #[derive(Debug, Clone, serde::Serialize)]
-pub struct EvalRun {
-    /// Harness settings.
-    pub eval: EvalConfig,
+pub struct Baselines {
     /// Linear extrapolation.
     pub linear: LinearConfig,
     /// Kalman, constant velocity.
@@ -57,19 +71,13 @@ pub struct EvalRun {
     pub kalman_ca: KalmanConfig,
     /// Particle filter.
     pub particle: ParticleConfig,
-    /// ANN phase detector.
-    #[cfg(feature = "torch")]
-    pub phase_ann: PhaseAnnConfig,
-    /// FBIP (a primitive learned from the training trials, conditioned by its EKF).
-    pub fbip: FbipPredictorConfig,
 }
 
-impl EvalRun {
+impl Baselines {
     /// Settings tuned to the scale of each benchmark.
     pub fn for_task(task: Benchmark, seed: u64) -> Self {
         match task {
             Benchmark::Walk => Self {
-                eval: EvalConfig::default(),
                 linear: LinearConfig {
                     window: 6,
                     horizon: 4.0,
@@ -95,10 +103,9 @@ impl EvalRun {
                     ..Default::default()
                 },
                 // Goal-directed (social force) towards the default layout's destinations; a
-                // dataset's own layout replaces them ([`EvalRun::with_goals`]). The detector
-                // model (outliers 5 %, 0.5 m) is the walking data's; r, accel_noise and
-                // relaxation_time were chosen on datasets of seeds 1 and 2, line_lookahead (and
-                // those three rechecked with it) on seeds 1, 2 and 101-106.
+                // dataset's own layout replaces them ([`Baselines::with_goals`]). The detector
+                // model (outliers 5 %, 0.5 m) is the walking data's; the rest was chosen on
+                // tuning datasets (`reports/2026-12-18-walking-predictors.md`).
                 particle: ParticleConfig {
                     particles: 2000,
                     r: 0.1,
@@ -120,28 +127,8 @@ impl EvalRun {
                     seed,
                     ..Default::default()
                 },
-                // A person detector's jitter at 7.5 Hz (4 cm, 0.4 m/s of speed noise on a
-                // 0.6 m/s walk) and gross errors drown the consecutive-sample features and
-                // arc-length labels of the seed's 60 Hz detector: features over samples 10
-                // apart (1.3 s) and labels by displacement, chosen on seeds 1, 2, 101-104.
-                #[cfg(feature = "torch")]
-                phase_ann: PhaseAnnConfig {
-                    seed: seed as i64,
-                    homing_by: Progress::Displacement,
-                    span: 10,
-                    ..Default::default()
-                },
-                fbip: FbipPredictorConfig {
-                    onset_distance: 0.1,
-                    goal_scale: 0.5,
-                    ..Default::default()
-                },
             },
             Benchmark::Reach => Self {
-                eval: EvalConfig {
-                    rmse_horizons: vec![0.1, 0.3],
-                    ..Default::default()
-                },
                 linear: LinearConfig {
                     window: 4,
                     horizon: 0.5,
@@ -176,12 +163,6 @@ impl EvalRun {
                     seed,
                     ..Default::default()
                 },
-                #[cfg(feature = "torch")]
-                phase_ann: PhaseAnnConfig {
-                    seed: seed as i64,
-                    ..Default::default()
-                },
-                fbip: FbipPredictorConfig::default(),
             },
         }
     }
@@ -195,28 +176,12 @@ impl EvalRun {
         self
     }
 
-    #[cfg(feature = "torch")]
-    /// The baseline predictors for `dim`-dimensional data; the phase detector is `trained`
-    /// (a saved model), or else trains on `train` with these settings.
-    pub fn predictors(
-        &self,
-        dim: usize,
-        train: &[Trial],
-        trained: Option<PhaseAnn>,
-    ) -> Result<Vec<Box<dyn Predictor>>, PredictError> {
-        let phase = match trained {
-            Some(p) => p,
-            None => PhaseAnn::train(dim, train, self.phase_ann.clone())?,
-        };
-        let mut v: Vec<Box<dyn Predictor>> = BASELINES
+    /// The four baselines for `dim`-dimensional data, in report order.
+    pub fn predictors(&self, dim: usize) -> Vec<Box<dyn Predictor>> {
+        BASELINES
             .iter()
             .filter_map(|name| self.baseline(name, dim).map(|p| p as Box<dyn Predictor>))
-            .collect();
-        v.extend([
-            Box::new(phase) as Box<dyn Predictor>,
-            Box::new(FbipPredictor::train(dim, train, self.fbip.clone())?),
-        ]);
-        Ok(v)
+            .collect()
     }
 
     /// The extrapolating baseline called `name` (one of [`BASELINES`]) for `dim`-dimensional

@@ -1,4 +1,4 @@
-//! The grasp study's features and NaN handling (seed 001, section 4.2), exactly.
+//! The grasp study's features and NaN handling ([infogail-thesis], section 4.2), exactly.
 //!
 //! Contract:
 //! - [`frame_features`]: wrist x, y (the RWrist point) and the thumb-index aperture, the

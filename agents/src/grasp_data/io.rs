@@ -1,6 +1,6 @@
 //! Reading the grasp study's files: the per-movement OpenPose CSV and the manifest.
 //!
-//! Contract: [`read_movement`] accepts exactly the layout of seed 001's Table 4.2 (sequence
+//! Contract: [`read_movement`] accepts exactly the layout of [infogail-thesis]'s Table 4.2 (sequence
 //! number, timestamp, then probability, x, y for each of the 22 keypoints, with a header row) and
 //! fails with [`DataError`] naming the file and the 1-based line for a missing or wrong header, a
 //! wrong column count or a non-numeric cell. It does not care who wrote the file: real recordings

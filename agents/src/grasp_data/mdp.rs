@@ -1,4 +1,4 @@
-//! The grasp MDP of seed 001, section 4.3.
+//! The grasp MDP of [infogail-thesis], section 4.3.
 //!
 //! Contract: a state is a sliding window of `window` (5) consecutive frames of the features,
 //! oldest first; the action at frame t is `f[t+1] - f[t]`; pairs exist for t = window-1 .. n-2. The

@@ -1,4 +1,4 @@
-//! The grasp study's preprocessing (seed 001, sections 4.2-4.3), from raw OpenPose CSVs to the
+//! The grasp study's preprocessing ([infogail-thesis], sections 4.2-4.3), from raw OpenPose CSVs to the
 //! arrays InfoGAIL trains on.
 //!
 //! Contract: [`preprocess_dir`] reads a dataset folder (`manifest.csv` + movement CSVs, the
@@ -197,7 +197,7 @@ pub fn load_trajectories(dir: &Path, cfg: &PreprocessConfig) -> Result<Loaded, D
         });
     }
     // Pools of the real starting and ending apertures per (participant, class), and per-class
-    // means over all participants as the fallback (seed 001, Figure 4.9).
+    // means over all participants as the fallback ([infogail-thesis], Figure 4.9).
     let nclass = sizes.len();
     let mut pools: [BTreeMap<(String, usize), Vec<f64>>; 2] = [BTreeMap::new(), BTreeMap::new()];
     for t in &trajs {

@@ -22,7 +22,7 @@ use ndarray_npy::NpzReader;
 use crate::grasp_data::DataError;
 use crate::grasp_data::mdp::{pairs, start_indices};
 
-/// Which of the study's datasets (seed 001, section 4.2).
+/// Which of the study's datasets ([infogail-thesis], section 4.2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum DatasetId {
     /// Small, medium and large cubes.
@@ -58,7 +58,7 @@ impl DatasetId {
     }
 }
 
-/// Which features (seed 001: "All" or "Aper.").
+/// Which features ([infogail-thesis]: "All" or "Aper.").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum FeatureSet {

@@ -1,10 +1,10 @@
-//! Seed 001's evaluation of a trained InfoGAIL (section 5.3), beside the seed's numbers and a
+//! [infogail-thesis]'s evaluation of a trained InfoGAIL (section 5.3), beside the paper's numbers and a
 //! supervised baseline.
 //!
 //! Contract: [`evaluate`] takes a trained learner and its data folder and measures, on the
 //! test split (never seen in training):
 //! - the target posterior's per-pair accuracy on the expert pairs of the training split
-//!   (tables 5.1 / 5.2, which the seed reports on training pairs) and of the test split;
+//!   (tables 5.1 / 5.2, which the thesis reports on training pairs) and of the test split;
 //! - for every test trajectory and start (0, 20, 40, 60, 80 %): one generated trajectory per
 //!   code (mean actions, as long as the expert's rest), the one with the lowest action RMSE to
 //!   the expert's actions from that start is chosen, and the predicted size is the argmax of
@@ -13,8 +13,8 @@
 //!   mean probability over the expert's pairs from the start (the pairs InfoGAIL's choice saw).
 //!
 //! [`Scores`] are per-class precision, recall, F1 and support, accuracy and macro averages
-//! (a class never predicted has precision 0). [`SEED_MACRO_F1`] and [`SEED_EXPERT`] are the
-//! seed's published values for the side-by-side tables. [`write_report`] writes `report.md`,
+//! (a class never predicted has precision 0). [`PAPER_MACRO_F1`] and [`PAPER_EXPERT`] are the
+//! thesis's published values for the side-by-side tables. [`write_report`] writes `report.md`,
 //! `infogail_eval.json`, `scores.csv` and PNGs of generated against expert trajectories.
 
 use std::fmt::Write as _;
@@ -27,13 +27,13 @@ use super::data::{DatasetId, FeatureSet, GraspSet};
 use super::generate::{Spec, generate};
 use super::nets::Nets;
 use super::plots::{Series, lines_png};
+use crate::error::Error;
 use crate::grasp_data::mdp::START_FRACTIONS;
-use crate::learn::LearnError;
-use crate::learn::infogail::InfoGailLearner;
+use crate::infogail::learner::InfoGailLearner;
 
-/// Seed 001's macro-average F1 per start (0-80 %): tables 5.3-5.7 (A) and 5.8-5.12 (B),
+/// [infogail-thesis]'s macro-average F1 per start (0-80 %): tables 5.3-5.7 (A) and 5.8-5.12 (B),
 /// columns "All" and "Aper.".
-pub const SEED_MACRO_F1: [(DatasetId, FeatureSet, [f64; 5]); 4] = [
+pub const PAPER_MACRO_F1: [(DatasetId, FeatureSet, [f64; 5]); 4] = [
     (
         DatasetId::A,
         FeatureSet::All,
@@ -56,8 +56,8 @@ pub const SEED_MACRO_F1: [(DatasetId, FeatureSet, [f64; 5]); 4] = [
     ),
 ];
 
-/// Seed 001's posterior accuracy and macro F1 on the training expert pairs (tables 5.1, 5.2).
-pub const SEED_EXPERT: [(DatasetId, FeatureSet, f64, f64); 4] = [
+/// [infogail-thesis]'s posterior accuracy and macro F1 on the training expert pairs (tables 5.1, 5.2).
+pub const PAPER_EXPERT: [(DatasetId, FeatureSet, f64, f64); 4] = [
     (DatasetId::A, FeatureSet::All, 0.46, 0.44),
     (DatasetId::A, FeatureSet::Aperture, 0.43, 0.41),
     (DatasetId::B, FeatureSet::All, 0.68, 0.68),
@@ -153,10 +153,10 @@ pub struct EvalResult {
     /// Per start, the share whose predicted code equals the code that generated the chosen
     /// trajectory (the posterior step alone).
     pub posterior_agreement: Vec<f64>,
-    /// The seed's macro F1 per start.
-    pub seed_macro_f1: [f64; 5],
-    /// The seed's expert-pair accuracy and macro F1.
-    pub seed_expert: (f64, f64),
+    /// The paper's macro F1 per start.
+    pub paper_macro_f1: [f64; 5],
+    /// The paper's expert-pair accuracy and macro F1.
+    pub paper_expert: (f64, f64),
 }
 
 fn posterior_mean(nets: &Nets, s: &[f32], a: &[f32], codes: usize) -> Vec<f64> {
@@ -217,29 +217,29 @@ pub fn per_code(nets: &Nets, test: &GraspSet, i: usize, j: usize) -> super::gene
 }
 
 /// Runs the evaluation; see the module docs.
-pub fn evaluate(l: &InfoGailLearner, data: &Path) -> Result<EvalResult, LearnError> {
+pub fn evaluate(l: &InfoGailLearner, data: &Path) -> Result<EvalResult, Error> {
     evaluate_on(l, &test_split(l, data)?)
 }
 
 /// The test split of the run's dataset and features under `data`.
-pub fn test_split(l: &InfoGailLearner, data: &Path) -> Result<GraspSet, LearnError> {
+pub fn test_split(l: &InfoGailLearner, data: &Path) -> Result<GraspSet, Error> {
     let cfg = l.config();
     Ok(GraspSet::load(data, cfg.dataset, cfg.features, "test")?)
 }
 
 /// [`evaluate`] on a test split already read ([`test_split`]).
-pub fn evaluate_on(l: &InfoGailLearner, test: &GraspSet) -> Result<EvalResult, LearnError> {
+pub fn evaluate_on(l: &InfoGailLearner, test: &GraspSet) -> Result<EvalResult, Error> {
     let cfg = l.config();
     let train = l.set();
     if test.dims != train.dims || test.window != train.window || test.classes != train.classes {
-        return Err(LearnError::path(
+        return Err(Error::path(
             &test.file,
             "its features, window or classes differ from the run's training split",
         ));
     }
     let nets = l.nets();
-    let baseline = Baseline::fit(train, &BaselineConfig::default())
-        .map_err(|e| LearnError::bad("baseline", e))?;
+    let baseline =
+        Baseline::fit(train, &BaselineConfig::default()).map_err(|e| Error::bad("baseline", e))?;
     let (sl, d, k) = (test.state_len(), test.dims, test.classes);
     let truth: Vec<usize> = test.experts.iter().map(|e| e.class).collect();
     let (mut starts, mut baseline_starts, mut chosen_rmse) = (Vec::new(), Vec::new(), Vec::new());
@@ -311,12 +311,12 @@ pub fn evaluate_on(l: &InfoGailLearner, test: &GraspSet) -> Result<EvalResult, L
     let probs = baseline.probabilities(&s, &a, sl, d);
     let bp: Vec<usize> = probs.iter().map(|p| argmax(p)).collect();
     let bt: Vec<usize> = c.iter().map(|v| *v as usize).collect();
-    let seed_f1 = SEED_MACRO_F1
+    let paper_f1 = PAPER_MACRO_F1
         .iter()
         .find(|x| x.0 == cfg.dataset && x.1 == cfg.features)
         .map(|x| x.2)
         .unwrap_or([f64::NAN; 5]);
-    let seed_expert = SEED_EXPERT
+    let paper_expert = PAPER_EXPERT
         .iter()
         .find(|x| x.0 == cfg.dataset && x.1 == cfg.features)
         .map(|x| (x.2, x.3))
@@ -338,8 +338,8 @@ pub fn evaluate_on(l: &InfoGailLearner, test: &GraspSet) -> Result<EvalResult, L
         chosen_rmse,
         choice_accuracy,
         posterior_agreement,
-        seed_macro_f1: seed_f1,
-        seed_expert,
+        paper_macro_f1: paper_f1,
+        paper_expert,
     })
 }
 
@@ -375,7 +375,7 @@ pub fn markdown(r: &EvalResult, run: &str) -> String {
     );
     let _ = writeln!(
         out,
-        "Size recovery per start (test trajectories; macro F1 and accuracy; \"choice\": the lowest-RMSE trajectory had the true code; \"agreement\": the posterior named the chosen trajectory's code):\n\n| start | InfoGAIL macro F1 | accuracy | baseline macro F1 | baseline accuracy | seed 001 macro F1 | chosen RMSE | choice | agreement |\n|---|---|---|---|---|---|---|---|---|"
+        "Size recovery per start (test trajectories; macro F1 and accuracy; \"choice\": the lowest-RMSE trajectory had the true code; \"agreement\": the posterior named the chosen trajectory's code):\n\n| start | InfoGAIL macro F1 | accuracy | baseline macro F1 | baseline accuracy | [infogail-thesis] macro F1 | chosen RMSE | choice | agreement |\n|---|---|---|---|---|---|---|---|---|"
     );
     for (j, f) in START_FRACTIONS.iter().enumerate() {
         let (s, b) = (&r.starts[j], &r.baseline_starts[j]);
@@ -387,7 +387,7 @@ pub fn markdown(r: &EvalResult, run: &str) -> String {
             s.accuracy,
             b.macro_f1,
             b.accuracy,
-            r.seed_macro_f1[j],
+            r.paper_macro_f1[j],
             r.chosen_rmse[j],
             r.choice_accuracy[j],
             r.posterior_agreement[j]
@@ -395,18 +395,18 @@ pub fn markdown(r: &EvalResult, run: &str) -> String {
     }
     let _ = writeln!(
         out,
-        "\nPosterior on expert pairs: training accuracy {:.2} (seed {:.2}), macro F1 {:.2} (seed {:.2}); test accuracy {:.2}; baseline per pair on the test split {:.2}.\n",
+        "\nPosterior on expert pairs: training accuracy {:.2} (thesis {:.2}), macro F1 {:.2} (thesis {:.2}); test accuracy {:.2}; baseline per pair on the test split {:.2}.\n",
         r.expert_train.accuracy,
-        r.seed_expert.0,
+        r.paper_expert.0,
         r.expert_train.macro_f1,
-        r.seed_expert.1,
+        r.paper_expert.1,
         r.expert_test.accuracy,
         r.baseline_pairs.accuracy
     );
-    let _ = writeln!(out, "Training expert pairs (seed tables 5.1 / 5.2):\n");
+    let _ = writeln!(out, "Training expert pairs (thesis tables 5.1 / 5.2):\n");
     class_table(&mut out, r, &r.expert_train);
     for (j, f) in START_FRACTIONS.iter().enumerate() {
-        let _ = writeln!(out, "Start {:.0} % (seed tables 5.3-5.12):\n", f * 100.0);
+        let _ = writeln!(out, "Start {:.0} % (thesis tables 5.3-5.12):\n", f * 100.0);
         class_table(&mut out, r, &r.starts[j]);
     }
     out
@@ -418,12 +418,12 @@ pub fn write_report(
     learners: &[&InfoGailLearner],
     tests: &[&GraspSet],
     out: &Path,
-) -> Result<(), LearnError> {
-    std::fs::create_dir_all(out).map_err(|e| LearnError::path(out, e.to_string()))?;
-    let mut md = String::from("# InfoGAIL evaluation (seed 001, section 5.3)\n\n");
+) -> Result<(), Error> {
+    std::fs::create_dir_all(out).map_err(|e| Error::path(out, e.to_string()))?;
+    let mut md = String::from("# InfoGAIL evaluation ([infogail-thesis], section 5.3)\n\n");
     let _ = writeln!(
         md,
-        "| dataset | features | macro F1 0 % | 20 % | 40 % | 60 % | 80 % | baseline 40 % | seed 40 % |\n|---|---|---|---|---|---|---|---|---|"
+        "| dataset | features | macro F1 0 % | 20 % | 40 % | 60 % | 80 % | baseline 40 % | thesis 40 % |\n|---|---|---|---|---|---|---|---|---|"
     );
     let mut csv =
         String::from("run,dataset,features,start,method,class,precision,recall,f1,support\n");
@@ -440,7 +440,7 @@ pub fn write_report(
             r.features.name(),
             f.join(" | "),
             r.baseline_starts[2].macro_f1,
-            r.seed_macro_f1[2]
+            r.paper_macro_f1[2]
         );
         for (method, list) in [("infogail", &r.starts), ("baseline", &r.baseline_starts)] {
             for (j, s) in list.iter().enumerate() {
@@ -467,14 +467,14 @@ pub fn write_report(
     for ((_, r), (l, test)) in results.iter().zip(learners.iter().zip(tests)) {
         trajectory_plots(l, test, r, out)?;
     }
-    let json = serde_json::to_string_pretty(results)
-        .map_err(|e| LearnError::bad("json", e.to_string()))?;
+    let json =
+        serde_json::to_string_pretty(results).map_err(|e| Error::bad("json", e.to_string()))?;
     for (name, text) in [
         ("report.md", md),
         ("scores.csv", csv),
         ("infogail_eval.json", json),
     ] {
-        crate::learn::run::write_atomic(&out.join(name), &text)?;
+        crate::run::train::write_atomic(&out.join(name), &text)?;
     }
     Ok(())
 }
@@ -486,7 +486,7 @@ fn trajectory_plots(
     test: &GraspSet,
     r: &EvalResult,
     out: &Path,
-) -> Result<(), LearnError> {
+) -> Result<(), Error> {
     let names = ["wrist x", "wrist y", "aperture"];
     for (class, cname) in r.classes.iter().enumerate() {
         let Some(i) = test.experts.iter().position(|e| e.class == class) else {

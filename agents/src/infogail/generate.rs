@@ -1,4 +1,4 @@
-//! InfoGAIL's environment (seed 001, section 4.3): generated reaches from expert initial states.
+//! InfoGAIL's environment ([infogail-thesis], section 4.3): generated reaches from expert initial states.
 //!
 //! Contract: a generated trajectory is given by a [`Spec`] (expert trajectory, start pair,
 //! code). It starts from the expert's state at that pair and runs for as many steps as the

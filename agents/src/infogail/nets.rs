@@ -1,11 +1,11 @@
-//! InfoGAIL's networks (seed 001, Figure 4.13): generator, discriminator, posterior with its
+//! InfoGAIL's networks ([infogail-thesis], Figure 4.13): generator, discriminator, posterior with its
 //! target copy, and value, tanh everywhere.
 //!
 //! Contract: [`Nets`] holds in one `VarStore`
 //! - the generator (policy) `pi(a | s, c)`: the standardised state and the one-hot code each
 //!   through their own hidden layer (`pi.s`, `pi.c`), concatenated, one joint hidden layer, and
 //!   an output `tanh(.) * bound` (the mean action in data units); the Gaussian's standard
-//!   deviation is fixed (`action_std`, seed 001's 0.008), not learned;
+//!   deviation is fixed (`action_std`, [infogail-thesis]'s 0.008), not learned;
 //! - the discriminator `D(s, a)` (`d`), a logit of "generated" (label 1 for generated pairs,
 //!   0 for the expert's), on the concatenated standardised state and action;
 //! - the posterior `Q(c | s, a)` (`q`) with softmax outputs, and its target copy (`qt`), which
@@ -20,7 +20,7 @@ use tch::nn::{self, Module};
 use tch::{Kind, Tensor};
 
 use super::data::Normaliser;
-use crate::mlp::Mlp;
+use crate::nn::mlp::Mlp;
 use crate::rl::actor_critic::gaussian_log_prob;
 
 /// Network sizes.

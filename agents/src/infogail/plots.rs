@@ -1,4 +1,4 @@
-//! Seed 001's figures of an InfoGAIL run, as PNGs.
+//! [infogail-thesis]'s figures of an InfoGAIL run, as PNGs.
 //!
 //! Contract: [`training_figures`] writes into the run folder `fig_bc_loss.png` (Figure 5.1: BC
 //! training and validation MSE per epoch, the mean over folds with a +-1 standard deviation
@@ -13,16 +13,16 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use crate::learn::LearnError;
-use crate::learn::infogail::InfoGailLearner;
+use crate::error::Error;
+use crate::infogail::bc::{FoldResult, chosen_fold};
 
 /// One line of a plot: name, points, colour index.
 pub type Series = (String, Vec<(f64, f64)>, usize);
 
 use crate::eval::plots::COLORS as COLOURS;
 
-fn err(path: &Path, e: impl std::fmt::Display) -> LearnError {
-    LearnError::path(path, format!("plotting failed: {e}"))
+fn err(path: &Path, e: impl std::fmt::Display) -> Error {
+    Error::path(path, format!("plotting failed: {e}"))
 }
 
 fn bounds(series: &[Series], band: &[(f64, f64, f64)]) -> (f64, f64, f64, f64) {
@@ -56,7 +56,7 @@ pub fn lines_png(
     path: &Path,
     panels: &[(String, String, Vec<Series>)],
     band: &[(f64, f64, f64)],
-) -> Result<(), LearnError> {
+) -> Result<(), Error> {
     let tmp = path.with_extension("png.tmp.png");
     {
         let h = 360 * panels.len().max(1) as u32;
@@ -123,13 +123,13 @@ pub fn lines_png(
     std::fs::rename(&tmp, path).map_err(|e| err(path, e))
 }
 
-fn metric_series(dir: &Path, keys: &[&str]) -> Result<Vec<Vec<(f64, f64)>>, LearnError> {
+fn metric_series(dir: &Path, keys: &[&str]) -> Result<Vec<Vec<(f64, f64)>>, Error> {
     let file = dir.join("metrics.jsonl");
     let text = std::fs::read_to_string(&file).unwrap_or_default();
     let mut out = vec![Vec::new(); keys.len()];
     for (i, line) in text.lines().enumerate() {
         let v: serde_json::Value = serde_json::from_str(line)
-            .map_err(|e| LearnError::path(&file, format!("line {}: {e}", i + 1)))?;
+            .map_err(|e| Error::path(&file, format!("line {}: {e}", i + 1)))?;
         let Some(it) = v.get("iteration").and_then(|x| x.as_f64()) else {
             continue;
         };
@@ -143,10 +143,9 @@ fn metric_series(dir: &Path, keys: &[&str]) -> Result<Vec<Vec<(f64, f64)>>, Lear
 }
 
 /// Writes the run's figures; see the module docs.
-pub fn training_figures(l: &InfoGailLearner, dir: &Path) -> Result<(), LearnError> {
-    let folds = l.folds();
+pub fn training_figures(folds: &[FoldResult], dir: &Path) -> Result<(), Error> {
     if let Some(epochs) = folds.iter().map(|f| f.train.len()).min().filter(|e| *e > 0) {
-        let mean = |pick: &dyn Fn(&crate::learn::infogail::FoldResult) -> &Vec<f64>, e: usize| {
+        let mean = |pick: &dyn Fn(&FoldResult) -> &Vec<f64>, e: usize| {
             folds.iter().map(|f| pick(f)[e]).sum::<f64>() / folds.len() as f64
         };
         let tr: Vec<(f64, f64)> = (0..epochs)
@@ -170,7 +169,7 @@ pub fn training_figures(l: &InfoGailLearner, dir: &Path) -> Result<(), LearnErro
                 format!(
                     "BC MSE over {} folds (chosen fold {})",
                     folds.len(),
-                    l.chosen_fold()
+                    chosen_fold(folds)
                 ),
                 "epoch".into(),
                 vec![("training".into(), tr, 0), ("validation".into(), va, 1)],

@@ -12,10 +12,10 @@ use std::path::Path;
 
 use super::data::{FeatureSet, GraspSet};
 use super::generate::{Spec, generate};
+use crate::error::Error;
 use crate::grasp_data::Scaling;
 use crate::grasp_data::mdp::START_FRACTIONS;
-use crate::learn::LearnError;
-use crate::learn::infogail::InfoGailLearner;
+use crate::infogail::learner::InfoGailLearner;
 
 /// A reach in pixels.
 #[derive(Debug, Clone, PartialEq)]
@@ -37,17 +37,17 @@ pub fn generated_reach(
     code: usize,
     start: f64,
     trajectory: Option<usize>,
-) -> Result<PixelReach, LearnError> {
+) -> Result<PixelReach, Error> {
     let cfg = l.config();
     if cfg.features != FeatureSet::All {
-        return Err(LearnError::bad(
+        return Err(Error::bad(
             "--infogail",
             "the run was trained on the aperture alone: it has no wrist path to play",
         ));
     }
     let test = GraspSet::load(data, cfg.dataset, cfg.features, "test")?;
     if code >= test.classes {
-        return Err(LearnError::bad(
+        return Err(Error::bad(
             "--code",
             format!(
                 "dataset {} has the codes {}",
@@ -60,7 +60,7 @@ pub fn generated_reach(
         .iter()
         .position(|f| (f - start).abs() < 1e-9)
         .ok_or_else(|| {
-            LearnError::bad(
+            Error::bad(
                 "--start",
                 format!("{start}: expected 0, 0.2, 0.4, 0.6 or 0.8"),
             )
@@ -68,7 +68,7 @@ pub fn generated_reach(
     let i = match trajectory {
         Some(i) if i < test.experts.len() => i,
         Some(i) => {
-            return Err(LearnError::bad(
+            return Err(Error::bad(
                 "--trajectory",
                 format!(
                     "{i}: the test split has {} trajectories",
@@ -84,11 +84,11 @@ pub fn generated_reach(
     };
     let file = data.join("scaling.json");
     let text = std::fs::read_to_string(&file)
-        .map_err(|e| LearnError::path(&file, format!("cannot read the scaling: {e}")))?;
+        .map_err(|e| Error::path(&file, format!("cannot read the scaling: {e}")))?;
     let all: std::collections::BTreeMap<String, Scaling> = serde_json::from_str(&text)
-        .map_err(|e| LearnError::path(&file, format!("not a scaling file: {e}")))?;
+        .map_err(|e| Error::path(&file, format!("not a scaling file: {e}")))?;
     let sc = all.get(cfg.dataset.name()).ok_or_else(|| {
-        LearnError::path(
+        Error::path(
             &file,
             format!("no scaling of dataset {}", cfg.dataset.name()),
         )

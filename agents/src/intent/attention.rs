@@ -1,13 +1,13 @@
-//! The attention intent predictor of seed 002 (Fig. 2), built from linear layers.
+//! The attention intent predictor of [glove-telemanip] (Fig. 2), built from linear layers.
 //!
 //! Contract: [`MultiHeadAttention`] is scaled dot-product self-attention over `heads` heads
 //! (Vaswani et al. 2017): per head `softmax(Q K^T / sqrt(d_k)) V`, heads concatenated and
 //! projected; tch has no attention module (tch-rs issues #780, #922), so it is written here from
 //! `nn::linear` and matmuls. [`AttentionNet`] maps a window `[batch, r]` to `[batch, m]`: each
 //! sample embedded to `d_model` by a linear layer (no positional embedding unless
-//! `positional`, as the seed does not add one), `blocks` encoder blocks (pre-norm: self-attention
+//! `positional`, as the paper adds none), `blocks` encoder blocks (pre-norm: self-attention
 //! with a residual, then two 1-D convolutions over time, kernel `kernel` then 1, with a residual),
-//! a final layer norm, then the two dense layers of the seed (the sequence flattened, ReLU
+//! a final layer norm, then the two dense layers of the paper (the sequence flattened, ReLU
 //! hidden layer, output width m). The convolutions' zero padding and the flattening keep the
 //! order of the samples without a positional embedding.
 

@@ -10,7 +10,7 @@
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ModelKind {
-    /// Seed 002's attention encoder.
+    /// [glove-telemanip]'s attention encoder.
     Attention,
     /// The LSTM baseline.
     Lstm,
@@ -39,9 +39,9 @@ impl ModelKind {
 pub struct ModelConfig {
     /// Which network (`--model`).
     pub kind: ModelKind,
-    /// Samples in (seed 002: r = 20).
+    /// Samples in ([glove-telemanip]: r = 20).
     pub window: usize,
-    /// Values out (seed 002: m = 1..20; one network predicts all m).
+    /// Values out ([glove-telemanip]: m = 1..20; one network predicts all m).
     pub lookahead: usize,
     /// See the window relative to its newest sample and predict displacements from it (false:
     /// absolute angles in and out, both divided by the scale, as an ablation).
@@ -103,11 +103,11 @@ pub struct AttentionConfig {
     pub ff: i64,
     /// Kernel of the first convolution (odd; the second is 1).
     pub kernel: i64,
-    /// Encoder blocks (seed 002: 4).
+    /// Encoder blocks ([glove-telemanip]: 4).
     pub blocks: usize,
     /// Width of the hidden dense layer.
     pub hidden: i64,
-    /// Add a learned positional embedding (the seed adds none).
+    /// Add a learned positional embedding (the paper adds none).
     pub positional: bool,
 }
 

@@ -79,9 +79,9 @@ pub struct IntentDataConfig {
     pub train_share: f64,
     /// Share of the operators (next by index) that validate; the rest test.
     pub validation_share: f64,
-    /// Samples a predictor sees (seed 002: r = 20).
+    /// Samples a predictor sees ([glove-telemanip]: r = 20).
     pub window: usize,
-    /// Future samples a window's targets hold (seed 002: m up to 20).
+    /// Future samples a window's targets hold ([glove-telemanip]: m up to 20).
     pub lookahead: usize,
     /// Control period (s): the env's step (`frame_skip` 10 x 2 ms).
     pub dt: f64,

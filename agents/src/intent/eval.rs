@@ -1,26 +1,26 @@
-//! Scoring intent predictors per lookahead (seed 002's Table 1 / Fig. 6).
+//! Scoring intent predictors per lookahead ([glove-telemanip]'s Table 1 / Fig. 6).
 //!
 //! Contract: [`mse_per_lookahead`] is the mean over windows of the squared error of the j-th
-//! predicted value, for j = 1..m (rad^2, the seed's unit for an angle in rad). [`model_mse`]
+//! predicted value, for j = 1..m (rad^2, the paper's unit for an angle in rad). [`model_mse`]
 //! scores an [`IntentModel`] on [`Windows`] in batches; [`hold_mse`] scores the hold-last-value
 //! baseline (what the naive controller effectively assumes). [`SEED_LOOKAHEADS`] with
-//! [`SEED_ATTENTION`] and [`SEED_LSTM`] are the seed's published test MSEs, for the table beside
+//! [`PAPER_ATTENTION`] and [`PAPER_LSTM`] are the paper's published test MSEs, for the table beside
 //! ours.
 
 use super::data::Windows;
 use super::model::IntentModel;
 
-/// The lookaheads seed 002 reports.
+/// The lookaheads [glove-telemanip] reports.
 pub const SEED_LOOKAHEADS: [usize; 12] = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 15, 20];
 
-/// Seed 002's attention test MSE at [`SEED_LOOKAHEADS`].
-pub const SEED_ATTENTION: [f64; 12] = [
+/// [glove-telemanip]'s attention test MSE at [`SEED_LOOKAHEADS`].
+pub const PAPER_ATTENTION: [f64; 12] = [
     0.00047, 0.00047, 0.0013, 0.0007, 0.0016, 0.00415, 0.0025, 0.00346, 0.0026, 0.0040, 0.0138,
     0.0184,
 ];
 
-/// Seed 002's LSTM test MSE (its earlier work) at [`SEED_LOOKAHEADS`].
-pub const SEED_LSTM: [f64; 12] = [
+/// [glove-telemanip]'s LSTM test MSE (its earlier work) at [`SEED_LOOKAHEADS`].
+pub const PAPER_LSTM: [f64; 12] = [
     0.018, 0.06, 0.12, 0.11, 0.26, 0.42, 0.30, 0.54, 0.71, 0.40, 0.68, 0.78,
 ];
 
@@ -128,8 +128,8 @@ impl IntentReport {
         })
     }
 
-    /// The Markdown table: test MSE at the seed's lookaheads (those within m) for each
-    /// predictor beside the seed's two columns, then train and validation MSE.
+    /// The Markdown table: test MSE at the paper's lookaheads (those within m) for each
+    /// predictor beside the paper's two columns, then train and validation MSE.
     pub fn markdown(&self) -> String {
         let m = self.predictors[0].test.len();
         let rows: Vec<(usize, usize)> = SEED_LOOKAHEADS
@@ -146,7 +146,7 @@ impl IntentReport {
         for p in &self.predictors {
             s.push_str(&format!(" {} |", p.name));
         }
-        s.push_str(" seed attention | seed LSTM |\n|---|");
+        s.push_str(" paper attention | paper LSTM |\n|---|");
         for _ in 0..self.predictors.len() + 2 {
             s.push_str("---|");
         }
@@ -158,7 +158,7 @@ impl IntentReport {
             }
             s.push_str(&format!(
                 " {:.3e} | {:.3e} |\n",
-                SEED_ATTENTION[*i], SEED_LSTM[*i]
+                PAPER_ATTENTION[*i], PAPER_LSTM[*i]
             ));
         }
         for (label, pick) in [

@@ -22,8 +22,8 @@ use std::path::Path;
 use nalgebra::{DMatrix, DVector};
 
 use super::config::{ModelConfig, ModelKind};
-use crate::learn::LearnError;
-use crate::learn::checkpoint::RawCheckpoint;
+use crate::error::Error;
+use crate::run::checkpoint::RawCheckpoint;
 
 /// Where the weights come from.
 struct Source<'a> {
@@ -34,11 +34,11 @@ struct Source<'a> {
 
 impl Source<'_> {
     /// Tensor `name` (under the prefix) as f32 values of exactly `shape`.
-    fn get(&self, name: &str, shape: &[usize]) -> Result<Vec<f32>, LearnError> {
+    fn get(&self, name: &str, shape: &[usize]) -> Result<Vec<f32>, Error> {
         let full = format!("{}.{name}", self.prefix);
         let raw = self.ck.raw(self.path, &full)?;
         if raw.shape() != shape {
-            return Err(LearnError::path(
+            return Err(Error::path(
                 self.path,
                 format!(
                     "tensor '{full}' has shape {:?}, expected {shape:?} (another model config?)",
@@ -49,29 +49,23 @@ impl Source<'_> {
         // Stored as f32; f64 -> f32 gives the values back exactly.
         let values = raw
             .to_f64()
-            .map_err(|e| LearnError::path(self.path, format!("tensor '{full}': {e}")))?;
+            .map_err(|e| Error::path(self.path, format!("tensor '{full}': {e}")))?;
         Ok(values.into_iter().map(|v| v as f32).collect())
     }
 
     /// `y = W x + b` from tensors `weight` (`[out, inp]`) and `bias` (`[out]`).
-    fn dense_of(
-        &self,
-        weight: &str,
-        bias: &str,
-        inp: usize,
-        out: usize,
-    ) -> Result<Dense, LearnError> {
+    fn dense_of(&self, weight: &str, bias: &str, inp: usize, out: usize) -> Result<Dense, Error> {
         Ok(Dense {
             w: DMatrix::from_row_slice(out, inp, &self.get(weight, &[out, inp])?),
             b: DVector::from_vec(self.get(bias, &[out])?),
         })
     }
 
-    fn dense(&self, name: &str, inp: usize, out: usize) -> Result<Dense, LearnError> {
+    fn dense(&self, name: &str, inp: usize, out: usize) -> Result<Dense, Error> {
         self.dense_of(&format!("{name}.weight"), &format!("{name}.bias"), inp, out)
     }
 
-    fn norm(&self, name: &str, d: usize) -> Result<Norm, LearnError> {
+    fn norm(&self, name: &str, d: usize) -> Result<Norm, Error> {
         Ok(Norm {
             g: DVector::from_vec(self.get(&format!("{name}.weight"), &[d])?),
             b: DVector::from_vec(self.get(&format!("{name}.bias"), &[d])?),
@@ -271,11 +265,11 @@ impl IntentNet {
         path: &Path,
         cfg: &ModelConfig,
         scale: f64,
-    ) -> Result<Self, LearnError> {
+    ) -> Result<Self, Error> {
         cfg.validate()
-            .map_err(|(f, m)| LearnError::bad(format!("learner.{f}"), m))?;
+            .map_err(|(f, m)| Error::bad(format!("learner.{f}"), m))?;
         if !(scale.is_finite() && scale > 0.0) {
-            return Err(LearnError::path(
+            return Err(Error::path(
                 path,
                 format!("scale {scale}: expected a positive number"),
             ));
@@ -302,7 +296,7 @@ impl IntentNet {
                         };
                         Ok((read("ih", inp)?, read("hh", hd)?))
                     })
-                    .collect::<Result<Vec<_>, LearnError>>()?;
+                    .collect::<Result<Vec<_>, Error>>()?;
                 let dense = cfg.lstm.dense as usize;
                 Net::Lstm(Lstm {
                     layers,
@@ -335,7 +329,7 @@ impl IntentNet {
                             conv2: src.dense(&p("conv2"), ff, d)?,
                         })
                     })
-                    .collect::<Result<Vec<_>, LearnError>>()?;
+                    .collect::<Result<Vec<_>, Error>>()?;
                 let position = if c.positional {
                     let v = src.get("position", &[w, d])?;
                     Some(v.chunks_exact(d).map(DVector::from_column_slice).collect())

@@ -1,4 +1,4 @@
-//! The LSTM intent predictor, seed 002's baseline (its earlier work, Kumar et al. 2021).
+//! The LSTM intent predictor, [glove-telemanip]'s baseline (its earlier work, Kumar et al. 2021).
 //!
 //! Contract: [`LstmNet`] maps a window `[batch, r]` to `[batch, m]`: the samples as a sequence
 //! of 1-wide inputs through tch's `nn::lstm` (`layers` stacked, `hidden` wide), the last step's

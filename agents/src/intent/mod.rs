@@ -1,4 +1,4 @@
-//! Telemanipulation intent lookahead (seed 002, section 2.3): predict the next m values of the
+//! Telemanipulation intent lookahead ([glove-telemanip], section 2.3): predict the next m values of the
 //! intent the robot side estimates from the glove, from its last r values, and so compensate
 //! the network delay.
 //!
@@ -7,8 +7,8 @@
 //! normalisation and the weights' save and restore; [`eval`] scores predictors per lookahead on
 //! each split beside a hold-last-value baseline; [`config`] holds their shapes and [`infer`]
 //! runs a trained network without libtorch (what the predictive policies use). Training runs are `hrigym train intent`
-//! ([`crate::learn::intent`]); the delay-compensating policies are
-//! [`crate::policies::predictive_intent`].
+//! ([`crate::intent::learner`]); the delay-compensating policies are
+//! [`crate::intent::policy`].
 
 #[cfg(feature = "torch")]
 pub mod attention;
@@ -18,6 +18,12 @@ pub mod data;
 pub mod eval;
 pub mod infer;
 #[cfg(feature = "torch")]
+pub mod learner;
+#[cfg(feature = "torch")]
 pub mod lstm;
 #[cfg(feature = "torch")]
 pub mod model;
+pub mod policy;
+
+/// The algorithm's name (`hrigym train intent`).
+pub const ALGO: &str = "intent";

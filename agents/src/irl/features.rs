@@ -1,4 +1,4 @@
-//! State features per cell and goal (seed 000's: distance, velocity, acceleration, jerk).
+//! State features per cell and goal ([target-pred]'s: distance, velocity, acceleration, jerk).
 //!
 //! Contract: [`Features::build`] computes, for every goal G and cell s, from the training
 //! demonstrations of G only: (0) the distance of the cell's centre to G; (1-3) the mean speed,

@@ -1,4 +1,4 @@
-//! p(G | gaze so far): the gaze prior of goal inference (seed 000's multimodal prediction).
+//! p(G | gaze so far): the gaze prior of goal inference ([target-pred]'s multimodal prediction).
 //!
 //! Contract (the model): the eyes are in one of k + 1 states, fixating goal G (k goals) or
 //! something else (the hand's start, a saccade). Between two tracker samples dt apart the state is

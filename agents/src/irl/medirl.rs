@@ -25,8 +25,8 @@ use super::soft_vi::{
     SoftViConfig, demo_visits, expected_visits, log_policy, path_log_likelihood,
     soft_value_iteration, start_distribution,
 };
-use crate::learn::adam::{Adam, AdamConfig};
-use crate::mlp::Mlp;
+use crate::nn::adam::{Adam, AdamConfig};
+use crate::nn::mlp::Mlp;
 
 /// MEDIRL settings.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]

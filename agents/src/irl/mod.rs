@@ -1,4 +1,4 @@
-//! Inverse reinforcement learning of reaches (seed 000's SMEIRL and MEDIRL): a grid MDP of the
+//! Inverse reinforcement learning of reaches ([target-pred]'s SMEIRL and MEDIRL): a grid MDP of the
 //! reach workspace, features per cell and goal, maximum-entropy planning in log space, rewards
 //! learned from the training participants' demonstrations, goal inference by Bayes over goals
 //! (uniform or gaze prior) and forecasts by rolling the learned policies forward.
@@ -15,12 +15,29 @@ pub mod features;
 pub mod gaze_prior;
 pub mod grid;
 #[cfg(feature = "torch")]
+pub mod maps;
+#[cfg(feature = "torch")]
 pub mod medirl;
+#[cfg(feature = "torch")]
+pub mod medirl_run;
 pub mod model;
+#[cfg(feature = "torch")]
+pub mod overlay;
 pub mod predictor;
 #[cfg(feature = "torch")]
+pub mod runs;
+#[cfg(feature = "torch")]
 pub mod smeirl;
+#[cfg(feature = "torch")]
+pub mod smeirl_run;
 pub mod soft_vi;
+#[cfg(feature = "torch")]
+pub mod source;
+
+/// MEDIRL's name (`hrigym train medirl`).
+pub const MEDIRL: &str = "medirl";
+/// SMEIRL's name (`hrigym train smeirl`).
+pub const SMEIRL: &str = "smeirl";
 
 /// Errors of the IRL code.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -4,7 +4,7 @@
 //! Contract: [`GoalModel::new`] runs soft value iteration for every goal (in parallel over goals;
 //! each goal's arithmetic is independent of the thread count) on that goal's reward per cell and
 //! keeps V_G and log pi_G. [`GoalModel::log_likelihood`] is sum_t log pi_G(a_t|s_t) of a cell path
-//! (with gamma = 1 exactly seed 000's sum r_G(s_i) + V_G(s_m) - V_G(s_1); see
+//! (with gamma = 1 exactly [target-pred]'s sum r_G(s_i) + V_G(s_m) - V_G(s_1); see
 //! [`super::soft_vi`]).
 
 use rayon::prelude::*;

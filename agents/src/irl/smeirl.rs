@@ -1,4 +1,4 @@
-//! SMEIRL: sampling-based maximum-entropy IRL with a linear reward (seed 000's first IRL method).
+//! SMEIRL: sampling-based maximum-entropy IRL with a linear reward ([target-pred]'s first IRL method).
 //!
 //! Contract: the reward is r(s, G) = w . [f(s, G), 1] (the cell's features and a per-move
 //! constant). The partition function of goal G is estimated by importance sampling from K
@@ -22,7 +22,7 @@ use super::demos::Demos;
 use super::features::N_FEATURES;
 use super::grid::{ACTIONS, STAY};
 use super::soft_vi::SoftViConfig;
-use crate::learn::adam::AdamConfig;
+use crate::nn::adam::AdamConfig;
 
 /// Weights of the linear reward: the features and the per-move constant.
 pub const N_WEIGHTS: usize = N_FEATURES + 1;

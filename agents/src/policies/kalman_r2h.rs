@@ -20,20 +20,23 @@ use hrigym_sim::overlay::{GoalMarker, Overlay};
 use hrigym_sim::policy::Policy;
 use nalgebra::{DMatrix, DVector};
 
-use super::kalman_handover::{ee_delta_limits, palm_axes, palm_up_rotation, translation};
-use super::r2h_exit::{Exit, ReleaseTimer};
 use crate::bip::Demo;
-use crate::eval::presets::{Benchmark, EvalRun};
-use crate::fbip::dofs::{DofLayout, Onset, Side};
-use crate::learn::LearnError;
+use crate::bip::dofs::{DofLayout, Onset, Side};
+use crate::error::Error;
+use crate::eval::presets::{Baselines, Benchmark};
+use crate::policies::handover_control::HoldTimer;
+use crate::policies::handover_control::{
+    ee_delta_limits, palm_axes, palm_up_rotation, translation,
+};
+use crate::policies::r2h_exit::Exit;
 use crate::predict::Predictor;
 use crate::predict::kalman::KalmanFilter;
 
 /// Share of each demonstration from which its samples enter the fit.
 pub const FIT_FROM: f64 = 0.3;
-/// The wrist track is at rest under this speed (normalised pixels per second); chosen on the
-/// demonstrators' population (population seed 1, seeds 3000-3059): at 0.1 and 0.3 the
-/// responsive filter's noisy velocity never came to rest, 0.6 gave 33 % success.
+/// The wrist track is at rest under this speed (normalised pixels per second): lower, the
+/// responsive filter's noisy velocity never comes to rest (chosen on the demonstrators'
+/// population: `reports/2026-12-17-fbip-handover.md`).
 pub const REST_SPEED: f64 = 0.6;
 /// ... after the wrist has travelled this far (normalised pixels).
 pub const MIN_TRAVEL: f64 = 0.1;
@@ -68,7 +71,7 @@ fn features(stop: &[f64], size: f64) -> [f64; FEATURES] {
     [1.0, stop[0], stop[1], size]
 }
 
-/// The wrist (u, v) and apparent hand size of an r2h DoF row (see [`crate::fbip::dofs`]).
+/// The wrist (u, v) and apparent hand size of an r2h DoF row (see [`crate::bip::dofs`]).
 fn wrist_and_size(row: &[f64]) -> ([f64; 2], f64) {
     // r2h DoFs: wrist u v, thumb tip u v, index tip u v, little knuckle u v, palm x y z.
     let size = ((row[0] - row[6]).powi(2) + (row[1] - row[7]).powi(2)).sqrt();
@@ -76,11 +79,11 @@ fn wrist_and_size(row: &[f64]) -> ([f64; 2], f64) {
 }
 
 fn tracker() -> KalmanFilter {
-    KalmanFilter::new(2, EvalRun::for_task(Benchmark::Reach, 0).kalman_ca)
+    KalmanFilter::new(2, Baselines::for_task(Benchmark::Reach, 0).kalman_ca)
 }
 
 /// Fits the regression on r2h demonstrations (see the module docs).
-pub fn fit(demos: &[Demo], robot_start: usize) -> Result<Regression, LearnError> {
+pub fn fit(demos: &[Demo], robot_start: usize) -> Result<Regression, Error> {
     let mut rows: Vec<[f64; FEATURES]> = Vec::new();
     let mut targets: Vec<[f64; 3]> = Vec::new();
     for d in demos {
@@ -103,7 +106,7 @@ pub fn fit(demos: &[Demo], robot_start: usize) -> Result<Regression, LearnError>
         }
     }
     if rows.len() < 2 * FEATURES {
-        return Err(LearnError::bad(
+        return Err(Error::bad(
             "kalman-ca",
             format!("{} samples: too few to fit the regression", rows.len()),
         ));
@@ -115,7 +118,7 @@ pub fn fit(demos: &[Demo], robot_start: usize) -> Result<Regression, LearnError>
     }
     let chol = a
         .cholesky()
-        .ok_or_else(|| LearnError::bad("kalman-ca", "the regression is singular"))?;
+        .ok_or_else(|| Error::bad("kalman-ca", "the regression is singular"))?;
     let mut coef = vec![0.0; 3 * FEATURES];
     for r in 0..3 {
         let y = DVector::from_iterator(rows.len(), targets.iter().map(|t| t[r]));
@@ -144,21 +147,21 @@ pub struct KalmanR2h {
     max_translation: f64,
     max_rotation: f64,
     last_t: f64,
-    rest_for: ReleaseTimer,
+    rest_for: HoldTimer,
     exit: Option<Exit>,
     shown: Option<[f64; 3]>,
 }
 
 /// Loads the policy for `env` (a `handover-r2h` env) from fbip run `run`.
-pub fn load(run: &Path, env: &Env) -> Result<Box<dyn Policy>, LearnError> {
+pub fn load(run: &Path, env: &Env) -> Result<Box<dyn Policy>, Error> {
     let (max_translation, max_rotation) = ee_delta_limits(env, "kalman-ca")?;
     let dofs = DofLayout::new(env)?;
     if dofs.side != Side::RobotToHuman {
-        return Err(LearnError::bad("policy", "kalman_r2h is for handover-r2h"));
+        return Err(Error::bad("policy", "kalman_r2h is for handover-r2h"));
     }
-    let (demos, task) = crate::learn::fbip::load_demonstrations(run)?;
+    let (demos, task) = crate::bip::learner::load_demonstrations(run)?;
     if task != "handover-r2h" {
-        return Err(LearnError::path(
+        return Err(Error::path(
             run,
             format!("learned from {task}, not handover-r2h"),
         ));
@@ -173,7 +176,7 @@ pub fn load(run: &Path, env: &Env) -> Result<Box<dyn Policy>, LearnError> {
         max_translation,
         max_rotation,
         last_t: 0.0,
-        rest_for: ReleaseTimer::default(),
+        rest_for: HoldTimer::default(),
         exit: None,
         shown: None,
     }))
@@ -189,7 +192,7 @@ impl Policy for KalmanR2h {
         self.onset.reset();
         self.start = None;
         self.last_t = 0.0;
-        self.rest_for = ReleaseTimer::default();
+        self.rest_for = HoldTimer::default();
         self.exit = None;
         self.shown = None;
     }

@@ -10,12 +10,9 @@
 //!   where the arm cannot go lower its solution slides the palm toward the human instead);
 //! - then it backs away from the human (-x).
 //!
-//! Backing away level, the open fingers still under the cube, drags the cube out of a grasp the
-//! human has only just closed: on the demonstrators' population (population seed 1, seeds
-//! 3000-3199, `ebip`) the level exit left 9.5 % drops, this one 5.0 %. The stall rule was
-//! looked for after the evaluation seeds had shown the plain drop's contacts (6 %), and found and
-//! chosen on a second validation population (seed 2, seeds 4000-4199), where palms that could
-//! not drop slid into the human's hand; no constant was tuned on the evaluation participants.
+//! Dropping before backing away keeps the open fingers from dragging the cube out of a grasp the
+//! human has only just closed (how the exit was chosen, on which seeds:
+//! `reports/2026-12-17-fbip-handover.md`).
 
 /// How long the opening palm holds still before it withdraws (s).
 pub const SETTLE_TIME: f64 = 0.1;
@@ -30,20 +27,6 @@ const BACK_AWAY: f64 = 0.1;
 /// A distance to the human's grip that lifts the near-human speed limit of the policies'
 /// translation: the open palm moving down and away does not approach the human.
 pub const AWAY: f64 = 1.0;
-
-/// How long a policy's release condition has held without a break (s); the policy lets go once
-/// it has held for the policy's delay, starting an [`Exit`].
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct ReleaseTimer(f64);
-
-impl ReleaseTimer {
-    /// Counts `dt` while `holds` and restarts from 0 when it does not; true once the condition
-    /// has held for `delay`.
-    pub fn due(&mut self, holds: bool, dt: f64, delay: f64) -> bool {
-        self.0 = if holds { self.0 + dt } else { 0.0 };
-        self.0 >= delay
-    }
-}
 
 /// Where an exit is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

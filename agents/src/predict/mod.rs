@@ -11,12 +11,9 @@
 //! of a later time.
 //! Every random draw comes from a generator seeded through the predictor's config.
 
-pub mod fbip;
 pub mod kalman;
 pub mod linear;
 pub mod particle;
-#[cfg(feature = "torch")]
-pub mod phase_ann;
 
 /// Errors of the predictors.
 #[derive(Debug, thiserror::Error, PartialEq)]

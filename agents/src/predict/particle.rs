@@ -44,7 +44,7 @@ use super::{
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ParticleConfig {
-    /// Number of particles (the seed used 1000-3000).
+    /// Number of particles ([target-pred] used 1000-3000).
     pub particles: usize,
     /// Observation noise s.d. (m).
     pub r: f64,

@@ -15,8 +15,8 @@ use std::path::Path;
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::learn::LearnError;
-use crate::learn::checkpoint::RawCheckpoint;
+use crate::error::Error;
+use crate::run::checkpoint::RawCheckpoint;
 
 /// The mean network of a Gaussian MLP policy.
 #[derive(Debug, Clone)]
@@ -33,7 +33,7 @@ impl MlpMean {
         prefix: &str,
         obs: usize,
         act: usize,
-    ) -> Result<Self, LearnError> {
+    ) -> Result<Self, Error> {
         let mut layers = Vec::new();
         let mut width = obs;
         while ck
@@ -47,7 +47,7 @@ impl MlpMean {
             let (out, inp) = match *w.shape() {
                 [o, i] => (o, i),
                 _ => {
-                    return Err(LearnError::path(
+                    return Err(Error::path(
                         path,
                         format!(
                             "{name}.weight has shape {:?}, expected [out, in]",
@@ -57,7 +57,7 @@ impl MlpMean {
                 }
             };
             if inp != width || b.shape() != [out] {
-                return Err(LearnError::path(
+                return Err(Error::path(
                     path,
                     format!(
                         "{name} has weight {:?} and bias {:?}, expected [_, {width}] and [out] (another task or network size?)",
@@ -66,7 +66,7 @@ impl MlpMean {
                     ),
                 ));
             }
-            let f32s = |name: &str| -> Result<Vec<f32>, LearnError> {
+            let f32s = |name: &str| -> Result<Vec<f32>, Error> {
                 // The weights are stored as f32; f64 -> f32 gives them back exactly.
                 Ok(ck.f64s(path, name)?.into_iter().map(|v| v as f32).collect())
             };
@@ -76,13 +76,13 @@ impl MlpMean {
             width = out;
         }
         if layers.is_empty() {
-            return Err(LearnError::path(
+            return Err(Error::path(
                 path,
                 format!("has no tensor '{prefix}.l0.weight': not an on-policy checkpoint"),
             ));
         }
         if width != act {
-            return Err(LearnError::path(
+            return Err(Error::path(
                 path,
                 format!(
                     "its policy has {width} outputs, the env {act} actions (another task or action mode?)"

@@ -13,8 +13,12 @@
 
 #[cfg(feature = "torch")]
 pub mod actor_critic;
+pub mod gae;
+#[cfg(feature = "torch")]
+pub mod learner;
 pub mod mlp_policy;
 pub mod normalize;
+pub mod policy;
 #[cfg(feature = "torch")]
 pub mod ppo;
 #[cfg(feature = "torch")]
@@ -30,7 +34,9 @@ use rand_chacha::ChaCha8Rng;
 use tch::Tensor;
 
 #[cfg(feature = "torch")]
-use crate::learn::{LearnError, Metrics};
+use crate::error::Error;
+#[cfg(feature = "torch")]
+use crate::run::Metrics;
 #[cfg(feature = "torch")]
 use actor_critic::ActorCritic;
 #[cfg(feature = "torch")]
@@ -40,6 +46,10 @@ use rollout::Batch;
 pub const PPO: &str = "ppo";
 /// TRPO's name in run folders.
 pub const TRPO: &str = "trpo";
+/// What `ppo` is, in one line.
+pub const PPO_SUMMARY: &str = "PPO (clipped surrogate, GAE, SB3's defaults) on a task's native vector env: a Gaussian MLP policy on the observation";
+/// What `trpo` is, in one line.
+pub const TRPO_SUMMARY: &str = "TRPO (natural gradient by conjugate gradients in a KL trust region, sb3-contrib's defaults) on the same rollouts as ppo";
 
 /// An on-policy update on one rollout's transitions; its optimiser state checkpoints.
 #[cfg(feature = "torch")]
@@ -57,7 +67,7 @@ pub trait UpdateRule: Sized + std::fmt::Debug {
         + PartialEq;
 
     /// Checks the settings; errors name the field (`learner.update.FIELD`).
-    fn validate(cfg: &Self::Config) -> Result<(), LearnError>;
+    fn validate(cfg: &Self::Config) -> Result<(), Error>;
     /// Fresh optimiser state for `net`.
     fn new(cfg: &Self::Config, net: &ActorCritic) -> Self;
     /// Updates `net` from `batch`; `progress` is the share of the run done before this update

@@ -17,8 +17,9 @@ use tch::{Kind, Tensor};
 use super::UpdateRule;
 use super::actor_critic::ActorCritic;
 use super::rollout::Batch;
-use crate::learn::adam::{Adam, AdamConfig};
-use crate::learn::{LearnError, Metrics, check_fields};
+use crate::error::{Error, check_fields};
+use crate::nn::adam::{Adam, AdamConfig};
+use crate::run::Metrics;
 
 /// PPO settings (Stable-Baselines3's defaults).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -110,10 +111,10 @@ pub struct Ppo {
 
 impl UpdateRule for Ppo {
     const ALGO: &'static str = super::PPO;
-    const SUMMARY: &'static str = "PPO (clipped surrogate, GAE, SB3's defaults) on a task's native vector env: a Gaussian MLP policy on the observation";
+    const SUMMARY: &'static str = super::PPO_SUMMARY;
     type Config = PpoConfig;
 
-    fn validate(c: &PpoConfig) -> Result<(), LearnError> {
+    fn validate(c: &PpoConfig) -> Result<(), Error> {
         let checks = [
             (
                 "batch_size",

@@ -27,7 +27,7 @@ use tch::Tensor;
 use super::actor_critic::ActorCritic;
 use super::mlp_policy::env_actions;
 use super::normalize::{RewardScaler, RunningMeanStd};
-use crate::learn::LearnError;
+use crate::error::Error;
 
 /// The seed of env `env`'s `k`-th episode in a run seeded `seed`.
 pub fn episode_seed(seed: u64, env: usize, k: u64) -> u64 {
@@ -92,26 +92,17 @@ pub struct Rollout {
     pub env_steps: usize,
 }
 
-/// Advantages and returns (`advantage + value`) of one env's trace.
+/// Advantages and returns (`advantage + value`) of one env's trace ([`crate::rl::gae`]).
 pub fn gae(trace: &EnvTrace, gamma: f32, lambda: f32) -> (Vec<f32>, Vec<f32>) {
-    let n = trace.rewards.len();
-    let mut adv = vec![0f32; n];
-    let mut next_adv = 0f32;
-    for t in (0..n).rev() {
-        let (next_v, chain) = match trace.ends[t] {
-            End::Terminal => (0.0, 0.0),
-            End::Cut(b) => (b, 0.0),
-            End::Continue => match trace.values.get(t + 1) {
-                Some(v) => (*v, 1.0),
-                None => (0.0, 0.0),
-            },
-        };
-        let delta = trace.rewards[t] + gamma * next_v - trace.values[t];
-        next_adv = delta + gamma * lambda * chain * next_adv;
-        adv[t] = next_adv;
-    }
-    let ret = adv.iter().zip(&trace.values).map(|(a, v)| a + v).collect();
-    (adv, ret)
+    let next = |t: usize| match trace.ends[t] {
+        End::Terminal => (0.0, 0.0),
+        End::Cut(b) => (b, 0.0),
+        End::Continue => match trace.values.get(t + 1) {
+            Some(v) => (*v, 1.0),
+            None => (0.0, 0.0),
+        },
+    };
+    crate::rl::gae::gae_with(&trace.rewards, &trace.values, next, gamma, lambda)
 }
 
 /// A rollout flattened for an update, with advantages and returns.
@@ -237,7 +228,7 @@ pub const RECENT: usize = 100;
 
 impl Collector {
     /// Starts every env on its first episode.
-    pub fn new(mut vec: VecEnv, seed: u64, clip_obs: f64) -> Result<Self, LearnError> {
+    pub fn new(mut vec: VecEnv, seed: u64, clip_obs: f64) -> Result<Self, Error> {
         let n = vec.len();
         let seeds: Vec<u64> = (0..n).map(|i| episode_seed(seed, i, 0)).collect();
         let obs = vec.reset_each(&seeds)?;
@@ -263,7 +254,7 @@ impl Collector {
         Ok(c)
     }
 
-    fn arm_autoresets(&mut self) -> Result<(), LearnError> {
+    fn arm_autoresets(&mut self) -> Result<(), Error> {
         for (i, b) in self.books.iter().enumerate() {
             self.vec
                 .set_autoreset_seed(i, episode_seed(self.seed, i, b.episodes))?;
@@ -272,9 +263,9 @@ impl Collector {
     }
 
     /// Rebuilds the envs from saved bookkeeping (replaying each current episode).
-    pub fn restore(&mut self, books: Vec<EnvBook>) -> Result<(), LearnError> {
+    pub fn restore(&mut self, books: Vec<EnvBook>) -> Result<(), Error> {
         if books.len() != self.books.len() {
-            return Err(LearnError::bad(
+            return Err(Error::bad(
                 "checkpoint",
                 format!(
                     "{} envs saved, {} configured",
@@ -326,7 +317,7 @@ impl Collector {
         mut rewards: Option<&mut RewardScaler>,
         n_steps: usize,
         rng: &mut ChaCha8Rng,
-    ) -> Result<Rollout, LearnError> {
+    ) -> Result<Rollout, Error> {
         let n = self.vec.len();
         let d = obs_stats.mean.len();
         let a = net.action_len();

@@ -24,8 +24,9 @@ use super::ppo::zero_grad;
 use super::rollout::Batch;
 use super::trust_region::{TrustRegion, natural_step};
 pub use super::trust_region::{conjugate_gradient, gaussian_kl};
-use crate::learn::adam::{Adam, AdamConfig};
-use crate::learn::{LearnError, Metrics, check_fields};
+use crate::error::{Error, check_fields};
+use crate::nn::adam::{Adam, AdamConfig};
+use crate::run::Metrics;
 
 /// TRPO settings (sb3-contrib's defaults).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -90,10 +91,10 @@ pub struct Trpo {
 
 impl UpdateRule for Trpo {
     const ALGO: &'static str = super::TRPO;
-    const SUMMARY: &'static str = "TRPO (natural gradient by conjugate gradients in a KL trust region, sb3-contrib's defaults) on the same rollouts as ppo";
+    const SUMMARY: &'static str = super::TRPO_SUMMARY;
     type Config = TrpoConfig;
 
-    fn validate(c: &TrpoConfig) -> Result<(), LearnError> {
+    fn validate(c: &TrpoConfig) -> Result<(), Error> {
         let checks = [
             ("batch_size", c.batch_size >= 1, "at least 1"),
             (

@@ -3,7 +3,7 @@
 //! Contract: [`SensorCamera`] projects world points with the pinhole model of a named MJCF camera
 //! (its pose and `fovy`, square pixels, principal point at the image centre). [`observe`] samples
 //! a motion at the camera rate with timestamp jitter and returns frames of 22 keypoints as
-//! (probability, x, y) in pixels, as seed 001's recordings have them: confidence about 0.8 on
+//! (probability, x, y) in pixels, as [infogail-thesis]'s recordings have them: confidence about 0.8 on
 //! average with temporally correlated dips that take the thumb and index below 0.6 more often
 //! than the wrist, pixel noise that grows as confidence falls, occasional outliers, undetected
 //! points written as (0, 0, 0), dropped frames (skipped sequence numbers), a sequence counter

@@ -1,4 +1,4 @@
-//! Synthetic datasets in the layout of the seed studies.
+//! Synthetic datasets in the layout of the source studies.
 //!
 //! Contract: [`generate`] writes a dataset folder atomically (into a temporary sibling that is
 //! renamed at the end; an existing non-empty output folder is an error). Grasp and handover data:
@@ -37,7 +37,7 @@ use super::walk::{WalkLayout, walk};
 use crate::error::{SimError, SimResult, bad_input};
 use crate::math::rotate;
 
-/// The 22 keypoint labels of seed 001's Table 4.1, in column order.
+/// The 22 keypoint labels of [infogail-thesis]'s Table 4.1, in column order.
 pub const KEYPOINT_LABELS: [&str; 22] = [
     "RWrist",
     "RPalmBase",
@@ -76,11 +76,11 @@ pub fn movement_header() -> Vec<String> {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum DatasetKind {
-    /// Reach-to-grasp of cubes on the table (seed 001's study).
+    /// Reach-to-grasp of cubes on the table ([infogail-thesis]'s study).
     Grasp,
     /// Handover reaches carrying a cube to a location in front of the robot.
     Handover,
-    /// Walking approaches to 9 destinations (seed 000's study).
+    /// Walking approaches to 9 destinations ([target-pred]'s study).
     Walk,
 }
 
@@ -90,7 +90,7 @@ pub enum DatasetKind {
 pub struct DatasetConfig {
     /// Kind of dataset.
     pub kind: DatasetKind,
-    /// Participants (default 8 for grasping; use 14 for walking as in seed 000).
+    /// Participants (default 8 for grasping; use 14 for walking as in [target-pred]).
     pub participants: usize,
     /// Movements per participant, goal and (for grasping) cube size.
     pub per_goal: usize,

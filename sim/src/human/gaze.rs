@@ -10,7 +10,7 @@
 //! into what an eye tracker reports: a unit gaze direction from the eye with angular noise that
 //! grows as the sample's confidence falls, and dropouts (bursts of frames with confidence 0 and no
 //! direction). [`gaze_trajectory`] samples a whole plan at the config's rate. Used for the gaze
-//! prior p(G) of the target predictors (seed 000).
+//! prior p(G) of the target predictors ([target-pred]).
 
 use rand::Rng;
 use rand_distr::{Distribution, Normal};

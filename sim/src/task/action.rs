@@ -11,7 +11,7 @@
 
 use nalgebra::DVector;
 
-use super::ik::{dls_step, site_jacobian};
+use super::ik::{MAX_LEAD, dls_step, site_jacobian};
 use super::palm_track::PalmTracker;
 
 use crate::error::{SimError, SimResult};
@@ -89,9 +89,6 @@ pub fn normalise_in_ranges(ranges: &[[f64; 2]; 16], q: &[f64; 16], out: &mut [f6
         *o = (2.0 * (v - lo) / (hi - lo) - 1.0).clamp(-1.0, 1.0);
     }
 }
-
-/// Largest lead of an arm servo target over the measured joint angle in end-effector mode (rad).
-pub const MAX_LEAD: f64 = 0.2;
 
 /// Hand joint targets at closure `c` in [0, 1].
 pub fn hand_synergy(c: f64) -> [f64; 16] {

@@ -45,77 +45,30 @@ pub struct HandoverController {
     max_rotation: f64,
 }
 
-/// The controllers available for a task name.
-pub fn controller_names(task: &str) -> &'static [&'static str] {
-    match task {
-        "handover-h2r" | "handover-r2h" => &["oracle", "reactive"],
-        "telemanip" => &["naive", "oracle"],
-        _ => &[],
-    }
-}
-
-/// A controller by name for a task.
-pub fn make_controller(name: &str, task: &dyn Task) -> SimResult<Box<dyn Controller>> {
-    if task.name() == "telemanip" {
-        let delayed = match name {
-            "naive" => true,
-            "oracle" => false,
-            _ => {
+impl HandoverController {
+    /// A `kind` controller for the `dir` handover of `task` (which needs `ee_delta` actions).
+    pub fn build(kind: Kind, dir: Direction, task: &dyn Task) -> SimResult<Box<dyn Controller>> {
+        let (max_translation, max_rotation) = match task.action_mode() {
+            super::action::ActionMode::EeDelta {
+                max_translation,
+                max_rotation,
+                ..
+            } => (max_translation, max_rotation),
+            super::action::ActionMode::JointTargets | super::action::ActionMode::HandTargets => {
                 return Err(SimError::BadInput {
                     what: "controller",
-                    message: format!(
-                        "unknown controller '{name}' for telemanip; valid: {}",
-                        controller_names("telemanip").join(", ")
-                    ),
+                    message: "scripted controllers need action_mode = ee_delta".into(),
                 });
             }
         };
-        return Ok(Box::new(TeleController { delayed }));
-    }
-    let dir = match task.name() {
-        "handover-h2r" => Direction::HumanToRobot,
-        "handover-r2h" => Direction::RobotToHuman,
-        other => {
-            return Err(SimError::BadInput {
-                what: "controller",
-                message: format!("task '{other}' has no scripted controllers"),
-            });
-        }
-    };
-    let kind = match name {
-        "oracle" => Kind::Oracle,
-        "reactive" => Kind::Reactive,
-        _ => {
-            return Err(SimError::BadInput {
-                what: "controller",
-                message: format!(
-                    "unknown controller '{name}' for {}; valid: {}",
-                    task.name(),
-                    controller_names(task.name()).join(", ")
-                ),
-            });
-        }
-    };
-    let (max_translation, max_rotation) = match task.action_mode() {
-        super::action::ActionMode::EeDelta {
+        Ok(Box::new(Self {
+            kind,
+            dir,
+            gain: 0.5,
             max_translation,
             max_rotation,
-            ..
-        } => (max_translation, max_rotation),
-        super::action::ActionMode::JointTargets | super::action::ActionMode::HandTargets => {
-            return Err(SimError::BadInput {
-                what: "controller",
-                message: "scripted controllers need action_mode = ee_delta".into(),
-            });
-        }
-    };
-    Ok(Box::new(HandoverController {
-        kind,
-        dir,
-        gain: 0.5,
-        max_translation,
-        max_rotation,
-    }))
+        }))
+    }
 }
 
 impl Controller for HandoverController {
@@ -194,6 +147,13 @@ impl Controller for HandoverController {
 #[derive(Debug, Clone, Copy)]
 pub struct TeleController {
     delayed: bool,
+}
+
+impl TeleController {
+    /// `naive` (`delayed`: the commands as they arrive) or `oracle` (without the network).
+    pub fn build(delayed: bool) -> Box<dyn Controller> {
+        Box::new(Self { delayed })
+    }
 }
 
 impl Controller for TeleController {

@@ -4,12 +4,17 @@
 //! Contract: [`site_jacobian`] extracts the columns of chosen degrees of freedom from MuJoCo's
 //! site Jacobian (position rows, then rotation rows if asked); [`dls_step`] returns the joint
 //! step `J^T (J J^T + lambda^2 I)^-1 e` that moves the site by the task-space error `e`, or a
-//! divergence error when the damped system is singular.
+//! divergence error when the damped system is singular. [`MAX_LEAD`] bounds how far the
+//! integrated servo targets may lead the measured joint angles.
 
 use nalgebra::{DMatrix, DVector};
 
 use crate::error::{SimError, SimResult};
 use crate::world::World;
+
+/// Largest lead of an arm servo target over the measured joint angle in end-effector mode (rad):
+/// the servo targets integrate the IK steps, and this bound keeps them from winding up.
+pub const MAX_LEAD: f64 = 0.2;
 
 /// The Jacobian of `site` restricted to the degrees of freedom `dofs`: 3 position rows, plus 3
 /// rotation rows when `rotation` is set.

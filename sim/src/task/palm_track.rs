@@ -11,14 +11,14 @@
 //! full the position is. Joints near a limit that the step would push toward it have their
 //! Jacobian columns scaled down (to 0 at the limit) and the step is solved again, so the other
 //! joints make up the motion. Targets
-//! stay within the joint ranges and within [`MAX_LEAD`] of the measured angles. Because every
+//! stay within the joint ranges and within [`crate::task::ik::MAX_LEAD`] of the measured angles. Because every
 //! step corrects the error against the commanded path, sideways drift does not accumulate as in
 //! the open-loop default, which integrates each step's delta into the servo targets (README,
 //! action modes; `sim/tests/ik.rs` measures both).
 
 use nalgebra::{DMatrix, DVector, Matrix3, Rotation3, Vector3};
 
-use super::action::MAX_LEAD;
+use super::ik::MAX_LEAD;
 use super::ik::{dls_step, site_jacobian};
 use crate::error::SimResult;
 use crate::world::World;
@@ -30,11 +30,9 @@ use crate::world::World;
 pub const LEAD_STEPS: f64 = 6.0;
 
 /// Within this distance of a limit (rad), a joint the step moves toward it has its Jacobian
-/// column scaled down in proportion (to 0 at the limit). Chosen on the oracle's r2h episodes with
-/// seeds 1000-1019 (palm jerk; open loop 12307 m^2/s^6) and `sim/tests/ik.rs`'s retreat, with a
-/// temporary override not kept: a hard
-/// switch at the limit (1e-7) gave jerk 67751 and 130 % off the retreat line, 0.05 gave 13199 and
-/// 82 %, 0.1 13711 and 50 %, 0.2 16246 and 39 %.
+/// column scaled down in proportion (to 0 at the limit): a smooth hand-over to the other joints,
+/// where a hard switch at the limit multiplied the palm's jerk (the sweep:
+/// `reports/2026-12-22-palm-tracking.md`).
 const LIMIT_ZONE: f64 = 0.1;
 
 /// Weight of the orientation error against the position error in the IK (m per rad).
@@ -95,8 +93,7 @@ impl PalmTracker {
         // Anti-wind-up: a command that the delta takes further than the lead from the measured
         // pose is pulled back onto the lead's sphere around it, so a blocked palm drags its
         // command along instead of the command running away (or freezing: dropping such deltas
-        // instead deadlocked a palm pressed on the table: in a scratch test not kept, 24 of 40 h2r
-        // reactive episodes timed out against 6).
+        // deadlocks a palm pressed on the table, `reports/2026-12-22-palm-tracking.md`).
         let mut ep = old_p + Vector3::from(dp) - p;
         if ep.norm() > lead_p {
             ep *= lead_p / ep.norm();

@@ -3,7 +3,7 @@
 //!
 //! Contract: [`DialGrasp`] fixes where the palm is (palm up, by inverse kinematics of the arm),
 //! where the dial sits in the hand (its axis along the palm normal, the camera's viewing axis)
-//! and where each fingertip touches its rim. [`HandRetarget::build`] then follows seed 002's twist
+//! and where each fingertip touches its rim. [`HandRetarget::build`] then follows [glove-telemanip]'s twist
 //! scheme: the object twist of a rotation `d psi` about the dial axis moves every contact point
 //! along the rim (`J_o`); damped least squares on each finger's site Jacobian (`J_R^+`) turns it
 //! into joint increments, integrated from `psi = 0` outward (eq. 1, `q_g = q + J_R^+ J_o d psi`)

@@ -1,4 +1,4 @@
-//! The glove telemanipulation task (`telemanip`, after seed 002).
+//! The glove telemanipulation task (`telemanip`, after [glove-telemanip]).
 //!
 //! Contract: a synthetic operator wearing an 11-DoF glove turns an object held in the Allegro
 //! hand (a dial on a hinge about the viewing axis, gripped by the four fingertips) with a
@@ -48,6 +48,11 @@ use crate::world::World;
 
 /// Packet age reported when no packet has arrived yet, and the cap on ages (s).
 pub const MAX_AGE: f64 = 1.0;
+
+/// Bound on every observation element: joint speeds are clamped to 50 rad/s, joint angles lie in
+/// their ranges, glove channels, packet ages and time are small, and the dial's angle from its
+/// start is what the operator turned (under a turn; 500 rad would be 80 turns).
+pub const OBS_BOUND: f64 = 500.0;
 
 /// Settings of the telemanipulation task (TOML-loadable; each field documented and defaulted).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]

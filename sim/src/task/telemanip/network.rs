@@ -20,7 +20,7 @@ use crate::error::{SimError, SimResult, bad_input};
 pub struct NetworkConfig {
     /// Glove sample and packet rate (Hz).
     pub rate: f64,
-    /// Mean glove-to-robot delay (s): seed 002 measured ~70 ms round trip on 4G.
+    /// Mean glove-to-robot delay (s): [glove-telemanip] measured ~70 ms round trip on 4G.
     pub mean_delay: f64,
     /// Standard deviation of the delay (s).
     pub jitter: f64,

@@ -2,7 +2,7 @@
 //!
 //! Contract: [`IntentPlan::draw`] draws, from the generator passed in, a sequence of rotations of
 //! the held object about the viewing axis. Each rotation follows a logistic profile (slow start,
-//! long fast middle, slow end, as seed 002 observed) from the current angle to a new one, with
+//! long fast middle, slow end, as [glove-telemanip] observed) from the current angle to a new one, with
 //! pauses between; [`IntentPlan::at`] is a pure function of time. The operator's hand turns a
 //! virtual knob: [`GloveModel::reading`] gives the glove's 11 channels (thumb rotation, thumb
 //! flexion, thumb interphalangeal; split and bend of index, middle, ring and little) for an
@@ -11,7 +11,7 @@
 //! tremor and tempo (how fast they turn, scaling every rotation and pause); it is drawn fresh from
 //! the episode's generator or taken from a seeded pool ([`Operator::of_pool`]), so datasets can
 //! be split by operator. [`IntentEstimator`] is the robot side of
-//! seed 002's eq. 2: it inverts the nominal glove model (Gauss-Newton on the angle, the glove
+//! [glove-telemanip]'s eq. 2: it inverts the nominal glove model (Gauss-Newton on the angle, the glove
 //! twist mapped back through the object Jacobian) relative to the reading at the start of the
 //! episode (the operator's zero pose), so different hands give different estimation errors.
 
@@ -374,7 +374,7 @@ impl Glove {
 /// finger's split and bend are dropped).
 const USED: [usize; 9] = [0, 1, 2, 3, 4, 5, 6, 7, 8];
 
-/// Robot-side intent estimate from glove readings (seed 002, eq. 2 with `J_o^+`).
+/// Robot-side intent estimate from glove readings ([glove-telemanip], eq. 2 with `J_o^+`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct IntentEstimator {
     nominal: GloveModel,

@@ -1,0 +1,125 @@
+//! SMEIRL and MEDIRL in `eval-predictors` (reaches only): a run's reward loaded from
+//! `--checkpoint`, or trained here on the evaluation's training half with the default settings.
+//!
+//! Contract: a loaded run must have been trained on a dataset with the evaluation's goals. A
+//! reward trained here runs its default iterations or stops early where it converges, and the
+//! report's note says how many ran. SMEIRL contributes `smeirl`; MEDIRL contributes `medirl` and,
+//! where the dataset has gaze, `medirl-gaze` (the gaze prior).
+
+use std::path::Path;
+use std::sync::Arc;
+
+use crate::error::Error;
+use crate::eval::presets::Benchmark;
+use crate::eval::source::{Contribution, EvalInput, PredictorSource};
+use crate::irl::medirl_run::{MedirlLearner, MedirlRunConfig};
+use crate::irl::model::GoalModel;
+use crate::irl::runs::{IrlData, IrlLearner, irl_predictors, load_irl, model_of};
+use crate::irl::smeirl_run::{SmeirlLearner, SmeirlRunConfig};
+
+/// What the report says about both IRL methods.
+const NOTE: &str = " SMEIRL and MEDIRL [target-pred]: a reward on a 3-D grid of the workspace learned from the training participants' reaches (all but the last training participant; that one validates), goal inference p(G | psi) proportional to p(psi | G) p(G) with p(psi | G) the path's probability under each goal's maximum-entropy policy, a uniform prior or, for medirl-gaze, the eye tracker's p(G | gaze so far); forecasts roll each goal's policy forward, timed by the demonstrations' speeds.";
+
+/// SMEIRL's part in `eval-predictors`.
+pub const SMEIRL_SOURCE: PredictorSource = PredictorSource {
+    benchmarks: &[Benchmark::Reach],
+    loads_runs: true,
+    build: |input, run| {
+        let (model, data, note) = match run {
+            Some(run) => loaded::<SmeirlLearner>(run, input, "SMEIRL reward")?,
+            None => {
+                let l = SmeirlLearner::from_split(
+                    &SmeirlRunConfig::default(),
+                    input.seed,
+                    input.split,
+                )?;
+                trained_here(l, "SMEIRL", input.seed)?
+            }
+        };
+        Ok(Contribution {
+            predictors: irl_predictors(
+                crate::irl::SMEIRL,
+                model,
+                &data,
+                &input.split.train,
+                false,
+            )?,
+            settings: None,
+            note: format!("{NOTE}{note}"),
+        })
+    },
+};
+
+/// MEDIRL's part in `eval-predictors`.
+pub const MEDIRL_SOURCE: PredictorSource = PredictorSource {
+    benchmarks: &[Benchmark::Reach],
+    loads_runs: true,
+    build: |input, run| {
+        let (model, data, note) = match run {
+            Some(run) => loaded::<MedirlLearner>(run, input, "MEDIRL reward")?,
+            None => {
+                let l = MedirlLearner::from_split(
+                    &MedirlRunConfig::default(),
+                    input.seed,
+                    input.split,
+                )?;
+                trained_here(l, "MEDIRL", input.seed)?
+            }
+        };
+        Ok(Contribution {
+            predictors: irl_predictors(crate::irl::MEDIRL, model, &data, &input.split.train, true)?,
+            settings: None,
+            note,
+        })
+    },
+};
+
+/// IRL run `run` of learner `L`: its model and settings, checked against the evaluation's goals.
+fn loaded<L: IrlLearner>(
+    run: &Path,
+    input: &EvalInput,
+    what: &str,
+) -> Result<(Arc<GoalModel>, IrlData, String), Error> {
+    let (model, cfg, _) = load_irl::<L>(run)?;
+    let goals = &input.split.goals;
+    let same = model.demos.goals.len() == goals.len()
+        && model
+            .demos
+            .goals
+            .iter()
+            .zip(goals)
+            .all(|(a, b)| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-9));
+    if !same {
+        return Err(Error::path(
+            run,
+            "the run was trained on a dataset with other goals than the evaluation's",
+        ));
+    }
+    let note = format!(
+        " The {what} was loaded from run `{}` instead of trained here.",
+        run.display()
+    );
+    Ok((model, L::data(&cfg).clone(), note))
+}
+
+/// Trains `learner` until it converges or runs its iterations; returns its model, settings and
+/// the note that says what ran.
+fn trained_here<L: IrlLearner>(
+    mut learner: L,
+    label: &str,
+    seed: u64,
+) -> Result<(Arc<GoalModel>, IrlData, String), Error> {
+    let total = L::iterations(learner.config());
+    let mut its = total;
+    for it in 1..=total {
+        learner.train_step(it)?;
+        if learner.converged() {
+            its = it;
+            break;
+        }
+    }
+    let note = format!(
+        " {label} was trained here ({its} iterations of the default settings, seed {seed})."
+    );
+    Ok((model_of(&learner)?, L::data(learner.config()).clone(), note))
+}
