@@ -1,7 +1,7 @@
 """RLlib PPO on an hrigym task, with hrigym's native vector env inside each RLlib env runner.
 
 Needs the optional extra ``pip install ".[rllib]"`` (``ray[rllib]`` 2.61.0 and an importable PyTorch;
-RLlib 2.61 pins ``gymnasium==1.2.2``, so use its own venv, see the README). The env reaches Ray's
+RLlib 2.61 pins ``gymnasium==1.2.2``, so use its own venv, see docs/python.md). The env reaches Ray's
 workers through ``ray.tune.registry.register_env`` (Gymnasium's registry is per process). RLlib
 registers the creator with a ``vector_entry_point`` that passes ``num_envs`` in the env config, so
 with ``--vectorize native`` (``gym_env_vectorize_mode=VECTOR_ENTRY_POINT``) each env runner builds one

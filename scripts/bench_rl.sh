@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The RL throughput benchmark (README, "PPO"): Stable-Baselines3 PPO against `hrigym train ppo` on the
+# The RL throughput benchmark (docs/algorithms/ppo.md): Stable-Baselines3 PPO against `hrigym train ppo` on the
 # same env and settings, in one invocation. The baselines' venv is .venv-bench (scripts/bench_venv.sh).
 # Arguments go to scripts/bench_rl.py (--rollouts N, --repeats N, --json).
 set -euo pipefail

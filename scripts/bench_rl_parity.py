@@ -60,7 +60,7 @@ from hrigym import policies
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import bench_rl  # noqa: E402  (the throughput benchmark's settings and its Rust trainer)
-from rl_curve import MARKS, near  # noqa: E402  (the marks and windows the README's curves use)
+from rl_curve import MARKS, near  # noqa: E402  (the marks and windows the reports' curves use)
 
 TASK_ID, N_ENVS, N_STEPS, BATCH, EPOCHS = bench_rl.TASK_ID, bench_rl.N_ENVS, bench_rl.N_STEPS, bench_rl.BATCH, bench_rl.EPOCHS
 # --keep-best's validation: the on-policy learners' default `eval_episodes` (--best-episodes) and

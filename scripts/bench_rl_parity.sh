@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# RL quality parity (README, "PPO"): SB3 PPO against `hrigym train ppo` at the same budget, 3 seeds.
+# RL quality parity (docs/algorithms/ppo.md): SB3 PPO against `hrigym train ppo` at the same budget, 3 seeds.
 # The baselines' venv is .venv-bench (scripts/bench_venv.sh); this package is reinstalled there so
 # its Python policies match the checkout. Arguments go to scripts/bench_rl_parity.py.
 set -euo pipefail

@@ -4,7 +4,7 @@ Runs ``examples/rllib_ppo.py`` (same seed, config and budget) alternately with `
 native`` and ``--vectorize sync``, ``--repeats`` times each, in fresh Ray sessions, and prints each
 run and the medians of RLlib's sampling rate (env steps / env-runner sampling time, which includes
 RLlib's connectors and the policy's forward pass). Needs the ``.[rllib]`` extra (its own venv; see
-the README):
+docs/python.md):
 
     .venv-rllib/bin/python scripts/bench_rllib.py --envs-per-runner 8 --repeats 3
 """

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The TRPO update benchmark (README, "InfoGAIL"): one TRPO update of ours against sb3-contrib's on
+# The TRPO update benchmark (docs/algorithms/infogail.md): one TRPO update of ours against sb3-contrib's on
 # the same sizes, in one invocation (scripts/bench_trpo.py). The baselines' venv is .venv-bench
 # (scripts/bench_venv.sh). Arguments go to scripts/bench_trpo.py (--repeats N, --json).
 set -euo pipefail

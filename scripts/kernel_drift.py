@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""How much libtorch's CPU kernels move a PPO run: the README's determinism paragraph.
+"""How much libtorch's CPU kernels move a PPO run: the determinism section of docs/algorithms/ppo.md.
 
 Runs `hrigym train ppo --config CONFIG --stop-after N` (default: the demo's config, 2 iterations)
 twice as it is, then once under each forced kernel choice (ATEN_CPU_CAPABILITY=default: no

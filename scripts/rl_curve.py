@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Summary of an on-policy run's curve (PPO or TRPO): what the README's RL tables quote.
+"""Summary of an on-policy run's curve (PPO or TRPO): what the RL tables of docs/ and reports/ quote.
 
 Reads RUN/metrics.jsonl (one JSON object per iteration, written by `hrigym train ppo|trpo`) and
 prints: how many rollouts (iterations) had a success among their last 100 training episodes and

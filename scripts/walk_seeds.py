@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The walking benchmark over many datasets: the README's multi-seed walking figures.
+"""The walking benchmark over many datasets: the multi-seed walking figures of docs/ and reports/.
 
 For each seed, `hrigym data generate --kind walk --seed S` and `hrigym eval-predictors --task
 walk --json` (the particle filter's own seed stays 0), then prints, per method, the median

@@ -51,9 +51,8 @@ enum Command {
 
 /// Keeps large freed blocks in glibc's heap: by default every block above 128 KiB is mmapped and
 /// returned to the OS when freed, so each libtorch op on a batch of a few thousand samples
-/// page-faults its output into existence (17 % of `bench trpo`'s samples were in the kernel);
-/// thresholds of 256 / 512 MiB and a 64 MiB top pad took `bench trpo` from 48-51 ms to 36-49 ms
-/// (kernel share 17 % -> 4 %, README "InfoGAIL"). The same as setting `MALLOC_MMAP_THRESHOLD_`,
+/// page-faults its output into existence (measured on `bench trpo`:
+/// docs/algorithms/infogail.md, "Time"). The same as setting `MALLOC_MMAP_THRESHOLD_`,
 /// `MALLOC_TRIM_THRESHOLD_` and `MALLOC_TOP_PAD_`.
 fn tune_allocator() {
     // SAFETY: mallopt only changes glibc's allocator parameters; called before any thread starts.

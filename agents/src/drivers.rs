@@ -24,7 +24,10 @@ use crate::policies::entry::PolicyEntry;
 use crate::rl::policy::ActionMode;
 
 /// The baselines of this folder.
-pub const BASELINES: &[PolicyEntry] = &[crate::policies::kalman_handover::KALMAN_CA];
+pub const BASELINES: &[PolicyEntry] = &[
+    crate::policies::kalman_handover::KALMAN_CA,
+    crate::policies::still::STILL,
+];
 
 /// Every observation-only policy: the baselines, then each algorithm's.
 pub fn policies() -> impl Iterator<Item = &'static PolicyEntry> {

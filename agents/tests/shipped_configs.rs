@@ -2,7 +2,7 @@
 //! scripts name, and the experiment variants beside their reports in `reports/configs/*/`)
 //! parses as the type its command reads, with unknown fields refused, and
 //! survives a save and reload unchanged (run folders save the resolved config). A renamed field
-//! therefore fails here, not only when a user runs a README command. A file whose name matches
+//! therefore fails here, not only when a user runs a documented command. A file whose name matches
 //! no rule below fails too, so a new config cannot go unchecked.
 
 use std::path::{Path, PathBuf};

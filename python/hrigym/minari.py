@@ -48,8 +48,6 @@ def collect(task: str, policy: str, episodes: int, dataset_id: str, seed: int = 
         dataset_id=dataset_id,
         algorithm_name=f"hrigym scripted controller '{policy}' (privileged)",
         author="hrigym",
-        author_email="hrigym@example.invalid",
-        code_permalink="https://example.invalid/hrigym",
         description=f"{episodes} episodes of the privileged '{policy}' controller on {task}, seeds {seed}..{seed + episodes - 1}.",
     )
     env.close()

@@ -228,7 +228,7 @@ fn trial_dict<'py>(py: Python<'py>, t: &Trial) -> PyResult<Bound<'py, PyDict>> {
     let times: Vec<f64> = t.samples.iter().map(|(t, _)| *t).collect();
     d.set_item("times", times.into_pyarray(py))?;
     let points: Vec<&[f64]> = t.samples.iter().map(|(_, p)| p.as_slice()).collect();
-    d.set_item("points", crate::rows(py, &points)?)?;
+    d.set_item("points", crate::convert::rows(py, &points)?)?;
     Ok(d)
 }
 
@@ -250,6 +250,6 @@ pub fn load_trials<'py>(
             .collect::<PyResult<Vec<_>>>()?;
         d.set_item(key, list)?;
     }
-    d.set_item("goals", crate::rows(py, &s.goals)?)?;
+    d.set_item("goals", crate::convert::rows(py, &s.goals)?)?;
     Ok(d)
 }

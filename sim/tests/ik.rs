@@ -208,7 +208,7 @@ fn retreat(track: bool) -> ([f64; 3], f64) {
 
 #[test]
 fn ee_delta_retreat_from_r2h_start_drifts_no_worse_than_measured() {
-    // A known limitation (README, action modes): from r2h's start pose joint 4 sits at its limit,
+    // A known limitation (docs/environments/handover.md, action modes): from r2h's start pose joint 4 sits at its limit,
     // and a full-rate retreat (-x) after a short advance drifts sideways and up about as far as it
     // goes back (measured: 0.18 m back, 0.19 m sideways, 0.11 m up, 121 % of the retreat). The
     // bounds fail a retreat that stalls or drifts worse; `-- --nocapture` prints the numbers.

@@ -95,6 +95,51 @@ fn spaces_are_honoured() {
 }
 
 #[test]
+fn observations_stay_within_the_registry_bound() {
+    // Random actions and each scripted controller, plain and privileged: every element of every
+    // observation lies within the task's observation_bound (the Gymnasium space).
+    for task in task_names() {
+        let bound = hrigym_sim::registry::task_spec(task)
+            .unwrap()
+            .observation_bound;
+        let mut worst = 0.0f64;
+        for obs in rollout(task, 11, 800) {
+            worst = obs.iter().fold(worst, |m, v| m.max(v.abs()));
+        }
+        for (cfg, _) in [(defaults(task), 0), privileged(task)] {
+            let (m, h) = shared();
+            let mut e = Env::new(m, h, task, cfg, EnvConfig::default()).unwrap();
+            for name in hrigym_sim::registry::task_spec(task)
+                .unwrap()
+                .controller_names()
+            {
+                let mut c = make_controller(name, e.task()).unwrap();
+                let obs = e.reset(Some(3)).unwrap();
+                worst = obs.iter().fold(worst, |m, v| m.max(v.abs()));
+                let mut a = vec![0.0; e.action_len()];
+                loop {
+                    let p = e.task().privileged(e.world());
+                    c.act(e.world(), &p, &mut a);
+                    let st = e.step(&a).unwrap();
+                    worst = st.obs.iter().fold(worst, |m, v| m.max(v.abs()));
+                    if st.terminated || st.truncated {
+                        break;
+                    }
+                }
+            }
+        }
+        assert!(
+            worst.is_finite() && worst <= bound,
+            "{task}: |obs| reached {worst}, bound {bound}"
+        );
+        assert!(
+            worst > 1.0,
+            "{task}: the observations were never checked ({worst})"
+        );
+    }
+}
+
+#[test]
 fn same_seed_gives_bit_identical_trajectories() {
     for task in task_names() {
         let (a, b) = (rollout(task, 5, 60), rollout(task, 5, 60));

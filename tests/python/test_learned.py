@@ -177,7 +177,7 @@ def test_learned_policies_refuse_what_they_cannot_use(runs, tmp_path):
         policies.make("ppo", gymnasium.make("hrigym/HandoverR2H-v0", closure="latched"), run=runs["ppo"])
     with pytest.raises(ValueError, match="scripted controller: it loads nothing"):
         policies.make("oracle", env, run=runs["fbip"])
-    with pytest.raises(ValueError, match="observation-only: kalman-ca, fbip, ebip, ppo, trpo"):
+    with pytest.raises(ValueError, match="observation-only: kalman-ca, still, fbip, ebip, ppo, trpo"):
         policies.make("nope", env)
     policy = policies.make("fbip", env, run=runs["fbip"])
     obs, _ = env.reset(seed=1)

@@ -13,3 +13,4 @@ pub mod handover_control;
 pub mod kalman_handover;
 pub mod kalman_r2h;
 pub mod r2h_exit;
+pub mod still;

@@ -13,7 +13,7 @@
 //! 100 episodes, so a resume is exact. Training episodes take seeds drawn from the run's seed
 //! ([`crate::rl::rollout::episode_seed`]); evaluation runs `eval_episodes` episodes with the
 //! deterministic (mean) action on seeds `eval_seed..` (default 5000..: neither the training
-//! draws nor the README's evaluation seeds 1000-1099). Metrics: `rollout/*` over the last 100
+//! draws nor the docs' evaluation seeds 1000-1099). Metrics: `rollout/*` over the last 100
 //! training episodes (return, length, success rate, failure shares), the rule's `train/*`,
 //! `train/explained_variance` and `train/std`, `time/env_steps`, and at evaluations `eval/*`.
 //! The env-steps rate goes to TensorBoard as `perf/env_steps_per_s`. The thread count does not

@@ -25,7 +25,7 @@ pub struct RunConfig {
     /// libtorch intra-op threads (1: parallelism comes from environments).
     pub torch_threads: i32,
     /// Keep the best evaluation's checkpoint in `best/` (learners that rank evaluations:
-    /// ppo, trpo; see `learn::best`).
+    /// ppo, trpo; see [`crate::run::best`]).
     pub keep_best: bool,
 }
 

@@ -45,7 +45,7 @@ pub enum ActionMode {
         max_rotation: f64,
         /// Close the loop on a commanded palm pose that each step's delta moves
         /// ([`PalmTracker`]), so sideways drift does not accumulate where the arm can follow;
-        /// false (the default, every result in the README): integrate each step's delta into
+        /// false (the default, every result in the docs): integrate each step's delta into
         /// the servo targets, open loop. Needs a task that keeps the command (the handover
         /// tasks).
         #[serde(default, skip_serializing_if = "std::ops::Not::not")]

@@ -13,7 +13,7 @@
 //! joints make up the motion. Targets
 //! stay within the joint ranges and within [`crate::task::ik::MAX_LEAD`] of the measured angles. Because every
 //! step corrects the error against the commanded path, sideways drift does not accumulate as in
-//! the open-loop default, which integrates each step's delta into the servo targets (README,
+//! the open-loop default, which integrates each step's delta into the servo targets (docs/environments/handover.md,
 //! action modes; `sim/tests/ik.rs` measures both).
 
 use nalgebra::{DMatrix, DVector, Matrix3, Rotation3, Vector3};
