@@ -76,7 +76,13 @@ fn reach_and_walk_reports_are_complete_and_shaped_like_the_seed() {
     ok(&out);
     // [target-pred]'s shape on walks: accuracy among predictions made rises from 50 to 90 %.
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    for m in ["linear", "kalman-cv", "kalman-ca", "particle"] {
+    for m in [
+        "linear",
+        "kalman-cv",
+        "kalman-ca",
+        "particle",
+        "particle-destinations",
+    ] {
         let r = json
             .as_array()
             .unwrap()

@@ -3,8 +3,9 @@
 ``make(name, benchmark="reach", seed=0, dataset=None)`` returns a predictor with the settings
 ``hrigym eval-predictors --task BENCHMARK`` uses (``reach``: 3-D wrist positions in metres;
 ``walk``: 2-D positions): the extrapolating baselines ``linear``, ``kalman-cv``, ``kalman-ca`` and
-``particle`` (its particles drawn from ``seed``; on walks goal-directed, towards the destinations
-of ``dataset`` if given, else the default layout's), or ``fbip``, which learns an interaction
+``particle`` ([target-pred]'s kinematic filter, its particles drawn from ``seed``), on walks also
+``particle-destinations`` (goal-directed, towards the destinations of ``dataset`` if given, else
+the default layout's: it knows the room), or ``fbip``, which learns an interaction
 primitive from the training participants of ``dataset`` (a ``hrigym data generate`` folder).
 They run in Rust, the same code as the command line.
 

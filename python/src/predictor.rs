@@ -3,8 +3,9 @@
 //! Contract: [`NativePredictor`] wraps one `hrigym_agents::predict::Predictor` with the
 //! settings `eval-predictors` uses for a benchmark (`reach`: 3-D wrist positions in metres;
 //! `walk`: 2-D positions): the extrapolating baselines by name (`linear`, `kalman-cv`,
-//! `kalman-ca`, `particle`: on walks goal-directed, to the default layout's destinations or those
-//! of `dataset`), or `fbip` trained on the training participants of a dataset folder.
+//! `kalman-ca`, `particle`: [target-pred]'s kinematic filter; `particle-destinations`, walks
+//! only: goal-directed, to the default layout's destinations or those of `dataset`), or `fbip`
+//! trained on the training participants of a dataset folder.
 //! `observe(t, z)` takes one sample (time in seconds, strictly increasing, finite values of the
 //! benchmark's dimension), `predict(goals)` returns `(endpoint, probabilities)` over the candidate
 //! goals or `None` before a prediction can be made, `forecast(h)` the position `h` seconds after
@@ -80,14 +81,19 @@ fn check_len(z: &[f64], dim: usize, what: &str) -> PyResult<()> {
 #[pymethods]
 impl NativePredictor {
     /// `NativePredictor(name, benchmark, seed=0, dataset=None)`: a baseline by name, or
-    /// `fbip` trained on `dataset`'s training participants; `particle` on walks takes
-    /// `dataset`'s destinations (default: the default layout's).
+    /// `fbip` trained on `dataset`'s training participants; `particle-destinations` (walks)
+    /// takes `dataset`'s destinations (default: the default layout's).
     #[new]
     #[pyo3(signature = (name, benchmark, seed=0, dataset=None))]
     fn new(name: &str, benchmark: &str, seed: u64, dataset: Option<&str>) -> PyResult<Self> {
         let (bench, dim) = self::benchmark(benchmark)?;
         let mut run = Baselines::for_task(bench, seed);
-        let walk_particle = name == "particle" && bench == Benchmark::Walk;
+        let walk_particle = name == "particle-destinations" && bench == Benchmark::Walk;
+        if name == "particle-destinations" && bench != Benchmark::Walk {
+            return Err(PyValueError::new_err(
+                "'particle-destinations' walks to a room's destinations: a walking method (on reaches use 'particle')",
+            ));
+        }
         if let (Some(data), true) = (dataset, walk_particle) {
             // The walking particle filter walks to the dataset's own destinations.
             run = run.with_goals(&split(data, bench)?.goals);
@@ -106,7 +112,7 @@ impl NativePredictor {
         } else {
             if dataset.is_some() && !walk_particle {
                 return Err(PyValueError::new_err(format!(
-                    "'{name}' learns nothing from a dataset here: pass dataset only for fbip (its primitive) or, on walks, particle (its destinations)"
+                    "'{name}' learns nothing from a dataset here: pass dataset only for fbip (its primitive) or, on walks, particle-destinations (its destinations)"
                 )));
             }
             run.baseline(name, dim).ok_or_else(|| {

@@ -8,9 +8,9 @@ use hrigym_agents::lineup::lineup;
 
 use super::{BenchArgs, median};
 
-/// `bench predictors`: wall time per walking trajectory of the 3000-particle filter (the paper's
-/// MATLAB/Python took 12-20 s), the time of its forecast at each RMSE horizon, and the
-/// per-update latency of every baseline.
+/// `bench predictors`: wall time per walking trajectory of the two 3000-particle filters (the
+/// paper's MATLAB/Python took 12-20 s), the time of their forecasts at each RMSE horizon, and
+/// the per-update latency of every baseline.
 pub fn bench_predictors(args: &BenchArgs) -> anyhow::Result<()> {
     use hrigym_agents::eval::data::load_walk;
     use hrigym_agents::eval::evaluate;
@@ -31,43 +31,51 @@ pub fn bench_predictors(args: &BenchArgs) -> anyhow::Result<()> {
     let split = load_walk(&dir)?;
     let (trials, goals) = (&split.eval, &split.goals);
     let run = Baselines::for_task(Benchmark::Walk, 0).with_goals(goals);
-    let mut pf = ParticleFilter::new(
-        2,
-        ParticleConfig {
-            particles: 3000,
-            ..run.particle.clone()
-        },
-    );
-    let mut per_traj = Vec::new();
-    // The goal-directed forecast simulates every particle to the horizon: timed once per
-    // trajectory, at its end, for each of the benchmark's RMSE horizons.
     let eval_cfg = EvalConfig::for_benchmark(Benchmark::Walk);
     let horizons = eval_cfg.rmse_horizons.clone();
-    let mut per_forecast = vec![Vec::new(); horizons.len()];
-    for _ in 0..args.repeats {
-        for t in trials {
-            let t0 = Instant::now();
-            pf.reset();
-            for (time, z) in &t.samples {
-                pf.observe(*time, z)?;
-                std::hint::black_box(pf.predict(goals));
-            }
-            per_traj.push(t0.elapsed().as_secs_f64() * 1e3);
-            for (h, out) in horizons.iter().zip(per_forecast.iter_mut()) {
+    // [target-pred]'s kinematic filter and the goal-directed one, both at 3000 particles (the
+    // top of the study's 1000-3000); each forecast timed once per trajectory, at its end, for
+    // each of the benchmark's RMSE horizons (the goal-directed forecast simulates every particle).
+    let mut filters = Vec::new();
+    for (name, cfg) in [
+        ("particle", Some(run.particle.clone())),
+        ("particle-destinations", run.particle_destinations.clone()),
+    ] {
+        let Some(cfg) = cfg else { continue };
+        let mut pf = ParticleFilter::new(
+            2,
+            ParticleConfig {
+                particles: 3000,
+                ..cfg
+            },
+        );
+        let mut per_traj = Vec::new();
+        let mut per_forecast = vec![Vec::new(); horizons.len()];
+        for _ in 0..args.repeats {
+            for t in trials {
                 let t0 = Instant::now();
-                std::hint::black_box(pf.forecast(*h));
-                out.push(t0.elapsed().as_secs_f64() * 1e3);
+                pf.reset();
+                for (time, z) in &t.samples {
+                    pf.observe(*time, z)?;
+                    std::hint::black_box(pf.predict(goals));
+                }
+                per_traj.push(t0.elapsed().as_secs_f64() * 1e3);
+                for (h, out) in horizons.iter().zip(per_forecast.iter_mut()) {
+                    let t0 = Instant::now();
+                    std::hint::black_box(pf.forecast(*h));
+                    out.push(t0.elapsed().as_secs_f64() * 1e3);
+                }
             }
         }
+        let forecast_ms: Vec<(f64, f64)> = horizons
+            .iter()
+            .zip(per_forecast)
+            .map(|(h, v)| (*h, median(v)))
+            .collect();
+        filters.push((name, median(per_traj), forecast_ms));
     }
-    let forecast_ms: Vec<(f64, f64)> = horizons
-        .iter()
-        .zip(per_forecast)
-        .map(|(h, v)| (*h, median(v)))
-        .collect();
     let samples =
         trials.iter().map(|t| t.samples.len()).sum::<usize>() as f64 / trials.len() as f64;
-    let pf_ms = median(per_traj.clone());
     let latencies: Vec<(String, [f64; 3])> = lineup(Benchmark::Walk, &dir, &split, 0, &[])?
         .predictors
         .iter_mut()
@@ -89,8 +97,9 @@ pub fn bench_predictors(args: &BenchArgs) -> anyhow::Result<()> {
         println!(
             "{}",
             serde_json::json!({"bench": "predictors", "trajectories": trials.len(), "repeats": args.repeats,
-            "samples_per_trajectory": samples, "particle3000_ms_per_trajectory_median": pf_ms,
-            "particle3000_forecast_ms_median": forecast_ms.iter().map(|(h, ms)| serde_json::json!({"horizon_s": h, "ms": ms})).collect::<Vec<_>>(),
+            "samples_per_trajectory": samples,
+            "particle3000": filters.iter().map(|(name, ms, f)| serde_json::json!({"filter": name, "ms_per_trajectory_median": ms,
+                "forecast_ms_median": f.iter().map(|(h, ms)| serde_json::json!({"horizon_s": h, "ms": ms})).collect::<Vec<_>>()})).collect::<Vec<_>>(),
             "latency": lat})
         );
     } else {
@@ -99,13 +108,13 @@ pub fn bench_predictors(args: &BenchArgs) -> anyhow::Result<()> {
             trials.len(),
             args.repeats
         );
-        println!(
-            "  particle filter, 3000 particles: {pf_ms:.2} ms a trajectory (median; observe + predict every sample)"
-        );
-        for (h, ms) in &forecast_ms {
+        for (name, ms, forecast) in &filters {
             println!(
-                "  its goal-directed forecast {h} s ahead: {ms:.2} ms a call (median; every particle simulated)"
+                "  {name}, 3000 particles: {ms:.2} ms a trajectory (median; observe + predict every sample)"
             );
+            for (h, f) in forecast {
+                println!("    its forecast {h} s ahead: {f:.3} ms a call (median)");
+            }
         }
         for (m, l) in &latencies {
             println!(

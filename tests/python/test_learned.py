@@ -211,8 +211,13 @@ def test_the_predictors_from_python_score_what_eval_predictors_scores(reach):
     assert {t["participant"] for t in trials["train"]}.isdisjoint({t["participant"] for t in trials["eval"]})
     with open(report / "metrics.csv") as f:
         want = {(r["method"], float(r["fraction"])): r for r in csv.DictReader(f)}
-    assert predictors.NAMES == ["linear", "kalman-cv", "kalman-ca", "particle", "fbip"]
-    for name in predictors.NAMES:
+    assert predictors.NAMES == ["linear", "kalman-cv", "kalman-ca", "particle", "particle-destinations", "fbip"]
+    # Every method of the reach report; particle-destinations walks to a room's destinations only.
+    reach_names = [n for n in predictors.NAMES if (n, 0.5) in want]
+    assert [n for n in predictors.NAMES if n not in reach_names] == ["particle-destinations"]
+    with pytest.raises(ValueError, match="a walking method"):
+        predictors.make("particle-destinations", "reach")
+    for name in reach_names:
         p = predictors.make(name, "reach", dataset=data if name == "fbip" else None)
         at = {0.5: [], 0.7: [], 0.9: []}
         for trial in trials["eval"]:
@@ -251,7 +256,7 @@ def test_a_predictor_forecasts_a_steady_motion_and_refuses_bad_samples():
         p.predict(np.zeros((2, 3)))
     with pytest.raises(ValueError, match="horizon"):
         p.forecast(float("nan"))
-    with pytest.raises(ValueError, match="unknown 'nope'; valid: linear, kalman-cv, kalman-ca, particle, fbip"):
+    with pytest.raises(ValueError, match="unknown 'nope'; valid: linear, kalman-cv, kalman-ca, particle, particle-destinations, fbip"):
         predictors.make("nope")
     with pytest.raises(ValueError, match="benchmark: unknown 'swim'"):
         predictors.make("linear", "swim")
@@ -268,7 +273,7 @@ def test_the_walking_particle_filter_walks_to_the_datasets_own_destinations(tmp_
     cli("data", "generate", "--config", str(cfg), "--participants", "2", "--per-goal", "1", "--seed", "4", "--out", str(data))
     trials = predictors.load_trials(data, "walk")
     assert trials["goals"].shape == (3, 2)
-    p = predictors.make("particle", "walk", dataset=data)
+    p = predictors.make("particle-destinations", "walk", dataset=data)
     for trial in trials["eval"]:
         p.reset()
         p.observe_many(trial["times"], trial["points"])
@@ -280,3 +285,5 @@ def test_the_walking_particle_filter_walks_to_the_datasets_own_destinations(tmp_
         predictors.make("linear", "walk", dataset=data)
     with pytest.raises(ValueError, match="'particle' learns nothing from a dataset here"):
         predictors.make("particle", "reach", dataset=data)
+    with pytest.raises(ValueError, match="'particle' learns nothing from a dataset here"):
+        predictors.make("particle", "walk", dataset=data)

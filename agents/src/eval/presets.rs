@@ -15,7 +15,13 @@ use crate::predict::{GoalScoring, Predictor};
 use hrigym_sim::human::walk::WalkLayout;
 
 /// The extrapolating baselines [`Baselines::baseline`] builds, in report order.
-pub const BASELINES: &[&str] = &["linear", "kalman-cv", "kalman-ca", "particle"];
+pub const BASELINES: &[&str] = &[
+    "linear",
+    "kalman-cv",
+    "kalman-ca",
+    "particle",
+    "particle-destinations",
+];
 
 /// The prediction benchmarks.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -69,8 +75,11 @@ pub struct Baselines {
     pub kalman_cv: KalmanConfig,
     /// Kalman, constant acceleration.
     pub kalman_ca: KalmanConfig,
-    /// Particle filter.
+    /// Particle filter ([target-pred]'s: kinematic, no destinations known).
     pub particle: ParticleConfig,
+    /// Goal-directed particle filter that knows the destinations and follows the line from the
+    /// walk's start to each (walks only; none on reaches).
+    pub particle_destinations: Option<ParticleConfig>,
 }
 
 impl Baselines {
@@ -102,11 +111,28 @@ impl Baselines {
                     goal_scoring: GoalScoring::Path,
                     ..Default::default()
                 },
+                // [target-pred]'s filter: kinematic (p, v, a), no destinations known, the
+                // destination nearest its 10-step forecast; the detector's gross errors in the
+                // likelihood. Chosen on tuning datasets (`reports/2026-12-23-walking-particle.md`).
+                particle: ParticleConfig {
+                    particles: 2000,
+                    r: 0.1,
+                    outlier_probability: 0.05,
+                    outlier_sd: 0.5,
+                    accel_noise: 1.0,
+                    max_acceleration: 3.0,
+                    init_velocity_sd: 0.2,
+                    init_acceleration_sd: 0.5,
+                    horizon: 4.0,
+                    forecast_steps: 10,
+                    seed,
+                    ..Default::default()
+                },
                 // Goal-directed (social force) towards the default layout's destinations; a
                 // dataset's own layout replaces them ([`Baselines::with_goals`]). The detector
                 // model (outliers 5 %, 0.5 m) is the walking data's; the rest was chosen on
                 // tuning datasets (`reports/2026-12-18-walking-predictors.md`).
-                particle: ParticleConfig {
+                particle_destinations: Some(ParticleConfig {
                     particles: 2000,
                     r: 0.1,
                     outlier_probability: 0.05,
@@ -126,7 +152,7 @@ impl Baselines {
                     goal_scoring: GoalScoring::Path,
                     seed,
                     ..Default::default()
-                },
+                }),
             },
             Benchmark::Reach => Self {
                 linear: LinearConfig {
@@ -163,6 +189,7 @@ impl Baselines {
                     seed,
                     ..Default::default()
                 },
+                particle_destinations: None,
             },
         }
     }
@@ -170,8 +197,8 @@ impl Baselines {
     /// These settings for a dataset whose goals are `goals`: the goal-directed particle filter
     /// walks to them (a no-op for the kinematic filter of reaches).
     pub fn with_goals(mut self, goals: &[Vec<f64>]) -> Self {
-        if !self.particle.destinations.is_empty() {
-            self.particle.destinations = goals.to_vec();
+        if let Some(p) = &mut self.particle_destinations {
+            p.destinations = goals.to_vec();
         }
         self
     }
@@ -192,6 +219,10 @@ impl Baselines {
             "kalman-cv" => Box::new(KalmanFilter::new(dim, self.kalman_cv.clone())),
             "kalman-ca" => Box::new(KalmanFilter::new(dim, self.kalman_ca.clone())),
             "particle" => Box::new(ParticleFilter::new(dim, self.particle.clone())),
+            "particle-destinations" => Box::new(ParticleFilter::new(
+                dim,
+                self.particle_destinations.clone()?,
+            )),
             _ => return None,
         })
     }

@@ -30,7 +30,11 @@
 //! probability: kinematic, the share of particles whose own stop point ([`super::stop_point`])
 //! lies nearest each goal; goal-directed, the particles' weight on the destination nearest each
 //! goal (evidence accumulated over the whole path, not only the last heading), its endpoint the
-//! most probable destination. Seeded: the same seed gives the same estimates.
+//! most probable destination. With `forecast_steps` k above 0 the kinematic vote goes instead
+//! to the goal nearest each particle's forecast k mean sample intervals ahead under its own
+//! constant acceleration, its endpoint the mean state's forecast: [target-pred]'s filter, which
+//! knows nothing of the destinations or the path shape. Seeded: the same seed gives the same
+//! estimates.
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -82,6 +86,11 @@ pub struct ParticleConfig {
     /// so a walker drifting off a destination's line counts against that destination instead
     /// of only re-aiming it.
     pub line_lookahead: f64,
+    /// Kinematic: how a particle votes for a goal. 0: the goal nearest its own stop point; `k`
+    /// above 0: the goal nearest its state forecast `k` sample intervals ahead (the mean
+    /// interval observed so far) under its constant acceleration, [target-pred]'s "destination
+    /// nearest a 10-step forecast of the filtered state".
+    pub forecast_steps: usize,
     /// Observations needed before predicting.
     pub min_observations: usize,
     /// Forecast horizon (s).
@@ -113,6 +122,7 @@ impl Default for ParticleConfig {
             arrival_distance: 0.6,
             goal_switch_rate: 0.05,
             line_lookahead: 0.0,
+            forecast_steps: 0,
             min_observations: 3,
             horizon: 3.0,
             floor: 0.01,
@@ -440,7 +450,12 @@ impl ParticleFilter {
 
 impl Predictor for ParticleFilter {
     fn name(&self) -> &str {
-        "particle"
+        // The goal-directed filter knows the destinations: a method of its own, named so.
+        if self.cfg.destinations.is_empty() {
+            "particle"
+        } else {
+            "particle-destinations"
+        }
     }
 
     fn reset(&mut self) {
@@ -507,15 +522,33 @@ impl Predictor for ParticleFilter {
                 goals: probs,
             });
         }
+        // The forecast horizon of the k-step rule: k mean sample intervals.
+        let ahead = match (self.cfg.forecast_steps, &self.first, self.last_t) {
+            (0, _, _) => None,
+            (k, Some((t0, _)), Some(t)) => Some(k as f64 * (t - t0) / (self.n - 1).max(1) as f64),
+            _ => None,
+        };
+        let at = |s: &[f64], h: f64| -> Vec<f64> {
+            (0..d)
+                .map(|j| s[j] + s[d + j] * h + 0.5 * s[2 * d + j] * h * h)
+                .collect()
+        };
         for (i, w) in self.weights.iter().enumerate() {
             let s = &self.states[3 * d * i..3 * d * (i + 1)];
-            let e = stop_point(&s[..d], &s[d..2 * d], &s[2 * d..], self.cfg.horizon);
+            let e = match ahead {
+                Some(h) => at(s, h),
+                None => stop_point(&s[..d], &s[d..2 * d], &s[2 * d..], self.cfg.horizon),
+            };
             mass[nearest_goal(self.cfg.goal_scoring, &s[..d], &e, goals)] += w;
         }
         let probs: Vec<f64> = mass.iter().map(|m| (1.0 - floor) * m + floor / k).collect();
         let (p, v, a) = self.mean()?;
+        let endpoint = match ahead {
+            Some(h) => at(&[p, v, a].concat(), h),
+            None => stop_point(&p, &v, &a, self.cfg.horizon),
+        };
         Some(Prediction {
-            endpoint: stop_point(&p, &v, &a, self.cfg.horizon),
+            endpoint,
             goals: probs,
         })
     }
@@ -576,6 +609,45 @@ mod tests {
             (v[0] - 0.8).abs() < 0.1 && (v[1] - (0.3 + 0.1 * t)).abs() < 0.1,
             "velocity {v:?}"
         );
+    }
+
+    #[test]
+    fn the_ten_step_rule_votes_for_the_goal_ahead_of_a_constant_acceleration_walker() {
+        // [target-pred]'s filter: the destination nearest the forecast 10 sample intervals
+        // ahead. A noiseless walker at constant acceleration; goal A lies where it will be 10
+        // steps after the last sample, goal B where it will be 30 steps after, goal C behind.
+        let path = |t: f64| [0.5 * t + 0.15 * t * t, 0.2 * t - 0.05 * t * t];
+        let dt = 1.0 / 7.5;
+        let cfg = ParticleConfig {
+            particles: 3000,
+            r: 0.005,
+            accel_noise: 0.3,
+            init_acceleration_sd: 0.5,
+            forecast_steps: 10,
+            ..Default::default()
+        };
+        let mut pf = ParticleFilter::new(2, cfg);
+        let n = 30;
+        for i in 0..n {
+            let t = i as f64 * dt;
+            pf.observe(t, &path(t)).unwrap();
+        }
+        let t_end = (n - 1) as f64 * dt;
+        let goals: Vec<Vec<f64>> = [10.0, 30.0, -10.0]
+            .iter()
+            .map(|k| path(t_end + k * dt).to_vec())
+            .collect();
+        let p = pf.predict(&goals).unwrap();
+        assert!(p.goals[0] > 0.9, "{:?}", p.goals);
+        // Its endpoint is the mean state's forecast 10 steps ahead: near goal A.
+        let e =
+            ((p.endpoint[0] - goals[0][0]).powi(2) + (p.endpoint[1] - goals[0][1]).powi(2)).sqrt();
+        assert!(e < 0.05, "endpoint {:?} against {:?}", p.endpoint, goals[0]);
+        // The forecast of a constant-acceleration walker: within 5 cm 1 s ahead.
+        let f = pf.forecast(1.0).unwrap();
+        let truth = path(t_end + 1.0);
+        let err = ((f[0] - truth[0]).powi(2) + (f[1] - truth[1]).powi(2)).sqrt();
+        assert!(err < 0.05, "forecast {f:?} against {truth:?}");
     }
 
     #[test]
