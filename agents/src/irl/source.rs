@@ -25,28 +25,11 @@ pub const SMEIRL_SOURCE: PredictorSource = PredictorSource {
     benchmarks: &[Benchmark::Reach],
     loads_runs: true,
     build: |input, run| {
-        let (model, data, note) = match run {
-            Some(run) => loaded::<SmeirlLearner>(run, input, "SMEIRL reward")?,
-            None => {
-                let l = SmeirlLearner::from_split(
-                    &SmeirlRunConfig::default(),
-                    input.seed,
-                    input.split,
-                )?;
-                trained_here(l, "SMEIRL", input.seed)?
-            }
-        };
-        Ok(Contribution {
-            predictors: irl_predictors(
-                crate::irl::SMEIRL,
-                model,
-                &data,
-                &input.split.train,
-                false,
-            )?,
-            settings: None,
-            note: format!("{NOTE}{note}"),
-        })
+        let fresh =
+            || SmeirlLearner::from_split(&SmeirlRunConfig::default(), input.seed, input.split);
+        let mut c = contribution(input, run, crate::irl::SMEIRL, "SMEIRL", false, fresh)?;
+        c.note.insert_str(0, NOTE);
+        Ok(c)
     },
 };
 
@@ -55,24 +38,32 @@ pub const MEDIRL_SOURCE: PredictorSource = PredictorSource {
     benchmarks: &[Benchmark::Reach],
     loads_runs: true,
     build: |input, run| {
-        let (model, data, note) = match run {
-            Some(run) => loaded::<MedirlLearner>(run, input, "MEDIRL reward")?,
-            None => {
-                let l = MedirlLearner::from_split(
-                    &MedirlRunConfig::default(),
-                    input.seed,
-                    input.split,
-                )?;
-                trained_here(l, "MEDIRL", input.seed)?
-            }
-        };
-        Ok(Contribution {
-            predictors: irl_predictors(crate::irl::MEDIRL, model, &data, &input.split.train, true)?,
-            settings: None,
-            note,
-        })
+        let fresh =
+            || MedirlLearner::from_split(&MedirlRunConfig::default(), input.seed, input.split);
+        contribution(input, run, crate::irl::MEDIRL, "MEDIRL", true, fresh)
     },
 };
+
+/// The predictors of learner `L` (method `name`, `label` in notes): from run `run`, or from a
+/// learner `fresh` makes, trained here; with the gaze variant where `with_gaze`.
+fn contribution<L: IrlLearner>(
+    input: &EvalInput,
+    run: Option<&Path>,
+    name: &str,
+    label: &str,
+    with_gaze: bool,
+    fresh: impl Fn() -> Result<L, Error>,
+) -> Result<Contribution, Error> {
+    let (model, data, note) = match run {
+        Some(run) => loaded::<L>(run, input, &format!("{label} reward"))?,
+        None => trained_here(fresh()?, label, input.seed)?,
+    };
+    Ok(Contribution {
+        predictors: irl_predictors(name, model, &data, &input.split.train, with_gaze)?,
+        settings: None,
+        note,
+    })
+}
 
 /// IRL run `run` of learner `L`: its model and settings, checked against the evaluation's goals.
 fn loaded<L: IrlLearner>(
