@@ -3,7 +3,9 @@
 //! Contract: every fallible function of the crate returns [`Error`]; its variants name the file or
 //! the setting that was wrong ([`Error::path`], [`Error::bad`]) or wrap the error of a layer below
 //! (datasets, predictors, the simulation, libtorch). [`check_fields`] checks a config's fields in
-//! one table and [`merge_folder`] merges a folder given on the command line into a config field.
+//! one table, [`width_ok`], [`depth_ok`] and [`rate_ok`] are the ranges every network size and
+//! learning rate must lie in (checked before anything is allocated), and [`merge_folder`] merges a
+//! folder given on the command line into a config field.
 //! This module imports no algorithm: it is the bottom of the crate.
 
 use std::path::{Path, PathBuf};
@@ -61,6 +63,34 @@ impl Error {
             message: message.into(),
         }
     }
+}
+
+/// Widest layer (units) a config may ask for: far above what these learners use, and a var
+/// store of 10^9 units would abort inside libtorch instead of failing.
+pub const MAX_WIDTH: i64 = 4096;
+/// Most layers or blocks a config may stack.
+pub const MAX_DEPTH: i64 = 64;
+/// What [`width_ok`] expects, for messages.
+pub const WIDTH_RANGE: &str = "a width in 1..=4096";
+/// What [`depth_ok`] expects, for messages.
+pub const DEPTH_RANGE: &str = "a count in 1..=64";
+/// What [`rate_ok`] expects, for messages.
+pub const RATE_RANGE: &str = "a finite learning rate in [0, 10]";
+
+/// A layer width within 1..=[`MAX_WIDTH`].
+pub fn width_ok(w: i64) -> bool {
+    (1..=MAX_WIDTH).contains(&w)
+}
+
+/// A number of layers or blocks within 1..=[`MAX_DEPTH`].
+pub fn depth_ok(n: i64) -> bool {
+    (1..=MAX_DEPTH).contains(&n)
+}
+
+/// A learning rate: finite, at least 0 (0 freezes the weights), at most 10 (larger ones only
+/// diverge).
+pub fn rate_ok(lr: f64) -> bool {
+    lr.is_finite() && (0.0..=10.0).contains(&lr)
 }
 
 /// Fails on the first `(field, ok, expected)` whose `ok` is false, naming `prefix` + field

@@ -167,7 +167,16 @@ impl InfoGailConfig {
             ("bc_epochs", self.bc_epochs >= 1, "at least 1"),
             ("bc_lr", pos(self.bc_lr), "a positive number"),
             ("bc_batch", self.bc_batch >= 1, "at least 1"),
-            ("nets.hidden", self.nets.hidden >= 1, "at least 1"),
+            (
+                "nets.hidden",
+                crate::error::width_ok(self.nets.hidden as i64),
+                crate::error::WIDTH_RANGE,
+            ),
+            (
+                "nets.layers",
+                crate::error::depth_ok(self.nets.layers as i64),
+                crate::error::DEPTH_RANGE,
+            ),
         ];
         check_fields("learner.", &checks)
     }

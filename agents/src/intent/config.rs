@@ -78,10 +78,13 @@ impl ModelConfig {
 
     /// Checks the shape; the error is (field, message).
     pub fn validate(&self) -> Result<(), (String, String)> {
-        if self.window == 0 || self.lookahead == 0 {
+        if !(1..=1000).contains(&self.window) || !(1..=1000).contains(&self.lookahead) {
             return Err((
                 "model.window".into(),
-                "window and lookahead must be at least 1".into(),
+                format!(
+                    "window {} and lookahead {}: each must be in 1..=1000",
+                    self.window, self.lookahead
+                ),
             ));
         }
         match self.kind {
@@ -129,6 +132,26 @@ impl AttentionConfig {
     /// Checks the sizes; the error names the field.
     pub fn validate(&self) -> Result<(), (String, String)> {
         let bad = |f: &str, m: String| Err((format!("attention.{f}"), m));
+        use crate::error::{MAX_DEPTH, MAX_WIDTH};
+        for (field, w) in [
+            ("d_model", self.d_model),
+            ("ff", self.ff),
+            ("hidden", self.hidden),
+            ("heads", self.heads),
+        ] {
+            if !crate::error::width_ok(w) {
+                return bad(field, format!("{w}: expected a width in 1..={MAX_WIDTH}"));
+            }
+        }
+        if !crate::error::depth_ok(self.blocks as i64) {
+            return bad(
+                "blocks",
+                format!("{}: expected a count in 1..={MAX_DEPTH}", self.blocks),
+            );
+        }
+        if self.kernel > 63 {
+            return bad("kernel", format!("{}: expected at most 63", self.kernel));
+        }
         if self.d_model < 1 || self.heads < 1 || self.d_model % self.heads != 0 {
             return bad(
                 "heads",
@@ -176,6 +199,21 @@ impl Default for LstmConfig {
 impl LstmConfig {
     /// Checks the sizes; the error names the field.
     pub fn validate(&self) -> Result<(), (String, String)> {
+        use crate::error::{MAX_DEPTH, MAX_WIDTH};
+        for (field, w) in [("hidden", self.hidden), ("dense", self.dense)] {
+            if !crate::error::width_ok(w) {
+                return Err((
+                    format!("lstm.{field}"),
+                    format!("{w}: expected a width in 1..={MAX_WIDTH}"),
+                ));
+            }
+        }
+        if !crate::error::depth_ok(self.layers) {
+            return Err((
+                "lstm.layers".into(),
+                format!("{}: expected a count in 1..={MAX_DEPTH}", self.layers),
+            ));
+        }
         if self.hidden < 1 || self.layers < 1 || self.dense < 1 {
             return Err((
                 "lstm.layers".into(),

@@ -235,6 +235,7 @@ impl Learner for IntentLearner {
             ));
         }
         cfg.model.validate().map_err(bad)?;
+        cfg.adam.check("learner.adam.")?;
         let ds = dataset(cfg)?;
         let train_w = split_windows(&ds, Split::Train, &cfg.model, cfg.stride);
         let val_w = split_windows(&ds, Split::Validation, &cfg.model, 1);

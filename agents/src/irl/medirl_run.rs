@@ -75,15 +75,22 @@ impl MedirlLearner {
         Self::with_setup(cfg, seed, IrlSetup::from_split(split, &cfg.data)?)
     }
 
-    fn with_setup(cfg: &MedirlRunConfig, seed: u64, setup: IrlSetup) -> Result<Self, Error> {
+    /// Every setting in its range, or an error naming the first that is not; checked before
+    /// the data are read.
+    fn check(cfg: &MedirlRunConfig) -> Result<(), Error> {
         crate::error::check_fields(
             "learner.",
             &[
-                ("iterations", cfg.iterations >= 1, "at least 1"),
+                (
+                    "iterations",
+                    (1..=1_000_000).contains(&cfg.iterations),
+                    "in 1..=1000000",
+                ),
                 (
                     "medirl.hidden",
-                    cfg.medirl.hidden.iter().all(|w| *w > 0),
-                    "positive widths",
+                    cfg.medirl.hidden.iter().all(|w| crate::error::width_ok(*w))
+                        && cfg.medirl.hidden.len() as i64 <= crate::error::MAX_DEPTH,
+                    "at most 64 widths, each in 1..=4096",
                 ),
                 (
                     "medirl.cost_floor",
@@ -97,6 +104,11 @@ impl MedirlLearner {
                 ),
             ],
         )?;
+        cfg.medirl.adam.check("learner.medirl.adam.")
+    }
+
+    fn with_setup(cfg: &MedirlRunConfig, seed: u64, setup: IrlSetup) -> Result<Self, Error> {
+        Self::check(cfg)?;
         let net = RewardNet::new(&cfg.medirl, seed);
         let params = net.parameters();
         let opt = Adam::new(&params, cfg.medirl.adam.clone());
@@ -163,6 +175,7 @@ impl Learner for MedirlLearner {
     }
 
     fn new(cfg: &Self::Config, seed: u64) -> Result<Self, Error> {
+        Self::check(cfg)?;
         Self::with_setup(cfg, seed, IrlSetup::load(Self::ALGO, &cfg.data)?)
     }
 

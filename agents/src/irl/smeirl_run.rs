@@ -74,7 +74,9 @@ impl SmeirlLearner {
         Self::with_setup(cfg, seed, IrlSetup::from_split(split, &cfg.data)?)
     }
 
-    fn with_setup(cfg: &SmeirlRunConfig, seed: u64, setup: IrlSetup) -> Result<Self, Error> {
+    /// Every setting in its range, or an error naming the first that is not; checked before
+    /// the data are read.
+    fn check(cfg: &SmeirlRunConfig) -> Result<(), Error> {
         let s = &cfg.smeirl;
         crate::error::check_fields(
             "learner.",
@@ -106,7 +108,12 @@ impl SmeirlLearner {
                     "0 < gamma < 1 (a linear reward may be positive)",
                 ),
             ],
-        )?;
+        )
+    }
+
+    fn with_setup(cfg: &SmeirlRunConfig, seed: u64, setup: IrlSetup) -> Result<Self, Error> {
+        Self::check(cfg)?;
+        let s = &cfg.smeirl;
         let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5e_1e1f);
         let data = SmeirlData::new(&setup.demos, s, &mut rng)?;
         let model = Smeirl::new();
@@ -172,6 +179,7 @@ impl Learner for SmeirlLearner {
     }
 
     fn new(cfg: &Self::Config, seed: u64) -> Result<Self, Error> {
+        Self::check(cfg)?;
         Self::with_setup(cfg, seed, IrlSetup::load(Self::ALGO, &cfg.data)?)
     }
 

@@ -37,6 +37,35 @@ impl Default for AdamConfig {
     }
 }
 
+impl AdamConfig {
+    /// Every field in its range, or an error naming the first that is not (`prefix` + field).
+    pub fn check(&self, prefix: &str) -> Result<(), crate::error::Error> {
+        let moment = |b: f64| (0.0..1.0).contains(&b);
+        crate::error::check_fields(
+            prefix,
+            &[
+                (
+                    "lr",
+                    crate::error::rate_ok(self.lr),
+                    crate::error::RATE_RANGE,
+                ),
+                ("beta1", moment(self.beta1), "in [0, 1)"),
+                ("beta2", moment(self.beta2), "in [0, 1)"),
+                (
+                    "eps",
+                    self.eps.is_finite() && self.eps > 0.0,
+                    "a finite number above 0",
+                ),
+                (
+                    "weight_decay",
+                    self.weight_decay.is_finite() && self.weight_decay >= 0.0,
+                    "a finite number at least 0",
+                ),
+            ],
+        )
+    }
+}
+
 /// The optimiser and its state.
 #[derive(Debug)]
 pub struct Adam {

@@ -130,6 +130,7 @@ impl Learner for PhaseAnnLearner {
     }
 
     fn new(cfg: &Self::Config, seed: u64) -> Result<Self, Error> {
+        cfg.model.check("learner.model.")?;
         let split = split(cfg)?;
         let dim = split.goals[0].len();
         let (train, val) = crate::eval::data::hold_out(split.train, cfg.validation_participants)?;

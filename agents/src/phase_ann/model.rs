@@ -225,6 +225,8 @@ impl PhaseAnn {
     /// Trains the detector on `trials` (positions of dimension `dim`): `cfg.epochs` full-batch
     /// Adam steps.
     pub fn train(dim: usize, trials: &[Trial], cfg: PhaseAnnConfig) -> Result<Self, PredictError> {
+        cfg.check("phase_ann.")
+            .map_err(|e| PredictError::Config(e.to_string()))?;
         let data = PhaseData::new(trials, &cfg)?;
         let model = Self::init(dim, cfg, data.mean, data.sd);
         let params = model.parameters();
@@ -417,6 +419,39 @@ impl Predictor for PhaseAnn {
                 .zip(&a.1)
                 .map(|(x, y)| x + (x - y) / dt * h)
                 .collect(),
+        )
+    }
+}
+
+impl PhaseAnnConfig {
+    /// Every field in its range, or an error naming the first that is not (`prefix` + field).
+    pub fn check(&self, prefix: &str) -> Result<(), crate::error::Error> {
+        use crate::error::{RATE_RANGE, WIDTH_RANGE, check_fields, rate_ok, width_ok};
+        let unit = |x: f64| x > 0.0 && x < 1.0;
+        check_fields(
+            prefix,
+            &[
+                ("homing_fraction", unit(self.homing_fraction), "in (0, 1)"),
+                ("span", (1..=1000).contains(&self.span), "in 1..=1000"),
+                ("hidden", width_ok(self.hidden), WIDTH_RANGE),
+                (
+                    "epochs",
+                    (1..=1_000_000).contains(&self.epochs),
+                    "in 1..=1000000",
+                ),
+                ("lr", rate_ok(self.lr), RATE_RANGE),
+                ("threshold", unit(self.threshold), "in (0, 1)"),
+                (
+                    "cone_deg",
+                    self.cone_deg > 0.0 && self.cone_deg <= 180.0,
+                    "in (0, 180]",
+                ),
+                (
+                    "confidence",
+                    self.confidence > 0.0 && self.confidence <= 1.0,
+                    "in (0, 1]",
+                ),
+            ],
         )
     }
 }

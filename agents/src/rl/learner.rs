@@ -169,7 +169,7 @@ impl<C> OnPolicyConfig<C> {
     }
 
     fn validate(&self) -> Result<(), Error> {
-        let checks: [(&str, bool, &str); 8] = [
+        let checks: [(&str, bool, &str); 9] = [
             (
                 "learner.noise_correlation",
                 self.noise_correlation
@@ -182,13 +182,37 @@ impl<C> OnPolicyConfig<C> {
                 self.action_scale.iter().all(|s| *s > 0.0 && *s <= 1.0),
                 "values in (0, 1]",
             ),
-            ("learner.n_envs", self.n_envs >= 1, "at least 1"),
-            ("learner.threads", self.threads >= 1, "at least 1"),
-            ("learner.n_steps", self.n_steps >= 1, "at least 1"),
+            // Each env holds a world (tens of MB of MuJoCo data): thousands would exhaust memory
+            // before they failed.
+            (
+                "learner.n_envs",
+                (1..=1024).contains(&self.n_envs),
+                "in 1..=1024",
+            ),
+            (
+                "learner.threads",
+                (1..=256).contains(&self.threads),
+                "in 1..=256",
+            ),
+            (
+                "learner.n_steps",
+                (1..=100_000).contains(&self.n_steps),
+                "in 1..=100000",
+            ),
             (
                 "learner.hidden",
-                !self.hidden.is_empty() && self.hidden.iter().all(|h| *h > 0),
-                "at least one layer, widths above 0",
+                !self.hidden.is_empty()
+                    && self.hidden.len() as i64 <= crate::error::MAX_DEPTH
+                    && self
+                        .hidden
+                        .iter()
+                        .all(|h| crate::error::width_ok(*h as i64)),
+                "1 to 64 layers, each width in 1..=4096",
+            ),
+            (
+                "learner.eval_episodes",
+                self.eval_episodes <= 100_000,
+                "at most 100000",
             ),
             (
                 "learner.gamma",

@@ -123,8 +123,8 @@ impl UpdateRule for Ppo {
             ),
             (
                 "learning_rate",
-                c.learning_rate > 0.0 && c.learning_rate.is_finite(),
-                "a positive number",
+                crate::error::rate_ok(c.learning_rate),
+                crate::error::RATE_RANGE,
             ),
             (
                 "clip_range",

@@ -99,8 +99,8 @@ impl UpdateRule for Trpo {
             ("batch_size", c.batch_size >= 1, "at least 1"),
             (
                 "learning_rate",
-                c.learning_rate > 0.0 && c.learning_rate.is_finite(),
-                "a positive number",
+                crate::error::rate_ok(c.learning_rate),
+                crate::error::RATE_RANGE,
             ),
             (
                 "target_kl",

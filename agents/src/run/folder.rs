@@ -41,6 +41,24 @@ impl Default for RunConfig {
     }
 }
 
+impl RunConfig {
+    /// Every field in its range, or an error naming the first that is not (`run.` + field):
+    /// checked before any thread is made.
+    pub fn check(&self) -> Result<(), Error> {
+        crate::error::check_fields(
+            "run.",
+            &[
+                ("checkpoint_every", self.checkpoint_every >= 1, "at least 1"),
+                (
+                    "torch_threads",
+                    (1..=256).contains(&self.torch_threads),
+                    "in 1..=256",
+                ),
+            ],
+        )
+    }
+}
+
 /// A run's config file.
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -95,6 +95,9 @@ impl RunOutcome {
 /// Loads the config and checkpoint of a finished (or stopped) run of learner `L`.
 pub fn load_run<L: Learner>(dir: &Path) -> Result<(RunFile<L::Config>, L, usize), Error> {
     let (file, ckpt) = read_run::<L::Config>(dir, L::ALGO)?;
+    file.run
+        .check()
+        .map_err(|e| Error::path(&dir.join("config.toml"), e.to_string()))?;
     crate::init_torch(Some(file.run.torch_threads));
     let mut learner = L::new(&file.learner, file.run.seed)?;
     learner
@@ -153,6 +156,14 @@ fn metrics_line(iteration: usize, metrics: &Metrics) -> String {
         m.insert(k.clone(), serde_json::Value::from(*v));
     }
     serde_json::Value::Object(m).to_string()
+}
+
+/// The name of the first tensor of `state` with a NaN or an infinite value.
+fn non_finite(state: &[(String, tch::Tensor)]) -> Option<String> {
+    state
+        .iter()
+        .find(|(_, t)| t.isfinite().all().int64_value(&[]) != 1)
+        .map(|(n, _)| n.clone())
 }
 
 fn save<L: Learner>(dir: &Path, learner: &L, iteration: usize) -> Result<(), Error> {
@@ -223,9 +234,7 @@ pub fn train<L: Learner>(opts: &TrainOptions) -> Result<RunOutcome, Error> {
                 given.unwrap_or(&toml::Table::new()),
             );
             file.algo = Some(L::ALGO.to_string());
-            if file.run.checkpoint_every == 0 {
-                return Err(Error::bad("run.checkpoint_every", "expected at least 1"));
-            }
+            file.run.check()?;
             let dir = opts.out.clone().unwrap_or_else(|| {
                 PathBuf::from(format!("runs/{}-seed{}", L::ALGO, file.run.seed))
             });
@@ -285,6 +294,17 @@ pub fn train<L: Learner>(opts: &TrainOptions) -> Result<RunOutcome, Error> {
         }
         iteration += 1;
         let mut metrics = learner.train_step(iteration)?;
+        if let Some(name) = non_finite(&learner.tensors()) {
+            bar.finish_and_clear();
+            return Err(Error::path(
+                &dir,
+                format!(
+                    "iteration {iteration}: {name} is not finite (NaN or infinite): the run stopped; \
+                     its checkpoint of iteration {saved}, the last finite state, is kept \
+                     (a smaller learning rate may help)"
+                ),
+            ));
+        }
         let last_one = iteration == total || learner.converged();
         let eval_now = (run.eval_every > 0 && iteration % run.eval_every == 0) || last_one;
         if eval_now {

@@ -1,0 +1,86 @@
+//! Sizes and rates out of range are refused by name before anything is allocated or any run
+//! folder is made: no panic inside libtorch, no stack overflow, no NaN training (issue 44's
+//! items 1 and 2).
+
+mod common;
+use common::{fails, generate, hrigym, s};
+
+/// `train ALGO` with config `text` (plus `extra` flags) must fail naming `field`, leave no run
+/// folder and not panic.
+fn refused(dir: &std::path::Path, algo: &str, extra: &[&str], text: &str, field: &str) {
+    let cfg = dir.join(format!("{algo}-{}.toml", field.replace('.', "_")));
+    std::fs::write(&cfg, text).unwrap();
+    let out = dir.join(format!("run-{algo}-{}", field.replace('.', "_")));
+    let mut args = vec!["train", algo, "--config", s(&cfg), "--out", s(&out)];
+    args.extend_from_slice(extra);
+    fails(&hrigym(&args), &[field]);
+    assert!(!out.exists(), "{algo} {field}: a run folder was left");
+}
+
+#[test]
+fn sizes_and_rates_out_of_range_are_refused_by_name() {
+    let tmp = tempfile::tempdir().unwrap();
+    let grasp = tmp.path().join("grasp");
+    generate("grasp", 2, 1, &grasp);
+    let d = ["--dataset", s(&grasp)];
+    for (text, field) in [
+        ("[learner.model]\nhidden = 0\n", "learner.model.hidden"),
+        (
+            "[learner.model]\nhidden = 1000000000\n",
+            "learner.model.hidden",
+        ),
+        ("[learner.model]\nlr = nan\n", "learner.model.lr"),
+        ("[learner.model]\nlr = inf\n", "learner.model.lr"),
+        ("[learner.model]\nlr = -1.0\n", "learner.model.lr"),
+        (
+            "[learner.model]\nhoming_fraction = 5.0\n",
+            "learner.model.homing_fraction",
+        ),
+        ("[run]\ntorch_threads = 5000\n", "run.torch_threads"),
+    ] {
+        refused(tmp.path(), "phase-ann", &d, text, field);
+    }
+    let tele = tmp.path().join("tele");
+    let o = hrigym(&[
+        "data",
+        "generate",
+        "--kind",
+        "telemanip",
+        "--operators",
+        "3",
+        "--episodes",
+        "2",
+        "--seed",
+        "1",
+        "--out",
+        s(&tele),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let t = ["--data", s(&tele), "--model", "lstm"];
+    for (text, field) in [
+        ("[learner.model.lstm]\nhidden = 100000000\n", "lstm.hidden"),
+        ("[learner.adam]\nlr = nan\n", "learner.adam.lr"),
+        ("[learner.adam]\nbeta1 = 2.0\n", "learner.adam.beta1"),
+        ("[learner.adam]\neps = -1.0\n", "learner.adam.eps"),
+    ] {
+        refused(tmp.path(), "intent", &t, text, field);
+    }
+    let p = ["--task", "handover-r2h"];
+    for (text, field) in [
+        ("[learner]\nhidden = [1000000000]\n", "learner.hidden"),
+        ("[learner]\nn_envs = 100000\n", "learner.n_envs"),
+        (
+            "[learner.update]\nlearning_rate = nan\n",
+            "learner.update.learning_rate",
+        ),
+    ] {
+        refused(tmp.path(), "ppo", &p, text, field);
+    }
+    refused(
+        tmp.path(),
+        "medirl",
+        &d,
+        "[learner.medirl]\nhidden = [0]\n",
+        "learner.medirl.hidden",
+    );
+}
