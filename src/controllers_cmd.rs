@@ -160,6 +160,12 @@ fn run_driver(
 /// Runs the command.
 pub fn run(args: &ControllersArgs) -> anyhow::Result<()> {
     anyhow::ensure!(args.episodes > 0, "--episodes must be at least 1");
+    if let Some(why) = args.out.as_deref().and_then(hrigym_sim::publish::unusable) {
+        anyhow::bail!(
+            "--out {}: {why}",
+            args.out.as_ref().map_or("", |p| p.to_str().unwrap_or(""))
+        );
+    }
     anyhow::ensure!(
         !args.sample || !args.policies.is_empty(),
         "--sample draws the actions of --policy runs: name at least one --policy runs/NAME"

@@ -55,6 +55,9 @@ impl From<Task> for Benchmark {
 
 /// Runs the command.
 pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
+    if let Some(why) = hrigym_sim::publish::unusable(&args.out) {
+        anyhow::bail!("--out {}: {why}", args.out.display());
+    }
     let split = match args.task {
         Task::Walk => load_walk(&args.dataset)?,
         Task::Reach => load_reach(&args.dataset)?,

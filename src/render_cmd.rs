@@ -50,9 +50,12 @@ pub struct RenderArgs {
     /// Image height.
     #[arg(long, default_value_t = 480)]
     pub height: u32,
-    /// Output MP4 path.
+    /// Output MP4 path (an existing file is refused without --force).
     #[arg(long, default_value = "out.mp4")]
     pub out: PathBuf,
+    /// Replace an existing --out file.
+    #[arg(long)]
+    pub force: bool,
     /// Render shadows (3-4x slower on CPU).
     #[arg(long)]
     pub shadows: bool,
@@ -369,6 +372,11 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     anyhow::ensure!(
         !args.sample || (args.policy.is_some() && args.task.is_some()),
         "--sample draws the actions of a --policy run: give --task and --policy runs/NAME"
+    );
+    anyhow::ensure!(
+        args.force || !args.out.is_file(),
+        "--out {} exists; choose another path or pass --force to replace it",
+        args.out.display()
     );
     check_writable(&args.out)?;
     let options = RenderOptions {

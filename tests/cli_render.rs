@@ -63,6 +63,26 @@ fn render_writes_a_decodable_h264_mp4() {
     assert_eq!(size, "320x240");
     // Only the video is left in the folder (no temporary file).
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    // An existing file is refused and left as it was; --force replaces it.
+    let precious = dir.path().join("precious.txt");
+    std::fs::write(&precious, "mine").unwrap();
+    let again = |force: bool| {
+        let mut c = hrigym();
+        c.args(["render", "--seconds", "0.2", "--fps", "10", "--width", "64"])
+            .args(["--height", "48", "--out"])
+            .arg(&precious);
+        if force {
+            c.arg("--force");
+        }
+        c.output().unwrap()
+    };
+    let refused = again(false);
+    assert!(!refused.status.success());
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert!(err.contains("exists") && err.contains("--force"), "{err}");
+    assert_eq!(std::fs::read_to_string(&precious).unwrap(), "mine");
+    assert!(again(true).status.success());
+    assert_eq!(decoded_frames(&precious).1, 2);
 }
 
 fn fails_with(args: &[&str], needle: &str) {

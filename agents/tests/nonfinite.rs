@@ -118,3 +118,48 @@ fn run_settings_out_of_range_are_refused_before_a_folder_is_made() {
         );
     }
 }
+
+#[test]
+fn one_writer_per_run_folder() {
+    use hrigym_agents::run::lock::RunLock;
+    let tmp = tempfile::tempdir().unwrap();
+    run(tmp.path(), "[run]\neval_every = 0\n").unwrap();
+    let dir = tmp.path().join("run");
+    // Another writer holds the folder: a resume, and a new run forced into it, are refused.
+    let held = RunLock::take(&dir).unwrap();
+    let resume = train::<Toy>(&TrainOptions {
+        resume: Some(dir.clone()),
+        ..Default::default()
+    })
+    .unwrap_err()
+    .to_string();
+    assert!(
+        resume.contains("another hrigym process")
+            && resume.contains(&std::process::id().to_string()),
+        "{resume}"
+    );
+    let cfg = tmp.path().join("again.toml");
+    std::fs::write(&cfg, "[run]\neval_every = 0\n").unwrap();
+    let forced = train::<Toy>(&TrainOptions {
+        config: Some(cfg.clone()),
+        out: Some(dir.clone()),
+        force: true,
+        ..Default::default()
+    })
+    .unwrap_err()
+    .to_string();
+    assert!(forced.contains("another hrigym process"), "{forced}");
+    assert!(
+        dir.join("checkpoint.safetensors").is_file(),
+        "the held run was left alone"
+    );
+    // Released, the folder can be written again.
+    drop(held);
+    train::<Toy>(&TrainOptions {
+        config: Some(cfg),
+        out: Some(dir),
+        force: true,
+        ..Default::default()
+    })
+    .unwrap();
+}

@@ -10,21 +10,24 @@
 use std::fs;
 use std::path::Path;
 
+/// Why `out` cannot be published to (it exists and is not empty), checked before the work that
+/// fills it, so a command refuses its `--out` at once rather than after its run.
+pub fn unusable(out: &Path) -> Option<String> {
+    let non_empty = out.exists()
+        && fs::read_dir(out)
+            .map(|mut d| d.next().is_some())
+            .unwrap_or(true);
+    non_empty.then(|| "exists and is not empty; choose a new folder".to_string())
+}
+
 /// Writes a folder atomically; see the module docs.
 pub fn publish_dir<T, E>(
     out: &Path,
     err: impl Fn(&Path, String) -> E,
     fill: impl FnOnce(&Path) -> Result<T, E>,
 ) -> Result<T, E> {
-    if out.exists()
-        && fs::read_dir(out)
-            .map(|mut d| d.next().is_some())
-            .unwrap_or(true)
-    {
-        return Err(err(
-            out,
-            "exists and is not empty; choose a new folder".into(),
-        ));
+    if let Some(why) = unusable(out) {
+        return Err(err(out, why));
     }
     let parent = out
         .parent()

@@ -20,6 +20,7 @@ pub mod checkpoint;
 pub mod folder;
 #[cfg(feature = "torch")]
 pub mod host;
+pub mod lock;
 pub mod plots;
 #[cfg(feature = "torch")]
 pub mod train;

@@ -14,7 +14,8 @@
 //!   their evaluations (ppo, trpo; [`crate::run::best`]) unless `[run] keep_best = false`;
 //! - `hosts.jsonl`: the machine of each invocation ([`crate::run::host`]); a resume on a machine
 //!   whose kernels may round otherwise prints a note on stderr (the same seed is bit-identical
-//!   on one machine, not across CPUs).
+//!   on one machine, not across CPUs);
+//! - `.lock`: held by the invocation writing the run ([`crate::run::lock`]): one writer at a time.
 //!
 //! A learner that converges early ([`Learner::converged`], e.g. early stopping) ends the run
 //! there, evaluated and checkpointed; resuming it trains no further.
@@ -25,6 +26,8 @@
 //! logged iterations it never saved) and continues: a run of 2N iterations and a run stopped at
 //! N and resumed give bit-identical weights and metrics. Resuming a folder that is not a run, a
 //! truncated or foreign checkpoint or one of another algorithm is an error that changes nothing.
+//! A new run that cannot write its first checkpoint removes its folder; a run whose state turns
+//! non-finite stops with an error and keeps its last finite checkpoint.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -40,6 +43,7 @@ use crate::run::checkpoint::write_checkpoint;
 pub use crate::run::folder::{
     RunConfig, RunFile, checkpoint_path, read_run, read_run_file, read_run_raw, write_atomic,
 };
+use crate::run::lock::RunLock;
 use crate::run::{CliInputs, Learner, Metrics};
 
 /// What `hrigym train` was asked.
@@ -176,7 +180,7 @@ fn tb_err(dir: &Path, e: impl std::fmt::Display) -> Error {
 
 /// Trains learner `L`; see the module docs.
 pub fn train<L: Learner>(opts: &TrainOptions) -> Result<RunOutcome, Error> {
-    let (dir, file, mut learner, start) = match &opts.resume {
+    let (dir, file, mut learner, start, _lock) = match &opts.resume {
         Some(dir) => {
             if opts.config.is_some() || opts.seed.is_some() || opts.cli != CliInputs::default() {
                 return Err(Error::bad(
@@ -191,6 +195,7 @@ pub fn train<L: Learner>(opts: &TrainOptions) -> Result<RunOutcome, Error> {
                 ));
             }
             let (file, learner, iteration) = load_run::<L>(dir)?;
+            let lock = RunLock::take(dir)?;
             // A killed invocation may have left partial files; this one replaces them.
             for f in ["checkpoint.safetensors", "metrics.jsonl", "config.toml"] {
                 hrigym_sim::partial::sweep_stale(&dir.join(f));
@@ -199,7 +204,7 @@ pub fn train<L: Learner>(opts: &TrainOptions) -> Result<RunOutcome, Error> {
                 hrigym_sim::partial::sweep_stale(&best_dir(dir).join(f));
             }
             truncate_metrics(&dir.join("metrics.jsonl"), iteration)?;
-            (dir.clone(), file, learner, iteration)
+            (dir.clone(), file, learner, iteration, lock)
         }
         None => {
             let (mut file, table) = match &opts.config {
@@ -242,13 +247,27 @@ pub fn train<L: Learner>(opts: &TrainOptions) -> Result<RunOutcome, Error> {
             // (the orthogonal one's QR) give other last bits on other thread counts.
             crate::init_torch(Some(file.run.torch_threads));
             let learner = L::new(&file.learner, file.run.seed)?;
+            // A folder another process is writing is refused, even with --force.
+            if dir.join(".lock").is_file() {
+                drop(RunLock::take(&dir)?);
+            }
             prepare_new_dir(&dir, opts.force)?;
-            let text =
-                toml::to_string_pretty(&file).map_err(|e| Error::bad("config", e.to_string()))?;
-            write_atomic(&dir.join("config.toml"), &text)?;
-            write_atomic(&dir.join("metrics.jsonl"), "")?;
-            save(&dir, &learner, 0)?;
-            (dir, file, learner, 0)
+            let lock = RunLock::take(&dir)?;
+            // A run that cannot write its first checkpoint (a full disk) leaves no folder: a
+            // config and an empty metrics.jsonl without one could not be resumed.
+            let first = || -> Result<(), Error> {
+                let text = toml::to_string_pretty(&file)
+                    .map_err(|e| Error::bad("config", e.to_string()))?;
+                write_atomic(&dir.join("config.toml"), &text)?;
+                write_atomic(&dir.join("metrics.jsonl"), "")?;
+                save(&dir, &learner, 0)
+            };
+            if let Err(e) = first() {
+                drop(lock);
+                let _ = std::fs::remove_dir_all(&dir);
+                return Err(e);
+            }
+            (dir, file, learner, 0, lock)
         }
     };
     let threads = crate::init_torch(Some(file.run.torch_threads));
