@@ -373,11 +373,6 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         !args.sample || (args.policy.is_some() && args.task.is_some()),
         "--sample draws the actions of a --policy run: give --task and --policy runs/NAME"
     );
-    anyhow::ensure!(
-        args.force || !args.out.is_file(),
-        "--out {} exists; choose another path or pass --force to replace it",
-        args.out.display()
-    );
     check_writable(&args.out)?;
     let options = RenderOptions {
         width: args.width,
@@ -395,7 +390,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     );
     let mut renderer = Renderer::new(&model, &options)?;
     if let Some(task) = &args.task {
-        let mut video = VideoWriter::create(&args.out, args.width, args.height, args.fps)?;
+        let mut video = new_video(args)?;
         let outcome = render_episode(args, task, model, handles, &mut renderer, &mut video)?;
         let n = video.frames();
         let out = video.finish()?;
@@ -416,7 +411,6 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         world.reset_keyframe("arm/home")?;
     }
     let frames = (args.seconds * f64::from(args.fps)).round() as u64;
-    let mut video = VideoWriter::create(&args.out, args.width, args.height, args.fps)?;
     let bar = ProgressBar::new(frames).with_style(
         ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} frames ({per_sec}, eta {eta})")
             .expect("static template"),
@@ -461,6 +455,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         }
         _ => None,
     };
+    let mut video = new_video(args)?;
     for k in 0..frames {
         let t_frame = k as f64 / f64::from(args.fps);
         while world.time() < t_frame - 1e-9 {
@@ -494,4 +489,20 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         args.fps
     );
     Ok(())
+}
+
+/// The video writer of `--out`, which must not exist unless `--force` (checked here, after
+/// every other argument, so a bad flag is named first).
+fn new_video(args: &RenderArgs) -> anyhow::Result<VideoWriter> {
+    anyhow::ensure!(
+        args.force || !args.out.is_file(),
+        "--out {} exists; choose another path or pass --force to replace it",
+        args.out.display()
+    );
+    Ok(VideoWriter::create(
+        &args.out,
+        args.width,
+        args.height,
+        args.fps,
+    )?)
 }

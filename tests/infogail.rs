@@ -118,7 +118,7 @@ fn infogail_trains_from_the_cli_and_eval_infogail_reports_the_seed_tables() {
             "--code",
             "M",
             "--out",
-            s(&mp4),
+            s(&tmp.path().join("m.mp4")),
         ]),
         &["--code M", "S, L"],
     );
@@ -130,7 +130,7 @@ fn infogail_trains_from_the_cli_and_eval_infogail_reports_the_seed_tables() {
             "--start",
             "0.5",
             "--out",
-            s(&mp4),
+            s(&tmp.path().join("half.mp4")),
         ]),
         &["--start", "0, 0.2, 0.4, 0.6 or 0.8"],
     );

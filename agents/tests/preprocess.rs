@@ -271,3 +271,55 @@ fn non_finite_absurd_or_missing_cells_and_duplicate_rows_are_errors() {
     std::fs::write(d.join("manifest.csv"), format!("{text}{second}\n")).unwrap();
     fails(&d, &["manifest.csv", "is listed again (first at line 2)"]);
 }
+
+#[test]
+fn manifest_values_and_headers_are_checked() {
+    let tmp = tempfile::tempdir().unwrap();
+    let t = tmp.path();
+    // A listed file may not leave the dataset's folder.
+    for (name, file) in [("up", "../../../../etc/passwd"), ("abs", "/etc/passwd")] {
+        let d = with_cell(t, name, "manifest.csv", 2, 0, file);
+        fails(&d, &["manifest.csv:2", "leaves the dataset's folder"]);
+    }
+    // An object size that is not a size (it panicked as NaN).
+    for (name, size) in [("nan", "nan"), ("neg", "-0.02"), ("huge", "5.0")] {
+        let d = with_cell(t, name, "manifest.csv", 3, 2, size);
+        fails(&d, &["manifest.csv:3", "object_size", size]);
+    }
+    // A movement whose header names a column otherwise than the layout.
+    let d = t.join("swapped");
+    copy_fixtures(&d);
+    let text = std::fs::read_to_string(d.join("c.csv")).unwrap();
+    let swapped = text.replacen("RWrist_x,RWrist_y", "RWrist_y,RWrist_x", 1);
+    assert_ne!(swapped, text);
+    std::fs::write(d.join("c.csv"), swapped).unwrap();
+    fails(&d, &["c.csv:1", "column 4", "'RWrist_y' where 'RWrist_x'"]);
+}
+
+#[test]
+fn the_evaluation_loaders_refuse_indices_out_of_range() {
+    use hrigym_agents::eval::data::load_reach;
+    use hrigym_sim::human::dataset::{DatasetConfig, generate};
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("grasp");
+    let cfg = DatasetConfig {
+        participants: 2,
+        per_goal: 1,
+        ..Default::default()
+    };
+    generate(&cfg, &dir).unwrap();
+    let manifest = std::fs::read_to_string(dir.join("manifest.csv")).unwrap();
+    assert!(load_reach(&dir).is_ok());
+    for bad in ["-4", "4000000000"] {
+        let mut lines: Vec<String> = manifest.lines().map(String::from).collect();
+        let mut cells: Vec<String> = lines[1].split(',').map(String::from).collect();
+        cells[1] = bad.to_string();
+        lines[1] = cells.join(",");
+        std::fs::write(dir.join("manifest.csv"), lines.join("\n") + "\n").unwrap();
+        let e = load_reach(&dir).unwrap_err().to_string();
+        assert!(
+            e.contains("manifest.csv:2") && e.contains(&format!("'{bad}' is not an index")),
+            "{e}"
+        );
+    }
+}

@@ -104,9 +104,21 @@ fn config(dir: &Path) -> Result<hrigym_sim::human::dataset::DatasetConfig, DataE
 
 fn parse_index(file: &Path, line: usize, v: &str) -> Result<usize, DataError> {
     v.trim()
-        .parse()
-        .map_err(|_| DataError::at(file, line, format!("'{v}' is not an index")))
+        .parse::<usize>()
+        .ok()
+        .filter(|i| *i <= MAX_INDEX)
+        .ok_or_else(|| {
+            DataError::at(
+                file,
+                line,
+                format!("'{v}' is not an index in 0..={MAX_INDEX}"),
+            )
+        })
 }
+
+/// Largest participant, goal or destination index a manifest may name: a study has far fewer,
+/// and a larger one would only size the tables after it.
+const MAX_INDEX: usize = 100_000;
 
 /// Walking trials and the 9 destinations.
 pub fn load_walk(dir: &Path) -> Result<Split, DataError> {

@@ -133,6 +133,21 @@ pub fn read_movement(file: &Path) -> Result<Vec<RawFrame>, DataError> {
                 ));
             }
             names = rec.iter().map(|h| h.trim().to_string()).collect();
+            // The columns are read by position: a file whose header names them otherwise (a
+            // swapped or renamed keypoint) would be read as the wrong points.
+            let want = hrigym_sim::human::dataset::movement_header();
+            if let Some(k) = (0..COLUMNS).find(|&k| names[k] != want[k]) {
+                return Err(DataError::at(
+                    file,
+                    1,
+                    format!(
+                        "column {}: header '{}' where '{}' was expected ([infogail-thesis]'s keypoint layout)",
+                        k + 1,
+                        names[k],
+                        want[k]
+                    ),
+                ));
+            }
             continue;
         }
         let seq = parse_cell(file, line, 0, &names[0], &rec[0], 0.0..=MAX_TIME)?;
@@ -250,6 +265,22 @@ pub fn manifest_rows(dir: &Path, cols: &[&str]) -> Result<(PathBuf, Vec<Manifest
                 format!("{} columns, expected {}", rec.len(), headers.len()),
             ));
         }
+        // A listed file lies inside the dataset's folder: a relative path of plain names.
+        let listed = rec[idx[0]].trim();
+        let inside = !listed.is_empty()
+            && Path::new(listed)
+                .components()
+                .all(|c| matches!(c, std::path::Component::Normal(_)));
+        if !inside {
+            return Err(DataError::at(
+                &file,
+                line,
+                format!(
+                    "{} '{listed}' leaves the dataset's folder: expected a relative path such as movements/NAME.csv",
+                    cols[0]
+                ),
+            ));
+        }
         rows.push((
             line,
             idx.iter().map(|&k| rec[k].trim().to_string()).collect(),
@@ -266,13 +297,20 @@ pub fn read_manifest(dir: &Path) -> Result<Vec<ManifestEntry>, DataError> {
         entries.push(ManifestEntry {
             file: r[0].clone(),
             participant: r[1].clone(),
-            object_size: r[2].parse().map_err(|_| {
-                DataError::at(
-                    &file,
-                    line,
-                    format!("object_size '{}' is not a number", r[2]),
-                )
-            })?,
+            object_size: r[2]
+                .parse::<f64>()
+                .ok()
+                .filter(|s| s.is_finite() && *s > 0.0 && *s < 1.0)
+                .ok_or_else(|| {
+                    DataError::at(
+                        &file,
+                        line,
+                        format!(
+                            "object_size '{}': expected an object's size in metres, above 0 and below 1",
+                            r[2]
+                        ),
+                    )
+                })?,
             goal: r[3].clone(),
         });
     }
