@@ -17,3 +17,5 @@ cargo test --workspace
 echo "== Python package (pip install ., pytest)"
 PATH="$PWD/.venv/bin:$PATH" .venv/bin/python -m pip install -q --no-build-isolation --disable-pip-version-check ".[minari,ray]"
 .venv/bin/python -m pytest -q tests/python
+echo "== optional extras, each in a fresh venv with nothing else (scripts/test_extras.sh)"
+bash scripts/test_extras.sh minari

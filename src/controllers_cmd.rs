@@ -27,6 +27,9 @@ use hrigym_sim::summary::{Breakdown, Summary, breakdown, summarise};
 use hrigym_sim::task::EpisodeMetrics;
 use rayon::prelude::*;
 
+/// Most episodes per controller (about a day of episodes for the slowest policy here).
+const MAX_EPISODES: usize = 100_000;
+
 /// Arguments of `hrigym eval-controllers`.
 #[derive(Debug, clap::Args)]
 pub struct ControllersArgs {
@@ -159,7 +162,18 @@ fn run_driver(
 
 /// Runs the command.
 pub fn run(args: &ControllersArgs) -> anyhow::Result<()> {
-    anyhow::ensure!(args.episodes > 0, "--episodes must be at least 1");
+    anyhow::ensure!(
+        (1..=MAX_EPISODES).contains(&args.episodes),
+        "--episodes must be in 1..={MAX_EPISODES}, got {}",
+        args.episodes
+    );
+    anyhow::ensure!(
+        args.seed.checked_add(args.episodes as u64 - 1).is_some(),
+        "--seed {} with --episodes {}: the last episode's seed would pass {} (seeds do not wrap)",
+        args.seed,
+        args.episodes,
+        u64::MAX
+    );
     if let Some(why) = args.out.as_deref().and_then(hrigym_sim::publish::unusable) {
         anyhow::bail!(
             "--out {}: {why}",

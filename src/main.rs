@@ -70,7 +70,7 @@ fn main() -> std::process::ExitCode {
         .with_writer(std::io::stderr)
         .init();
     let cli = Cli::parse();
-    // Ctrl-C: `train` stops after its iteration with a checkpoint (a second Ctrl-C exits);
+    // Ctrl-C (or SIGTERM): `train` stops after its iteration with a checkpoint (a second Ctrl-C exits);
     // every other command removes its partial outputs and exits with 130.
     let interrupt = Arc::new(AtomicBool::new(false));
     let training = matches!(cli.command, Command::Train(_));

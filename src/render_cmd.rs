@@ -29,6 +29,12 @@ use hrigym_sim::video::{VideoWriter, check_writable};
 use hrigym_sim::{SimResult, World};
 use indicatif::{ProgressBar, ProgressStyle};
 
+/// Longest clip (`--seconds`, simulated time): 10 minutes, 18000 frames at 30 fps.
+const MAX_SECONDS: f64 = 600.0;
+
+/// Highest frame rate (`--fps`).
+const MAX_FPS: u32 = 240;
+
 /// Arguments of `hrigym render`.
 #[derive(Debug, clap::Args)]
 pub struct RenderArgs {
@@ -365,9 +371,20 @@ impl Driven {
 /// Runs the command.
 pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     anyhow::ensure!(
-        args.seconds.is_finite() && args.seconds > 0.0,
-        "--seconds must be a positive number, got {}",
+        args.seconds.is_finite() && args.seconds > 0.0 && args.seconds <= MAX_SECONDS,
+        "--seconds must be in (0, {MAX_SECONDS}], got {}",
         args.seconds
+    );
+    anyhow::ensure!(
+        (1..=MAX_FPS).contains(&args.fps),
+        "--fps must be in 1..={MAX_FPS}, got {}",
+        args.fps
+    );
+    let participants = DatasetConfig::default().participants;
+    anyhow::ensure!(
+        args.participant < participants,
+        "--participant must be below {participants} (the default study's participants), got {}",
+        args.participant
     );
     anyhow::ensure!(
         !args.sample || (args.policy.is_some() && args.task.is_some()),

@@ -306,7 +306,7 @@ fn signal(child: &std::process::Child, sig: &str) {
 }
 
 #[test]
-fn ctrl_c_cleans_up_and_a_killed_render_is_swept_by_the_next() {
+fn ctrl_c_and_sigterm_clean_up_and_a_killed_render_is_swept_by_the_next() {
     let dir = tempfile::tempdir().unwrap();
     let mut child = start_long_render(dir.path());
     signal(&child, "-INT");
@@ -316,6 +316,16 @@ fn ctrl_c_cleans_up_and_a_killed_render_is_swept_by_the_next() {
         std::fs::read_dir(dir.path()).unwrap().count(),
         0,
         "Ctrl-C left litter"
+    );
+    // SIGTERM (a scheduler's stop, `timeout`) cleans up the same way.
+    let mut child = start_long_render(dir.path());
+    signal(&child, "-TERM");
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130), "{status:?}");
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        0,
+        "SIGTERM left litter"
     );
 
     let mut child = start_long_render(dir.path());

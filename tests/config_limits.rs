@@ -3,7 +3,7 @@
 //! items 1 and 2).
 
 mod common;
-use common::{fails, generate, hrigym, s};
+use common::{fails, generate, generate_telemanip, hrigym, s};
 
 /// `train ALGO` with config `text` (plus `extra` flags) must fail naming `field`, leave no run
 /// folder and not panic.
@@ -41,21 +41,7 @@ fn sizes_and_rates_out_of_range_are_refused_by_name() {
         refused(tmp.path(), "phase-ann", &d, text, field);
     }
     let tele = tmp.path().join("tele");
-    let o = hrigym(&[
-        "data",
-        "generate",
-        "--kind",
-        "telemanip",
-        "--operators",
-        "3",
-        "--episodes",
-        "2",
-        "--seed",
-        "1",
-        "--out",
-        s(&tele),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    generate_telemanip(1, &tele);
     let t = ["--data", s(&tele), "--model", "lstm"];
     for (text, field) in [
         ("[learner.model.lstm]\nhidden = 100000000\n", "lstm.hidden"),
@@ -83,4 +69,94 @@ fn sizes_and_rates_out_of_range_are_refused_by_name() {
         "[learner.medirl]\nhidden = [0]\n",
         "learner.medirl.hidden",
     );
+}
+
+/// Item 7 and 11: work sizes without a bound are refused before any work, each naming what was
+/// too big; seeds do not wrap; a benchmark with no steps is an error, not a NaN ratio.
+#[test]
+fn unbounded_work_and_wrapping_seeds_are_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("data");
+    let o = s(&out);
+    for (args, needles) in [
+        (
+            vec![
+                "data",
+                "generate",
+                "--kind",
+                "telemanip",
+                "--operators",
+                "1000000000",
+                "--episodes",
+                "1000000000",
+                "--out",
+                o,
+            ],
+            vec!["episodes", "more than 4000000 steps"],
+        ),
+        (
+            vec![
+                "data",
+                "generate",
+                "--kind",
+                "telemanip",
+                "--operators",
+                "100000",
+                "--episodes",
+                "1000",
+                "--out",
+                o,
+            ],
+            vec!["more than 4000000 steps"],
+        ),
+        (
+            vec!["render", "--seconds", "1e9", "--out", o],
+            vec!["--seconds must be in (0, 600]"],
+        ),
+        (
+            vec!["render", "--fps", "100000", "--out", o],
+            vec!["--fps must be in 1..=240"],
+        ),
+        (
+            vec![
+                "render",
+                "--motion",
+                "grasp",
+                "--participant",
+                "1000000",
+                "--out",
+                o,
+            ],
+            vec!["--participant must be below 8"],
+        ),
+        (
+            vec![
+                "eval-controllers",
+                "--task",
+                "handover-h2r",
+                "--episodes",
+                "1000000000",
+            ],
+            vec!["--episodes must be in 1..=100000"],
+        ),
+        (
+            vec![
+                "eval-controllers",
+                "--task",
+                "handover-h2r",
+                "--seed",
+                "18446744073709551614",
+                "--episodes",
+                "3",
+            ],
+            vec!["seeds do not wrap"],
+        ),
+        (
+            vec!["bench", "physics", "--steps", "0"],
+            vec!["--steps must be in 1..=10000000"],
+        ),
+    ] {
+        fails(&hrigym(&args), &needles);
+        assert!(!out.exists(), "{args:?}: output left");
+    }
 }

@@ -145,13 +145,13 @@ fn chosen_drivers_a_task_config_and_the_report_folder() {
     ]);
     assert!(!again.status.success());
     assert!(String::from_utf8_lossy(&again.stderr).contains("not empty"));
-    // ... and refused before any episode runs: 10^6 episodes would take hours.
+    // ... and refused before any episode runs: 10^5 episodes would take hours.
     let early = hrigym(&[
         "eval-controllers",
         "--task",
         "handover-h2r",
         "--episodes",
-        "1000000",
+        "100000",
         "--out",
         out.to_str().unwrap(),
     ]);

@@ -2,7 +2,7 @@
 //! (MuJoCo Menagerie's Wonik Allegro right hand and KUKA iiwa 14 in `../shared/reference-models`,
 //! or `$HRIGYM_REFERENCE_MODELS`): fingertips in the palm frame and the flange pose in the base
 //! frame, over random joint configurations, both for the standalone files and as mounted in the
-//! scene. Skips, saying so, where the reference folder is absent.
+//! scene. Fails, naming the folder, where the reference models are absent.
 
 use std::path::PathBuf;
 
@@ -24,28 +24,20 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-fn reference_dir() -> Option<PathBuf> {
+/// The reference models' folder; missing models fail the test (the checkout's `../shared`, or
+/// `HRIGYM_REFERENCE_MODELS`), since a comparison that does not run must not pass.
+fn reference_dir() -> PathBuf {
     let dir = std::env::var_os("HRIGYM_REFERENCE_MODELS")
         .map(PathBuf::from)
         .unwrap_or_else(|| root().join("../shared/reference-models"));
-    if dir.join("wonik_allegro/right_hand.xml").is_file()
-        && dir.join("kuka_iiwa_14/iiwa14.xml").is_file()
-    {
-        Some(dir)
-    } else if std::env::var_os("CI").is_some_and(|v| v != "false" && !v.is_empty()) {
-        // CI runs with ../shared beside the clone: a missing reference is a broken setup, not a
-        // reason to pass.
-        panic!(
-            "reference models not found at {} (CI is set): the FK comparison cannot run",
-            dir.display()
-        );
-    } else {
-        eprintln!(
-            "SKIPPED: reference models not found at {} (set HRIGYM_REFERENCE_MODELS); FK comparison not run",
-            dir.display()
-        );
-        None
-    }
+    assert!(
+        dir.join("wonik_allegro/right_hand.xml").is_file()
+            && dir.join("kuka_iiwa_14/iiwa14.xml").is_file(),
+        "reference models not found at {} (put ../shared beside the checkout or set \
+         HRIGYM_REFERENCE_MODELS): the FK comparison cannot run",
+        dir.display()
+    );
+    dir
 }
 
 type Mat = [f64; 9];
@@ -144,7 +136,7 @@ fn random_pose(
 }
 
 fn compare_hand(mine_path: PathBuf, prefix: &str) {
-    let Some(dir) = reference_dir() else { return };
+    let dir = reference_dir();
     let reference =
         load_model(dir.join("wonik_allegro/right_hand.xml")).expect("reference hand loads");
     let mine = load_model(&mine_path).expect("hrigym hand loads");
@@ -179,7 +171,7 @@ fn compare_hand(mine_path: PathBuf, prefix: &str) {
 }
 
 fn compare_arm(mine_path: PathBuf, prefix: &str) {
-    let Some(dir) = reference_dir() else { return };
+    let dir = reference_dir();
     let reference = load_model(dir.join("kuka_iiwa_14/iiwa14.xml")).expect("reference arm loads");
     let mine = load_model(&mine_path).expect("hrigym arm loads");
     let (mut rd, mut md) = (reference.make_data(), mine.make_data());

@@ -4,26 +4,13 @@
 
 mod common;
 
-use common::{fails, hrigym, ok, s};
+use common::{fails, generate_telemanip, hrigym, ok, s};
 
 #[test]
 fn telemanip_data_trains_an_intent_run_that_drives_the_hand() {
     let tmp = tempfile::tempdir().unwrap();
     let data = tmp.path().join("tele");
-    let out = ok(&hrigym(&[
-        "data",
-        "generate",
-        "--kind",
-        "telemanip",
-        "--operators",
-        "3",
-        "--episodes",
-        "2",
-        "--seed",
-        "4",
-        "--out",
-        s(&data),
-    ]));
+    let out = generate_telemanip(4, &data);
     assert!(out.contains("wrote 6 episodes"), "{out}");
     for f in [
         "config.toml",

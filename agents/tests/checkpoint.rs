@@ -81,3 +81,46 @@ fn a_failed_write_keeps_the_previous_checkpoint() {
     assert!(e.contains("Bool"), "{e}");
     assert_eq!(std::fs::read(&p).unwrap(), before);
 }
+
+#[test]
+fn corrupt_non_finite_oversized_and_special_files_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("c.safetensors");
+    sample().save(&p).unwrap();
+    let good = std::fs::read(&p).unwrap();
+    let load = |bytes: &[u8]| {
+        let q = dir.path().join("x.safetensors");
+        std::fs::write(&q, bytes).unwrap();
+        Checkpoint::load(&q, "phase-ann")
+            .map(|_| ())
+            .map_err(|e| e.to_string())
+    };
+    assert!(load(&good).is_ok());
+    // A flipped bit in the last tensor byte (the data follow the header) is caught by its CRC.
+    let mut flipped = good.clone();
+    let last = flipped.len() - 1;
+    flipped[last] ^= 0x01;
+    let e = load(&flipped).unwrap_err();
+    assert!(e.contains("does not match its checksum"), "{e}");
+    // NaN weights are refused on load, even with a matching checksum.
+    let mut nan = sample();
+    nan.tensors[1].1 = Tensor::from_slice(&[f64::NAN, 1.0]);
+    let q = dir.path().join("nan.safetensors");
+    nan.save(&q).unwrap();
+    let e = Checkpoint::load(&q, "phase-ann").unwrap_err().to_string();
+    assert!(e.contains("tensor 'd' holds NaN"), "{e}");
+    // An absurd iteration.
+    let mut far = sample();
+    far.iteration = 1_000_000_000_000;
+    let q = dir.path().join("far.safetensors");
+    far.save(&q).unwrap();
+    let e = Checkpoint::load(&q, "phase-ann").unwrap_err().to_string();
+    assert!(e.contains("'iteration'"), "{e}");
+    // A link to a device is not read at all (it would be read until memory ran out).
+    let link = dir.path().join("zero.safetensors");
+    std::os::unix::fs::symlink("/dev/zero", &link).unwrap();
+    let e = Checkpoint::load(&link, "phase-ann")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("not a regular file"), "{e}");
+}

@@ -300,9 +300,18 @@ fn the_predictive_policies_drive_a_non_privileged_env() {
     assert!(!driver.is_privileged());
     let end = run_episode(&mut env, &mut driver, 11, &mut NoHook).unwrap();
     let tele = end.metrics.telemanip.unwrap();
+    // The naive controller on the same episode (the received estimate, held): even 2 epochs of
+    // the lookahead beat it here (0.0015 against 0.0033 rad^2); a policy that tracked the wrong
+    // signal would not.
+    let mut naive = make_driver_with("naive", &env, None).unwrap();
+    let base = run_episode(&mut env, &mut naive, 11, &mut NoHook)
+        .unwrap()
+        .metrics
+        .telemanip
+        .unwrap();
     assert!(
-        tele.angle_mse.is_finite() && tele.angle_mse < 0.05,
-        "{tele:?}"
+        tele.angle_mse.is_finite() && tele.angle_mse < base.angle_mse,
+        "{tele:?} against naive {base:?}"
     );
     // The wrong network, no run, and a privileged env are refused by name.
     let err = make_driver_with("predictive-attention", &env, Some(&run)).unwrap_err();

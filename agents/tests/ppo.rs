@@ -247,6 +247,23 @@ fn r2h_vec(n: usize, threads: usize, env: EnvConfig) -> hrigym_sim::vec_env::Vec
         .unwrap()
 }
 
+/// A deployed policy's episode on `seed` ends by the task's rules (a success or failure, or the
+/// time limit at its last step; never a divergence) and repeats exactly: the mean action is a
+/// function of the observation.
+fn ends_by_the_rules(env: &mut Env, driver: &mut Driver, seed: u64) {
+    let a = run_episode(env, driver, seed, &mut NoHook).unwrap();
+    let b = run_episode(env, driver, seed, &mut NoHook).unwrap();
+    assert!(a.diverged.is_none(), "{a:?}");
+    assert!(
+        a.terminated || (a.truncated && a.steps == EnvConfig::default().max_episode_steps()),
+        "{a:?}"
+    );
+    assert_eq!(
+        (a.steps, a.episode_return.to_bits()),
+        (b.steps, b.episode_return.to_bits())
+    );
+}
+
 fn env_of(task: &str) -> Env {
     Env::from_scene(
         hrigym_sim::DEFAULT_SCENE,
@@ -499,8 +516,7 @@ fn a_ppo_run_resumes_exactly_ignores_the_thread_count_and_drives_the_env() {
     let mut env = env_of("handover-r2h");
     let mut driver = make_driver_with("ppo", &env, Some(&run)).unwrap();
     assert!(!driver.is_privileged());
-    let end = run_episode(&mut env, &mut driver, 1000, &mut NoHook).unwrap();
-    assert!(end.steps > 0);
+    ends_by_the_rules(&mut env, &mut driver, 1000);
     // The deployed policy (evaluated without libtorch) acts as the training network's mean.
     let parts = load_policy_parts::<Ppo>(
         &run,
@@ -534,12 +550,7 @@ fn a_ppo_run_resumes_exactly_ignores_the_thread_count_and_drives_the_env() {
     }
     // The best checkpoint's folder loads and drives the env like a run.
     let mut best_driver = make_driver_with("ppo", &env, Some(&run.join("best"))).unwrap();
-    assert!(
-        run_episode(&mut env, &mut best_driver, 1000, &mut NoHook)
-            .unwrap()
-            .steps
-            > 0
-    );
+    ends_by_the_rules(&mut env, &mut best_driver, 1000);
     let h2r = env_of("handover-h2r");
     let err = make_driver_with("ppo", &h2r, Some(&run))
         .unwrap_err()
@@ -581,12 +592,7 @@ fn a_trpo_run_keeps_its_trust_region_resumes_exactly_and_drives_the_env() {
     let mut env = env_of("handover-r2h");
     let run = tmp.path().join("straight");
     let mut driver = make_driver_with("trpo", &env, Some(&run)).unwrap();
-    assert!(
-        run_episode(&mut env, &mut driver, 1000, &mut NoHook)
-            .unwrap()
-            .steps
-            > 0
-    );
+    ends_by_the_rules(&mut env, &mut driver, 1000);
     let err = make_driver_with("ppo", &env, Some(&run))
         .unwrap_err()
         .to_string();

@@ -56,7 +56,20 @@ def config_json(action_mode: str | dict[str, Any] | None, frame_skip: int | None
     if time_limit is not None:
         env["time_limit"] = check_time(time_limit, "time_limit")
     cfg["env"] = env
-    return json.dumps(cfg)
+    check_finite(cfg, "")
+    return json.dumps(cfg, allow_nan=False)
+
+
+def check_finite(value: Any, where: str) -> None:
+    """Raises ValueError naming the first NaN or infinite number in a nested config (JSON has none)."""
+    if isinstance(value, dict):
+        for key, item in value.items():
+            check_finite(item, f"{where}.{key}" if where else str(key))
+    elif isinstance(value, (list, tuple)):
+        for i, item in enumerate(value):
+            check_finite(item, f"{where}[{i}]")
+    elif isinstance(value, (float, np.floating)) and not math.isfinite(float(value)):
+        raise ValueError(f"{where} must be a finite number, got {value!r}")
 
 
 #: Largest seed: the Rust generators take 64-bit seeds.

@@ -92,6 +92,13 @@ class HrigymEnv(gymnasium.Env):
         return obs, float(reward), bool(terminated), bool(truncated), info
 
     def render(self):
+        if self._env.closed:
+            raise RuntimeError("the environment is closed (close() was called)")
         if self.render_mode != "rgb_array":
             return None
         return self._env.render(self._overlay)
+
+    def close(self) -> None:
+        """Frees the native env and its renderer now; every later call raises RuntimeError."""
+        self._env.close()
+        super().close()

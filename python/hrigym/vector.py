@@ -77,6 +77,10 @@ class HrigymVectorEnv(VectorEnv):
         infos = self._vec.step_into(a, self._obs, self._rewards, self._terminated, self._truncated)
         return self._obs, self._rewards, self._terminated, self._truncated, batch_infos(infos, self.num_envs)
 
+    def close_extras(self, **kwargs: Any) -> None:
+        """Frees the native envs now (``close()`` calls it); every later call raises RuntimeError."""
+        self._vec.close()
+
 
 #: Info keys whose values may be ``None`` or a string; batched as object arrays.
 OBJECT_KEYS = ("failure", "diverged", "execution_time")

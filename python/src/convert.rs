@@ -29,7 +29,7 @@ pub(crate) fn parse_config(task: &str, json: &str) -> PyResult<(TaskConfig, EnvC
     let mut v: serde_json::Value =
         serde_json::from_str(json).map_err(|e| PyValueError::new_err(format!("config: {e}")))?;
     let env_cfg = match v.as_object_mut().and_then(|o| o.remove("env")) {
-        Some(e) => serde_json::from_value(e)
+        Some(e) => serde_path_to_error::deserialize(e)
             .map_err(|e| PyValueError::new_err(format!("env config: {e}")))?,
         None => EnvConfig::default(),
     };

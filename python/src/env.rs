@@ -1,63 +1,42 @@
-//! `NativeEnv`: one environment, usable and droppable on any Python thread (calls serialised, one
-//! EGL context per rendering thread).
+//! `NativeEnv`: one environment, usable and droppable on any Python thread.
+//!
+//! Contract: calls are serialised through one [`Shared`] lock (waited for with the GIL
+//! released); after `close()` every call raises `RuntimeError`. Rendering goes through one
+//! [`RenderThread`] per env, made at the first `render()`: one EGL context per env whichever
+//! threads call, freed when the env is closed or dropped.
 
-use std::cell::RefCell;
-use std::collections::{BTreeSet, HashMap};
-use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::{Mutex, MutexGuard};
+use std::collections::HashMap;
 
 use crate::convert::*;
 use crate::drive::{attached, scripted};
 use crate::policy;
-use hrigym_sim::env::Env;
+use crate::shared::Shared;
+use hrigym_sim::env::{Env, Step};
 use hrigym_sim::policy::Policy;
-use hrigym_sim::render::{RenderOptions, Renderer};
+use hrigym_sim::render::RenderOptions;
+use hrigym_sim::render_thread::RenderThread;
 use hrigym_sim::task::controllers::Controller;
 use numpy::{IntoPyArray, PyArray1, PyArray3, PyReadonlyArray1};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-thread_local! {
-    /// This thread's renderers, by env id: an EGL context belongs to the thread that made it, so
-    /// an env used from several Python threads renders through one renderer per thread.
-    static RENDERERS: RefCell<HashMap<u64, Renderer>> = RefCell::new(HashMap::new());
+/// What one env's calls share.
+struct Inner {
+    env: Env,
+    /// Scripted controllers by name, made on first use, dropped at every reset.
+    controllers: HashMap<String, Box<dyn Controller>>,
+    /// Observation-only policies by key (`add_policy`), reset at every reset.
+    policies: HashMap<String, Box<dyn Policy>>,
+    /// The env's renderer, made at the first `render()`.
+    renderer: Option<RenderThread>,
 }
-
-/// Ids of dropped envs: each thread frees their renderers at its next render (or at its exit).
-static DROPPED: Mutex<BTreeSet<u64>> = Mutex::new(BTreeSet::new());
-static NEXT_ID: AtomicU64 = AtomicU64::new(0);
 
 /// One environment. It may be used and dropped on any Python thread (calls are serialised).
 #[pyclass(module = "hrigym._native")]
 pub struct NativeEnv {
-    env: Mutex<Env>,
-    id: u64,
+    inner: Shared<Inner>,
     render_opts: Option<RenderOptions>,
-    /// Scripted controllers by name, made on first use, dropped at every reset.
-    controllers: Mutex<HashMap<String, Box<dyn Controller>>>,
-    /// Observation-only policies by key (`add_policy`), reset at every reset.
-    policies: Mutex<HashMap<String, Box<dyn Policy>>>,
-}
-
-impl NativeEnv {
-    fn env(&self) -> PyResult<MutexGuard<'_, Env>> {
-        self.env.lock().map_err(poisoned)
-    }
-}
-
-impl Drop for NativeEnv {
-    fn drop(&mut self) {
-        let id = self.id;
-        if let Ok(mut d) = DROPPED.lock() {
-            d.insert(id);
-        }
-        let _ = RENDERERS.try_with(|m| {
-            if let Ok(mut m) = m.try_borrow_mut() {
-                m.remove(&id);
-            }
-        });
-    }
 }
 
 #[pymethods]
@@ -76,45 +55,61 @@ impl NativeEnv {
         let (model, handles, render_opts) = load(scene, render_size.map(|(w, h)| (w, h, camera)))?;
         let env = Env::new(model, handles, task, task_cfg, env_cfg).map_err(to_py)?;
         Ok(Self {
-            env: Mutex::new(env),
-            id: NEXT_ID.fetch_add(1, Ordering::Relaxed),
+            inner: Shared::new(Inner {
+                env,
+                controllers: HashMap::new(),
+                policies: HashMap::new(),
+                renderer: None,
+            }),
             render_opts,
-            controllers: Mutex::new(HashMap::new()),
-            policies: Mutex::new(HashMap::new()),
         })
     }
 
     /// Observation length.
     #[getter]
-    fn observation_len(&self) -> PyResult<usize> {
-        Ok(self.env()?.observation_len())
+    fn observation_len(&self, py: Python<'_>) -> PyResult<usize> {
+        self.inner.with(py, |i| Ok(i.env.observation_len()))
     }
 
     /// Action length.
     #[getter]
-    fn action_len(&self) -> PyResult<usize> {
-        Ok(self.env()?.action_len())
+    fn action_len(&self, py: Python<'_>) -> PyResult<usize> {
+        self.inner.with(py, |i| Ok(i.env.action_len()))
     }
 
     /// Environment step (s).
     #[getter]
-    fn dt(&self) -> PyResult<f64> {
-        Ok(self.env()?.dt())
+    fn dt(&self, py: Python<'_>) -> PyResult<f64> {
+        self.inner.with(py, |i| Ok(i.env.dt()))
+    }
+
+    /// Whether `close()` was called.
+    #[getter]
+    fn closed(&self, py: Python<'_>) -> PyResult<bool> {
+        self.inner.is_closed(py)
+    }
+
+    /// Frees the env (its MuJoCo data, policies and renderer); later calls raise. Closing twice
+    /// is allowed.
+    fn close(&self, py: Python<'_>) -> PyResult<()> {
+        self.inner.close(py)
     }
 
     /// Starts an episode.
     #[pyo3(signature = (seed=None))]
     fn reset<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         seed: Option<u64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let env = self.env.get_mut().map_err(poisoned)?;
-        let obs = py.detach(|| env.reset(seed)).map_err(to_py)?;
-        self.controllers.get_mut().map_err(poisoned)?.clear();
-        for p in self.policies.get_mut().map_err(poisoned)?.values_mut() {
-            p.reset(seed.unwrap_or(0));
-        }
+        let obs = self.inner.with(py, |i| {
+            let obs = i.env.reset(seed).map_err(to_py)?;
+            i.controllers.clear();
+            for p in i.policies.values_mut() {
+                p.reset(seed.unwrap_or(0));
+            }
+            Ok(obs)
+        })?;
         Ok(obs.into_pyarray(py))
     }
 
@@ -125,54 +120,57 @@ impl NativeEnv {
     /// trpo policy draws its actions from its Gaussian, seeded by each episode's reset seed.
     #[pyo3(signature = (key, name, run=None, sample=false))]
     fn add_policy(
-        &mut self,
+        &self,
+        py: Python<'_>,
         key: &str,
         name: &str,
         run: Option<&str>,
         sample: bool,
     ) -> PyResult<()> {
-        let env = self.env.get_mut().map_err(poisoned)?;
-        let p = policy::build(name, env, run, sample)?;
-        self.policies
-            .get_mut()
-            .map_err(poisoned)?
-            .insert(key.to_string(), p);
-        Ok(())
+        self.inner.with(py, |i| {
+            let p = policy::build(name, &i.env, run, sample)?;
+            i.policies.insert(key.to_string(), p);
+            Ok(())
+        })
     }
 
     /// The action of the policy attached under `key` for observation `obs`.
     fn policy_action<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         key: &str,
         obs: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let o = obs
             .as_slice()
-            .map_err(|e| PyValueError::new_err(format!("observation: {e}")))?;
-        let env = self.env.get_mut().map_err(poisoned)?;
-        let (n, a) = (env.observation_len(), env.action_len());
-        let p = attached(self.policies.get_mut().map_err(poisoned)?, key)?;
-        Ok(policy::act(p.as_mut(), o, n, a)?.into_pyarray(py))
+            .map_err(|e| PyValueError::new_err(format!("observation: {e}")))?
+            .to_vec();
+        let a = self.inner.with(py, |i| {
+            let (n, a) = (i.env.observation_len(), i.env.action_len());
+            let p = attached(&mut i.policies, key)?;
+            policy::act(p.as_mut(), &o, n, a)
+        })?;
+        Ok(a.into_pyarray(py))
     }
 
     /// The action the scripted controller `name` (`oracle`, `reactive`; telemanip: `naive`,
     /// `oracle`) takes in the current state. Privileged: it reads the world and the task's
     /// ground truth, not the observation.
     fn scripted_action<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         name: &str,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let env = self.env.get_mut().map_err(poisoned)?;
-        let cache = self.controllers.get_mut().map_err(poisoned)?;
-        Ok(scripted(cache, env, name)?.into_pyarray(py))
+        let a = self
+            .inner
+            .with(py, |i| scripted(&mut i.controllers, &i.env, name))?;
+        Ok(a.into_pyarray(py))
     }
 
     /// One step: (obs, reward, terminated, truncated, info).
     #[allow(clippy::type_complexity)]
     fn step<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         action: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<(
@@ -186,8 +184,7 @@ impl NativeEnv {
             .as_slice()
             .map_err(|e| PyValueError::new_err(format!("action: {e}")))?
             .to_vec();
-        let env = self.env.get_mut().map_err(poisoned)?;
-        let s = py.detach(|| env.step(&a)).map_err(to_py)?;
+        let s: Step = self.inner.with(py, |i| i.env.step(&a).map_err(to_py))?;
         let info = info_dict(py, &s)?;
         Ok((
             s.obs.clone().into_pyarray(py),
@@ -200,20 +197,21 @@ impl NativeEnv {
 
     /// The observation's segments: (name, length, privileged) in order.
     #[getter]
-    fn observation_layout(&self) -> PyResult<Vec<(String, usize, bool)>> {
-        Ok(self
-            .env()?
-            .observation_layout()
-            .iter()
-            .map(|s| (s.name.to_string(), s.len, s.privileged))
-            .collect())
+    fn observation_layout(&self, py: Python<'_>) -> PyResult<Vec<(String, usize, bool)>> {
+        self.inner.with(py, |i| {
+            Ok(i.env
+                .observation_layout()
+                .iter()
+                .map(|s| (s.name.to_string(), s.len, s.privileged))
+                .collect())
+        })
     }
 
     /// An RGB frame (height, width, 3) of the current state; with `overlay` (a dict, see
     /// `overlay_from`), the task's true goal and the given predictions are drawn in.
     #[pyo3(signature = (overlay=None))]
     fn render<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         overlay: Option<Bound<'py, PyDict>>,
     ) -> PyResult<Bound<'py, PyArray3<u8>>> {
@@ -221,40 +219,22 @@ impl NativeEnv {
             .render_opts
             .clone()
             .ok_or_else(|| PyValueError::new_err("render() needs render_mode='rgb_array'"))?;
-        let id = self.id;
-        let env = self.env.get_mut().map_err(poisoned)?;
-        let drawn = match &overlay {
-            Some(d) => {
-                let mut o = overlay_from(d)?;
-                env.task().draw_truth(env.world(), &mut o);
-                Some(o)
+        let given = overlay.as_ref().map(overlay_from).transpose()?;
+        let (h, w) = (opts.height as usize, opts.width as usize);
+        let rgb = self.inner.with(py, move |i| {
+            let drawn = given.map(|mut o| {
+                i.env.task().draw_truth(i.env.world(), &mut o);
+                o
+            });
+            if i.renderer.is_none() {
+                let model = i.env.world().model().clone();
+                i.renderer = Some(RenderThread::spawn(model, opts).map_err(to_py)?);
             }
-            None => None,
-        };
-        let rgb = RENDERERS.with(|cell| -> PyResult<Vec<u8>> {
-            let mut map = cell.borrow_mut();
-            if let Ok(dropped) = DROPPED.lock() {
-                map.retain(|k, _| !dropped.contains(k));
-            }
-            let r = match map.entry(id) {
-                std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
-                std::collections::hash_map::Entry::Vacant(v) => {
-                    v.insert(Renderer::new(env.world().model(), &opts).map_err(to_py)?)
-                }
-            };
-            let data = env.world_mut().data_mut();
-            Ok(match &drawn {
-                Some(o) => r.render_overlay(data, o),
-                None => r.render(data),
-            }
-            .map_err(to_py)?
-            .to_vec())
+            let r = i.renderer.as_ref().expect("made above");
+            r.render(i.env.world().data(), drawn).map_err(to_py)
         })?;
-        let arr = numpy::ndarray::Array3::from_shape_vec(
-            (opts.height as usize, opts.width as usize, 3),
-            rgb,
-        )
-        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        let arr = numpy::ndarray::Array3::from_shape_vec((h, w, 3), rgb)
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
         Ok(arr.into_pyarray(py))
     }
 }

@@ -20,6 +20,7 @@ mod drive;
 mod env;
 mod policy;
 mod predictor;
+mod shared;
 mod vec_env;
 
 use hrigym_sim::env::EnvConfig;

@@ -1,11 +1,12 @@
-//! `NativeVecEnv`: a batch of environments stepped in Rust on a thread pool, with the GIL released.
+//! `NativeVecEnv`: a batch of environments stepped in Rust on a thread pool, with the GIL released
+//! (calls serialised through one [`Shared`] lock; every call after `close()` raises).
 
 use std::collections::HashMap;
-use std::sync::Mutex;
 
 use crate::convert::*;
 use crate::drive::{attached, scripted};
 use crate::policy;
+use crate::shared::Shared;
 use hrigym_sim::policy::Policy;
 use hrigym_sim::task::controllers::Controller;
 use hrigym_sim::vec_env::VecEnv;
@@ -15,25 +16,30 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-/// A batch of environments stepped in Rust on a thread pool.
-#[pyclass(module = "hrigym._native")]
-pub struct NativeVecEnv {
-    vec: Mutex<VecEnv>,
+/// What one batch's calls share.
+struct Inner {
+    vec: VecEnv,
     /// Per environment: scripted controllers by name, dropped when its episode restarts.
-    controllers: Mutex<Vec<HashMap<String, Box<dyn Controller>>>>,
+    controllers: Vec<HashMap<String, Box<dyn Controller>>>,
     /// Per environment: observation-only policies by key, reset when its episode restarts.
-    policies: Mutex<Vec<HashMap<String, Box<dyn Policy>>>>,
+    policies: Vec<HashMap<String, Box<dyn Policy>>>,
 }
 
-impl NativeVecEnv {
+impl Inner {
     /// Environment `i`'s episode restarted (seed `seed`): its controllers and policies start over.
-    fn restarted(&mut self, i: usize, seed: u64) -> PyResult<()> {
-        self.controllers.get_mut().map_err(poisoned)?[i].clear();
-        for p in self.policies.get_mut().map_err(poisoned)?[i].values_mut() {
+    fn restarted(&mut self, i: usize, seed: u64) {
+        self.controllers[i].clear();
+        for p in self.policies[i].values_mut() {
             p.reset(seed);
         }
-        Ok(())
     }
+}
+
+/// A batch of environments stepped in Rust on a thread pool; calls from several Python threads
+/// are serialised, and every call after `close()` raises.
+#[pyclass(module = "hrigym._native")]
+pub struct NativeVecEnv {
+    inner: Shared<Inner>,
 }
 
 #[pymethods]
@@ -52,41 +58,57 @@ impl NativeVecEnv {
         let vec = VecEnv::new(model, handles, task, &task_cfg, &env_cfg, num_envs, threads)
             .map_err(to_py)?;
         Ok(Self {
-            controllers: Mutex::new((0..vec.len()).map(|_| HashMap::new()).collect()),
-            policies: Mutex::new((0..vec.len()).map(|_| HashMap::new()).collect()),
-            vec: Mutex::new(vec),
+            inner: Shared::new(Inner {
+                controllers: (0..vec.len()).map(|_| HashMap::new()).collect(),
+                policies: (0..vec.len()).map(|_| HashMap::new()).collect(),
+                vec,
+            }),
         })
     }
 
     /// Number of environments.
     #[getter]
-    fn num_envs(&self) -> PyResult<usize> {
-        Ok(self.vec.lock().map_err(poisoned)?.len())
+    fn num_envs(&self, py: Python<'_>) -> PyResult<usize> {
+        self.inner.with(py, |i| Ok(i.vec.len()))
     }
 
     /// Observation length of each environment.
     #[getter]
-    fn observation_len(&self) -> PyResult<usize> {
-        Ok(self.vec.lock().map_err(poisoned)?.envs()[0].observation_len())
+    fn observation_len(&self, py: Python<'_>) -> PyResult<usize> {
+        self.inner
+            .with(py, |i| Ok(i.vec.envs()[0].observation_len()))
     }
 
     /// Action length of each environment.
     #[getter]
-    fn action_len(&self) -> PyResult<usize> {
-        Ok(self.vec.lock().map_err(poisoned)?.envs()[0].action_len())
+    fn action_len(&self, py: Python<'_>) -> PyResult<usize> {
+        self.inner.with(py, |i| Ok(i.vec.envs()[0].action_len()))
+    }
+
+    /// Whether `close()` was called.
+    #[getter]
+    fn closed(&self, py: Python<'_>) -> PyResult<bool> {
+        self.inner.is_closed(py)
+    }
+
+    /// Frees the environments; later calls raise. Closing twice is allowed.
+    fn close(&self, py: Python<'_>) -> PyResult<()> {
+        self.inner.close(py)
     }
 
     /// Resets environment i with seeds[i].
     fn reset_each<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         seeds: Vec<u64>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let vec = self.vec.get_mut().map_err(poisoned)?;
-        let obs = py.detach(|| vec.reset_each(&seeds)).map_err(to_py)?;
-        for (i, s) in seeds.iter().enumerate() {
-            self.restarted(i, *s)?;
-        }
+        let obs = self.inner.with(py, |i| {
+            let obs = i.vec.reset_each(&seeds).map_err(to_py)?;
+            for (k, s) in seeds.iter().enumerate() {
+                i.restarted(k, *s);
+            }
+            Ok(obs)
+        })?;
         rows(py, &obs)
     }
 
@@ -94,89 +116,88 @@ impl NativeVecEnv {
     /// (see `NativeEnv.add_policy`).
     #[pyo3(signature = (key, name, run=None, sample=false))]
     fn add_policy(
-        &mut self,
+        &self,
+        py: Python<'_>,
         key: &str,
         name: &str,
         run: Option<&str>,
         sample: bool,
     ) -> PyResult<()> {
-        let vec = self.vec.get_mut().map_err(poisoned)?;
-        let built = vec
-            .envs()
-            .iter()
-            .map(|env| policy::build(name, env, run, sample))
-            .collect::<PyResult<Vec<_>>>()?;
-        for (map, p) in self
-            .policies
-            .get_mut()
-            .map_err(poisoned)?
-            .iter_mut()
-            .zip(built)
-        {
-            map.insert(key.to_string(), p);
-        }
-        Ok(())
+        self.inner.with(py, |i| {
+            let built = i
+                .vec
+                .envs()
+                .iter()
+                .map(|env| policy::build(name, env, run, sample))
+                .collect::<PyResult<Vec<_>>>()?;
+            for (map, p) in i.policies.iter_mut().zip(built) {
+                map.insert(key.to_string(), p);
+            }
+            Ok(())
+        })
     }
 
     /// Each environment's action of its policy attached under `key`, for observations `obs`
     /// (n, observation_len); shape (n, action_len).
     fn policy_actions<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         key: &str,
         obs: PyReadonlyArray2<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let vec = self.vec.get_mut().map_err(poisoned)?;
-        let (n, o_len, a_len) = (
-            vec.len(),
-            vec.envs()[0].observation_len(),
-            vec.envs()[0].action_len(),
-        );
         let shape = obs.shape().to_vec();
-        if shape != [n, o_len] {
-            return Err(PyValueError::new_err(format!(
-                "observations: expected shape ({n}, {o_len}), got {shape:?}"
-            )));
-        }
-        let o = obs.as_array();
-        let maps = self.policies.get_mut().map_err(poisoned)?;
-        let acts = maps
-            .iter_mut()
-            .enumerate()
-            .map(|(i, map)| {
-                let row: Vec<f64> = o.row(i).to_vec();
-                policy::act(attached(map, key)?.as_mut(), &row, o_len, a_len)
-                    .map_err(|e| PyValueError::new_err(format!("env {i}: {e}")))
-            })
-            .collect::<PyResult<Vec<_>>>()?;
+        let o = obs.as_array().to_owned();
+        let acts = self.inner.with(py, move |i| {
+            let (n, o_len, a_len) = (
+                i.vec.len(),
+                i.vec.envs()[0].observation_len(),
+                i.vec.envs()[0].action_len(),
+            );
+            if shape != [n, o_len] {
+                return Err(PyValueError::new_err(format!(
+                    "observations: expected shape ({n}, {o_len}), got {shape:?}"
+                )));
+            }
+            i.policies
+                .iter_mut()
+                .enumerate()
+                .map(|(k, map)| {
+                    let row: Vec<f64> = o.row(k).to_vec();
+                    policy::act(attached(map, key)?.as_mut(), &row, o_len, a_len)
+                        .map_err(|e| PyValueError::new_err(format!("env {k}: {e}")))
+                })
+                .collect::<PyResult<Vec<_>>>()
+        })?;
         rows(py, &acts)
     }
 
     /// Each environment's action of the scripted controller `name`, shape (n, action_len)
     /// (privileged, see `NativeEnv.scripted_action`).
     fn scripted_actions<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         name: &str,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let vec = self.vec.get_mut().map_err(poisoned)?;
-        let caches = self.controllers.get_mut().map_err(poisoned)?;
-        let acts = vec
-            .envs()
-            .iter()
-            .zip(caches.iter_mut())
-            .map(|(env, cache)| scripted(cache, env, name))
-            .collect::<PyResult<Vec<_>>>()?;
+        let acts = self.inner.with(py, |i| {
+            i.vec
+                .envs()
+                .iter()
+                .zip(i.controllers.iter_mut())
+                .map(|(env, cache)| scripted(cache, env, name))
+                .collect::<PyResult<Vec<_>>>()
+        })?;
         rows(py, &acts)
     }
 
     /// Resets all; environment i gets seed + i.
-    fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let vec = self.vec.get_mut().map_err(poisoned)?;
-        let obs = py.detach(|| vec.reset(seed)).map_err(to_py)?;
-        for i in 0..obs.len() {
-            self.restarted(i, seed.wrapping_add(i as u64))?;
-        }
+    fn reset<'py>(&self, py: Python<'py>, seed: u64) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let obs = self.inner.with(py, |i| {
+            let obs = i.vec.reset(seed).map_err(to_py)?;
+            for k in 0..obs.len() {
+                i.restarted(k, seed.wrapping_add(k as u64));
+            }
+            Ok(obs)
+        })?;
         rows(py, &obs)
     }
 
@@ -184,7 +205,7 @@ impl NativeVecEnv {
     /// (shapes (n, obs_len), (n,), (n,), (n,)); returns the infos.
     #[allow(clippy::too_many_arguments)]
     fn step_into<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         actions: PyReadonlyArray2<'py, f64>,
         mut obs: PyReadwriteArray2<'py, f64>,
@@ -192,21 +213,27 @@ impl NativeVecEnv {
         mut terminated: PyReadwriteArray1<'py, bool>,
         mut truncated: PyReadwriteArray1<'py, bool>,
     ) -> PyResult<Vec<Bound<'py, PyDict>>> {
-        let vec = self.vec.get_mut().map_err(poisoned)?;
-        let n = vec.len();
         let shape = actions.shape().to_vec();
-        if shape.len() != 2 || shape[0] != n {
-            return Err(PyValueError::new_err(format!(
-                "actions: expected shape ({n}, action_len), got {shape:?}"
-            )));
-        }
         let a = actions
             .as_slice()
             .map_err(|e| PyValueError::new_err(format!("actions: {e}")))?
             .to_vec();
-        // A step of an env whose episode ended is its autoreset: it starts a new episode.
-        let restarting: Vec<bool> = (0..n).map(|i| vec.needs_reset(i)).collect();
-        let steps = py.detach(|| vec.step(&a)).map_err(to_py)?;
+        let steps = self.inner.with(py, move |i| {
+            let n = i.vec.len();
+            if shape.len() != 2 || shape[0] != n {
+                return Err(PyValueError::new_err(format!(
+                    "actions: expected shape ({n}, action_len), got {shape:?}"
+                )));
+            }
+            // A step of an env whose episode ended is its autoreset: it starts a new episode.
+            let restarting: Vec<bool> = (0..n).map(|k| i.vec.needs_reset(k)).collect();
+            let steps = i.vec.step(&a).map_err(to_py)?;
+            for (k, _) in restarting.iter().enumerate().filter(|(_, r)| **r) {
+                i.restarted(k, 0);
+            }
+            Ok(steps)
+        })?;
+        let n = steps.len();
         let obs_len = steps.first().map_or(0, |s| s.obs.len());
         let out = obs
             .as_slice_mut()
@@ -233,14 +260,11 @@ impl NativeVecEnv {
                 "reward and flag buffers must hold {n} values"
             )));
         }
-        for (i, s) in steps.iter().enumerate() {
-            out[i * obs_len..(i + 1) * obs_len].copy_from_slice(&s.obs);
-            r[i] = s.reward;
-            t[i] = s.terminated;
-            tr[i] = s.truncated;
-        }
-        for (i, _) in restarting.iter().enumerate().filter(|(_, r)| **r) {
-            self.restarted(i, 0)?;
+        for (k, s) in steps.iter().enumerate() {
+            out[k * obs_len..(k + 1) * obs_len].copy_from_slice(&s.obs);
+            r[k] = s.reward;
+            t[k] = s.terminated;
+            tr[k] = s.truncated;
         }
         steps.iter().map(|s| info_dict(py, s)).collect()
     }

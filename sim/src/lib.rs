@@ -8,6 +8,7 @@
 //! never look names up per step.
 
 pub mod check;
+pub mod config_fuzz;
 pub mod divergence;
 pub mod env;
 pub mod error;
@@ -20,6 +21,7 @@ pub mod policy;
 pub mod publish;
 pub mod registry;
 pub mod render;
+pub mod render_thread;
 pub mod rollout;
 pub mod scene;
 pub mod showcase;

@@ -112,8 +112,10 @@ impl SettingsType {
                     .map(Into::into)
                     .map_err(|e| e.to_string())
             },
+            // The path-tracking deserializer names the field of a wrong type ("goal_jitter:
+            // invalid type: string"); serde_json alone gives only a position.
             from_json: |v| {
-                serde_json::from_value::<C>(v)
+                serde_path_to_error::deserialize::<_, C>(v)
                     .map(Into::into)
                     .map_err(|e| e.to_string())
             },

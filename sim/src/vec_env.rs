@@ -1,6 +1,6 @@
 //! A batch of environments over one shared model, stepped on a thread pool.
 //!
-//! Contract: [`VecEnv::new`] builds `n` environments of one task sharing an `Arc<MjModel>`;
+//! Contract: [`VecEnv::new`] builds `n` (1..=[`MAX_ENVS`]) environments of one task sharing an `Arc<MjModel>`;
 //! [`VecEnv::reset`] seeds environment `i` with `seed + i` ([`VecEnv::reset_each`] takes one
 //! seed per environment); a bad action names the environment; [`VecEnv::step`] takes the actions
 //! of all environments back to back and steps them in parallel on its own pool of `threads`
@@ -19,6 +19,12 @@ use rayon::prelude::*;
 use crate::env::{Env, EnvConfig, Step, StepInfo, TaskConfig};
 use crate::error::{SimError, SimResult};
 use crate::handles::SceneHandles;
+
+/// The most environments one batch may hold (each holds its own MuJoCo data, about 1 MB).
+pub const MAX_ENVS: usize = 1024;
+
+/// The most threads one batch may step on.
+pub const MAX_THREADS: usize = 256;
 
 /// Environments stepped together.
 #[derive(Debug)]
@@ -40,10 +46,16 @@ impl VecEnv {
         n: usize,
         threads: usize,
     ) -> SimResult<Self> {
-        if n == 0 {
+        if !(1..=MAX_ENVS).contains(&n) {
             return Err(SimError::BadInput {
                 what: "num_envs",
-                message: "expected at least 1".into(),
+                message: format!("{n}: expected 1..={MAX_ENVS}"),
+            });
+        }
+        if threads > MAX_THREADS {
+            return Err(SimError::BadInput {
+                what: "threads",
+                message: format!("{threads}: expected at most {MAX_THREADS}"),
             });
         }
         let envs = (0..n)

@@ -2,7 +2,10 @@
 //! discounted change of the progress potential, recomputed here from the privileged view, and
 //! its discounted return telescopes; the distance reward is exp(-(d / 0.1)^2) for the distance
 //! between the cube and where it must go; a robot that rams the human's hand fails with human
-//! contact; a robot that opens its hand before the human holds the cube drops it.
+//! contact, and only above the contact force limit; a robot that opens its hand before the
+//! human holds the cube drops it; each success rule (h2r: the robot takes the cube after its
+//! hold time and carries it clear of the human's hand; r2h: the robot lets go) has a case
+//! that fails it.
 
 mod common;
 use common::shared;
@@ -163,20 +166,24 @@ fn the_distance_reward_is_the_gaussian_of_the_cube_to_target_distance() {
     }
 }
 
+/// Full speed at the human's grip, hand open: no slowing down near the human.
+fn ram(e: &Env, obs: &[f64]) -> Vec<f64> {
+    let palm = part(e, obs, "palm_pos");
+    let hold = part(e, obs, "hold_point");
+    let mut a = vec![0.0; 7];
+    for i in 0..3 {
+        a[i] = ((hold[i] - palm[i]) / 0.02).clamp(-1.0, 1.0);
+    }
+    a[6] = -1.0;
+    a
+}
+
 #[test]
 fn ramming_the_human_fails_with_human_contact() {
     let mut e = env("handover-h2r");
     let mut obs = e.reset(Some(1)).unwrap();
     for _ in 0..400 {
-        // Full speed at the human's grip, hand open: no slowing down near the human.
-        let palm = part(&e, &obs, "palm_pos");
-        let hold = part(&e, &obs, "hold_point");
-        let mut a = vec![0.0; 7];
-        for i in 0..3 {
-            a[i] = ((hold[i] - palm[i]) / 0.02).clamp(-1.0, 1.0);
-        }
-        a[6] = -1.0;
-        let s = e.step(&a).unwrap();
+        let s = e.step(&ram(&e, &obs)).unwrap();
         if s.terminated || s.truncated {
             assert_eq!(s.info.failure, Some(Failure::HumanContact), "{:?}", s.info);
             assert!(s.terminated && !s.info.metrics.success);
@@ -204,4 +211,94 @@ fn opening_the_hand_before_the_human_holds_drops_the_cube() {
         }
     }
     panic!("the cube never dropped");
+}
+
+/// An env of `task` with `edit` applied to its privileged default settings.
+fn env_edited(task: &str, edit: impl FnOnce(&mut HandoverConfig)) -> Env {
+    let (m, h) = shared();
+    let mut cfg = HandoverConfig {
+        privileged: true,
+        ..Default::default()
+    };
+    edit(&mut cfg);
+    Env::new(m, h, task, TaskConfig::from(cfg), EnvConfig::default()).unwrap()
+}
+
+/// Runs the oracle (with `closure` forcing the hand element, if given) until the episode ends;
+/// returns the last step's info, and whether each party ever held the cube.
+fn oracle_episode(
+    e: &mut Env,
+    seed: u64,
+    closure: Option<f64>,
+) -> (hrigym_sim::env::StepInfo, bool, bool) {
+    let mut ctrl = make_controller("oracle", e.task()).unwrap();
+    e.reset(Some(seed)).unwrap();
+    let mut a = vec![0.0; 7];
+    let (mut human, mut robot) = (false, false);
+    loop {
+        let p = e.task().privileged(e.world());
+        ctrl.act(e.world(), &p, &mut a);
+        if let Some(c) = closure {
+            a[6] = c;
+        }
+        let s = e.step(&a).unwrap();
+        if let Privileged::Handover(v) = e.task().privileged(e.world()) {
+            human |= v.human_holds;
+            robot |= v.robot_holds;
+        }
+        if s.terminated || s.truncated {
+            return (s.info, human, robot);
+        }
+    }
+}
+
+#[test]
+fn each_success_rule_has_a_case_that_fails_it() {
+    // The oracle succeeds on these seeds under the default rules ...
+    for task in ["handover-h2r", "handover-r2h"] {
+        let (info, _, _) = oracle_episode(&mut env(task), 3, None);
+        assert!(info.metrics.success, "{task}: {info:?}");
+    }
+    // h2r: the robot takes the cube only after thumb and two fingers touch it for
+    // release_hold_time; a hold time longer than the episode never hands it over.
+    let (info, _, robot) = oracle_episode(
+        &mut env_edited("handover-h2r", |c| c.release_hold_time = 100.0),
+        3,
+        None,
+    );
+    assert!(!info.metrics.success && !robot, "{info:?}");
+    // h2r: holding the cube is not enough; it must be clear_distance from the human's hand.
+    let (info, _, robot) = oracle_episode(
+        &mut env_edited("handover-h2r", |c| c.clear_distance = 5.0),
+        3,
+        None,
+    );
+    assert!(robot && !info.metrics.success, "{info:?}");
+    assert_eq!(
+        info.failure,
+        Some(Failure::Timeout),
+        "ended by the time limit"
+    );
+    // r2h: the human holding it is not enough; the robot must let go (0.2 s without touching).
+    let (info, human, _) = oracle_episode(&mut env("handover-r2h"), 3, Some(1.0));
+    assert!(human && !info.metrics.success, "{info:?}");
+}
+
+#[test]
+fn the_contact_force_limit_decides_human_contact() {
+    // The ramming of `ramming_the_human_fails_with_human_contact`, with the limit above any
+    // contact force: the robot presses on the human as hard, and no human-contact failure comes.
+    let mut e = env_edited("handover-h2r", |c| c.contact_force_limit = 1e9);
+    let mut obs = e.reset(Some(1)).unwrap();
+    let mut closest = f64::INFINITY;
+    for _ in 0..400 {
+        let s = e.step(&ram(&e, &obs)).unwrap();
+        closest = closest.min(s.info.metrics.min_human_distance);
+        assert_ne!(s.info.failure, Some(Failure::HumanContact), "{:?}", s.info);
+        if s.terminated || s.truncated {
+            break;
+        }
+        obs = s.obs;
+    }
+    assert!(closest < 0.03, "the robot reached the human: {closest}");
 }

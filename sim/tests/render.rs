@@ -144,3 +144,40 @@ fn overlay_markers_appear_where_the_goal_projects() {
     // Rendering plainly again removes the overlay.
     assert_eq!(r.render(&mut data).unwrap(), &plain[..]);
 }
+
+#[test]
+fn a_render_thread_gives_the_callers_image_to_every_thread() {
+    use hrigym_sim::World;
+    use hrigym_sim::render_thread::RenderThread;
+    let mut world = World::load(scene()).unwrap();
+    world.reset_keyframe("arm/home").unwrap();
+    world.step_n(20).unwrap();
+    let opts = RenderOptions {
+        width: 96,
+        height: 72,
+        ..Default::default()
+    };
+    let here = Renderer::new(world.model(), &opts)
+        .unwrap()
+        .render(world.data_mut())
+        .unwrap()
+        .to_vec();
+    let worker = RenderThread::spawn(world.model().clone(), opts.clone()).unwrap();
+    assert_eq!(worker.render(world.data(), None).unwrap(), here);
+    // Several threads, one context: each gets the same frame.
+    std::thread::scope(|s| {
+        let handles: Vec<_> = (0..3)
+            .map(|_| s.spawn(|| worker.render(world.data(), None).unwrap()))
+            .collect();
+        for h in handles {
+            assert_eq!(h.join().unwrap(), here);
+        }
+    });
+    // A bad camera is refused by spawn itself.
+    let bad = RenderOptions {
+        camera: "nope".into(),
+        ..opts
+    };
+    let e = RenderThread::spawn(world.model().clone(), bad).unwrap_err();
+    assert!(e.to_string().contains("nope"), "{e}");
+}

@@ -1,6 +1,6 @@
 //! One contract test over every task (after dm_control's suite test): spaces are honoured, the
-//! same seed gives bit-identical trajectories, observations do not alias internal buffers, no
-//! observation element is constant, initial states are randomised, 1000 random-action steps give
+//! same seed gives bit-identical trajectories (observations are owned `Vec`s, so none aliases the
+//! env's buffers by type), no observation element is constant, initial states are randomised, 1000 random-action steps give
 //! no NaN, a VecEnv matches sequential envs at 1 and 2 threads, a diverging simulation ends the
 //! episode as truncated with a reason, and bad input is a clear error.
 
@@ -195,26 +195,6 @@ fn a_seeded_reset_after_an_episode_matches_a_fresh_env() {
                 break;
             }
         }
-    }
-}
-
-#[test]
-fn observations_do_not_alias_internal_buffers() {
-    for task in task_names() {
-        let mut e = env(task);
-        let mut first = e.reset(Some(1)).unwrap();
-        let copy = first.clone();
-        first.iter_mut().for_each(|v| *v = 1e9);
-        let s = e.step(&vec![0.0; e.action_len()]).unwrap();
-        assert!(
-            s.obs.iter().all(|v| v.abs() < 1e8),
-            "{task}: writing to a returned observation changed the env"
-        );
-        let again = {
-            let mut e2 = env(task);
-            e2.reset(Some(1)).unwrap()
-        };
-        assert_eq!(copy, again);
     }
 }
 

@@ -1,7 +1,8 @@
 //! The telemanipulation task's parts and physics: the network's delay, loss and ordering, the
 //! operator's sigmoidal intent, the glove-to-intent estimator, the retargeting grasp, and
 //! scripted episodes (the undelayed oracle beats the naive controller by about the network
-//! delay; with an ideal network they coincide; an open hand drops the dial).
+//! delay; with an ideal network they coincide; an open hand drops the dial; the reward is minus
+//! the squared angle error, step by step; success waits for the settled plan).
 
 mod common;
 use common::shared;
@@ -416,4 +417,55 @@ fn a_fixed_pool_operator_outside_the_pool_names_the_field() {
     };
     let err = Env::new(m, h, "telemanip", cfg, EnvConfig::default()).unwrap_err();
     assert!(err.to_string().contains("only_operator"), "{err}");
+}
+
+/// Steps the oracle through one episode of `cfg`; returns every step's reward and the last info.
+fn oracle_rewards(cfg: &TelemanipConfig, seed: u64) -> (Vec<f64>, hrigym_sim::env::StepInfo) {
+    let (m, h) = shared();
+    let mut e = Env::new(m, h, "telemanip", cfg.clone(), EnvConfig::default()).unwrap();
+    let mut ctrl = make_controller("oracle", e.task()).unwrap();
+    e.reset(Some(seed)).unwrap();
+    let mut a = vec![0.0; e.action_len()];
+    let mut rewards = Vec::new();
+    loop {
+        let p = e.task().privileged(e.world());
+        ctrl.act(e.world(), &p, &mut a);
+        let s = e.step(&a).unwrap();
+        rewards.push(s.reward);
+        if s.terminated || s.truncated {
+            return (rewards, s.info);
+        }
+    }
+}
+
+#[test]
+fn the_reward_is_the_squared_angle_error_and_success_waits_for_the_settled_plan() {
+    let cfg = TelemanipConfig::default();
+    let (rewards, info) = oracle_rewards(&cfg, 4);
+    // Each step pays -(angle - intent)^2, so the return is -n times the episode's angle MSE.
+    assert!(rewards.iter().all(|r| *r <= 0.0 && r.is_finite()));
+    let mse = tele(&info.metrics).angle_mse;
+    let mean = -rewards.iter().sum::<f64>() / rewards.len() as f64;
+    assert!(
+        (mean - mse).abs() <= 1e-9 * mse.max(1e-12),
+        "{mean} vs {mse}"
+    );
+    assert!(mse > 0.0);
+    // The oracle succeeds, and not before the operator's plan has ended and settled.
+    assert!(info.metrics.success, "{info:?}");
+    let at = info.metrics.execution_time.unwrap();
+    // A 5 s settle moves success at least 4.5 s later: it waits for the settled plan.
+    let late = oracle_rewards(
+        &TelemanipConfig {
+            settle: 5.0,
+            ..cfg.clone()
+        },
+        4,
+    )
+    .1;
+    let later = late.metrics.execution_time;
+    assert!(
+        later.is_none_or(|t| t >= at + 5.0 - cfg.settle - 1e-9),
+        "a longer settle waits longer: {at} -> {later:?}"
+    );
 }

@@ -90,7 +90,17 @@ pub(crate) fn rayon_threads() -> usize {
 
 /// Runs the command.
 pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
-    anyhow::ensure!(args.repeats > 0, "--repeats must be at least 1");
+    anyhow::ensure!(
+        (1..=1000).contains(&args.repeats),
+        "--repeats must be in 1..=1000, got {}",
+        args.repeats
+    );
+    if let Some(steps) = args.steps {
+        anyhow::ensure!(
+            (1..=10_000_000).contains(&steps),
+            "--steps must be in 1..=10000000, got {steps}"
+        );
+    }
     match args.what {
         BenchKind::Human => human::bench_human(args),
         BenchKind::Predictors => predictors::bench_predictors(args),

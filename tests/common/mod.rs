@@ -29,6 +29,26 @@ pub fn generate(kind: &str, participants: usize, per_goal: usize, out: &std::pat
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
 
+/// `hrigym data generate --kind telemanip --operators 3 --episodes 2 --seed SEED --out DIR`,
+/// which must succeed; returns its stdout.
+#[allow(dead_code)]
+pub fn generate_telemanip(seed: u64, out: &std::path::Path) -> String {
+    ok(&hrigym(&[
+        "data",
+        "generate",
+        "--kind",
+        "telemanip",
+        "--operators",
+        "3",
+        "--episodes",
+        "2",
+        "--seed",
+        &seed.to_string(),
+        "--out",
+        out.to_str().expect("a UTF-8 path"),
+    ]))
+}
+
 /// The stdout of a command that must succeed (its stderr in the failure message).
 #[allow(dead_code)]
 pub fn ok(out: &Output) -> String {

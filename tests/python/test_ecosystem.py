@@ -66,7 +66,7 @@ def test_the_oracle_from_python_hands_over_and_batches_on_the_vector_env():
 
 
 def test_a_two_trial_ray_tune_sweep_over_cli_runs_reports_their_metrics(tmp_path):
-    pytest.importorskip("ray", reason="the optional extra .[ray] is not installed")
+    import ray  # noqa: F401  (the .[ray] extra, which the test command installs)
     binary = ROOT / "target" / "debug" / "hrigym"
     data = tmp_path / "grasp"
     gen = subprocess.run([str(binary), "data", "generate", "--kind", "grasp", "--participants", "4", "--per-goal", "1", "--out", str(data)], capture_output=True, text=True)
@@ -85,10 +85,9 @@ def test_a_two_trial_ray_tune_sweep_over_cli_runs_reports_their_metrics(tmp_path
     assert out["best_config"]["learner.iterations"] == 2
 
 
-minari = pytest.importorskip("minari", reason="the optional extra .[minari] is not installed")
-
-
 def test_a_minari_dataset_of_oracle_handovers_reads_back_and_a_clone_learns_from_it(tmp_path, monkeypatch):
+    import minari  # the .[minari] extra, which the test command installs
+
     monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path))
     out = subprocess.run(
         [sys.executable, "-m", "hrigym.minari", "--task", "handover-r2h", "--episodes", "4", "--dataset-id", "hrigym/handover-r2h/test-v0", "--data-path", str(tmp_path)],

@@ -232,6 +232,73 @@ def test_envs_work_and_drop_on_other_threads_without_leaks():
     assert grown < 20, f"40 envs dropped on other threads grew RSS by {grown:.1f} MB"
 
 
+def test_threads_share_one_env_and_render_without_growing_memory():
+    import threading
+
+    env = gymnasium.make("hrigym/HandoverR2H-v0", render_mode="rgb_array", width=64, height=48)
+    env.reset(seed=0)
+    errors: list[BaseException] = []
+
+    def hammer(k: int) -> None:
+        try:
+            for i in range(15):
+                if i % 5 == 0:
+                    env.reset(seed=k * 100 + i)
+                else:
+                    env.step(np.zeros(7))
+        except BaseException as e:  # noqa: BLE001 (the test reports any failure)
+            errors.append(e)
+
+    threads = [threading.Thread(target=hammer, args=(k,)) for k in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    # Calls from 4 threads are serialised, not refused ("Already borrowed").
+    assert not errors, errors[:3]
+
+    def render_once(out: list) -> None:
+        out.append(env.render().shape)
+
+    def short_lived_renders(n: int) -> None:
+        for _ in range(n):
+            shapes: list = []
+            t = threading.Thread(target=render_once, args=(shapes,))
+            t.start()
+            t.join()
+            assert shapes == [(48, 64, 3)]
+
+    short_lived_renders(3)
+    before = _rss_mb()
+    short_lived_renders(20)
+    grown = _rss_mb() - before
+    # One EGL context per env, whichever thread renders: 20 threads once grew RSS by ~1.4 GB.
+    assert grown < 60, f"20 short-lived rendering threads grew RSS by {grown:.1f} MB"
+
+
+def test_calls_after_close_raise_and_sizes_are_bounded():
+    env = gymnasium.make("hrigym/HandoverR2H-v0", render_mode="rgb_array", width=64, height=48)
+    env.reset(seed=0)
+    env.close()
+    env.close()  # twice is allowed
+    for call in (lambda: env.step(np.zeros(7)), lambda: env.reset(seed=0), env.render):
+        with pytest.raises(RuntimeError, match="closed"):
+            call()
+    vec = gymnasium.make_vec("hrigym/HandoverR2H-v0", num_envs=2, vectorization_mode="vector_entry_point")
+    vec.reset(seed=0)
+    vec.close()
+    with pytest.raises(RuntimeError, match="closed"):
+        vec.step(np.zeros((2, 7)))
+    with pytest.raises(ValueError, match="num_envs"):
+        gymnasium.make_vec("hrigym/HandoverR2H-v0", num_envs=10**6, vectorization_mode="vector_entry_point")
+    # A NaN in a nested config is named by its path (JSON has no NaN; it was a position before).
+    with pytest.raises(ValueError, match="goal_jitter must be a finite number"):
+        gymnasium.make("hrigym/HandoverH2R-v0", goal_jitter=float("nan"))
+    # A field of the wrong type is named by the Rust side too.
+    with pytest.raises(ValueError, match="goal_jitter"):
+        gymnasium.make("hrigym/HandoverH2R-v0", goal_jitter="wide")
+
+
 def test_python_edges_get_one_validation_path_and_clear_errors():
     env = gymnasium.make("hrigym/HandoverR2H-v0")
     env.reset(seed=0)

@@ -104,6 +104,7 @@ impl MedirlLearner {
                 ),
             ],
         )?;
+        cfg.medirl.soft_vi.check("learner.medirl.soft_vi.")?;
         cfg.medirl.adam.check("learner.medirl.adam.")
     }
 

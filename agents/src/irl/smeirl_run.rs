@@ -108,7 +108,9 @@ impl SmeirlLearner {
                     "0 < gamma < 1 (a linear reward may be positive)",
                 ),
             ],
-        )
+        )?;
+        s.soft_vi.check("learner.smeirl.soft_vi.")?;
+        s.adam.check("learner.smeirl.adam.")
     }
 
     fn with_setup(cfg: &SmeirlRunConfig, seed: u64, setup: IrlSetup) -> Result<Self, Error> {

@@ -48,6 +48,38 @@ impl Default for SoftViConfig {
     }
 }
 
+impl SoftViConfig {
+    /// Every setting in its range, named under `prefix` (`learner.medirl.soft_vi.`): gamma is
+    /// checked by each learner, which knows whether its reward may be positive.
+    pub fn check(&self, prefix: &str) -> Result<(), crate::error::Error> {
+        crate::error::check_fields(
+            prefix,
+            &[
+                (
+                    "tolerance",
+                    self.tolerance.is_finite() && self.tolerance > 0.0,
+                    "a positive number",
+                ),
+                (
+                    "max_sweeps",
+                    (1..=1_000_000).contains(&self.max_sweeps),
+                    "in 1..=1000000",
+                ),
+                (
+                    "visit_tolerance",
+                    self.visit_tolerance.is_finite() && self.visit_tolerance > 0.0,
+                    "a positive number",
+                ),
+                (
+                    "max_visit_steps",
+                    (1..=1_000_000).contains(&self.max_visit_steps),
+                    "in 1..=1000000",
+                ),
+            ],
+        )
+    }
+}
+
 /// Converged soft values of one goal.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SoftValues {

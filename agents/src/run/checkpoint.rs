@@ -4,9 +4,12 @@
 //! metadata header (format tag, algorithm, iteration, the learner's JSON state: RNG streams,
 //! normalisation statistics, ...) to a temporary file beside the target, flushes it to disk and
 //! renames it over the target, so a crash leaves the previous checkpoint whole.
-//! The metadata is one key, [`META_KEY`], holding JSON, so equal states give
-//! byte-identical files. [`Checkpoint::load`] refuses a file that is truncated, not a safetensors file, not an hrigym
-//! checkpoint or of another algorithm, naming the file and the problem. The file is standard
+//! The metadata is one key, [`META_KEY`], holding JSON (with each tensor's CRC-32), so equal
+//! states give byte-identical files. [`Checkpoint::load`] refuses, naming the file and the
+//! problem, a file that is not a regular file or larger than [`MAX_BYTES`] (checked before it is
+//! read), truncated, not a safetensors file, not an hrigym checkpoint, of another algorithm,
+//! with a tensor that fails its checksum or holds NaN or infinity, or with an iteration above
+//! [`MAX_ITERATION`]: a corrupt file is never trained on or acted with. The file is standard
 //! safetensors: Python's `safetensors.safe_open` reads it, metadata included.
 //! [`RawCheckpoint`] reads a checkpoint without libtorch (the tensors as stored, convertible to
 //! `f64` values); [`Checkpoint`] (feature `torch`) holds libtorch tensors and writes them.
@@ -29,8 +32,20 @@ use crate::run::Learner;
 pub const FORMAT: &str = "hrigym-checkpoint-1";
 
 /// The safetensors metadata key holding the checkpoint's JSON header (format, algo,
-/// iteration, state).
+/// iteration, state, each tensor's CRC-32).
 pub const META_KEY: &str = "hrigym";
+
+/// Largest checkpoint file read (bytes): far above any learner's state here, and a bound on what
+/// a corrupt or hostile path (a link to `/dev/zero`) can make the reader allocate.
+pub const MAX_BYTES: u64 = 1 << 30;
+
+/// Largest iteration a checkpoint may claim.
+pub const MAX_ITERATION: u64 = 1_000_000_000;
+
+/// The CRC-32 of a tensor's stored bytes, as the metadata records it.
+fn crc(data: &[u8]) -> String {
+    format!("{:08x}", crc32fast::hash(data))
+}
 
 /// A learner's saved state.
 #[cfg(feature = "torch")]
@@ -165,11 +180,16 @@ impl Checkpoint {
             .map_err(|e| bad(path, e))?;
         // One metadata key, so the header (a hash map in safetensors) is written in one order
         // and equal states give byte-identical files.
+        let crc32: serde_json::Map<String, serde_json::Value> = raws
+            .iter()
+            .map(|(n, r)| (n.clone(), serde_json::Value::from(crc(&r.data))))
+            .collect();
         let header = serde_json::json!({
             "format": FORMAT,
             "algo": self.algo,
             "iteration": self.iteration,
             "state": self.state,
+            "crc32": crc32,
         });
         let meta = HashMap::from([(META_KEY.to_string(), header.to_string())]);
         let bytes = safetensors::tensor::serialize(raws.iter().map(|(n, r)| (n, r)), &Some(meta))
@@ -196,7 +216,34 @@ impl Checkpoint {
 impl RawCheckpoint {
     /// Reads a checkpoint of algorithm `algo`; see the module docs.
     pub fn load(path: &Path, algo: &str) -> Result<Self, Error> {
-        let bytes = std::fs::read(path).map_err(|e| bad(path, format!("cannot read: {e}")))?;
+        let meta = std::fs::metadata(path).map_err(|e| bad(path, format!("cannot read: {e}")))?;
+        if !meta.is_file() {
+            return Err(bad(path, "is not a regular file"));
+        }
+        if meta.len() > MAX_BYTES {
+            return Err(bad(
+                path,
+                format!(
+                    "is {} bytes, more than a checkpoint's {MAX_BYTES}",
+                    meta.len()
+                ),
+            ));
+        }
+        let mut bytes = Vec::with_capacity(meta.len() as usize);
+        std::io::Read::read_to_end(
+            &mut std::io::Read::take(
+                std::fs::File::open(path).map_err(|e| bad(path, format!("cannot read: {e}")))?,
+                MAX_BYTES + 1,
+            ),
+            &mut bytes,
+        )
+        .map_err(|e| bad(path, format!("cannot read: {e}")))?;
+        if bytes.len() as u64 > MAX_BYTES {
+            return Err(bad(
+                path,
+                format!("is more than a checkpoint's {MAX_BYTES} bytes"),
+            ));
+        }
         let st = SafeTensors::deserialize(&bytes).map_err(|e| {
             bad(
                 path,
@@ -247,21 +294,51 @@ impl RawCheckpoint {
         }
         let iteration = get("iteration")?
             .as_u64()
-            .ok_or_else(|| bad(path, "metadata 'iteration' is not a number"))?
-            as usize;
+            .filter(|i| *i <= MAX_ITERATION)
+            .ok_or_else(|| {
+                bad(
+                    path,
+                    format!(
+                        "metadata 'iteration' is not an iteration count in 0..={MAX_ITERATION}"
+                    ),
+                )
+            })? as usize;
         let state = get("state")?.clone();
-        let tensors = st
-            .tensors()
-            .into_iter()
-            .map(|(n, v)| {
-                let raw = Raw {
-                    dtype: v.dtype(),
-                    shape: v.shape().to_vec(),
-                    data: v.data().to_vec(),
-                };
-                (n, raw)
-            })
-            .collect();
+        // Checkpoints written before the checksums have none; every later one has one per tensor.
+        let sums = meta.get("crc32").and_then(|v| v.as_object());
+        let mut tensors: Vec<(String, Raw)> = Vec::new();
+        for (n, v) in st.tensors() {
+            let raw = Raw {
+                dtype: v.dtype(),
+                shape: v.shape().to_vec(),
+                data: v.data().to_vec(),
+            };
+            if let Some(sums) = sums {
+                let want = sums.get(&n).and_then(|s| s.as_str());
+                if want != Some(crc(&raw.data).as_str()) {
+                    return Err(bad(
+                        path,
+                        format!(
+                            "tensor '{n}' does not match its checksum: the file is corrupt (was it edited or cut?)"
+                        ),
+                    ));
+                }
+            }
+            if let Ok(values) = raw.to_f64()
+                && values.iter().any(|x| !x.is_finite())
+            {
+                return Err(bad(
+                    path,
+                    format!("tensor '{n}' holds NaN or infinite values"),
+                ));
+            }
+            tensors.push((n, raw));
+        }
+        if let Some(sums) = sums
+            && let Some(missing) = sums.keys().find(|k| !tensors.iter().any(|(n, _)| n == *k))
+        {
+            return Err(bad(path, format!("tensor '{missing}' is missing")));
+        }
         Ok(Self {
             algo: found,
             iteration,

@@ -26,8 +26,9 @@
 //! logged iterations it never saved) and continues: a run of 2N iterations and a run stopped at
 //! N and resumed give bit-identical weights and metrics. Resuming a folder that is not a run, a
 //! truncated or foreign checkpoint or one of another algorithm is an error that changes nothing.
-//! A new run that cannot write its first checkpoint removes its folder; a run whose state turns
-//! non-finite stops with an error and keeps its last finite checkpoint.
+//! A new run that fails before its first iteration is logged (its first checkpoint, an
+//! evaluation, its artifacts) removes its folder; a run whose state turns non-finite stops with
+//! an error and keeps its last finite checkpoint.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -178,6 +179,20 @@ fn tb_err(dir: &Path, e: impl std::fmt::Display) -> Error {
     Error::path(&dir.join("tb"), format!("TensorBoard events: {e}"))
 }
 
+/// Removes a new run's folder on drop while armed; see [`train`].
+struct FreshRun {
+    dir: PathBuf,
+    armed: bool,
+}
+
+impl Drop for FreshRun {
+    fn drop(&mut self) {
+        if self.armed {
+            let _ = std::fs::remove_dir_all(&self.dir);
+        }
+    }
+}
+
 /// Trains learner `L`; see the module docs.
 pub fn train<L: Learner>(opts: &TrainOptions) -> Result<RunOutcome, Error> {
     let (dir, file, mut learner, start, _lock) = match &opts.resume {
@@ -195,6 +210,13 @@ pub fn train<L: Learner>(opts: &TrainOptions) -> Result<RunOutcome, Error> {
                 ));
             }
             let (file, learner, iteration) = load_run::<L>(dir)?;
+            let total = L::iterations(&file.learner);
+            if iteration > total {
+                return Err(Error::path(
+                    &checkpoint_path(dir),
+                    format!("says iteration {iteration}, but the run has only {total}"),
+                ));
+            }
             let lock = RunLock::take(dir)?;
             // A killed invocation may have left partial files; this one replaces them.
             for f in ["checkpoint.safetensors", "metrics.jsonl", "config.toml"] {
@@ -270,6 +292,13 @@ pub fn train<L: Learner>(opts: &TrainOptions) -> Result<RunOutcome, Error> {
             (dir, file, learner, 0, lock)
         }
     };
+    // A new run that fails before its first iteration is logged (its setup, an evaluation, its
+    // artifacts) leaves no folder: an untrained checkpoint and an empty log hold nothing to
+    // resume, and a refused config must not leave litter.
+    let mut fresh = FreshRun {
+        dir: dir.clone(),
+        armed: opts.resume.is_none(),
+    };
     let threads = crate::init_torch(Some(file.run.torch_threads));
     if let Some(note) =
         crate::run::host::record(&dir, &crate::run::host::Host::current(start, threads))?
@@ -301,6 +330,11 @@ pub fn train<L: Learner>(opts: &TrainOptions) -> Result<RunOutcome, Error> {
     } else {
         None
     };
+    if best.is_some() {
+        // The best evaluation's checkpoint must be whole: a resume would otherwise keep a cut
+        // or corrupt best/ as if it were fine.
+        crate::run::checkpoint::RawCheckpoint::load(&checkpoint_path(&best_dir(&dir)), L::ALGO)?;
+    }
     let mut iteration = start;
     let mut last = Vec::new();
     let mut interrupted = false;
@@ -315,12 +349,16 @@ pub fn train<L: Learner>(opts: &TrainOptions) -> Result<RunOutcome, Error> {
         let mut metrics = learner.train_step(iteration)?;
         if let Some(name) = non_finite(&learner.tensors()) {
             bar.finish_and_clear();
+            let kept = if fresh.armed {
+                "no iteration completed, so the new run's folder is removed".to_string()
+            } else {
+                format!("its checkpoint of iteration {saved}, the last finite state, is kept")
+            };
             return Err(Error::path(
                 &dir,
                 format!(
                     "iteration {iteration}: {name} is not finite (NaN or infinite): the run stopped; \
-                     its checkpoint of iteration {saved}, the last finite state, is kept \
-                     (a smaller learning rate may help)"
+                     {kept} (a smaller learning rate may help)"
                 ),
             ));
         }
@@ -336,6 +374,7 @@ pub fn train<L: Learner>(opts: &TrainOptions) -> Result<RunOutcome, Error> {
         writeln!(log, "{}", metrics_line(iteration, &metrics))
             .and_then(|_| log.flush())
             .map_err(|e| Error::path(&dir.join("metrics.jsonl"), e.to_string()))?;
+        fresh.armed = false;
         for (k, v) in &metrics {
             tb.write_scalar(iteration as i64, k, *v as f32)
                 .map_err(|e| tb_err(&dir, e))?;
@@ -376,6 +415,7 @@ pub fn train<L: Learner>(opts: &TrainOptions) -> Result<RunOutcome, Error> {
     bar.finish_and_clear();
     crate::run::plots::metric_plots(&dir.join("metrics.jsonl"), &dir.join("plots"))?;
     learner.artifacts(&dir)?;
+    fresh.armed = false;
     Ok(RunOutcome {
         dir,
         iteration,

@@ -115,6 +115,31 @@ impl ActionMode {
         false
     }
 
+    /// Checks the mode's settings: an end-effector step of at most 0.2 m and 1 rad (a step
+    /// limit of infinity or NaN made NaN servo targets); errors name the field.
+    pub fn validate(&self) -> SimResult<()> {
+        if let Self::EeDelta {
+            max_translation,
+            max_rotation,
+            ..
+        } = *self
+        {
+            if !(max_translation > 0.0 && max_translation <= 0.2) {
+                return Err(crate::error::SimError::bad(
+                    "action_mode.ee_delta.max_translation",
+                    format!("{max_translation} m: expected 0 < step <= 0.2"),
+                ));
+            }
+            if !(max_rotation > 0.0 && max_rotation <= 1.0) {
+                return Err(crate::error::SimError::bad(
+                    "action_mode.ee_delta.max_rotation",
+                    format!("{max_rotation} rad: expected 0 < step <= 1"),
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// Checks `action`: the mode's length, finite, within [-1, 1]; errors name the element.
     pub fn check(&self, action: &[f64]) -> SimResult<()> {
         if action.len() != self.len() {

@@ -37,6 +37,17 @@ pub struct IntentDataConfig {
     pub task: TelemanipConfig,
 }
 
+/// The most control steps (all episodes together) one dataset may hold: the generator keeps every
+/// episode in memory until it is written, so this bounds both memory and disk.
+pub const MAX_STEPS: u64 = 4_000_000;
+
+/// Disk bytes per control step (episode CSV and training windows), measured on the default
+/// dataset (20 MB for 40548 steps) and rounded up.
+pub const BYTES_PER_STEP: u64 = 600;
+
+/// Longest episode time limit (s).
+pub const MAX_TIME_LIMIT: f64 = 600.0;
+
 impl Default for IntentDataConfig {
     fn default() -> Self {
         Self {
@@ -131,7 +142,29 @@ impl IntentDataConfig {
                 format!("{}: expected a positive time", self.time_limit),
             );
         }
+        if self.time_limit > MAX_TIME_LIMIT {
+            return bad(
+                "time_limit",
+                format!("{} s: expected at most {MAX_TIME_LIMIT} s", self.time_limit),
+            );
+        }
         let rows = (self.time_limit / self.dt).round() as usize;
+        let steps = (self.operators as u64)
+            .checked_mul(self.episodes as u64)
+            .and_then(|e| e.checked_mul(rows as u64))
+            .filter(|s| *s <= MAX_STEPS);
+        if steps.is_none() {
+            return bad(
+                "episodes",
+                format!(
+                    "{} operators x {} episodes x {rows} steps is more than {MAX_STEPS} steps \
+                     (about {:.1} GB of memory and disk)",
+                    self.operators,
+                    self.episodes,
+                    (MAX_STEPS * BYTES_PER_STEP) as f64 / 1e9
+                ),
+            );
+        }
         if rows < self.window + self.lookahead + 1 {
             return bad(
                 "time_limit",

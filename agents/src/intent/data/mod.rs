@@ -111,6 +111,13 @@ pub fn generate(
     progress: &dyn Fn(usize),
 ) -> Result<GenerateSummary, DataError> {
     cfg.validate()?;
+    let steps = (cfg.operators * cfg.episodes) as u64 * (cfg.time_limit / cfg.dt).round() as u64;
+    hrigym_sim::human::dataset::check_free_space(
+        out,
+        steps * config::BYTES_PER_STEP,
+        &format!("{} episodes", cfg.operators * cfg.episodes),
+    )
+    .map_err(|e| DataError::path(out, e))?;
     let seeds = episode_seeds(cfg);
     let mut episodes = Vec::with_capacity(seeds.len());
     for (i, &seed) in seeds.iter().enumerate() {

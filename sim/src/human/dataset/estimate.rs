@@ -54,8 +54,31 @@ pub fn estimate(cfg: &DatasetConfig) -> SimResult<DatasetEstimate> {
     })
 }
 
+/// Refuses an output of about `bytes` bytes (`what`: "720 movements") at `out` when the disk it
+/// goes to (the nearest existing folder above `out`) has less free, saying how much it would need.
+/// Where the free space cannot be read, the write goes ahead (it fails cleanly if the disk fills).
+pub fn check_free_space(out: &Path, bytes: u64, what: &str) -> SimResult<()> {
+    let probe = out
+        .ancestors()
+        .skip(1)
+        .find(|a| !a.as_os_str().is_empty() && a.exists())
+        .unwrap_or(Path::new("."));
+    match free_bytes(probe) {
+        Some(free) if bytes > free => Err(SimError::bad(
+            "dataset size",
+            format!(
+                "{what} would need about {:.1} GB, but {} has {:.1} GB free",
+                bytes as f64 / 1e9,
+                probe.display(),
+                free as f64 / 1e9
+            ),
+        )),
+        _ => Ok(()),
+    }
+}
+
 /// Free bytes on the file system holding `dir` (None where it cannot be read).
-pub(super) fn free_bytes(dir: &Path) -> Option<u64> {
+fn free_bytes(dir: &Path) -> Option<u64> {
     let c = std::ffi::CString::new(dir.as_os_str().as_encoded_bytes()).ok()?;
     let mut st = std::mem::MaybeUninit::<libc::statvfs>::uninit();
     // SAFETY: `c` is a valid NUL-terminated path and `st` a buffer of the right type; statvfs

@@ -23,7 +23,9 @@ pub mod estimate;
 pub mod files;
 
 pub use config::{DatasetConfig, DatasetKind, size_label, validate};
-pub use estimate::{BYTES_PER_MOVEMENT, BYTES_PER_PATH, DatasetEstimate, MAX_MOVEMENTS, estimate};
+pub use estimate::{
+    BYTES_PER_MOVEMENT, BYTES_PER_PATH, DatasetEstimate, MAX_MOVEMENTS, check_free_space, estimate,
+};
 pub use files::{GAZE_HEADER, KEYPOINT_LABELS, movement_header};
 
 use std::fs;
@@ -42,9 +44,8 @@ use super::grasp::{GraspMovement, GraspTruth};
 use super::hand::HumanHand;
 use super::handover::HandoverMotion;
 use super::walk::walk;
-use crate::error::{SimError, SimResult};
+use crate::error::SimResult;
 use crate::math::rotate;
-use estimate::free_bytes;
 use files::{io_err, write_gaze_csv, write_movement_csv, write_truth_csv};
 
 /// One movement to generate.
@@ -128,26 +129,7 @@ pub fn generate_with_progress(
 ) -> SimResult<DatasetSummary> {
     validate(cfg)?;
     let est = estimate(cfg)?;
-    // The nearest existing folder above `out` is on the disk the dataset will go to.
-    let probe = out
-        .ancestors()
-        .skip(1)
-        .find(|a| !a.as_os_str().is_empty() && a.exists())
-        .unwrap_or(Path::new("."));
-    if let Some(free) = free_bytes(probe)
-        && est.bytes > free
-    {
-        return Err(SimError::bad(
-            "dataset size",
-            format!(
-                "{} movements would need about {:.1} GB, but {} has {:.1} GB free",
-                est.movements,
-                est.bytes as f64 / 1e9,
-                probe.display(),
-                free as f64 / 1e9
-            ),
-        ));
-    }
+    check_free_space(out, est.bytes, &format!("{} movements", est.movements))?;
     let (movements, frames) = crate::publish::publish_dir(out, io_err, |tmp| {
         let counts = match cfg.kind {
             DatasetKind::Walk => generate_walk(cfg, tmp, progress),

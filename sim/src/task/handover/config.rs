@@ -124,6 +124,7 @@ impl HandoverConfig {
                 "latched applies to action_mode ee_delta (the hand's closure element)",
             );
         }
+        self.action_mode.validate()?;
         self.population.validate()?;
         if self.participants == 0 {
             return bad_input("participants", "expected at least 1");
@@ -131,10 +132,10 @@ impl HandoverConfig {
         if self.layout.goals.is_empty() {
             return bad_input("layout.goals", "expected at least one handover location");
         }
-        if !(self.onset[0] >= 0.0 && self.onset[1] >= self.onset[0]) {
+        if !(self.onset[0] >= 0.0 && self.onset[1] >= self.onset[0] && self.onset[1] <= 60.0) {
             return bad_input(
                 "onset",
-                format!("{:?}: expected 0 <= earliest <= latest", self.onset),
+                format!("{:?} s: expected 0 <= earliest <= latest <= 60", self.onset),
             );
         }
         if self.contact_force_limit.is_nan() || self.contact_force_limit <= 0.0 {

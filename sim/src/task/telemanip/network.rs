@@ -58,17 +58,20 @@ impl NetworkConfig {
                 format!("{} Hz: expected 1..1000", self.rate),
             );
         }
-        if !(0.0..=2.0).contains(&self.mean_delay) {
+        // Below 0.1 ms (10 us of jitter) the delay distribution's shape under- or overflows.
+        if !(self.mean_delay == 0.0 || (1e-4..=2.0).contains(&self.mean_delay)) {
             return bad_input(
                 "network.mean_delay",
-                format!("{} s: expected 0..2", self.mean_delay),
+                format!("{:e} s: expected 0, or 1e-4..2", self.mean_delay),
             );
         }
-        if !(0.0..=1.0).contains(&self.jitter) || (self.jitter > 0.0 && self.mean_delay == 0.0) {
+        if !(self.jitter == 0.0 || (1e-5..=1.0).contains(&self.jitter))
+            || (self.jitter > 0.0 && self.mean_delay == 0.0)
+        {
             return bad_input(
                 "network.jitter",
                 format!(
-                    "{} s: expected 0..1, and 0 when mean_delay is 0",
+                    "{:e} s: expected 0, or 1e-5..1 (and 0 when mean_delay is 0)",
                     self.jitter
                 ),
             );

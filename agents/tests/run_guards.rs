@@ -1,6 +1,7 @@
-//! A run whose state becomes non-finite stops with an error naming the iteration and the tensor,
-//! and keeps its last finite checkpoint; `[run]` settings out of range are refused before a run
-//! folder is made.
+//! The guards of `run::train`, on a toy learner: a run whose state becomes non-finite stops with
+//! an error naming the iteration and the tensor and keeps its last finite checkpoint; `[run]`
+//! settings out of range are refused before a run folder is made; one writer per run folder; a
+//! resume refuses a checkpoint past the run's end and a cut `best/` checkpoint.
 
 use std::path::Path;
 
@@ -28,6 +29,7 @@ struct ToyConfig {
 impl Learner for Toy {
     const ALGO: &'static str = "toy";
     const KEY_METRIC: &'static str = "train/w";
+    const SELECT_BY: &'static [&'static str] = &["eval/w"];
     type Config = ToyConfig;
 
     fn apply_cli(_cfg: &mut ToyConfig, _cli: &CliInputs) -> Result<(), Error> {
@@ -52,7 +54,7 @@ impl Learner for Toy {
         Ok(vec![("train/w".into(), v)])
     }
     fn evaluate(&mut self) -> Result<Metrics, Error> {
-        Ok(Vec::new())
+        Ok(vec![("eval/w".into(), self.w.double_value(&[0]))])
     }
     fn tensors(&self) -> Vec<(String, Tensor)> {
         vec![("w".into(), self.w.shallow_clone())]
@@ -162,4 +164,54 @@ fn one_writer_per_run_folder() {
         ..Default::default()
     })
     .unwrap();
+}
+
+#[test]
+fn a_resume_refuses_a_checkpoint_past_the_end_and_a_cut_best_checkpoint() {
+    use hrigym_agents::run::best::best_dir;
+    use hrigym_agents::run::checkpoint::Checkpoint;
+    let resume = |dir: &Path| {
+        train::<Toy>(&TrainOptions {
+            resume: Some(dir.to_path_buf()),
+            ..Default::default()
+        })
+        .map(|o| o.iteration)
+        .map_err(|e| e.to_string())
+    };
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = tmp.path().join("toy.toml");
+    std::fs::write(&cfg, "[run]\neval_every = 1\n").unwrap();
+    let dir = tmp.path().join("run");
+    train::<Toy>(&TrainOptions {
+        config: Some(cfg),
+        out: Some(dir.clone()),
+        stop_after: Some(3),
+        ..Default::default()
+    })
+    .unwrap();
+    let best = checkpoint_path(&best_dir(&dir));
+    assert!(best.is_file(), "the toy keeps a best checkpoint");
+    // A best checkpoint cut short (a crash mid-copy, a full disk) is named on resume.
+    let whole = std::fs::read(&best).unwrap();
+    std::fs::write(&best, &whole[..whole.len() / 2]).unwrap();
+    let err = resume(&dir).unwrap_err();
+    assert!(
+        err.contains("best") && err.contains("checkpoint.safetensors"),
+        "{err}"
+    );
+    std::fs::write(&best, &whole).unwrap();
+    // A checkpoint whose iteration is past the run's 6 is refused, not "finished at 100/6".
+    let path = checkpoint_path(&dir);
+    let mut ck = Checkpoint::load(&path, "toy").unwrap();
+    let three = std::fs::read(&path).unwrap();
+    ck.iteration = 100;
+    ck.save(&path).unwrap();
+    let err = resume(&dir).unwrap_err();
+    assert!(
+        err.contains("iteration 100") && err.contains("only 6"),
+        "{err}"
+    );
+    // Mended, the same run resumes and finishes.
+    std::fs::write(&path, &three).unwrap();
+    assert_eq!(resume(&dir).unwrap(), 6);
 }
