@@ -1,7 +1,8 @@
 //! End-to-end: `hrigym eval-controllers` on every task. At default difficulty the handover
 //! oracle succeeds in at least 80 % of episodes and the reactive controller is less successful or
 //! slower; on telemanipulation the undelayed oracle tracks the intent with less error and less
-//! lag than the naive controller. Bad names are errors that list the valid ones.
+//! lag than the naive controller. The same seeds give the same JSON on 1 and 2 rayon threads.
+//! Bad names are errors that list the valid ones.
 
 mod common;
 
@@ -59,6 +60,30 @@ fn telemanip_oracle_tracks_with_less_error_and_lag_than_naive() {
     assert!(t("oracle", "angle_mse") < t("naive", "angle_mse"));
     assert!(t("naive", "lag") > t("oracle", "lag"));
     assert!(t("naive", "packet_loss") > 0.0 && t("naive", "packet_loss") < 0.1);
+}
+
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    let run = |threads: &str| {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_hrigym"))
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .env("RAYON_NUM_THREADS", threads)
+            .args([
+                "eval-controllers",
+                "--task",
+                "handover-r2h",
+                "--episodes",
+                "6",
+                "--json",
+            ])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        o.stdout
+    };
+    let one = run("1");
+    assert!(!one.is_empty());
+    assert_eq!(one, run("2"), "episodes on 1 and 2 threads differ");
 }
 
 #[test]

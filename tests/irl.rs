@@ -1,5 +1,6 @@
 //! End to end: `hrigym train medirl|smeirl` write complete run folders (metrics, reward and
-//! value maps); a MEDIRL run stopped and resumed equals a straight run byte for byte;
+//! value maps); a MEDIRL run stopped and resumed equals a straight run byte for byte, the
+//! straight one on 2 rayon threads and the stopped and resumed one on 1;
 //! `eval-predictors --checkpoint` scores saved runs (smeirl, medirl, medirl-gaze beside the
 //! baselines); bad inputs are clear errors.
 
@@ -13,6 +14,18 @@ fn train(algo: &str, args: &[&str]) -> std::process::Output {
     let mut v = vec!["train", algo];
     v.extend_from_slice(args);
     hrigym(&v)
+}
+
+/// [`train`] on `threads` rayon threads.
+fn train_on(threads: usize, algo: &str, args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_hrigym"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env("RAYON_NUM_THREADS", threads.to_string())
+        .arg("train")
+        .arg(algo)
+        .args(args)
+        .output()
+        .expect("the hrigym binary runs")
 }
 
 /// The methods `eval-predictors --task reach` reports with `runs` as checkpoints.
@@ -55,12 +68,12 @@ fn irl_runs_resume_exactly_and_are_scored_from_their_checkpoints() {
     let common = ["--config", s(&cfg), "--dataset", s(&data), "--seed", "2"];
     let mut args = common.to_vec();
     args.extend(["--out", s(&a)]);
-    let out = ok(&train("medirl", &args));
+    let out = ok(&train_on(2, "medirl", &args));
     assert!(out.contains("iteration 8/8"), "{out}");
     let mut args = common.to_vec();
     args.extend(["--out", s(&b), "--stop-after", "5"]);
-    ok(&train("medirl", &args));
-    ok(&train("medirl", &["--resume", s(&b)]));
+    ok(&train_on(1, "medirl", &args));
+    ok(&train_on(1, "medirl", &["--resume", s(&b)]));
     for f in ["metrics.jsonl", "checkpoint.safetensors", "config.toml"] {
         assert_eq!(
             std::fs::read(a.join(f)).unwrap(),
