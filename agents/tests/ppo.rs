@@ -499,17 +499,13 @@ fn a_ppo_run_resumes_exactly_ignores_the_thread_count_and_drives_the_env() {
     // Stopped after 1 (episodes of 150-step rollouts run across the stop), resumed.
     stopped_and_resumed_equals_straight::<PpoLearner>(tmp.path(), &file, 1);
 
-    // One thread: the same numbers. Without keep_best no best/ is written.
-    let mut one = run_file(2 * 450, 1);
+    // One thread: the same numbers at every iteration. Without keep_best no best/ is written.
+    let mut one = run_file(4 * 450, 1);
     one.run.keep_best = false;
     let out = train::<PpoLearner>(&opts(tmp.path(), "one", &one)).unwrap();
     assert!(out.best.is_none() && !tmp.path().join("one/best").exists());
     let one_lines = std::fs::read_to_string(tmp.path().join("one/metrics.jsonl")).unwrap();
-    assert_eq!(
-        one_lines.lines().next(),
-        metrics.lines().next(),
-        "the first iteration does not depend on threads"
-    );
+    assert_eq!(one_lines, metrics, "the run depends on the thread count");
 
     // The trained policy drives a non-privileged env; a wrong task and a privileged env are refused.
     let run = tmp.path().join("straight");
