@@ -320,6 +320,50 @@ fn a_replayed_episode_continues_exactly_and_autoresets_take_the_given_seed() {
     assert!(short.set_autoreset_seed(1, 0).is_err());
 }
 
+#[test]
+fn a_time_limit_is_a_cut_bootstrapped_from_the_final_observation() {
+    use hrigym_agents::rl::rollout::Collector;
+    let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
+    tch::manual_seed(3);
+    let vec = r2h_vec(
+        1,
+        1,
+        EnvConfig {
+            max_steps: Some(5),
+            ..Default::default()
+        },
+    );
+    let (obs, act) = (vec.envs()[0].observation_len(), vec.envs()[0].action_len());
+    let mut c = Collector::new(vec, 9, 10.0).unwrap();
+    let net = ActorCritic::new(obs, act, &[16], 0.0);
+    let mut stats = RunningMeanStd::new(obs);
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    // 12 vector steps: 5 transitions, the autoreset step (no transition), 5, the autoreset.
+    let r = c
+        .collect(&net, &mut stats, false, None, 12, &mut rng)
+        .unwrap();
+    let t = &r.traces[0];
+    assert_eq!(t.ends.len(), 10, "{:?}", t.ends);
+    assert_eq!(r.env_steps, 12);
+    assert_eq!(r.episodes.len(), 2);
+    assert!(r.episodes.iter().all(|e| e.len == 5 && !e.success));
+    for (k, e) in t.ends.iter().enumerate() {
+        match (k, e) {
+            (4 | 9, End::Cut(v)) => {
+                assert!(v.is_finite());
+                // The bootstrap is the value of the episode's own last observation, not of the
+                // next episode's first (which the trace holds at k + 1).
+                if k == 4 {
+                    assert_ne!(*v, t.values[5], "bootstrapped from the reset observation");
+                }
+            }
+            (4 | 9, other) => panic!("the time limit at {k} is {other:?}, not a cut"),
+            (_, End::Continue) => {}
+            (_, other) => panic!("step {k} is {other:?}"),
+        }
+    }
+}
+
 fn small<C: Default>(
     steps: usize,
     threads: usize,
