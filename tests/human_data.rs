@@ -247,11 +247,9 @@ fn unbounded_requests_are_refused_before_any_work() {
     );
 }
 
-#[test]
-fn a_killed_generation_leaves_no_output_and_its_litter_is_swept_by_the_next_run() {
-    let tmp = tempfile::tempdir().unwrap();
-    let out = tmp.path().join("data");
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_hrigym"))
+/// Starts a long `data generate` into `out` and waits until its partial folder appears.
+fn start_generating(out: &std::path::Path) -> std::process::Child {
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_hrigym"))
         .args([
             "data",
             "generate",
@@ -261,25 +259,53 @@ fn a_killed_generation_leaves_no_output_and_its_litter_is_swept_by_the_next_run(
             "60",
             "--out",
         ])
-        .arg(&out)
+        .arg(out)
         .stderr(std::process::Stdio::null())
         .spawn()
         .unwrap();
-    let partial = || {
-        std::fs::read_dir(tmp.path())
-            .unwrap()
-            .flatten()
-            .any(|e| e.file_name().to_string_lossy().contains(".partial-"))
-    };
     let t0 = std::time::Instant::now();
-    while !partial() {
+    while !has_partial(out.parent().unwrap()) {
         assert!(t0.elapsed().as_secs() < 60, "no partial folder appeared");
         std::thread::sleep(std::time::Duration::from_millis(5));
     }
+    child
+}
+
+fn has_partial(dir: &std::path::Path) -> bool {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .flatten()
+        .any(|e| e.file_name().to_string_lossy().contains(".partial-"))
+}
+
+fn signal(child: &std::process::Child, sig: &str) {
     std::process::Command::new("kill")
-        .args(["-KILL", &child.id().to_string()])
+        .args([sig, &child.id().to_string()])
         .status()
         .unwrap();
+}
+
+#[test]
+fn ctrl_c_during_generation_exits_130_and_leaves_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("data");
+    let mut child = start_generating(&out);
+    signal(&child, "-INT");
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130), "{status:?}");
+    assert!(
+        !out.exists() && !has_partial(tmp.path()),
+        "Ctrl-C left litter"
+    );
+}
+
+#[test]
+fn a_killed_generation_leaves_no_output_and_its_litter_is_swept_by_the_next_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("data");
+    let partial = || has_partial(tmp.path());
+    let mut child = start_generating(&out);
+    signal(&child, "-KILL");
     child.wait().unwrap();
     assert!(!out.exists(), "a killed run publishes nothing");
     assert!(partial(), "kill -9 leaves the partial folder");
