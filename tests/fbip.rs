@@ -44,8 +44,9 @@ fn an_fbip_run_drives_both_policies_without_ground_truth() {
     let last: serde_json::Value = serde_json::from_str(metrics.lines().last().unwrap()).unwrap();
     let prior = last["val/handover_error_0"].as_f64().unwrap();
     let half = last["val/handover_error_50"].as_f64().unwrap();
+    // Conditioning on half of the human's reach narrows the handover point: the error falls.
     assert!(
-        prior.is_finite() && half.is_finite() && half > 0.0,
+        prior.is_finite() && half.is_finite() && half > 0.0 && half < prior,
         "{last}"
     );
 
@@ -103,14 +104,28 @@ fn an_fbip_run_drives_both_policies_without_ground_truth() {
     ]));
     let report = std::fs::read_to_string(out_dir.join("report.md")).unwrap();
     assert!(report.contains("| ebip |"), "{report}");
-    if let Ok(csv) = std::fs::read_to_string(out_dir.join("prediction_error.csv")) {
+    let csv = std::fs::read_to_string(out_dir.join("prediction_error.csv"))
+        .expect("ebip succeeded in one of the 3 episodes, so its prediction error is written");
+    assert!(
+        csv.starts_with("method,time_to_contact_s,error_cm,samples\n"),
+        "{csv}"
+    );
+    let rows: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| {
+            assert!(l.starts_with("ebip,"), "{csv}");
+            l.split(',').skip(1).map(|x| x.parse().unwrap()).collect()
+        })
+        .collect();
+    assert!(!rows.is_empty(), "{csv}");
+    for r in &rows {
         assert!(
-            csv.starts_with("method,time_to_contact_s,error_cm,samples\n"),
-            "{csv}"
+            r[0].is_finite() && r[1].is_finite() && r[1] >= 0.0 && r[2] >= 1.0,
+            "{r:?}"
         );
-        assert!(csv.lines().skip(1).all(|l| l.starts_with("ebip,")), "{csv}");
-        assert!(out_dir.join("prediction_error.png").is_file());
     }
+    assert!(out_dir.join("prediction_error.png").is_file());
     fails(
         &hrigym(&[
             "eval-controllers",
