@@ -373,7 +373,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     anyhow::ensure!(
         args.seconds.is_finite() && args.seconds > 0.0 && args.seconds <= MAX_SECONDS,
         "--seconds must be in (0, {MAX_SECONDS}], got {}",
-        args.seconds
+        hrigym_sim::check::Shown(args.seconds)
     );
     anyhow::ensure!(
         (1..=MAX_FPS).contains(&args.fps),

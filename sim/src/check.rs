@@ -5,12 +5,28 @@
 
 use crate::error::{SimResult, bad_input};
 
+/// A number as messages show it: plainly where that is short (0, or 1e-4 <= |x| < 1e9),
+/// in scientific notation otherwise, so 1e308 is not printed as 309 digits.
+#[derive(Debug, Clone, Copy)]
+pub struct Shown(pub f64);
+
+impl std::fmt::Display for Shown {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let x = self.0;
+        if x.is_finite() && (x == 0.0 || (1e-4..1e9).contains(&x.abs())) {
+            write!(f, "{x}")
+        } else {
+            write!(f, "{x:e}")
+        }
+    }
+}
+
 /// `v` is finite.
 pub fn finite(what: &'static str, v: f64) -> SimResult<()> {
     if v.is_finite() {
         Ok(())
     } else {
-        bad_input(what, format!("{v}: expected a finite number"))
+        bad_input(what, format!("{}: expected a finite number", Shown(v)))
     }
 }
 
@@ -28,7 +44,7 @@ pub fn in_range(what: &'static str, v: f64, lo: f64, hi: f64) -> SimResult<()> {
     if (lo..=hi).contains(&v) {
         Ok(())
     } else {
-        bad_input(what, format!("{v}: expected {lo}..{hi}"))
+        bad_input(what, format!("{}: expected {lo}..{hi}", Shown(v)))
     }
 }
 
@@ -39,7 +55,7 @@ pub fn probability_below_one(what: &'static str, v: f64) -> SimResult<()> {
     } else {
         bad_input(
             what,
-            format!("{v}: expected a probability in 0..1 (1 excluded)"),
+            format!("{}: expected a probability in 0..1 (1 excluded)", Shown(v)),
         )
     }
 }
@@ -49,7 +65,10 @@ pub fn positive(what: &'static str, v: f64, hi: f64) -> SimResult<()> {
     if v > 0.0 && v <= hi {
         Ok(())
     } else {
-        bad_input(what, format!("{v}: expected a positive number up to {hi}"))
+        bad_input(
+            what,
+            format!("{}: expected a positive number up to {hi}", Shown(v)),
+        )
     }
 }
 
@@ -83,5 +102,22 @@ mod tests {
         );
         assert!(in_range("x", 1.0, 0.0, 1.0).is_ok() && positive("x", 1.0, 1.0).is_ok());
         assert!(quaternion("q", &[0.0; 4]).is_err());
+    }
+
+    #[test]
+    fn large_and_tiny_numbers_are_shown_short() {
+        assert_eq!(Shown(0.03).to_string(), "0.03");
+        assert_eq!(Shown(0.0).to_string(), "0");
+        assert_eq!(Shown(1e308).to_string(), "1e308");
+        assert_eq!(Shown(-1e-308).to_string(), "-1e-308");
+        assert_eq!(Shown(f64::NAN).to_string(), "NaN");
+        let e = super::finite("walk.ramp", f64::INFINITY)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("inf") && e.len() < 80, "{e}");
+        let e = super::in_range("x", 1e308, 0.0, 1.0)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("1e308") && e.len() < 80, "{e}");
     }
 }

@@ -3,6 +3,7 @@
 //! Contract: [`HandoverConfig`] loads from TOML or JSON with unknown fields refused; every field
 //! has a documented default; [`HandoverConfig::validate`] checks ranges and names the field.
 
+use crate::check::Shown;
 use crate::error::{SimResult, bad_input};
 use crate::human::layout::HandoverLayout;
 use crate::human::participant::Population;
@@ -113,7 +114,7 @@ impl HandoverConfig {
         if !(0.0..=0.2).contains(&self.goal_jitter) {
             return bad_input(
                 "goal_jitter",
-                format!("{} m: expected 0..0.2", self.goal_jitter),
+                format!("{} m: expected 0..0.2", Shown(self.goal_jitter)),
             );
         }
         if self.closure == ClosureMode::Latched
@@ -141,13 +142,19 @@ impl HandoverConfig {
         if self.contact_force_limit.is_nan() || self.contact_force_limit <= 0.0 {
             return bad_input(
                 "contact_force_limit",
-                format!("{}: expected a positive force", self.contact_force_limit),
+                format!(
+                    "{}: expected a positive force",
+                    Shown(self.contact_force_limit)
+                ),
             );
         }
         if !(self.shaping_discount > 0.0 && self.shaping_discount <= 1.0) {
             return bad_input(
                 "shaping_discount",
-                format!("{}: expected a discount in (0, 1]", self.shaping_discount),
+                format!(
+                    "{}: expected a discount in (0, 1]",
+                    Shown(self.shaping_discount)
+                ),
             );
         }
         Ok(())

@@ -151,7 +151,10 @@ impl TelemanipConfig {
             ("start_angle", self.start_angle, 0.0, std::f64::consts::PI),
         ] {
             if !(lo..=hi).contains(&v) {
-                return bad_input(what, format!("{v}: expected {lo}..{hi}"));
+                return bad_input(
+                    what,
+                    format!("{}: expected {lo}..{hi}", crate::check::Shown(v)),
+                );
             }
         }
         Ok(())
