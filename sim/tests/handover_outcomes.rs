@@ -2,7 +2,7 @@
 //! discounted change of the progress potential, recomputed here from the privileged view, and
 //! its discounted return telescopes; the distance reward is exp(-(d / 0.1)^2) for the distance
 //! between the cube and where it must go; a robot that rams the human's hand fails with human
-//! contact, and only above the contact force limit; a robot that opens its hand before the
+//! contact (in both directions), and only above the contact force limit; a robot that opens its hand before the
 //! human holds the cube drops it; each success rule (h2r: the robot takes the cube after its
 //! hold time and carries it clear of the human's hand; r2h: the robot lets go) has a case
 //! that fails it.
@@ -282,6 +282,25 @@ fn each_success_rule_has_a_case_that_fails_it() {
     // r2h: the human holding it is not enough; the robot must let go (0.2 s without touching).
     let (info, human, _) = oracle_episode(&mut env("handover-r2h"), 3, Some(1.0));
     assert!(human && !info.metrics.success, "{info:?}");
+}
+
+#[test]
+fn ramming_the_human_in_r2h_fails_with_human_contact_too() {
+    // The robot holds the cube (hand closed) and drives its palm at the human's grip.
+    let mut e = env("handover-r2h");
+    let mut obs = e.reset(Some(1)).unwrap();
+    for _ in 0..400 {
+        let mut a = ram(&e, &obs);
+        a[6] = 1.0;
+        let s = e.step(&a).unwrap();
+        if s.terminated || s.truncated {
+            assert_eq!(s.info.failure, Some(Failure::HumanContact), "{:?}", s.info);
+            assert!(!s.info.metrics.success);
+            return;
+        }
+        obs = s.obs;
+    }
+    panic!("the robot never touched the human");
 }
 
 #[test]
