@@ -50,6 +50,37 @@ fn telemanip_data_trains_an_intent_run_that_drives_the_hand() {
     let json: serde_json::Value =
         serde_json::from_str(&ok(&hrigym(&["eval-intent", "--run", s(&run), "--json"]))).unwrap();
     assert_eq!(json["predictors"][1]["test"].as_array().unwrap().len(), 20);
+    // Every score is a finite MSE for each lookahead on each split, and the hold baseline (first)
+    // loses more the further it must look: its error at m = 20 exceeds that at m = 1.
+    let preds = json["predictors"].as_array().unwrap();
+    assert_eq!(preds.len(), 2);
+    assert_eq!(preds[0]["name"], "hold");
+    for p in preds {
+        for split in ["train", "validation", "test"] {
+            let v: Vec<f64> = p[split]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_f64().unwrap())
+                .collect();
+            assert!(
+                v.len() == 20 && v.iter().all(|x| x.is_finite() && *x >= 0.0),
+                "{p}"
+            );
+        }
+    }
+    let hold: Vec<f64> = preds[0]["test"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert!(hold[19] > hold[0], "hold: {hold:?}");
+    let windows = json["windows"].as_array().unwrap();
+    assert!(
+        windows.iter().all(|w| w.as_u64().unwrap() > 0),
+        "{windows:?}"
+    );
 
     let out = ok(&hrigym(&[
         "eval-controllers",
@@ -70,6 +101,12 @@ fn telemanip_data_trains_an_intent_run_that_drives_the_hand() {
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     let rows = v.as_array().expect("one summary per controller");
     assert_eq!(rows.len(), 3, "{out}");
+    // The named policy and the run as a policy are the same driver: the same episodes.
+    assert_eq!(rows[1]["telemanip"], rows[2]["telemanip"], "{out}");
+    for r in rows {
+        let mse = r["telemanip"]["angle_mse"].as_f64().unwrap();
+        assert!(mse.is_finite() && mse > 0.0 && mse < 0.1, "{r}");
+    }
 
     // Mistakes.
     fails(

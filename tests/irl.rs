@@ -28,8 +28,9 @@ fn train_on(threads: usize, algo: &str, args: &[&str]) -> std::process::Output {
         .expect("the hrigym binary runs")
 }
 
-/// The methods `eval-predictors --task reach` reports with `runs` as checkpoints.
-fn scored(data: &Path, rep: &Path, runs: &[&Path]) -> Vec<String> {
+/// The methods `eval-predictors --task reach` reports with `runs` as checkpoints, with their
+/// accuracy at 50 / 70 / 90 % observed.
+fn scored(data: &Path, rep: &Path, runs: &[&Path]) -> Vec<(String, Vec<f64>)> {
     let mut args = vec![
         "eval-predictors",
         "--task",
@@ -49,7 +50,15 @@ fn scored(data: &Path, rep: &Path, runs: &[&Path]) -> Vec<String> {
     json.as_array()
         .unwrap()
         .iter()
-        .map(|r| r["method"].as_str().unwrap().to_string())
+        .map(|r| {
+            let acc = r["at"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|a| a["accuracy"].as_f64().unwrap())
+                .collect();
+            (r["method"].as_str().unwrap().to_string(), acc)
+        })
         .collect()
 }
 
@@ -117,9 +126,22 @@ fn irl_runs_resume_exactly_and_are_scored_from_their_checkpoints() {
     let methods = scored(&data, &rep, &[&a, &c]);
     for m in ["kalman-ca", "smeirl", "medirl", "medirl-gaze"] {
         assert!(
-            methods.iter().any(|x| x == m),
+            methods.iter().any(|(x, _)| x == m),
             "{m} missing from {methods:?}"
         );
+    }
+    // The loaded MEDIRL reward names the goal of most reaches by 90 % (chance: 1/3); every
+    // accuracy is a share. (SMEIRL after 8 iterations is still wrong on these reaches: its
+    // default 400 iterations reach 0.94 / 1 / 1, measured with the same command.)
+    for (m, acc) in &methods {
+        assert!(
+            acc.len() == 3 && acc.iter().all(|a| (0.0..=1.0).contains(a)),
+            "{m}: {acc:?}"
+        );
+    }
+    for m in ["medirl", "medirl-gaze"] {
+        let acc = &methods.iter().find(|(x, _)| x == m).unwrap().1;
+        assert!(acc[2] > 0.6, "{m} loaded from its run: {acc:?}");
     }
     let md = std::fs::read_to_string(rep.join("report.md")).unwrap();
     assert!(
@@ -176,7 +198,8 @@ fn irl_runs_resume_exactly_and_are_scored_from_their_checkpoints() {
     std::fs::remove_dir_all(data.join("gaze")).unwrap();
     let methods = scored(&data, &tmp.path().join("rep_nogaze"), &[&a, &c]);
     assert!(
-        methods.iter().any(|m| m == "medirl") && !methods.iter().any(|m| m == "medirl-gaze"),
+        methods.iter().any(|(m, _)| m == "medirl")
+            && !methods.iter().any(|(m, _)| m == "medirl-gaze"),
         "{methods:?}"
     );
     // Bad inputs.
