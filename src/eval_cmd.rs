@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use anyhow::Context;
 use hrigym_agents::eval::data::{load_reach, load_walk};
 use hrigym_agents::eval::presets::Benchmark;
+use hrigym_agents::eval::presets::PresetFile;
 use hrigym_agents::eval::report::write_report;
 use hrigym_agents::eval::{MethodReport, evaluate};
 use hrigym_agents::lineup::lineup;
@@ -30,6 +31,10 @@ pub struct EvalArgs {
     /// Seed of the particle filter.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// The baselines' settings: a preset file naming its tuning datasets (default: the shipped
+    /// `assets/presets/TASK.toml`); one tuned on --dataset is refused.
+    #[arg(long)]
+    pub presets: Option<PathBuf>,
     /// Also print the metrics as JSON.
     #[arg(long)]
     pub json: bool,
@@ -62,12 +67,18 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
         Task::Walk => load_walk(&args.dataset)?,
         Task::Reach => load_reach(&args.dataset)?,
     };
+    let presets = match &args.presets {
+        Some(p) => PresetFile::load(p).context("--presets")?,
+        None => PresetFile::shipped(args.task.into()),
+    };
+    presets.check_unseen(&args.dataset).context("--presets")?;
     let mut line = lineup(
         args.task.into(),
         &args.dataset,
         &split,
         args.seed,
         &args.checkpoint,
+        &presets,
     )
     .context("--checkpoint")?;
     let reports: Vec<MethodReport> = line

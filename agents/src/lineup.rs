@@ -1,6 +1,7 @@
 //! The line-up of `eval-predictors`: every predictor of one evaluation, in report order.
 //!
-//! Contract: [`lineup`] builds the four baselines ([`crate::eval::presets::Baselines`]) and then,
+//! Contract: [`lineup`] builds the baselines of a preset file ([`crate::eval::presets`]; one
+//! tuned on the evaluated dataset is refused) and then,
 //! in [`crate::algos::ALGOS`] order, the contribution of every algorithm with a
 //! [`crate::eval::source::PredictorSource`] for the benchmark: loaded from the `--checkpoint`
 //! run of that algorithm where one is given, trained here on the split's training half
@@ -14,7 +15,7 @@ use crate::algos::{ALGOS, Algo, run_algo};
 use crate::error::Error;
 use crate::eval::EvalConfig;
 use crate::eval::data::Split;
-use crate::eval::presets::{Baselines, Benchmark};
+use crate::eval::presets::{Benchmark, PresetFile};
 use crate::eval::source::{EvalInput, PredictorSource};
 use crate::predict::Predictor;
 
@@ -50,14 +51,17 @@ fn sources() -> impl Iterator<Item = (&'static Algo, &'static PredictorSource)> 
 }
 
 /// The predictors of one evaluation of `benchmark` on `split` (read from `dataset`), with the
-/// runs in `checkpoints` scored instead of trained here.
+/// runs in `checkpoints` scored instead of trained here and the baselines set by `presets`
+/// (refused when `dataset` is one they were tuned on).
 pub fn lineup(
     benchmark: Benchmark,
     dataset: &Path,
     split: &Split,
     seed: u64,
     checkpoints: &[PathBuf],
+    presets: &PresetFile,
 ) -> Result<Lineup, Error> {
+    presets.check_unseen(dataset)?;
     let mut runs: Vec<(&'static str, &Path)> = Vec::new();
     for run in checkpoints {
         let algo = run_algo(run)?;
@@ -98,7 +102,7 @@ pub fn lineup(
         }
     }
     let dim = split.goals[0].len();
-    let baselines = Baselines::for_task(benchmark, seed).with_goals(&split.goals);
+    let baselines = presets.baselines(seed).with_goals(&split.goals);
     let eval = EvalConfig::for_benchmark(benchmark);
     let mut table = toml::Table::new();
     let mut put = |name: &str, v: Result<toml::Value, toml::ser::Error>| -> Result<(), Error> {

@@ -3,7 +3,7 @@
 use std::time::Instant;
 
 use hrigym_agents::eval::EvalConfig;
-use hrigym_agents::eval::presets::{Baselines, Benchmark};
+use hrigym_agents::eval::presets::{Benchmark, PresetFile};
 use hrigym_agents::lineup::lineup;
 
 use super::{BenchArgs, median};
@@ -30,7 +30,9 @@ pub fn bench_predictors(args: &BenchArgs) -> anyhow::Result<()> {
     )?;
     let split = load_walk(&dir)?;
     let (trials, goals) = (&split.eval, &split.goals);
-    let run = Baselines::for_task(Benchmark::Walk, 0).with_goals(goals);
+    let run = PresetFile::shipped(Benchmark::Walk)
+        .baselines(0)
+        .with_goals(goals);
     let eval_cfg = EvalConfig::for_benchmark(Benchmark::Walk);
     let horizons = eval_cfg.rmse_horizons.clone();
     // [target-pred]'s kinematic filter and the goal-directed one, both at 3000 particles (the
@@ -76,14 +78,21 @@ pub fn bench_predictors(args: &BenchArgs) -> anyhow::Result<()> {
     }
     let samples =
         trials.iter().map(|t| t.samples.len()).sum::<usize>() as f64 / trials.len() as f64;
-    let latencies: Vec<(String, [f64; 3])> = lineup(Benchmark::Walk, &dir, &split, 0, &[])?
-        .predictors
-        .iter_mut()
-        .map(|p| {
-            let r = evaluate(p.as_mut(), trials, goals, &eval_cfg);
-            (r.method, r.latency_us)
-        })
-        .collect();
+    let latencies: Vec<(String, [f64; 3])> = lineup(
+        Benchmark::Walk,
+        &dir,
+        &split,
+        0,
+        &[],
+        &PresetFile::shipped(Benchmark::Walk),
+    )?
+    .predictors
+    .iter_mut()
+    .map(|p| {
+        let r = evaluate(p.as_mut(), trials, goals, &eval_cfg);
+        (r.method, r.latency_us)
+    })
+    .collect();
     if args.json {
         let lat: serde_json::Map<String, serde_json::Value> = latencies
             .iter()

@@ -2,16 +2,21 @@
 //! benchmark (metres and seconds of a reach, of a walk).
 //!
 //! Contract: [`Benchmark`] names the two prediction benchmarks; [`EvalConfig::for_benchmark`]
-//! is the harness's setting of each; [`Baselines::for_task`] gives the settings of the four
-//! extrapolating baselines (saved in the report's `config.toml`) and [`Baselines::baseline`]
+//! is the harness's setting of each; [`Baselines::for_task`] gives the settings of the
+//! extrapolating baselines from the shipped preset files (`assets/presets/`, saved in the
+//! report's `config.toml`); a [`PresetFile`] names the datasets it was tuned on, and
+//! [`PresetFile::check_unseen`] refuses to evaluate on one of them. [`Baselines::baseline`]
 //! builds one by name (also without the `torch` feature: the Python extension's predictors are
 //! these). The learned predictors' settings live with their algorithms.
 
+use std::path::Path;
+
 use super::EvalConfig;
-use crate::predict::kalman::{KalmanConfig, KalmanFilter, KalmanModel};
+use crate::error::Error;
+use crate::predict::Predictor;
+use crate::predict::kalman::{KalmanConfig, KalmanFilter};
 use crate::predict::linear::{LinearConfig, LinearExtrapolation};
 use crate::predict::particle::{ParticleConfig, ParticleFilter};
-use crate::predict::{GoalScoring, Predictor};
 use hrigym_sim::human::walk::WalkLayout;
 
 /// The extrapolating baselines [`Baselines::baseline`] builds, in report order.
@@ -82,116 +87,144 @@ pub struct Baselines {
     pub particle_destinations: Option<ParticleConfig>,
 }
 
-impl Baselines {
-    /// Settings tuned to the scale of each benchmark.
-    pub fn for_task(task: Benchmark, seed: u64) -> Self {
-        match task {
-            Benchmark::Walk => Self {
-                linear: LinearConfig {
-                    window: 6,
-                    horizon: 4.0,
-                    goal_scale: 0.5,
-                    goal_scoring: GoalScoring::Path,
-                },
-                kalman_cv: KalmanConfig {
-                    model: KalmanModel::ConstantVelocity,
-                    q: 0.05,
-                    r: 0.04,
-                    horizon: 4.0,
-                    goal_scale: 0.5,
-                    goal_scoring: GoalScoring::Path,
-                    ..Default::default()
-                },
-                kalman_ca: KalmanConfig {
-                    model: KalmanModel::ConstantAcceleration,
-                    q: 2.0,
-                    r: 0.04,
-                    horizon: 4.0,
-                    goal_scale: 0.5,
-                    goal_scoring: GoalScoring::Path,
-                    ..Default::default()
-                },
-                // [target-pred]'s filter: kinematic (p, v, a), no destinations known, the
-                // destination nearest its 10-step forecast; the detector's gross errors in the
-                // likelihood. Chosen on tuning datasets (`reports/2026-12-23-walking-particle.md`).
-                particle: ParticleConfig {
-                    particles: 2000,
-                    r: 0.1,
-                    outlier_probability: 0.05,
-                    outlier_sd: 0.5,
-                    accel_noise: 1.0,
-                    max_acceleration: 3.0,
-                    init_velocity_sd: 0.2,
-                    init_acceleration_sd: 0.5,
-                    horizon: 4.0,
-                    forecast_steps: 10,
-                    seed,
-                    ..Default::default()
-                },
-                // Goal-directed (social force) towards the default layout's destinations; a
-                // dataset's own layout replaces them ([`Baselines::with_goals`]). The detector
-                // model (outliers 5 %, 0.5 m) is the walking data's; the rest was chosen on
-                // tuning datasets (`reports/2026-12-18-walking-predictors.md`).
-                particle_destinations: Some(ParticleConfig {
-                    particles: 2000,
-                    r: 0.1,
-                    outlier_probability: 0.05,
-                    outlier_sd: 0.5,
-                    destinations: WalkLayout::default()
-                        .destinations
-                        .iter()
-                        .map(|g| g.to_vec())
-                        .collect(),
-                    relaxation_time: 0.3,
-                    line_lookahead: 1.0,
-                    accel_noise: 0.1,
-                    max_acceleration: 3.0,
-                    init_velocity_sd: 0.2,
-                    init_acceleration_sd: 0.5,
-                    horizon: 4.0,
-                    goal_scoring: GoalScoring::Path,
-                    seed,
-                    ..Default::default()
-                }),
-            },
-            Benchmark::Reach => Self {
-                linear: LinearConfig {
-                    window: 4,
-                    horizon: 0.5,
-                    goal_scale: 0.04,
-                    goal_scoring: GoalScoring::Endpoint,
-                },
-                kalman_cv: KalmanConfig {
-                    model: KalmanModel::ConstantVelocity,
-                    q: 5.0,
-                    r: 0.002,
-                    horizon: 0.5,
-                    goal_scale: 0.04,
-                    ..Default::default()
-                },
-                kalman_ca: KalmanConfig {
-                    model: KalmanModel::ConstantAcceleration,
-                    q: 500.0,
-                    r: 0.002,
-                    init_acceleration_sd: 5.0,
-                    horizon: 0.5,
-                    goal_scale: 0.04,
-                    ..Default::default()
-                },
-                particle: ParticleConfig {
-                    particles: 2000,
-                    r: 0.003,
-                    accel_noise: 40.0,
-                    max_acceleration: 40.0,
-                    init_velocity_sd: 0.3,
-                    init_acceleration_sd: 5.0,
-                    horizon: 0.5,
-                    seed,
-                    ..Default::default()
-                },
-                particle_destinations: None,
-            },
+/// The datasets a preset file's settings were chosen on (its `[tuning]` table): a preset names
+/// them so that no evaluation runs on data its settings were tuned on.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tuning {
+    /// Dataset kind (`grasp` for reach presets, `walk`).
+    pub kind: String,
+    /// The datasets' seeds (`data generate --seed`).
+    pub seeds: Vec<u64>,
+    /// Participants of each dataset.
+    pub participants: usize,
+    /// Movements per participant and goal (and size).
+    pub per_goal: usize,
+    /// The command that prints the sweep.
+    pub command: String,
+    /// The report that holds the sweep's history.
+    pub report: String,
+}
+
+/// A preset file (`assets/presets/BENCH.toml`): the baselines' settings and the datasets they
+/// were chosen on.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PresetFile {
+    /// Where the settings were tuned.
+    pub tuning: Tuning,
+    /// Linear extrapolation.
+    pub linear: LinearConfig,
+    /// Kalman, constant velocity.
+    pub kalman_cv: KalmanConfig,
+    /// Kalman, constant acceleration.
+    pub kalman_ca: KalmanConfig,
+    /// The kinematic particle filter.
+    pub particle: ParticleConfig,
+    /// The goal-directed particle filter (walks).
+    #[serde(default)]
+    pub particle_destinations: Option<ParticleConfig>,
+}
+
+/// The shipped presets of each benchmark.
+const REACH_PRESETS: &str = include_str!("../../../assets/presets/reach.toml");
+const WALK_PRESETS: &str = include_str!("../../../assets/presets/walk.toml");
+
+impl PresetFile {
+    /// The shipped presets of `task` (`assets/presets/`).
+    pub fn shipped(task: Benchmark) -> Self {
+        let text = match task {
+            Benchmark::Reach => REACH_PRESETS,
+            Benchmark::Walk => WALK_PRESETS,
+        };
+        // The shipped files are part of the build and parsed by a test
+        // (`agents/tests/presets.rs`), so a failure here is a broken build, not bad input.
+        Self::parse(text, &format!("assets/presets/{}.toml", task.name()))
+            .expect("the shipped presets parse")
+    }
+
+    fn parse(text: &str, origin: &str) -> Result<Self, Error> {
+        let table: toml::Table =
+            toml::from_str(text).map_err(|e| Error::bad(origin, e.to_string()))?;
+        if !table.contains_key("tuning") {
+            return Err(Error::bad(
+                origin,
+                "names no tuning set: add a [tuning] table (kind, seeds, participants, per_goal, \
+                 command, report) naming the datasets the settings were chosen on",
+            ));
         }
+        let file: Self = toml::from_str(text).map_err(|e| Error::bad(origin, e.to_string()))?;
+        if file.tuning.seeds.is_empty() {
+            return Err(Error::bad(
+                format!("{origin}: tuning.seeds"),
+                "is empty: name the seeds of the tuning datasets",
+            ));
+        }
+        Ok(file)
+    }
+
+    /// Reads a preset file.
+    pub fn load(path: &Path) -> Result<Self, Error> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| Error::path(path, format!("cannot read: {e}")))?;
+        Self::parse(&text, &path.display().to_string())
+    }
+
+    /// Refuses to evaluate on `dataset` (a folder `data generate` wrote, with its config.toml)
+    /// when it is one of the tuning datasets: same kind and seed. A dataset without a
+    /// config.toml (recorded data) cannot be one of them.
+    pub fn check_unseen(&self, dataset: &Path) -> Result<(), Error> {
+        let cfg = dataset.join("config.toml");
+        let Ok(text) = std::fs::read_to_string(&cfg) else {
+            return Ok(());
+        };
+        let t: toml::Table = toml::from_str(&text).map_err(|e| Error::path(&cfg, e.to_string()))?;
+        let kind = t.get("kind").and_then(|v| v.as_str()).unwrap_or("grasp");
+        let seed = t.get("seed").and_then(|v| v.as_integer());
+        if let Some(seed) = seed
+            && kind == self.tuning.kind
+            && self.tuning.seeds.contains(&(seed as u64))
+        {
+            return Err(Error::path(
+                dataset,
+                format!(
+                    "is a {kind} dataset of seed {seed}, one the baselines' presets were tuned on \
+                     (tuning seeds {:?}): evaluate on a dataset of another seed",
+                    self.tuning.seeds
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The settings for an evaluation of seed `seed` (the particle filters' streams).
+    pub fn baselines(&self, seed: u64) -> Baselines {
+        let mut b = Baselines {
+            linear: self.linear.clone(),
+            kalman_cv: self.kalman_cv.clone(),
+            kalman_ca: self.kalman_ca.clone(),
+            particle: self.particle.clone(),
+            particle_destinations: self.particle_destinations.clone(),
+        };
+        b.particle.seed = seed;
+        if let Some(p) = &mut b.particle_destinations {
+            p.seed = seed;
+            if p.destinations.is_empty() {
+                p.destinations = WalkLayout::default()
+                    .destinations
+                    .iter()
+                    .map(|g| g.to_vec())
+                    .collect();
+            }
+        }
+        b
+    }
+}
+
+impl Baselines {
+    /// The shipped settings of each benchmark ([`PresetFile::shipped`]) for seed `seed`.
+    pub fn for_task(task: Benchmark, seed: u64) -> Self {
+        PresetFile::shipped(task).baselines(seed)
     }
 
     /// These settings for a dataset whose goals are `goals`: the goal-directed particle filter

@@ -117,3 +117,19 @@ pub fn translation(e: [f64; 3], d: f64, max_translation: f64, out: &mut [f64]) {
         out[i] = (GAIN * e[i] / max_translation).clamp(-limit, limit);
     }
 }
+
+/// The constant-acceleration Kalman filter the kalman-ca policies track with: the reach
+/// settings they were measured with (q 500, r 0.002, initial acceleration sd 5, 0.5 s horizon),
+/// kept apart from `eval-predictors`' presets so that re-tuning the benchmark does not change
+/// the policies' published results.
+pub fn tracker_config() -> crate::predict::kalman::KalmanConfig {
+    crate::predict::kalman::KalmanConfig {
+        model: crate::predict::kalman::KalmanModel::ConstantAcceleration,
+        q: 500.0,
+        r: 0.002,
+        init_acceleration_sd: 5.0,
+        horizon: 0.5,
+        goal_scale: 0.04,
+        ..Default::default()
+    }
+}

@@ -21,7 +21,6 @@ use hrigym_sim::policy::Policy;
 use hrigym_sim::task::segment_range;
 
 use crate::error::Error;
-use crate::eval::presets::{Baselines, Benchmark};
 use crate::policies::handover_control::{
     CLOSE_RADIUS, HoldTimer, LOST_RADIUS, STANDOFF, ee_delta_limits, grip_offset, grip_point,
     palm_axes, palm_up_rotation, translation,
@@ -82,7 +81,7 @@ pub fn build(env: &Env) -> Result<Box<dyn Policy>, Error> {
     };
     let grip_offset = grip_offset(env);
     Ok(Box::new(KalmanHandover {
-        kf: KalmanFilter::new(3, Baselines::for_task(Benchmark::Reach, 0).kalman_ca),
+        kf: KalmanFilter::new(3, crate::policies::handover_control::tracker_config()),
         grip_offset,
         idx,
         max_translation,

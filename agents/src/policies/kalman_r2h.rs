@@ -23,7 +23,6 @@ use nalgebra::{DMatrix, DVector};
 use crate::bip::Demo;
 use crate::bip::dofs::{DofLayout, Onset, Side};
 use crate::error::Error;
-use crate::eval::presets::{Baselines, Benchmark};
 use crate::policies::handover_control::HoldTimer;
 use crate::policies::handover_control::{
     ee_delta_limits, palm_axes, palm_up_rotation, translation,
@@ -79,7 +78,7 @@ fn wrist_and_size(row: &[f64]) -> ([f64; 2], f64) {
 }
 
 fn tracker() -> KalmanFilter {
-    KalmanFilter::new(2, Baselines::for_task(Benchmark::Reach, 0).kalman_ca)
+    KalmanFilter::new(2, crate::policies::handover_control::tracker_config())
 }
 
 /// Fits the regression on r2h demonstrations (see the module docs).
