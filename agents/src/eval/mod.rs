@@ -117,8 +117,10 @@ pub fn evaluate(
     cfg: &EvalConfig,
 ) -> MethodReport {
     let step = cfg.grid_step.clamp(0.01, 0.5);
+    // Grid points snapped to 9 decimals: 14 x 0.05 is 0.7000000000000001, whose ceil(tau n)
+    // took one sample more than the report's 0.7 and put the curve off the table's point.
     let grid: Vec<f64> = (1..)
-        .map(|i| i as f64 * step)
+        .map(|i| (i as f64 * step * 1e9).round() / 1e9)
         .take_while(|t| *t <= 1.0 + 1e-9)
         .collect();
     let ng = goals.len();
