@@ -1,7 +1,6 @@
 //! The line-up of `eval-predictors`: every predictor of one evaluation, in report order.
 //!
-//! Contract: [`lineup`] builds the baselines of a preset file ([`crate::eval::presets`]; one
-//! tuned on the evaluated dataset is refused) and then,
+//! Contract: [`lineup`] builds the baselines of a preset file ([`crate::eval::presets`]) and then,
 //! in [`crate::algos::ALGOS`] order, the contribution of every algorithm with a
 //! [`crate::eval::source::PredictorSource`] for the benchmark: loaded from the `--checkpoint`
 //! run of that algorithm where one is given, trained here on the split's training half
@@ -52,7 +51,7 @@ fn sources() -> impl Iterator<Item = (&'static Algo, &'static PredictorSource)> 
 
 /// The predictors of one evaluation of `benchmark` on `split` (read from `dataset`), with the
 /// runs in `checkpoints` scored instead of trained here and the baselines set by `presets`
-/// (refused when `dataset` is one they were tuned on).
+/// (the caller refuses a `dataset` they were tuned on: [`PresetFile::check_unseen`]).
 pub fn lineup(
     benchmark: Benchmark,
     dataset: &Path,
@@ -61,7 +60,6 @@ pub fn lineup(
     checkpoints: &[PathBuf],
     presets: &PresetFile,
 ) -> Result<Lineup, Error> {
-    presets.check_unseen(dataset)?;
     let mut runs: Vec<(&'static str, &Path)> = Vec::new();
     for run in checkpoints {
         let algo = run_algo(run)?;
