@@ -237,6 +237,10 @@ def test_threads_share_one_env_and_render_without_growing_memory():
 
     env = gymnasium.make("hrigym/HandoverR2H-v0", render_mode="rgb_array", width=64, height=48)
     env.reset(seed=0)
+    # gymnasium's PassiveEnvChecker runs its first-step checks unlocked (two threads in its
+    # data-reuse check unpack a None it cleared), so they run here, before the threads start.
+    env.step(np.zeros(7))
+    env.step(np.zeros(7))
     errors: list[BaseException] = []
 
     def hammer(k: int) -> None:
