@@ -155,6 +155,56 @@ fn irl_runs_resume_exactly_and_are_scored_from_their_checkpoints() {
         )),
         "{md}"
     );
+    // A variant run is scored beside the study's definition under its own name; two runs of
+    // one variant are refused (their predictors would share a name).
+    let corridor = tmp.path().join("corridor");
+    let variant_cfg = tmp.path().join("corridor.toml");
+    let shipped = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/configs/medirl_corridor.toml"),
+    )
+    .unwrap();
+    std::fs::write(
+        &variant_cfg,
+        format!("{shipped}\n[run]\ncheckpoint_every = 3\n[learner]\niterations = 8\n"),
+    )
+    .unwrap();
+    ok(&train(
+        "medirl",
+        &[
+            "--config",
+            s(&variant_cfg),
+            "--dataset",
+            s(&data),
+            "--out",
+            s(&corridor),
+        ],
+    ));
+    let both = scored(&data, &tmp.path().join("rep_variants"), &[&a, &corridor]);
+    for m in [
+        "medirl",
+        "medirl-gaze",
+        "medirl-density-capped-mix",
+        "medirl-density-capped-mix-gaze",
+    ] {
+        assert!(
+            both.iter().any(|(x, _)| x == m),
+            "{m} missing from {both:?}"
+        );
+    }
+    let twice = hrigym(&[
+        "eval-predictors",
+        "--task",
+        "reach",
+        "--dataset",
+        s(&data),
+        "--out",
+        s(&tmp.path().join("rep_twice")),
+        "--checkpoint",
+        s(&a),
+        "--checkpoint",
+        s(&b),
+    ]);
+    fails(&twice, &["two predictors are called medirl"]);
     // The run's goal inference drawn over a synthetic reach (and refused without its flags).
     let video = tmp.path().join("irl.mp4");
     let render = |extra: &[&str]| {

@@ -69,7 +69,6 @@ pub fn lineup(
             .collect();
         match &algo.predictors {
             Some(s) if s.loads_runs && s.benchmarks.contains(&benchmark) => {
-                runs.retain(|(name, _)| *name != algo.name);
                 runs.push((algo.name, run));
             }
             Some(s) if s.loads_runs => {
@@ -124,13 +123,36 @@ pub fn lineup(
         seed,
     };
     for (algo, source) in sources().filter(|(_, s)| s.benchmarks.contains(&benchmark)) {
-        let run = runs.iter().find(|(n, _)| *n == algo.name).map(|(_, r)| *r);
-        let c = (source.build)(&input, run)?;
-        predictors.extend(c.predictors);
-        if let Some((name, v)) = c.settings {
-            put(name, Ok(v))?;
+        // Every run of the algorithm is scored (e.g. a method and its variants side by side);
+        // without one, the source trains its default here.
+        let mine: Vec<Option<&Path>> = runs
+            .iter()
+            .filter(|(n, _)| *n == algo.name)
+            .map(|(_, r)| Some(*r))
+            .collect();
+        let calls = if mine.is_empty() { vec![None] } else { mine };
+        for run in calls {
+            let c = (source.build)(&input, run)?;
+            for p in c.predictors {
+                if predictors.iter().any(|q| q.name() == p.name()) {
+                    return Err(Error::bad(
+                        "--checkpoint",
+                        format!(
+                            "two predictors are called {}: give runs of different variants (or one run)",
+                            p.name()
+                        ),
+                    ));
+                }
+                predictors.push(p);
+            }
+            if let Some((name, v)) = c.settings {
+                put(name, Ok(v))?;
+            }
+            if !notes.contains(c.about) {
+                notes.push_str(c.about);
+            }
+            notes.push_str(&c.note);
         }
-        notes.push_str(&c.note);
     }
     let config_toml = toml::to_string_pretty(&table)
         .map_err(|e| Error::bad("config", format!("settings not serialisable: {e}")))?;

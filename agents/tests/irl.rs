@@ -5,13 +5,15 @@
 use std::sync::Arc;
 
 use hrigym_agents::irl::demos::Demos;
-use hrigym_agents::irl::features::{FeatureConfig, Features, N_FEATURES};
+use hrigym_agents::irl::features::{FeatureConfig, FeatureSet, Features};
 use hrigym_agents::irl::gaze_prior::{GazeCalibration, GazePrior, GazePriorConfig};
 use hrigym_agents::irl::grid::{Grid, STAY};
-use hrigym_agents::irl::medirl::{MedirlConfig, Problem, RewardNet, goal_gradient, medirl_step};
+use hrigym_agents::irl::medirl::{
+    MedirlConfig, Problem, RewardForm, RewardNet, goal_gradient, medirl_step,
+};
 use hrigym_agents::irl::model::GoalModel;
-use hrigym_agents::irl::predictor::{InferenceConfig, IrlPredictor};
-use hrigym_agents::irl::smeirl::{N_WEIGHTS, Smeirl, SmeirlConfig, SmeirlData};
+use hrigym_agents::irl::predictor::{ForecastGoals, InferenceConfig, IrlPredictor};
+use hrigym_agents::irl::smeirl::{Smeirl, SmeirlConfig, SmeirlData};
 use hrigym_agents::irl::soft_vi::{
     SoftViConfig, log_policy, path_log_likelihood, soft_value_iteration,
 };
@@ -102,9 +104,9 @@ fn tiny() -> (Grid, usize, Vec<Vec<usize>>, Vec<f64>) {
     (grid, goal, paths, reward)
 }
 
-fn log_lik(grid: &Grid, goal: usize, r: &[f64], paths: &[Vec<usize>]) -> f64 {
-    let v = soft_value_iteration(grid, goal, r, &tight()).unwrap().v;
-    let lp = log_policy(grid, goal, r, &v, 1.0);
+fn log_lik(grid: &Grid, goal: usize, r: &[f64], paths: &[Vec<usize>], vi: &SoftViConfig) -> f64 {
+    let v = soft_value_iteration(grid, goal, r, vi).unwrap().v;
+    let lp = log_policy(grid, goal, r, &v, vi.gamma);
     paths
         .iter()
         .map(|p| path_log_likelihood(grid, &lp, p))
@@ -114,29 +116,36 @@ fn log_lik(grid: &Grid, goal: usize, r: &[f64], paths: &[Vec<usize>]) -> f64 {
 #[test]
 fn the_maxent_gradient_matches_finite_differences_of_the_log_likelihood() {
     let (grid, goal, paths, reward) = tiny();
-    let (grad, nll, _) = goal_gradient(&grid, goal, &reward, &paths, &tight()).unwrap();
-    assert!((nll + log_lik(&grid, goal, &reward, &paths)).abs() < 1e-9);
-    let h = 1e-5;
-    let mut worst = 0.0f64;
-    for s in 0..grid.len() {
-        if s == goal {
-            assert_eq!(grad[s], 0.0);
-            continue;
+    // gamma = 1 (the capped reward's MDP) and gamma = 0.9 with rewards of both signs (the free
+    // reward's): the discounted forward pass from gamma p0 + (1 - gamma) mu_D is exact at both.
+    let shifted: Vec<f64> = reward.iter().map(|r| r + 3.9).collect();
+    for (gamma, reward) in [(1.0, reward), (0.9, shifted)] {
+        let vi = SoftViConfig { gamma, ..tight() };
+        let (grad, nll, _) = goal_gradient(&grid, goal, &reward, &paths, &vi).unwrap();
+        assert!((nll + log_lik(&grid, goal, &reward, &paths, &vi)).abs() < 1e-9);
+        let h = 1e-5;
+        let mut worst = 0.0f64;
+        for s in 0..grid.len() {
+            if s == goal {
+                assert_eq!(grad[s], 0.0);
+                continue;
+            }
+            let mut up = reward.clone();
+            up[s] += h;
+            let mut down = reward.clone();
+            down[s] -= h;
+            let fd = (log_lik(&grid, goal, &up, &paths, &vi)
+                - log_lik(&grid, goal, &down, &paths, &vi))
+                / (2.0 * h);
+            worst = worst.max((fd - grad[s]).abs());
+            assert!(
+                (fd - grad[s]).abs() < 1e-5 * (1.0 + fd.abs()),
+                "gamma {gamma}, cell {s}: finite difference {fd}, gradient {}",
+                grad[s]
+            );
         }
-        let mut up = reward.clone();
-        up[s] += h;
-        let mut down = reward.clone();
-        down[s] -= h;
-        let fd =
-            (log_lik(&grid, goal, &up, &paths) - log_lik(&grid, goal, &down, &paths)) / (2.0 * h);
-        worst = worst.max((fd - grad[s]).abs());
-        assert!(
-            (fd - grad[s]).abs() < 1e-5 * (1.0 + fd.abs()),
-            "cell {s}: finite difference {fd}, gradient {}",
-            grad[s]
-        );
+        eprintln!("gamma {gamma}: largest |finite difference - gradient| = {worst:.2e}");
     }
-    eprintln!("largest |finite difference - gradient| = {worst:.2e}");
 }
 
 /// Samples a path from `log_pi` starting at `s` until `goal`.
@@ -173,20 +182,26 @@ fn medirl_recovers_a_planted_reward() {
     // A 9 x 9 room with a costly bump in the middle; the goal in a corner.
     let grid = Grid::new([0.0; 3], 1.0, [9, 9, 1]).unwrap();
     let goal = grid.index([8, 8, 0]);
-    let feats: Vec<[f64; N_FEATURES]> = (0..grid.len())
+    // The study's four features (distance, speed, acceleration, jerk), here a coordinate and
+    // the bump; learned by the study's free reward at the default discount. The planted cost
+    // exceeds ln 27 a move, so the demonstrations head for the goal instead of wandering.
+    let feats: Vec<[f64; 4]> = (0..grid.len())
         .map(|s| {
             let c = grid.coords(s);
             let bump = (-(((c[0] as f64 - 4.0).powi(2) + (c[1] as f64 - 4.0).powi(2)) / 4.0)).exp();
-            [c[0] as f64 / 8.0, 0.0, bump, 0.0, 0.0]
+            [c[0] as f64 / 8.0, 0.0, bump, 0.0]
         })
         .collect();
     let truth: Vec<f64> = feats
         .iter()
         .map(|f| -(27f64.ln() + 0.3 + 4.0 * f[2] + 1.0 * f[0]))
         .collect();
-    let vi = SoftViConfig::default();
+    let cfg = MedirlConfig::default();
+    assert_eq!(cfg.reward, RewardForm::Free);
+    let vi = cfg.soft_vi.clone();
+    assert!(vi.gamma < 1.0);
     let v = soft_value_iteration(&grid, goal, &truth, &vi).unwrap().v;
-    let lp = log_policy(&grid, goal, &truth, &v, 1.0);
+    let lp = log_policy(&grid, goal, &truth, &v, vi.gamma);
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let paths: Vec<Vec<usize>> = (0..DEMOS)
         .map(|_| {
@@ -194,12 +209,11 @@ fn medirl_recovers_a_planted_reward() {
             sample_path(&grid, &lp, goal, start, &mut rng)
         })
         .collect();
-    let cfg = MedirlConfig::default();
-    let net = RewardNet::new(&cfg, 0);
+    let net = RewardNet::new(&cfg, 4, 0);
     let params = net.parameters();
     let mut opt = Adam::new(&params, cfg.adam.clone());
     let flat: Vec<f32> = feats.iter().flatten().map(|v| *v as f32).collect();
-    let inputs = tch::Tensor::from_slice(&flat).view([-1, N_FEATURES as i64]);
+    let inputs = tch::Tensor::from_slice(&flat).view([-1, 4]);
     let all_paths = vec![paths];
     let problem = Problem {
         grid: &grid,
@@ -388,29 +402,32 @@ fn smeirl_objective_gradient_matches_finite_differences() {
     let (model, goals) = mirrored();
     let demos = &model.demos;
     let cfg = SmeirlConfig {
-        samples_per_goal: 50,
+        samples_per_demo: 50,
         ..Default::default()
     };
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     let data = SmeirlData::new(demos, &cfg, &mut rng).unwrap();
-    let sm = Smeirl::new();
+    let sm = Smeirl::new(data.width);
+    assert_eq!(
+        data.width, 5,
+        "the study's four features and the per-move constant"
+    );
     tch::no_grad(|| {
-        sm.w.shallow_clone().copy_(&tch::Tensor::from_slice(&[
-            -0.3f64, 0.2, 0.1, 0.0, 0.4, -0.5,
-        ]));
+        sm.w.shallow_clone()
+            .copy_(&tch::Tensor::from_slice(&[-0.3f64, 0.2, 0.1, 0.4, -0.5]));
     });
     let loss = sm.loss(&data, cfg.l2);
     loss.backward();
     let grad = Vec::<f64>::try_from(sm.w.grad()).unwrap();
     let w0 = sm.weights().unwrap();
     let at = |w: &[f64]| {
-        let s = Smeirl::new();
+        let s = Smeirl::new(data.width);
         tch::no_grad(|| {
             s.w.shallow_clone().copy_(&tch::Tensor::from_slice(w));
         });
         s.loss(&data, cfg.l2).double_value(&[])
     };
-    for k in 0..N_WEIGHTS {
+    for k in 0..data.width {
         let (mut up, mut down) = (w0.clone(), w0.clone());
         up[k] += 1e-6;
         down[k] -= 1e-6;
@@ -422,4 +439,101 @@ fn smeirl_objective_gradient_matches_finite_differences() {
         );
     }
     assert_eq!(goals.len(), 2);
+}
+
+#[test]
+fn the_study_features_are_four_and_defined_off_the_demonstrations_support() {
+    let r = 0.02;
+    let grid = Grid::new([-0.01, -0.11, -0.01], r, [16, 11, 1]).unwrap();
+    let (start, goal) = ([0.29, 0.0, 0.0], [0.05, 0.1, 0.0]);
+    // One straight reach with a bell-shaped speed profile (minimum jerk in time).
+    let trial = Trial {
+        id: "t".into(),
+        participant: 0,
+        goal: 0,
+        samples: (0..=40)
+            .map(|i| {
+                let u = i as f64 / 40.0;
+                let s = 10.0 * u.powi(3) - 15.0 * u.powi(4) + 6.0 * u.powi(5);
+                (
+                    u,
+                    (0..3)
+                        .map(|k| start[k] + s * (goal[k] - start[k]))
+                        .collect(),
+                )
+            })
+            .collect(),
+        gaze: Vec::new(),
+    };
+    let build = |set| {
+        let cfg = FeatureConfig {
+            set,
+            ..Default::default()
+        };
+        Features::build(&grid, std::slice::from_ref(&trial), &[goal], &cfg).unwrap()
+    };
+    let study = build(FeatureSet::Study);
+    let density = build(FeatureSet::Density);
+    assert_eq!((study.width(), density.width()), (4, 5));
+    let (mut on, mut off) = (0, 0);
+    for s in 0..grid.len() {
+        let (a, b) = (study.of(0, s), density.of(0, s));
+        assert_eq!(a[0], b[0], "distance is the same feature");
+        if b[4] > 0.0 {
+            // On the support both sets hold the same kinematics.
+            on += 1;
+            assert_eq!(&a[1..4], &b[1..4], "cell {s}");
+        } else {
+            // Off it the density set has none; the study's takes a supported cell's.
+            off += 1;
+            assert_eq!(&b[1..4], &[0.0; 3], "cell {s}");
+            assert!(a[1] > 0.0, "cell {s}: speed {}", a[1]);
+            assert!(
+                (0..grid.len())
+                    .any(|t| density.of(0, t)[4] > 0.0 && study.of(0, t)[1..4] == a[1..4]),
+                "cell {s}: its kinematics are no supported cell's"
+            );
+        }
+    }
+    assert!(
+        on > 10 && off > 50,
+        "{on} supported and {off} unsupported cells"
+    );
+}
+
+#[test]
+fn the_forecast_rolls_out_the_predicted_goal_or_the_mixture() {
+    let (model, goals) = mirrored();
+    // Bending a little toward goal 0 (y > 0): goal 0 is predicted, goal 1 still possible.
+    let bent: Vec<[f64; 3]> = (0..4)
+        .map(|i| [0.29 - 0.02 * i as f64, 0.004 * i as f64, 0.0])
+        .collect();
+    let forecast = |forecast| {
+        let cfg = InferenceConfig {
+            forecast,
+            ..Default::default()
+        };
+        let mut p = IrlPredictor::new("m", model.clone(), cfg, None);
+        for (i, z) in bent.iter().enumerate() {
+            p.observe(i as f64 * 0.02, z).unwrap();
+        }
+        (p.predict(&goals).unwrap().goals, p.forecast(0.3).unwrap())
+    };
+    assert_eq!(
+        InferenceConfig::default().forecast,
+        ForecastGoals::Predicted
+    );
+    let (post, predicted) = forecast(ForecastGoals::Predicted);
+    let (_, mixture) = forecast(ForecastGoals::Mixture);
+    assert!(post[0] > 0.5 && post[1] > 0.01, "{post:?}");
+    // The predicted goal's rollout heads for goal 0; the mixture is pulled toward goal 1 by
+    // p(1), so it lies between the two goals' rollouts.
+    assert!(
+        predicted[1] > mixture[1] + 1e-3,
+        "predicted {predicted:?}, mixture {mixture:?}"
+    );
+    assert!(
+        mixture[1] > -1e-9,
+        "the mixture favours goal 0's side: {mixture:?}"
+    );
 }

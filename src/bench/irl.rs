@@ -39,7 +39,7 @@ pub fn bench_irl(args: &BenchArgs) -> anyhow::Result<()> {
     let t0 = Instant::now();
     let mut learner = MedirlLearner::from_split(&cfg, 0, &split)?;
     let reward0 = {
-        let net = RewardNet::new(&cfg.medirl, 0);
+        let net = RewardNet::new(&cfg.medirl, learner.setup().demos.features.width(), 0);
         net.rewards(&learner.setup().demos)?
     };
     let demos = learner.setup().demos.clone();

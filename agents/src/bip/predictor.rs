@@ -222,6 +222,7 @@ pub const SOURCE: crate::eval::source::PredictorSource = crate::eval::source::Pr
             predictors: vec![Box::new(p)],
             settings: Some(crate::eval::source::settings("fbip", &cfg)?),
             note: String::new(),
+            about: "",
         })
     },
 };

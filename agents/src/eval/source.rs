@@ -38,8 +38,10 @@ pub struct Contribution {
     pub predictors: Vec<Box<dyn Predictor>>,
     /// Its settings under a name, for the report's `config.toml` (none: nothing to record).
     pub settings: Option<(&'static str, toml::Value)>,
-    /// What the report says about it (may be empty).
+    /// What the report says about this contribution (may be empty).
     pub note: String,
+    /// What the report says about the method, once however many runs contribute (may be empty).
+    pub about: &'static str,
 }
 
 /// Builds a source's contribution, from run folder `run` where one is given.

@@ -4,21 +4,54 @@
 //! demonstrations of G only: (0) the distance of the cell's centre to G; (1-3) the mean speed,
 //! acceleration magnitude and jerk magnitude of those demonstrations' samples near the cell,
 //! weighted by a Gaussian kernel of `kernel_cells` cells (finite differences on the samples' own
-//! timestamps), 0 where no demonstration passes; (4) the log of one plus the kernel weight (the
-//! demonstrations' density near the cell, the support of features 1-3). Each feature is divided
-//! by its largest value over all cells and goals, so all lie in [0, 1]. The unnormalised mean
-//! speed is kept for the forecast's timing ([`Features::speed`]).
+//! timestamps). The feature set decides the cells no demonstration passes and the width:
+//! [`FeatureSet::Study`] (the study's four) gives such a cell the kinematics of its nearest
+//! supported cell (multi-source breadth-first search over the 26-neighbourhood, ties to the
+//! lower cell index), so the kinematics are a field over the whole workspace and say nothing
+//! about where the demonstrations went; [`FeatureSet::Density`] (our variant, `-density`) sets
+//! them to 0 there and adds (4) the log of one plus the kernel weight (the demonstrations'
+//! density near the cell), which makes each goal's reward the corridor of its training reaches.
+//! Each feature is divided by its largest value over all cells and goals, so all lie in [0, 1].
+//! The unnormalised mean speed is kept for the forecast's timing ([`Features::speed`]).
 
 use super::IrlError;
 use super::grid::Grid;
 use crate::trial::Trial;
 
-/// Number of features per cell and goal.
+/// Most features per cell and goal (the density set's width; the study's set uses the first 4).
 pub const N_FEATURES: usize = 5;
 
-/// Feature names, in order.
+/// Feature names, in order (the study's set is the first 4).
 pub const FEATURE_NAMES: [&str; N_FEATURES] =
     ["distance", "speed", "acceleration", "jerk", "density"];
+
+/// Which features the rewards see; see the module docs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FeatureSet {
+    /// [target-pred]'s four: distance, speed, acceleration, jerk, defined on every cell.
+    Study,
+    /// Ours: the four, 0 off the demonstrations' support, plus their density (`-density`).
+    Density,
+}
+
+impl FeatureSet {
+    /// Number of features.
+    pub fn width(self) -> usize {
+        match self {
+            Self::Study => 4,
+            Self::Density => 5,
+        }
+    }
+
+    /// What a method's name gains with this set ("" for the study's).
+    pub fn suffix(self) -> &'static str {
+        match self {
+            Self::Study => "",
+            Self::Density => "-density",
+        }
+    }
+}
 
 /// Feature settings.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -27,11 +60,16 @@ pub struct FeatureConfig {
     /// Standard deviation of the Gaussian kernel that spreads each sample's kinematics over
     /// nearby cells (cells).
     pub kernel_cells: f64,
+    /// Which features ([target-pred]'s four, or ours with the density).
+    pub set: FeatureSet,
 }
 
 impl Default for FeatureConfig {
     fn default() -> Self {
-        Self { kernel_cells: 1.0 }
+        Self {
+            kernel_cells: 1.0,
+            set: FeatureSet::Study,
+        }
     }
 }
 
@@ -39,8 +77,29 @@ impl Default for FeatureConfig {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Features {
     cells: usize,
+    width: usize,
     values: Vec<[f64; N_FEATURES]>,
     speed: Vec<f64>,
+}
+
+/// For every cell, the nearest cell (in moves of the 26-neighbourhood) where `supported` holds,
+/// by a breadth-first search from all supported cells at once (ties to the lower index: the
+/// queue starts in index order); `None` everywhere when no cell is supported.
+fn nearest_supported(grid: &Grid, supported: &[bool]) -> Vec<Option<usize>> {
+    let mut from: Vec<Option<usize>> = (0..grid.len()).map(|s| supported[s].then_some(s)).collect();
+    let mut queue: std::collections::VecDeque<usize> =
+        (0..grid.len()).filter(|&s| supported[s]).collect();
+    while let Some(s) = queue.pop_front() {
+        for a in 0..super::grid::ACTIONS.len() {
+            if let Some(to) = grid.next(s, a)
+                && from[to].is_none()
+            {
+                from[to] = from[s];
+                queue.push_back(to);
+            }
+        }
+    }
+    from
 }
 
 /// Speed, acceleration and jerk magnitudes of each sample (central differences on the samples'
@@ -137,8 +196,22 @@ impl Features {
                     v[2] = e[2] / e[0];
                     v[3] = e[3] / e[0];
                 }
-                v[4] = e[0].ln_1p();
-                speed[g * n + s] = v[1];
+                if cfg.set == FeatureSet::Density {
+                    v[4] = e[0].ln_1p();
+                }
+            }
+            if cfg.set == FeatureSet::Study {
+                let supported: Vec<bool> = (0..n).map(|s| sums[g * n + s][0] > 1e-9).collect();
+                let near = nearest_supported(grid, &supported);
+                for s in 0..n {
+                    if let Some(t) = near[s].filter(|&t| t != s) {
+                        let k = values[g * n + t];
+                        values[g * n + s][1..4].copy_from_slice(&k[1..4]);
+                    }
+                }
+            }
+            for s in 0..n {
+                speed[g * n + s] = values[g * n + s][1];
             }
         }
         for f in 0..N_FEATURES {
@@ -149,6 +222,7 @@ impl Features {
         }
         Ok(Self {
             cells: n,
+            width: cfg.set.width(),
             values,
             speed,
         })
@@ -159,14 +233,21 @@ impl Features {
         self.values.len() / self.cells.max(1)
     }
 
-    /// The features of cell `s` for goal `g`.
-    pub fn of(&self, g: usize, s: usize) -> &[f64; N_FEATURES] {
-        &self.values[g * self.cells + s]
+    /// Features per cell (4 for the study's set, 5 with the density).
+    pub fn width(&self) -> usize {
+        self.width
     }
 
-    /// All cells' features for goal `g`, cell-major.
-    pub fn goal_rows(&self, g: usize) -> &[[f64; N_FEATURES]] {
-        &self.values[g * self.cells..(g + 1) * self.cells]
+    /// The features of cell `s` for goal `g` ([`Features::width`] of them).
+    pub fn of(&self, g: usize, s: usize) -> &[f64] {
+        &self.values[g * self.cells + s][..self.width]
+    }
+
+    /// All cells' features for goal `g`, cell-major, each row [`Features::width`] long.
+    pub fn goal_rows(&self, g: usize) -> impl Iterator<Item = &[f64]> {
+        self.values[g * self.cells..(g + 1) * self.cells]
+            .iter()
+            .map(|v| &v[..self.width])
     }
 
     /// The demonstrations' mean speed near cell `s` toward goal `g` (m/s; 0 without support).

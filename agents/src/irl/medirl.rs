@@ -1,14 +1,17 @@
 //! MEDIRL (Wulfmeier et al. 2015): a reward network trained by the maximum-entropy gradient
 //! mu_D - E\[mu\].
 //!
-//! Contract: [`RewardNet`] maps a cell's features to its reward,
-//! r = -(ln 27 + cost_floor + softplus(g(f; w))), g a tanh MLP: a cost above ln 27 on every
-//! cell, so soft value iteration with gamma = 1 converges and goal inference telescopes exactly
-//! (see [`super::soft_vi`]). One network serves every goal (its inputs are that goal's features).
+//! Contract: [`RewardNet`] maps a cell's features to its reward r = g(f; w), g a tanh MLP with a
+//! linear output ([`RewardForm::Free`], [target-pred]'s; soft value iteration then needs
+//! gamma < 1), or r = -(ln 27 + cost_floor + softplus(g(f; w))) ([`RewardForm::Capped`], ours,
+//! `-capped`: a cost above ln 27 on every cell, so gamma = 1 converges and goal inference
+//! telescopes exactly, see [`super::soft_vi`]). One network serves every goal (its inputs are
+//! that goal's features).
 //! [`medirl_step`] is one iteration: rewards of every (goal, cell); per goal (in parallel) soft
-//! value iteration to convergence, the policy exp(Q - V), the forward pass E\[mu\] from the
-//! demonstrations' start cells and the demonstrations' visits mu_D; the gradient
-//! n_G (mu_D - E\[mu\]) / M of the mean log-likelihood with respect to each reward, pushed back
+//! value iteration to convergence, the policy exp(Q - V), the discounted forward pass E\[mu\]
+//! from gamma p0 + (1 - gamma) mu_D (p0 the demonstrations' start cells, mu_D their visits;
+//! [`super::soft_vi::likelihood_start`]); the gradient n_G (mu_D - E\[mu\]) / M is then exactly
+//! that of the mean log-likelihood with respect to each reward at any gamma, pushed back
 //! through the network as the output gradient (loss = -sum r * grad, so backward gives exactly
 //! that gradient); weight decay through Adam's L2 term. It reports the mean negative
 //! log-likelihood per demonstration before the step, |mu_D - E\[mu\]|_1 per demonstration and the
@@ -19,14 +22,33 @@ use tch::{Kind, Tensor, nn};
 
 use super::IrlError;
 use super::demos::Demos;
-use super::features::N_FEATURES;
 use super::grid::Grid;
 use super::soft_vi::{
-    SoftViConfig, demo_visits, expected_visits, log_policy, path_log_likelihood,
-    soft_value_iteration, start_distribution,
+    SoftViConfig, demo_visits, expected_visits, likelihood_start, log_policy, path_log_likelihood,
+    soft_value_iteration,
 };
 use crate::nn::adam::{Adam, AdamConfig};
 use crate::nn::mlp::Mlp;
+
+/// The reward network's output; see the module docs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RewardForm {
+    /// r = g(f; w) ([target-pred]'s; needs gamma < 1).
+    Free,
+    /// r = -(ln 27 + cost_floor + softplus(g(f; w))) (ours, `-capped`; allows gamma = 1).
+    Capped,
+}
+
+impl RewardForm {
+    /// What a method's name gains with this form ("" for the study's).
+    pub fn suffix(self) -> &'static str {
+        match self {
+            Self::Free => "",
+            Self::Capped => "-capped",
+        }
+    }
+}
 
 /// MEDIRL settings.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -34,7 +56,9 @@ use crate::nn::mlp::Mlp;
 pub struct MedirlConfig {
     /// Hidden layer widths of the reward network.
     pub hidden: Vec<i64>,
-    /// Cost added above ln 27 on every cell.
+    /// The reward's form (free needs `soft_vi.gamma` < 1).
+    pub reward: RewardForm,
+    /// Cost added above ln 27 on every cell (capped form only).
     pub cost_floor: f64,
     /// Optimiser (weight decay = the L2 regulariser's gradient).
     pub adam: AdamConfig,
@@ -46,13 +70,18 @@ impl Default for MedirlConfig {
     fn default() -> Self {
         Self {
             hidden: vec![32, 32],
+            reward: RewardForm::Free,
             cost_floor: 0.01,
             adam: AdamConfig {
                 lr: 0.01,
                 weight_decay: 1e-4,
                 ..Default::default()
             },
-            soft_vi: SoftViConfig::default(),
+            // The reference implementations' discount (see ../shared/notes/algorithms.md).
+            soft_vi: SoftViConfig {
+                gamma: 0.9,
+                ..Default::default()
+            },
         }
     }
 }
@@ -62,45 +91,50 @@ impl Default for MedirlConfig {
 pub struct RewardNet {
     vs: nn::VarStore,
     mlp: Mlp,
+    form: RewardForm,
     floor: f64,
 }
 
-/// Every (goal, cell)'s features as one `[goals * cells, N_FEATURES]` tensor, goal-major.
+/// Every (goal, cell)'s features as one `[goals * cells, width]` tensor, goal-major.
 pub fn feature_tensor(demos: &Demos) -> Tensor {
     let rows: Vec<f32> = (0..demos.goals.len())
         .flat_map(|g| {
             demos
                 .features
                 .goal_rows(g)
-                .iter()
                 .flatten()
                 .map(|v| *v as f32)
+                .collect::<Vec<_>>()
         })
         .collect();
-    Tensor::from_slice(&rows).view([-1, N_FEATURES as i64])
+    Tensor::from_slice(&rows).view([-1, demos.features.width() as i64])
 }
 
 impl RewardNet {
-    /// A network of the configured shape, initialised from libtorch's generator seeded with
-    /// `seed`.
-    pub fn new(cfg: &MedirlConfig, seed: u64) -> Self {
+    /// A network of the configured shape on `inputs` features, initialised from libtorch's
+    /// generator seeded with `seed`.
+    pub fn new(cfg: &MedirlConfig, inputs: usize, seed: u64) -> Self {
         tch::manual_seed(seed as i64);
         let vs = nn::VarStore::new(tch::Device::Cpu);
-        let mut widths = vec![N_FEATURES as i64];
+        let mut widths = vec![inputs as i64];
         widths.extend(&cfg.hidden);
         widths.push(1);
         let mlp = Mlp::new(&(vs.root() / "reward"), &widths);
         Self {
             vs,
             mlp,
+            form: cfg.reward,
             floor: cfg.cost_floor,
         }
     }
 
-    /// Rewards of feature rows `x` (`[rows, N_FEATURES]` -> `[rows]`).
+    /// Rewards of feature rows `x` (`[rows, width]` -> `[rows]`).
     pub fn forward(&self, x: &Tensor) -> Tensor {
-        let cost = self.mlp.forward(x).squeeze_dim(-1).softplus() + ((ACTIONS_LN) + self.floor);
-        -cost
+        let g = self.mlp.forward(x).squeeze_dim(-1);
+        match self.form {
+            RewardForm::Free => g,
+            RewardForm::Capped => -(g.softplus() + (ACTIONS_LN + self.floor)),
+        }
     }
 
     /// Rewards of every goal and cell of `demos`.
@@ -162,7 +196,7 @@ pub struct StepReport {
 }
 
 /// One goal's gradient of the summed log-likelihood of `paths` with respect to each cell's
-/// reward (sum over paths of visits - E\[mu\] from their starts), the summed negative
+/// reward (sum over paths of visits - E\[mu\] from [`likelihood_start`]), the summed negative
 /// log-likelihood and the value-iteration sweeps.
 pub fn goal_gradient(
     grid: &Grid,
@@ -174,9 +208,9 @@ pub fn goal_gradient(
     let n = grid.len();
     let sol = soft_value_iteration(grid, goal, reward, vi)?;
     let lp = log_policy(grid, goal, reward, &sol.v, vi.gamma);
-    let p0 = start_distribution(n, paths);
-    let e_mu = expected_visits(grid, goal, &lp, &p0, vi)?;
     let mu_d = demo_visits(n, goal, paths);
+    let p0 = likelihood_start(n, paths, &mu_d, vi.gamma);
+    let e_mu = expected_visits(grid, goal, &lp, &p0, vi)?;
     let k = paths.len() as f64;
     let grad: Vec<f64> = mu_d.iter().zip(&e_mu).map(|(a, b)| k * (a - b)).collect();
     let nll: f64 = paths

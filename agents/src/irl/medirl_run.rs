@@ -19,7 +19,7 @@ use tch::Tensor;
 use crate::error::Error;
 use crate::eval::data::Split;
 use crate::irl::IrlError;
-use crate::irl::medirl::{MedirlConfig, RewardNet, feature_tensor, medirl_step};
+use crate::irl::medirl::{MedirlConfig, RewardForm, RewardNet, feature_tensor, medirl_step};
 use crate::irl::model::GoalModel;
 use crate::irl::runs::{
     IrlData, IrlLearner, IrlSetup, apply_dataset, converged, evaluate_irl, load_irl, model_of,
@@ -99,8 +99,15 @@ impl MedirlLearner {
                 ),
                 (
                     "medirl.soft_vi.gamma",
-                    cfg.medirl.soft_vi.gamma > 0.0 && cfg.medirl.soft_vi.gamma <= 1.0,
-                    "0 < gamma <= 1",
+                    match cfg.medirl.reward {
+                        RewardForm::Free => {
+                            cfg.medirl.soft_vi.gamma > 0.0 && cfg.medirl.soft_vi.gamma < 1.0
+                        }
+                        RewardForm::Capped => {
+                            cfg.medirl.soft_vi.gamma > 0.0 && cfg.medirl.soft_vi.gamma <= 1.0
+                        }
+                    },
+                    "0 < gamma < 1 with medirl.reward = \"free\" (a free reward may be positive), 0 < gamma <= 1 with \"capped\"",
                 ),
             ],
         )?;
@@ -110,7 +117,7 @@ impl MedirlLearner {
 
     fn with_setup(cfg: &MedirlRunConfig, seed: u64, setup: IrlSetup) -> Result<Self, Error> {
         Self::check(cfg)?;
-        let net = RewardNet::new(&cfg.medirl, seed);
+        let net = RewardNet::new(&cfg.medirl, setup.demos.features.width(), seed);
         let params = net.parameters();
         let opt = Adam::new(&params, cfg.medirl.adam.clone());
         let inputs = feature_tensor(&setup.demos);
@@ -154,6 +161,15 @@ impl IrlLearner for MedirlLearner {
 
     fn setup(&self) -> &IrlSetup {
         &self.setup
+    }
+
+    fn variant(cfg: &Self::Config) -> String {
+        format!(
+            "{}{}{}",
+            cfg.data.features.set.suffix(),
+            cfg.medirl.reward.suffix(),
+            cfg.data.inference.forecast.suffix()
+        )
     }
 }
 

@@ -8,9 +8,11 @@
 //! from the current cell (moves only, renormalised without stay; mass at the goal stays there),
 //! times each move by its length over the demonstrations' speed near the cell (scaled by the
 //! ratio of the hand's speed to the demonstrations' speed at the current cell, clamped to
-//! [0.5, 2], and floored at `min_speed`), and returns the posterior mixture of the expected
-//! positions at the horizon, shifted by the hand's offset from its cell's centre while the mass
-//! still moves.
+//! [0.5, 2], and floored at `min_speed`), and returns the expected position at the horizon of
+//! the predicted goal's rollout ([`ForecastGoals::Predicted`], [target-pred]'s Algorithm 2: the
+//! most probable goal, ties to the lower index) or the posterior mixture of every goal's
+//! ([`ForecastGoals::Mixture`], ours, `-mix`), shifted by the hand's offset from its cell's
+//! centre while the mass still moves.
 
 use std::sync::Arc;
 
@@ -34,6 +36,28 @@ pub struct InferenceConfig {
     pub prune: f64,
     /// How the forecast rollout is timed.
     pub timing: ForecastTiming,
+    /// Whose rollout the forecast is.
+    pub forecast: ForecastGoals,
+}
+
+/// Which goals' policies a forecast rolls out; see the module docs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ForecastGoals {
+    /// The predicted (most probable) goal's ([target-pred]'s).
+    Predicted,
+    /// Every goal's, mixed by p(G | psi) (ours, `-mix`).
+    Mixture,
+}
+
+impl ForecastGoals {
+    /// What a method's name gains with this choice ("" for the study's).
+    pub fn suffix(self) -> &'static str {
+        match self {
+            Self::Predicted => "",
+            Self::Mixture => "-mix",
+        }
+    }
 }
 
 /// How a forecast maps the policy's rollout to time.
@@ -57,6 +81,7 @@ impl Default for InferenceConfig {
             max_forecast_moves: 100,
             prune: 1e-5,
             timing: ForecastTiming::MeanPath,
+            forecast: ForecastGoals::Predicted,
         }
     }
 }
@@ -297,6 +322,10 @@ impl Predictor for IrlPredictor {
     fn forecast(&self, h: f64) -> Option<Vec<f64>> {
         let (_, here) = self.last.as_ref()?;
         let p = self.posterior();
+        if self.cfg.forecast == ForecastGoals::Predicted {
+            let best = (0..p.len()).fold(0, |b, g| if p[g] > p[b] { g } else { b });
+            return Some(self.rollout(best, h, here).to_vec());
+        }
         let mut out = vec![0.0; 3];
         for (g, w) in p.iter().enumerate() {
             if *w < 1e-4 {

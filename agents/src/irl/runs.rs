@@ -177,6 +177,9 @@ pub trait IrlLearner: Learner {
     fn soft_vi(&self) -> &SoftViConfig;
     /// The data the learner trains on.
     fn setup(&self) -> &IrlSetup;
+    /// What the method's name gains from the variants `cfg` picks ("" for the study's
+    /// definition; e.g. `-density-capped-mix`).
+    fn variant(cfg: &Self::Config) -> String;
 }
 
 /// The per-goal policies of `learner`'s current reward.

@@ -1,38 +1,37 @@
 //! SMEIRL: sampling-based maximum-entropy IRL with a linear reward ([target-pred]'s first IRL method).
 //!
 //! Contract: the reward is r(s, G) = w . [f(s, G), 1] (the cell's features and a per-move
-//! constant). The partition function of goal G is estimated by importance sampling from K
-//! trajectories psi_k of a fixed proposal q ([`sample_paths`]: from a demonstration's start cell,
-//! each move drawn with probability proportional to exp(-sharpness * (change of the distance to
-//! the goal) / cell), stay excluded, until the goal or `max_length_factor` times the longest
-//! demonstration; unfinished samples are dropped): Z_G ~ (1/K) sum_k exp(R(psi_k) - log q(psi_k)).
-//! The objective (maximised) is L(w) = sum_G (1/M) sum_{i in G} [R(tau_i) - log Z_G] - l2 |w|^2,
-//! computed with logsumexp; its gradient is the demonstrations' features minus the
-//! importance-weighted (softmax over R - log q) sample features. [`SmeirlData`] holds the summed
-//! features of every demonstration and sample; [`Smeirl::loss`] is -L as a tensor, so Adam and
-//! autograd do the rest. For inference the learned reward goes through soft value iteration with
-//! the configured discount (< 1: a linear reward may be positive, and gamma = 1 needs every reward
-//! below -ln 27).
+//! constant); a path's return is R(psi) = sum_t gamma^t r(s_t) over its cells before the goal,
+//! gamma the discount inference uses (`soft_vi.gamma`), so training and inference see one MDP.
+//! The partition function of each demonstration tau_i is estimated by importance sampling from K
+//! trajectories psi_ik of a fixed proposal q drawn from tau_i's own start cell
+//! ([`sample_paths`]: each move drawn with probability proportional to exp(-sharpness * (change
+//! of the distance to the goal) / cell), stay excluded, until the goal or `max_length_factor`
+//! times the longest demonstration; unfinished samples are dropped):
+//! Z_i ~ (1/K_i) sum_k exp(R(psi_ik) - log q(psi_ik)). The objective (maximised) is
+//! [target-pred]'s L(w) = (1/M) sum_i [R(tau_i) - log Z_i] - l2 |w|^2, computed with logsumexp;
+//! its gradient is the demonstrations' discounted features minus the importance-weighted
+//! (softmax over R - log q) sample features of each one's own samples. [`SmeirlData`] holds the
+//! discounted feature sums of every demonstration and sample; [`Smeirl::loss`] is -L as a
+//! tensor, so Adam and autograd do the rest. For inference the learned reward goes through soft
+//! value iteration with the same discount (< 1: a linear reward may be positive, and gamma = 1
+//! needs every reward below -ln 27).
 
 use rand::Rng;
 use tch::{Kind, Tensor};
 
 use super::IrlError;
 use super::demos::Demos;
-use super::features::N_FEATURES;
 use super::grid::{ACTIONS, STAY};
 use super::soft_vi::SoftViConfig;
 use crate::nn::adam::AdamConfig;
-
-/// Weights of the linear reward: the features and the per-move constant.
-pub const N_WEIGHTS: usize = N_FEATURES + 1;
 
 /// SMEIRL settings.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SmeirlConfig {
-    /// Sampled trajectories per goal (K).
-    pub samples_per_goal: usize,
+    /// Sampled trajectories per demonstration, from its own start (K).
+    pub samples_per_demo: usize,
     /// How strongly the proposal moves toward the goal.
     pub proposal_sharpness: f64,
     /// A sample longer than this times the longest demonstration is dropped.
@@ -41,14 +40,15 @@ pub struct SmeirlConfig {
     pub l2: f64,
     /// Optimiser.
     pub adam: AdamConfig,
-    /// Soft value iteration for inference (gamma < 1).
+    /// Soft value iteration for inference (gamma < 1); its gamma also discounts the returns
+    /// training compares.
     pub soft_vi: SoftViConfig,
 }
 
 impl Default for SmeirlConfig {
     fn default() -> Self {
         Self {
-            samples_per_goal: 400,
+            samples_per_demo: 50,
             proposal_sharpness: 1.5,
             max_length_factor: 3.0,
             l2: 1e-3,
@@ -64,24 +64,31 @@ impl Default for SmeirlConfig {
     }
 }
 
-/// Summed [f, 1] of a path's cells before the goal (the goal collects no reward).
-pub fn path_features(demos: &Demos, g: usize, path: &[usize]) -> [f64; N_WEIGHTS] {
-    let mut out = [0.0; N_WEIGHTS];
+/// sum_t gamma^t [f(s_t), 1] over a path's cells before the goal (the goal collects no
+/// reward), `width + 1` values.
+pub fn path_features(demos: &Demos, g: usize, path: &[usize], gamma: f64) -> Vec<f64> {
+    let width = demos.features.width();
+    let mut out = vec![0.0; width + 1];
+    let mut discount = 1.0;
     for &s in path {
         if s == demos.goal_cells[g] {
             break;
         }
         let f = demos.features.of(g, s);
-        (0..N_FEATURES).for_each(|k| out[k] += f[k]);
-        out[N_FEATURES] += 1.0;
+        (0..width).for_each(|k| out[k] += discount * f[k]);
+        out[width] += discount;
+        discount *= gamma;
     }
     out
 }
 
-/// K proposal samples toward goal `g` with their log q; see the module docs.
+/// Up to `count` proposal samples from cell `start` toward goal `g`, with their log q; see the
+/// module docs.
 pub fn sample_paths(
     demos: &Demos,
     g: usize,
+    start: usize,
+    count: usize,
     cfg: &SmeirlConfig,
     rng: &mut impl Rng,
 ) -> Vec<(Vec<usize>, f64)> {
@@ -97,15 +104,11 @@ pub fn sample_paths(
     };
     let longest = demos.paths[g].iter().map(Vec::len).max().unwrap_or(1);
     let max_len = ((longest as f64) * cfg.max_length_factor).ceil() as usize;
-    let starts: Vec<usize> = demos.paths[g]
-        .iter()
-        .filter_map(|p| p.first().copied())
-        .collect();
-    let mut out = Vec::with_capacity(cfg.samples_per_goal);
+    let mut out = Vec::with_capacity(count);
     let mut tries = 0;
-    while out.len() < cfg.samples_per_goal && tries < 20 * cfg.samples_per_goal.max(1) {
+    while out.len() < count && tries < 20 * count.max(1) {
         tries += 1;
-        let mut s = starts[rng.random_range(0..starts.len())];
+        let mut s = start;
         let mut path = vec![s];
         let mut logq = 0.0;
         while s != goal && path.len() <= max_len {
@@ -144,56 +147,66 @@ pub fn sample_paths(
     out
 }
 
-/// Summed features of the demonstrations and the samples, per goal, as tensors.
+/// Discounted feature sums of the demonstrations and of each one's samples, as tensors.
 #[derive(Debug)]
 pub struct SmeirlData {
-    /// Per goal: demonstrations' features `[n_G, N_WEIGHTS]`.
-    pub demos: Vec<Tensor>,
-    /// Per goal: samples' features `[K_G, N_WEIGHTS]`.
-    pub samples: Vec<Tensor>,
-    /// Per goal: samples' log q `[K_G]`.
-    pub log_q: Vec<Tensor>,
+    /// Demonstrations' features `[M, W]` (W = features + 1).
+    pub demos: Tensor,
+    /// Samples' features `[M, K, W]` (rows past a demonstration's K_i samples are 0).
+    pub samples: Tensor,
+    /// Samples' -log q `[M, K]`, -inf past each demonstration's K_i samples.
+    pub neg_log_q: Tensor,
+    /// ln K_i per demonstration `[M]`.
+    pub log_k: Tensor,
     /// Demonstrations in all.
     pub m: usize,
-}
-
-fn rows(v: &[[f64; N_WEIGHTS]]) -> Tensor {
-    let flat: Vec<f64> = v.iter().flatten().copied().collect();
-    Tensor::from_slice(&flat).view([-1, N_WEIGHTS as i64])
+    /// Weights of the reward (features + 1).
+    pub width: usize,
 }
 
 impl SmeirlData {
-    /// Features of `demos`' paths and of fresh proposal samples drawn from `rng`.
+    /// Features of `demos`' paths and of fresh proposal samples from each one's start, drawn
+    /// from `rng` (demonstrations in goal order, samples in draw order).
     pub fn new(demos: &Demos, cfg: &SmeirlConfig, rng: &mut impl Rng) -> Result<Self, IrlError> {
-        let (mut d, mut s, mut q) = (Vec::new(), Vec::new(), Vec::new());
+        let gamma = cfg.soft_vi.gamma;
+        let w = demos.features.width() + 1;
+        let k = cfg.samples_per_demo;
+        let m = demos.count();
+        let (mut d, mut sf) = (Vec::with_capacity(m * w), vec![0.0; m * k * w]);
+        let (mut nlq, mut lk) = (vec![f64::NEG_INFINITY; m * k], Vec::with_capacity(m));
+        let mut i = 0;
         for g in 0..demos.goals.len() {
-            let f: Vec<[f64; N_WEIGHTS]> = demos.paths[g]
-                .iter()
-                .map(|p| path_features(demos, g, p))
-                .collect();
-            let samples = sample_paths(demos, g, cfg, rng);
-            if samples.is_empty() {
-                return Err(IrlError::bad(
-                    "smeirl.proposal_sharpness",
-                    format!(
-                        "no proposal sample reached goal {g}; raise the sharpness or max_length_factor"
-                    ),
-                ));
+            for (j, path) in demos.paths[g].iter().enumerate() {
+                d.extend(path_features(demos, g, path, gamma));
+                let start = path.first().copied().ok_or_else(|| {
+                    IrlError::bad("demonstrations", format!("goal {g}, path {j} is empty"))
+                })?;
+                let samples = sample_paths(demos, g, start, k, cfg, rng);
+                if samples.is_empty() {
+                    return Err(IrlError::bad(
+                        "smeirl.proposal_sharpness",
+                        format!(
+                            "no proposal sample from the start of goal {g}'s demonstration {j} reached the goal; raise the sharpness or max_length_factor"
+                        ),
+                    ));
+                }
+                for (n, (p, lq)) in samples.iter().enumerate() {
+                    let row = (i * k + n) * w;
+                    sf[row..row + w].copy_from_slice(&path_features(demos, g, p, gamma));
+                    nlq[i * k + n] = -lq;
+                }
+                lk.push((samples.len() as f64).ln());
+                i += 1;
             }
-            let sf: Vec<[f64; N_WEIGHTS]> = samples
-                .iter()
-                .map(|(p, _)| path_features(demos, g, p))
-                .collect();
-            let lq: Vec<f64> = samples.iter().map(|e| e.1).collect();
-            d.push(rows(&f));
-            s.push(rows(&sf));
-            q.push(Tensor::from_slice(&lq));
         }
+        let (mi, ki, wi) = (m as i64, k as i64, w as i64);
         Ok(Self {
-            demos: d,
-            samples: s,
-            log_q: q,
-            m: demos.count(),
+            demos: Tensor::from_slice(&d).view([mi, wi]),
+            samples: Tensor::from_slice(&sf).view([mi, ki, wi]),
+            neg_log_q: Tensor::from_slice(&nlq).view([mi, ki]),
+            log_k: Tensor::from_slice(&lk),
+            m,
+            width: w,
         })
     }
 }
@@ -206,24 +219,20 @@ pub struct Smeirl {
 }
 
 impl Smeirl {
-    /// Zero weights.
-    pub fn new() -> Self {
+    /// Zero weights for `width` values (features + 1).
+    pub fn new(width: usize) -> Self {
         Self {
-            w: Tensor::zeros([N_WEIGHTS as i64], (Kind::Double, tch::Device::Cpu))
+            w: Tensor::zeros([width as i64], (Kind::Double, tch::Device::Cpu))
                 .set_requires_grad(true),
         }
     }
 
     /// -L(w); see the module docs.
     pub fn loss(&self, data: &SmeirlData, l2: f64) -> Tensor {
-        let mut total = Tensor::zeros([], (Kind::Double, tch::Device::Cpu));
-        for ((d, s), q) in data.demos.iter().zip(&data.samples).zip(&data.log_q) {
-            let rd = d.matmul(&self.w);
-            let rs = s.matmul(&self.w) - q;
-            let k = rs.size()[0] as f64;
-            let log_z = rs.logsumexp([0], false) - k.ln();
-            total += (rd - log_z).sum(Kind::Double);
-        }
+        let rd = data.demos.matmul(&self.w);
+        let rs = data.samples.matmul(&self.w) + &data.neg_log_q;
+        let log_z = rs.logsumexp([1], false) - &data.log_k;
+        let total = (rd - log_z).sum(Kind::Double);
         -(total / data.m as f64) + (&self.w * &self.w).sum(Kind::Double) * l2
     }
 
@@ -235,21 +244,21 @@ impl Smeirl {
     /// Rewards of every goal and cell.
     pub fn rewards(&self, demos: &Demos) -> Result<Vec<Vec<f64>>, IrlError> {
         let w = self.weights()?;
+        let width = demos.features.width();
+        if w.len() != width + 1 {
+            return Err(IrlError::bad(
+                "smeirl.w",
+                format!("{} weights for {width} features + 1", w.len()),
+            ));
+        }
         Ok((0..demos.goals.len())
             .map(|g| {
                 demos
                     .features
                     .goal_rows(g)
-                    .iter()
-                    .map(|f| (0..N_FEATURES).map(|k| w[k] * f[k]).sum::<f64>() + w[N_FEATURES])
+                    .map(|f| (0..width).map(|k| w[k] * f[k]).sum::<f64>() + w[width])
                     .collect()
             })
             .collect())
-    }
-}
-
-impl Default for Smeirl {
-    fn default() -> Self {
-        Self::new()
     }
 }

@@ -1,8 +1,8 @@
 //! `hrigym train smeirl`: SMEIRL's linear reward as a run ([target-pred]'s first IRL method).
 //!
 //! Contract: the learner reads a reach dataset like MEDIRL's ([`crate::irl::runs::IrlSetup`]),
-//! draws the proposal samples once from a generator seeded by the run's seed (so a resume draws
-//! the same ones) and takes one Adam step on -L(w) per iteration ([`crate::irl::smeirl`]).
+//! draws the proposal samples (from each demonstration's start) once from a generator seeded by
+//! the run's seed (so a resume draws the same ones) and takes one Adam step on -L(w) per iteration ([`crate::irl::smeirl`]).
 //! Metrics: `train/loss` (-L before the step), `train/grad_norm` (|dL/dw|), `train/w_<feature>`;
 //! at evaluations the validation metrics of [`crate::irl::runs::validate`]. Early stop as MEDIRL's.
 //! The state is w and the Adam moments (and the loss history). At the end the maps of
@@ -83,9 +83,9 @@ impl SmeirlLearner {
             &[
                 ("iterations", cfg.iterations >= 1, "at least 1"),
                 (
-                    "smeirl.samples_per_goal",
-                    s.samples_per_goal >= 1,
-                    "at least 1",
+                    "smeirl.samples_per_demo",
+                    (1..=100_000).contains(&s.samples_per_demo),
+                    "in 1..=100000",
                 ),
                 (
                     "smeirl.proposal_sharpness",
@@ -118,7 +118,7 @@ impl SmeirlLearner {
         let s = &cfg.smeirl;
         let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5e_1e1f);
         let data = SmeirlData::new(&setup.demos, s, &mut rng)?;
-        let model = Smeirl::new();
+        let model = Smeirl::new(data.width);
         let opt = Adam::new(std::slice::from_ref(&model.w), s.adam.clone());
         Ok(Self {
             cfg: cfg.clone(),
@@ -159,6 +159,14 @@ impl IrlLearner for SmeirlLearner {
 
     fn setup(&self) -> &IrlSetup {
         &self.setup
+    }
+
+    fn variant(cfg: &Self::Config) -> String {
+        format!(
+            "{}{}",
+            cfg.data.features.set.suffix(),
+            cfg.data.inference.forecast.suffix()
+        )
     }
 }
 
@@ -204,10 +212,11 @@ impl Learner for SmeirlLearner {
             ("train/grad_norm".to_string(), grad_norm),
         ];
         let w = self.model.weights()?;
-        for (k, name) in FEATURE_NAMES.iter().enumerate() {
+        let width = self.data.width - 1;
+        for (k, name) in FEATURE_NAMES.iter().take(width).enumerate() {
             m.push((format!("train/w_{name}"), w[k]));
         }
-        m.push(("train/w_move".to_string(), w[FEATURE_NAMES.len()]));
+        m.push(("train/w_move".to_string(), w[width]));
         Ok(m)
     }
 

@@ -8,14 +8,16 @@
 //! -ln 27 (each of the 27 moves then carries less than its share of probability mass), which is
 //! checked. [`log_policy`] is log pi(a|s) = Q(s, a) - V(s) (-inf for moves off the grid; at the
 //! goal, which the MDP never leaves, uniform over its moves, so a path that passes through a goal
-//! cell is scored without a special case). [`expected_visits`] is the forward pass: D_0 = p0,
-//! D_{t+1}(s') = sum_s D_t(s) pi(a|s) [s -> s'] over non-goal s (time outer, states inner),
-//! E\[mu\] = sum_t D_t over non-goal cells, until the mass still moving falls below a tolerance.
-//! [`demo_visits`] is mu_D, the mean visits of the demonstrations' paths (up to their first arrival
-//! at the goal). With gamma = 1, sum_t log pi(a_t|s_t) of a path that ends at the goal equals
-//! sum_t r(s_t) - V(s_0), so its gradient with respect to r is (visits of the path) - E\[mu\] from
-//! its start: that is the MaxEnt log-likelihood gradient MEDIRL uses (a test checks it against
-//! finite differences).
+//! cell is scored without a special case). [`expected_visits`] is the discounted forward pass:
+//! D_0 = p0, D_{t+1}(s') = gamma sum_s D_t(s) pi(a|s) [s -> s'] over non-goal s (time outer,
+//! states inner), E\[mu\] = sum_t D_t over non-goal cells, until the mass still moving falls
+//! below a tolerance; from a single cell s it is dV(s)/dr. [`demo_visits`] is mu_D, the mean
+//! visits of the demonstrations' paths (up to their first arrival at the goal). sum_t
+//! log pi(a_t|s_t) of a path s_0..s_T that ends at the goal equals sum_{t<T} r(s_t) - V(s_0) -
+//! (1 - gamma) sum_{0<t<T} V(s_t), so its gradient with respect to r is (visits of the path) -
+//! E\[mu\] from gamma [s_0] + (1 - gamma) (visits of the path) ([`likelihood_start`]; with
+//! gamma = 1 the start alone): that is the MaxEnt log-likelihood gradient MEDIRL uses (a test
+//! checks it against finite differences at gamma 1 and 0.9).
 
 use super::IrlError;
 use super::grid::{ACTIONS, Grid};
@@ -271,6 +273,9 @@ pub fn expected_visits(
             }
         }
         next[goal] = 0.0;
+        if cfg.gamma != 1.0 {
+            next.iter_mut().for_each(|x| *x *= cfg.gamma);
+        }
         std::mem::swap(&mut d, &mut next);
         let moving: f64 = d.iter().sum();
         for (v, x) in visits.iter_mut().zip(&d) {
@@ -320,6 +325,20 @@ pub fn start_distribution(n: usize, paths: &[Vec<usize>]) -> Vec<f64> {
         }
     }
     p0
+}
+
+/// The start of the forward pass whose E\[mu\] makes mu_D - E\[mu\] the exact log-likelihood
+/// gradient of `paths` (see the module docs): gamma p0 + (1 - gamma) `mu_d`, p0 their start
+/// distribution and `mu_d` their [`demo_visits`]; p0 itself when gamma = 1.
+pub fn likelihood_start(n: usize, paths: &[Vec<usize>], mu_d: &[f64], gamma: f64) -> Vec<f64> {
+    let p0 = start_distribution(n, paths);
+    if gamma == 1.0 {
+        return p0;
+    }
+    p0.iter()
+        .zip(mu_d)
+        .map(|(p, m)| gamma * p + (1.0 - gamma) * m)
+        .collect()
 }
 
 /// sum_t log pi(a_t|s_t) of a cell path (consecutive cells must be neighbours; a jump between

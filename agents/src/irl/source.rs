@@ -14,11 +14,11 @@ use crate::eval::presets::Benchmark;
 use crate::eval::source::{Contribution, EvalInput, PredictorSource};
 use crate::irl::medirl_run::{MedirlLearner, MedirlRunConfig};
 use crate::irl::model::GoalModel;
-use crate::irl::runs::{IrlData, IrlLearner, irl_predictors, load_irl, model_of};
+use crate::irl::runs::{IrlLearner, irl_predictors, load_irl, model_of};
 use crate::irl::smeirl_run::{SmeirlLearner, SmeirlRunConfig};
 
 /// What the report says about both IRL methods.
-const NOTE: &str = " SMEIRL and MEDIRL [target-pred]: a reward on a 3-D grid of the workspace learned from the training participants' reaches (all but the last training participant; that one validates), goal inference p(G | psi) proportional to p(psi | G) p(G) with p(psi | G) the path's probability under each goal's maximum-entropy policy, a uniform prior or, for medirl-gaze, the eye tracker's p(G | gaze so far); forecasts roll each goal's policy forward, timed by the demonstrations' speeds.";
+const NOTE: &str = " SMEIRL and MEDIRL [target-pred]: a reward on a 3-D grid of the workspace learned from the training participants' reaches (all but the last training participant; that one validates), goal inference p(G | psi) proportional to p(psi | G) p(G) with p(psi | G) the path's probability under each goal's maximum-entropy policy, a uniform prior or, for medirl-gaze, the eye tracker's p(G | gaze so far); forecasts roll the predicted goal's policy forward, timed by the demonstrations' speeds. Variants (ours, not the study's) carry suffixes: -density (a density feature, kinematics 0 off the training reaches), -capped (MEDIRL's reward capped below -ln 27, gamma 1), -mix (forecasts mixed over goals by the posterior).";
 
 /// SMEIRL's part in `eval-predictors`.
 pub const SMEIRL_SOURCE: PredictorSource = PredictorSource {
@@ -27,9 +27,7 @@ pub const SMEIRL_SOURCE: PredictorSource = PredictorSource {
     build: |input, run| {
         let fresh =
             || SmeirlLearner::from_split(&SmeirlRunConfig::default(), input.seed, input.split);
-        let mut c = contribution(input, run, crate::irl::SMEIRL, "SMEIRL", false, fresh)?;
-        c.note.insert_str(0, NOTE);
-        Ok(c)
+        contribution(input, run, crate::irl::SMEIRL, "SMEIRL", false, fresh)
     },
 };
 
@@ -54,14 +52,16 @@ fn contribution<L: IrlLearner>(
     with_gaze: bool,
     fresh: impl Fn() -> Result<L, Error>,
 ) -> Result<Contribution, Error> {
-    let (model, data, note) = match run {
+    let (model, cfg, note) = match run {
         Some(run) => loaded::<L>(run, input, &format!("{label} reward"))?,
         None => trained_here(fresh()?, label, input.seed)?,
     };
+    let name = format!("{name}{}", L::variant(&cfg));
     Ok(Contribution {
-        predictors: irl_predictors(name, model, &data, &input.split.train, with_gaze)?,
+        predictors: irl_predictors(&name, model, L::data(&cfg), &input.split.train, with_gaze)?,
         settings: None,
         note,
+        about: NOTE,
     })
 }
 
@@ -70,7 +70,7 @@ fn loaded<L: IrlLearner>(
     run: &Path,
     input: &EvalInput,
     what: &str,
-) -> Result<(Arc<GoalModel>, IrlData, String), Error> {
+) -> Result<(Arc<GoalModel>, L::Config, String), Error> {
     let (model, cfg, _) = load_irl::<L>(run)?;
     let goals = &input.split.goals;
     let same = model.demos.goals.len() == goals.len()
@@ -90,7 +90,7 @@ fn loaded<L: IrlLearner>(
         " The {what} was loaded from run `{}` instead of trained here.",
         run.display()
     );
-    Ok((model, L::data(&cfg).clone(), note))
+    Ok((model, cfg, note))
 }
 
 /// Trains `learner` until it converges or runs its iterations; returns its model, settings and
@@ -99,7 +99,7 @@ fn trained_here<L: IrlLearner>(
     mut learner: L,
     label: &str,
     seed: u64,
-) -> Result<(Arc<GoalModel>, IrlData, String), Error> {
+) -> Result<(Arc<GoalModel>, L::Config, String), Error> {
     let total = L::iterations(learner.config());
     let mut its = total;
     for it in 1..=total {
@@ -112,5 +112,5 @@ fn trained_here<L: IrlLearner>(
     let note = format!(
         " {label} was trained here ({its} iterations of the default settings, seed {seed})."
     );
-    Ok((model_of(&learner)?, L::data(learner.config()).clone(), note))
+    Ok((model_of(&learner)?, learner.config().clone(), note))
 }

@@ -54,5 +54,6 @@ fn build(input: &EvalInput, run: Option<&Path>) -> Result<Contribution, Error> {
         settings: Some(settings("phase_ann", model.config())?),
         predictors: vec![Box::new(model) as Box<dyn Predictor>],
         note,
+        about: "",
     })
 }
