@@ -15,7 +15,7 @@
 //! visits of the demonstrations' paths (up to their first arrival at the goal). sum_t
 //! log pi(a_t|s_t) of a path s_0..s_T that ends at the goal equals sum_{t<T} r(s_t) - V(s_0) -
 //! (1 - gamma) sum_{0<t<T} V(s_t), so its gradient with respect to r is (visits of the path) -
-//! E\[mu\] from gamma [s_0] + (1 - gamma) (visits of the path) ([`likelihood_start`]; with
+//! E\[mu\] from gamma delta(s_0) + (1 - gamma) (visits of the path) ([`likelihood_start`]; with
 //! gamma = 1 the start alone): that is the MaxEnt log-likelihood gradient MEDIRL uses (a test
 //! checks it against finite differences at gamma 1 and 0.9).
 
