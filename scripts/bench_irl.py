@@ -1,7 +1,7 @@
 """NumPy baseline of `hrigym bench irl`: the same soft value iteration (Jacobi sweeps from V = 0,
 log-sum-exp over the 27 moves with the state's reward factored out, goal absorbing at V = 0,
 until max |dV| < tolerance; also timed with a per-move log-sum-exp, `naive_median_s`) and the same
-forward pass of expected visits (D_{t+1} = P^T D_t over non-goal cells until the moving mass is
+forward pass of expected visits (D_{t+1} = gamma P^T D_t over non-goal cells until the moving mass is
 below a tolerance), vectorised over cells. Reads the problem the Rust side wrote (JSON), prints
 one JSON object: median seconds over repeats, sweeps, steps and the values for the comparison."""
 
@@ -66,6 +66,8 @@ def visits(nxt, reward, v, p0, goal, gamma, tol, max_steps):
         flow = (d[:, None] * pi)[valid]
         d = np.bincount(targets, weights=flow, minlength=n)
         d[goal] = 0.0
+        if gamma != 1.0:
+            d *= gamma
         total += d
         if d.sum() < tol:
             return total, step

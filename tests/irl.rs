@@ -131,8 +131,7 @@ fn irl_runs_resume_exactly_and_are_scored_from_their_checkpoints() {
         );
     }
     // The loaded MEDIRL reward names the goal of most reaches by 90 % (chance: 1/3); every
-    // accuracy is a share. (SMEIRL after 8 iterations is still wrong on these reaches: its
-    // default 400 iterations reach 0.94 / 1 / 1, measured with the same command.)
+    // accuracy is a share. (SMEIRL after 8 iterations is not asserted on: it needs more.)
     for (m, acc) in &methods {
         assert!(
             acc.len() == 3 && acc.iter().all(|a| (0.0..=1.0).contains(a)),

@@ -7,7 +7,7 @@
 //! vectorised with NumPy (the reward factored out of the log-sum-exp as here; the per-move
 //! log-sum-exp is timed too), on the same transitions, reward and start distribution, run from this
 //! invocation); medians over repeats, their ratio, and the largest difference of the two results;
-//! (2) the time of a default MEDIRL run to its early stop; (3) the latency of one goal-inference
+//! (2) the time of a default MEDIRL run to its early stop or its last iteration; (3) the latency of one goal-inference
 //! update (observe + predict) over the evaluation participants' reaches: median, p95, max.
 
 use std::process::Command;
@@ -174,7 +174,7 @@ pub fn bench_irl(args: &BenchArgs) -> anyhow::Result<()> {
             naive_s / rust_s
         );
         println!(
-            "MEDIRL training (default settings, default data): {iterations} iterations to the early stop in {train_s:.1} s (including setup)"
+            "MEDIRL training (default settings, default data): {iterations} iterations (to the early stop or the last) in {train_s:.1} s (including setup)"
         );
         println!(
             "goal inference update (observe + predict): median {lat_med:.2} us, p95 {lat_p95:.2} us, max {lat_max:.1} us over {} updates",
