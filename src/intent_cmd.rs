@@ -1,5 +1,7 @@
 //! `hrigym eval-intent`: [glove-telemanip]'s Table 1 for intent runs (test MSE per lookahead beside the
-//! paper's numbers, plus train and validation).
+//! paper's numbers, plus train and validation), both ways: shared runs (one network for every m)
+//! and per-lookahead runs (the paper's protocol: one network of output width m per m, grouped by
+//! network kind into one column each).
 
 use std::path::PathBuf;
 
@@ -12,8 +14,12 @@ use hrigym_agents::intent::learner::load_model;
 #[derive(Debug, clap::Args)]
 pub struct EvalIntentArgs {
     /// An intent run folder (repeatable: each becomes a column).
-    #[arg(long = "run", required = true)]
+    #[arg(long = "run", required_unless_present = "per_m")]
     runs: Vec<PathBuf>,
+    /// A per-lookahead intent run (`train intent --lookahead M`; repeatable): scored at its m-th
+    /// output in the column of its network kind.
+    #[arg(long = "per-m")]
+    per_m: Vec<PathBuf>,
     /// Dataset to score on (default: the first run's).
     #[arg(long)]
     data: Option<PathBuf>,
@@ -37,10 +43,19 @@ pub fn run(args: &EvalIntentArgs) -> anyhow::Result<()> {
         );
         models.push((name, model));
     }
+    let mut per_m = Vec::new();
+    for dir in &args.per_m {
+        let (model, cfg) = load_model(dir).with_context(|| format!("loading {}", dir.display()))?;
+        if data.is_none() {
+            data = cfg.data.clone();
+        }
+        per_m.push((format!("{} per m", cfg.model.kind.name()), model));
+    }
     let data = data.context("the run names no dataset: pass --data DIR")?;
     let ds = load(&data)?;
     let refs: Vec<(String, &_)> = models.iter().map(|(n, m)| (n.clone(), m)).collect();
-    let report = IntentReport::score(&ds, &refs).map_err(|e| anyhow::anyhow!(e))?;
+    let groups: Vec<(String, &_)> = per_m.iter().map(|(n, m)| (n.clone(), m)).collect();
+    let report = IntentReport::score(&ds, &refs, &groups).map_err(|e| anyhow::anyhow!(e))?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {

@@ -50,6 +50,10 @@ pub struct TrainArgs {
     /// Network (intent: attention or lstm).
     #[arg(long)]
     pub model: Option<String>,
+    /// Output width m (intent: `learner.model.lookahead`; with
+    /// `--config assets/configs/intent_paper.toml`, one network of [glove-telemanip]'s protocol).
+    #[arg(long)]
+    pub lookahead: Option<usize>,
     /// Stop after this many iterations (checkpoint written), to be resumed later.
     #[arg(long)]
     pub stop_after: Option<usize>,
@@ -72,6 +76,9 @@ pub fn run(args: &TrainArgs, interrupt: Arc<AtomicBool>) -> anyhow::Result<bool>
     if args.features.is_some() && !names_dataset {
         anyhow::bail!("--features is an infogail setting; {} has none", args.algo);
     }
+    if args.lookahead.is_some() && args.algo != "intent" {
+        anyhow::bail!("--lookahead is an intent setting; {} has none", args.algo);
+    }
     let opts = TrainOptions {
         config: args.config.clone(),
         out: args.out.clone(),
@@ -85,6 +92,7 @@ pub fn run(args: &TrainArgs, interrupt: Arc<AtomicBool>) -> anyhow::Result<bool>
             model: args.model.clone(),
             variant,
             features: args.features.clone(),
+            lookahead: args.lookahead,
         },
         stop_after: args.stop_after,
         progress: true,

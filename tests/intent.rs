@@ -158,3 +158,98 @@ fn telemanip_data_trains_an_intent_run_that_drives_the_hand() {
         &["trained the lstm network", "predictive-lstm"],
     );
 }
+
+#[test]
+fn the_papers_protocol_trains_one_network_per_lookahead_scored_at_its_m() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tmp.path().join("tele");
+    generate_telemanip(4, &data);
+    // The shipped protocol, shortened: fixed epochs, no early stop, the last epoch's weights.
+    let shipped = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/configs/intent_paper.toml"),
+    )
+    .unwrap();
+    assert!(shipped.contains("patience = 0") && shipped.contains("keep_best = false"));
+    let cfg = tmp.path().join("paper.toml");
+    std::fs::write(
+        &cfg,
+        shipped
+            .replace("epochs = 200", "epochs = 2")
+            .replace("batch = 16", "batch = 16\nstride = 4"),
+    )
+    .unwrap();
+    let train = |m: &str, out: &std::path::Path| {
+        hrigym(&[
+            "train",
+            "intent",
+            "--model",
+            "lstm",
+            "--data",
+            s(&data),
+            "--config",
+            s(&cfg),
+            "--lookahead",
+            m,
+            "--out",
+            s(out),
+        ])
+    };
+    let (m1, m3) = (tmp.path().join("m1"), tmp.path().join("m3"));
+    assert!(ok(&train("1", &m1)).contains("finished at iteration 2/2"));
+    ok(&train("3", &m3));
+    let resolved = std::fs::read_to_string(m3.join("config.toml")).unwrap();
+    assert!(resolved.contains("lookahead = 3"), "{resolved}");
+    let json: serde_json::Value = serde_json::from_str(&ok(&hrigym(&[
+        "eval-intent",
+        "--per-m",
+        s(&m3),
+        "--per-m",
+        s(&m1),
+        "--json",
+    ])))
+    .unwrap();
+    let group = &json["per_lookahead"][0];
+    assert_eq!(group["name"], "lstm per m");
+    assert_eq!(group["m"], serde_json::json!([1, 3]));
+    // Scored on the windows of the largest lookahead: the hold baseline has 3 values.
+    assert_eq!(json["predictors"][0]["test"].as_array().unwrap().len(), 3);
+    let test: Vec<f64> = group["test"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert!(test.iter().all(|v| v.is_finite() && *v > 0.0), "{test:?}");
+    let table = ok(&hrigym(&[
+        "eval-intent",
+        "--per-m",
+        s(&m1),
+        "--per-m",
+        s(&m3),
+    ]));
+    for needle in [
+        "| m | hold | lstm per m | paper attention | paper LSTM |",
+        "| 2 |",
+    ] {
+        assert!(table.contains(needle), "'{needle}' not in {table}");
+    }
+    // m = 2 has no network of its own: its cell says so.
+    let row2 = table.lines().find(|l| l.starts_with("| 2 |")).unwrap();
+    assert!(row2.contains(" - |"), "{row2}");
+    // Two networks of one m in a group, and --lookahead on another learner, are refused.
+    fails(
+        &hrigym(&["eval-intent", "--per-m", s(&m1), "--per-m", s(&m1)]),
+        &["two networks of lookahead 1"],
+    );
+    fails(
+        &hrigym(&[
+            "train",
+            "medirl",
+            "--lookahead",
+            "3",
+            "--out",
+            s(&tmp.path().join("x")),
+        ]),
+        &["--lookahead is an intent setting"],
+    );
+}

@@ -229,7 +229,8 @@ fn both_networks_learn_resume_exactly_and_stop_early() {
         // The libtorch-free network the policies (and Python) use predicts what libtorch does.
         let path = straight.join("checkpoint.safetensors");
         let ck = RawCheckpoint::load(&path, "intent").unwrap();
-        let net = IntentNet::from_checkpoint(&ck, &path, model.config(), model.scale()).unwrap();
+        let net =
+            IntentNet::from_checkpoint(&ck, &path, model.config(), model.scale(), true).unwrap();
         let mut worst = 0f64;
         for win in val.inputs.chunks_exact(val.window).take(200) {
             for (a, b) in net.predict(win).iter().zip(model.predict(win)) {
@@ -244,7 +245,7 @@ fn both_networks_learn_resume_exactly_and_stop_early() {
         let mut other = model.config().clone();
         other.lstm.hidden += 1;
         other.attention.ff += 1;
-        let err = IntentNet::from_checkpoint(&ck, &path, &other, model.scale())
+        let err = IntentNet::from_checkpoint(&ck, &path, &other, model.scale(), true)
             .unwrap_err()
             .to_string();
         assert!(
@@ -284,6 +285,54 @@ fn both_networks_learn_resume_exactly_and_stop_early() {
     let out = train::<IntentLearner>(&opts(Some(&cfg), &tmp.path().join("early"))).unwrap();
     assert!(out.converged && out.finished(), "{out:?}");
     assert_eq!(out.iteration, 3, "best at 1, then 2 epochs of patience");
+    // keep_best = false ([glove-telemanip]'s fixed epochs): the run yields its last epoch's
+    // weights, in libtorch and in the libtorch-free network alike, where the default yields the
+    // best validation epoch's.
+    // Adam at 3.0 overshoots, so the best validation epoch is not the last (asserted below).
+    let mut file = run_config(&data, "lstm", 3);
+    file.learner.adam.lr = 3.0;
+    let mut last = file.clone();
+    last.learner.keep_best = false;
+    let (a, b) = (tmp.path().join("keep-best"), tmp.path().join("keep-last"));
+    let cfg_a = write_config(tmp.path(), &file);
+    train::<IntentLearner>(&opts(Some(&cfg_a), &a)).unwrap();
+    let cfg_b = tmp.path().join("last.toml");
+    std::fs::write(&cfg_b, toml::to_string(&last).unwrap()).unwrap();
+    train::<IntentLearner>(&opts(Some(&cfg_b), &b)).unwrap();
+    let metrics = |d: &Path| std::fs::read_to_string(d.join("metrics.jsonl")).unwrap();
+    assert_eq!(
+        metrics(&a),
+        metrics(&b),
+        "the setting changes what a run yields, not training"
+    );
+    let (best_model, _) = load_model(&a).unwrap();
+    let (last_model, _) = load_model(&b).unwrap();
+    let path = b.join("checkpoint.safetensors");
+    let ck = RawCheckpoint::load(&path, "intent").unwrap();
+    let cfg = last_model.config().clone();
+    let net_last = IntentNet::from_checkpoint(&ck, &path, &cfg, last_model.scale(), false).unwrap();
+    let net_best = IntentNet::from_checkpoint(&ck, &path, &cfg, last_model.scale(), true).unwrap();
+    let win = &val.inputs[..val.window];
+    let close = |x: &[f64], y: &[f64]| {
+        x.iter()
+            .zip(y)
+            .all(|(p, q)| (p - q).abs() < 1e-4 * last_model.scale())
+    };
+    assert!(close(&net_last.predict(win), &last_model.predict(win)));
+    assert!(close(&net_best.predict(win), &best_model.predict(win)));
+    let lines: Vec<serde_json::Value> = metrics(&a)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let best_epoch = lines[2]["val/best_epoch"].as_f64().unwrap();
+    assert!(
+        best_epoch < 3.0,
+        "best epoch {best_epoch}: the test needs an earlier one"
+    );
+    assert!(
+        !close(&last_model.predict(win), &best_model.predict(win)),
+        "best epoch {best_epoch}: the last epoch's weights differ from it"
+    );
 }
 
 #[test]

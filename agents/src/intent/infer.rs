@@ -2,7 +2,7 @@
 //!
 //! Contract: [`IntentNet::from_checkpoint`] reads the weights of an `intent` run's checkpoint
 //! (the best validation weights, `best.*`, or the current ones, `model.*`, when no evaluation
-//! kept any) for the shape its [`ModelConfig`] names, checking every tensor's shape and naming the
+//! kept any or the run yields its last epoch's, `keep_best = false`) for the shape its [`ModelConfig`] names, checking every tensor's shape and naming the
 //! tensor otherwise. [`IntentNet::predict`] maps a window of `window` values to the next
 //! `lookahead` (rad) with the same normalisation as training (relative to the newest sample,
 //! divided by the run's scale) and the same forward pass as libtorch's networks:
@@ -259,12 +259,14 @@ impl std::fmt::Debug for IntentNet {
 
 impl IntentNet {
     /// The network of shape `cfg` from checkpoint `ck` (read from `path`) with normalisation
-    /// `scale`; see the module docs.
+    /// `scale`, the best validation weights where `keep_best` and the checkpoint has them; see
+    /// the module docs.
     pub fn from_checkpoint(
         ck: &RawCheckpoint,
         path: &Path,
         cfg: &ModelConfig,
         scale: f64,
+        keep_best: bool,
     ) -> Result<Self, Error> {
         cfg.validate()
             .map_err(|(f, m)| Error::bad(format!("learner.{f}"), m))?;
@@ -274,7 +276,7 @@ impl IntentNet {
                 format!("scale {scale}: expected a positive number"),
             ));
         }
-        let prefix = if ck.tensors.iter().any(|(n, _)| n.starts_with("best.")) {
+        let prefix = if keep_best && ck.tensors.iter().any(|(n, _)| n.starts_with("best.")) {
             "best"
         } else {
             "model"

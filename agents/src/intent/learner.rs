@@ -10,7 +10,8 @@
 //! last improvement. Metrics: `train/loss` (the epoch's mean minibatch loss), `val/loss`,
 //! `val/mse_1` and `val/mse_m` (rad^2 at lookahead 1 and m), `val/best_epoch`. The state is
 //! the current and the best weights, the Adam moments, the scale and the early-stopping
-//! counters, so a resume is exact. [`load_model`] returns the best weights.
+//! counters, so a resume is exact. [`load_model`] returns the best weights (or, with
+//! `keep_best = false`, the last epoch's).
 
 use std::path::{Path, PathBuf};
 
@@ -43,6 +44,9 @@ pub struct IntentRunConfig {
     pub epochs: usize,
     /// Epochs without a validation improvement before the run stops (0: never early).
     pub patience: usize,
+    /// The model a run yields: its best validation weights (true), or its last epoch's (false:
+    /// [glove-telemanip]'s fixed number of epochs).
+    pub keep_best: bool,
     /// Train on every `stride`-th training window (1: all).
     pub stride: usize,
     /// Seed of the weights and the epochs' orders (set from the run's seed).
@@ -63,6 +67,7 @@ impl Default for IntentRunConfig {
             batch: 16,
             epochs: 200,
             patience: 20,
+            keep_best: true,
             stride: 1,
             seed: 0,
             policy: PredictiveConfig::default(),
@@ -186,10 +191,11 @@ impl IntentLearner {
         })
     }
 
-    /// The model with the best validation weights.
+    /// The model the run yields: the best validation weights, or the last epoch's where
+    /// `keep_best` is false.
     pub fn into_best(mut self) -> Result<IntentModel, Error> {
         let best = std::mem::take(&mut self.best);
-        if !best.is_empty() {
+        if !best.is_empty() && self.cfg.keep_best {
             self.model
                 .load_weights(&|n| best.iter().find(|(k, _)| k == n).map(|(_, t)| t.copy()))
                 .map_err(|e| Error::bad("checkpoint", e))?;
@@ -198,7 +204,7 @@ impl IntentLearner {
     }
 }
 
-/// The best model of run folder `dir`, and the run's settings.
+/// The model of run folder `dir` (see [`IntentLearner::into_best`]), and the run's settings.
 pub fn load_model(dir: &Path) -> Result<(IntentModel, IntentRunConfig), Error> {
     let (file, learner, _) = crate::run::train::load_run::<IntentLearner>(dir)?;
     Ok((learner.into_best()?, file.learner))
@@ -215,6 +221,9 @@ impl Learner for IntentLearner {
             cfg.model.kind = ModelKind::parse(m).ok_or_else(|| {
                 Error::bad("--model", format!("'{m}': expected attention or lstm"))
             })?;
+        }
+        if let Some(m) = cli.lookahead {
+            cfg.model.lookahead = m;
         }
         Ok(())
     }

@@ -83,8 +83,15 @@ pub fn policy_name(kind: ModelKind) -> &'static str {
 struct Learner {
     #[serde(default)]
     model: ModelConfig,
+    /// The run yields its best validation weights (true) or its last epoch's.
+    #[serde(default = "yes")]
+    keep_best: bool,
     #[serde(default)]
     policy: PredictiveConfig,
+}
+
+fn yes() -> bool {
+    true
 }
 
 /// The algorithm's name in run folders.
@@ -101,7 +108,13 @@ pub fn load(dir: &Path, env: &Env, want: Option<ModelKind>) -> Result<Box<dyn Po
     let scale = ck.state["scale"]
         .as_f64()
         .ok_or_else(|| Error::path(&path, "has no 'scale' in its state"))?;
-    let model = IntentNet::from_checkpoint(&ck, &path, &file.learner.model, scale)?;
+    let model = IntentNet::from_checkpoint(
+        &ck,
+        &path,
+        &file.learner.model,
+        scale,
+        file.learner.keep_best,
+    )?;
     let kind = model.config().kind;
     if let Some(w) = want.filter(|w| *w != kind) {
         return Err(Error::path(

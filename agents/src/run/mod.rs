@@ -53,6 +53,8 @@ pub struct CliInputs {
     pub variant: Option<String>,
     /// `--features NAME` (infogail: all or aperture).
     pub features: Option<String>,
+    /// `--lookahead M` (intent: the network's output width).
+    pub lookahead: Option<usize>,
 }
 
 #[cfg(feature = "torch")]
