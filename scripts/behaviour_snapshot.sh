@@ -6,7 +6,7 @@
 #   predictors-BENCH.json   eval-predictors --json on a small reach / walking dataset, latency removed
 #   train-ALGO.jsonl        the first 3 lines of metrics.jsonl of a short run of every algorithm
 #   policies-TASK.json      eval-controllers --json, 10 episodes of the observation-only policies
-#                           (fbip, ebip, kalman-ca; ppo mean and sampled; predictive-attention)
+#                           (bip, ebip, kalman-ca; ppo mean and sampled; predictive-attention)
 #                           loaded from those runs
 # Usage: scripts/behaviour_snapshot.sh OUT [BIN]   (BIN defaults to target/release/hrigym, built here)
 set -euo pipefail
@@ -55,8 +55,8 @@ train() {
 }
 train phase-ann phase-ann --dataset "$WORK/grasp"
 train phase-ann-walk phase-ann --dataset "$WORK/walk" --task walk
-train fbip-r2h fbip --task handover-r2h --episodes 6
-train fbip-h2r fbip --task handover-h2r --episodes 6
+train bip-r2h bip --task handover-r2h --episodes 6
+train bip-h2r bip --task handover-h2r --episodes 6
 train intent-attention intent --model attention --data "$WORK/tele" --config assets/configs/intent_demo.toml
 train intent-lstm intent --model lstm --data "$WORK/tele" --config assets/configs/intent_demo.toml
 train ppo ppo --config assets/configs/ppo_demo.toml
@@ -64,14 +64,14 @@ train trpo trpo --task handover-r2h
 train infogail infogail --data "$WORK/mdp" --config assets/configs/infogail_demo.toml
 train medirl medirl --dataset "$WORK/grasp"
 train smeirl smeirl --dataset "$WORK/grasp"
-$BIN train fbip --task handover-r2h --episodes 12 --out "$WORK/fbip-r2h" >/dev/null
-$BIN train fbip --task handover-h2r --episodes 12 --out "$WORK/fbip-h2r" >/dev/null
-$BIN eval-controllers --task handover-r2h --controller fbip --controller ebip --controller kalman-ca \
-  --policy-run "$WORK/fbip-r2h" --policy "$WORK/run-ppo" --episodes 10 --seed 1000 --json >"$OUT/policies-handover-r2h.json"
+$BIN train bip --task handover-r2h --episodes 12 --out "$WORK/bip-r2h" >/dev/null
+$BIN train bip --task handover-h2r --episodes 12 --out "$WORK/bip-h2r" >/dev/null
+$BIN eval-controllers --task handover-r2h --controller bip --controller ebip --controller kalman-ca \
+  --policy-run "$WORK/bip-r2h" --policy "$WORK/run-ppo" --episodes 10 --seed 1000 --json >"$OUT/policies-handover-r2h.json"
 $BIN eval-controllers --task handover-r2h --policy "$WORK/run-ppo" --sample --episodes 10 --seed 1000 --json \
   >"$OUT/policies-handover-r2h-sampled.json"
-$BIN eval-controllers --task handover-h2r --controller fbip --controller ebip --controller kalman-ca \
-  --policy-run "$WORK/fbip-h2r" --episodes 10 --seed 1000 --json >"$OUT/policies-handover-h2r.json"
+$BIN eval-controllers --task handover-h2r --controller bip --controller ebip --controller kalman-ca \
+  --policy-run "$WORK/bip-h2r" --episodes 10 --seed 1000 --json >"$OUT/policies-handover-h2r.json"
 $BIN eval-controllers --task telemanip --policy "$WORK/run-intent-attention" --policy "$WORK/run-intent-lstm" \
   --episodes 10 --seed 1000 --json >"$OUT/policies-telemanip.json"
 # Run folders are named by their (temporary) path in the tables.

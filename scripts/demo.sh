@@ -34,11 +34,11 @@ $BIN render --task handover-r2h --controller oracle --seed 3 --camera side --out
 $BIN eval-controllers --task handover-h2r --controller oracle --controller reactive --controller kalman-ca \
   --episodes 20 --seed 0 --out out/controllers_h2r > /dev/null
 $BIN render --task handover-h2r --controller kalman-ca --overlay --seed 4 --camera side --out out/overlay_episode.mp4
-$BIN train fbip --task handover-r2h --episodes 40 --out out/runs/fbip-r2h > out/train_fbip.txt
-$BIN eval-controllers --task handover-r2h --controller reactive --controller fbip --controller ebip \
-  --controller oracle --policy-run out/runs/fbip-r2h --episodes 20 --seed 1000 > out/controllers_fbip_r2h.md
-$BIN render --task handover-r2h --controller fbip --policy-run out/runs/fbip-r2h --overlay --seed 1003 \
-  --camera side --out out/fbip_episode.mp4
+$BIN train bip --task handover-r2h --episodes 40 --out out/runs/bip-r2h > out/train_bip.txt
+$BIN eval-controllers --task handover-r2h --controller reactive --controller bip --controller ebip \
+  --controller oracle --policy-run out/runs/bip-r2h --episodes 20 --seed 1000 > out/controllers_bip_r2h.md
+$BIN render --task handover-r2h --controller bip --policy-run out/runs/bip-r2h --overlay --seed 1003 \
+  --camera side --out out/bip_episode.mp4
 $BIN eval-controllers --task telemanip --episodes 20 --seed 0 > out/controllers_telemanip.md
 $BIN render --task telemanip --controller naive --seed 1 --camera dial_view --seconds 4 --out out/telemanip_episode.mp4
 $BIN data generate --kind telemanip --operators 6 --episodes 10 --seed 0 --out out/telemanip_data > /dev/null
@@ -73,13 +73,13 @@ $BIN render --task telemanip --policy out/runs/intent-attention --overlay --seed
   echo "  out/telemanip_episode.mp4 (glove telemanipulation of the dial over a 70 ms network, naive controller),"
   echo "  out/overlay_episode.mp4 (human-to-robot handover by the observation-only kalman-ca policy, with the true"
   echo "  goal in green, its predicted stop point in orange and its forecast path in blue),"
-  echo "  out/fbip_episode.mp4 (robot-to-human handover by the observation-only fbip policy: predicted handover"
+  echo "  out/bip_episode.mp4 (robot-to-human handover by the observation-only bip policy: predicted handover"
   echo "  point in orange, predicted path of the cube in blue)"
   echo "  out/intent_episode.mp4 (telemanipulation by predictive-attention: intended angle green, received white,"
   echo "  commanded from the prediction orange, on the dial)"
   echo "- intent runs (telemanip data of 6 operators, 5 epochs each): out/runs/intent-attention ($(head -1 out/train_intent_attention.txt)),"
   echo "  out/runs/intent-lstm ($(head -1 out/train_intent_lstm.txt))"
-  echo "- FBIP run (oracle demonstrations, primitive, plots/primitive.png): out/runs/fbip-r2h ($(head -1 out/train_fbip.txt))"
+  echo "- BIP run (oracle demonstrations, primitive, plots/primitive.png): out/runs/bip-r2h ($(head -1 out/train_bip.txt))"
   echo "- InfoGAIL run (dataset B, all features; 5-fold BC then 150 episodes of 2000 pairs; figures fig_*.png):"
   echo "  out/runs/infogail-B-all ($(head -1 out/train_infogail.txt)); evaluation out/infogail_eval/report.md"
   echo "- PPO run (8192 env steps on handover-r2h, a demonstration of the machinery, not a trained policy): out/runs/ppo-r2h ($(head -1 out/train_ppo.txt))"
@@ -90,9 +90,9 @@ $BIN render --task telemanip --policy out/runs/intent-attention --overlay --seed
   echo
   sed -n '/## Accuracy/,/## Sensitivity/p' out/predict_reach/report.md
   echo
-  echo "## Robot-to-human handover: FBIP and eBIP (observation only) beside the scripted controllers (20 episodes, unseen participants)"
+  echo "## Robot-to-human handover: BIP and eBIP (observation only) beside the scripted controllers (20 episodes, unseen participants)"
   echo
-  cat out/controllers_fbip_r2h.md
+  cat out/controllers_bip_r2h.md
   echo
   echo "## Scripted handover controllers (20 episodes)"
   echo
@@ -122,4 +122,4 @@ $BIN render --task telemanip --policy out/runs/intent-attention --overlay --seed
   cat out/controllers_ppo.md
 } > out/report.md
 echo "demo report: $(pwd)/out/report.md"
-echo "demo videos: $(pwd)/out/scene.mp4 $(pwd)/out/grasp_episode.mp4 $(pwd)/out/handover_episode.mp4 $(pwd)/out/telemanip_episode.mp4 $(pwd)/out/overlay_episode.mp4 $(pwd)/out/fbip_episode.mp4 $(pwd)/out/intent_episode.mp4 $(pwd)/out/medirl_episode.mp4"
+echo "demo videos: $(pwd)/out/scene.mp4 $(pwd)/out/grasp_episode.mp4 $(pwd)/out/handover_episode.mp4 $(pwd)/out/telemanip_episode.mp4 $(pwd)/out/overlay_episode.mp4 $(pwd)/out/bip_episode.mp4 $(pwd)/out/intent_episode.mp4 $(pwd)/out/medirl_episode.mp4"

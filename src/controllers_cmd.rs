@@ -48,7 +48,7 @@ pub struct ControllersArgs {
     /// "(sampled)".
     #[arg(long)]
     pub sample: bool,
-    /// The run folder that named policies which learn from one (fbip, ebip) load it from.
+    /// The run folder that named policies which learn from one (bip, ebip) load it from.
     #[arg(long)]
     pub policy_run: Option<PathBuf>,
     /// Task config (TOML; the task's settings, unknown fields refused).

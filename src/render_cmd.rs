@@ -99,7 +99,7 @@ pub struct RenderArgs {
     /// its mean.
     #[arg(long)]
     pub sample: bool,
-    /// The run folder that a named policy which learns from one (fbip, ebip) loads it from.
+    /// The run folder that a named policy which learns from one (bip, ebip) loads it from.
     #[arg(long)]
     pub policy_run: Option<PathBuf>,
     /// Task config of the episode (TOML).

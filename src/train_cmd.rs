@@ -14,7 +14,7 @@ use hrigym_agents::run::train::TrainOptions;
 #[derive(Debug, clap::Args)]
 pub struct TrainArgs {
     /// Algorithm (the table `hrigym_agents::algos::ALGOS`).
-    #[arg(value_parser = clap::builder::PossibleValuesParser::new(hrigym_agents::algos::names()))]
+    #[arg(value_parser = algo_name)]
     pub algo: String,
     /// Config file: `[run]` (seed, checkpoint_every, eval_every, torch_threads) and `[learner]`.
     #[arg(long)]
@@ -41,10 +41,10 @@ pub struct TrainArgs {
     /// Feature set (infogail: all or aperture).
     #[arg(long)]
     pub features: Option<String>,
-    /// Task or benchmark (phase-ann: reach or walk; fbip: handover-h2r or handover-r2h; ppo: handover-r2h, handover-h2r or telemanip).
+    /// Task or benchmark (phase-ann: reach or walk; bip: handover-h2r or handover-r2h; ppo: handover-r2h, handover-h2r or telemanip).
     #[arg(long)]
     pub task: Option<String>,
-    /// Demonstration episodes (learners that collect episodes: fbip; infogail: InfoGAIL episodes after BC).
+    /// Demonstration episodes (learners that collect episodes: bip; infogail: InfoGAIL episodes after BC).
     #[arg(long)]
     pub episodes: Option<usize>,
     /// Network (intent: attention or lstm).
@@ -57,6 +57,14 @@ pub struct TrainArgs {
     /// Stop after this many iterations (checkpoint written), to be resumed later.
     #[arg(long)]
     pub stop_after: Option<usize>,
+}
+
+/// An algorithm's name, or an error that lists the valid ones (or names a renamed one's new
+/// name).
+fn algo_name(s: &str) -> Result<String, String> {
+    hrigym_agents::algos::algo(s)
+        .map(|a| a.name.to_string())
+        .map_err(|e| e.to_string())
 }
 
 /// Runs the command; `interrupt` is set by Ctrl-C. Returns whether it was interrupted.

@@ -85,7 +85,7 @@ fn inputs(dir: &Path) -> Vec<(&'static str, Vec<String>)> {
     let v = |a: &[&str]| a.iter().map(|x| x.to_string()).collect::<Vec<_>>();
     vec![
         ("phase-ann", v(&["--dataset", &g])),
-        ("fbip", v(&["--task", "handover-h2r", "--episodes", "3"])),
+        ("bip", v(&["--task", "handover-h2r", "--episodes", "3"])),
         ("intent", v(&["--data", s(&tele), "--model", "lstm"])),
         ("ppo", v(&["--task", "handover-r2h"])),
         ("trpo", v(&["--task", "handover-r2h"])),

@@ -125,9 +125,9 @@ fn reach_and_walk_reports_are_complete_and_shaped_like_the_seed() {
         "CA should beat linear extrapolation at 70 %"
     );
     check_csvs(&rep, &json);
-    // FBIP's primitive, learned from the training participants' reaches, names the goal of
+    // BIP's primitive, learned from the training participants' reaches, names the goal of
     // most evaluation reaches by 90 % (three goals: chance is 1/3).
-    assert!(acc("fbip", 2) > 0.6, "fbip at 90 %: {}", acc("fbip", 2));
+    assert!(acc("bip", 2) > 0.6, "bip at 90 %: {}", acc("bip", 2));
     // MEDIRL and SMEIRL, trained here on the training participants, likewise.
     for m in ["smeirl", "medirl", "medirl-gaze"] {
         assert!(acc(m, 2) > 0.6, "{m} at 90 %: {}", acc(m, 2));

@@ -78,7 +78,7 @@ pub const ALGOS: &[Algo] = &[
     },
     Algo {
         name: crate::bip::learner::ALGO,
-        summary: "Bayesian interaction primitives (the FBIP of [target-pred]) from oracle handovers: the fbip and ebip policies",
+        summary: "phase-based Bayesian interaction primitives (Campbell and Ben Amor's BIP / eBIP; not [target-pred]'s feature-based FBIP) from oracle handovers: the bip and ebip policies",
         product: Product::Policy,
         policies: crate::bip::policy::POLICIES,
         load_policy: Some(|dir, env| {
@@ -86,7 +86,7 @@ pub const ALGOS: &[Algo] = &[
         }),
         dataset_is_name: false,
         #[cfg(feature = "torch")]
-        train: train::<crate::bip::learner::FbipLearner>,
+        train: train::<crate::bip::learner::BipLearner>,
         #[cfg(feature = "torch")]
         predictors: Some(crate::bip::predictor::SOURCE),
     },
@@ -171,12 +171,31 @@ pub fn names() -> Vec<&'static str> {
 
 /// The algorithm called `name`, or an error listing the valid ones.
 pub fn algo(name: &str) -> Result<&'static Algo, Error> {
+    if let Some(why) = renamed(name) {
+        return Err(Error::bad("algorithm", why));
+    }
     ALGOS.iter().find(|a| a.name == name).ok_or_else(|| {
         Error::bad(
             "algorithm",
             format!("unknown algorithm '{name}'; valid: {}", names().join(", ")),
         )
     })
+}
+
+/// Names that were renamed: (old, new, why), so an old name is refused with a message naming
+/// the new one rather than as unknown.
+pub const RENAMED: &[(&str, &str, &str)] = &[(
+    "fbip",
+    "bip",
+    "the phase-based filters are `bip` and `ebip` (Campbell and Ben Amor's BIP); the feature-based FBIP of [target-pred] is not implemented",
+)];
+
+/// The refusal of a renamed algorithm, policy or predictor `name`, if it is one.
+pub fn renamed(name: &str) -> Option<String> {
+    RENAMED
+        .iter()
+        .find(|(old, _, _)| *old == name)
+        .map(|(old, new, why)| format!("'{old}' was renamed '{new}': {why}"))
 }
 
 /// The algorithm of run folder `dir` (its `config.toml`'s `algo`).

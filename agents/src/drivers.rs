@@ -7,7 +7,7 @@
 //! names. A policy sees only the observation of a non-privileged env (the env it is built for
 //! must have `privileged = false`), so the command line, `render` and the tests pick up a new
 //! policy without a match of their own. Policies that load what they learned from a run folder
-//! (`fbip`, `ebip`, `kalman-ca` on r2h) get it through [`make_driver_with`] (`--policy-run`) and
+//! (`bip`, `ebip`, `kalman-ca` on r2h) get it through [`make_driver_with`] (`--policy-run`) and
 //! say so when it is missing; [`make_run_driver`] builds the policy a run folder itself names
 //! (`--policy`), and [`make_run_driver_with`] a `ppo`/`trpo` run's policy acting with sampled
 //! actions (`--sample`).
@@ -122,6 +122,9 @@ pub fn make_driver_with(name: &str, env: &Env, run: Option<&Path>) -> Result<Dri
     if let Some(p) = policies().find(|p| p.name == name && p.tasks.contains(&task)) {
         observation_only(env, name)?;
         return Ok(Driver::Observation((p.build)(env, run)?));
+    }
+    if let Some(why) = crate::algos::renamed(name) {
+        return Err(Error::bad("controller", why));
     }
     let names = driver_names(task)?;
     let list = |privileged: bool| -> Vec<&str> {

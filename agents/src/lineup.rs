@@ -33,7 +33,7 @@ pub struct Lineup {
 /// What the report says about every evaluation.
 fn base_note(dataset: &Path, split: &Split, seed: u64) -> String {
     format!(
-        "Dataset `{}`: {} evaluation trials of the second half of the participants ({} training trials of the first half: goal calibration for reaches, the learned predictors' training), {} goals (dimension {}); seed {seed}. Goal distributions: Gaussian scoring of the forecast stop point (linear, Kalman), the share of particles whose own stop point is nearest each goal (particle filter on reaches; on walks the goal-directed particles' weight on each destination), the nearest goal in the direction of movement once the homing phase is detected (phase ANN), or Gaussian scoring of the phase-1 position of a Bayesian interaction primitive learned from the training trials and conditioned by its EKF (fbip).",
+        "Dataset `{}`: {} evaluation trials of the second half of the participants ({} training trials of the first half: goal calibration for reaches, the learned predictors' training), {} goals (dimension {}); seed {seed}. Goal distributions: Gaussian scoring of the forecast stop point (linear, Kalman), the share of particles whose own stop point is nearest each goal (particle filter on reaches; on walks the goal-directed particles' weight on each destination), the nearest goal in the direction of movement once the homing phase is detected (phase ANN), or Gaussian scoring of the phase-1 position of a Bayesian interaction primitive learned from the training trials and conditioned by its EKF (bip).",
         dataset.display(),
         split.eval.len(),
         split.train.len(),

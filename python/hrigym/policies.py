@@ -8,12 +8,12 @@
   for telemanipulation) are privileged: they read the bound env's world and the task's ground
   truth, not the observation they are given, so they are baselines and demonstrators, never a
   robot one could deploy (``policy.privileged`` is True);
-- the observation-only policies the Rust side learns or builds (``fbip``, ``ebip`` and
+- the observation-only policies the Rust side learns or builds (``bip``, ``ebip`` and
   ``kalman-ca`` for the handovers, ``predictive-attention`` and ``predictive-lstm`` for
   telemanipulation, ``ppo`` and ``trpo`` for every task) act on the observation
   passed to ``predict`` alone (``policy.privileged`` is False) and need an env made with
   ``privileged=False``; those that learned something load it from ``run`` (a ``hrigym train``
-  run folder: ``fbip`` for fbip, ebip and kalman-ca on r2h; ``intent`` runs for the predictive
+  run folder: ``bip`` for bip, ebip and kalman-ca on r2h; ``intent`` runs for the predictive
   policies; ``ppo``/``trpo`` runs). They are the
   same code as ``eval-controllers`` runs, evaluated in Rust without libtorch. The env resets
   their filters whenever an episode restarts (``reset`` or a vector env's autoreset).
@@ -130,6 +130,9 @@ def make(
 ) -> ScriptedPolicy | LearnedPolicy:
     """The policy called ``name`` for ``env``; see the module docs."""
     task = _bound(env).task
+    renamed = dict(_native.RENAMED)
+    if name in renamed:
+        raise ValueError(renamed[name])
     scripted = names(task, privileged=True)
     if name in scripted:
         if run is not None:

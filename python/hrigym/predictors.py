@@ -5,7 +5,7 @@
 ``walk``: 2-D positions): the extrapolating baselines ``linear``, ``kalman-cv``, ``kalman-ca`` and
 ``particle`` ([target-pred]'s kinematic filter, its particles drawn from ``seed``), on walks also
 ``particle-destinations`` (goal-directed, towards the destinations of ``dataset`` if given, else
-the default layout's: it knows the room), or ``fbip``, which learns an interaction
+the default layout's: it knows the room), or ``bip``, which learns an interaction
 primitive from the training participants of ``dataset`` (a ``hrigym data generate`` folder).
 They run in Rust, the same code as the command line.
 

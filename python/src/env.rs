@@ -113,7 +113,7 @@ impl NativeEnv {
         Ok(obs.into_pyarray(py))
     }
 
-    /// Attaches the observation-only policy `name` (`fbip`, `ebip`, `kalman-ca`, `ppo`, `trpo`,
+    /// Attaches the observation-only policy `name` (`bip`, `ebip`, `kalman-ca`, `ppo`, `trpo`,
     /// `predictive-attention`, `predictive-lstm`, loaded from run folder `run` where it needs
     /// one) under `key`; it is reset with
     /// every episode. The env must be built with `privileged = False`. With `sample`, a ppo or

@@ -81,10 +81,20 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
         hrigym_agents::eval::presets::BASELINES
             .iter()
             .copied()
-            .chain(["fbip"])
+            .chain(["bip"])
             .collect::<Vec<_>>(),
     )?;
     m.add("TASKS", hrigym_sim::registry::task_names())?;
+    m.add(
+        "RENAMED",
+        hrigym_agents::algos::RENAMED
+            .iter()
+            .map(|(old, _, _)| {
+                let why = hrigym_agents::algos::renamed(old).unwrap_or_default();
+                (old.to_string(), why)
+            })
+            .collect::<Vec<_>>(),
+    )?;
     m.add_function(wrap_pyfunction!(task_specs, m)?)?;
     // The scene of the checkout this module was built from (a development install).
     m.add(

@@ -2,7 +2,7 @@
 //!
 //! Contract: [`build`] makes the policy called `name` for `env` through
 //! `hrigym_agents::drivers::make_driver_with` (the table the command line uses), loading from
-//! run folder `run` where the policy needs one (`fbip`, `ebip`, `kalman-ca` on r2h, `ppo`,
+//! run folder `run` where the policy needs one (`bip`, `ebip`, `kalman-ca` on r2h, `ppo`,
 //! `trpo`, `predictive-attention`, `predictive-lstm`); a scripted (privileged) controller's name is refused here (the Python side drives
 //! those through `scripted_action`). With `sample`, a `ppo` or `trpo` run's policy draws its
 //! actions from its Gaussian, seeded by each episode's reset seed

@@ -4,7 +4,7 @@
 //! settings `eval-predictors` uses for a benchmark (`reach`: 3-D wrist positions in metres;
 //! `walk`: 2-D positions): the extrapolating baselines by name (`linear`, `kalman-cv`,
 //! `kalman-ca`, `particle`: [target-pred]'s kinematic filter; `particle-destinations`, walks
-//! only: goal-directed, to the default layout's destinations or those of `dataset`), or `fbip`
+//! only: goal-directed, to the default layout's destinations or those of `dataset`), or `bip`
 //! trained on the training participants of a dataset folder.
 //! `observe(t, z)` takes one sample (time in seconds, strictly increasing, finite values of the
 //! benchmark's dimension), `predict(goals)` returns `(endpoint, probabilities)` over the candidate
@@ -17,7 +17,7 @@
 use std::path::Path;
 use std::sync::Mutex;
 
-use hrigym_agents::bip::predictor::{FbipPredictor, FbipPredictorConfig};
+use hrigym_agents::bip::predictor::{BipPredictor, BipPredictorConfig};
 use hrigym_agents::eval::data::{Split, load_reach, load_walk};
 use hrigym_agents::eval::presets::{BASELINES, Baselines, Benchmark};
 use hrigym_agents::predict::Predictor;
@@ -81,11 +81,14 @@ fn check_len(z: &[f64], dim: usize, what: &str) -> PyResult<()> {
 #[pymethods]
 impl NativePredictor {
     /// `NativePredictor(name, benchmark, seed=0, dataset=None)`: a baseline by name, or
-    /// `fbip` trained on `dataset`'s training participants; `particle-destinations` (walks)
+    /// `bip` trained on `dataset`'s training participants; `particle-destinations` (walks)
     /// takes `dataset`'s destinations (default: the default layout's).
     #[new]
     #[pyo3(signature = (name, benchmark, seed=0, dataset=None))]
     fn new(name: &str, benchmark: &str, seed: u64, dataset: Option<&str>) -> PyResult<Self> {
+        if let Some(why) = hrigym_agents::algos::renamed(name) {
+            return Err(PyValueError::new_err(why));
+        }
         let (bench, dim) = self::benchmark(benchmark)?;
         let mut run = Baselines::for_task(bench, seed);
         let walk_particle = name == "particle-destinations" && bench == Benchmark::Walk;
@@ -98,26 +101,26 @@ impl NativePredictor {
             // The walking particle filter walks to the dataset's own destinations.
             run = run.with_goals(&split(data, bench)?.goals);
         }
-        let inner: Box<dyn Predictor + Send> = if name == "fbip" {
+        let inner: Box<dyn Predictor + Send> = if name == "bip" {
             let data = dataset.ok_or_else(|| {
                 PyValueError::new_err(
-                    "'fbip' learns its primitive from a dataset: pass dataset=DIR (a `hrigym data generate` folder)",
+                    "'bip' learns its primitive from a dataset: pass dataset=DIR (a `hrigym data generate` folder)",
                 )
             })?;
             let s = split(data, bench)?;
             Box::new(
-                FbipPredictor::train(dim, &s.train, FbipPredictorConfig::for_benchmark(bench))
-                    .map_err(|e| PyValueError::new_err(format!("fbip: {e}")))?,
+                BipPredictor::train(dim, &s.train, BipPredictorConfig::for_benchmark(bench))
+                    .map_err(|e| PyValueError::new_err(format!("bip: {e}")))?,
             )
         } else {
             if dataset.is_some() && !walk_particle {
                 return Err(PyValueError::new_err(format!(
-                    "'{name}' learns nothing from a dataset here: pass dataset only for fbip (its primitive) or, on walks, particle-destinations (its destinations)"
+                    "'{name}' learns nothing from a dataset here: pass dataset only for bip (its primitive) or, on walks, particle-destinations (its destinations)"
                 )));
             }
             run.baseline(name, dim).ok_or_else(|| {
                 PyValueError::new_err(format!(
-                    "predictor: unknown '{name}'; valid: {}, fbip",
+                    "predictor: unknown '{name}'; valid: {}, bip",
                     BASELINES.join(", ")
                 ))
             })?

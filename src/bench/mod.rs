@@ -4,14 +4,14 @@
 //! same compiled model (written to an MJB file, so both load exactly the same model), after the
 //! same keyframe reset. `render`: frames/s (a physics step, scene update and a 640x480 RGB read
 //! back per frame) against MuJoCo's Python `Renderer`. Medians over repeats, and their ratio.
-//! `fbip`: the BIP filters' update latency (absolute, the budget is 0.5 ms per chunk).
+//! `bip`: the BIP filters' update latency (absolute, the budget is 0.5 ms per chunk).
 //! `intent`: the intent predictors' inference latency and training time per epoch.
 //! `trpo`: the time of one TRPO update, for `scripts/bench_trpo.py` against sb3-contrib.
 //! `irl`: MEDIRL's soft value iteration and forward pass against the same algorithm in NumPy
 //! (`scripts/bench_irl.py`), MEDIRL's training time and goal-inference latency.
 
+mod bip;
 mod env;
-mod fbip;
 mod human;
 mod intent;
 mod irl;
@@ -33,7 +33,7 @@ pub struct BenchArgs {
     /// Scene file.
     #[arg(long, default_value = hrigym_sim::DEFAULT_SCENE)]
     pub scene: PathBuf,
-    /// Steps (physics) or frames (render) per repeat; demonstration episodes (fbip).
+    /// Steps (physics) or frames (render) per repeat; demonstration episodes (bip).
     #[arg(long)]
     pub steps: Option<usize>,
     /// Repeats; the median is reported.
@@ -56,7 +56,7 @@ pub enum BenchKind {
     /// Prediction baselines: particle filter (3000 particles) per trajectory, update latency of all.
     Predictors,
     /// BIP filters: EKF and EnKF update latency per chunk of 8, whole-trajectory prediction.
-    Fbip,
+    Bip,
     /// Intent predictors: single-window inference latency, training time per epoch.
     Intent,
     /// One TRPO update (batch 2000, 64-64 networks, CG 10), for scripts/bench_trpo.py.
@@ -105,7 +105,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         BenchKind::Human => human::bench_human(args),
         BenchKind::Predictors => predictors::bench_predictors(args),
         BenchKind::Env => env::bench_env(args),
-        BenchKind::Fbip => fbip::bench_fbip(args),
+        BenchKind::Bip => bip::bench_bip(args),
         BenchKind::Intent => intent::bench_intent(args),
         BenchKind::Trpo => trpo::bench_trpo(args),
         BenchKind::Irl => irl::bench_irl(args),

@@ -28,10 +28,10 @@ def cli(*args: str) -> str:
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory) -> dict[str, pathlib.Path]:
     tmp = tmp_path_factory.mktemp("runs")
-    cli("train", "fbip", "--task", "handover-r2h", "--episodes", "6", "--out", str(tmp / "fbip"))
+    cli("train", "bip", "--task", "handover-r2h", "--episodes", "6", "--out", str(tmp / "bip"))
     (tmp / "tiny.toml").write_text(TINY_PPO)
     cli("train", "ppo", "--task", "handover-r2h", "--config", str(tmp / "tiny.toml"), "--out", str(tmp / "ppo"))
-    return {"fbip": tmp / "fbip", "ppo": tmp / "ppo"}
+    return {"bip": tmp / "bip", "ppo": tmp / "ppo"}
 
 
 def episodes(policy, env, seeds) -> list[dict]:
@@ -57,10 +57,10 @@ def intent_runs(tmp_path_factory) -> dict[str, pathlib.Path]:
     return {"predictive-lstm": tmp / "lstm", "predictive-attention": tmp / "attention"}
 
 
-@pytest.mark.parametrize("name", ["fbip", "ebip", "kalman-ca", "ppo", "predictive-lstm", "predictive-attention"])
+@pytest.mark.parametrize("name", ["bip", "ebip", "kalman-ca", "ppo", "predictive-lstm", "predictive-attention"])
 def test_a_learned_policy_from_python_scores_what_eval_controllers_scores(runs, intent_runs, name):
     task, env_id = ("telemanip", "hrigym/Telemanip-v0") if name.startswith("predictive") else ("handover-r2h", "hrigym/HandoverR2H-v0")
-    run = intent_runs[name] if name.startswith("predictive") else runs["ppo" if name == "ppo" else "fbip"]
+    run = intent_runs[name] if name.startswith("predictive") else runs["ppo" if name == "ppo" else "bip"]
     env = gymnasium.make(env_id)
     policy = policies.make(name, env, run=run)
     assert not policy.privileged and name in policies.names(task, privileged=False)
@@ -92,8 +92,8 @@ def test_a_sampled_ppo_policy_from_python_replays_eval_controllers_sample(runs):
     assert np.mean([i["jerk"] for i in infos]) == pytest.approx(want["jerk"], rel=1e-12)
     (mean,) = json.loads(cli("eval-controllers", "--task", "handover-r2h", *[f for f in flag if f != "--sample"]))
     assert mean["jerk"] != want["jerk"]
-    with pytest.raises(ValueError, match="only ppo and trpo have a Gaussian policy to sample, not 'fbip'"):
-        policies.make("fbip", env, run=runs["fbip"], sample=True)
+    with pytest.raises(ValueError, match="only ppo and trpo have a Gaussian policy to sample, not 'bip'"):
+        policies.make("bip", env, run=runs["bip"], sample=True)
     with pytest.raises(ValueError, match="scripted controller: it has no Gaussian"):
         policies.make("oracle", env, sample=True)
     env.close()
@@ -121,7 +121,7 @@ def test_learned_policies_restart_with_every_episode_and_batch_on_the_vector_env
     # reset and the vector env's autoreset both restart the filter, so the actions agree.
     single = hrigym.HrigymEnv(task="handover-r2h")
     vec = hrigym.HrigymVectorEnv(num_envs=1, task="handover-r2h", threads=1)
-    p1, p2 = policies.make("fbip", single, run=runs["fbip"]), policies.make("fbip", vec, run=runs["fbip"])
+    p1, p2 = policies.make("bip", single, run=runs["bip"]), policies.make("bip", vec, run=runs["bip"])
     a_single, a_vec = [], []
     obs, _ = single.reset(seed=1000)
     for episode in range(2):
@@ -150,7 +150,7 @@ def test_learned_policies_restart_with_every_episode_and_batch_on_the_vector_env
     np.testing.assert_array_equal(np.array(a_vec), np.array(a_single))
     # A batch of two envs on equal seeds gives equal rows.
     vec2 = hrigym.HrigymVectorEnv(num_envs=2, task="handover-r2h")
-    p = policies.make("ebip", vec2, run=runs["fbip"])
+    p = policies.make("ebip", vec2, run=runs["bip"])
     obs, _ = vec2.reset(seed=[7, 7])
     for _ in range(30):
         a, _ = p.predict(obs)
@@ -162,24 +162,28 @@ def test_learned_policies_restart_with_every_episode_and_batch_on_the_vector_env
 
 def test_learned_policies_refuse_what_they_cannot_use(runs, tmp_path):
     env = gymnasium.make("hrigym/HandoverR2H-v0")
-    with pytest.raises(ValueError, match="loads its primitives from a run"):
+    with pytest.raises(ValueError, match="'fbip' was renamed 'bip'"):
         policies.make("fbip", env)
+    with pytest.raises(ValueError, match="'fbip' was renamed 'bip'"):
+        predictors.make("fbip", "reach")
+    with pytest.raises(ValueError, match="loads its primitives from a run"):
+        policies.make("bip", env)
     with pytest.raises(FileNotFoundError, match="no such folder"):
-        policies.make("fbip", env, run=tmp_path / "nope")
-    with pytest.raises(ValueError, match="is a 'fbip' run, not a 'ppo' run"):
-        policies.make("ppo", env, run=runs["fbip"])
+        policies.make("bip", env, run=tmp_path / "nope")
+    with pytest.raises(ValueError, match="is a 'bip' run, not a 'ppo' run"):
+        policies.make("ppo", env, run=runs["bip"])
     with pytest.raises(ValueError, match="privileged = false"):
-        policies.make("fbip", gymnasium.make("hrigym/HandoverR2H-v0", privileged=True), run=runs["fbip"])
+        policies.make("bip", gymnasium.make("hrigym/HandoverR2H-v0", privileged=True), run=runs["bip"])
     with pytest.raises(ValueError, match="trained on handover-r2h, not handover-h2r"):
         policies.make("ppo", gymnasium.make("hrigym/HandoverH2R-v0"), run=runs["ppo"])
     # A run trained with the continuous closure needs an env with the same closure.
     with pytest.raises(ValueError, match='trained with closure = "continuous" .*, the env\'s closure is "latched"'):
         policies.make("ppo", gymnasium.make("hrigym/HandoverR2H-v0", closure="latched"), run=runs["ppo"])
     with pytest.raises(ValueError, match="scripted controller: it loads nothing"):
-        policies.make("oracle", env, run=runs["fbip"])
-    with pytest.raises(ValueError, match="observation-only: kalman-ca, still, fbip, ebip, ppo, trpo"):
+        policies.make("oracle", env, run=runs["bip"])
+    with pytest.raises(ValueError, match="observation-only: kalman-ca, still, bip, ebip, ppo, trpo"):
         policies.make("nope", env)
-    policy = policies.make("fbip", env, run=runs["fbip"])
+    policy = policies.make("bip", env, run=runs["bip"])
     obs, _ = env.reset(seed=1)
     bad = obs.copy()
     bad[3] = np.nan
@@ -211,14 +215,14 @@ def test_the_predictors_from_python_score_what_eval_predictors_scores(reach):
     assert {t["participant"] for t in trials["train"]}.isdisjoint({t["participant"] for t in trials["eval"]})
     with open(report / "metrics.csv") as f:
         want = {(r["method"], float(r["fraction"])): r for r in csv.DictReader(f)}
-    assert predictors.NAMES == ["linear", "kalman-cv", "kalman-ca", "particle", "particle-destinations", "fbip"]
+    assert predictors.NAMES == ["linear", "kalman-cv", "kalman-ca", "particle", "particle-destinations", "bip"]
     # Every method of the reach report; particle-destinations walks to a room's destinations only.
     reach_names = [n for n in predictors.NAMES if (n, 0.5) in want]
     assert [n for n in predictors.NAMES if n not in reach_names] == ["particle-destinations"]
     with pytest.raises(ValueError, match="a walking method"):
         predictors.make("particle-destinations", "reach")
     for name in reach_names:
-        p = predictors.make(name, "reach", dataset=data if name == "fbip" else None)
+        p = predictors.make(name, "reach", dataset=data if name == "bip" else None)
         at = {0.5: [], 0.7: [], 0.9: []}
         for trial in trials["eval"]:
             p.reset()
@@ -256,12 +260,12 @@ def test_a_predictor_forecasts_a_steady_motion_and_refuses_bad_samples():
         p.predict(np.zeros((2, 3)))
     with pytest.raises(ValueError, match="horizon"):
         p.forecast(float("nan"))
-    with pytest.raises(ValueError, match="unknown 'nope'; valid: linear, kalman-cv, kalman-ca, particle, particle-destinations, fbip"):
+    with pytest.raises(ValueError, match="unknown 'nope'; valid: linear, kalman-cv, kalman-ca, particle, particle-destinations, bip"):
         predictors.make("nope")
     with pytest.raises(ValueError, match="benchmark: unknown 'swim'"):
         predictors.make("linear", "swim")
     with pytest.raises(ValueError, match="pass dataset=DIR"):
-        predictors.make("fbip")
+        predictors.make("bip")
     with pytest.raises(FileNotFoundError, match="no such folder"):
         predictors.load_trials("/nonexistent/dataset")
 

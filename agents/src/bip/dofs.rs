@@ -72,7 +72,7 @@ impl DofLayout {
         let side = Side::of_task(name).ok_or_else(|| {
             Error::bad(
                 "task",
-                format!("'{name}': FBIP primitives are for handover-h2r and handover-r2h"),
+                format!("'{name}': BIP primitives are for handover-h2r and handover-r2h"),
             )
         })?;
         let layout = env.observation_layout();

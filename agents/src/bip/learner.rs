@@ -1,4 +1,4 @@
-//! `hrigym train fbip`: Bayesian interaction primitives learned from `oracle` handovers.
+//! `hrigym train bip`: Bayesian interaction primitives learned from `oracle` handovers.
 //!
 //! Contract: one iteration runs one demonstration episode of the privileged `oracle` in a
 //! non-privileged env of `task` ([`crate::bip::demos::collect`]; episode k uses seed
@@ -15,7 +15,7 @@
 //! phase-velocity prior, noise; checked against a refit when loaded); `plots/primitive.png` shows
 //! each DoF's learned distribution (prior mean +- 2 sd over phase, with the demonstrations) and
 //! `demonstrations.csv` each demonstration's seed, samples and duration.
-//! `eval-controllers --policy RUN` runs `fbip` on it; `--controller ebip --policy-run RUN`
+//! `eval-controllers --policy RUN` runs `bip` on it; `--controller ebip --policy-run RUN`
 //! runs the ensemble variant.
 
 use std::path::Path;
@@ -39,14 +39,14 @@ use crate::error::Error;
 #[cfg(feature = "torch")]
 use crate::run::{CliInputs, Learner, Metrics};
 
-/// Settings of an FBIP run.
+/// Settings of a BIP run.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
-pub struct FbipRunConfig {
+pub struct BipRunConfig {
     /// Handover task (`--task`): `handover-h2r` or `handover-r2h`.
     pub task: String,
     /// Demonstration episodes (`--episodes`), one per iteration (600: success stopped rising
-    /// beyond it, `reports/2026-12-17-fbip-handover.md`).
+    /// beyond it, `reports/2026-12-17-bip-handover.md`).
     pub episodes: usize,
     /// Seed of the first demonstration episode; unset: 100 000 + 10 000 x the run's seed.
     pub first_seed: Option<u64>,
@@ -61,7 +61,7 @@ pub struct FbipRunConfig {
     pub filter: FilterConfig,
 }
 
-impl Default for FbipRunConfig {
+impl Default for BipRunConfig {
     fn default() -> Self {
         Self {
             task: "handover-h2r".into(),
@@ -75,9 +75,9 @@ impl Default for FbipRunConfig {
     }
 }
 
-/// The FBIP learner.
-pub struct FbipLearner {
-    cfg: FbipRunConfig,
+/// The BIP learner.
+pub struct BipLearner {
+    cfg: BipRunConfig,
     // The demonstration episodes' env and demonstrator (training only).
     #[cfg_attr(not(feature = "torch"), allow(dead_code))]
     env: Env,
@@ -88,11 +88,11 @@ pub struct FbipLearner {
     prim: Option<Primitive>,
 }
 
-impl std::fmt::Debug for FbipLearner {
+impl std::fmt::Debug for BipLearner {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "FbipLearner({}, {} demos)",
+            "BipLearner({}, {} demos)",
             self.cfg.task,
             self.demos.len()
         )
@@ -110,7 +110,7 @@ fn task_env(task: &str, population_seed: Option<u64>) -> Result<Env, Error> {
     if Side::of_task(task).is_none() {
         return Err(Error::bad(
             "learner.task",
-            format!("'{task}': fbip learns handover-h2r or handover-r2h"),
+            format!("'{task}': bip learns handover-h2r or handover-r2h"),
         ));
     }
     let mut cfg = TaskConfig::default_for(task)?;
@@ -123,9 +123,9 @@ fn task_env(task: &str, population_seed: Option<u64>) -> Result<Env, Error> {
     Ok(Env::new(model, handles, task, cfg, EnvConfig::default())?)
 }
 
-impl FbipLearner {
+impl BipLearner {
     /// A learner with no demonstrations yet, for `cfg` (checked).
-    pub fn build(cfg: &FbipRunConfig) -> Result<Self, Error> {
+    pub fn build(cfg: &BipRunConfig) -> Result<Self, Error> {
         cfg.basis.validate("learner.basis").map_err(bip)?;
         cfg.filter.validate("learner.filter").map_err(bip)?;
         if cfg.episodes < 3 {
@@ -285,10 +285,10 @@ fn from_tensor(tensor: &dyn Fn(&str) -> Option<Tensor>, name: &str) -> Result<Ve
 }
 
 #[cfg(feature = "torch")]
-impl Learner for FbipLearner {
+impl Learner for BipLearner {
     const ALGO: &'static str = ALGO;
     const KEY_METRIC: &'static str = "demo/kept";
-    type Config = FbipRunConfig;
+    type Config = BipRunConfig;
 
     fn apply_cli(cfg: &mut Self::Config, cli: &CliInputs) -> Result<(), Error> {
         if let Some(t) = &cli.task {
@@ -300,7 +300,7 @@ impl Learner for FbipLearner {
         if cli.dataset.is_some() {
             return Err(Error::bad(
                 "--dataset",
-                "fbip collects its own demonstrations (use --episodes)",
+                "bip collects its own demonstrations (use --episodes)",
             ));
         }
         Ok(())
@@ -448,13 +448,13 @@ impl Learner for FbipLearner {
 }
 
 /// The algorithm's name in run folders.
-pub const ALGO: &str = "fbip";
+pub const ALGO: &str = "bip";
 
-/// The learner of a finished (or stopped) `fbip` run folder and its config, read without
+/// The learner of a finished (or stopped) `bip` run folder and its config, read without
 /// libtorch.
-fn load_finished(dir: &Path) -> Result<(FbipRunConfig, FbipLearner), Error> {
-    let (file, ck) = crate::run::folder::read_run_raw::<FbipRunConfig>(dir, ALGO)?;
-    let mut learner = FbipLearner::build(&file.learner)?;
+fn load_finished(dir: &Path) -> Result<(BipRunConfig, BipLearner), Error> {
+    let (file, ck) = crate::run::folder::read_run_raw::<BipRunConfig>(dir, ALGO)?;
+    let mut learner = BipLearner::build(&file.learner)?;
     let path = crate::run::folder::checkpoint_path(dir);
     learner
         .restore_values(&|name| ck.f64s(&path, name), &ck.state)
@@ -462,7 +462,7 @@ fn load_finished(dir: &Path) -> Result<(FbipRunConfig, FbipLearner), Error> {
     Ok((file.learner, learner))
 }
 
-/// The primitive, filter settings and task of a finished `fbip` run folder.
+/// The primitive, filter settings and task of a finished `bip` run folder.
 pub fn load_primitive(dir: &Path) -> Result<(Primitive, FilterConfig, String), Error> {
     let (cfg, learner) = load_finished(dir)?;
     let prim = learner.prim.ok_or_else(|| {
@@ -474,7 +474,7 @@ pub fn load_primitive(dir: &Path) -> Result<(Primitive, FilterConfig, String), E
     Ok((prim, cfg.filter, cfg.task))
 }
 
-/// The demonstrations (in order) and task of an `fbip` run folder.
+/// The demonstrations (in order) and task of an `bip` run folder.
 pub fn load_demonstrations(dir: &Path) -> Result<(Vec<Demo>, String), Error> {
     let (cfg, learner) = load_finished(dir)?;
     Ok((

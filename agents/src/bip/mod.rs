@@ -1,4 +1,4 @@
-//! Bayesian interaction primitives ([target-pred]'s FBIP; Campbell and Ben Amor's BIP and its
+//! Phase-based Bayesian interaction primitives (Campbell and Ben Amor's BIP and its
 //! ensemble variant).
 //!
 //! Contract: a [`Primitive`] describes every degree of freedom (DoF) of an interaction (the

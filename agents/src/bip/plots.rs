@@ -1,4 +1,4 @@
-//! PNG plot of a Bayesian interaction primitive (an fbip run's `plots/primitive.png`).
+//! PNG plot of a Bayesian interaction primitive (a bip run's `plots/primitive.png`).
 //!
 //! Contract: [`primitive_plot`] draws one panel per DoF with every demonstration (grey), the
 //! prior mean (blue) and mean +- 2 sd (light blue) against phase, written to a temporary file

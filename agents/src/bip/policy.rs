@@ -1,8 +1,8 @@
-//! `fbip` and `ebip` for `handover-h2r` and `handover-r2h`: robots that move to where the human
+//! `bip` and `ebip` for `handover-h2r` and `handover-r2h`: robots that move to where the human
 //! will be, from a Bayesian interaction primitive conditioned on what their sensors see.
 //!
 //! Contract: the policy feeds the human DoFs of every observation ([`crate::bip::dofs`]) to
-//! its filter ([`crate::bip::BipEkf`] for `fbip`, [`crate::bip::BipEnkf`] for `ebip`) in chunks
+//! its filter ([`crate::bip::BipEkf`] for `bip`, [`crate::bip::BipEnkf`] for `ebip`) in chunks
 //! of `filter.chunk` samples from the detected onset of the human's movement, and commands the
 //! palm toward the robot DoFs the primitive predicts at the estimated phase plus
 //! `filter.lookahead`, palm up, with the oracle's gain and speed limit near the human. Before
@@ -65,13 +65,13 @@ const WRIST_SMOOTHING: f64 = 0.2;
 pub const RELEASE_PHASE: f64 = 0.98;
 /// r2h: how long the phase must stay there before the hand opens (s): shorter opens before the
 /// human holds (chosen on the demonstrators' population, never the evaluation participants:
-/// `reports/2026-12-17-fbip-handover.md`).
+/// `reports/2026-12-17-bip-handover.md`).
 pub const RELEASE_DELAY: f64 = 0.3;
 
 /// Which filter.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Variant {
-    /// The EKF (`fbip`).
+    /// The EKF (`bip`).
     Ekf,
     /// The ensemble filter (`ebip`).
     Enkf,
@@ -81,7 +81,7 @@ impl Variant {
     /// The policy's name.
     pub fn name(self) -> &'static str {
         match self {
-            Self::Ekf => "fbip",
+            Self::Ekf => "bip",
             Self::Enkf => "ebip",
         }
     }
@@ -160,7 +160,7 @@ pub fn new_policy(
     })
 }
 
-/// Loads `variant` from run folder `run` (a `hrigym train fbip` run of the env's task).
+/// Loads `variant` from run folder `run` (a `hrigym train bip` run of the env's task).
 pub fn load(run: &Path, env: &Env, variant: Variant) -> Result<Box<dyn Policy>, Error> {
     let (prim, cfg, task) = crate::bip::learner::load_primitive(run)?;
     if task != env.task().name() {
@@ -391,28 +391,28 @@ impl Policy for BipHandover {
     }
 }
 
-/// The policies of an fbip run: `fbip` (the EKF) and `ebip` (the ensemble Kalman filter).
+/// The policies of a bip run: `bip` (the EKF) and `ebip` (the ensemble Kalman filter).
 pub const POLICIES: &[PolicyEntry] = &[
     PolicyEntry {
-        name: "fbip",
+        name: "bip",
         tasks: &["handover-h2r", "handover-r2h"],
-        summary: "follows the robot path of a Bayesian interaction primitive conditioned by an EKF (an fbip run)",
+        summary: "follows the robot path of a Bayesian interaction primitive conditioned by an EKF (a bip run)",
         build: |env, run| from_run(env, run, Variant::Ekf),
     },
     PolicyEntry {
         name: "ebip",
         tasks: &["handover-h2r", "handover-r2h"],
-        summary: "as fbip, conditioned by the ensemble Kalman filter over the demonstrations (an fbip run)",
+        summary: "as bip, conditioned by the ensemble Kalman filter over the demonstrations (a bip run)",
         build: |env, run| from_run(env, run, Variant::Enkf),
     },
 ];
 
-/// The `variant` policy of the fbip run `run` (which must be given and be an fbip run).
+/// The `variant` policy of the bip run `run` (which must be given and be a bip run).
 fn from_run(env: &Env, run: Option<&Path>, variant: Variant) -> Result<Box<dyn Policy>, Error> {
-    let train = format!("fbip --task {}", env.task().name());
+    let train = format!("bip --task {}", env.task().name());
     let run = run_needed(run, variant.name(), "primitives", &train)?;
     if crate::run::folder::run_algo_name(run)? != crate::bip::learner::ALGO {
-        return Err(Error::path(run, "is not an fbip run"));
+        return Err(Error::path(run, "is not a bip run"));
     }
     load(run, env, variant)
 }

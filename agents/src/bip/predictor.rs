@@ -1,6 +1,6 @@
-//! FBIP as a goal and trajectory predictor for the reach and walk benchmarks.
+//! BIP as a goal and trajectory predictor for the reach and walk benchmarks.
 //!
-//! Contract: [`FbipPredictor::train`] learns a primitive of the position's dimensions (all
+//! Contract: [`BipPredictor::train`] learns a primitive of the position's dimensions (all
 //! observed) from the training trials, each from its detected onset (the position has moved
 //! `onset_distance` from its first sample) to its last sample (reaches end just before contact,
 //! walks at the destination). At run time the same onset detector starts an EKF
@@ -17,10 +17,10 @@ use crate::eval::presets::Benchmark;
 use crate::predict::{GoalScoring, PredictError, Prediction, Predictor, distance, score_goals};
 use crate::trial::Trial;
 
-/// Settings of the FBIP predictor.
+/// Settings of the BIP predictor.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
-pub struct FbipPredictorConfig {
+pub struct BipPredictorConfig {
     /// Basis functions of phase.
     pub basis: BasisConfig,
     /// The filter.
@@ -33,7 +33,7 @@ pub struct FbipPredictorConfig {
     pub goal_scale: f64,
 }
 
-impl Default for FbipPredictorConfig {
+impl Default for BipPredictorConfig {
     fn default() -> Self {
         Self {
             basis: BasisConfig::default(),
@@ -47,8 +47,8 @@ impl Default for FbipPredictorConfig {
 
 /// The predictor.
 #[derive(Debug, Clone)]
-pub struct FbipPredictor {
-    cfg: FbipPredictorConfig,
+pub struct BipPredictor {
+    cfg: BipPredictorConfig,
     ekf: BipEkf,
     first: Option<Vec<f64>>,
     started: bool,
@@ -61,12 +61,12 @@ fn bad(e: crate::bip::BipError) -> PredictError {
     PredictError::Bad(e.to_string())
 }
 
-impl FbipPredictor {
+impl BipPredictor {
     /// Learns the primitive from `train` (`dim`-dimensional positions).
     pub fn train(
         dim: usize,
         train: &[Trial],
-        cfg: FbipPredictorConfig,
+        cfg: BipPredictorConfig,
     ) -> Result<Self, PredictError> {
         let mut demos = Vec::new();
         for t in train {
@@ -119,9 +119,9 @@ impl FbipPredictor {
     }
 }
 
-impl Predictor for FbipPredictor {
+impl Predictor for BipPredictor {
     fn name(&self) -> &str {
-        "fbip"
+        "bip"
     }
 
     fn reset(&mut self) {
@@ -194,7 +194,7 @@ impl Predictor for FbipPredictor {
     }
 }
 
-impl FbipPredictorConfig {
+impl BipPredictorConfig {
     /// The predictor's settings on `task`: on walks the onset after 10 cm and destinations
     /// scored at a 0.5 m scale (a walk's metres against a reach's centimetres).
     pub fn for_benchmark(task: Benchmark) -> Self {
@@ -210,17 +210,17 @@ impl FbipPredictorConfig {
 }
 
 #[cfg(feature = "torch")]
-/// FBIP's part in `eval-predictors`: a primitive of the position learned from the evaluation's
-/// training half (no run folder: the fbip runs learn handovers, not reaches).
+/// BIP's part in `eval-predictors`: a primitive of the position learned from the evaluation's
+/// training half (no run folder: the bip runs learn handovers, not reaches).
 pub const SOURCE: crate::eval::source::PredictorSource = crate::eval::source::PredictorSource {
     benchmarks: &[Benchmark::Reach, Benchmark::Walk],
     loads_runs: false,
     build: |input, _run| {
-        let cfg = FbipPredictorConfig::for_benchmark(input.benchmark);
-        let p = FbipPredictor::train(input.dim(), &input.split.train, cfg.clone())?;
+        let cfg = BipPredictorConfig::for_benchmark(input.benchmark);
+        let p = BipPredictor::train(input.dim(), &input.split.train, cfg.clone())?;
         Ok(crate::eval::source::Contribution {
             predictors: vec![Box::new(p)],
-            settings: Some(crate::eval::source::settings("fbip", &cfg)?),
+            settings: Some(crate::eval::source::settings("bip", &cfg)?),
             note: String::new(),
             about: "",
         })

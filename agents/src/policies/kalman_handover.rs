@@ -195,13 +195,13 @@ impl Policy for KalmanHandover {
 pub const KALMAN_CA: crate::policies::entry::PolicyEntry = crate::policies::entry::PolicyEntry {
     name: "kalman-ca",
     tasks: &["handover-h2r", "handover-r2h"],
-    summary: "h2r: goes for the stop point of the observed cube's track; r2h: the wrist track's stop point mapped to a handover pose by a regression on an fbip run's demonstrations (constant-acceleration Kalman filter)",
+    summary: "h2r: goes for the stop point of the observed cube's track; r2h: the wrist track's stop point mapped to a handover pose by a regression on a bip run's demonstrations (constant-acceleration Kalman filter)",
     build: |env, run| match env.task().name() {
         "handover-r2h" => {
             let run = run.ok_or_else(|| {
                 Error::bad(
                     "policy",
-                    "'kalman-ca' on handover-r2h fits its regression on an fbip run's demonstrations: pass --policy-run runs/NAME (made by `hrigym train fbip --task handover-r2h`)",
+                    "'kalman-ca' on handover-r2h fits its regression on a bip run's demonstrations: pass --policy-run runs/NAME (made by `hrigym train bip --task handover-r2h`)",
                 )
             })?;
             crate::policies::kalman_r2h::load(run, env)

@@ -1,16 +1,16 @@
-//! `kalman-ca` for `handover-r2h`: the simple predictive baseline beside FBIP.
+//! `kalman-ca` for `handover-r2h`: the simple predictive baseline beside BIP.
 //!
 //! Contract: a constant-acceleration Kalman filter (the reach benchmark's settings) tracks the
 //! human's wrist keypoint (normalised pixels) from the detected onset; its stop point and the
 //! hand's apparent size (the wrist to little-knuckle distance in the image, which carries the
 //! distance from the camera) are mapped to the palm position of the handover by an affine
-//! least-squares regression [`Regression`] fitted on the demonstrations of an fbip run (every
+//! least-squares regression [`Regression`] fitted on the demonstrations of a bip run (every
 //! sample from [`FIT_FROM`] of the movement on, against the demonstration's final palm). The
 //! policy carries the cube, hand closed, palm up, toward the demonstrations' mean handover palm
 //! until the track predicts, then toward the regressed palm position with the
 //! oracle's gain and speed limit; once the track has come to rest (speed under
 //! [`REST_SPEED`] after travelling [`MIN_TRAVEL`]) for [`RELEASE_DELAY`] it opens and takes its
-//! hand away as `fbip` does ([`super::r2h_exit`]). Nothing privileged is read.
+//! hand away as `bip` does ([`super::r2h_exit`]). Nothing privileged is read.
 
 use std::path::Path;
 
@@ -35,7 +35,7 @@ use crate::predict::kalman::KalmanFilter;
 pub const FIT_FROM: f64 = 0.3;
 /// The wrist track is at rest under this speed (normalised pixels per second): lower, the
 /// responsive filter's noisy velocity never comes to rest (chosen on the demonstrators'
-/// population: `reports/2026-12-17-fbip-handover.md`).
+/// population: `reports/2026-12-17-bip-handover.md`).
 pub const REST_SPEED: f64 = 0.6;
 /// ... after the wrist has travelled this far (normalised pixels).
 pub const MIN_TRAVEL: f64 = 0.1;
@@ -151,7 +151,7 @@ pub struct KalmanR2h {
     shown: Option<[f64; 3]>,
 }
 
-/// Loads the policy for `env` (a `handover-r2h` env) from fbip run `run`.
+/// Loads the policy for `env` (a `handover-r2h` env) from bip run `run`.
 pub fn load(run: &Path, env: &Env) -> Result<Box<dyn Policy>, Error> {
     let (max_translation, max_rotation) = ee_delta_limits(env, "kalman-ca")?;
     let dofs = DofLayout::new(env)?;

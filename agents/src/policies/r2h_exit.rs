@@ -12,7 +12,7 @@
 //!
 //! Dropping before backing away keeps the open fingers from dragging the cube out of a grasp the
 //! human has only just closed (how the exit was chosen, on which seeds:
-//! `reports/2026-12-17-fbip-handover.md`).
+//! `reports/2026-12-17-bip-handover.md`).
 
 /// How long the opening palm holds still before it withdraws (s).
 pub const SETTLE_TIME: f64 = 0.1;

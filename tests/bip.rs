@@ -1,5 +1,5 @@
-//! End to end: `hrigym train fbip` collects oracle demonstrations into a run folder (primitive,
-//! plots, demonstration list), a stopped and resumed run equals a straight one, and the `fbip`
+//! End to end: `hrigym train bip` collects oracle demonstrations into a run folder (primitive,
+//! plots, demonstration list), a stopped and resumed run equals a straight one, and the `bip`
 //! and `ebip` policies run from it in an env built with `privileged = false`; the mistakes a
 //! user can make (no run, a run of the other task, a privileged env) are clear errors.
 
@@ -12,7 +12,7 @@ use common::{fails, hrigym, ok, s};
 fn train(task: &str, out: &Path, extra: &[&str]) -> std::process::Output {
     let mut v = vec![
         "train",
-        "fbip",
+        "bip",
         "--task",
         task,
         "--episodes",
@@ -25,7 +25,7 @@ fn train(task: &str, out: &Path, extra: &[&str]) -> std::process::Output {
 }
 
 #[test]
-fn an_fbip_run_drives_both_policies_without_ground_truth() {
+fn a_bip_run_drives_both_policies_without_ground_truth() {
     let tmp = tempfile::tempdir().unwrap();
     let run = tmp.path().join("r2h");
     ok(&train("handover-r2h", &run, &[]));
@@ -50,13 +50,13 @@ fn an_fbip_run_drives_both_policies_without_ground_truth() {
         "{last}"
     );
 
-    // The named policies on the run, and the run as a policy (fbip).
+    // The named policies on the run, and the run as a policy (bip).
     let out = ok(&hrigym(&[
         "eval-controllers",
         "--task",
         "handover-r2h",
         "--controller",
-        "fbip",
+        "bip",
         "--controller",
         "ebip",
         "--controller",
@@ -143,7 +143,7 @@ fn an_fbip_run_drives_both_policies_without_ground_truth() {
             "--task",
             "handover-r2h",
             "--controller",
-            "fbip",
+            "bip",
         ]),
         &["--policy-run"],
     );
@@ -171,7 +171,7 @@ fn an_fbip_run_drives_both_policies_without_ground_truth() {
             "--episodes",
             "1",
         ]),
-        &["sample", "only ppo and trpo", "'fbip'"],
+        &["sample", "only ppo and trpo", "'bip'"],
     );
     let cfg = tmp.path().join("privileged.toml");
     std::fs::write(&cfg, "privileged = true\n").unwrap();
@@ -181,7 +181,7 @@ fn an_fbip_run_drives_both_policies_without_ground_truth() {
             "--task",
             "handover-r2h",
             "--controller",
-            "fbip",
+            "bip",
             "--policy-run",
             s(&run),
             "--config",
@@ -192,12 +192,12 @@ fn an_fbip_run_drives_both_policies_without_ground_truth() {
 }
 
 #[test]
-fn a_stopped_and_resumed_fbip_run_equals_a_straight_run() {
+fn a_stopped_and_resumed_bip_run_equals_a_straight_run() {
     let tmp = tempfile::tempdir().unwrap();
     let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
     ok(&train("handover-h2r", &a, &[]));
     ok(&train("handover-h2r", &b, &["--stop-after", "3"]));
-    ok(&hrigym(&["train", "fbip", "--resume", s(&b)]));
+    ok(&hrigym(&["train", "bip", "--resume", s(&b)]));
     for f in [
         "checkpoint.safetensors",
         "metrics.jsonl",
@@ -212,12 +212,54 @@ fn a_stopped_and_resumed_fbip_run_equals_a_straight_run() {
     fails(
         &hrigym(&[
             "train",
-            "fbip",
+            "bip",
             "--task",
             "telemanip",
             "--out",
             s(&tmp.path().join("t")),
         ]),
-        &["fbip learns handover-h2r or handover-r2h"],
+        &["bip learns handover-h2r or handover-r2h"],
+    );
+}
+
+#[test]
+fn the_old_name_fbip_is_refused_with_the_new_one() {
+    let tmp = tempfile::tempdir().unwrap();
+    let renamed = "'fbip' was renamed 'bip'";
+    fails(
+        &hrigym(&["train", "fbip", "--out", s(&tmp.path().join("x"))]),
+        &[renamed],
+    );
+    fails(
+        &hrigym(&[
+            "eval-controllers",
+            "--task",
+            "handover-r2h",
+            "--controller",
+            "fbip",
+            "--episodes",
+            "1",
+        ]),
+        &[renamed, "ebip"],
+    );
+    // A run folder written under the old name says so too.
+    let old = tmp.path().join("old");
+    std::fs::create_dir_all(&old).unwrap();
+    std::fs::write(
+        old.join("config.toml"),
+        "algo = \"fbip\"\n[run]\n[learner]\n",
+    )
+    .unwrap();
+    fails(
+        &hrigym(&[
+            "eval-controllers",
+            "--task",
+            "handover-r2h",
+            "--policy",
+            s(&old),
+            "--episodes",
+            "1",
+        ]),
+        &[renamed],
     );
 }

@@ -1,9 +1,9 @@
-//! `bench fbip`: update latency of the BIP filters per chunk of 8 observations, and the time to
+//! `bench bip`: update latency of the BIP filters per chunk of 8 observations, and the time to
 //! predict a whole trajectory, at the default dimensions of both handover primitives.
 
 use std::time::Instant;
 
-use hrigym_agents::bip::learner::{FbipLearner, FbipRunConfig};
+use hrigym_agents::bip::learner::{BipLearner, BipRunConfig};
 use hrigym_agents::bip::{BipEkf, BipEnkf, FilterConfig, PhaseFilter, Sample};
 use hrigym_agents::run::Learner;
 
@@ -23,19 +23,19 @@ struct Row {
     trajectory_prediction_ms: f64,
 }
 
-/// `bench fbip`.
-pub fn bench_fbip(args: &BenchArgs) -> anyhow::Result<()> {
+/// `bench bip`.
+pub fn bench_bip(args: &BenchArgs) -> anyhow::Result<()> {
     let episodes = args.steps.unwrap_or(60);
     let mut rows = Vec::new();
     for task in ["handover-h2r", "handover-r2h"] {
-        let cfg = FbipRunConfig {
+        let cfg = BipRunConfig {
             task: task.into(),
             episodes,
             first_seed: Some(100_000),
             validation_share: 0.0,
             ..Default::default()
         };
-        let mut learner = FbipLearner::new(&cfg, 0)?;
+        let mut learner = BipLearner::new(&cfg, 0)?;
         for i in 1..=episodes {
             learner.train_step(i)?;
         }
