@@ -895,3 +895,69 @@ fn correlated_action_noise_keeps_unit_variance_and_its_correlation_and_resumes_e
         assert!(err.contains("learner.noise_correlation"), "{err}");
     }
 }
+
+#[test]
+fn a_divergence_is_terminal_not_a_bootstrapped_cut() {
+    use hrigym_agents::rl::rollout::Collector;
+    let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
+    tch::manual_seed(3);
+    // The shipped scene under a gravity of 10^6 m/s^2: the first step's speeds pass the
+    // divergence guard's limit, so every episode ends by divergence.
+    let tmp = tempfile::tempdir().unwrap();
+    let assets = std::path::Path::new(hrigym_sim::DEFAULT_SCENE)
+        .parent()
+        .unwrap();
+    for f in ["scene.xml", "allegro_right.xml", "iiwa14.xml"] {
+        std::fs::copy(assets.join(f), tmp.path().join(f)).unwrap();
+    }
+    let scene = tmp.path().join("scene.xml");
+    let text = std::fs::read_to_string(&scene).unwrap();
+    assert!(text.contains("<option timestep=\"0.002\""));
+    std::fs::write(
+        &scene,
+        text.replace(
+            "<option timestep=\"0.002\"",
+            "<option gravity=\"0 0 -1e6\" timestep=\"0.002\"",
+        ),
+    )
+    .unwrap();
+    let model = std::sync::Arc::new(hrigym_sim::scene::load_model(&scene).unwrap());
+    let handles = std::sync::Arc::new(hrigym_sim::handles::SceneHandles::resolve(&model).unwrap());
+    let cfg = task_config("handover-r2h").unwrap();
+    let vec = hrigym_sim::vec_env::VecEnv::new(
+        model,
+        handles,
+        "handover-r2h",
+        &cfg,
+        &EnvConfig::default(),
+        1,
+        1,
+    )
+    .unwrap();
+    let (obs, act) = (vec.envs()[0].observation_len(), vec.envs()[0].action_len());
+    let mut c = Collector::new(vec, 9, 10.0).unwrap();
+    let net = ActorCritic::new(obs, act, &[16], 0.0);
+    let mut stats = RunningMeanStd::new(obs);
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let r = c
+        .collect(&net, &mut stats, false, None, 4, &mut rng)
+        .unwrap();
+    let t = &r.traces[0];
+    assert!(!r.episodes.is_empty(), "no episode ended: {:?}", t.ends);
+    assert!(
+        r.episodes
+            .iter()
+            .all(|e| e.failure == Some(hrigym_sim::task::Failure::Diverged)),
+        "{:?}",
+        r.episodes
+    );
+    // Each diverged step ends its episode as terminal: no bootstrap from a diverged state.
+    let terminal = t.ends.iter().filter(|e| **e == End::Terminal).count();
+    assert_eq!(terminal, r.episodes.len(), "{:?}", t.ends);
+    let last = t.ends.len() - 1;
+    assert!(
+        t.ends[..last].iter().all(|e| *e == End::Terminal),
+        "a diverged step is bootstrapped: {:?}",
+        t.ends
+    );
+}
