@@ -244,7 +244,13 @@ pub struct SceneHandles {
     pub link7: usize,
     /// The telemanipulation dial.
     pub dial: DialHandles,
+    /// Index into `mocap_pos` of the close-up camera's focus ([`EXCHANGE_FOCUS`]), where the
+    /// scene has one (a scene without it simply has no close-up camera).
+    pub exchange_focus: Option<usize>,
 }
+
+/// The mocap body the `handover_close` camera points at.
+pub const EXCHANGE_FOCUS: &str = "exchange_focus";
 
 /// The telemanipulation dial: a cylinder on a hinge, carried by a mocap mount.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -494,6 +500,9 @@ impl SceneHandles {
                 half_height: model.geom_size()[geom][1],
             }
         };
+        let exchange_focus = model
+            .name_to_id(MjtObjBase::mjOBJ_BODY, EXCHANGE_FOCUS)
+            .and_then(|b| usize::try_from(model.body_mocapid()[b]).ok());
         let robot_geoms = subtree_geoms(model, arm_base);
         let human_geoms = subtree_geoms(model, root_body);
         Ok(Self {
@@ -521,6 +530,7 @@ impl SceneHandles {
             robot_presents,
             link7,
             dial,
+            exchange_focus,
         })
     }
 }

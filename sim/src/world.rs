@@ -238,6 +238,18 @@ impl World {
             })
     }
 
+    /// Moves the close-up camera's focus a share `alpha` (0..=1) of the way from where it is to
+    /// `target` (1: onto it); nothing in a scene without the focus body. The focus has no geoms,
+    /// so the physics never sees it.
+    pub fn follow_focus(&mut self, target: [f64; 3], alpha: f64) {
+        if let Some(m) = self.handles.exchange_focus {
+            let p = &mut self.data.mocap_pos_mut()[m];
+            for k in 0..3 {
+                p[k] += alpha.clamp(0.0, 1.0) * (target[k] - p[k]);
+            }
+        }
+    }
+
     /// Position and orientation (w, x, y, z) of cube `i` (0 small, 1 medium, 2 large).
     pub fn cube_pose(&self, i: usize) -> SimResult<([f64; 3], [f64; 4])> {
         let cube = self.cube(i)?;

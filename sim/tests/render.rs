@@ -14,7 +14,7 @@ fn renders_a_nontrivial_image_from_every_camera() {
     let model = load_model(scene()).unwrap();
     let mut data = model.make_data();
     data.forward();
-    for camera in ["front", "top", "side", "sensor"] {
+    for camera in ["front", "top", "side", "sensor", "handover_close"] {
         let opts = RenderOptions {
             width: 160,
             height: 120,

@@ -94,6 +94,9 @@ impl HumanMotion {
     }
 }
 
+/// Time constant of the close-up camera's focus following the cube (s).
+const FOCUS_TAU: f64 = 0.05;
+
 /// A handover task.
 #[derive(Debug)]
 pub struct Handover {
@@ -408,6 +411,8 @@ impl Task for Handover {
         };
         self.motion_metrics.reset();
         self.potential = self.progress(world);
+        let cube = self.cube_pos(world);
+        world.follow_focus(cube, 1.0);
         self.latch = ClosureLatch::new(self.dir == Direction::RobotToHuman);
         self.palm.reset();
         Ok(())
@@ -415,6 +420,11 @@ impl Task for Handover {
 
     fn prepare(&mut self, world: &mut World) -> SimResult<()> {
         let t = world.time();
+        // The close-up camera follows the cube with a 0.05 s time constant: smooth on video,
+        // never far behind an exchange.
+        let alpha = 1.0 - (-self.dt_env / FOCUS_TAU).exp();
+        let cube = self.cube_pos(world);
+        world.follow_focus(cube, alpha);
         self.place_human(world, t).map(|_| ())
     }
 
