@@ -31,6 +31,8 @@ $BIN render --motion grasp --cube 2 --goal 2 --participant 5 --camera side --sec
   --irl out/runs/medirl --gaze --out out/medirl_episode.mp4
 $BIN eval-controllers --task handover-r2h --episodes 20 --seed 0 > out/controllers_r2h.md
 $BIN render --task handover-r2h --controller oracle --seed 3 --camera side --out out/handover_episode.mp4
+$BIN render --task handover-r2h --controller oracle --seed 3 --view front,handover_close,sensor \
+  --width 320 --height 240 --out out/handover_tiles.mp4
 $BIN eval-controllers --task handover-h2r --controller oracle --controller reactive --controller kalman-ca \
   --episodes 20 --seed 0 --out out/controllers_h2r > /dev/null
 $BIN render --task handover-h2r --controller kalman-ca --overlay --seed 4 --camera side --out out/overlay_episode.mp4
@@ -69,6 +71,7 @@ $BIN render --task telemanip --policy out/runs/intent-attention --overlay --seed
   echo "- MEDIRL run (reward and value maps in plots/): out/runs/medirl ($(head -1 out/train_medirl.txt)); SMEIRL trained inside eval-predictors"
   echo "- videos: out/scene.mp4 (showcase), out/grasp_episode.mp4 (synthetic reach-to-grasp, sensor camera),"
   echo "  out/handover_episode.mp4 (robot-to-human handover, oracle controller),"
+  echo "  out/handover_tiles.mp4 (the same episode from the front, the handover_close camera and the sensor, tiled),"
   echo "  out/medirl_episode.mp4 (a reach with MEDIRL's p(G) per goal in orange, its forecast path in blue, the eye tracker's gaze in yellow),"
   echo "  out/telemanip_episode.mp4 (glove telemanipulation of the dial over a 70 ms network, naive controller),"
   echo "  out/overlay_episode.mp4 (human-to-robot handover by the observation-only kalman-ca policy, with the true"
@@ -122,4 +125,4 @@ $BIN render --task telemanip --policy out/runs/intent-attention --overlay --seed
   cat out/controllers_ppo.md
 } > out/report.md
 echo "demo report: $(pwd)/out/report.md"
-echo "demo videos: $(pwd)/out/scene.mp4 $(pwd)/out/grasp_episode.mp4 $(pwd)/out/handover_episode.mp4 $(pwd)/out/telemanip_episode.mp4 $(pwd)/out/overlay_episode.mp4 $(pwd)/out/bip_episode.mp4 $(pwd)/out/intent_episode.mp4 $(pwd)/out/medirl_episode.mp4"
+echo "demo videos: $(pwd)/out/scene.mp4 $(pwd)/out/grasp_episode.mp4 $(pwd)/out/handover_episode.mp4 $(pwd)/out/handover_tiles.mp4 $(pwd)/out/telemanip_episode.mp4 $(pwd)/out/overlay_episode.mp4 $(pwd)/out/bip_episode.mp4 $(pwd)/out/intent_episode.mp4 $(pwd)/out/medirl_episode.mp4"

@@ -21,10 +21,13 @@ use hrigym_sim::human::state::{HandState, Motion, SampledMotion};
 use hrigym_sim::overlay::Overlay;
 
 use hrigym_agents::irl::overlay::IrlOverlay;
+use hrigym_sim::mujoco_rs::prelude::{MjData, MjModel};
+use hrigym_sim::mujoco_rs::wrappers::mj_model::traits::ModelType;
 use hrigym_sim::render::{RenderOptions, Renderer};
 use hrigym_sim::rollout::{EpisodeHook, run_episode};
 use hrigym_sim::scene::load_model;
 use hrigym_sim::showcase::Showcase;
+use hrigym_sim::tiles::TiledRenderer;
 use hrigym_sim::video::{VideoWriter, check_writable};
 use hrigym_sim::{SimResult, World};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -42,8 +45,12 @@ pub struct RenderArgs {
     #[arg(long, default_value = hrigym_sim::DEFAULT_SCENE)]
     pub scene: PathBuf,
     /// Camera name.
-    #[arg(long, default_value = "front")]
+    #[arg(long, default_value = "front", conflicts_with = "view")]
     pub camera: String,
+    /// Several cameras tiled into one frame, each labelled (comma-separated, e.g.
+    /// `front,handover_close,sensor`); --width and --height are each tile's.
+    #[arg(long, value_delimiter = ',')]
+    pub view: Vec<String>,
     /// Clip length in seconds of simulated time.
     #[arg(long, default_value_t = 3.0)]
     pub seconds: f64,
@@ -132,10 +139,46 @@ pub struct RenderArgs {
     pub gaze: bool,
 }
 
+/// One camera, or several tiled ([`TiledRenderer`]).
+enum Frames {
+    Single(Renderer),
+    Tiled(TiledRenderer),
+}
+
+impl Frames {
+    fn new(model: &MjModel, options: &RenderOptions, view: &[String]) -> SimResult<Self> {
+        Ok(if view.is_empty() {
+            Self::Single(Renderer::new(model, options)?)
+        } else {
+            Self::Tiled(TiledRenderer::new(model, options, view)?)
+        })
+    }
+
+    /// The frame of `data`, with `overlay` where given (tiles always carry their labels).
+    fn render<M: ModelType>(
+        &mut self,
+        data: &mut MjData<M>,
+        overlay: Option<&Overlay>,
+    ) -> SimResult<&[u8]> {
+        match (self, overlay) {
+            (Self::Single(r), Some(o)) => r.render_overlay(data, o),
+            (Self::Single(r), None) => r.render(data),
+            (Self::Tiled(t), o) => t.render(data, o.unwrap_or(&Overlay::default())),
+        }
+    }
+
+    fn size(&self) -> (u32, u32) {
+        match self {
+            Self::Single(r) => (r.width(), r.height()),
+            Self::Tiled(t) => (t.width(), t.height()),
+        }
+    }
+}
+
 /// Records an episode to video: a frame whenever simulated time reaches the next frame time,
 /// and the final state; with overlays when asked.
 struct VideoHook<'a> {
-    renderer: &'a mut Renderer,
+    renderer: &'a mut Frames,
     video: &'a mut VideoWriter,
     frame_dt: f64,
     next_frame: f64,
@@ -146,11 +189,9 @@ struct VideoHook<'a> {
 impl VideoHook<'_> {
     fn frame(&mut self, env: &mut Env, overlay: &Overlay) -> SimResult<()> {
         let data = env.world_mut().data_mut();
-        let rgb = if self.overlay {
-            self.renderer.render_overlay(data, overlay)?
-        } else {
-            self.renderer.render(data)?
-        };
+        let rgb = self
+            .renderer
+            .render(data, self.overlay.then_some(overlay))?;
         self.video.push(rgb)?;
         self.bar.tick();
         Ok(())
@@ -189,7 +230,7 @@ fn render_episode(
     task: &str,
     model: Arc<hrigym_sim::mujoco_rs::prelude::MjModel>,
     handles: Arc<SceneHandles>,
-    renderer: &mut Renderer,
+    renderer: &mut Frames,
     video: &mut VideoWriter,
 ) -> anyhow::Result<String> {
     let cfg = crate::controllers_cmd::task_config(task, args.config.as_deref())?;
@@ -405,9 +446,10 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         SceneHandles::resolve(&model)
             .with_context(|| format!("'{}' is not an hrigym scene", args.scene.display()))?,
     );
-    let mut renderer = Renderer::new(&model, &options)?;
+    let mut renderer = Frames::new(&model, &options, &args.view)?;
+    let (width, height) = renderer.size();
     if let Some(task) = &args.task {
-        let mut video = new_video(args)?;
+        let mut video = new_video(args, width, height)?;
         let outcome = render_episode(args, task, model, handles, &mut renderer, &mut video)?;
         let n = video.frames();
         let out = video.finish()?;
@@ -472,7 +514,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         }
         _ => None,
     };
-    let mut video = new_video(args)?;
+    let mut video = new_video(args, width, height)?;
     for k in 0..frames {
         let t_frame = k as f64 / f64::from(args.fps);
         while world.time() < t_frame - 1e-9 {
@@ -488,9 +530,9 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         let rgb = match (&mut irl, &grasp) {
             (Some(ov), Some(Driven::Grasp(p))) => {
                 let overlay = ov.update(world.time() - p.offset, &p.motion)?;
-                renderer.render_overlay(world.data_mut(), &overlay)?
+                renderer.render(world.data_mut(), Some(&overlay))?
             }
-            _ => renderer.render(world.data_mut())?,
+            _ => renderer.render(world.data_mut(), None)?,
         };
         video.push(rgb)?;
         bar.inc(1);
@@ -499,10 +541,8 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     let n = video.frames();
     let out = video.finish()?;
     println!(
-        "wrote {} ({n} frames, {}x{} @ {} fps)",
+        "wrote {} ({n} frames, {width}x{height} @ {} fps)",
         out.display(),
-        args.width,
-        args.height,
         args.fps
     );
     Ok(())
@@ -510,16 +550,11 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
 
 /// The video writer of `--out`, which must not exist unless `--force` (checked here, after
 /// every other argument, so a bad flag is named first).
-fn new_video(args: &RenderArgs) -> anyhow::Result<VideoWriter> {
+fn new_video(args: &RenderArgs, width: u32, height: u32) -> anyhow::Result<VideoWriter> {
     anyhow::ensure!(
         args.force || !args.out.is_file(),
         "--out {} exists; choose another path or pass --force to replace it",
         args.out.display()
     );
-    Ok(VideoWriter::create(
-        &args.out,
-        args.width,
-        args.height,
-        args.fps,
-    )?)
+    Ok(VideoWriter::create(&args.out, width, height, args.fps)?)
 }

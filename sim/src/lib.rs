@@ -27,6 +27,7 @@ pub mod scene;
 pub mod showcase;
 pub mod summary;
 pub mod task;
+pub mod tiles;
 pub mod vec_env;
 pub mod video;
 pub mod world;

@@ -48,7 +48,6 @@ fn segment(
     Ok(())
 }
 
-/// Adds the overlay's geoms; the text sits 0.5 m in front of the camera, up and to the left.
 fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [
         a[1] * b[2] - a[2] * b[1],
@@ -57,11 +56,16 @@ fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     ]
 }
 
+/// Adds the overlay's geoms; the text sits 0.5 m in front of the camera, in the view's upper
+/// left (a fixed share of the half-extents of a camera of `fovy` degrees and `aspect` width over
+/// height, so narrow cameras show it too).
 fn add_overlay(
     scene: &mut MjvScene,
     o: &Overlay,
     cam_pos: [f64; 3],
     cam_mat: [f64; 9],
+    fovy: f64,
+    aspect: f64,
 ) -> SimResult<()> {
     if let Some(p) = o.truth_goal {
         sphere(scene, p, 0.018, [0.1, 0.85, 0.2, 0.55])?;
@@ -109,7 +113,10 @@ fn add_overlay(
         // Camera frame columns: x right, y up, -z forward (MuJoCo's convention).
         let col = |c: usize| [cam_mat[c], cam_mat[3 + c], cam_mat[6 + c]];
         let (right, up, back) = (col(0), col(1), col(2));
-        let pos = [0, 1, 2].map(|i| cam_pos[i] - 0.5 * back[i] - 0.2 * right[i] + 0.15 * up[i]);
+        // At 45 degrees and 4:3 this is 0.2 m left and 0.15 m up, where it always was.
+        let half = 0.5 * (0.5 * fovy.to_radians()).tan() * 0.7243;
+        let (dx, dy) = (half * aspect, half);
+        let pos = [0, 1, 2].map(|i| cam_pos[i] - 0.5 * back[i] - dx * right[i] + dy * up[i]);
         // SAFETY: as in `sphere`.
         let g = unsafe {
             scene.try_create_geom(
@@ -263,6 +270,14 @@ impl Renderer {
         })
     }
 
+    /// Renders from camera `name` from now on (the error lists the valid cameras).
+    pub fn set_camera(&mut self, model: &MjModel, name: &str) -> SimResult<()> {
+        let cam = camera_id(model, name)?;
+        self.inner.set_camera(MjvCamera::new_fixed(cam));
+        self.camera = cam;
+        Ok(())
+    }
+
     /// Image width in pixels.
     pub fn width(&self) -> u32 {
         self.width
@@ -290,7 +305,9 @@ impl Renderer {
         let cam_mat = data.cam_xmat()[self.camera];
         let scene = self.inner.user_scene_mut();
         scene.clear_geom();
-        add_overlay(scene, overlay, cam_pos, cam_mat)?;
+        let fovy = data.model().cam_fovy()[self.camera];
+        let aspect = f64::from(self.width) / f64::from(self.height);
+        add_overlay(scene, overlay, cam_pos, cam_mat, fovy, aspect)?;
         self.draw(data)
     }
 

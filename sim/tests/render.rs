@@ -181,3 +181,75 @@ fn a_render_thread_gives_the_callers_image_to_every_thread() {
     let e = RenderThread::spawn(world.model().clone(), bad).unwrap_err();
     assert!(e.to_string().contains("nope"), "{e}");
 }
+
+#[test]
+fn a_tiled_frame_is_each_cameras_labelled_render() {
+    use hrigym_sim::overlay::Overlay;
+    use hrigym_sim::tiles::{TiledRenderer, grid};
+    assert_eq!(
+        [1, 2, 3, 4, 5, 9].map(grid),
+        [(1, 1), (2, 1), (3, 1), (2, 2), (3, 2), (3, 3)]
+    );
+    let model = load_model(scene()).unwrap();
+    let mut data = model.make_data();
+    data.forward();
+    let (w, h) = (96usize, 72usize);
+    let opts = RenderOptions {
+        width: w as u32,
+        height: h as u32,
+        ..Default::default()
+    };
+    let cams: Vec<String> = ["front", "handover_close", "sensor", "top"]
+        .map(String::from)
+        .to_vec();
+    let mut tiled = TiledRenderer::new(&model, &opts, &cams).unwrap();
+    assert_eq!(
+        (tiled.width(), tiled.height()),
+        (2 * w as u32, 2 * h as u32)
+    );
+    let frame = tiled
+        .render(&mut data, &Overlay::default())
+        .unwrap()
+        .to_vec();
+    assert_eq!(frame.len(), 4 * w * h * 3);
+    let tile = |k: usize| -> Vec<u8> {
+        let (cx, cy) = (k % 2, k / 2);
+        (0..h)
+            .flat_map(|y| {
+                let at = ((cy * h + y) * 2 * w + cx * w) * 3;
+                frame[at..at + w * 3].to_vec()
+            })
+            .collect()
+    };
+    for (k, cam) in cams.iter().enumerate() {
+        let mut single = Renderer::new(
+            &model,
+            &RenderOptions {
+                camera: cam.clone(),
+                ..opts.clone()
+            },
+        )
+        .unwrap();
+        let labelled = Overlay {
+            text: Some(cam.clone()),
+            ..Default::default()
+        };
+        let want = single
+            .render_overlay(&mut data, &labelled)
+            .unwrap()
+            .to_vec();
+        assert!(
+            tile(k) == want,
+            "tile {k} is not camera {cam} with its label"
+        );
+        // The label is drawn: the same camera without it differs.
+        let bare = single.render(&mut data).unwrap().to_vec();
+        assert!(bare != want, "camera {cam}: its label left no mark");
+    }
+    assert!(TiledRenderer::new(&model, &opts, &[]).is_err());
+    let err = TiledRenderer::new(&model, &opts, &["front".into(), "front".into()])
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(err.contains("named twice"), "{err}");
+}

@@ -79,6 +79,7 @@ pub fn bench_against_python(args: &BenchArgs, render: bool) -> anyhow::Result<()
         Ok(())
     };
     reset(&mut world)?;
+    let mut tiled: Option<(Vec<String>, Vec<f64>)> = None;
     let (label, unit, steps, rust_rates) = if !render {
         let steps = args.steps.unwrap_or(5000);
         world.step_n(200)?;
@@ -102,6 +103,24 @@ pub fn bench_against_python(args: &BenchArgs, render: bool) -> anyhow::Result<()
             }
             rates.push(steps as f64 / t0.elapsed().as_secs_f64());
         }
+        // The tiled mode of `render --view`: three cameras of the scene at the same tile size.
+        let cams: Vec<String> = hrigym_sim::render::camera_names(&model)
+            .into_iter()
+            .take(3)
+            .collect();
+        let mut tiles = hrigym_sim::tiles::TiledRenderer::new(&model, &options, &cams)?;
+        let none = hrigym_sim::overlay::Overlay::default();
+        tiles.render(world.data_mut(), &none)?;
+        let mut tiled_rates = Vec::new();
+        for _ in 0..args.repeats {
+            let t0 = Instant::now();
+            for _ in 0..steps {
+                world.step()?;
+                tiles.render(world.data_mut(), &none)?;
+            }
+            tiled_rates.push(steps as f64 / t0.elapsed().as_secs_f64());
+        }
+        tiled = Some((cams, tiled_rates));
         ("render", "frames/s", steps, rates)
     };
     let rust = median(rust_rates.clone());
@@ -112,6 +131,10 @@ pub fn bench_against_python(args: &BenchArgs, render: bool) -> anyhow::Result<()
             "bench": label, "unit": unit, "steps_per_repeat": steps, "repeats": args.repeats,
             "scene": args.scene, "nq": model.ffi().nq, "nv": model.ffi().nv,
             "rust_median": rust, "rust_all": rust_rates, "python_median": py, "ratio_rust_over_python": ratio,
+            "tiled": tiled.as_ref().map(|(c, r)| serde_json::json!({
+                "cameras": c, "frames_per_s_median": median(r.clone()), "all": r,
+                "cost_per_frame_over_single": rust / median(r.clone()),
+            })),
         });
         println!("{v}");
     } else {
@@ -124,6 +147,15 @@ pub fn bench_against_python(args: &BenchArgs, render: bool) -> anyhow::Result<()
         println!("  rust   {rust:>12.1} {unit}");
         println!("  python {py:>12.1} {unit}  (mujoco Python bindings, same MJB)");
         println!("  ratio  {ratio:>12.3}  (rust / python)");
+        if let Some((cams, r)) = &tiled {
+            let t = median(r.clone());
+            println!(
+                "  tiled  {t:>12.1} {unit}  ({} tiles of 640x480: {}; {:.2}x a single camera's cost per frame)",
+                cams.len(),
+                cams.join(", "),
+                rust / t
+            );
+        }
     }
     Ok(())
 }
