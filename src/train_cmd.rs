@@ -14,7 +14,7 @@ use hrigym_agents::run::train::TrainOptions;
 #[derive(Debug, clap::Args)]
 pub struct TrainArgs {
     /// Algorithm (the table `hrigym_agents::algos::ALGOS`).
-    #[arg(value_parser = algo_name)]
+    #[arg(value_parser = algo_names())]
     pub algo: String,
     /// Config file: `[run]` (seed, checkpoint_every, eval_every, torch_threads) and `[learner]`.
     #[arg(long)]
@@ -59,12 +59,16 @@ pub struct TrainArgs {
     pub stop_after: Option<usize>,
 }
 
-/// An algorithm's name, or an error that lists the valid ones (or names a renamed one's new
-/// name).
-fn algo_name(s: &str) -> Result<String, String> {
-    hrigym_agents::algos::algo(s)
-        .map(|a| a.name.to_string())
-        .map_err(|e| e.to_string())
+/// The algorithms' names for `--help`, and the renamed ones hidden, so that an old name reaches
+/// [`hrigym_agents::algos::algo`], which refuses it naming the new one.
+fn algo_names() -> clap::builder::PossibleValuesParser {
+    let shown = hrigym_agents::algos::names()
+        .into_iter()
+        .map(clap::builder::PossibleValue::new);
+    let hidden = hrigym_agents::algos::RENAMED
+        .iter()
+        .map(|(old, _, _)| clap::builder::PossibleValue::new(*old).hide(true));
+    clap::builder::PossibleValuesParser::new(shown.chain(hidden).collect::<Vec<_>>())
 }
 
 /// Runs the command; `interrupt` is set by Ctrl-C. Returns whether it was interrupted.
