@@ -250,13 +250,13 @@
     <camera name="front" pos="0.1 -2.0 1.55" xyaxes="0.9997 0.0250 0 -0.0077 0.3089 0.9511" fovy="45"/>
     <camera name="top" pos="0.0 0 2.7" xyaxes="1 0 0 0 1 0" fovy="45"/>
     <camera name="side" pos="-1.9 0.9 1.7" xyaxes="-0.4020 -0.9156 0 0.3081 -0.1353 0.9417" fovy="45"/>
+    <!-- one fixed RGB-D-like sensor facing the human across the table, as in the grasp study -->
+    <camera name="sensor" pos="-0.3 0 1.3" xyaxes="0 -1 0 0.5145 0 0.8575" fovy="55"/>
     <!-- the exchange close up: a fixed camera beside the table that keeps pointing at
          exchange_focus, a mocap body (no geoms: it touches nothing) that the handover tasks move
          toward the handed cube each step (smoothed), so the cube stays near the image centre -->
     <body name="exchange_focus" mocap="true" pos="0 0 1.0"/>
     <camera name="handover_close" mode="targetbody" target="exchange_focus" pos="0.05 -1.0 1.3" fovy="30"/>
-    <!-- one fixed RGB-D-like sensor facing the human across the table, as in the grasp study -->
-    <camera name="sensor" pos="-0.3 0 1.3" xyaxes="0 -1 0 0.5145 0 0.8575" fovy="55"/>
   </worldbody>
 
   <equality>

@@ -9,6 +9,8 @@ use std::path::{Path, PathBuf};
 
 use hrigym_agents::infogail::config::InfoGailConfig;
 use hrigym_agents::intent::learner::IntentRunConfig;
+use hrigym_agents::irl::medirl_run::MedirlRunConfig;
+use hrigym_agents::irl::smeirl_run::SmeirlRunConfig;
 use hrigym_agents::rl::learner::{PpoRunConfig, TrpoRunConfig};
 use hrigym_agents::run::train::{RunFile, read_run_file};
 use hrigym_sim::registry::TaskConfig;
@@ -89,6 +91,10 @@ fn every_shipped_config_parses_as_what_its_command_reads() {
             run_file::<InfoGailConfig>(p, "infogail").map(drop)
         } else if name.starts_with("intent_") {
             run_file::<IntentRunConfig>(p, "intent").map(drop)
+        } else if name.starts_with("medirl_") {
+            run_file::<MedirlRunConfig>(p, "medirl").map(drop)
+        } else if name.starts_with("smeirl_") {
+            run_file::<SmeirlRunConfig>(p, "smeirl").map(drop)
         } else if name.starts_with("handover_") {
             task(p, "handover-r2h").and_then(|_| task(p, "handover-h2r"))
         } else if name.starts_with("telemanip_") {
