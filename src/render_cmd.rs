@@ -21,6 +21,7 @@ use hrigym_sim::human::state::{HandState, Motion, SampledMotion};
 use hrigym_sim::overlay::Overlay;
 
 use hrigym_agents::irl::overlay::IrlOverlay;
+use hrigym_sim::contact_sheet::ContactSheet;
 use hrigym_sim::mujoco_rs::prelude::{MjData, MjModel};
 use hrigym_sim::mujoco_rs::wrappers::mj_model::traits::ModelType;
 use hrigym_sim::render::{RenderOptions, Renderer};
@@ -51,6 +52,12 @@ pub struct RenderArgs {
     /// `front,handover_close,sensor`); --width and --height are each tile's.
     #[arg(long, value_delimiter = ',')]
     pub view: Vec<String>,
+    /// Also write a contact sheet: --sheet-frames frames of the clip, evenly spaced, in one PNG.
+    #[arg(long)]
+    pub sheet: Option<PathBuf>,
+    /// Frames on the contact sheet (1 to 64).
+    #[arg(long, default_value_t = 12)]
+    pub sheet_frames: usize,
     /// Clip length in seconds of simulated time.
     #[arg(long, default_value_t = 3.0)]
     pub seconds: f64,
@@ -180,6 +187,7 @@ impl Frames {
 struct VideoHook<'a> {
     renderer: &'a mut Frames,
     video: &'a mut VideoWriter,
+    sheet: Option<&'a mut ContactSheet>,
     frame_dt: f64,
     next_frame: f64,
     overlay: bool,
@@ -193,6 +201,9 @@ impl VideoHook<'_> {
             .renderer
             .render(data, self.overlay.then_some(overlay))?;
         self.video.push(rgb)?;
+        if let Some(s) = self.sheet.as_deref_mut() {
+            s.push(rgb)?;
+        }
         self.bar.tick();
         Ok(())
     }
@@ -232,6 +243,7 @@ fn render_episode(
     handles: Arc<SceneHandles>,
     renderer: &mut Frames,
     video: &mut VideoWriter,
+    sheet: Option<&mut ContactSheet>,
 ) -> anyhow::Result<String> {
     let cfg = crate::controllers_cmd::task_config(task, args.config.as_deref())?;
     let mut env = Env::new(model, handles, task, cfg, EnvConfig::default())?;
@@ -245,6 +257,7 @@ fn render_episode(
     let mut hook = VideoHook {
         renderer,
         video,
+        sheet,
         frame_dt: 1.0 / f64::from(args.fps),
         next_frame: 0.0,
         overlay: args.overlay,
@@ -448,11 +461,27 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     );
     let mut renderer = Frames::new(&model, &options, &args.view)?;
     let (width, height) = renderer.size();
+    let mut sheet = match &args.sheet {
+        Some(p) => {
+            check_writable(p)?;
+            Some(ContactSheet::new(args.sheet_frames, width, height)?)
+        }
+        None => None,
+    };
     if let Some(task) = &args.task {
         let mut video = new_video(args, width, height)?;
-        let outcome = render_episode(args, task, model, handles, &mut renderer, &mut video)?;
+        let outcome = render_episode(
+            args,
+            task,
+            model,
+            handles,
+            &mut renderer,
+            &mut video,
+            sheet.as_mut(),
+        )?;
         let n = video.frames();
         let out = video.finish()?;
+        write_sheet(args, sheet.as_ref())?;
         let driver = match &args.policy {
             Some(run) if args.sample => format!("{} (sampled)", run.display()),
             Some(run) => run.display().to_string(),
@@ -535,16 +564,33 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
             _ => renderer.render(world.data_mut(), None)?,
         };
         video.push(rgb)?;
+        if let Some(s) = sheet.as_mut() {
+            s.push(rgb)?;
+        }
         bar.inc(1);
     }
     bar.finish_and_clear();
     let n = video.frames();
     let out = video.finish()?;
+    write_sheet(args, sheet.as_ref())?;
     println!(
         "wrote {} ({n} frames, {width}x{height} @ {} fps)",
         out.display(),
         args.fps
     );
+    Ok(())
+}
+
+/// Writes `--sheet` from the frames collected, and says so.
+fn write_sheet(args: &RenderArgs, sheet: Option<&ContactSheet>) -> anyhow::Result<()> {
+    if let (Some(path), Some(s)) = (&args.sheet, sheet) {
+        let (w, h) = s.finish(path)?;
+        println!(
+            "wrote {} (contact sheet: frames {:?}, {w}x{h})",
+            path.display(),
+            s.chosen()
+        );
+    }
     Ok(())
 }
 

@@ -9,6 +9,7 @@
 
 pub mod check;
 pub mod config_fuzz;
+pub mod contact_sheet;
 pub mod divergence;
 pub mod env;
 pub mod error;

@@ -1,4 +1,6 @@
-//! H.264 MP4 writing through Debian's `ffmpeg` (installed by `scripts/setup.sh`).
+//! H.264 MP4 (or, for an output ending in `.gif`, looped GIF with a palette computed from the
+//! clip itself) writing through Debian's `ffmpeg` (installed by `scripts/setup.sh`), and
+//! single PNG images ([`write_png`]).
 //!
 //! Contract: [`VideoWriter::create`] checks that the output folder is writable before any frame is
 //! produced; frames go to a temporary file beside the output, which [`VideoWriter::finish`] renames
@@ -57,12 +59,20 @@ pub fn check_writable(out: &Path) -> SimResult<()> {
     Ok(())
 }
 
+/// Whether `out` names a GIF (by its extension, any case).
+fn is_gif(out: &Path) -> bool {
+    out.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("gif"))
+}
+
 impl VideoWriter {
-    /// Starts an encoder for `width x height` frames at `fps`.
+    /// Starts an encoder for `width x height` frames at `fps` (H.264 MP4, or a looped GIF
+    /// where `out` ends in `.gif`).
     pub fn create(out: impl AsRef<Path>, width: u32, height: u32, fps: u32) -> SimResult<Self> {
         let out = out.as_ref().to_path_buf();
         check_writable(&out)?;
-        if !width.is_multiple_of(2) || !height.is_multiple_of(2) {
+        let gif = is_gif(&out);
+        if !gif && (!width.is_multiple_of(2) || !height.is_multiple_of(2)) {
             return Err(video_err(
                 &out,
                 format!("H.264 needs even sizes, got {width}x{height}"),
@@ -72,7 +82,27 @@ impl VideoWriter {
             return Err(video_err(&out, "fps must be positive"));
         }
         crate::partial::sweep_stale(&out);
-        let tmp = crate::partial::partial_path(&out, ".mp4");
+        let tmp = crate::partial::partial_path(&out, if gif { ".gif" } else { ".mp4" });
+        // GIF: one palette for the whole clip (palettegen sees every frame), looped forever.
+        let codec: &[&str] = if gif {
+            &[
+                "-filter_complex",
+                "split[a][b];[a]palettegen[p];[b][p]paletteuse",
+                "-loop",
+                "0",
+            ]
+        } else {
+            &[
+                "-c:v",
+                "libx264",
+                "-preset",
+                "veryfast",
+                "-pix_fmt",
+                "yuv420p",
+                "-movflags",
+                "+faststart",
+            ]
+        };
         let mut child = Command::new("ffmpeg")
             .args([
                 "-hide_banner",
@@ -92,16 +122,7 @@ impl VideoWriter {
                 "-i",
                 "-",
             ])
-            .args([
-                "-c:v",
-                "libx264",
-                "-preset",
-                "veryfast",
-                "-pix_fmt",
-                "yuv420p",
-                "-movflags",
-                "+faststart",
-            ])
+            .args(codec)
             .arg(&tmp)
             .stdin(Stdio::piped())
             .stdout(Stdio::null())
@@ -193,6 +214,61 @@ impl VideoWriter {
         crate::partial::unregister(&self.tmp);
         moved.map(|_| self.out.clone())
     }
+}
+
+/// Writes one `width x height` RGB image to `out` as a PNG (through ffmpeg, into a temporary
+/// file renamed into place, so a failed write leaves nothing at `out`).
+pub fn write_png(out: &Path, width: u32, height: u32, rgb: &[u8]) -> SimResult<()> {
+    check_writable(out)?;
+    if width == 0 || height == 0 || rgb.len() != width as usize * height as usize * 3 {
+        return Err(video_err(
+            out,
+            format!("{} bytes for a {width}x{height} RGB image", rgb.len()),
+        ));
+    }
+    let tmp = crate::partial::partial_path(out, ".png");
+    crate::partial::register(&tmp);
+    let run = || -> Result<(), String> {
+        let mut child = Command::new("ffmpeg")
+            .args(["-hide_banner", "-loglevel", "error", "-y", "-f", "rawvideo"])
+            .args([
+                "-pix_fmt",
+                "rgb24",
+                "-s",
+                &format!("{width}x{height}"),
+                "-i",
+                "-",
+            ])
+            .args(["-frames:v", "1", "-f", "image2", "-c:v", "png"])
+            .arg(&tmp)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .map_err(|e| format!("cannot start ffmpeg ({e}); run scripts/setup.sh"))?;
+        let mut stdin = child.stdin.take().ok_or("ffmpeg has no stdin")?;
+        stdin
+            .write_all(rgb)
+            .map_err(|e| format!("ffmpeg stopped accepting the image: {e}"))?;
+        drop(stdin);
+        let o = child
+            .wait_with_output()
+            .map_err(|e| format!("waiting for ffmpeg: {e}"))?;
+        if !o.status.success() || !o.stderr.is_empty() {
+            return Err(format!(
+                "ffmpeg failed ({}): {}",
+                o.status,
+                String::from_utf8_lossy(&o.stderr).trim()
+            ));
+        }
+        std::fs::rename(&tmp, out).map_err(|e| format!("rename: {e}"))
+    };
+    let r = run();
+    if r.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    crate::partial::unregister(&tmp);
+    r.map_err(|m| video_err(out, m))
 }
 
 /// ffprobe counts the video packets of `path`: they must be `frames`.

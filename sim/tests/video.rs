@@ -70,3 +70,52 @@ fn a_decoded_frame_is_the_rendered_image() {
     );
     assert!(bgr > same, "channel order: {same:.2} vs swapped {bgr:.2}");
 }
+
+#[test]
+fn a_gif_loops_its_frames_and_a_contact_sheet_shows_the_clip_evenly() {
+    use hrigym_sim::contact_sheet::ContactSheet;
+    let dir = tempfile::tempdir().unwrap();
+    // GIF: any size (no H.264 evenness), every frame kept.
+    let gif = dir.path().join("clip.GIF");
+    let (w, h) = (33usize, 25usize);
+    let mut v = VideoWriter::create(&gif, w as u32, h as u32, 10).unwrap();
+    for k in 0..5u8 {
+        v.push(&vec![40 * k; w * h * 3]).unwrap();
+    }
+    v.finish().unwrap();
+    let bytes = std::fs::read(&gif).unwrap();
+    assert_eq!(&bytes[..6], b"GIF89a");
+    // Contact sheet of 4 out of 100 frames, each frame filled with its index.
+    let (w, h) = (8usize, 6usize);
+    let mut sheet = ContactSheet::new(4, w as u32, h as u32).unwrap();
+    for k in 0..100u8 {
+        sheet.push(&vec![k; w * h * 3]).unwrap();
+    }
+    let chosen = sheet.chosen();
+    assert_eq!(chosen.len(), 4);
+    assert_eq!(
+        (chosen[0], chosen[3]),
+        (0, 99),
+        "first and last: {chosen:?}"
+    );
+    let gaps: Vec<usize> = chosen.windows(2).map(|p| p[1] - p[0]).collect();
+    assert!(gaps.iter().all(|g| (25..=41).contains(g)), "{chosen:?}");
+    let png = dir.path().join("sheet.png");
+    assert_eq!(sheet.finish(&png).unwrap(), (2 * w as u32, 2 * h as u32));
+    let decoded = Command::new("ffmpeg")
+        .args(["-hide_banner", "-loglevel", "error", "-i"])
+        .arg(&png)
+        .args(["-f", "rawvideo", "-pix_fmt", "rgb24", "-"])
+        .output()
+        .unwrap();
+    let px = decoded.stdout;
+    assert_eq!(px.len(), 4 * w * h * 3);
+    for (t, k) in chosen.iter().enumerate() {
+        let (cx, cy) = (t % 2, t / 2);
+        let at = ((cy * h + h / 2) * 2 * w + cx * w + w / 2) * 3;
+        assert_eq!(usize::from(px[at]), *k, "tile {t} shows frame {k}");
+    }
+    // Too many frames for a sheet, and a wrong-sized frame, are refused.
+    assert!(ContactSheet::new(65, 8, 6).is_err());
+    assert!(sheet.push(&[0; 5]).is_err());
+}
