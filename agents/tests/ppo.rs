@@ -320,9 +320,22 @@ fn a_replayed_episode_continues_exactly_and_autoresets_take_the_given_seed() {
     assert!(short.set_autoreset_seed(1, 0).is_err());
 }
 
+/// `steps` vector steps of an untrained 16-unit policy on `vec` (seeded), collected.
+fn collect_untrained(
+    vec: hrigym_sim::vec_env::VecEnv,
+    steps: usize,
+) -> hrigym_agents::rl::rollout::Rollout {
+    let (obs, act) = (vec.envs()[0].observation_len(), vec.envs()[0].action_len());
+    let mut c = hrigym_agents::rl::rollout::Collector::new(vec, 9, 10.0).unwrap();
+    let net = ActorCritic::new(obs, act, &[16], 0.0);
+    let mut stats = RunningMeanStd::new(obs);
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    c.collect(&net, &mut stats, false, None, steps, &mut rng)
+        .unwrap()
+}
+
 #[test]
 fn a_time_limit_is_a_cut_bootstrapped_from_the_final_observation() {
-    use hrigym_agents::rl::rollout::Collector;
     let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
     tch::manual_seed(3);
     let vec = r2h_vec(
@@ -333,15 +346,8 @@ fn a_time_limit_is_a_cut_bootstrapped_from_the_final_observation() {
             ..Default::default()
         },
     );
-    let (obs, act) = (vec.envs()[0].observation_len(), vec.envs()[0].action_len());
-    let mut c = Collector::new(vec, 9, 10.0).unwrap();
-    let net = ActorCritic::new(obs, act, &[16], 0.0);
-    let mut stats = RunningMeanStd::new(obs);
-    let mut rng = ChaCha8Rng::seed_from_u64(1);
     // 12 vector steps: 5 transitions, the autoreset step (no transition), 5, the autoreset.
-    let r = c
-        .collect(&net, &mut stats, false, None, 12, &mut rng)
-        .unwrap();
+    let r = collect_untrained(vec, 12);
     let t = &r.traces[0];
     assert_eq!(t.ends.len(), 10, "{:?}", t.ends);
     assert_eq!(r.env_steps, 12);
@@ -898,7 +904,6 @@ fn correlated_action_noise_keeps_unit_variance_and_its_correlation_and_resumes_e
 
 #[test]
 fn a_divergence_is_terminal_not_a_bootstrapped_cut() {
-    use hrigym_agents::rl::rollout::Collector;
     let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
     tch::manual_seed(3);
     // The shipped scene under a gravity of 10^6 m/s^2: the first step's speeds pass the
@@ -934,14 +939,7 @@ fn a_divergence_is_terminal_not_a_bootstrapped_cut() {
         1,
     )
     .unwrap();
-    let (obs, act) = (vec.envs()[0].observation_len(), vec.envs()[0].action_len());
-    let mut c = Collector::new(vec, 9, 10.0).unwrap();
-    let net = ActorCritic::new(obs, act, &[16], 0.0);
-    let mut stats = RunningMeanStd::new(obs);
-    let mut rng = ChaCha8Rng::seed_from_u64(1);
-    let r = c
-        .collect(&net, &mut stats, false, None, 4, &mut rng)
-        .unwrap();
+    let r = collect_untrained(vec, 4);
     let t = &r.traces[0];
     assert!(!r.episodes.is_empty(), "no episode ended: {:?}", t.ends);
     assert!(

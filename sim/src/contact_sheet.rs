@@ -130,18 +130,13 @@ impl ContactSheet {
         let (cols, rows) = crate::tiles::grid(chosen.len());
         let (w, h) = self.size;
         let mut sheet = vec![0u8; cols * rows * w * h * 3];
+        let sample = self.sample();
         for (t, idx) in chosen.iter().enumerate() {
-            let sample = self.sample();
-            let rgb = &sample
+            let frame = sample
                 .iter()
                 .find(|f| f.0 == *idx)
-                .expect("chosen from the sample")
-                .1;
-            let (cx, cy) = (t % cols, t / cols);
-            for y in 0..h {
-                let at = ((cy * h + y) * cols * w + cx * w) * 3;
-                sheet[at..at + w * 3].copy_from_slice(&rgb[y * w * 3..(y + 1) * w * 3]);
-            }
+                .expect("chosen from the sample");
+            crate::tiles::blit(&mut sheet, cols, self.size, t, &frame.1);
         }
         let size = ((cols * w) as u32, (rows * h) as u32);
         crate::video::write_png(out, size.0, size.1, &sheet)?;

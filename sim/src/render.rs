@@ -113,7 +113,7 @@ fn add_overlay(
         // Camera frame columns: x right, y up, -z forward (MuJoCo's convention).
         let col = |c: usize| [cam_mat[c], cam_mat[3 + c], cam_mat[6 + c]];
         let (right, up, back) = (col(0), col(1), col(2));
-        // At 45 degrees and 4:3 this is 0.2 m left and 0.15 m up, where it always was.
+        // 0.7243 of the half-extents: 0.2 m left and 0.15 m up for a 45-degree 4:3 camera.
         let half = 0.5 * (0.5 * fovy.to_radians()).tan() * 0.7243;
         let (dx, dy) = (half * aspect, half);
         let pos = [0, 1, 2].map(|i| cam_pos[i] - 0.5 * back[i] - dx * right[i] + dy * up[i]);

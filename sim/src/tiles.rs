@@ -26,6 +26,16 @@ pub struct TiledRenderer {
     frame: Vec<u8>,
 }
 
+/// Copies tile `k` (`tile` = width, height; RGB) into `frame`, a grid `cols` tiles wide, row-major.
+pub fn blit(frame: &mut [u8], cols: usize, tile: (usize, usize), k: usize, rgb: &[u8]) {
+    let (tw, th) = tile;
+    let (cx, cy) = (k % cols, k / cols);
+    for y in 0..th {
+        let at = ((cy * th + y) * cols * tw + cx * tw) * 3;
+        frame[at..at + tw * 3].copy_from_slice(&rgb[y * tw * 3..(y + 1) * tw * 3]);
+    }
+}
+
 /// Columns and rows of a grid of `n` tiles.
 pub fn grid(n: usize) -> (usize, usize) {
     let cols = if n <= 3 {
@@ -82,19 +92,12 @@ impl TiledRenderer {
         (self.rows * self.tile.1) as u32
     }
 
-    /// The cameras, in tile order.
-    pub fn cameras(&self) -> &[String] {
-        &self.cameras
-    }
-
     /// The frame of `data` with `overlay` drawn in every tile; see the module docs.
     pub fn render<M: ModelType>(
         &mut self,
         data: &mut MjData<M>,
         overlay: &Overlay,
     ) -> SimResult<&[u8]> {
-        let (tw, th) = self.tile;
-        let row_bytes = self.cols * tw * 3;
         for (k, cam) in self.cameras.iter().enumerate() {
             self.renderer.set_camera(data.model(), cam)?;
             let labelled = Overlay {
@@ -105,12 +108,7 @@ impl TiledRenderer {
                 ..overlay.clone()
             };
             let rgb = self.renderer.render_overlay(data, &labelled)?;
-            let (cx, cy) = (k % self.cols, k / self.cols);
-            for y in 0..th {
-                let src = &rgb[y * tw * 3..(y + 1) * tw * 3];
-                let at = (cy * th + y) * row_bytes + cx * tw * 3;
-                self.frame[at..at + tw * 3].copy_from_slice(src);
-            }
+            blit(&mut self.frame, self.cols, self.tile, k, rgb);
         }
         Ok(&self.frame)
     }

@@ -179,7 +179,16 @@ impl IntentReport {
         let mut per_lookahead: Vec<PerLookahead> = Vec::new();
         for (name, model) in per_m {
             let k = model.config().lookahead;
-            let at = |split: usize| model_mse(model, &w[split].first(k))[k - 1];
+            // The network's k outputs against each window's first k targets (same windows).
+            let at = |split: usize| {
+                let ws = &w[split];
+                let targets: Vec<f64> = ws
+                    .targets
+                    .chunks_exact(ws.lookahead)
+                    .flat_map(|t| t[..k].iter().copied())
+                    .collect();
+                mse_per_lookahead(&predict_all(model, ws), &targets, k)[k - 1]
+            };
             let group = match per_lookahead.iter().position(|g| &g.name == name) {
                 Some(i) => &mut per_lookahead[i],
                 None => {

@@ -30,26 +30,6 @@ pub struct Windows {
     pub lookahead: usize,
 }
 
-impl Windows {
-    /// The same windows with only their first `m` targets (`m` at most the lookahead), so
-    /// networks of different output widths are scored on one set of windows.
-    pub fn first(&self, m: usize) -> Windows {
-        let m = m.min(self.lookahead);
-        Windows {
-            inputs: self.inputs.clone(),
-            targets: self
-                .targets
-                .chunks_exact(self.lookahead.max(1))
-                .flat_map(|t| t[..m].iter().copied())
-                .collect(),
-            age: self.age.clone(),
-            n: self.n,
-            window: self.window,
-            lookahead: m,
-        }
-    }
-}
-
 /// Every complete window of `episodes`.
 pub fn windows(episodes: &[&IntentEpisode], window: usize, lookahead: usize) -> Windows {
     let mut w = Windows {
