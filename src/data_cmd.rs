@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use hrigym_sim::human::dataset::{DatasetConfig, DatasetKind, generate_with_progress};
+use hrigym_sim::human::level::Level;
 
 /// Arguments of `hrigym data`.
 #[derive(Debug, clap::Args)]
@@ -18,6 +19,18 @@ enum DataCommand {
     Generate(GenerateArgs),
     /// The grasp study's preprocessing: features, NaN handling, split, scaling, MDP arrays.
     Preprocess(PreprocessArgs),
+    /// Measure a grasp or walk dataset's human-motion statistics beside the published values.
+    Calibrate(CalibrateArgs),
+}
+
+#[derive(Debug, clap::Args)]
+struct CalibrateArgs {
+    /// Dataset folders made by `hrigym data generate` (one table each).
+    #[arg(required = true)]
+    dirs: Vec<PathBuf>,
+    /// Print JSON instead of Markdown.
+    #[arg(long)]
+    json: bool,
 }
 
 /// Dataset kinds on the command line.
@@ -51,6 +64,10 @@ struct GenerateArgs {
     /// Master seed (default 0).
     #[arg(long)]
     seed: Option<u64>,
+    /// Difficulty level: `easy` (the original human) or `study` (variability and layouts as the
+    /// published studies report them; docs/human-model.md). Default easy, or the file's level.
+    #[arg(long)]
+    level: Option<String>,
     /// A TOML file with a DatasetConfig (a flag that contradicts a field it sets is an error).
     #[arg(long)]
     config: Option<PathBuf>,
@@ -83,12 +100,26 @@ pub fn run(args: &DataArgs) -> anyhow::Result<()> {
                 Some(path) => {
                     let text = std::fs::read_to_string(path)
                         .with_context(|| format!("reading {}", path.display()))?;
-                    let cfg = toml::from_str::<DatasetConfig>(&text)
-                        .with_context(|| format!("parsing {}", path.display()))?;
+                    let cfg = DatasetConfig::from_toml(&text, &path.display().to_string())?;
                     (cfg, toml::from_str::<toml::Table>(&text)?)
                 }
                 None => (DatasetConfig::default(), toml::Table::new()),
             };
+            if let Some(name) = &g.level {
+                let level = Level::parse(name)?;
+                if table.contains_key("level") && level != cfg.level {
+                    anyhow::bail!(
+                        "--level {name} contradicts level = {} in the config file",
+                        cfg.level.name()
+                    );
+                }
+                if level != cfg.level {
+                    // The level picks the defaults of every field the file leaves out.
+                    let mut t = table.clone();
+                    t.insert("level".into(), toml::Value::String(name.clone()));
+                    cfg = DatasetConfig::from_toml(&toml::to_string(&t)?, "--level")?;
+                }
+            }
             // A flag may fill in what the file leaves out; contradicting it is an error.
             let check = |key: &str, flag: String, file_value: String| -> anyhow::Result<()> {
                 if table.contains_key(key) && flag != file_value {
@@ -155,6 +186,24 @@ pub fn run(args: &DataArgs) -> anyhow::Result<()> {
             );
             Ok(())
         }
+        DataCommand::Calibrate(c) => {
+            let all = c
+                .dirs
+                .iter()
+                .map(|d| {
+                    hrigym_sim::human::calibration::calibrate(d)
+                        .with_context(|| format!("calibrating {}", d.display()))
+                })
+                .collect::<anyhow::Result<Vec<_>>>()?;
+            if c.json {
+                println!("{}", serde_json::to_string_pretty(&all)?);
+            } else {
+                for (d, cal) in c.dirs.iter().zip(&all) {
+                    println!("## {}\n\n{}", d.display(), cal.markdown());
+                }
+            }
+            Ok(())
+        }
         DataCommand::Preprocess(p) => {
             let cfg = hrigym_agents::grasp_data::PreprocessConfig {
                 seed: p.seed,
@@ -181,6 +230,11 @@ fn telemanip(g: &GenerateArgs) -> anyhow::Result<()> {
         anyhow::bail!(
             "--participants and --per-goal are not for telemanip: use --operators and --episodes"
         );
+    }
+    if let Some(l) = &g.level {
+        if Level::parse(l)? != Level::Easy {
+            anyhow::bail!("--level {l}: telemanip data has only the easy level so far");
+        }
     }
     let (mut cfg, table) = match &g.config {
         Some(path) => {

@@ -14,6 +14,7 @@ use super::participant::Participant;
 use super::profile::min_jerk;
 use super::reach::ReachTransport;
 use super::state::{HandState, Motion};
+use super::variation::{ReachVariability, ReachVariation};
 use crate::math::slerp;
 
 /// Ground truth of one movement.
@@ -44,6 +45,8 @@ pub struct GraspMovement {
     pub transport: ReachTransport,
     /// Ground truth.
     pub truth: GraspTruth,
+    /// The trial's departures from the plain transport, once [`GraspMovement::vary`] applied them.
+    pub variation: Option<ReachVariation>,
     rest_aperture: f64,
     start_quat: [f64; 4],
     grasp_quat: [f64; 4],
@@ -92,11 +95,33 @@ impl GraspMovement {
         Self {
             transport,
             truth,
+            variation: None,
             rest_aperture: participant.rest_aperture,
             start_quat,
             grasp_quat,
             end: onset + mt - end_before_contact,
         }
+    }
+
+    /// Applies a trial's variation to the transport and moves the truth's times with it: the
+    /// movement time, contact and the end grow by what the variation adds, and maximum grip
+    /// aperture keeps its fraction of the movement time.
+    pub fn vary(
+        &mut self,
+        v: &ReachVariation,
+        cfg: &ReachVariability,
+        first_aim: Option<[f64; 3]>,
+    ) {
+        let before = self.transport.movement_time;
+        self.transport.vary(v, cfg, first_aim);
+        let after = self.transport.movement_time;
+        let g = &mut self.truth;
+        let frac = (g.t_mga - g.onset) / before;
+        g.movement_time = after;
+        g.contact_time = g.onset + after;
+        g.t_mga = g.onset + frac * after;
+        self.end += after - before;
+        self.variation = Some(*v);
     }
 
     /// Thumb-index aperture at time `t`.

@@ -6,17 +6,20 @@
 //! camera model ([`camera`]) turns them into OpenPose-like observations. Facts and sources:
 //! `../shared/notes/human-motion.md`.
 
+pub mod calibration;
 pub mod camera;
 pub mod gaze;
 pub mod grasp;
 pub mod hand;
 pub mod handover;
 pub mod layout;
+pub mod level;
 pub mod participant;
 pub mod profile;
 pub mod reach;
 pub mod state;
 pub mod tremor;
+pub mod variation;
 pub mod walk;
 
 pub use state::{HandState, Motion};

@@ -19,7 +19,8 @@ pub struct Effect {
 }
 
 impl Effect {
-    const fn new(mean: f64, sd: f64) -> Self {
+    /// An effect of this mean and between-participant spread.
+    pub const fn new(mean: f64, sd: f64) -> Self {
         Self { mean, sd }
     }
 

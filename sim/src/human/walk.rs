@@ -11,8 +11,12 @@
 //! `outlier_probability`, a gross error (the box put on a limb, a second person or the
 //! background: displaced by `outlier_sd` per axis). The outlier draws are made for every
 //! detection whatever the probability, so one seed gives the same path with and without them.
+//! Layouts may set obstacles, which a path crossing one walks around (its minor turn replaced by
+//! the detour, peaking where the path passes the obstacle), and stops, where the speed falls
+//! smoothly to zero and rises again at a random point of the path (both drawn from a generator
+//! of their own, [`WalkLayout::has_extras`]).
 
-use rand::Rng;
+use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution, Normal};
 
 use super::participant::Participant;
@@ -42,6 +46,13 @@ pub struct WalkLayout {
     pub step_length: f64,
     /// Steps of gait initiation and of termination (speed ramps from and to rest).
     pub ramp: f64,
+    /// Obstacles (x, y, radius; m) that a path crossing them walks around, passing the centre at
+    /// radius + [`OBSTACLE_CLEARANCE`] on the side away from it.
+    pub obstacles: Vec<[f64; 3]>,
+    /// Share of walks with a stop on the way (0 to below 1).
+    pub stop_probability: f64,
+    /// Time a stop costs (s): the speed falls smoothly to zero and rises again.
+    pub stop_duration: f64,
     /// Legacy: the sway frequency of datasets made before `step_length` (Hz); read so that
     /// their `config.toml` still loads, never used or written.
     #[serde(skip_serializing)]
@@ -78,8 +89,49 @@ impl Default for WalkLayout {
             turn_sd: 0.12,
             step_length: 0.6,
             ramp: 1.0,
+            obstacles: Vec::new(),
+            stop_probability: 0.0,
+            stop_duration: 1.0,
             step_frequency: None,
         }
+    }
+}
+
+/// How far a walker keeps from an obstacle's edge (m): half a shoulder width plus a margin
+/// (an assumption: pedestrians keep ~0.4 m from walls and furniture).
+pub const OBSTACLE_CLEARANCE: f64 = 0.4;
+
+impl WalkLayout {
+    /// Whether obstacles or stops are set: without them no extra draw is made, so datasets
+    /// made before they existed are unchanged.
+    pub fn has_extras(&self) -> bool {
+        !self.obstacles.is_empty() || self.stop_probability > 0.0
+    }
+
+    /// The detour a straight walk from `start` to `end` needs around the first obstacle in its
+    /// way: (path fraction at the obstacle, lateral offset there along the left normal), if any.
+    pub fn detour(&self, start: [f64; 2], end: [f64; 2]) -> Option<(f64, f64)> {
+        let (dx, dy) = (end[0] - start[0], end[1] - start[1]);
+        let length = (dx * dx + dy * dy).sqrt().max(1e-9);
+        let (ux, uy) = (dx / length, dy / length);
+        self.obstacles.iter().find_map(|o| {
+            let (ox, oy) = (o[0] - start[0], o[1] - start[1]);
+            let along = (ox * ux + oy * uy) / length;
+            let left = -ox * uy + oy * ux;
+            let keep = o[2] + OBSTACLE_CLEARANCE;
+            let inside = (0.05..0.95).contains(&along) && left.abs() < keep;
+            // Pass on the side away from the centre (right if the centre is left of the line).
+            inside.then_some({
+                (
+                    along,
+                    if left >= 0.0 {
+                        left - keep
+                    } else {
+                        left + keep
+                    },
+                )
+            })
+        })
     }
 }
 
@@ -113,15 +165,41 @@ pub fn walk(
     let length = (dx * dx + dy * dy).sqrt();
     let (ux, uy) = (dx / length, dy / length);
     let (nx, ny) = (-uy, ux);
-    let turn = layout.turn_sd * std.sample(rng);
-    let turn_at = rng.random_range(0.3..0.7);
+    let mut turn = layout.turn_sd * std.sample(rng);
+    let mut turn_at = rng.random_range(0.3..0.7);
     let speed = participant.walk_speed * (1.0 + 0.05 * std.sample(rng));
+    // Obstacles and stops draw from a generator of their own, seeded once from this one only
+    // when they are set.
+    let mut stop = None;
+    if layout.has_extras() {
+        let mut extra = rand_chacha::ChaCha8Rng::seed_from_u64(rng.random());
+        if let Some((at, offset)) = layout.detour(start, end) {
+            turn_at = at;
+            turn = offset;
+        }
+        let (u, at): (f64, f64) = (extra.random(), extra.random_range(0.3..0.7));
+        if u < layout.stop_probability && layout.stop_duration > 0.0 {
+            stop = Some(at);
+        }
+    }
     let step_frequency = speed / layout.step_length;
     // Trapezoid-like speed profile: cruise at `speed`, with gait initiation and termination
     // (linear speed ramps) over the first and last `ramp` steps.
     let r = (layout.ramp / step_frequency).min(0.5 * length / speed);
-    let duration = length / speed + r;
+    let walking = length / speed + r;
+    // A stop slows the walk's clock around the moment it reaches the stop's path fraction: the
+    // clock's rate 1 - (D / W) min_jerk_rate reaches 0 at the centre when W = 1.875 D.
+    let stop = stop.map(|at: f64| {
+        let width = 1.875 * layout.stop_duration;
+        (at * walking - 0.5 * width, width, layout.stop_duration)
+    });
+    let duration = walking + stop.map_or(0.0, |s| s.2);
+    let clock = |t: f64| match stop {
+        None => t,
+        Some((from, width, delay)) => t - delay * min_jerk((t - from) / width),
+    };
     let progress = |t: f64| {
+        let duration = walking;
         let cruise = duration - 2.0 * r;
         let v = speed;
         let d = if t < r {
@@ -139,7 +217,7 @@ pub fn walk(
     let samples = (0..=n)
         .map(|i| {
             let t = i as f64 / layout.rate_hz;
-            let s = progress(t);
+            let s = progress(clock(t));
             // The minor turn: a smooth bump that peaks at `turn_at` and vanishes at both ends.
             let bump = if s < turn_at {
                 min_jerk(s / turn_at)

@@ -9,7 +9,9 @@ use crate::error::{SimResult, bad_input};
 use crate::human::camera::CameraConfig;
 use crate::human::gaze::GazeConfig;
 use crate::human::layout::{GraspLayout, HandoverLayout};
+use crate::human::level::Level;
 use crate::human::participant::Population;
+use crate::human::variation::ReachVariability;
 use crate::human::walk::WalkLayout;
 
 /// What to generate.
@@ -30,6 +32,8 @@ pub enum DatasetKind {
 pub struct DatasetConfig {
     /// Kind of dataset.
     pub kind: DatasetKind,
+    /// Difficulty level: picks the defaults of every other field ([`Level`]).
+    pub level: Level,
     /// Participants (default 8 for grasping; use 14 for walking as in [target-pred]).
     pub participants: usize,
     /// Movements per participant, goal and (for grasping) cube size.
@@ -42,6 +46,8 @@ pub struct DatasetConfig {
     pub population: Population,
     /// Grasp layout.
     pub grasp: GraspLayout,
+    /// How reaches depart from the plain transport (grasp data; all off at `easy`).
+    pub reach: ReachVariability,
     /// Handover layout.
     pub handover: HandoverLayout,
     /// Walking layout.
@@ -58,12 +64,14 @@ impl Default for DatasetConfig {
     fn default() -> Self {
         Self {
             kind: DatasetKind::Grasp,
+            level: Level::Easy,
             participants: 8,
             per_goal: 10,
             seed: 0,
             sizes: vec![0.025, 0.055, 0.075],
             population: Population::default(),
             grasp: GraspLayout::default(),
+            reach: ReachVariability::default(),
             handover: HandoverLayout::default(),
             walk: WalkLayout::default(),
             camera: CameraConfig::default(),
@@ -109,6 +117,7 @@ pub fn validate(cfg: &DatasetConfig) -> SimResult<()> {
     quaternion("grasp.start_quat", &g.start_quat)?;
     quaternion("grasp.grasp_quat", &g.grasp_quat)?;
     in_range("grasp.end_before_contact", g.end_before_contact, 0.0, 1.0)?;
+    cfg.reach.validate()?;
     let h = &cfg.handover;
     all_finite("handover.start", &h.start)?;
     all_finite("handover.goals", &h.goals.concat())?;
@@ -126,6 +135,12 @@ pub fn validate(cfg: &DatasetConfig) -> SimResult<()> {
     in_range("walk.turn_sd", w.turn_sd, 0.0, std::f64::consts::PI)?;
     positive("walk.step_length", w.step_length, 3.0)?;
     in_range("walk.ramp", w.ramp, 0.0, 10.0)?;
+    for o in &w.obstacles {
+        all_finite("walk.obstacles", o)?;
+        in_range("walk.obstacles (radius)", o[2], 0.0, 20.0)?;
+    }
+    probability_below_one("walk.stop_probability", w.stop_probability)?;
+    in_range("walk.stop_duration", w.stop_duration, 0.0, 30.0)?;
     let c = &cfg.camera;
     if c.width == 0 || c.height == 0 {
         return bad_input(

@@ -160,3 +160,41 @@ pub(super) fn write_truth_csv(
     }
     w.flush().map_err(|e| io_err(path, e))
 }
+
+/// Columns of `truth/variation.csv`: the movement's file, whether it switched goal (1/0), the
+/// goal it started toward (-1 without a switch), when the switch was perceived (fraction of the
+/// first reach's movement time, NaN without), whether it hesitated, the hesitation's centre
+/// (fraction of movement time, NaN without), the start and endpoint offsets (m).
+pub const VARIATION_HEADER: [&str; 12] = [
+    "file",
+    "switched",
+    "first_goal",
+    "switch_at",
+    "hesitated",
+    "hesitation_at",
+    "start_dx",
+    "start_dy",
+    "start_dz",
+    "end_dx",
+    "end_dy",
+    "end_dz",
+];
+
+/// One row of `truth/variation.csv` ([`VARIATION_HEADER`]).
+pub fn variation_record(file: &str, v: &crate::human::variation::ReachVariation) -> [String; 12] {
+    let f = |x: f64| format!("{x:.6}");
+    [
+        file.to_string(),
+        u8::from(v.switch.is_some()).to_string(),
+        v.switch.map_or("-1".into(), |s| s.first_goal.to_string()),
+        v.switch.map_or("NaN".into(), |s| f(s.at_fraction)),
+        u8::from(v.hesitation.is_some()).to_string(),
+        v.hesitation.map_or("NaN".into(), |h| f(h.at_fraction)),
+        f(v.start[0]),
+        f(v.start[1]),
+        f(v.start[2]),
+        f(v.endpoint[0]),
+        f(v.endpoint[1]),
+        f(v.endpoint[2]),
+    ]
+}

@@ -9,7 +9,8 @@
 //! its time, contact time, index of difficulty), and per movement a gaze CSV in `gaze/` (one row
 //! per camera frame: the true point of regard and fixated goal, then the eye tracker's
 //! observation; columns in [`GAZE_HEADER`]; datasets written before gaze existed have no `gaze/`
-//! and still load). Walking data: `paths/` CSVs of (t, x, y)
+//! and still load); where the `reach` section is active, `truth/variation.csv` lists each
+//! movement's goal switch, hesitation and offsets ([`VARIATION_HEADER`]). Walking data: `paths/` CSVs of (t, x, y)
 //! detections and a manifest with the destination. The resolved config is saved as `config.toml`.
 //! Movement `m` draws only from its own generator stream `(seed, m)` (its gaze from a second
 //! stream, [`gaze_rng`], so adding gaze left the movement files unchanged), so the files are
@@ -26,7 +27,7 @@ pub use config::{DatasetConfig, DatasetKind, size_label, validate};
 pub use estimate::{
     BYTES_PER_MOVEMENT, BYTES_PER_PATH, DatasetEstimate, MAX_MOVEMENTS, check_free_space, estimate,
 };
-pub use files::{GAZE_HEADER, KEYPOINT_LABELS, movement_header};
+pub use files::{GAZE_HEADER, KEYPOINT_LABELS, VARIATION_HEADER, movement_header};
 
 use std::fs;
 use std::io::Write;
@@ -34,7 +35,7 @@ use std::path::{Path, PathBuf};
 
 use mujoco_rs::prelude::*;
 use mujoco_rs::wrappers::mj_model::traits::ModelType;
-use rand::SeedableRng;
+use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
@@ -43,10 +44,14 @@ use super::gaze::GazePlan;
 use super::grasp::{GraspMovement, GraspTruth};
 use super::hand::HumanHand;
 use super::handover::HandoverMotion;
+use super::variation::ReachVariation;
 use super::walk::walk;
 use crate::error::SimResult;
 use crate::math::rotate;
 use files::{io_err, write_gaze_csv, write_movement_csv, write_truth_csv};
+
+/// What one movement's job wrote: its file, frames, and for grasps its truth and variation.
+type Written = (String, usize, Option<GraspTruth>, Option<ReachVariation>);
 
 /// One movement to generate.
 #[derive(Debug, Clone, Copy)]
@@ -100,7 +105,7 @@ pub fn grasp_movement<M: ModelType>(
     let mid = rotate(cfg.grasp.grasp_quat, hand.tip_midpoint(data, size));
     let wrist_goal = [center[0] - mid[0], center[1] - mid[1], center[2] - mid[2]];
     let onset = cfg.camera.still_frames as f64 / cfg.camera.rate_hz;
-    GraspMovement::new(
+    let mut m = GraspMovement::new(
         &p,
         goal,
         cfg.grasp.start,
@@ -111,7 +116,21 @@ pub fn grasp_movement<M: ModelType>(
         onset,
         cfg.grasp.end_before_contact,
         rng,
-    )
+    );
+    if cfg.reach.is_active() {
+        // The variation draws from a generator of its own, seeded from the movement's only when
+        // the section is active, so datasets without it are unchanged.
+        let mut vr = ChaCha8Rng::seed_from_u64(rng.random());
+        let aims: Vec<[f64; 3]> = (0..cfg.grasp.goals.len())
+            .map(|g| {
+                let c = cfg.grasp.cube_center(g, size);
+                [c[0] - mid[0], c[1] - mid[1], c[2] - mid[2]]
+            })
+            .collect();
+        let v = cfg.reach.draw(cfg.grasp.start, &aims, goal, &mut vr);
+        m.vary(&v, &cfg.reach, v.switch.map(|s| aims[s.first_goal]));
+    }
+    m
 }
 
 /// Generates a dataset into `out`; see the module docs.
@@ -199,7 +218,7 @@ fn generate_hand(
     for sub in ["movements", "truth", "gaze"] {
         fs::create_dir_all(dir.join(sub)).map_err(|e| io_err(dir, e))?;
     }
-    let results: Vec<SimResult<(String, usize, Option<GraspTruth>)>> = (0..n)
+    let results: Vec<SimResult<Written>> = (0..n)
         .into_par_iter()
         .map_init(
             || model.make_data(),
@@ -241,7 +260,7 @@ fn generate_hand(
                             job,
                             onset,
                         )?;
-                        (frames, Some(m.truth))
+                        (frames, Some((m.truth, m.variation)))
                     }
                     _ => {
                         let p = cfg.population.participant(cfg.seed, job.participant);
@@ -272,7 +291,8 @@ fn generate_hand(
                 };
                 write_movement_csv(&dir.join("movements").join(&file), &frames)?;
                 progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
-                Ok((file, frames.len(), truth))
+                let (truth, variation) = truth.map_or((None, None), |(t, v)| (Some(t), v));
+                Ok((file, frames.len(), truth, variation))
             },
         )
         .collect();
@@ -296,10 +316,25 @@ fn generate_hand(
             "contact_time",
         ])
         .map_err(|e| io_err(&summary_path, e))?;
+    let variation_path = dir.join("truth").join("variation.csv");
+    let mut variations = match (cfg.kind, cfg.reach.is_active()) {
+        (DatasetKind::Grasp, true) => {
+            let mut w =
+                csv::Writer::from_path(&variation_path).map_err(|e| io_err(&variation_path, e))?;
+            w.write_record(files::VARIATION_HEADER)
+                .map_err(|e| io_err(&variation_path, e))?;
+            Some(w)
+        }
+        _ => None,
+    };
     let mut frames_total = 0;
     for (index, r) in results.into_iter().enumerate() {
         let job = job(index);
-        let (file, n, truth) = r?;
+        let (file, n, truth, variation) = r?;
+        if let (Some(w), Some(v)) = (variations.as_mut(), variation) {
+            w.write_record(files::variation_record(&file, &v))
+                .map_err(|e| io_err(&variation_path, e))?;
+        }
         frames_total += n;
         manifest
             .write_record([
@@ -326,6 +361,9 @@ fn generate_hand(
     }
     manifest.flush().map_err(|e| io_err(&manifest_path, e))?;
     summary.flush().map_err(|e| io_err(&summary_path, e))?;
+    if let Some(mut w) = variations {
+        w.flush().map_err(|e| io_err(&variation_path, e))?;
+    }
     Ok((n, frames_total))
 }
 
