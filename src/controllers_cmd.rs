@@ -398,3 +398,37 @@ fn tele_table(summaries: &[Summary]) -> String {
     }
     t
 }
+
+/// Every episode's metrics of each named controller on `task`, episodes seeded `seed..`
+/// (what `hrigym benchmark` scores).
+pub fn episode_metrics(
+    task: &str,
+    controllers: &[String],
+    episodes: usize,
+    seed: u64,
+) -> anyhow::Result<Vec<(String, Vec<EpisodeMetrics>)>> {
+    let args = ControllersArgs {
+        task: task.to_string(),
+        controllers: controllers.to_vec(),
+        policies: Vec::new(),
+        sample: false,
+        policy_run: None,
+        config: None,
+        episodes,
+        seed,
+        scene: PathBuf::from(hrigym_sim::DEFAULT_SCENE),
+        json: false,
+        out: None,
+    };
+    let cfg = task_config(task, None)?;
+    let model = Arc::new(load_model(&args.scene)?);
+    let handles = Arc::new(SceneHandles::resolve(&model).context("not an hrigym scene")?);
+    controllers
+        .iter()
+        .map(|c| {
+            let named = Named::Name(c.clone());
+            let (ms, _) = run_driver(&model, &handles, task, &cfg, &named, &args)?;
+            Ok((c.clone(), ms))
+        })
+        .collect()
+}

@@ -5,6 +5,7 @@
 //! non-zero exit status; nothing panics on bad input.
 
 mod bench;
+mod benchmark_cmd;
 mod controllers_cmd;
 mod data_cmd;
 mod eval_cmd;
@@ -47,6 +48,8 @@ enum Command {
     Train(train_cmd::TrainArgs),
     /// Print the tables of tasks, algorithms and policies (Markdown, from the registries).
     Tables(tables_cmd::TablesArgs),
+    /// Run every method of a suite on fixed evaluation seeds and write the leaderboard.
+    Benchmark(benchmark_cmd::BenchmarkArgs),
 }
 
 /// Keeps large freed blocks in glibc's heap: by default every block above 128 KiB is mmapped and
@@ -99,6 +102,7 @@ fn main() -> std::process::ExitCode {
         Command::EvalIntent(args) => intent_cmd::run(&args),
         Command::EvalInfogail(args) => infogail_cmd::run(&args),
         Command::Tables(args) => tables_cmd::run(&args),
+        Command::Benchmark(args) => benchmark_cmd::run(&args),
         Command::Train(args) => match train_cmd::run(&args, interrupt) {
             // Interrupted: the checkpoint is written; exit as an interrupted program does.
             Ok(true) => return std::process::ExitCode::from(130),

@@ -12,6 +12,7 @@
 //! correct; its mean and median, the share of trials with tau* <= 0.7, and the time left before
 //! the end at tau*) and the wall-clock latency of one update (observe + predict: mean, p95, max).
 
+pub mod bootstrap;
 pub mod data;
 pub mod handover_error;
 pub mod plots;
@@ -89,6 +90,10 @@ pub struct MethodReport {
     pub time_left_mean: f64,
     /// Update latency (us): mean, p95, max.
     pub latency_us: [f64; 3],
+    /// Per report fraction, per trial (in the trials' order): whether the prediction then was
+    /// correct; what confidence intervals resample ([`bootstrap`]). Not in the JSON output.
+    #[serde(skip)]
+    pub correct: Vec<Vec<bool>>,
 }
 
 fn interp(samples: &[(f64, Vec<f64>)], t: f64) -> Option<Vec<f64>> {
@@ -264,7 +269,17 @@ pub fn evaluate(
             v.iter().sum::<f64>() / v.len() as f64
         }
     };
+    let correct = (0..cfg.fractions.len())
+        .map(|f| {
+            trials
+                .iter()
+                .zip(&at_preds)
+                .map(|(t, p)| p[f].as_ref().is_some_and(|p| p.best() == t.goal))
+                .collect()
+        })
+        .collect();
     MethodReport {
+        correct,
         method: predictor.name().to_string(),
         trials: trials.len(),
         at,
@@ -356,6 +371,7 @@ mod tests {
         assert!((a.rmse[0] - 2.0).abs() < 1e-12);
         assert_eq!(a.confusion, vec![vec![1, 0, 0], vec![1, 0, 0]]);
         // Sensitivity: trial a is correct from tau = 0.5 on; trial b never.
+        assert_eq!(r.correct, vec![vec![false, false], vec![true, false]]);
         assert_eq!(r.tau_star_mean, 0.5);
         assert_eq!(r.share_correct_by_70, 0.5);
         assert_eq!(r.time_left_mean, 1.5);

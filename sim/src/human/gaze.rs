@@ -4,7 +4,8 @@
 //! Contract: a [`GazePlan`] is a pure function of (participant-independent config, goals, goal,
 //! hand onset, generator). The eyes fixate the hand's start, may glance at a distractor goal, then
 //! saccade (`saccade` s) to the intended goal `lead` seconds before the hand's onset and stay
-//! there. The plan's times may be negative (the eyes moved before the recording began).
+//! there; a share of plans (`late_probability`) instead look at another goal when the hand starts
+//! and reach the intended one only after onset. The plan's times may be negative (the eyes moved before the recording began).
 //! [`GazePlan::at`] is the noise-free point of regard; [`GazePlan::sample`] adds the eyes'
 //! angular fixation noise (the ground truth of a dataset); [`track`] turns a true point of regard
 //! into what an eye tracker reports: a unit gaze direction from the eye with angular noise that
@@ -45,6 +46,11 @@ pub struct GazeConfig {
     pub dropout_probability: f64,
     /// Mean length of a dropout (frames, geometric).
     pub dropout_frames: f64,
+    /// Share of reaches whose gaze is still on another goal (a look-ahead to the next part)
+    /// when the hand starts, arriving at the intended goal only `late_delay` later (0 to 1).
+    pub late_probability: f64,
+    /// Mean delay after the hand's onset of a late gaze's arrival (s; uniform over 0.5-1.5x).
+    pub late_delay: f64,
 }
 
 impl Default for GazeConfig {
@@ -61,6 +67,8 @@ impl Default for GazeConfig {
             confidence_sd: 0.15,
             dropout_probability: 0.01,
             dropout_frames: 6.0,
+            late_probability: 0.0,
+            late_delay: 0.25,
         }
     }
 }
@@ -121,6 +129,20 @@ impl GazePlan {
             fixations.push((arrive - glance - 2.0 * saccade, goals[other], Some(other)));
         }
         fixations.push((arrive - saccade, goals[goal], Some(goal)));
+        // Late gazes draw after everything else, and only when they can happen.
+        if cfg.late_probability > 0.0 && goals.len() > 1 {
+            let (u, late): (f64, f64) = (rng.random(), rng.random_range(0.5..1.5));
+            let mut other = rng.random_range(0..goals.len() - 1);
+            if other >= goal {
+                other += 1;
+            }
+            if u < cfg.late_probability {
+                let arrive = onset + late * cfg.late_delay;
+                fixations.truncate(1);
+                fixations.push((arrive - 0.6 - saccade, goals[other], Some(other)));
+                fixations.push((arrive - saccade, goals[goal], Some(goal)));
+            }
+        }
         Self {
             fixations,
             saccade,

@@ -97,8 +97,9 @@ impl DatasetConfig {
         p.mga_noise = Effect::new(0.004, 0.001);
         // MGA at 0.67 MT (SD 0.08) (§1 Hu 2005 [V]; SD [A]).
         p.mga_timing = Effect::new(0.67, 0.08);
-        // Walking: usual speed 1.31 m/s, between-participant SD 0.17 (§5 Murtagh 2020 [V]; SD [A]).
-        p.walk_speed = Effect::new(1.31, 0.17);
+        // Walking keeps the easy speed (0.6 m/s, SD 0.06): [target-pred]'s own recordings have
+        // 80-100 detections at 7-8 fps on the 6.6 m path, i.e. 0.5-0.6 m/s indoors [D], well
+        // below the outdoor usual 1.31 m/s (§5 Murtagh 2020 [V]).
         // An assembly bench: seven cube places 10-15 cm apart, three of them on one line from the
         // start ((0.22, -0.015), (0.12, 0.0), (0.02, 0.015)), so a direction alone does not tell
         // them apart (issue 43; spacing [A]: parts bins of a bench are a hand's width apart).
@@ -137,6 +138,12 @@ impl DatasetConfig {
         z.distractor_probability = 0.2;
         z.tracker_noise_deg = 1.0;
         z.dropout_probability = 0.005;
+        // The gaze is on the target before the hand starts in ~90 % of reaches (§3 [A], from
+        // Land & Hayhoe 2001 "usually" and Johansson 2001); in the rest it arrives during the
+        // reach, 0.25 s after onset on average [A] (eye-hand latency after a look-ahead is
+        // +122 ms: Mennie 2007 [V]).
+        z.late_probability = 0.10;
+        z.late_delay = 0.25;
         // Hand keypoints: 2-D error ~1.8 % of the hand crop (§4 MMPose EPE [V/D]; the sensor's
         // hand spans ~120 px, so ~2 px), 3 % of frames lost (§4 [A]).
         c.camera.pixel_noise = 2.0;
@@ -160,6 +167,10 @@ impl DatasetConfig {
             .map(|(a, d)| [d * a.to_radians().cos(), d * a.to_radians().sin()])
             .collect();
         w.obstacles = vec![[3.4, 0.0, 0.5]];
+        // A person detector's ground-plane error from one camera 1.5-2.4 m high ([target-pred]):
+        // 0.10 m per axis [A] (no published figure found; a box's foot point moves by ~2 % of the
+        // distance with a few pixels of box error at 5 m).
+        w.detection_noise = 0.10;
         // Lateral path deviation ~5 % of the goal distance (§5 Sreenivasa 2015 [V]): 0.22 m of a
         // 4.5 m walk.
         w.turn_sd = 0.22;

@@ -206,5 +206,7 @@ pub fn validate(cfg: &DatasetConfig) -> SimResult<()> {
     in_range("gaze.confidence_sd", z.confidence_sd, 0.0, 1.0)?;
     probability_below_one("gaze.dropout_probability", z.dropout_probability)?;
     in_range("gaze.dropout_frames", z.dropout_frames, 1.0, 10_000.0)?;
+    in_range("gaze.late_probability", z.late_probability, 0.0, 1.0)?;
+    in_range("gaze.late_delay", z.late_delay, 0.0, 5.0)?;
     Ok(())
 }

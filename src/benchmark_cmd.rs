@@ -1,0 +1,320 @@
+//! `hrigym benchmark`: every registered method on fixed evaluation seeds, one leaderboard.
+//!
+//! Contract: for each suite the command makes its data at the chosen level from the suite's
+//! fixed seed (reach, walk), or runs the task's episodes from a fixed first seed (handover);
+//! runs the predictors of `eval-predictors`' line-up (learners trained here on the training
+//! participants) or the task's controllers; and writes `OUT/leaderboard.md` and
+//! `OUT/leaderboard.json` with each method's headline metric and its 95 % cluster-bootstrap
+//! interval (over evaluation participants for predictors, over episodes for controllers), ranked,
+//! beside the source papers' numbers where they exist. Each suite's full report (plots, config)
+//! is in `OUT/SUITE/`. Protocols: docs/benchmarks.md.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use hrigym_agents::eval::bootstrap::{Interval, cluster_interval};
+use hrigym_agents::eval::data::{load_reach, load_walk};
+use hrigym_agents::eval::presets::{Benchmark, PresetFile};
+use hrigym_agents::eval::report::write_report;
+use hrigym_agents::eval::{MethodReport, evaluate};
+use hrigym_agents::lineup::lineup;
+use hrigym_sim::human::dataset::{DatasetConfig, DatasetKind, generate};
+use hrigym_sim::human::level::Level;
+
+/// Suites on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+pub enum Suite {
+    /// Reach-goal prediction on grasp data.
+    Reach,
+    /// Walking-destination prediction.
+    Walk,
+    /// Handover controllers (both directions).
+    Handover,
+    /// Every suite above.
+    All,
+}
+
+/// Arguments of `hrigym benchmark`.
+#[derive(Debug, clap::Args)]
+pub struct BenchmarkArgs {
+    /// Which suite to run.
+    #[arg(long, value_enum, default_value_t = Suite::All)]
+    pub suite: Suite,
+    /// Level of the synthetic human (`easy` or `study`; the handover tasks have only `easy`).
+    #[arg(long, default_value = "study")]
+    pub level: String,
+    /// Output folder (must not exist or be empty).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Participants of the reach and walk data (default: the dataset kind's 8 and 14); a small
+    /// number makes a quick, wide-interval run.
+    #[arg(long)]
+    pub participants: Option<usize>,
+    /// Movements per participant, goal and size (reach) or destination (walk).
+    #[arg(long)]
+    pub per_goal: Option<usize>,
+    /// Episodes per controller of the handover suite.
+    #[arg(long, default_value_t = 100)]
+    pub episodes: usize,
+    /// Bootstrap resamples of each interval.
+    #[arg(long, default_value_t = 2000)]
+    pub resamples: usize,
+}
+
+/// The fixed seed of a suite's evaluation data (no issue, preset or report tunes on these).
+const REACH_SEED: u64 = 4301;
+/// The walking suite's data seed.
+const WALK_SEED: u64 = 4302;
+/// The first episode seed of the handover suite.
+const HANDOVER_SEED: u64 = 43_000;
+/// The bootstrap's seed.
+const BOOTSTRAP_SEED: u64 = 43;
+
+/// One method's row of the leaderboard.
+#[derive(Debug, Clone, serde::Serialize)]
+struct Row {
+    method: String,
+    /// Headline metric at each reported point (accuracy at 50/70/90 % observed, or success).
+    metrics: Vec<Interval>,
+    /// What the method knows beyond the observation, where it knows more.
+    privileged: Option<&'static str>,
+    /// The source paper's value at the same points, where it reports one.
+    paper: Option<String>,
+}
+
+/// One suite's table.
+#[derive(Debug, Clone, serde::Serialize)]
+struct Table {
+    suite: String,
+    protocol: String,
+    columns: Vec<String>,
+    rows: Vec<Row>,
+}
+
+fn privileged(method: &str) -> Option<&'static str> {
+    match method {
+        "particle-destinations" => Some("knows the destinations and the path shape"),
+        "oracle" => Some("scripted; reads the true human state"),
+        "reactive" => Some("scripted; reads the true human state"),
+        _ => None,
+    }
+}
+
+fn paper(suite: &str, method: &str) -> Option<String> {
+    match (suite, method) {
+        ("walk", "linear") => Some("12 / 28 / 40 % [target-pred]".into()),
+        _ => None,
+    }
+}
+
+/// Runs the command.
+pub fn run(args: &BenchmarkArgs) -> anyhow::Result<()> {
+    if let Some(why) = hrigym_sim::publish::unusable(&args.out) {
+        anyhow::bail!("--out {}: {why}", args.out.display());
+    }
+    let level = Level::parse(&args.level)?;
+    let suites: Vec<Suite> = match args.suite {
+        Suite::All => vec![Suite::Reach, Suite::Walk, Suite::Handover],
+        s => vec![s],
+    };
+    if level != Level::Easy && suites == [Suite::Handover] {
+        anyhow::bail!(
+            "--level {}: the handover tasks have only the easy level so far",
+            args.level
+        );
+    }
+    let tmp = args.out.with_file_name(format!(
+        ".{}.partial",
+        args.out
+            .file_name()
+            .map_or("benchmark".into(), |n| n.to_string_lossy())
+    ));
+    if tmp.exists() {
+        std::fs::remove_dir_all(&tmp).with_context(|| format!("clearing {}", tmp.display()))?;
+    }
+    std::fs::create_dir_all(&tmp)?;
+    let mut tables = Vec::new();
+    for s in suites {
+        let t = match s {
+            Suite::Reach => predictors(args, level, Benchmark::Reach, &tmp)?,
+            Suite::Walk => predictors(args, level, Benchmark::Walk, &tmp)?,
+            Suite::Handover => handover(args, &tmp)?,
+            Suite::All => unreachable!("expanded above"),
+        };
+        print!("{}", markdown(&t));
+        tables.push(t);
+    }
+    let md = format!(
+        "# hrigym leaderboard (level {})\n\nCommand: `hrigym benchmark --suite {:?} --level {}`; protocols in docs/benchmarks.md. Intervals: 95 % cluster bootstrap ({} resamples, seed {BOOTSTRAP_SEED}). Methods marked privileged know more than a robot observes.\n\n{}",
+        level.name(),
+        args.suite,
+        level.name(),
+        args.resamples,
+        tables.iter().map(markdown).collect::<Vec<_>>().join("\n")
+    );
+    std::fs::write(tmp.join("leaderboard.md"), md)?;
+    std::fs::write(
+        tmp.join("leaderboard.json"),
+        serde_json::to_string_pretty(&tables)?,
+    )?;
+    if args.out.exists() {
+        std::fs::remove_dir(&args.out)
+            .with_context(|| format!("replacing {}", args.out.display()))?;
+    }
+    std::fs::rename(&tmp, &args.out)?;
+    println!("leaderboard: {}", args.out.join("leaderboard.md").display());
+    Ok(())
+}
+
+fn markdown(t: &Table) -> String {
+    let mut s = format!("## {}\n\n{}\n\n| rank | method |", t.suite, t.protocol);
+    for c in &t.columns {
+        let _ = write!(s, " {c} |");
+    }
+    s.push_str(" paper | knows more |\n|---|---|");
+    s.push_str(&"---|".repeat(t.columns.len() + 2));
+    s.push('\n');
+    for (i, r) in t.rows.iter().enumerate() {
+        let _ = write!(s, "| {} | {} |", i + 1, r.method);
+        for m in &r.metrics {
+            let _ = write!(s, " {:.2} [{:.2}, {:.2}] |", m.value, m.lo, m.hi);
+        }
+        let _ = writeln!(
+            s,
+            " {} | {} |",
+            r.paper.as_deref().unwrap_or(""),
+            r.privileged
+                .map_or(String::new(), |p| format!("privileged: {p}"))
+        );
+    }
+    s
+}
+
+/// Ranks by the first column's value, best first (ties by name, so the order is stable).
+fn rank(rows: &mut [Row]) {
+    rows.sort_by(|a, b| {
+        b.metrics[0]
+            .value
+            .total_cmp(&a.metrics[0].value)
+            .then_with(|| a.method.cmp(&b.method))
+    });
+}
+
+fn predictors(
+    args: &BenchmarkArgs,
+    level: Level,
+    bench: Benchmark,
+    dir: &Path,
+) -> anyhow::Result<Table> {
+    let (kind, seed, name) = match bench {
+        Benchmark::Reach => (DatasetKind::Grasp, REACH_SEED, "reach"),
+        Benchmark::Walk => (DatasetKind::Walk, WALK_SEED, "walk"),
+    };
+    let mut cfg = DatasetConfig::at_level(kind, level);
+    cfg.seed = seed;
+    if kind == DatasetKind::Walk {
+        (cfg.participants, cfg.per_goal) = (14, 2);
+    }
+    if let Some(n) = args.participants {
+        cfg.participants = n;
+    }
+    if let Some(k) = args.per_goal {
+        cfg.per_goal = k;
+    }
+    let data = dir.join(name).join("data");
+    generate(&cfg, &data)?;
+    let split = match bench {
+        Benchmark::Reach => load_reach(&data)?,
+        Benchmark::Walk => load_walk(&data)?,
+    };
+    let presets = PresetFile::shipped(bench);
+    presets.check_unseen(&data)?;
+    let mut line = lineup(bench, &data, &split, 0, &[], &presets)?;
+    let reports: Vec<MethodReport> = line
+        .predictors
+        .iter_mut()
+        .map(|p| evaluate(p.as_mut(), &split.eval, &split.goals, &line.eval))
+        .collect();
+    write_report(
+        &dir.join(name).join("report"),
+        &format!("Benchmark {name}, level {}", level.name()),
+        &reports,
+        &line.eval.rmse_horizons,
+        &line.config_toml,
+        &line.notes,
+    )?;
+    let cluster: Vec<usize> = split.eval.iter().map(|t| t.participant).collect();
+    let mut rows: Vec<Row> = reports
+        .iter()
+        .map(|r| Row {
+            method: r.method.clone(),
+            metrics: r
+                .correct
+                .iter()
+                .map(|c| cluster_interval(c, &cluster, args.resamples, 0.95, BOOTSTRAP_SEED))
+                .collect(),
+            privileged: privileged(&r.method),
+            paper: paper(name, &r.method),
+        })
+        .collect();
+    rank(&mut rows);
+    let participants: std::collections::BTreeSet<usize> = cluster.iter().copied().collect();
+    Ok(Table {
+        suite: name.into(),
+        protocol: format!(
+            "Data: `data generate --kind {} --level {} --seed {seed}` ({} participants; the first half trains the learners and calibrates the goals, the {} evaluation participants are unseen); {} evaluation trials. Metric: accuracy of the predicted goal at 50 / 70 / 90 % of each trial observed. Report and plots: `{name}/report/`.",
+            format!("{kind:?}").to_lowercase(),
+            level.name(),
+            cfg.participants,
+            participants.len(),
+            split.eval.len()
+        ),
+        columns: line
+            .eval
+            .fractions
+            .iter()
+            .map(|f| format!("accuracy @{:.0} %", 100.0 * f))
+            .collect(),
+        rows,
+    })
+}
+
+fn handover(args: &BenchmarkArgs, dir: &Path) -> anyhow::Result<Table> {
+    let mut rows = Vec::new();
+    for (task, drivers) in [
+        ("handover-h2r", vec!["oracle", "reactive", "kalman-ca"]),
+        ("handover-r2h", vec!["oracle", "reactive"]),
+    ] {
+        let names: Vec<String> = drivers.iter().map(|s| s.to_string()).collect();
+        for (name, ms) in
+            crate::controllers_cmd::episode_metrics(task, &names, args.episodes, HANDOVER_SEED)?
+        {
+            let success: Vec<bool> = ms.iter().map(|m| m.success).collect();
+            let cluster: Vec<usize> = (0..ms.len()).collect();
+            rows.push(Row {
+                method: format!("{task} {name}"),
+                metrics: vec![cluster_interval(
+                    &success,
+                    &cluster,
+                    args.resamples,
+                    0.95,
+                    BOOTSTRAP_SEED,
+                )],
+                privileged: privileged(&name),
+                paper: None,
+            });
+        }
+    }
+    rank(&mut rows);
+    std::fs::create_dir_all(dir.join("handover"))?;
+    Ok(Table {
+        suite: "handover".into(),
+        protocol: format!(
+            "Episodes seeded {HANDOVER_SEED}..{} per controller (the task's easy human). Metric: success rate.",
+            HANDOVER_SEED + args.episodes as u64 - 1
+        ),
+        columns: vec!["success".into()],
+        rows,
+    })
+}
