@@ -231,10 +231,10 @@ fn telemanip(g: &GenerateArgs) -> anyhow::Result<()> {
             "--participants and --per-goal are not for telemanip: use --operators and --episodes"
         );
     }
-    if let Some(l) = &g.level {
-        if Level::parse(l)? != Level::Easy {
-            anyhow::bail!("--level {l}: telemanip data has only the easy level so far");
-        }
+    if let Some(l) = &g.level
+        && Level::parse(l)? != Level::Easy
+    {
+        anyhow::bail!("--level {l}: telemanip data has only the easy level so far");
     }
     let (mut cfg, table) = match &g.config {
         Some(path) => {

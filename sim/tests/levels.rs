@@ -50,3 +50,116 @@ fn easy_datasets_are_byte_identical_to_those_before_levels() {
     // Digests of the same datasets made by commit 48f1a86, before levels existed.
     assert_eq!(got, vec![0x37ee08a7, 0x66fbec5e, 0xc1a8e41c]);
 }
+
+/// Binomial 95 % half-width of a share `p` over `n` trials.
+fn half_width(p: f64, n: usize) -> f64 {
+    1.96 * (p * (1.0 - p) / n as f64).sqrt()
+}
+
+#[test]
+fn study_grasp_data_show_their_switches_hesitations_and_variability() {
+    use hrigym_sim::human::calibration::calibrate;
+    use hrigym_sim::human::level::Level;
+    let tmp = tempfile::tempdir().unwrap();
+    let stats = |level: Level| {
+        let mut cfg = DatasetConfig::at_level(DatasetKind::Grasp, level);
+        cfg.participants = 4;
+        cfg.seed = 5;
+        let out = tmp.path().join(level.name());
+        generate(&cfg, &out).unwrap();
+        let c = calibrate(&out).unwrap();
+        move |name: &str| {
+            c.stats
+                .iter()
+                .find(|s| s.name.starts_with(name))
+                .unwrap_or_else(|| panic!("{name}"))
+                .ours
+        }
+    };
+    let (easy, study) = (stats(Level::Easy), stats(Level::Study));
+    // 4 participants x 3 sizes x 7 goals x 10 = 840 reaches.
+    let n = 840;
+    let switched = study("share of reaches with a mid-reach goal switch");
+    assert!(
+        (switched - 0.05).abs() < half_width(0.05, n),
+        "switch share {switched}"
+    );
+    assert_eq!(easy("share of reaches with a mid-reach goal switch"), 0.0);
+    // Measured from the kinematics: hesitations (10 %) and switches both add velocity peaks,
+    // and not every hesitation's dip is deep enough to count.
+    let extra = study("share of reaches with an extra velocity peak");
+    assert!((0.06..0.2).contains(&extra), "extra peaks {extra}");
+    assert_eq!(easy("share of reaches with an extra velocity peak"), 0.0);
+    // Within-participant MT variability of 8 % of the log (plus hesitations) against easy's 3 %.
+    let (we, ws) = (easy("MT within"), study("MT within"));
+    assert!(we < 0.04 && (0.07..0.12).contains(&ws), "{we} {ws}");
+}
+
+#[test]
+fn study_walks_go_around_the_obstacle_and_stop_at_their_rate() {
+    use hrigym_sim::human::dataset::job_rng;
+    use hrigym_sim::human::level::Level;
+    use hrigym_sim::human::walk::{OBSTACLE_CLEARANCE, walk};
+    let cfg = DatasetConfig::at_level(DatasetKind::Walk, Level::Study);
+    let mut quiet = cfg.walk.clone();
+    (quiet.detection_noise, quiet.outlier_probability) = (0.0, 0.0);
+    let [ox, oy, r] = quiet.obstacles[0];
+    let mut no_stops = quiet.clone();
+    no_stops.stop_probability = 0.0;
+    let (mut stopped, mut n) = (0, 0);
+    for p in 0..10 {
+        let part = cfg.population.participant(3, p);
+        for d in 0..quiet.destinations.len() {
+            for rep in 0..5 {
+                let k = (p * 9 + d) * 5 + rep;
+                let w = walk(&part, &quiet, d, &mut job_rng(3, k));
+                let straight = walk(&part, &no_stops, d, &mut job_rng(3, k));
+                n += 1;
+                // The same walk with stops switched off differs only by the stop's time.
+                let extra = w.duration - straight.duration;
+                if extra > 1e-9 {
+                    assert!((extra - quiet.stop_duration).abs() < 1e-9, "{extra}");
+                    stopped += 1;
+                }
+                // Sway (<= 8 cm) is the only thing between the detour and the obstacle.
+                let closest = w
+                    .samples
+                    .iter()
+                    .map(|s| ((s[1] - ox).powi(2) + (s[2] - oy).powi(2)).sqrt())
+                    .fold(f64::INFINITY, f64::min);
+                assert!(
+                    closest > r + OBSTACLE_CLEARANCE - 0.12,
+                    "walk {k} came within {closest}"
+                );
+            }
+        }
+    }
+    let share = stopped as f64 / n as f64;
+    assert!(
+        (share - 0.1).abs() < half_width(0.1, n),
+        "stop share {share} of {n}"
+    );
+}
+
+#[test]
+fn late_gazes_arrive_after_the_hands_onset_at_their_rate() {
+    use hrigym_sim::human::gaze::{GazeConfig, GazePlan};
+    use rand::SeedableRng;
+    let cfg = GazeConfig {
+        late_probability: 0.1,
+        ..GazeConfig::default()
+    };
+    let goals = [[0.2, 0.1, 0.78], [0.1, 0.0, 0.78], [0.0, -0.1, 0.78]];
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+    let n = 3000;
+    let late = (0..n)
+        .filter(|_| {
+            GazePlan::new(&cfg, [0.5, 0.0, 0.8], &goals, 1, 0.15, &mut rng).arrival() > 0.15
+        })
+        .count();
+    let share = late as f64 / n as f64;
+    assert!(
+        (share - 0.1).abs() < half_width(0.1, n),
+        "late share {share}"
+    );
+}

@@ -1,0 +1,144 @@
+//! End to end: `hrigym benchmark` writes a ranked leaderboard whose numbers are the line-up's on
+//! the suite's data, with intervals around them; `data generate --level` and `data calibrate`
+//! work from the command line and refuse bad levels.
+
+mod common;
+
+use common::{fails, hrigym, ok, s};
+
+#[test]
+fn the_walk_leaderboard_ranks_the_line_ups_accuracies_with_intervals() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("board");
+    ok(&hrigym(&[
+        "benchmark",
+        "--suite",
+        "walk",
+        "--level",
+        "study",
+        "--participants",
+        "4",
+        "--per-goal",
+        "1",
+        "--resamples",
+        "300",
+        "--out",
+        s(&out),
+    ]));
+    let md = std::fs::read_to_string(out.join("leaderboard.md")).unwrap();
+    assert!(md.contains("## walk") && md.contains("privileged"), "{md}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("leaderboard.json")).unwrap())
+            .unwrap();
+    let rows = json[0]["rows"].as_array().unwrap();
+    assert!(rows.len() >= 5, "{rows:?}");
+    // The same line-up run by eval-predictors on the suite's data gives the same accuracies.
+    let rep = tmp.path().join("rep");
+    let direct: serde_json::Value = serde_json::from_str(&ok(&hrigym(&[
+        "eval-predictors",
+        "--task",
+        "walk",
+        "--dataset",
+        s(&out.join("walk").join("data")),
+        "--out",
+        s(&rep),
+        "--json",
+    ])))
+    .unwrap();
+    let mut last = f64::INFINITY;
+    for r in rows {
+        let name = r["method"].as_str().unwrap();
+        let m = direct
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|d| d["method"] == name)
+            .unwrap_or_else(|| panic!("{name} not in eval-predictors"));
+        for (iv, at) in r["metrics"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(m["at"].as_array().unwrap())
+        {
+            let (v, lo, hi) = (
+                iv["value"].as_f64().unwrap(),
+                iv["lo"].as_f64().unwrap(),
+                iv["hi"].as_f64().unwrap(),
+            );
+            assert_eq!(v, at["accuracy"].as_f64().unwrap(), "{name}");
+            assert!(
+                lo <= v && v <= hi && (0.0..=1.0).contains(&lo) && hi <= 1.0,
+                "{name}"
+            );
+        }
+        let first = r["metrics"][0]["value"].as_f64().unwrap();
+        assert!(first <= last, "ranked best first");
+        last = first;
+    }
+    fails(
+        &hrigym(&[
+            "benchmark",
+            "--level",
+            "hard",
+            "--out",
+            s(&tmp.path().join("x")),
+        ]),
+        &["hard", "easy, study"],
+    );
+}
+
+#[test]
+fn data_generate_takes_a_level_and_calibrate_measures_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path().join("g");
+    ok(&hrigym(&[
+        "data",
+        "generate",
+        "--kind",
+        "grasp",
+        "--level",
+        "study",
+        "--participants",
+        "2",
+        "--per-goal",
+        "2",
+        "--out",
+        s(&d),
+    ]));
+    let cfg = std::fs::read_to_string(d.join("config.toml")).unwrap();
+    assert!(cfg.contains("level = \"study\""), "{cfg}");
+    assert!(d.join("truth").join("variation.csv").is_file());
+    let table = ok(&hrigym(&["data", "calibrate", s(&d)]));
+    assert!(table.contains("level study (84 trials)"), "{table}");
+    assert!(table.contains("mid-reach goal switch"), "{table}");
+    let file = tmp.path().join("c.toml");
+    std::fs::write(&file, "level = \"easy\"\n").unwrap();
+    fails(
+        &hrigym(&[
+            "data",
+            "generate",
+            "--config",
+            s(&file),
+            "--level",
+            "study",
+            "--out",
+            s(&tmp.path().join("y")),
+        ]),
+        &["--level study contradicts level = easy"],
+    );
+    fails(
+        &hrigym(&[
+            "data",
+            "generate",
+            "--level",
+            "medium",
+            "--out",
+            s(&tmp.path().join("z")),
+        ]),
+        &["medium", "easy, study"],
+    );
+    fails(
+        &hrigym(&["data", "calibrate", s(&tmp.path().join("none"))]),
+        &["none", "config.toml"],
+    );
+}
