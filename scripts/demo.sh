@@ -24,6 +24,8 @@ $BIN train medirl --dataset out/grasp_raw --out out/runs/medirl > out/train_medi
 $BIN eval-predictors --task reach --dataset out/grasp_raw --out out/predict_reach --checkpoint out/runs/phase-ann-reach \
   --checkpoint out/runs/medirl
 $BIN eval-predictors --task walk --dataset out/walk_raw --out out/predict_walk --checkpoint out/runs/phase-ann-walk
+$BIN benchmark --suite walk --level study --out out/benchmark_walk > /dev/null
+$BIN benchmark --suite reach --level study --participants 4 --per-goal 2 --out out/benchmark_reach > /dev/null
 $BIN render --scene assets/scene.xml --camera front --seconds 3 --fps 30 --width 640 --height 480 \
   --out out/scene.mp4
 $BIN render --motion grasp --cube 2 --goal 1 --camera sensor --seconds 2 --out out/grasp_episode.mp4
@@ -68,6 +70,8 @@ $BIN render --task telemanip --policy out/runs/intent-attention --overlay --seed
   echo "- phase detector runs (hrigym train: config, metrics.jsonl, TensorBoard events in tb/, checkpoint, plots):"
   echo "  out/runs/phase-ann-reach, out/runs/phase-ann-walk ($(head -1 out/train_phase_ann.txt))"
   echo "- predictor reports (the phase detector loaded from its run): out/predict_reach/report.md, out/predict_walk/report.md"
+  echo "- leaderboards of the study-level synthetic human (95 % bootstrap intervals): out/benchmark_walk/leaderboard.md,"
+  echo "  out/benchmark_reach/leaderboard.md (4 participants: wide intervals; the full suite is hrigym benchmark --suite all)"
   echo "- MEDIRL run (reward and value maps in plots/): out/runs/medirl ($(head -1 out/train_medirl.txt)); SMEIRL trained inside eval-predictors"
   echo "- videos: out/scene.mp4 (showcase), out/grasp_episode.mp4 (synthetic reach-to-grasp, sensor camera),"
   echo "  out/handover_episode.mp4 (robot-to-human handover, oracle controller),"
