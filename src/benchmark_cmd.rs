@@ -1,9 +1,9 @@
 //! `hrigym benchmark`: every registered method on fixed evaluation seeds, one leaderboard.
 //!
 //! Contract: for each suite the command makes its data at the chosen level from the suite's
-//! fixed seed (reach, walk), or runs the task's episodes from a fixed first seed (handover);
+//! fixed seed (reach, walk, grasp), or runs the task's episodes from a fixed first seed (handover);
 //! runs the predictors of `eval-predictors`' line-up (learners trained here on the training
-//! participants) or the task's controllers; and writes `OUT/leaderboard.md` and
+//! participants), the grasp study's supervised baseline, or the task's controllers; and writes `OUT/leaderboard.md` and
 //! `OUT/leaderboard.json` with each method's headline metric and its 95 % cluster-bootstrap
 //! interval (over evaluation participants for predictors, over episodes for controllers), ranked,
 //! beside the source papers' numbers where they exist. Each suite's full report (plots, config)
@@ -13,7 +13,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use hrigym_agents::eval::bootstrap::{Interval, cluster_interval};
+use hrigym_agents::eval::bootstrap::{Interval, cluster_interval, statistic_interval};
 use hrigym_agents::eval::data::{load_reach, load_walk};
 use hrigym_agents::eval::presets::{Benchmark, PresetFile};
 use hrigym_agents::eval::report::write_report;
@@ -29,6 +29,8 @@ pub enum Suite {
     Reach,
     /// Walking-destination prediction.
     Walk,
+    /// Object size from partial reaches ([infogail-thesis]'s datasets A and B).
+    Grasp,
     /// Handover controllers (both directions).
     Handover,
     /// Every suite above.
@@ -66,6 +68,8 @@ pub struct BenchmarkArgs {
 const REACH_SEED: u64 = 4301;
 /// The walking suite's data seed.
 const WALK_SEED: u64 = 4302;
+/// The grasp suite's data seed.
+const GRASP_SEED: u64 = 4303;
 /// The first episode seed of the handover suite.
 const HANDOVER_SEED: u64 = 43_000;
 /// The bootstrap's seed.
@@ -115,7 +119,7 @@ pub fn run(args: &BenchmarkArgs) -> anyhow::Result<()> {
     }
     let level = Level::parse(&args.level)?;
     let suites: Vec<Suite> = match args.suite {
-        Suite::All => vec![Suite::Reach, Suite::Walk, Suite::Handover],
+        Suite::All => vec![Suite::Reach, Suite::Walk, Suite::Grasp, Suite::Handover],
         s => vec![s],
     };
     if level != Level::Easy && suites == [Suite::Handover] {
@@ -139,6 +143,7 @@ pub fn run(args: &BenchmarkArgs) -> anyhow::Result<()> {
         let t = match s {
             Suite::Reach => predictors(args, level, Benchmark::Reach, &tmp)?,
             Suite::Walk => predictors(args, level, Benchmark::Walk, &tmp)?,
+            Suite::Grasp => grasp(args, level, &tmp)?,
             Suite::Handover => handover(args, &tmp)?,
             Suite::All => unreachable!("expanded above"),
         };
@@ -275,6 +280,90 @@ fn predictors(
             .fractions
             .iter()
             .map(|f| format!("accuracy @{:.0} %", 100.0 * f))
+            .collect(),
+        rows,
+    })
+}
+
+/// The grasp suite: the study's preprocessing of grasp data at the level, then the supervised
+/// logistic baseline of `eval-infogail` on datasets A (three sizes) and B (two), macro F1 of the
+/// size from each start of [infogail-thesis]'s evaluation, beside the thesis's InfoGAIL.
+fn grasp(args: &BenchmarkArgs, level: Level, dir: &Path) -> anyhow::Result<Table> {
+    use hrigym_agents::grasp_data::mdp::START_FRACTIONS;
+    use hrigym_agents::infogail::baseline::{Baseline, BaselineConfig};
+    use hrigym_agents::infogail::data::{DatasetId, FeatureSet, GraspSet};
+    use hrigym_agents::infogail::eval::{PAPER_MACRO_F1, baseline_class, scores};
+    let mut cfg = DatasetConfig::at_level(DatasetKind::Grasp, level);
+    cfg.seed = GRASP_SEED;
+    if let Some(n) = args.participants {
+        cfg.participants = n;
+    }
+    if let Some(k) = args.per_goal {
+        cfg.per_goal = k;
+    }
+    let raw = dir.join("grasp").join("data");
+    generate(&cfg, &raw)?;
+    let mdp = dir.join("grasp").join("mdp");
+    hrigym_agents::grasp_data::preprocess_dir(
+        &raw,
+        &mdp,
+        &hrigym_agents::grasp_data::PreprocessConfig::default(),
+    )?;
+    let mut rows = Vec::new();
+    let mut tests = 0;
+    for id in [DatasetId::A, DatasetId::B] {
+        let train = GraspSet::load(&mdp, id, FeatureSet::All, "train")?;
+        let test = GraspSet::load(&mdp, id, FeatureSet::All, "test")?;
+        tests += test.experts.len();
+        let base = Baseline::fit(&train, &BaselineConfig::default())
+            .map_err(|e| anyhow::anyhow!("the baseline on {}: {e}", id.name()))?;
+        let truth: Vec<usize> = test.experts.iter().map(|e| e.class).collect();
+        let metrics = (0..START_FRACTIONS.len())
+            .map(|j| {
+                let pred: Vec<usize> = (0..test.experts.len())
+                    .map(|i| baseline_class(&base, &test, i, j))
+                    .collect();
+                statistic_interval(
+                    test.experts.len(),
+                    args.resamples,
+                    0.95,
+                    BOOTSTRAP_SEED,
+                    |ix| {
+                        let t: Vec<usize> = ix.iter().map(|i| truth[*i]).collect();
+                        let p: Vec<usize> = ix.iter().map(|i| pred[*i]).collect();
+                        scores(&t, &p, test.classes).macro_f1
+                    },
+                )
+            })
+            .collect();
+        let paper = PAPER_MACRO_F1
+            .iter()
+            .find(|x| x.0 == id && x.1 == FeatureSet::All)
+            .map(|x| {
+                format!(
+                    "InfoGAIL {} [infogail-thesis]",
+                    x.2.iter()
+                        .map(|v| format!("{v:.2}"))
+                        .collect::<Vec<_>>()
+                        .join(" / ")
+                )
+            });
+        rows.push(Row {
+            method: format!("logistic, dataset {}", id.name()),
+            metrics,
+            privileged: None,
+            paper,
+        });
+    }
+    Ok(Table {
+        suite: "grasp".into(),
+        protocol: format!(
+            "Data: `data generate --kind grasp --level {} --seed {GRASP_SEED}`, then `data preprocess` (the study's features, NaN handling and random split, seed 0); {tests} test trajectories over A and B. Metric: macro F1 of the object size from each start of the trajectory (0-80 %), the supervised logistic regression of `eval-infogail` (InfoGAIL runs are scored by `eval-infogail`). Intervals: bootstrap over test trajectories.",
+            level.name()
+        ),
+        columns: START_FRACTIONS
+            .iter()
+            .map(|f| format!("macro F1 from {:.0} %", 100.0 * f))
             .collect(),
         rows,
     })

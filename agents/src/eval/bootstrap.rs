@@ -1,8 +1,10 @@
-//! Confidence intervals of a share by the cluster bootstrap.
+//! Confidence intervals by the cluster bootstrap.
 //!
 //! Contract: [`cluster_interval`] resamples whole clusters (participants, or episodes) with
 //! replacement from a generator seeded by the caller, recomputes the pooled share of successes
 //! each time, and returns the percentile interval; the same seed gives the same interval.
+//! [`statistic_interval`] does the same for any statistic of the resampled items (e.g. a
+//! macro F1).
 //! Resampling participants rather than trials keeps the interval honest when one participant's
 //! trials are alike (they are not independent draws).
 
@@ -80,6 +82,42 @@ pub fn cluster_interval(
     }
 }
 
+/// A statistic of items and its `level` percentile interval over `resamples` bootstrap draws of
+/// the items (with replacement, from a generator seeded by `seed`); `stat` receives the indices
+/// of one draw (all items, in order, for the value itself).
+pub fn statistic_interval(
+    items: usize,
+    resamples: usize,
+    level: f64,
+    seed: u64,
+    stat: impl Fn(&[usize]) -> f64,
+) -> Interval {
+    let all: Vec<usize> = (0..items).collect();
+    let value = stat(&all);
+    if items == 0 || resamples == 0 {
+        return Interval {
+            value,
+            lo: value,
+            hi: value,
+        };
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut draws: Vec<f64> = (0..resamples)
+        .map(|_| {
+            let pick: Vec<usize> = (0..items).map(|_| rng.random_range(0..items)).collect();
+            stat(&pick)
+        })
+        .collect();
+    draws.sort_by(f64::total_cmp);
+    let q = |p: f64| draws[((draws.len() - 1) as f64 * p).round() as usize];
+    let tail = 0.5 * (1.0 - level);
+    Interval {
+        value,
+        lo: q(tail),
+        hi: q(1.0 - tail),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -95,6 +133,21 @@ mod tests {
         assert_eq!(
             split,
             cluster_interval(&outcomes, &[0, 1, 0, 1], 500, 0.95, 1)
+        );
+    }
+
+    #[test]
+    fn a_statistic_of_independent_items_agrees_with_the_share_interval() {
+        let outcomes: Vec<bool> = (0..400).map(|i| i % 10 < 3).collect();
+        let cluster: Vec<usize> = (0..400).collect();
+        let share =
+            |ix: &[usize]| ix.iter().filter(|i| outcomes[**i]).count() as f64 / ix.len() as f64;
+        let a = statistic_interval(400, 2000, 0.95, 7, share);
+        let b = cluster_interval(&outcomes, &cluster, 2000, 0.95, 7);
+        assert_eq!(a.value, b.value);
+        assert!(
+            (a.lo - b.lo).abs() < 0.02 && (a.hi - b.hi).abs() < 0.02,
+            "{a:?} {b:?}"
         );
     }
 

@@ -227,6 +227,19 @@ pub fn test_split(l: &InfoGailLearner, data: &Path) -> Result<GraspSet, Error> {
     Ok(GraspSet::load(data, cfg.dataset, cfg.features, "test")?)
 }
 
+/// The baseline's class for test trajectory `i` observed from start `j` of
+/// [`START_FRACTIONS`]: the argmax of its mean probability over the pairs from that start.
+pub fn baseline_class(baseline: &Baseline, test: &GraspSet, i: usize, j: usize) -> usize {
+    let (sl, d, k) = (test.state_len(), test.dims, test.classes);
+    let e = &test.experts[i];
+    let start = e.starts[j.min(e.starts.len() - 1)];
+    let probs = baseline.probabilities(&e.states[start * sl..], &e.actions[start * d..], sl, d);
+    let mean: Vec<f64> = (0..k)
+        .map(|c| probs.iter().map(|p| p[c]).sum::<f64>() / probs.len().max(1) as f64)
+        .collect();
+    argmax(&mean)
+}
+
 /// [`evaluate`] on a test split already read ([`test_split`]).
 pub fn evaluate_on(l: &InfoGailLearner, test: &GraspSet) -> Result<EvalResult, Error> {
     let cfg = l.config();
@@ -292,12 +305,7 @@ pub fn evaluate_on(l: &InfoGailLearner, test: &GraspSet) -> Result<EvalResult, E
             agrees += usize::from(argmax(&pm) == chosen_code);
             pred.push(argmax(&pm));
             rmse_sum += best.0;
-            let probs =
-                baseline.probabilities(&e.states[start * sl..], &e.actions[start * d..], sl, d);
-            let mean: Vec<f64> = (0..k)
-                .map(|c| probs.iter().map(|p| p[c]).sum::<f64>() / probs.len().max(1) as f64)
-                .collect();
-            base_pred.push(argmax(&mean));
+            base_pred.push(baseline_class(&baseline, test, i, j));
         }
         starts.push(scores(&truth, &pred, k));
         baseline_starts.push(scores(&truth, &base_pred, k));
