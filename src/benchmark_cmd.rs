@@ -43,7 +43,7 @@ pub struct BenchmarkArgs {
     /// Which suite to run.
     #[arg(long, value_enum, default_value_t = Suite::All)]
     pub suite: Suite,
-    /// Level of the synthetic human (`easy` or `study`; the handover tasks have only `easy`).
+    /// Level of the synthetic human (`easy` or `study`).
     #[arg(long, default_value = "study")]
     pub level: String,
     /// Output folder (must not exist or be empty).
@@ -144,7 +144,7 @@ pub fn run(args: &BenchmarkArgs) -> anyhow::Result<()> {
             Suite::Reach => predictors(args, level, Benchmark::Reach, &tmp)?,
             Suite::Walk => predictors(args, level, Benchmark::Walk, &tmp)?,
             Suite::Grasp => grasp(args, level, &tmp)?,
-            Suite::Handover => handover(args, &tmp)?,
+            Suite::Handover => handover(args, level, &tmp)?,
             Suite::All => unreachable!("expanded above"),
         };
         print!("{}", markdown(&t));
@@ -369,16 +369,21 @@ fn grasp(args: &BenchmarkArgs, level: Level, dir: &Path) -> anyhow::Result<Table
     })
 }
 
-fn handover(args: &BenchmarkArgs, dir: &Path) -> anyhow::Result<Table> {
+fn handover(args: &BenchmarkArgs, level: Level, dir: &Path) -> anyhow::Result<Table> {
+    let config = format!("level = \"{}\"\n", level.name());
     let mut rows = Vec::new();
     for (task, drivers) in [
         ("handover-h2r", vec!["oracle", "reactive", "kalman-ca"]),
         ("handover-r2h", vec!["oracle", "reactive"]),
     ] {
         let names: Vec<String> = drivers.iter().map(|s| s.to_string()).collect();
-        for (name, ms) in
-            crate::controllers_cmd::episode_metrics(task, &names, args.episodes, HANDOVER_SEED)?
-        {
+        for (name, ms) in crate::controllers_cmd::episode_metrics(
+            task,
+            &config,
+            &names,
+            args.episodes,
+            HANDOVER_SEED,
+        )? {
             let success: Vec<bool> = ms.iter().map(|m| m.success).collect();
             let cluster: Vec<usize> = (0..ms.len()).collect();
             rows.push(Row {
@@ -400,8 +405,10 @@ fn handover(args: &BenchmarkArgs, dir: &Path) -> anyhow::Result<Table> {
     Ok(Table {
         suite: "handover".into(),
         protocol: format!(
-            "Episodes seeded {HANDOVER_SEED}..{} per controller (the task's easy human). Metric: success rate.",
-            HANDOVER_SEED + args.episodes as u64 - 1
+            "Episodes seeded {HANDOVER_SEED}..{} per controller, the task's human at level {} (`level = \"{}\"` in the task config). Metric: success rate.",
+            HANDOVER_SEED + args.episodes as u64 - 1,
+            level.name(),
+            level.name()
         ),
         columns: vec!["success".into()],
         rows,

@@ -399,10 +399,11 @@ fn tele_table(summaries: &[Summary]) -> String {
     t
 }
 
-/// Every episode's metrics of each named controller on `task`, episodes seeded `seed..`
-/// (what `hrigym benchmark` scores).
+/// Every episode's metrics of each named controller on `task` with the settings of TOML `config`,
+/// episodes seeded `seed..` (what `hrigym benchmark` scores).
 pub fn episode_metrics(
     task: &str,
+    config: &str,
     controllers: &[String],
     episodes: usize,
     seed: u64,
@@ -420,7 +421,7 @@ pub fn episode_metrics(
         json: false,
         out: None,
     };
-    let cfg = task_config(task, None)?;
+    let cfg = TaskConfig::from_toml(task, config, "the benchmark's settings")?;
     let model = Arc::new(load_model(&args.scene)?);
     let handles = Arc::new(SceneHandles::resolve(&model).context("not an hrigym scene")?);
     controllers

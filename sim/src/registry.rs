@@ -91,6 +91,21 @@ impl TaskSettings for TelemanipConfig {
     }
 }
 
+impl SettingsType {
+    /// The settings type `C` whose defaults depend on a level: a config's `level` picks them,
+    /// its other fields override them ([`crate::human::level::leveled_from_toml`]).
+    pub const fn leveled<C>() -> Self
+    where
+        C: crate::human::level::Leveled + Default + Into<TaskConfig>,
+    {
+        Self {
+            default: || C::default().into(),
+            from_toml: |t| crate::human::level::leveled_from_toml::<C>(t).map(Into::into),
+            from_json: |v| crate::human::level::leveled_from_json::<C>(v).map(Into::into),
+        }
+    }
+}
+
 /// How a task's settings type is made and read.
 #[derive(Debug, Clone, Copy)]
 pub struct SettingsType {
@@ -206,7 +221,7 @@ pub const TASKS: &[TaskSpec] = &[
         name: "handover-h2r",
         gym_id: "hrigym/HandoverH2R-v0",
         summary: "the synthetic human hands a cube to the robot",
-        settings: SettingsType::of::<HandoverConfig>(),
+        settings: SettingsType::leveled::<HandoverConfig>(),
         controllers: HANDOVER_CONTROLLERS_H2R,
         action_modes: &["ee_delta", "joint_targets"],
         observation_bound: crate::task::handover::OBS_BOUND,
@@ -221,7 +236,7 @@ pub const TASKS: &[TaskSpec] = &[
         name: "handover-r2h",
         gym_id: "hrigym/HandoverR2H-v0",
         summary: "the robot hands a cube to the synthetic human",
-        settings: SettingsType::of::<HandoverConfig>(),
+        settings: SettingsType::leveled::<HandoverConfig>(),
         controllers: HANDOVER_CONTROLLERS_R2H,
         action_modes: &["ee_delta", "joint_targets"],
         observation_bound: crate::task::handover::OBS_BOUND,

@@ -163,3 +163,39 @@ fn late_gazes_arrive_after_the_hands_onset_at_their_rate() {
         "late share {share}"
     );
 }
+
+#[test]
+fn handover_task_configs_take_a_level_in_toml_and_json_with_fields_overriding_it() {
+    use hrigym_sim::human::level::{Level, study_population, study_reach};
+    use hrigym_sim::registry::TaskConfig;
+    let handover = |c: TaskConfig| match c {
+        TaskConfig::Handover(h) => h,
+        TaskConfig::Telemanip(_) => panic!("a handover config"),
+    };
+    let easy = handover(TaskConfig::from_toml("handover-h2r", "", "t").unwrap());
+    assert_eq!(easy.level, Level::Easy);
+    assert!(!easy.reach.is_active());
+    let text = "level = \"study\"\nparticipants = 3\n[reach]\nswitch_probability = 0.2\n";
+    let study = handover(TaskConfig::from_toml("handover-r2h", text, "t").unwrap());
+    assert_eq!(study.population, study_population());
+    assert_eq!(study.participants, 3);
+    assert_eq!(study.reach.switch_probability, 0.2);
+    assert_eq!(
+        study.reach.hesitation_probability,
+        study_reach().hesitation_probability
+    );
+    let json = serde_json::json!({"level": "study", "reach": {"switch_probability": 0.2}, "participants": 3});
+    let from_json = handover(TaskConfig::from_json("handover-r2h", json).unwrap());
+    assert_eq!(from_json, study);
+    let e = TaskConfig::from_toml("handover-h2r", "level = \"expert\"\n", "f.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("expert") && e.contains("easy, study"), "{e}");
+    let e = TaskConfig::from_json(
+        "handover-h2r",
+        serde_json::json!({"reach": {"switch_probability": "x"}}),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("reach.switch_probability"), "{e}");
+}

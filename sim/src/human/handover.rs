@@ -13,6 +13,7 @@ use super::participant::Participant;
 use super::profile::min_jerk;
 use super::reach::ReachTransport;
 use super::state::{HandState, Motion};
+use super::variation::{ReachVariability, ReachVariation};
 use crate::math::lerp3;
 
 /// Ground truth of a handover reach.
@@ -79,6 +80,19 @@ impl HandoverMotion {
             edge,
             hold: layout.hold,
         }
+    }
+
+    /// Applies a trial's variation to the transport; the movement time and arrival grow by
+    /// what it adds.
+    pub fn vary(
+        &mut self,
+        v: &ReachVariation,
+        cfg: &ReachVariability,
+        first_aim: Option<[f64; 3]>,
+    ) {
+        self.transport.vary(v, cfg, first_aim);
+        self.truth.movement_time = self.transport.movement_time;
+        self.truth.arrival = self.transport.contact_time();
     }
 
     /// Sets the release signal time.

@@ -11,7 +11,8 @@
 
 use crate::error::{SimError, SimResult};
 use crate::human::dataset::{DatasetConfig, DatasetKind};
-use crate::human::participant::Effect;
+use crate::human::participant::{Effect, Population};
+use crate::human::variation::ReachVariability;
 
 /// A difficulty level.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
@@ -54,6 +55,62 @@ impl Level {
     }
 }
 
+/// Settings whose defaults depend on a [`Level`].
+pub trait Leveled: Sized + serde::Serialize + serde::de::DeserializeOwned {
+    /// The defaults at `level`.
+    fn at_level(level: Level) -> Self;
+}
+
+/// The `level` a TOML table or JSON object names (easy if none; an unknown one is an error that
+/// lists the valid ones).
+fn named_level(v: Option<&str>) -> Result<Level, String> {
+    v.map_or(Ok(Level::Easy), |n| {
+        Level::parse(n).map_err(|e| e.to_string())
+    })
+}
+
+/// Reads `C` from TOML: its `level` picks the defaults, every field the text sets overrides
+/// them; errors carry the line of a syntax, field or type error.
+pub fn leveled_from_toml<C: Leveled>(text: &str) -> Result<C, String> {
+    let table: toml::Table = toml::from_str(text).map_err(|e| e.to_string())?;
+    let level = named_level(table.get("level").and_then(|v| v.as_str()))?;
+    // Checks fields and types with line numbers (over the easy defaults) first.
+    toml::from_str::<C>(text).map_err(|e| e.to_string())?;
+    let toml::Value::Table(mut merged) =
+        toml::Value::try_from(C::at_level(level)).map_err(|e| e.to_string())?
+    else {
+        unreachable!("settings serialise to a table")
+    };
+    overlay(&mut merged, &table);
+    toml::Value::Table(merged)
+        .try_into()
+        .map_err(|e: toml::de::Error| e.to_string())
+}
+
+/// Reads `C` from JSON the way [`leveled_from_toml`] reads TOML; a wrong type is named by its
+/// path.
+pub fn leveled_from_json<C: Leveled>(v: serde_json::Value) -> Result<C, String> {
+    let level = named_level(v.get("level").and_then(|l| l.as_str()))?;
+    let mut base = serde_json::to_value(C::at_level(level)).map_err(|e| e.to_string())?;
+    fn lay(base: &mut serde_json::Value, over: serde_json::Value) {
+        match (base, over) {
+            (serde_json::Value::Object(b), serde_json::Value::Object(o)) => {
+                for (k, v) in o {
+                    match b.get_mut(&k) {
+                        Some(slot) if slot.is_object() && v.is_object() => lay(slot, v),
+                        _ => {
+                            b.insert(k, v);
+                        }
+                    }
+                }
+            }
+            (b, o) => *b = o,
+        }
+    }
+    lay(&mut base, v);
+    serde_path_to_error::deserialize::<_, C>(base).map_err(|e| e.to_string())
+}
+
 /// Recursively lays `over` onto `base`: tables merge key by key, everything else replaces.
 fn overlay(base: &mut toml::Table, over: &toml::Table) {
     for (k, v) in over {
@@ -64,6 +121,57 @@ fn overlay(base: &mut toml::Table, over: &toml::Table) {
             }
         }
     }
+}
+
+/// The study level's population of participants (sources beside each value).
+pub fn study_population() -> Population {
+    let mut pop = Population::default();
+    let p = &mut pop;
+    // Between-participant CV of movement time ~20 % (human-study.md §1, MT CV [A]): the
+    // intercept's spread carries it (0.12 s of a ~0.65 s reach, with the slope's 0.025 s/bit).
+    p.fitts_a = Effect::new(0.26, 0.12);
+    p.fitts_b = Effect::new(0.125, 0.025);
+    // Within-participant CV of movement time 8 % (§1 [A]).
+    p.mt_noise = Effect::new(0.08, 0.02);
+    // Peak speed at ~0.40 MT (SD 0.05) (§1 Jeannerod 1984 [V], Marteniuk 1987 [V]; value [A]).
+    p.decel_skew = Effect::new(1.15, 0.12);
+    // Maximum lateral deviation / path length 0.05 (SD 0.03) (§1 curvature [A]).
+    p.curvature = Effect::new(0.05, 0.03);
+    // MGA slope 0.8, SD 0.10 between participants; within SD 4 mm, independent of size (§1
+    // MGA [A], Ganel 2008 [V qualitative]). The intercept is 30 mm rather than the note's
+    // 20 mm so the 7.5 cm cube keeps a margin (at 20 mm its MGA would be its own edge); its
+    // spread between participants is an assumption (8 mm: hand sizes differ by ~15 %).
+    p.mga_slope = Effect::new(0.8, 0.10);
+    p.mga_intercept = Effect::new(0.03, 0.008);
+    p.mga_noise = Effect::new(0.004, 0.001);
+    // MGA at 0.67 MT (SD 0.08) (§1 Hu 2005 [V]; SD [A]).
+    p.mga_timing = Effect::new(0.67, 0.08);
+    // Walking keeps the easy speed (0.6 m/s, SD 0.06): [target-pred]'s own recordings have
+    // 80-100 detections at 7-8 fps on the 6.6 m path, i.e. 0.5-0.6 m/s indoors [D], well
+    // below the outdoor usual 1.31 m/s (§5 Murtagh 2020 [V]).
+    pop
+}
+
+/// The study level's reach variation (sources beside each value).
+pub fn study_reach() -> ReachVariability {
+    let mut rv = ReachVariability::default();
+    let r = &mut rv;
+    // Mid-reach changes of mind: 2-5 % of reaches (§2 [A]); the upper end, since close goals
+    // are harder to tell apart and changes of mind grow with difficulty (Resulaj 2009 [V]).
+    r.switch_probability = 0.05;
+    // Correction latency 120 ms (§2 Brenner & Smeets 1997, Prablanc & Martin 1992 [V]) and a
+    // movement 70 ms longer (Prablanc & Martin 1992: 66-80 ms [V]).
+    r.switch_latency = 0.12;
+    r.switch_extension = 0.07;
+    // Extra velocity peaks in 10 % of reaches, dipping below 20 % of the speed (§1, §2 [A]).
+    r.hesitation_probability = 0.10;
+    r.hesitation_depth = 0.8;
+    // Endpoint SD 6 mm across, 9 mm along the movement (§1 Gordon 1994 [V qual.], [A]).
+    r.endpoint_sd_across = 0.006;
+    r.endpoint_sd_along = 0.009;
+    // The resting posture varies by ~2 cm per axis between reaches [A].
+    r.start_sd = 0.02;
+    rv
 }
 
 impl DatasetConfig {
@@ -77,29 +185,7 @@ impl DatasetConfig {
         if level == Level::Easy {
             return c;
         }
-        let p = &mut c.population;
-        // Between-participant CV of movement time ~20 % (human-study.md §1, MT CV [A]): the
-        // intercept's spread carries it (0.12 s of a ~0.65 s reach, with the slope's 0.025 s/bit).
-        p.fitts_a = Effect::new(0.26, 0.12);
-        p.fitts_b = Effect::new(0.125, 0.025);
-        // Within-participant CV of movement time 8 % (§1 [A]).
-        p.mt_noise = Effect::new(0.08, 0.02);
-        // Peak speed at ~0.40 MT (SD 0.05) (§1 Jeannerod 1984 [V], Marteniuk 1987 [V]; value [A]).
-        p.decel_skew = Effect::new(1.15, 0.12);
-        // Maximum lateral deviation / path length 0.05 (SD 0.03) (§1 curvature [A]).
-        p.curvature = Effect::new(0.05, 0.03);
-        // MGA slope 0.8, SD 0.10 between participants; within SD 4 mm, independent of size (§1
-        // MGA [A], Ganel 2008 [V qualitative]). The intercept is 30 mm rather than the note's
-        // 20 mm so the 7.5 cm cube keeps a margin (at 20 mm its MGA would be its own edge); its
-        // spread between participants is an assumption (8 mm: hand sizes differ by ~15 %).
-        p.mga_slope = Effect::new(0.8, 0.10);
-        p.mga_intercept = Effect::new(0.03, 0.008);
-        p.mga_noise = Effect::new(0.004, 0.001);
-        // MGA at 0.67 MT (SD 0.08) (§1 Hu 2005 [V]; SD [A]).
-        p.mga_timing = Effect::new(0.67, 0.08);
-        // Walking keeps the easy speed (0.6 m/s, SD 0.06): [target-pred]'s own recordings have
-        // 80-100 detections at 7-8 fps on the 6.6 m path, i.e. 0.5-0.6 m/s indoors [D], well
-        // below the outdoor usual 1.31 m/s (§5 Murtagh 2020 [V]).
+        c.population = study_population();
         // An assembly bench: seven cube places 10-15 cm apart, three of them on one line from the
         // start ((0.22, -0.015), (0.12, 0.0), (0.02, 0.015)), so a direction alone does not tell
         // them apart (issue 43; spacing [A]: parts bins of a bench are a hand's width apart).
@@ -112,22 +198,7 @@ impl DatasetConfig {
             [0.02, 0.015],
             [0.02, -0.10],
         ];
-        let r = &mut c.reach;
-        // Mid-reach changes of mind: 2-5 % of reaches (§2 [A]); the upper end, since close goals
-        // are harder to tell apart and changes of mind grow with difficulty (Resulaj 2009 [V]).
-        r.switch_probability = 0.05;
-        // Correction latency 120 ms (§2 Brenner & Smeets 1997, Prablanc & Martin 1992 [V]) and a
-        // movement 70 ms longer (Prablanc & Martin 1992: 66-80 ms [V]).
-        r.switch_latency = 0.12;
-        r.switch_extension = 0.07;
-        // Extra velocity peaks in 10 % of reaches, dipping below 20 % of the speed (§1, §2 [A]).
-        r.hesitation_probability = 0.10;
-        r.hesitation_depth = 0.8;
-        // Endpoint SD 6 mm across, 9 mm along the movement (§1 Gordon 1994 [V qual.], [A]).
-        r.endpoint_sd_across = 0.006;
-        r.endpoint_sd_along = 0.009;
-        // The resting posture varies by ~2 cm per axis between reaches [A].
-        r.start_sd = 0.02;
+        c.reach = study_reach();
         // Gaze leads the hand by 0.56 s (SD 0.2) (§3 Land 1999 [V]; SD [A]); look-ahead
         // fixations elsewhere precede 20 % of reaches (Mennie 2007 [V]); wearable tracker
         // accuracy ~1 degree (MacInnes 2018: 0.8-1.4 [V]); 3 % of samples lost (MacInnes 2018:
@@ -181,24 +252,18 @@ impl DatasetConfig {
         c
     }
 
-    /// Parses a dataset config: `level` (default easy) and `kind` pick the defaults, every field
-    /// the text sets overrides them. Syntax, unknown fields and types are checked with the line
-    /// of the error; `origin` names the text in errors.
+    /// Parses a dataset config: `level` (default easy) picks the defaults, every field the text
+    /// sets overrides them ([`leveled_from_toml`]); `origin` names the text in errors.
     pub fn from_toml(text: &str, origin: &str) -> SimResult<Self> {
-        let bad = |e: toml::de::Error| SimError::bad("dataset config", format!("{origin}: {e}"));
-        // Checks everything with line numbers first (at the easy defaults).
-        let parsed: Self = toml::from_str(text).map_err(bad)?;
-        let table: toml::Table = toml::from_str(text).map_err(bad)?;
-        let base = Self::at_level(parsed.kind, parsed.level);
-        let toml::Value::Table(mut merged) = toml::Value::try_from(&base)
-            .map_err(|e| SimError::bad("dataset config", e.to_string()))?
-        else {
-            unreachable!("a struct serialises to a table")
-        };
-        overlay(&mut merged, &table);
-        toml::Value::Table(merged)
-            .try_into()
-            .map_err(|e: toml::de::Error| SimError::bad("dataset config", format!("{origin}: {e}")))
+        leveled_from_toml(text)
+            .map_err(|e| SimError::bad("dataset config", format!("{origin}: {e}")))
+    }
+}
+
+impl Leveled for DatasetConfig {
+    /// The defaults of a grasp dataset at `level` (the kind is a field like any other).
+    fn at_level(level: Level) -> Self {
+        Self::at_level(DatasetKind::Grasp, level)
     }
 }
 

@@ -6,7 +6,9 @@
 use crate::check::Shown;
 use crate::error::{SimResult, bad_input};
 use crate::human::layout::HandoverLayout;
+use crate::human::level::{Level, Leveled, study_population, study_reach};
 use crate::human::participant::Population;
+use crate::human::variation::ReachVariability;
 use crate::task::action::ActionMode;
 use crate::task::handover::latch::ClosureMode;
 
@@ -22,6 +24,11 @@ pub struct HandoverConfig {
     pub closure: ClosureMode,
     /// Append ground truth (hold point, handover point, phase) to the observation.
     pub privileged: bool,
+    /// Difficulty level of the human: picks the defaults of `population` and `reach`
+    /// ([`crate::human::level`]); a field the config sets overrides its level's default.
+    pub level: Level,
+    /// How the human's reaches depart from the plain transport (all off at `easy`).
+    pub reach: ReachVariability,
     /// Cubes that may be handed over (0 small, 1 medium, 2 large).
     pub cubes: Vec<usize>,
     /// Difficulty: uniform jitter (m, per axis) of the handover location around the layout's.
@@ -89,6 +96,8 @@ impl Default for HandoverConfig {
             participants: 8,
             population_seed: 0,
             population: Population::default(),
+            level: Level::Easy,
+            reach: ReachVariability::default(),
             layout: HandoverLayout::default(),
             onset: [0.2, 0.6],
             contact_force_limit: 15.0,
@@ -99,6 +108,22 @@ impl Default for HandoverConfig {
             reward: HandoverReward::default(),
             shaping_discount: 0.99,
         }
+    }
+}
+
+impl Leveled for HandoverConfig {
+    /// At `study` the human is the study level's population, and its reaches switch goal,
+    /// hesitate and scatter as the study level's datasets do.
+    fn at_level(level: Level) -> Self {
+        let mut c = Self {
+            level,
+            ..Self::default()
+        };
+        if level == Level::Study {
+            c.population = study_population();
+            c.reach = study_reach();
+        }
+        c
     }
 }
 
@@ -127,6 +152,7 @@ impl HandoverConfig {
         }
         self.action_mode.validate()?;
         self.population.validate()?;
+        self.reach.validate()?;
         if self.participants == 0 {
             return bad_input("participants", "expected at least 1");
         }

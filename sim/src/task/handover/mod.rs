@@ -31,7 +31,7 @@ use grip::{carry, weld_relpose};
 pub use grip::{hand_closure, robot_grip_point};
 pub use latch::{ClosureLatch, ClosureMode};
 
-use rand::Rng;
+use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
@@ -47,6 +47,7 @@ use crate::human::hand::HumanHand;
 use crate::human::handover::HandoverMotion;
 use crate::human::layout::{HandoverLayout, rest_quat};
 use crate::human::state::Motion;
+use crate::human::variation::ReachVariation;
 use crate::math::{dist3, quat_mul};
 use crate::overlay::Overlay;
 use crate::world::World;
@@ -119,6 +120,23 @@ pub struct Handover {
 }
 
 impl Handover {
+    /// The episode's reach variation toward goal `g` of `layout` and the first goal's wrist
+    /// position of a switch, where the config's `reach` section is active; drawn from a
+    /// generator seeded from the episode's only then, so easy episodes are unchanged.
+    fn variation(
+        &self,
+        layout: &HandoverLayout,
+        g: usize,
+        rng: &mut ChaCha8Rng,
+    ) -> Option<(ReachVariation, Option<[f64; 3]>)> {
+        if !self.cfg.reach.is_active() {
+            return None;
+        }
+        let mut vr = ChaCha8Rng::seed_from_u64(rng.random());
+        let v = self.cfg.reach.draw(layout.start, &layout.goals, g, &mut vr);
+        Some((v, v.switch.map(|s| layout.goals[s.first_goal])))
+    }
+
     /// A handover task for `world`'s scene.
     /// `dt` is the environment step (s), the rate of the motion metrics.
     pub fn new(world: &World, dir: Direction, cfg: HandoverConfig, dt: f64) -> SimResult<Self> {
@@ -341,14 +359,17 @@ impl Task for Handover {
         arm[0] += 0.1 * Normal::new(0.0, 1.0).expect("finite").sample(rng);
         let hand = match self.dir {
             Direction::HumanToRobot => {
-                let m = HandoverMotion::new(&participant, &layout, g, edge, onset, rng);
-                self.handover_point = carry(layout.goals[g], layout.quat, rel);
+                let mut m = HandoverMotion::new(&participant, &layout, g, edge, onset, rng);
+                if let Some((v, first)) = self.variation(&layout, g, rng) {
+                    m.vary(&v, &self.cfg.reach, first);
+                }
+                self.handover_point = carry(m.transport.goal, layout.quat, rel);
                 self.motion = Some(HumanMotion::Carry(m));
                 super::action::HAND_OPEN
             }
             Direction::RobotToHuman => {
                 let wrist_goal = layout.goals[g];
-                let m = GraspMovement::new(
+                let mut m = GraspMovement::new(
                     &participant,
                     g,
                     layout.start,
@@ -360,7 +381,10 @@ impl Task for Handover {
                     0.0,
                     rng,
                 );
-                self.handover_point = carry(wrist_goal, layout.quat, rel);
+                if let Some((v, first)) = self.variation(&layout, g, rng) {
+                    m.vary(&v, &self.cfg.reach, first);
+                }
+                self.handover_point = carry(m.transport.goal, layout.quat, rel);
                 self.motion = Some(HumanMotion::Reach(m));
                 // The cube will sit on the upturned fingers, the hand closed on it.
                 super::action::HAND_CLOSED
