@@ -231,22 +231,32 @@ fn telemanip(g: &GenerateArgs) -> anyhow::Result<()> {
             "--participants and --per-goal are not for telemanip: use --operators and --episodes"
         );
     }
-    if let Some(l) = &g.level
-        && Level::parse(l)? != Level::Easy
-    {
-        anyhow::bail!("--level {l}: telemanip data has only the easy level so far");
-    }
-    let (mut cfg, table) = match &g.config {
-        Some(path) => {
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("reading {}", path.display()))?;
-            let cfg = toml::from_str::<IntentDataConfig>(&text).with_context(|| {
-                format!("parsing {} as a telemanip dataset config", path.display())
-            })?;
-            (cfg, toml::from_str::<toml::Table>(&text)?)
-        }
-        None => (IntentDataConfig::default(), toml::Table::new()),
+    let (text, origin) = match &g.config {
+        Some(path) => (
+            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?,
+            path.display().to_string(),
+        ),
+        None => (String::new(), "--level".into()),
     };
+    let mut table = toml::from_str::<toml::Table>(&text)
+        .with_context(|| format!("parsing {origin} as a telemanip dataset config"))?;
+    if let Some(name) = &g.level {
+        let level = Level::parse(name)?;
+        match table.get("level").and_then(|v| v.as_str()) {
+            Some(l) if l != name => {
+                anyhow::bail!("--level {name} contradicts level = {l} in the config file")
+            }
+            _ => {}
+        }
+        table.insert("level".into(), toml::Value::String(level.name().into()));
+    }
+    let parse = |t: &str| {
+        hrigym_sim::human::level::leveled_from_toml::<IntentDataConfig>(t)
+            .map_err(|e| anyhow::anyhow!("parsing {origin} as a telemanip dataset config: {e}"))
+    };
+    // The file's own text first, so its errors carry its line numbers.
+    parse(&text)?;
+    let mut cfg = parse(&toml::to_string(&table)?)?;
     for (key, flag, slot) in [
         ("operators", g.operators, &mut cfg.operators),
         ("episodes", g.episodes, &mut cfg.episodes),

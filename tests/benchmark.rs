@@ -142,3 +142,72 @@ fn data_generate_takes_a_level_and_calibrate_measures_it() {
         &["none", "config.toml"],
     );
 }
+
+/// CRC-32 of every file under `dir` but `config.toml` (which lists the new fields), in path order.
+fn digest(dir: &std::path::Path) -> u32 {
+    let mut files = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.file_name().unwrap() != "config.toml" {
+                files.push(p);
+            }
+        }
+    }
+    files.sort();
+    let mut h = crc32fast::Hasher::new();
+    for f in files {
+        h.update(f.strip_prefix(dir).unwrap().to_string_lossy().as_bytes());
+        h.update(&std::fs::read(&f).unwrap());
+    }
+    h.finalize()
+}
+
+#[test]
+fn easy_telemanip_data_are_unchanged_and_the_study_operator_is_another() {
+    let tmp = tempfile::tempdir().unwrap();
+    let make = |name: &str, level: &str| {
+        let d = tmp.path().join(name);
+        ok(&hrigym(&[
+            "data",
+            "generate",
+            "--kind",
+            "telemanip",
+            "--operators",
+            "3",
+            "--episodes",
+            "2",
+            "--seed",
+            "5",
+            "--level",
+            level,
+            "--out",
+            s(&d),
+        ]));
+        d
+    };
+    let (easy, study) = (make("easy", "easy"), make("study", "study"));
+    // The digest of the same dataset made by commit d219075, before the operator had a level.
+    assert_eq!(digest(&easy), 2_876_760_770);
+    assert_ne!(digest(&study), digest(&easy));
+    let cfg = std::fs::read_to_string(study.join("config.toml")).unwrap();
+    assert!(cfg.contains("reversal_probability = 0.15"), "{cfg}");
+    let file = tmp.path().join("c.toml");
+    std::fs::write(&file, "level = \"study\"\n[task]\nlevel = \"easy\"\n").unwrap();
+    fails(
+        &hrigym(&[
+            "data",
+            "generate",
+            "--kind",
+            "telemanip",
+            "--config",
+            s(&file),
+            "--out",
+            s(&tmp.path().join("x")),
+        ]),
+        &["task.level", "contradicts level = study"],
+    );
+}

@@ -251,7 +251,7 @@ pub const TASKS: &[TaskSpec] = &[
         name: "telemanip",
         gym_id: "hrigym/Telemanip-v0",
         summary: "a glove operator turns a dial in the Allegro hand over a delayed network",
-        settings: SettingsType::of::<TelemanipConfig>(),
+        settings: SettingsType::leveled::<TelemanipConfig>(),
         controllers: TELEMANIP_CONTROLLERS,
         action_modes: &["hand_targets"],
         observation_bound: crate::task::telemanip::OBS_BOUND,

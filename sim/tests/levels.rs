@@ -199,3 +199,59 @@ fn handover_task_configs_take_a_level_in_toml_and_json_with_fields_overriding_it
     .to_string();
     assert!(e.contains("reach.switch_probability"), "{e}");
 }
+
+#[test]
+fn study_operators_reverse_regrasp_and_burst_at_their_rates_and_intent_stays_continuous() {
+    use hrigym_sim::task::telemanip::operator::{Glove, IntentPlan, Operator, OperatorConfig};
+    use rand::SeedableRng;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(21);
+    let cfg = OperatorConfig::default();
+    let (mut base, mut reversed) = (0, 0);
+    for _ in 0..1500 {
+        let plan = IntentPlan::draw(&cfg, &mut rng);
+        let n0 = plan.rotations();
+        let end = plan.end();
+        let varied = plan.clone().with_reversals(0.3, &mut rng);
+        base += n0;
+        reversed += varied.rotations() - n0;
+        // The intent has no jumps: 1 ms apart it moves by less than its fastest rate allows.
+        let mut last = varied.at(0.0);
+        for i in 1..=(end * 1000.0) as usize {
+            let a = varied.at(i as f64 / 1000.0);
+            assert!((a - last).abs() < 0.02, "a jump of {} at {i} ms", a - last);
+            last = a;
+        }
+        assert!(varied.at(end + 1.0).abs() <= cfg.max_angle + 1e-12);
+    }
+    let share = reversed as f64 / base as f64;
+    assert!(
+        (share - 0.3).abs() < half_width(0.3, base),
+        "reversal share {share}"
+    );
+
+    let faulty = OperatorConfig {
+        regrasp_probability: 0.4,
+        burst_probability: 0.25,
+        tremor: 0.0,
+        sensor_noise: 0.0,
+        ..OperatorConfig::default()
+    };
+    let (mut regrasps, mut bursts, n) = (0, 0, 2000);
+    for _ in 0..n {
+        let op = Operator::draw(&faulty, &mut rng);
+        let g = Glove::for_operator(op, &faulty, &mut rng);
+        let f = g.faults.clone().expect("faults drawn when set");
+        bursts += usize::from(f.burst.is_some());
+        if let Some((t, offsets)) = f.regrasp {
+            regrasps += 1;
+            // Without noise the re-grasp is a step of exactly its offsets.
+            let (a, b) = (g.sample(t - 1e-7, &mut rng), g.sample(t + 1e-7, &mut rng));
+            for (c, o) in offsets.iter().enumerate() {
+                assert!((b[c] - a[c] - o).abs() < 1e-4, "channel {c}");
+            }
+        }
+    }
+    let (r, b) = (regrasps as f64 / n as f64, bursts as f64 / n as f64);
+    assert!((r - 0.4).abs() < half_width(0.4, n), "re-grasp share {r}");
+    assert!((b - 0.25).abs() < half_width(0.25, n), "burst share {b}");
+}

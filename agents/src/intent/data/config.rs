@@ -6,6 +6,7 @@
 
 use std::path::Path;
 
+use hrigym_sim::human::level::{Level, Leveled};
 use hrigym_sim::task::telemanip::TelemanipConfig;
 
 use crate::grasp_data::DataError;
@@ -14,6 +15,9 @@ use crate::grasp_data::DataError;
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct IntentDataConfig {
+    /// Difficulty level of the operators: the defaults of `task` are the task's at this level
+    /// (`task.level` must agree).
+    pub level: Level,
     /// Operators (people) in the dataset.
     pub operators: usize,
     /// Episodes per operator.
@@ -51,6 +55,7 @@ pub const MAX_TIME_LIMIT: f64 = 600.0;
 impl Default for IntentDataConfig {
     fn default() -> Self {
         Self {
+            level: Level::Easy,
             operators: 10,
             episodes: 20,
             seed: 0,
@@ -94,10 +99,31 @@ impl Split {
     }
 }
 
+impl Leveled for IntentDataConfig {
+    /// The task's operators at `level`.
+    fn at_level(level: Level) -> Self {
+        Self {
+            level,
+            task: TelemanipConfig::at_level(level),
+            ..Self::default()
+        }
+    }
+}
+
 impl IntentDataConfig {
     /// Checks ranges; errors name the field.
     pub fn validate(&self) -> Result<(), DataError> {
         let bad = |field: &str, msg: String| Err(DataError::path(Path::new(field), msg));
+        if self.task.level != self.level {
+            return bad(
+                "task.level",
+                format!(
+                    "{} contradicts level = {}",
+                    self.task.level.name(),
+                    self.level.name()
+                ),
+            );
+        }
         if self.operators < 3 {
             return bad(
                 "operators",

@@ -44,6 +44,7 @@ use super::action::ActionMode;
 use super::motion_metrics::MotionTracker;
 use super::{EpisodeMetrics, Failure, Outcome, Privileged, Segment, Task, TeleMetrics, TeleView};
 use crate::error::{SimResult, bad_input};
+use crate::human::level::{Level, Leveled};
 use crate::world::World;
 
 /// Packet age reported when no packet has arrived yet, and the cap on ages (s).
@@ -62,6 +63,9 @@ pub struct TelemanipConfig {
     pub action_mode: ActionMode,
     /// Append ground truth (intent, undelayed estimate, current glove) to the observation.
     pub privileged: bool,
+    /// Difficulty level of the operator: picks the defaults of `operator`
+    /// ([`crate::human::level`]); a field the config sets overrides its level's default.
+    pub level: Level,
     /// The operator and the glove.
     pub operator: OperatorConfig,
     /// Size of the operator pool episodes draw from (0: every episode a new operator drawn from
@@ -93,6 +97,7 @@ impl Default for TelemanipConfig {
         Self {
             action_mode: ActionMode::HandTargets,
             privileged: false,
+            level: Level::Easy,
             operator: OperatorConfig::default(),
             operators: 0,
             operator_seed: 0,
@@ -105,6 +110,44 @@ impl Default for TelemanipConfig {
             drop_time: 0.25,
             start_angle: std::f64::consts::PI,
         }
+    }
+}
+
+impl Leveled for TelemanipConfig {
+    /// At `study` the operator reverses rotations, re-grasps, has tremor bursts and a glove
+    /// that drifts and is noisier (sources in [`study_operator`]).
+    fn at_level(level: Level) -> Self {
+        let mut c = Self {
+            level,
+            ..Self::default()
+        };
+        if level == Level::Study {
+            c.operator = study_operator();
+        }
+        c
+    }
+}
+
+/// The study level's operator and glove; each value's source beside it (`human-study.md`
+/// section and tag: V verified, D derived, A assumption).
+pub fn study_operator() -> OperatorConfig {
+    OperatorConfig {
+        // 15 % of rotations abandoned and turned back [A]: operators correct misjudged turns;
+        // "move-and-wait" under delay (Ferrell 1965 [V qualitative]).
+        reversal_probability: 0.15,
+        // A re-grasp in 20 % of episodes [A], offsetting the channels like re-donning the glove:
+        // 2-5 degrees (§6 [A]), SD 0.05 rad.
+        regrasp_probability: 0.2,
+        regrasp_offset: 0.05,
+        // Tremor bursts in 20 % of episodes [A], 5x the tremor for 0.8 s: finger tremor grows
+        // 4-5x with the arm extended and under stress (§6 Growdon 2000 [V]).
+        burst_probability: 0.2,
+        burst_gain: 5.0,
+        burst_duration: 0.8,
+        // Glove noise 0.7 degrees RMS and drift 2 degrees per 10 minutes (§6 [A]).
+        sensor_noise: 0.0122,
+        drift: 5.8e-5,
+        ..OperatorConfig::default()
     }
 }
 

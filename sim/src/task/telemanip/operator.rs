@@ -10,7 +10,10 @@
 //! plus tremor and sensor noise ([`Glove::sample`]). An [`Operator`] is one person: hand sizes,
 //! tremor and tempo (how fast they turn, scaling every rotation and pause); it is drawn fresh from
 //! the episode's generator or taken from a seeded pool ([`Operator::of_pool`]), so datasets can
-//! be split by operator. [`IntentEstimator`] is the robot side of
+//! be split by operator. Optional reversals ([`IntentPlan::with_reversals`]) and glove faults
+//! ([`GloveFaults`]: a re-grasp that offsets every channel, a tremor burst, calibration drift)
+//! draw from a generator of their own, only where the config sets them. [`IntentEstimator`] is
+//! the robot side of
 //! [glove-telemanip]'s eq. 2: it inverts the nominal glove model (Gauss-Newton on the angle, the glove
 //! twist mapped back through the object Jacobian) relative to the reading at the start of the
 //! episode (the operator's zero pose), so different hands give different estimation errors.
@@ -50,6 +53,22 @@ pub struct OperatorConfig {
     /// Spread of the operators' tempo (relative standard deviation of the factor scaling their
     /// rotations' durations and pauses; clamped to 0.6-1.6).
     pub tempo_spread: f64,
+    /// Share of rotations the operator abandons at 30-70 % of the way and turns back to where
+    /// the rotation began (an abrupt reversal of the intent; 0 to 1).
+    pub reversal_probability: f64,
+    /// Share of episodes with a re-grasp at a random time after onset: from then on every glove
+    /// channel is offset by a draw of `regrasp_offset` (0 to 1).
+    pub regrasp_probability: f64,
+    /// Standard deviation of a re-grasp's offset per channel (rad).
+    pub regrasp_offset: f64,
+    /// Share of episodes with a tremor burst (0 to 1).
+    pub burst_probability: f64,
+    /// How much a burst multiplies the tremor.
+    pub burst_gain: f64,
+    /// How long a burst lasts (s).
+    pub burst_duration: f64,
+    /// Standard deviation of each channel's calibration drift (rad/s; linear in time).
+    pub drift: f64,
 }
 
 impl Default for OperatorConfig {
@@ -65,6 +84,13 @@ impl Default for OperatorConfig {
             sensor_noise: 0.003,
             hand_spread: 0.05,
             tempo_spread: 0.15,
+            reversal_probability: 0.0,
+            regrasp_probability: 0.0,
+            regrasp_offset: 0.05,
+            burst_probability: 0.0,
+            burst_gain: 5.0,
+            burst_duration: 0.8,
+            drift: 0.0,
         }
     }
 }
@@ -112,6 +138,25 @@ impl OperatorConfig {
             );
         }
         for (what, v) in [
+            ("operator.reversal_probability", self.reversal_probability),
+            ("operator.regrasp_probability", self.regrasp_probability),
+            ("operator.burst_probability", self.burst_probability),
+        ] {
+            if !(0.0..=1.0).contains(&v) {
+                return bad_input(what, format!("{v}: expected a probability in 0..1"));
+            }
+        }
+        for (what, v, hi) in [
+            ("operator.regrasp_offset", self.regrasp_offset, 0.5),
+            ("operator.burst_gain", self.burst_gain, 50.0),
+            ("operator.burst_duration", self.burst_duration, 10.0),
+            ("operator.drift", self.drift, 0.01),
+        ] {
+            if !(0.0..=hi).contains(&v) {
+                return bad_input(what, format!("{v}: expected 0..{hi}"));
+            }
+        }
+        for (what, v) in [
             ("operator.tremor", self.tremor),
             ("operator.sensor_noise", self.sensor_noise),
             ("operator.hand_spread", self.hand_spread),
@@ -124,9 +169,19 @@ impl OperatorConfig {
         Ok(())
     }
 
-    /// The longest plan this config can draw (s), at the slowest tempo.
+    /// The longest plan this config can draw (s), at the slowest tempo (a reversal ends no
+    /// later than the rotation it abandons would have).
     pub fn longest_plan(&self) -> f64 {
         self.onset[1] + self.rotations[1] as f64 * MAX_TEMPO * (self.duration[1] + self.pause[1])
+    }
+
+    /// Whether reversals, re-grasps, bursts or drift are set: without them no extra draw is
+    /// made, so episodes are unchanged by their existence.
+    pub fn has_extras(&self) -> bool {
+        self.reversal_probability > 0.0
+            || self.regrasp_probability > 0.0
+            || self.burst_probability > 0.0
+            || self.drift > 0.0
     }
 }
 
@@ -201,6 +256,42 @@ impl IntentPlan {
             t += duration + tempo * rng.random_range(cfg.pause[0]..=cfg.pause[1]);
         }
         Self { rotations }
+    }
+
+    /// Abandons each rotation with probability `p` at 30-70 % of its duration and turns back to
+    /// where it began in the time the rotation had left; later rotations start from there. The
+    /// plan's times are unchanged (the reversal ends when the rotation would have).
+    pub fn with_reversals(mut self, p: f64, rng: &mut impl Rng) -> Self {
+        let mut out = Vec::with_capacity(self.rotations.len() * 2);
+        let mut from_override = None;
+        for mut r in self.rotations.drain(..) {
+            if let Some(f) = from_override.take() {
+                r.from = f;
+            }
+            let (u, cut): (f64, f64) = (rng.random(), rng.random_range(0.3..0.7));
+            if u < p {
+                let at = r.start + cut * r.duration;
+                let angle = r.at(at);
+                let back = Rotation {
+                    start: at,
+                    duration: (1.0 - cut) * r.duration,
+                    from: angle,
+                    to: r.from,
+                };
+                from_override = Some(r.from);
+                out.push(r);
+                out.push(back);
+            } else {
+                out.push(r);
+            }
+        }
+        self.rotations = out;
+        self
+    }
+
+    /// How many rotations the plan has (a reversal counts as one more).
+    pub fn rotations(&self) -> usize {
+        self.rotations.len()
     }
 
     /// Intended angle at time `t` (s).
@@ -333,6 +424,17 @@ impl Operator {
     }
 }
 
+/// An episode's glove faults: a re-grasp's offsets, a tremor burst, calibration drift.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GloveFaults {
+    /// Re-grasp time (s) and the offset of every channel from then on (rad).
+    pub regrasp: Option<(f64, [f64; GLOVE_CHANNELS])>,
+    /// Burst start and end (s), and its gain on the tremor.
+    pub burst: Option<(f64, f64, f64)>,
+    /// Drift of each channel (rad/s).
+    pub drift: [f64; GLOVE_CHANNELS],
+}
+
 /// The operator's glove over one episode: the operator, their plan and the sensor noise.
 #[derive(Debug, Clone)]
 pub struct Glove {
@@ -340,6 +442,8 @@ pub struct Glove {
     pub plan: IntentPlan,
     /// Who wears the glove.
     pub operator: Operator,
+    /// The episode's faults (none unless the config sets them).
+    pub faults: Option<GloveFaults>,
     sensor_noise: f64,
 }
 
@@ -350,21 +454,62 @@ impl Glove {
         Self::for_operator(operator, cfg, rng)
     }
 
-    /// `operator`'s plan for one episode, drawn from `rng`.
+    /// `operator`'s plan for one episode, drawn from `rng`; reversals and faults, where the
+    /// config sets them, come from a generator seeded once from `rng` after the plan.
     pub fn for_operator(operator: Operator, cfg: &OperatorConfig, rng: &mut impl Rng) -> Self {
+        let mut plan = IntentPlan::draw_at_tempo(cfg, operator.tempo, rng);
+        let mut faults = None;
+        if cfg.has_extras() {
+            let mut x = ChaCha8Rng::seed_from_u64(rng.random());
+            plan = plan.with_reversals(cfg.reversal_probability, &mut x);
+            let n = Normal::new(0.0, 1.0).expect("finite");
+            let end = plan.end().max(cfg.onset[1] + 0.1);
+            let (u, t_re) = (x.random::<f64>(), x.random_range(cfg.onset[0]..end));
+            let offsets: [f64; GLOVE_CHANNELS] =
+                std::array::from_fn(|_| cfg.regrasp_offset * n.sample(&mut x));
+            let (v, t_b) = (x.random::<f64>(), x.random_range(0.0..end));
+            let drift = std::array::from_fn(|_| cfg.drift * n.sample(&mut x));
+            faults = Some(GloveFaults {
+                regrasp: (u < cfg.regrasp_probability).then_some((t_re, offsets)),
+                burst: (v < cfg.burst_probability).then_some((
+                    t_b,
+                    t_b + cfg.burst_duration,
+                    cfg.burst_gain,
+                )),
+                drift,
+            });
+        }
         Self {
-            plan: IntentPlan::draw_at_tempo(cfg, operator.tempo, rng),
+            plan,
             operator,
+            faults,
             sensor_noise: cfg.sensor_noise,
         }
     }
 
-    /// The glove's reading at time `t`, with tremor and sensor noise.
+    /// The glove's reading at time `t`, with tremor and sensor noise (and the episode's faults).
     pub fn sample(&self, t: f64, rng: &mut impl Rng) -> [f64; GLOVE_CHANNELS] {
         let mut g = self.operator.hand.reading(self.plan.at(t));
         let n = Normal::new(0.0, 1.0).expect("finite");
+        let Some(f) = &self.faults else {
+            for (i, v) in g.iter_mut().enumerate() {
+                *v += self.operator.tremor[i / 3].at(t)[i % 3] + self.sensor_noise * n.sample(rng);
+            }
+            return g;
+        };
+        let gain = match f.burst {
+            Some((a, b, k)) if (a..b).contains(&t) => k,
+            _ => 1.0,
+        };
         for (i, v) in g.iter_mut().enumerate() {
-            *v += self.operator.tremor[i / 3].at(t)[i % 3] + self.sensor_noise * n.sample(rng);
+            let offset = match f.regrasp {
+                Some((at, o)) if t >= at => o[i],
+                _ => 0.0,
+            };
+            *v += gain * self.operator.tremor[i / 3].at(t)[i % 3]
+                + self.sensor_noise * n.sample(rng)
+                + offset
+                + f.drift[i] * t;
         }
         g
     }
