@@ -33,6 +33,8 @@ pub enum Suite {
     Grasp,
     /// Handover controllers (both directions).
     Handover,
+    /// Telemanipulation intent lookahead: attention against LSTM against holding the last value.
+    Telemanip,
     /// Every suite above.
     All,
 }
@@ -59,6 +61,12 @@ pub struct BenchmarkArgs {
     /// Episodes per controller of the handover suite.
     #[arg(long, default_value_t = 100)]
     pub episodes: usize,
+    /// Operators and episodes per operator of the telemanip data (default 10 and 20).
+    #[arg(long, num_args = 2, value_names = ["OPERATORS", "EPISODES"])]
+    pub operators: Option<Vec<usize>>,
+    /// The intent networks' training config of the telemanip suite.
+    #[arg(long, default_value = "assets/configs/intent_benchmark.toml")]
+    pub intent_config: PathBuf,
     /// Bootstrap resamples of each interval.
     #[arg(long, default_value_t = 2000)]
     pub resamples: usize,
@@ -70,6 +78,8 @@ const REACH_SEED: u64 = 4301;
 const WALK_SEED: u64 = 4302;
 /// The grasp suite's data seed.
 const GRASP_SEED: u64 = 4303;
+/// The telemanip suite's data seed.
+const TELEMANIP_SEED: u64 = 4304;
 /// The first episode seed of the handover suite.
 const HANDOVER_SEED: u64 = 43_000;
 /// The bootstrap's seed.
@@ -94,6 +104,10 @@ struct Table {
     protocol: String,
     columns: Vec<String>,
     rows: Vec<Row>,
+    /// Extra Markdown after the table.
+    notes: String,
+    /// Whether a lower value of the first column ranks higher (errors).
+    lower_is_better: bool,
 }
 
 fn privileged(method: &str) -> Option<&'static str> {
@@ -119,7 +133,13 @@ pub fn run(args: &BenchmarkArgs) -> anyhow::Result<()> {
     }
     let level = Level::parse(&args.level)?;
     let suites: Vec<Suite> = match args.suite {
-        Suite::All => vec![Suite::Reach, Suite::Walk, Suite::Grasp, Suite::Handover],
+        Suite::All => vec![
+            Suite::Reach,
+            Suite::Walk,
+            Suite::Grasp,
+            Suite::Handover,
+            Suite::Telemanip,
+        ],
         s => vec![s],
     };
     if level != Level::Easy && suites == [Suite::Handover] {
@@ -145,6 +165,7 @@ pub fn run(args: &BenchmarkArgs) -> anyhow::Result<()> {
             Suite::Walk => predictors(args, level, Benchmark::Walk, &tmp)?,
             Suite::Grasp => grasp(args, level, &tmp)?,
             Suite::Handover => handover(args, level, &tmp)?,
+            Suite::Telemanip => telemanip(args, level, &tmp)?,
             Suite::All => unreachable!("expanded above"),
         };
         print!("{}", markdown(&t));
@@ -183,7 +204,7 @@ fn markdown(t: &Table) -> String {
     for (i, r) in t.rows.iter().enumerate() {
         let _ = write!(s, "| {} | {} |", i + 1, r.method);
         for m in &r.metrics {
-            let _ = write!(s, " {:.2} [{:.2}, {:.2}] |", m.value, m.lo, m.hi);
+            let _ = write!(s, " {} [{}, {}] |", show(m.value), show(m.lo), show(m.hi));
         }
         let _ = writeln!(
             s,
@@ -193,17 +214,32 @@ fn markdown(t: &Table) -> String {
                 .map_or(String::new(), |p| format!("privileged: {p}"))
         );
     }
+    s.push_str(&t.notes);
     s
 }
 
-/// Ranks by the first column's value, best first (ties by name, so the order is stable).
-fn rank(rows: &mut [Row]) {
+/// Ranks by the first column's value, best first (highest, or lowest where `lower_is_better`;
+/// ties by name, so the order is stable).
+fn rank(rows: &mut [Row], lower_is_better: bool) {
     rows.sort_by(|a, b| {
-        b.metrics[0]
-            .value
-            .total_cmp(&a.metrics[0].value)
-            .then_with(|| a.method.cmp(&b.method))
+        let (x, y) = (a.metrics[0].value, b.metrics[0].value);
+        let order = if lower_is_better {
+            x.total_cmp(&y)
+        } else {
+            y.total_cmp(&x)
+        };
+        order.then_with(|| a.method.cmp(&b.method))
     });
+}
+
+/// A metric as the leaderboard prints it: two decimals, or three significant digits in
+/// scientific notation for small values (errors in rad^2).
+fn show(v: f64) -> String {
+    if v != 0.0 && v.abs() < 0.01 {
+        format!("{v:.2e}")
+    } else {
+        format!("{v:.2}")
+    }
 }
 
 fn predictors(
@@ -263,7 +299,7 @@ fn predictors(
             paper: paper(name, &r.method),
         })
         .collect();
-    rank(&mut rows);
+    rank(&mut rows, false);
     let participants: std::collections::BTreeSet<usize> = cluster.iter().copied().collect();
     Ok(Table {
         suite: name.into(),
@@ -282,6 +318,8 @@ fn predictors(
             .map(|f| format!("accuracy @{:.0} %", 100.0 * f))
             .collect(),
         rows,
+        notes: String::new(),
+        lower_is_better: false,
     })
 }
 
@@ -366,6 +404,8 @@ fn grasp(args: &BenchmarkArgs, level: Level, dir: &Path) -> anyhow::Result<Table
             .map(|f| format!("macro F1 from {:.0} %", 100.0 * f))
             .collect(),
         rows,
+        notes: String::new(),
+        lower_is_better: false,
     })
 }
 
@@ -400,7 +440,7 @@ fn handover(args: &BenchmarkArgs, level: Level, dir: &Path) -> anyhow::Result<Ta
             });
         }
     }
-    rank(&mut rows);
+    rank(&mut rows, false);
     std::fs::create_dir_all(dir.join("handover"))?;
     Ok(Table {
         suite: "handover".into(),
@@ -412,5 +452,134 @@ fn handover(args: &BenchmarkArgs, level: Level, dir: &Path) -> anyhow::Result<Ta
         ),
         columns: vec!["success".into()],
         rows,
+        notes: String::new(),
+        lower_is_better: false,
+    })
+}
+
+/// The telemanip suite: intent data of the level's operators, the attention and LSTM
+/// predictors trained on the training operators (`--intent-config`), scored with the hold
+/// baseline on the test operators' episodes: MSE per lookahead m with intervals by the bootstrap
+/// over test episodes, and the LSTM / attention ratio with its interval.
+fn telemanip(args: &BenchmarkArgs, level: Level, dir: &Path) -> anyhow::Result<Table> {
+    use hrigym_agents::intent::data::{IntentDataConfig, Split, generate, load, windows};
+    use hrigym_agents::intent::eval::{hold_mse, model_mse};
+    use hrigym_agents::intent::learner::load_model;
+    use hrigym_sim::human::level::Leveled;
+    let mut cfg = IntentDataConfig::at_level(level);
+    cfg.seed = TELEMANIP_SEED;
+    if let Some(v) = &args.operators {
+        (cfg.operators, cfg.episodes) = (v[0], v[1]);
+    }
+    cfg.validate()?;
+    let root = dir.join("telemanip");
+    let data = root.join("data");
+    generate(&cfg, &data, &|_| {})?;
+    let mut models = Vec::new();
+    for kind in ["attention", "lstm"] {
+        let run = root.join("runs").join(kind);
+        let train = crate::train_cmd::TrainArgs {
+            algo: "intent".into(),
+            config: Some(args.intent_config.clone()),
+            out: Some(run.clone()),
+            seed: None,
+            resume: None,
+            force: false,
+            dataset: None,
+            data: Some(data.clone()),
+            features: None,
+            task: None,
+            episodes: None,
+            model: Some(kind.into()),
+            lookahead: None,
+            stop_after: None,
+        };
+        let stopped = crate::train_cmd::run(&train, std::sync::Arc::default())?;
+        anyhow::ensure!(!stopped, "training {kind} was interrupted");
+        models.push((kind, load_model(&run)?.0));
+    }
+    let ds = load(&data)?;
+    let test = ds.split(Split::Test);
+    let (r, m) = (cfg.window, cfg.lookahead);
+    // Per test episode and predictor: the sum of squared errors per lookahead and the windows.
+    let per_episode: Vec<(Vec<Vec<f64>>, usize)> = test
+        .iter()
+        .map(|ep| {
+            let w = windows(&[*ep], r, m);
+            let mut sums = vec![hold_mse(&w)];
+            sums.extend(models.iter().map(|(_, model)| model_mse(model, &w)));
+            let n = w.n;
+            (
+                sums.into_iter()
+                    .map(|v| v.iter().map(|x| x * n as f64).collect())
+                    .collect(),
+                n,
+            )
+        })
+        .filter(|(_, n)| *n > 0)
+        .collect();
+    let shown: Vec<usize> = [1, 5, 10, 20].into_iter().filter(|k| *k <= m).collect();
+    let mse = |ix: &[usize], p: usize, k: usize| {
+        let (s, n) = ix.iter().fold((0.0, 0usize), |(s, n), i| {
+            (s + per_episode[*i].0[p][k - 1], n + per_episode[*i].1)
+        });
+        s / n.max(1) as f64
+    };
+    let names = ["hold (last received estimate)", "attention", "lstm"];
+    let mut rows: Vec<Row> = names
+        .iter()
+        .enumerate()
+        .map(|(p, name)| Row {
+            method: (*name).into(),
+            metrics: shown
+                .iter()
+                .map(|&k| {
+                    statistic_interval(
+                        per_episode.len(),
+                        args.resamples,
+                        0.95,
+                        BOOTSTRAP_SEED,
+                        |ix| mse(ix, p, k),
+                    )
+                })
+                .collect(),
+            privileged: None,
+            paper: None,
+        })
+        .collect();
+    rank(&mut rows, true);
+    let mut notes =
+        String::from("\nLSTM / attention MSE ratio [95 % interval] ([glove-telemanip]: 38-42x):");
+    for &k in &shown {
+        let iv = statistic_interval(
+            per_episode.len(),
+            args.resamples,
+            0.95,
+            BOOTSTRAP_SEED,
+            |ix| mse(ix, 2, k) / mse(ix, 1, k),
+        );
+        let _ = write!(
+            notes,
+            " m = {k}: {:.2} [{:.2}, {:.2}];",
+            iv.value, iv.lo, iv.hi
+        );
+    }
+    notes.push('\n');
+    Ok(Table {
+        suite: "telemanip".into(),
+        protocol: format!(
+            "Data: `data generate --kind telemanip --level {} --seed {TELEMANIP_SEED}` ({} operators x {} episodes; by operator {} % train, {} % validate, the rest test); the networks trained by `train intent --config {}`. Metric: MSE (rad^2) of the intended angle m steps (20 ms each) ahead, on the {} test episodes' windows, lower is better (ranked by m = 1). Intervals: bootstrap over test episodes.",
+            level.name(),
+            cfg.operators,
+            cfg.episodes,
+            (100.0 * cfg.train_share).round(),
+            (100.0 * cfg.validation_share).round(),
+            args.intent_config.display(),
+            per_episode.len()
+        ),
+        columns: shown.iter().map(|k| format!("MSE m = {k}")).collect(),
+        rows,
+        notes,
+        lower_is_better: true,
     })
 }
