@@ -142,30 +142,27 @@ pub fn run(args: &BenchmarkArgs) -> anyhow::Result<()> {
         ],
         s => vec![s],
     };
-    if level != Level::Easy && suites == [Suite::Handover] {
-        anyhow::bail!(
-            "--level {}: the handover tasks have only the easy level so far",
-            args.level
-        );
+    // The suites write into the output folder itself, so the runs they train name their data
+    // where it stays; a failed benchmark removes the folder.
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))?;
+    let result = run_suites(args, level, &suites);
+    if result.is_err() {
+        let _ = std::fs::remove_dir_all(&args.out);
     }
-    let tmp = args.out.with_file_name(format!(
-        ".{}.partial",
-        args.out
-            .file_name()
-            .map_or("benchmark".into(), |n| n.to_string_lossy())
-    ));
-    if tmp.exists() {
-        std::fs::remove_dir_all(&tmp).with_context(|| format!("clearing {}", tmp.display()))?;
-    }
-    std::fs::create_dir_all(&tmp)?;
+    result
+}
+
+fn run_suites(args: &BenchmarkArgs, level: Level, suites: &[Suite]) -> anyhow::Result<()> {
+    let dir = &args.out;
     let mut tables = Vec::new();
     for s in suites {
         let t = match s {
-            Suite::Reach => predictors(args, level, Benchmark::Reach, &tmp)?,
-            Suite::Walk => predictors(args, level, Benchmark::Walk, &tmp)?,
-            Suite::Grasp => grasp(args, level, &tmp)?,
-            Suite::Handover => handover(args, level, &tmp)?,
-            Suite::Telemanip => telemanip(args, level, &tmp)?,
+            Suite::Reach => predictors(args, level, Benchmark::Reach, dir)?,
+            Suite::Walk => predictors(args, level, Benchmark::Walk, dir)?,
+            Suite::Grasp => grasp(args, level, dir)?,
+            Suite::Handover => handover(args, level, dir)?,
+            Suite::Telemanip => telemanip(args, level, dir)?,
             Suite::All => unreachable!("expanded above"),
         };
         print!("{}", markdown(&t));
@@ -179,17 +176,16 @@ pub fn run(args: &BenchmarkArgs) -> anyhow::Result<()> {
         args.resamples,
         tables.iter().map(markdown).collect::<Vec<_>>().join("\n")
     );
-    std::fs::write(tmp.join("leaderboard.md"), md)?;
-    std::fs::write(
-        tmp.join("leaderboard.json"),
-        serde_json::to_string_pretty(&tables)?,
-    )?;
-    if args.out.exists() {
-        std::fs::remove_dir(&args.out)
-            .with_context(|| format!("replacing {}", args.out.display()))?;
+    // Each file whole or not at all: written beside, then renamed.
+    for (name, text) in [
+        ("leaderboard.md", md),
+        ("leaderboard.json", serde_json::to_string_pretty(&tables)?),
+    ] {
+        let tmp = dir.join(format!(".{name}.tmp"));
+        std::fs::write(&tmp, text).with_context(|| format!("writing {}", tmp.display()))?;
+        std::fs::rename(&tmp, dir.join(name))?;
     }
-    std::fs::rename(&tmp, &args.out)?;
-    println!("leaderboard: {}", args.out.join("leaderboard.md").display());
+    println!("leaderboard: {}", dir.join("leaderboard.md").display());
     Ok(())
 }
 

@@ -211,3 +211,97 @@ fn easy_telemanip_data_are_unchanged_and_the_study_operator_is_another() {
         &["task.level", "contradicts level = study"],
     );
 }
+
+#[test]
+fn the_telemanip_leaderboard_scores_what_eval_intent_scores_with_intervals_and_a_ratio() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = tmp.path().join("brief.toml");
+    std::fs::write(&cfg, "[learner]\nepochs = 1\nstride = 4\n").unwrap();
+    let out = tmp.path().join("board");
+    ok(&hrigym(&[
+        "benchmark",
+        "--suite",
+        "telemanip",
+        "--level",
+        "study",
+        "--operators",
+        "5",
+        "4",
+        "--intent-config",
+        s(&cfg),
+        "--resamples",
+        "200",
+        "--out",
+        s(&out),
+    ]));
+    let md = std::fs::read_to_string(out.join("leaderboard.md")).unwrap();
+    assert!(
+        md.contains("LSTM / attention MSE ratio") && md.contains("m = 20"),
+        "{md}"
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("leaderboard.json")).unwrap())
+            .unwrap();
+    let rows = json[0]["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 3);
+    // A benchmark that fails leaves no folder.
+    let failed = tmp.path().join("failed");
+    fails(
+        &hrigym(&[
+            "benchmark",
+            "--suite",
+            "telemanip",
+            "--operators",
+            "5",
+            "4",
+            "--intent-config",
+            s(&tmp.path().join("missing.toml")),
+            "--out",
+            s(&failed),
+        ]),
+        &["missing.toml"],
+    );
+    assert!(!failed.exists());
+    // Ranked lowest error first, every interval around its value.
+    let firsts: Vec<f64> = rows
+        .iter()
+        .map(|r| r["metrics"][0]["value"].as_f64().unwrap())
+        .collect();
+    assert!(firsts.windows(2).all(|w| w[0] <= w[1]), "{firsts:?}");
+    for r in rows {
+        for iv in r["metrics"].as_array().unwrap() {
+            let (v, lo, hi) = (
+                iv["value"].as_f64().unwrap(),
+                iv["lo"].as_f64().unwrap(),
+                iv["hi"].as_f64().unwrap(),
+            );
+            assert!(lo <= v && v <= hi && lo > 0.0, "{r}");
+        }
+    }
+    // The per-episode pooling equals eval-intent's MSE over all test windows.
+    let run = out.join("telemanip").join("runs").join("lstm");
+    // (The runs name the data by the path it had while the benchmark wrote into its partial
+    // folder, so the data is passed.)
+    let data = out.join("telemanip").join("data");
+    let ev: serde_json::Value = serde_json::from_str(&ok(&hrigym(&[
+        "eval-intent",
+        "--run",
+        s(&run),
+        "--data",
+        s(&data),
+        "--json",
+    ])))
+    .unwrap();
+    for (name, idx) in [("hold (last received estimate)", 0), ("lstm", 1)] {
+        let row = rows.iter().find(|r| r["method"] == name).unwrap();
+        let test = ev["predictors"][idx]["test"].as_array().unwrap();
+        for (col, m) in [(0, 1), (1, 5), (2, 10), (3, 20)] {
+            let ours = row["metrics"][col]["value"].as_f64().unwrap();
+            let theirs = test[m - 1].as_f64().unwrap();
+            assert!(
+                (ours - theirs).abs() <= 1e-9 * theirs.abs().max(1e-12),
+                "{name} m {m}: {ours} {theirs}"
+            );
+        }
+    }
+}
