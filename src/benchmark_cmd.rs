@@ -200,7 +200,13 @@ fn markdown(t: &Table) -> String {
     for (i, r) in t.rows.iter().enumerate() {
         let _ = write!(s, "| {} | {} |", i + 1, r.method);
         for m in &r.metrics {
-            let _ = write!(s, " {} [{}, {}] |", show(m.value), show(m.lo), show(m.hi));
+            let _ = write!(
+                s,
+                " {} [{}, {}] |",
+                show(m.value, t.lower_is_better),
+                show(m.lo, t.lower_is_better),
+                show(m.hi, t.lower_is_better)
+            );
         }
         let _ = writeln!(
             s,
@@ -228,10 +234,10 @@ fn rank(rows: &mut [Row], lower_is_better: bool) {
     });
 }
 
-/// A metric as the leaderboard prints it: two decimals, or three significant digits in
-/// scientific notation for small values (errors in rad^2).
-fn show(v: f64) -> String {
-    if v != 0.0 && v.abs() < 0.01 {
+/// A metric as the leaderboard prints it: errors (tables ranked lowest first) in scientific
+/// notation with three significant digits, shares with two decimals.
+fn show(v: f64, error: bool) -> String {
+    if error {
         format!("{v:.2e}")
     } else {
         format!("{v:.2}")
