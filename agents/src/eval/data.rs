@@ -227,7 +227,8 @@ pub fn read_gaze(file: &Path) -> Result<Vec<GazeObs>, DataError> {
     Ok(out)
 }
 
-/// Reach trials and goals calibrated on the training participants.
+/// Reach trials and goals calibrated on the training participants: the wrist's truth, or the 3-D
+/// detector's wrist where the dataset has one (`detections/`, the `study` level).
 pub fn load_reach(dir: &Path) -> Result<Split, DataError> {
     let (_, rows) = manifest_rows(dir, &["file", "participant", "goal"])?;
     let manifest = dir.join("manifest.csv");
@@ -245,11 +246,28 @@ pub fn load_reach(dir: &Path) -> Result<Split, DataError> {
             &file,
             &["timestamp", "wrist_x", "wrist_y", "wrist_z", "phase"],
         )?;
-        let samples: Vec<(f64, Vec<f64>)> = rows
-            .iter()
-            .filter(|v| v[4] > 0.0)
+        // Where the dataset has a 3-D detector's wrist (`detections/`), the trial is what it
+        // detected from movement onset on (the truth's first moving frame); else the truth.
+        let detected = dir.join("detections");
+        let samples: Vec<(f64, Vec<f64>)> = if detected.is_dir() {
+            let onset = rows
+                .iter()
+                .find(|v| v[4] > 0.0)
+                .map_or(f64::INFINITY, |v| v[0]);
+            read_rows(
+                &detected.join(&name),
+                &["timestamp", "wrist_x", "wrist_y", "wrist_z"],
+            )?
+            .into_iter()
+            .filter(|v| v[0] >= onset)
             .map(|v| (v[0], vec![v[1], v[2], v[3]]))
-            .collect();
+            .collect()
+        } else {
+            rows.iter()
+                .filter(|v| v[4] > 0.0)
+                .map(|v| (v[0], vec![v[1], v[2], v[3]]))
+                .collect()
+        };
         if samples.len() < 2 {
             return Err(DataError::path(
                 &file,

@@ -219,6 +219,14 @@ impl DatasetConfig {
         // hand spans ~120 px, so ~2 px), 3 % of frames lost (§4 [A]).
         c.camera.pixel_noise = 2.0;
         c.camera.drop_probability = 0.03;
+        // The 3-D wrist that reach predictors read, as a multi-view OpenPose gives it: 47 % of
+        // errors under 20 mm, 80 % under 30 mm, 10 % over 40 mm from 2-D failures (§4 Nakano
+        // 2020 [V]): 13 mm per axis and 10 % gross errors of 40 mm per axis give 47 / 78 / 10 %;
+        // 3 % of frames without a detection (§4 [A]).
+        c.detector.noise = 0.013;
+        c.detector.outlier_probability = 0.1;
+        c.detector.outlier_sd = 0.04;
+        c.detector.dropout_probability = 0.03;
         let w = &mut c.walk;
         // A room with nine destinations on three headings (two or three share one) and a table
         // in the middle that the central paths walk around (issue 43; layout [A]).

@@ -24,4 +24,5 @@ pub mod walk;
 
 pub use state::{HandState, Motion};
 pub mod dataset;
+pub mod detector;
 pub mod playback;

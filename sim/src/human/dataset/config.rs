@@ -7,6 +7,7 @@ use std::path::PathBuf;
 
 use crate::error::{SimResult, bad_input};
 use crate::human::camera::CameraConfig;
+use crate::human::detector::Detector3dConfig;
 use crate::human::gaze::GazeConfig;
 use crate::human::layout::{GraspLayout, HandoverLayout};
 use crate::human::level::Level;
@@ -54,6 +55,8 @@ pub struct DatasetConfig {
     pub walk: WalkLayout,
     /// Camera and detector.
     pub camera: CameraConfig,
+    /// The 3-D wrist detector whose detections reach predictors read (off at `easy`).
+    pub detector: Detector3dConfig,
     /// Gaze and eye tracker (grasp and handover data).
     pub gaze: GazeConfig,
     /// Scene file providing the human hand and the sensor camera.
@@ -75,6 +78,7 @@ impl Default for DatasetConfig {
             handover: HandoverLayout::default(),
             walk: WalkLayout::default(),
             camera: CameraConfig::default(),
+            detector: Detector3dConfig::default(),
             gaze: GazeConfig::default(),
             scene: PathBuf::from(crate::DEFAULT_SCENE),
         }
@@ -118,6 +122,7 @@ pub fn validate(cfg: &DatasetConfig) -> SimResult<()> {
     quaternion("grasp.grasp_quat", &g.grasp_quat)?;
     in_range("grasp.end_before_contact", g.end_before_contact, 0.0, 1.0)?;
     cfg.reach.validate()?;
+    cfg.detector.validate()?;
     let h = &cfg.handover;
     all_finite("handover.start", &h.start)?;
     all_finite("handover.goals", &h.goals.concat())?;

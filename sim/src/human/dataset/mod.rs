@@ -10,7 +10,9 @@
 //! per camera frame: the true point of regard and fixated goal, then the eye tracker's
 //! observation; columns in [`GAZE_HEADER`]; datasets written before gaze existed have no `gaze/`
 //! and still load); where the `reach` section is active, `truth/variation.csv` lists each
-//! movement's goal switch, hesitation and offsets ([`VARIATION_HEADER`]). Walking data: `paths/` CSVs of (t, x, y)
+//! movement's goal switch, hesitation and offsets ([`VARIATION_HEADER`]), and where the 3-D
+//! detector is active `detections/` holds each movement's detected wrist (timestamp, wrist_x,
+//! wrist_y, wrist_z; dropped frames left out; its own stream, [`detector_rng`]). Walking data: `paths/` CSVs of (t, x, y)
 //! detections and a manifest with the destination. The resolved config is saved as `config.toml`.
 //! Movement `m` draws only from its own generator stream `(seed, m)` (its gaze from a second
 //! stream, [`gaze_rng`], so adding gaze left the movement files unchanged), so the files are
@@ -87,6 +89,44 @@ pub fn gaze_rng(seed: u64, index: usize) -> ChaCha8Rng {
     let mut r = ChaCha8Rng::seed_from_u64(seed ^ 0x6a2e_0001);
     r.set_stream(1_000_000 + index as u64);
     r
+}
+
+/// The generator of movement `index`'s 3-D detections for a seed (a stream of its own).
+pub fn detector_rng(seed: u64, index: usize) -> ChaCha8Rng {
+    let mut r = ChaCha8Rng::seed_from_u64(seed ^ 0x3d3d_0001);
+    r.set_stream(2_000_000 + index as u64);
+    r
+}
+
+/// Writes movement `index`'s 3-D wrist detections (`detections/<file>`: timestamp and wrist
+/// position of every detected camera frame) where the config's detector is active.
+fn detections_file(
+    cfg: &DatasetConfig,
+    dir: &Path,
+    file: &str,
+    frames: &[Frame],
+    motion: &impl crate::human::state::Motion,
+    index: usize,
+) -> SimResult<()> {
+    if !cfg.detector.is_active() {
+        return Ok(());
+    }
+    let truth: Vec<(f64, [f64; 3])> = frames
+        .iter()
+        .map(|f| (f.t, motion.at(f.t.min(motion.end_time())).wrist))
+        .collect();
+    let obs = cfg
+        .detector
+        .observe(&truth, &mut detector_rng(cfg.seed, index));
+    let path = dir.join("detections").join(file);
+    let mut w = csv::Writer::from_path(&path).map_err(|e| io_err(&path, e))?;
+    w.write_record(["timestamp", "wrist_x", "wrist_y", "wrist_z"])
+        .map_err(|e| io_err(&path, e))?;
+    for (t, p) in obs {
+        w.write_record([t, p[0], p[1], p[2]].map(|v| format!("{v:.6}")))
+            .map_err(|e| io_err(&path, e))?;
+    }
+    w.flush().map_err(|e| io_err(&path, e))
 }
 
 /// A grasp movement of a job (the same function the dataset and the tests use).
@@ -218,6 +258,9 @@ fn generate_hand(
     for sub in ["movements", "truth", "gaze"] {
         fs::create_dir_all(dir.join(sub)).map_err(|e| io_err(dir, e))?;
     }
+    if cfg.detector.is_active() {
+        fs::create_dir_all(dir.join("detections")).map_err(|e| io_err(dir, e))?;
+    }
     let results: Vec<SimResult<Written>> = (0..n)
         .into_par_iter()
         .map_init(
@@ -245,6 +288,7 @@ fn generate_hand(
                         );
                         let frames = observe(&hand, data, &camera, &m, &cfg.camera, &mut rng);
                         write_truth_csv(&dir.join("truth").join(&file), &frames, &m)?;
+                        detections_file(cfg, dir, &file, &frames, &m, job.index)?;
                         let size = cfg.sizes[job.size_index];
                         let goals: Vec<[f64; 3]> = (0..cfg.grasp.goals.len())
                             .map(|g| cfg.grasp.cube_center(g, size))
@@ -275,6 +319,7 @@ fn generate_hand(
                         );
                         let frames = observe(&hand, data, &camera, &m, &cfg.camera, &mut rng);
                         write_truth_csv(&dir.join("truth").join(&file), &frames, &m)?;
+                        detections_file(cfg, dir, &file, &frames, &m, job.index)?;
                         let start = cfg.handover.start;
                         gaze_file(
                             cfg,
