@@ -271,7 +271,7 @@ fn predictors(
         Benchmark::Reach => load_reach(&data)?,
         Benchmark::Walk => load_walk(&data)?,
     };
-    let presets = PresetFile::shipped(bench);
+    let presets = PresetFile::shipped_at(bench, level);
     presets.check_unseen(&data)?;
     let mut line = lineup(bench, &data, &split, 0, &[], &presets)?;
     let reports: Vec<MethodReport> = line

@@ -4,7 +4,7 @@
 //! no held-out half to protect).
 //!
 //! ```sh
-//! cargo run -p hrigym-agents --example tune_reach_baselines -- 101,102 [BASELINE...]
+//! cargo run -p hrigym-agents --example tune_reach_baselines -- 101,102 [--level study] [BASELINE...]
 //! ```
 //!
 //! BASELINE (linear, kalman-cv, kalman-ca, particle; default all) limits the sweep.
@@ -54,7 +54,16 @@ fn main() {
                 .expect("seeds: a comma-separated list of integers")
         })
         .collect();
-    let only: Vec<String> = std::env::args().skip(2).collect();
+    let mut rest: Vec<String> = std::env::args().skip(2).collect();
+    let level = match rest.iter().position(|a| a == "--level") {
+        Some(i) => {
+            let name = rest.get(i + 1).cloned().unwrap_or_default();
+            rest.drain(i..(i + 2).min(rest.len()));
+            hrigym_sim::human::level::Level::parse(&name).expect("--level easy|study")
+        }
+        None => hrigym_sim::human::level::Level::Easy,
+    };
+    let only = rest;
     let wanted = |name: &str| only.is_empty() || only.iter().any(|o| o == name);
     let tmp = std::env::temp_dir().join(format!("tune_reach_baselines-{}", std::process::id()));
     let sets: Vec<Set> = seeds
@@ -63,7 +72,7 @@ fn main() {
             let dir = tmp.join(format!("grasp-{seed}"));
             let cfg = DatasetConfig {
                 seed,
-                ..Default::default()
+                ..DatasetConfig::at_level(hrigym_sim::human::dataset::DatasetKind::Grasp, level)
             };
             generate(&cfg, &dir).expect("grasp dataset");
             let split = load_reach(&dir).expect("grasp dataset reads back");
@@ -78,7 +87,10 @@ fn main() {
     let _ = std::fs::remove_dir_all(&tmp);
     let eval = EvalConfig::for_benchmark(Benchmark::Reach);
     let base = Baselines::for_task(Benchmark::Reach, 0);
-    println!("tuning seeds {seeds:?}: mean accuracy at 50 / 70 / 90 % observed");
+    println!(
+        "tuning seeds {seeds:?}, level {}: mean accuracy at 50 / 70 / 90 % observed",
+        level.name()
+    );
     let mut best: Vec<(String, f64, String)> = Vec::new();
     let mut report = |name: &str, setting: String, acc: [f64; 3]| {
         let mean = acc.iter().sum::<f64>() / 3.0;
@@ -95,7 +107,20 @@ fn main() {
     println!("| baseline | setting | 50 % | 70 % | 90 % | mean |\n|---|---|---|---|---|---|");
     // goal_scale only scales the goal probabilities, not which goal is most likely, so
     // accuracy does not depend on it: it keeps its preset value.
-    for window in [2, 3, 4, 6].into_iter().filter(|_| wanted("linear")) {
+    // The study level's detector (13 mm per axis, 10 % gross errors) wants longer windows and
+    // larger measurement noise than the truth of `easy`: its grid reaches further.
+    let study = level == hrigym_sim::human::level::Level::Study;
+    let windows: &[usize] = if study {
+        &[4, 6, 10, 15, 20]
+    } else {
+        &[2, 3, 4, 6]
+    };
+    let rs: &[f64] = if study {
+        &[0.005, 0.01, 0.02, 0.05]
+    } else {
+        &[0.0005, 0.001, 0.002, 0.005]
+    };
+    for window in windows.iter().copied().filter(|_| wanted("linear")) {
         let mut c = base.linear.clone();
         c.window = window;
         let acc = score(
@@ -105,19 +130,20 @@ fn main() {
         );
         report("linear", format!("window {window}"), acc);
     }
+    let (cv_qs, ca_qs): (&[f64], &[f64]) = if study {
+        (&[0.05, 0.5, 5.0], &[50.0, 500.0, 2000.0])
+    } else {
+        (&[0.5, 5.0, 50.0, 500.0], &[500.0, 2000.0, 5000.0, 20000.0])
+    };
     for (name, template, qs) in [
-        ("kalman-cv", &base.kalman_cv, [0.5, 5.0, 50.0, 500.0]),
-        (
-            "kalman-ca",
-            &base.kalman_ca,
-            [500.0, 2000.0, 5000.0, 20000.0],
-        ),
+        ("kalman-cv", &base.kalman_cv, cv_qs),
+        ("kalman-ca", &base.kalman_ca, ca_qs),
     ] {
         if !wanted(name) {
             continue;
         }
-        for q in qs {
-            for r in [0.0005, 0.001, 0.002, 0.005] {
+        for &q in qs {
+            for &r in rs {
                 let mut c = template.clone();
                 c.q = q;
                 c.r = r;

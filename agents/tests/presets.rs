@@ -15,6 +15,9 @@ fn shipped_presets_name_their_tuning_sets_and_are_the_defaults() {
         let b = toml::to_string(&p.baselines(7)).unwrap();
         assert_eq!(a, b);
     }
+    let study = PresetFile::shipped_at(Benchmark::Reach, hrigym_sim::human::level::Level::Study);
+    assert_eq!(study.tuning.level, hrigym_sim::human::level::Level::Study);
+    assert!(!study.tuning.seeds.contains(&0) && study.tuning.command.contains("--level study"));
     // The goal-directed filter is the walk's only, with the room's destinations filled in.
     assert!(
         Baselines::for_task(Benchmark::Reach, 0)

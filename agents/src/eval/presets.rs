@@ -104,6 +104,9 @@ pub struct Tuning {
     pub command: String,
     /// The report that holds the sweep's history.
     pub report: String,
+    /// The level the tuning datasets were made at (default easy).
+    #[serde(default)]
+    pub level: hrigym_sim::human::level::Level,
 }
 
 /// A preset file (`assets/presets/BENCH.toml`): the baselines' settings and the datasets they
@@ -129,6 +132,7 @@ pub struct PresetFile {
 /// The shipped presets of each benchmark.
 const REACH_PRESETS: &str = include_str!("../../../assets/presets/reach.toml");
 const WALK_PRESETS: &str = include_str!("../../../assets/presets/walk.toml");
+const REACH_STUDY_PRESETS: &str = include_str!("../../../assets/presets/reach_study.toml");
 
 impl PresetFile {
     /// The shipped presets of `task` (`assets/presets/`).
@@ -141,6 +145,19 @@ impl PresetFile {
         // (`agents/tests/presets.rs`), so a failure here is a broken build, not bad input.
         Self::parse(text, &format!("assets/presets/{}.toml", task.name()))
             .expect("the shipped presets parse")
+    }
+
+    /// The shipped presets of `task` for data of `level`: the reach baselines have presets
+    /// tuned on study-level data (`assets/presets/reach_study.toml`); the walking ones are the
+    /// easy level's at both.
+    pub fn shipped_at(task: Benchmark, level: hrigym_sim::human::level::Level) -> Self {
+        match (task, level) {
+            (Benchmark::Reach, hrigym_sim::human::level::Level::Study) => {
+                Self::parse(REACH_STUDY_PRESETS, "assets/presets/reach_study.toml")
+                    .expect("the shipped presets parse")
+            }
+            _ => Self::shipped(task),
+        }
     }
 
     fn parse(text: &str, origin: &str) -> Result<Self, Error> {
