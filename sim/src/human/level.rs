@@ -57,8 +57,10 @@ impl Level {
 
 /// Settings whose defaults depend on a [`Level`].
 pub trait Leveled: Sized + serde::Serialize + serde::de::DeserializeOwned {
-    /// The defaults at `level`.
+    /// The defaults at `level` (at `Easy`, the type's `Default`).
     fn at_level(level: Level) -> Self;
+    /// The level these settings name.
+    fn level(&self) -> Level;
 }
 
 /// The `level` a TOML table or JSON object names (easy if none; an unknown one is an error that
@@ -72,10 +74,19 @@ fn named_level(v: Option<&str>) -> Result<Level, String> {
 /// Reads `C` from TOML: its `level` picks the defaults, every field the text sets overrides
 /// them; errors carry the line of a syntax, field or type error.
 pub fn leveled_from_toml<C: Leveled>(text: &str) -> Result<C, String> {
-    let table: toml::Table = toml::from_str(text).map_err(|e| e.to_string())?;
-    let level = named_level(table.get("level").and_then(|v| v.as_str()))?;
-    // Checks fields and types with line numbers (over the easy defaults) first.
-    toml::from_str::<C>(text).map_err(|e| e.to_string())?;
+    // An unknown level is named with the valid ones; then fields and types are checked with line
+    // numbers (over the easy defaults). At the easy level that is the answer, and integers above
+    // i64, which a TOML table cannot hold, pass.
+    let table = toml::from_str::<toml::Table>(text);
+    if let Ok(t) = &table {
+        named_level(t.get("level").and_then(|v| v.as_str()))?;
+    }
+    let typed = toml::from_str::<C>(text).map_err(|e| e.to_string())?;
+    if typed.level() == Level::Easy {
+        return Ok(typed);
+    }
+    let table = table.map_err(|e| e.to_string())?;
+    let level = typed.level();
     let toml::Value::Table(mut merged) =
         toml::Value::try_from(C::at_level(level)).map_err(|e| e.to_string())?
     else {
@@ -272,6 +283,9 @@ impl Leveled for DatasetConfig {
     /// The defaults of a grasp dataset at `level` (the kind is a field like any other).
     fn at_level(level: Level) -> Self {
         Self::at_level(DatasetKind::Grasp, level)
+    }
+    fn level(&self) -> Level {
+        self.level
     }
 }
 

@@ -108,6 +108,9 @@ impl Leveled for IntentDataConfig {
             ..Self::default()
         }
     }
+    fn level(&self) -> Level {
+        self.level
+    }
 }
 
 impl IntentDataConfig {

@@ -125,6 +125,9 @@ impl Leveled for HandoverConfig {
         }
         c
     }
+    fn level(&self) -> Level {
+        self.level
+    }
 }
 
 impl HandoverConfig {

@@ -126,6 +126,9 @@ impl Leveled for TelemanipConfig {
         }
         c
     }
+    fn level(&self) -> Level {
+        self.level
+    }
 }
 
 /// The study level's operator and glove; each value's source beside it (`human-study.md`
