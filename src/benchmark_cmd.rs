@@ -13,11 +13,11 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
+use hrigym_agents::eval::MethodReport;
 use hrigym_agents::eval::bootstrap::{Interval, cluster_interval, statistic_interval};
 use hrigym_agents::eval::data::{load_reach, load_walk};
 use hrigym_agents::eval::presets::{Benchmark, PresetFile};
 use hrigym_agents::eval::report::write_report;
-use hrigym_agents::eval::{MethodReport, evaluate};
 use hrigym_agents::lineup::lineup;
 use hrigym_sim::human::dataset::{DatasetConfig, DatasetKind, generate};
 use hrigym_sim::human::level::Level;
@@ -274,11 +274,7 @@ fn predictors(
     let presets = PresetFile::shipped_at(bench, level);
     presets.check_unseen(&data)?;
     let mut line = lineup(bench, &data, &split, 0, &[], &presets)?;
-    let reports: Vec<MethodReport> = line
-        .predictors
-        .iter_mut()
-        .map(|p| evaluate(p.as_mut(), &split.eval, &split.goals, &line.eval))
-        .collect();
+    let reports: Vec<MethodReport> = line.evaluate(&split);
     write_report(
         &dir.join(name).join("report"),
         &format!("Benchmark {name}, level {}", level.name()),

@@ -4,11 +4,11 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
+use hrigym_agents::eval::MethodReport;
 use hrigym_agents::eval::data::{load_reach, load_walk};
 use hrigym_agents::eval::presets::Benchmark;
 use hrigym_agents::eval::presets::PresetFile;
 use hrigym_agents::eval::report::write_report;
-use hrigym_agents::eval::{MethodReport, evaluate};
 use hrigym_agents::lineup::lineup;
 
 /// Arguments of `hrigym eval-predictors`.
@@ -81,11 +81,7 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
         &presets,
     )
     .context("--checkpoint")?;
-    let reports: Vec<MethodReport> = line
-        .predictors
-        .iter_mut()
-        .map(|p| evaluate(p.as_mut(), &split.eval, &split.goals, &line.eval))
-        .collect();
+    let reports: Vec<MethodReport> = line.evaluate(&split);
     write_report(
         &args.out,
         &format!("Predictor evaluation: {:?}", args.task),

@@ -30,6 +30,17 @@ pub struct Lineup {
     pub notes: String,
 }
 
+impl Lineup {
+    /// Every predictor of the line-up evaluated on `split`'s evaluation trials, in report order.
+    pub fn evaluate(&mut self, split: &Split) -> Vec<crate::eval::MethodReport> {
+        let cfg = &self.eval;
+        self.predictors
+            .iter_mut()
+            .map(|p| crate::eval::evaluate(p.as_mut(), &split.eval, &split.goals, cfg))
+            .collect()
+    }
+}
+
 /// What the report says about every evaluation.
 fn base_note(dataset: &Path, split: &Split, seed: u64) -> String {
     format!(

@@ -62,7 +62,7 @@ pub fn cluster_interval(
         };
     }
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut draws: Vec<f64> = (0..resamples)
+    let draws = (0..resamples)
         .map(|_| {
             let mut sum = (0, 0);
             for _ in 0..counts.len() {
@@ -72,6 +72,11 @@ pub fn cluster_interval(
             share(sum)
         })
         .collect();
+    percentile_interval(value, draws, level)
+}
+
+/// `value` with the `level` percentile interval of its bootstrap `draws`.
+fn percentile_interval(value: f64, mut draws: Vec<f64>, level: f64) -> Interval {
     draws.sort_by(f64::total_cmp);
     let q = |p: f64| draws[((draws.len() - 1) as f64 * p).round() as usize];
     let tail = 0.5 * (1.0 - level);
@@ -102,20 +107,13 @@ pub fn statistic_interval(
         };
     }
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut draws: Vec<f64> = (0..resamples)
+    let draws = (0..resamples)
         .map(|_| {
             let pick: Vec<usize> = (0..items).map(|_| rng.random_range(0..items)).collect();
             stat(&pick)
         })
         .collect();
-    draws.sort_by(f64::total_cmp);
-    let q = |p: f64| draws[((draws.len() - 1) as f64 * p).round() as usize];
-    let tail = 0.5 * (1.0 - level);
-    Interval {
-        value,
-        lo: q(tail),
-        hi: q(1.0 - tail),
-    }
+    percentile_interval(value, draws, level)
 }
 
 #[cfg(test)]

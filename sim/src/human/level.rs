@@ -232,7 +232,7 @@ impl DatasetConfig {
         c.camera.drop_probability = 0.03;
         // The 3-D wrist that reach predictors read, as a multi-view OpenPose gives it: 47 % of
         // errors under 20 mm, 80 % under 30 mm, 10 % over 40 mm from 2-D failures (§4 Nakano
-        // 2020 [V]): 13 mm per axis and 10 % gross errors of 40 mm per axis give 47 / 78 / 10 %;
+        // 2020 [V]): 13 mm per axis and 10 % gross errors of 40 mm per axis give ~47 / 78 / 10 % [D];
         // 3 % of frames without a detection (§4 [A]).
         c.detector.noise = 0.013;
         c.detector.outlier_probability = 0.1;
