@@ -43,6 +43,9 @@ $BIN eval-controllers --task handover-r2h --controller reactive --controller bip
   --controller oracle --policy-run out/runs/bip-r2h --episodes 20 --seed 1000 > out/controllers_bip_r2h.md
 $BIN render --task handover-r2h --controller bip --policy-run out/runs/bip-r2h --overlay --seed 1003 \
   --camera side --out out/bip_episode.mp4
+$BIN render --task handover-r2h --compare --controller oracle --controller reactive --controller ebip \
+  --policy-run out/runs/bip-r2h --seed 1003 --camera handover_close --overlay --width 320 --height 240 \
+  --out out/compare_r2h.mp4 > out/compare_r2h.txt
 $BIN eval-controllers --task telemanip --episodes 20 --seed 0 > out/controllers_telemanip.md
 $BIN render --task telemanip --controller naive --seed 1 --camera dial_view --seconds 4 --out out/telemanip_episode.mp4
 $BIN data generate --kind telemanip --operators 6 --episodes 10 --seed 0 --out out/telemanip_data > /dev/null
@@ -84,6 +87,8 @@ $BIN render --task telemanip --policy out/runs/intent-attention --overlay --seed
   echo "  point in orange, predicted path of the cube in blue)"
   echo "  out/intent_episode.mp4 (telemanipulation by predictive-attention: intended angle green, received white,"
   echo "  commanded from the prediction orange, on the dial)"
+  echo "  out/compare_r2h.mp4 (oracle, reactive and ebip on seed 1003 side by side, close up, each tile ending on its"
+  echo "  outcome: $(grep '^tile' out/compare_r2h.txt | cut -d' ' -f3- | paste -sd';' -))"
   echo "- intent runs (telemanip data of 6 operators, 5 epochs each): out/runs/intent-attention ($(head -1 out/train_intent_attention.txt)),"
   echo "  out/runs/intent-lstm ($(head -1 out/train_intent_lstm.txt))"
   echo "- BIP run (oracle demonstrations, primitive, plots/primitive.png): out/runs/bip-r2h ($(head -1 out/train_bip.txt))"
@@ -129,4 +134,4 @@ $BIN render --task telemanip --policy out/runs/intent-attention --overlay --seed
   cat out/controllers_ppo.md
 } > out/report.md
 echo "demo report: $(pwd)/out/report.md"
-echo "demo videos: $(pwd)/out/scene.mp4 $(pwd)/out/grasp_episode.mp4 $(pwd)/out/handover_episode.mp4 $(pwd)/out/handover_tiles.mp4 $(pwd)/out/telemanip_episode.mp4 $(pwd)/out/overlay_episode.mp4 $(pwd)/out/bip_episode.mp4 $(pwd)/out/intent_episode.mp4 $(pwd)/out/medirl_episode.mp4"
+echo "demo videos: $(pwd)/out/scene.mp4 $(pwd)/out/grasp_episode.mp4 $(pwd)/out/handover_episode.mp4 $(pwd)/out/handover_tiles.mp4 $(pwd)/out/compare_r2h.mp4 $(pwd)/out/telemanip_episode.mp4 $(pwd)/out/overlay_episode.mp4 $(pwd)/out/bip_episode.mp4 $(pwd)/out/intent_episode.mp4 $(pwd)/out/medirl_episode.mp4"

@@ -19,8 +19,13 @@ use hrigym_agents::eval::data::{load_reach, load_walk};
 use hrigym_agents::eval::presets::{Benchmark, PresetFile};
 use hrigym_agents::eval::report::write_report;
 use hrigym_agents::lineup::lineup;
+use hrigym_agents::rl::policy::ActionMode;
 use hrigym_sim::human::dataset::{DatasetConfig, DatasetKind, generate};
 use hrigym_sim::human::level::Level;
+
+use crate::compare::Comparison;
+use crate::controllers_cmd::Named;
+use crate::episode_video::Look;
 
 /// Suites on the command line.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
@@ -67,6 +72,11 @@ pub struct BenchmarkArgs {
     /// The intent networks' training config of the telemanip suite.
     #[arg(long, default_value = "assets/configs/intent_benchmark.toml")]
     pub intent_config: PathBuf,
+    /// Also render one comparison video per suite that runs task episodes (handover: each
+    /// task's controllers on its first seed; telemanip: naive, oracle and the two trained
+    /// networks), linked from the leaderboard.
+    #[arg(long)]
+    pub videos: bool,
     /// Bootstrap resamples of each interval.
     #[arg(long, default_value_t = 2000)]
     pub resamples: usize,
@@ -410,10 +420,11 @@ fn grasp(args: &BenchmarkArgs, level: Level, dir: &Path) -> anyhow::Result<Table
 fn handover(args: &BenchmarkArgs, level: Level, dir: &Path) -> anyhow::Result<Table> {
     let config = format!("level = \"{}\"\n", level.name());
     let mut rows = Vec::new();
-    for (task, drivers) in [
+    let tasks = [
         ("handover-h2r", vec!["oracle", "reactive", "kalman-ca"]),
         ("handover-r2h", vec!["oracle", "reactive"]),
-    ] {
+    ];
+    for (task, drivers) in &tasks {
         let names: Vec<String> = drivers.iter().map(|s| s.to_string()).collect();
         for (name, ms) in crate::controllers_cmd::episode_metrics(
             task,
@@ -440,6 +451,25 @@ fn handover(args: &BenchmarkArgs, level: Level, dir: &Path) -> anyhow::Result<Ta
     }
     rank(&mut rows, false);
     std::fs::create_dir_all(dir.join("handover"))?;
+    let mut notes = String::new();
+    if args.videos {
+        for (task, drivers) in &tasks {
+            let named = drivers.iter().map(|d| Named::Name(d.to_string())).collect();
+            let file = format!("handover/compare-{task}.mp4");
+            let line = video(
+                task,
+                &config,
+                named,
+                "handover_close",
+                HANDOVER_SEED,
+                &dir.join(&file),
+            )?;
+            let _ = write!(
+                notes,
+                "\nVideo: [{task}, seed {HANDOVER_SEED}]({file}) ({line}).\n"
+            );
+        }
+    }
     Ok(Table {
         suite: "handover".into(),
         protocol: format!(
@@ -450,9 +480,46 @@ fn handover(args: &BenchmarkArgs, level: Level, dir: &Path) -> anyhow::Result<Ta
         ),
         columns: vec!["success".into()],
         rows,
-        notes: String::new(),
+        notes,
         lower_is_better: false,
     })
+}
+
+/// Renders `drivers` on `task` (settings TOML `config`) from `seed` side by side into `out`
+/// (320x240 tiles from `camera`, overlays on, 30 fps); returns the tiles' outcomes in one line.
+fn video(
+    task: &str,
+    config: &str,
+    drivers: Vec<Named>,
+    camera: &str,
+    seed: u64,
+    out: &Path,
+) -> anyhow::Result<String> {
+    let c = Comparison {
+        task,
+        config: hrigym_sim::env::TaskConfig::from_toml(task, config, "the benchmark's settings")?,
+        drivers,
+        policy_run: None,
+        seed,
+        options: hrigym_sim::render::RenderOptions {
+            width: 320,
+            height: 240,
+            camera: camera.into(),
+            ..Default::default()
+        },
+        fps: 30,
+        look: Look {
+            overlay: true,
+            hold: 30,
+            ..Default::default()
+        },
+    };
+    let ends = crate::compare::write_video(&c, Path::new(hrigym_sim::DEFAULT_SCENE), out)?;
+    Ok(ends
+        .iter()
+        .map(|(l, e)| format!("{l}: {}", e.describe()))
+        .collect::<Vec<_>>()
+        .join("; "))
 }
 
 /// The telemanip suite: intent data of the level's operators, the attention and LSTM
@@ -563,6 +630,26 @@ fn telemanip(args: &BenchmarkArgs, level: Level, dir: &Path) -> anyhow::Result<T
         );
     }
     notes.push('\n');
+    if args.videos {
+        let mut drivers = vec![Named::Name("naive".into()), Named::Name("oracle".into())];
+        for kind in ["attention", "lstm"] {
+            drivers.push(Named::Run(root.join("runs").join(kind), ActionMode::Mean));
+        }
+        let config = format!("level = \"{}\"\n", level.name());
+        let file = "telemanip/compare.mp4";
+        let line = video(
+            "telemanip",
+            &config,
+            drivers,
+            "dial_view",
+            TELEMANIP_SEED,
+            &dir.join(file),
+        )?;
+        let _ = write!(
+            notes,
+            "\nVideo: [telemanip, seed {TELEMANIP_SEED}]({file}) ({line}).\n"
+        );
+    }
     Ok(Table {
         suite: "telemanip".into(),
         protocol: format!(

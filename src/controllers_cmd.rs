@@ -86,13 +86,16 @@ pub fn task_config(task: &str, file: Option<&Path>) -> anyhow::Result<TaskConfig
 
 /// A controller or policy name, or a run folder.
 #[derive(Debug, Clone)]
-enum Named {
+pub enum Named {
+    /// A registered controller or policy.
     Name(String),
+    /// The policy of a run folder, acting with its mean or sampled actions.
     Run(PathBuf, ActionMode),
 }
 
 impl Named {
-    fn label(&self) -> String {
+    /// How reports name it.
+    pub fn label(&self) -> String {
         match self {
             Self::Name(n) => n.clone(),
             Self::Run(p, ActionMode::Mean) => p.display().to_string(),
@@ -100,7 +103,12 @@ impl Named {
         }
     }
 
-    fn driver(&self, env: &Env, run: Option<&Path>) -> anyhow::Result<hrigym_sim::policy::Driver> {
+    /// Its driver on `env` (`run`: the run folder of named policies that learn from one).
+    pub fn driver(
+        &self,
+        env: &Env,
+        run: Option<&Path>,
+    ) -> anyhow::Result<hrigym_sim::policy::Driver> {
         Ok(match self {
             Self::Name(n) => make_driver_with(n, env, run)?,
             Self::Run(p, mode) => make_run_driver_with(p, env, *mode)?,

@@ -6,8 +6,10 @@
 
 mod bench;
 mod benchmark_cmd;
+mod compare;
 mod controllers_cmd;
 mod data_cmd;
+mod episode_video;
 mod eval_cmd;
 mod infogail_cmd;
 mod intent_cmd;

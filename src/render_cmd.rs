@@ -7,10 +7,9 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use anyhow::Context;
-use hrigym_agents::drivers::{make_driver_with, make_run_driver_with};
 use hrigym_agents::infogail::reach::generated_reach;
 use hrigym_agents::rl::policy::ActionMode;
-use hrigym_sim::env::{Env, EnvConfig, Step};
+use hrigym_sim::env::{Env, EnvConfig};
 use hrigym_sim::handles::SceneHandles;
 use hrigym_sim::human::camera::{CameraConfig, SensorCamera};
 use hrigym_sim::human::dataset::{DatasetConfig, grasp_movement, job_rng};
@@ -18,23 +17,26 @@ use hrigym_sim::human::grasp::GraspMovement;
 use hrigym_sim::human::hand::HumanHand;
 use hrigym_sim::human::playback::Playback;
 use hrigym_sim::human::state::{HandState, Motion, SampledMotion};
-use hrigym_sim::overlay::Overlay;
 
 use hrigym_agents::irl::overlay::IrlOverlay;
 use hrigym_sim::contact_sheet::ContactSheet;
-use hrigym_sim::mujoco_rs::prelude::{MjData, MjModel};
-use hrigym_sim::mujoco_rs::wrappers::mj_model::traits::ModelType;
-use hrigym_sim::render::{RenderOptions, Renderer};
-use hrigym_sim::rollout::{EpisodeHook, run_episode};
+use hrigym_sim::render::RenderOptions;
+use hrigym_sim::rollout::run_episode;
 use hrigym_sim::scene::load_model;
 use hrigym_sim::showcase::Showcase;
-use hrigym_sim::tiles::TiledRenderer;
+
+use crate::compare::{self, Comparison};
+use crate::controllers_cmd::Named;
+use crate::episode_video::{EpisodeRecorder, FrameSink, Frames, Look};
 use hrigym_sim::video::{VideoWriter, check_writable};
 use hrigym_sim::{SimResult, World};
 use indicatif::{ProgressBar, ProgressStyle};
 
 /// Longest clip (`--seconds`, simulated time): 10 minutes, 18000 frames at 30 fps.
 const MAX_SECONDS: f64 = 600.0;
+
+/// Longest hold of the final frame (`--hold`, s).
+const MAX_HOLD: f64 = 10.0;
 
 /// Highest frame rate (`--fps`).
 const MAX_FPS: u32 = 240;
@@ -102,12 +104,25 @@ pub struct RenderArgs {
     #[arg(long)]
     pub task: Option<String>,
     /// Controller or policy of the task episode (scripted: oracle, reactive; telemanip: naive,
-    /// oracle; observation-only policies such as kalman-ca).
-    #[arg(long, default_value = "oracle")]
-    pub controller: String,
-    /// Run the policy trained in this run folder instead of --controller.
+    /// oracle; observation-only policies such as kalman-ca); default oracle. Repeatable with
+    /// --compare.
     #[arg(long)]
-    pub policy: Option<PathBuf>,
+    pub controller: Vec<String>,
+    /// Run the policy trained in this run folder instead of --controller. Repeatable with
+    /// --compare.
+    #[arg(long)]
+    pub policy: Vec<PathBuf>,
+    /// Run every --controller, then every --policy, on the same task and seed, side by side in
+    /// one video: one tile each (--width x --height, the --camera's view), labelled with the
+    /// driver and, at its end, its outcome.
+    #[arg(long, conflicts_with = "view")]
+    pub compare: bool,
+    /// Seconds the final frame (with the outcome line) is held at the end of a task episode.
+    #[arg(long, default_value_t = 1.0)]
+    pub hold: f64,
+    /// No status line (time, outcome) and no legend on task episodes.
+    #[arg(long)]
+    pub clean: bool,
     /// The --policy run (ppo, trpo) acts with actions drawn from its Gaussian, seeded by the
     /// episode's seed (the episode `eval-controllers --sample` scores on that seed), instead of
     /// its mean.
@@ -146,92 +161,40 @@ pub struct RenderArgs {
     pub gaze: bool,
 }
 
-/// One camera, or several tiled ([`TiledRenderer`]).
-enum Frames {
-    Single(Renderer),
-    Tiled(TiledRenderer),
-}
-
-impl Frames {
-    fn new(model: &MjModel, options: &RenderOptions, view: &[String]) -> SimResult<Self> {
-        Ok(if view.is_empty() {
-            Self::Single(Renderer::new(model, options)?)
-        } else {
-            Self::Tiled(TiledRenderer::new(model, options, view)?)
-        })
-    }
-
-    /// The frame of `data`, with `overlay` where given (tiles always carry their labels).
-    fn render<M: ModelType>(
-        &mut self,
-        data: &mut MjData<M>,
-        overlay: Option<&Overlay>,
-    ) -> SimResult<&[u8]> {
-        match (self, overlay) {
-            (Self::Single(r), Some(o)) => r.render_overlay(data, o),
-            (Self::Single(r), None) => r.render(data),
-            (Self::Tiled(t), o) => t.render(data, o.unwrap_or(&Overlay::default())),
-        }
-    }
-
-    fn size(&self) -> (u32, u32) {
-        match self {
-            Self::Single(r) => (r.width(), r.height()),
-            Self::Tiled(t) => (t.width(), t.height()),
-        }
-    }
-}
-
-/// Records an episode to video: a frame whenever simulated time reaches the next frame time,
-/// and the final state; with overlays when asked.
-struct VideoHook<'a> {
-    renderer: &'a mut Frames,
+/// Sends frames to the video and the contact sheet, ticking the progress bar.
+struct VideoSink<'a> {
     video: &'a mut VideoWriter,
     sheet: Option<&'a mut ContactSheet>,
-    frame_dt: f64,
-    next_frame: f64,
-    overlay: bool,
-    bar: ProgressBar,
 }
 
-impl VideoHook<'_> {
-    fn frame(&mut self, env: &mut Env, overlay: &Overlay) -> SimResult<()> {
-        let data = env.world_mut().data_mut();
-        let rgb = self
-            .renderer
-            .render(data, self.overlay.then_some(overlay))?;
+impl FrameSink for VideoSink<'_> {
+    fn push(&mut self, rgb: &[u8]) -> SimResult<()> {
         self.video.push(rgb)?;
         if let Some(s) = self.sheet.as_deref_mut() {
             s.push(rgb)?;
         }
-        self.bar.tick();
-        Ok(())
-    }
-
-    fn due_frames(&mut self, env: &mut Env, overlay: &Overlay) -> SimResult<()> {
-        while env.world().time() >= self.next_frame - 1e-9 {
-            self.frame(env, overlay)?;
-            self.next_frame += self.frame_dt;
-        }
         Ok(())
     }
 }
 
-impl EpisodeHook for VideoHook<'_> {
-    fn wants_overlay(&self) -> bool {
-        self.overlay
+/// The drivers named by --controller (default oracle) and --policy, in that order.
+fn drivers(args: &RenderArgs) -> Vec<Named> {
+    let mode = ActionMode::sampled_if(args.sample);
+    let mut out: Vec<Named> = args.controller.iter().cloned().map(Named::Name).collect();
+    out.extend(args.policy.iter().map(|p| Named::Run(p.clone(), mode)));
+    if out.is_empty() {
+        out.push(Named::Name("oracle".into()));
     }
+    out
+}
 
-    fn on_reset(&mut self, env: &mut Env, _obs: &[f64], overlay: &Overlay) -> SimResult<()> {
-        self.due_frames(env, overlay)
-    }
-
-    fn on_step(&mut self, env: &mut Env, step: &Step, overlay: &Overlay) -> SimResult<()> {
-        if step.terminated || step.truncated {
-            self.frame(env, overlay)
-        } else {
-            self.due_frames(env, overlay)
-        }
+/// How a task episode's frames look.
+fn look(args: &RenderArgs) -> Look {
+    Look {
+        overlay: args.overlay,
+        clean: args.clean,
+        label: None,
+        hold: (args.hold * f64::from(args.fps)).round() as usize,
     }
 }
 
@@ -247,25 +210,65 @@ fn render_episode(
 ) -> anyhow::Result<String> {
     let cfg = crate::controllers_cmd::task_config(task, args.config.as_deref())?;
     let mut env = Env::new(model, handles, task, cfg, EnvConfig::default())?;
-    let mode = ActionMode::sampled_if(args.sample);
-    let mut driver = match &args.policy {
-        Some(run) => make_run_driver_with(run, &env, mode)?,
-        None => make_driver_with(&args.controller, &env, args.policy_run.as_deref())?,
-    };
+    let named = drivers(args).remove(0);
+    let mut driver = named.driver(&env, args.policy_run.as_deref())?;
     let bar = ProgressBar::new_spinner();
     bar.set_message(format!("rendering {task} episode (seed {})", args.seed));
-    let mut hook = VideoHook {
-        renderer,
-        video,
-        sheet,
-        frame_dt: 1.0 / f64::from(args.fps),
-        next_frame: 0.0,
-        overlay: args.overlay,
-        bar,
+    let mut sink = VideoSink { video, sheet };
+    let tick = {
+        let bar = bar.clone();
+        Box::new(move || bar.tick())
     };
+    let mut hook = EpisodeRecorder::new(renderer, &mut sink, args.fps, look(args), tick);
     let end = run_episode(&mut env, &mut driver, args.seed, &mut hook)?;
-    hook.bar.finish_and_clear();
+    bar.finish_and_clear();
     Ok(end.describe())
+}
+
+/// Renders `--compare`: every driver's episode side by side; prints each tile's outcome.
+fn render_compare(
+    args: &RenderArgs,
+    task: &str,
+    options: &RenderOptions,
+    model: &Arc<hrigym_sim::mujoco_rs::prelude::MjModel>,
+    handles: &Arc<SceneHandles>,
+) -> anyhow::Result<()> {
+    let c = Comparison {
+        task,
+        config: crate::controllers_cmd::task_config(task, args.config.as_deref())?,
+        drivers: drivers(args),
+        policy_run: args.policy_run.clone(),
+        seed: args.seed,
+        options: options.clone(),
+        fps: args.fps,
+        look: look(args),
+    };
+    let (width, height) = compare::frame_size(c.drivers.len(), options);
+    let mut sheet = new_sheet(args, width, height)?;
+    let mut video = new_video(args, width, height)?;
+    let bar = ProgressBar::new_spinner();
+    bar.set_message(format!(
+        "rendering {task} (seed {}) with {} drivers",
+        args.seed,
+        c.drivers.len()
+    ));
+    let ends = compare::record(&c, model, handles, &mut video, sheet.as_mut(), || {
+        bar.tick()
+    })?;
+    bar.finish_and_clear();
+    let n = video.frames();
+    let out = video.finish()?;
+    write_sheet(args, sheet.as_ref())?;
+    println!(
+        "wrote {} ({n} frames, {width}x{height}, {task} seed {}: {} tiles)",
+        out.display(),
+        args.seed,
+        ends.len()
+    );
+    for (k, (label, end)) in ends.iter().enumerate() {
+        println!("tile {k}: {label}: {}", end.describe());
+    }
+    Ok(())
 }
 
 /// Motions `hrigym render` can show.
@@ -441,8 +444,22 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         args.participant
     );
     anyhow::ensure!(
-        !args.sample || (args.policy.is_some() && args.task.is_some()),
+        !args.sample || (!args.policy.is_empty() && args.task.is_some()),
         "--sample draws the actions of a --policy run: give --task and --policy runs/NAME"
+    );
+    anyhow::ensure!(
+        args.hold.is_finite() && (0.0..=MAX_HOLD).contains(&args.hold),
+        "--hold must be in [0, {MAX_HOLD}] seconds, got {}",
+        hrigym_sim::check::Shown(args.hold)
+    );
+    let n_drivers = args.controller.len() + args.policy.len();
+    anyhow::ensure!(
+        args.compare || n_drivers <= 1,
+        "{n_drivers} drivers named (--controller, --policy): pass --compare to render them side by side, or name one"
+    );
+    anyhow::ensure!(
+        !args.compare || args.task.is_some(),
+        "--compare runs task episodes: give --task"
     );
     check_writable(&args.out)?;
     let options = RenderOptions {
@@ -459,15 +476,12 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         SceneHandles::resolve(&model)
             .with_context(|| format!("'{}' is not an hrigym scene", args.scene.display()))?,
     );
+    if let (true, Some(task)) = (args.compare, &args.task) {
+        return render_compare(args, task, &options, &model, &handles);
+    }
     let mut renderer = Frames::new(&model, &options, &args.view)?;
     let (width, height) = renderer.size();
-    let mut sheet = match &args.sheet {
-        Some(p) => {
-            check_writable(p)?;
-            Some(ContactSheet::new(args.sheet_frames, width, height)?)
-        }
-        None => None,
-    };
+    let mut sheet = new_sheet(args, width, height)?;
     if let Some(task) = &args.task {
         let mut video = new_video(args, width, height)?;
         let outcome = render_episode(
@@ -482,11 +496,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         let n = video.frames();
         let out = video.finish()?;
         write_sheet(args, sheet.as_ref())?;
-        let driver = match &args.policy {
-            Some(run) if args.sample => format!("{} (sampled)", run.display()),
-            Some(run) => run.display().to_string(),
-            None => args.controller.clone(),
-        };
+        let driver = drivers(args).remove(0).label();
         println!(
             "wrote {} ({n} frames, {task} with {driver}, seed {}: {outcome})",
             out.display(),
@@ -579,6 +589,17 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         args.fps
     );
     Ok(())
+}
+
+/// The contact sheet of `--sheet` for frames of `width` x `height`.
+fn new_sheet(args: &RenderArgs, width: u32, height: u32) -> anyhow::Result<Option<ContactSheet>> {
+    Ok(match &args.sheet {
+        Some(p) => {
+            check_writable(p)?;
+            Some(ContactSheet::new(args.sheet_frames, width, height)?)
+        }
+        None => None,
+    })
 }
 
 /// Writes `--sheet` from the frames collected, and says so.

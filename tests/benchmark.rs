@@ -305,3 +305,62 @@ fn the_telemanip_leaderboard_scores_what_eval_intent_scores_with_intervals_and_a
         }
     }
 }
+
+#[test]
+fn the_handover_leaderboard_links_a_comparison_video_whose_tiles_are_its_episodes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("board");
+    ok(&hrigym(&[
+        "benchmark",
+        "--suite",
+        "handover",
+        "--episodes",
+        "1",
+        "--resamples",
+        "100",
+        "--videos",
+        "--out",
+        s(&out),
+    ]));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("leaderboard.json")).unwrap())
+            .unwrap();
+    let table = &json[0];
+    let notes = table["notes"].as_str().unwrap();
+    let md = std::fs::read_to_string(out.join("leaderboard.md")).unwrap();
+    for (task, tiles) in [("handover-h2r", 3u32), ("handover-r2h", 2)] {
+        let file = format!("handover/compare-{task}.mp4");
+        assert!(
+            md.contains(&format!("]({file})")),
+            "no link to {file}: {md}"
+        );
+        let probe = std::process::Command::new("ffprobe")
+            .args([
+                "-v",
+                "error",
+                "-show_entries",
+                "stream=width,height",
+                "-of",
+                "csv=p=0",
+            ])
+            .arg(out.join(&file))
+            .output()
+            .unwrap();
+        let size = String::from_utf8_lossy(&probe.stdout).trim().to_string();
+        assert_eq!(size, format!("{},240", 320 * tiles), "{file}");
+        // With one episode a controller, each tile's outcome is its row's success (0 or 1).
+        let line = notes
+            .lines()
+            .find(|l| l.contains(&file))
+            .unwrap_or_else(|| panic!("{notes}"));
+        for row in table["rows"].as_array().unwrap() {
+            let method = row["method"].as_str().unwrap();
+            let Some(driver) = method.strip_prefix(&format!("{task} ")) else {
+                continue;
+            };
+            let success = row["metrics"][0]["value"].as_f64().unwrap() == 1.0;
+            let tile = format!("{driver}: {}", if success { "success" } else { "failure" });
+            assert!(line.contains(&tile), "'{tile}' not in {line}");
+        }
+    }
+}

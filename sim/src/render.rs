@@ -13,7 +13,7 @@ use mujoco_rs::renderer::MjRenderer;
 use mujoco_rs::wrappers::mj_model::traits::ModelType;
 
 use crate::error::{SimError, SimResult};
-use crate::overlay::{Overlay, marker_radius};
+use crate::overlay::{Overlay, colour, marker_radius};
 
 fn scene_full(e: impl std::fmt::Display) -> SimError {
     SimError::Render(format!("overlay: {e}"))
@@ -56,47 +56,109 @@ fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     ]
 }
 
-/// Adds the overlay's geoms; the text sits 0.5 m in front of the camera, in the view's upper
-/// left (a fixed share of the half-extents of a camera of `fovy` degrees and `aspect` width over
-/// height, so narrow cameras show it too).
-fn add_overlay(
-    scene: &mut MjvScene,
-    o: &Overlay,
-    cam_pos: [f64; 3],
-    cam_mat: [f64; 9],
+/// Where a camera looks from, for placing screen-fixed marks (text, status, legend).
+struct View {
+    pos: [f64; 3],
+    mat: [f64; 9],
+    /// Vertical field of view (degrees).
     fovy: f64,
-    aspect: f64,
-) -> SimResult<()> {
+    /// Image size in pixels.
+    width: f64,
+    height: f64,
+}
+
+/// Distance in front of the camera at which screen-fixed marks sit (m).
+const SCREEN_DEPTH: f64 = 0.5;
+
+impl View {
+    /// Half the view's height at [`SCREEN_DEPTH`] (m).
+    fn half_height(&self) -> f64 {
+        SCREEN_DEPTH * (0.5 * self.fovy.to_radians()).tan()
+    }
+
+    /// World metres per pixel at [`SCREEN_DEPTH`].
+    fn metres_per_pixel(&self) -> f64 {
+        self.half_height() / (0.5 * self.height)
+    }
+
+    /// The world point at pixel offsets `(px, py)` from the image centre (x right, y up).
+    fn at_pixel(&self, px: f64, py: f64) -> [f64; 3] {
+        // Camera frame columns: x right, y up, -z forward (MuJoCo's convention).
+        let col = |c: usize| [self.mat[c], self.mat[3 + c], self.mat[6 + c]];
+        let (right, up, back) = (col(0), col(1), col(2));
+        let m = self.metres_per_pixel();
+        [0, 1, 2].map(|i| self.pos[i] - SCREEN_DEPTH * back[i] + m * px * right[i] + m * py * up[i])
+    }
+
+    /// The point of the upper-left text block: 0.7243 of the half-extents from the centre (0.2 m
+    /// left and 0.15 m up at 0.5 m for a 45-degree 4:3 camera), so narrow cameras show it too.
+    fn text_corner(&self) -> (f64, f64) {
+        let k = 0.7243;
+        (-k * 0.5 * self.width, k * 0.5 * self.height)
+    }
+}
+
+/// Pixel height of one line of overlay text (MuJoCo's normal font with a gap).
+const LINE_PX: f64 = 18.0;
+
+/// Adds a text label at `pos` (ASCII printable characters only, at most 99).
+fn label(scene: &mut MjvScene, pos: [f64; 3], text: &str, rgba: [f32; 4]) -> SimResult<()> {
+    // SAFETY: as in `sphere`.
+    let g = unsafe {
+        scene.try_create_geom(
+            MjtGeom::mjGEOM_LABEL,
+            Some([0.01, 0.01, 0.01]),
+            Some(pos),
+            None,
+            Some(rgba),
+        )
+    }
+    .map_err(scene_full)?;
+    let ascii: String = text
+        .chars()
+        .filter(|c| c.is_ascii() && !c.is_ascii_control())
+        .take(99)
+        .collect();
+    g.set_label(&ascii).map_err(scene_full)?;
+    Ok(())
+}
+
+/// Adds the overlay's geoms: the marks where they are in the world; the text, its status line
+/// under it (upper left) and the legend (lower left, one swatch and label a line, first entry
+/// on top) at [`SCREEN_DEPTH`] in front of the camera.
+fn add_overlay(scene: &mut MjvScene, o: &Overlay, view: &View) -> SimResult<()> {
     if let Some(p) = o.truth_goal {
-        sphere(scene, p, 0.018, [0.1, 0.85, 0.2, 0.55])?;
+        sphere(scene, p, 0.018, colour::TRUTH)?;
     }
     if let Some(p) = o.truth_hold {
-        sphere(scene, p, 0.006, [0.1, 0.85, 0.2, 0.9])?;
+        sphere(scene, p, 0.006, colour::HOLD)?;
     }
     for g in &o.goals {
         let p = g.probability.clamp(0.0, 1.0) as f32;
+        let [r, gr, b, _] = colour::PREDICTED;
         sphere(
             scene,
             g.pos,
             marker_radius(g.probability),
-            [1.0, 0.5, 0.0, 0.3 + 0.7 * p],
+            [r, gr, b, 0.3 + 0.7 * p],
         )?;
     }
     for w in o.path.windows(2) {
-        segment(scene, w[0], w[1], 0.003, [0.15, 0.35, 1.0, 0.9])?;
+        segment(scene, w[0], w[1], 0.003, colour::PATH)?;
     }
     if let Some((eye, fix)) = o.gaze {
-        segment(scene, eye, fix, 0.002, [1.0, 0.9, 0.1, 0.8])?;
-        sphere(scene, fix, 0.008, [1.0, 0.9, 0.1, 0.9])?;
+        let [r, g, b, _] = colour::GAZE;
+        segment(scene, eye, fix, 0.002, [r, g, b, 0.8])?;
+        sphere(scene, fix, 0.008, colour::GAZE)?;
     }
     if let Some(d) = &o.dial {
         // Marks just above the face, each a little higher so none hides another.
         let normal = cross(d.zero, d.quarter);
         // The intended mark is the widest, so it shows beside the others when they agree.
         for (k, (angle, width, rgba)) in [
-            (d.intended, 0.005, [0.1, 0.85, 0.2, 1.0]),
-            (d.received, 0.0025, [0.95, 0.95, 0.95, 1.0]),
-            (d.predicted, 0.0025, [1.0, 0.5, 0.0, 1.0]),
+            (d.intended, 0.005, colour::INTENDED),
+            (d.received, 0.0025, colour::RECEIVED),
+            (d.predicted, 0.0025, colour::COMMANDED),
         ]
         .into_iter()
         .enumerate()
@@ -109,31 +171,30 @@ fn add_overlay(
             }
         }
     }
+    let white = [1.0, 1.0, 1.0, 1.0];
+    let (x0, y0) = view.text_corner();
     if let Some(text) = &o.text {
-        // Camera frame columns: x right, y up, -z forward (MuJoCo's convention).
-        let col = |c: usize| [cam_mat[c], cam_mat[3 + c], cam_mat[6 + c]];
-        let (right, up, back) = (col(0), col(1), col(2));
-        // 0.7243 of the half-extents: 0.2 m left and 0.15 m up for a 45-degree 4:3 camera.
-        let half = 0.5 * (0.5 * fovy.to_radians()).tan() * 0.7243;
-        let (dx, dy) = (half * aspect, half);
-        let pos = [0, 1, 2].map(|i| cam_pos[i] - 0.5 * back[i] - dx * right[i] + dy * up[i]);
-        // SAFETY: as in `sphere`.
-        let g = unsafe {
-            scene.try_create_geom(
-                MjtGeom::mjGEOM_LABEL,
-                Some([0.01, 0.01, 0.01]),
-                Some(pos),
-                None,
-                Some([1.0, 1.0, 1.0, 1.0]),
-            )
+        label(scene, view.at_pixel(x0, y0), text, white)?;
+    }
+    if let Some(status) = &o.status {
+        let lines = if o.text.is_some() { 1.0 } else { 0.0 };
+        label(
+            scene,
+            view.at_pixel(x0, y0 - lines * LINE_PX),
+            status,
+            white,
+        )?;
+    }
+    if o.legend {
+        let entries = o.legend_entries();
+        let (left, bottom) = (12.0 - 0.5 * view.width, 12.0 - 0.5 * view.height);
+        let swatch = 5.0 * view.metres_per_pixel();
+        for (k, e) in entries.iter().enumerate() {
+            let y = bottom + (entries.len() - 1 - k) as f64 * LINE_PX;
+            let [r, g, b, _] = e.rgba;
+            sphere(scene, view.at_pixel(left, y), swatch, [r, g, b, 1.0])?;
+            label(scene, view.at_pixel(left + 10.0, y - 5.0), e.label, white)?;
         }
-        .map_err(scene_full)?;
-        let ascii: String = text
-            .chars()
-            .filter(|c| c.is_ascii() && !c.is_ascii_control())
-            .take(99)
-            .collect();
-        g.set_label(&ascii).map_err(scene_full)?;
     }
     Ok(())
 }
@@ -301,13 +362,16 @@ impl Renderer {
         data: &mut MjData<M>,
         overlay: &Overlay,
     ) -> SimResult<&[u8]> {
-        let cam_pos = data.cam_xpos()[self.camera];
-        let cam_mat = data.cam_xmat()[self.camera];
+        let view = View {
+            pos: data.cam_xpos()[self.camera],
+            mat: data.cam_xmat()[self.camera],
+            fovy: data.model().cam_fovy()[self.camera],
+            width: f64::from(self.width),
+            height: f64::from(self.height),
+        };
         let scene = self.inner.user_scene_mut();
         scene.clear_geom();
-        let fovy = data.model().cam_fovy()[self.camera];
-        let aspect = f64::from(self.width) / f64::from(self.height);
-        add_overlay(scene, overlay, cam_pos, cam_mat, fovy, aspect)?;
+        add_overlay(scene, overlay, &view)?;
         self.draw(data)
     }
 

@@ -16,7 +16,7 @@ use crate::env::{Env, Step};
 use crate::error::{SimError, SimResult};
 use crate::overlay::Overlay;
 use crate::policy::Driver;
-use crate::task::EpisodeMetrics;
+use crate::task::{EpisodeMetrics, Failure};
 use crate::vec_env::VecEnv;
 
 /// How an episode ended.
@@ -42,15 +42,26 @@ pub struct EpisodeEnd {
 }
 
 impl EpisodeEnd {
-    /// One line on the outcome (`success at 2.10 s`, `failure: Drop at 3.02 s`).
+    /// One line on the outcome ([`outcome_line`]).
     pub fn describe(&self) -> String {
-        let m = &self.metrics;
-        match (m.success, m.failure) {
-            (true, _) => format!("success at {:.2} s", m.execution_time.unwrap_or(f64::NAN)),
-            (false, Some(f)) => format!("failure: {f:?} at {:.2} s", self.time),
-            (false, None) => "ended".into(),
-        }
+        outcome_line(&self.metrics, None, self.time)
     }
+}
+
+/// One line on an episode's outcome at simulation time `time`: `success at 2.10 s`,
+/// `failure: drop at 3.02 s` (human contact, timeout, diverged), `ended at 10.00 s`; the
+/// telemanipulation task adds its angle MSE. `failure` is the env's own reason where the
+/// metrics record none.
+pub fn outcome_line(m: &EpisodeMetrics, failure: Option<Failure>, time: f64) -> String {
+    let mut line = match (m.success, m.failure.or(failure)) {
+        (true, _) => format!("success at {:.2} s", m.execution_time.unwrap_or(time)),
+        (false, Some(f)) => format!("failure: {} at {time:.2} s", f.label()),
+        (false, None) => format!("ended at {time:.2} s"),
+    };
+    if let Some(t) = &m.telemanip {
+        line.push_str(&format!(", angle MSE {:.2e} rad^2", t.angle_mse));
+    }
+    line
 }
 
 /// Called by [`run_episode`] as the episode runs.
@@ -255,5 +266,41 @@ impl VecRunner {
         }
         r.last_obs = self.obs.clone();
         Ok(r)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::task::TeleMetrics;
+
+    #[test]
+    fn the_outcome_line_names_success_failure_and_the_angle_error() {
+        let mut m = EpisodeMetrics {
+            success: true,
+            execution_time: Some(2.1),
+            ..Default::default()
+        };
+        assert_eq!(outcome_line(&m, None, 2.5), "success at 2.10 s");
+        m.success = false;
+        m.failure = Some(Failure::HumanContact);
+        assert_eq!(
+            outcome_line(&m, None, 1.234),
+            "failure: human contact at 1.23 s"
+        );
+        m.failure = None;
+        assert_eq!(
+            outcome_line(&m, Some(Failure::Timeout), 10.0),
+            "failure: timeout at 10.00 s"
+        );
+        assert_eq!(outcome_line(&m, None, 3.0), "ended at 3.00 s");
+        m.telemanip = Some(TeleMetrics {
+            angle_mse: 1.5e-3,
+            ..Default::default()
+        });
+        assert_eq!(
+            outcome_line(&m, None, 3.0),
+            "ended at 3.00 s, angle MSE 1.50e-3 rad^2"
+        );
     }
 }

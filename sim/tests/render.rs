@@ -253,3 +253,111 @@ fn a_tiled_frame_is_each_cameras_labelled_render() {
         .to_string();
     assert!(err.contains("named twice"), "{err}");
 }
+
+/// Pixels of `img` (RGB, `w` wide) inside the box `[x0, x1) x [y0, y1)` whose colour is close
+/// to `rgb` (each channel within 60) and that differ from `plain`.
+fn near_colour(
+    img: &[u8],
+    plain: &[u8],
+    w: usize,
+    (x0, x1, y0, y1): (usize, usize, usize, usize),
+    rgb: [f32; 3],
+) -> usize {
+    let mut n = 0;
+    for y in y0..y1 {
+        for x in x0..x1 {
+            let i = 3 * (y * w + x);
+            let close = (0..3).all(|c| (f32::from(img[i + c]) - 255.0 * rgb[c]).abs() < 60.0);
+            if close && img[i..i + 3] != plain[i..i + 3] {
+                n += 1;
+            }
+        }
+    }
+    n
+}
+
+#[test]
+fn the_legend_names_each_mark_present_in_its_colour_in_the_lower_left() {
+    use hrigym_sim::overlay::{GoalMarker, Overlay};
+    let model = load_model(scene()).unwrap();
+    let mut data = model.make_data();
+    data.forward();
+    let (w, h) = (320usize, 240usize);
+    let mut r = Renderer::new(
+        &model,
+        &RenderOptions {
+            width: w as u32,
+            height: h as u32,
+            camera: "front".into(),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let marks = Overlay {
+        truth_goal: Some([0.5, 0.0, 2.5]),
+        goals: vec![GoalMarker {
+            pos: [0.5, 0.1, 2.5],
+            probability: 0.6,
+        }],
+        path: vec![[0.5, 0.0, 2.4], [0.5, 0.05, 2.45]],
+        ..Default::default()
+    };
+    let entries = marks.legend_entries();
+    let labels: Vec<&str> = entries.iter().map(|e| e.label).collect();
+    assert_eq!(
+        labels,
+        [
+            "true goal",
+            "predicted goals (size: probability)",
+            "forecast path"
+        ]
+    );
+    let without = r.render_overlay(&mut data, &marks).unwrap().to_vec();
+    let with = r
+        .render_overlay(
+            &mut data,
+            &Overlay {
+                legend: true,
+                status: Some("t 1.00 s".into()),
+                ..marks.clone()
+            },
+        )
+        .unwrap()
+        .to_vec();
+    if let Ok(dir) = std::env::var("HRIGYM_KEEP_FRAMES") {
+        let p = std::path::Path::new(&dir).join("legend.png");
+        hrigym_sim::video::write_png(&p, w as u32, h as u32, &with).unwrap();
+    }
+    // One swatch a line, bottom-up from 12 px above the lower edge, 12 px from the left.
+    let n = entries.len();
+    for (k, e) in entries.iter().enumerate() {
+        let cy = h - 12 - (n - 1 - k) * 18;
+        let rgb = [e.rgba[0], e.rgba[1], e.rgba[2]];
+        let found = near_colour(&with, &without, w, (6, 18, cy - 6, cy + 6), rgb);
+        assert!(found >= 10, "{}: {found} swatch pixels at y {cy}", e.label);
+        // And nowhere else in that column band is that swatch drawn without the legend.
+        assert_eq!(
+            near_colour(&without, &with, w, (6, 18, cy - 6, cy + 6), rgb),
+            0
+        );
+    }
+    // The labels: text pixels right of the swatches, and nothing changes in the upper right.
+    let text = near_colour(&with, &without, w, (22, 200, h - 60, h), [1.0, 1.0, 1.0]);
+    assert!(text > 50, "legend label pixels: {text}");
+    let corner = |img: &[u8]| {
+        (0..40)
+            .flat_map(|y| (w - 60..w).map(move |x| 3 * (y * w + x)))
+            .map(|i| img[i..i + 3].to_vec())
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(corner(&with), corner(&without));
+    // No marks, no legend: an overlay of text only draws no swatch.
+    assert!(
+        Overlay {
+            legend: true,
+            ..Default::default()
+        }
+        .legend_entries()
+        .is_empty()
+    );
+}

@@ -37,6 +37,18 @@ pub enum Failure {
     Diverged,
 }
 
+impl Failure {
+    /// The failure in words (`human contact`, `drop`, `timeout`, `diverged`).
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::HumanContact => "human contact",
+            Self::Drop => "drop",
+            Self::Timeout => "timeout",
+            Self::Diverged => "diverged",
+        }
+    }
+}
+
 /// What [`Task::evaluate`] says after a step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Outcome {
