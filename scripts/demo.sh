@@ -44,7 +44,7 @@ $BIN eval-controllers --task handover-r2h --controller reactive --controller bip
 $BIN render --task handover-r2h --controller bip --policy-run out/runs/bip-r2h --overlay --seed 1003 \
   --camera side --out out/bip_episode.mp4
 $BIN render --task handover-r2h --compare --controller oracle --controller reactive --controller ebip \
-  --policy-run out/runs/bip-r2h --seed 1003 --camera handover_close --overlay --width 320 --height 240 \
+  --policy-run out/runs/bip-r2h --seed 1000 --camera handover_close --overlay --width 320 --height 240 \
   --out out/compare_r2h.mp4 > out/compare_r2h.txt
 $BIN eval-controllers --task telemanip --episodes 20 --seed 0 > out/controllers_telemanip.md
 $BIN render --task telemanip --controller naive --seed 1 --camera dial_view --seconds 4 --out out/telemanip_episode.mp4
@@ -87,8 +87,8 @@ $BIN render --task telemanip --policy out/runs/intent-attention --overlay --seed
   echo "  point in orange, predicted path of the cube in blue)"
   echo "  out/intent_episode.mp4 (telemanipulation by predictive-attention: intended angle green, received white,"
   echo "  commanded from the prediction orange, on the dial)"
-  echo "  out/compare_r2h.mp4 (oracle, reactive and ebip on seed 1003 side by side, close up, each tile ending on its"
-  echo "  outcome: $(grep '^tile' out/compare_r2h.txt | cut -d' ' -f3- | paste -sd';' -))"
+  echo "  out/compare_r2h.mp4 (oracle, reactive and ebip on seed 1000 side by side, close up, each tile ending on its"
+  echo "  outcome: $(grep '^tile' out/compare_r2h.txt | cut -d" " -f3- | paste -sd";" - | sed "s/;/; /g"))"
   echo "- intent runs (telemanip data of 6 operators, 5 epochs each): out/runs/intent-attention ($(head -1 out/train_intent_attention.txt)),"
   echo "  out/runs/intent-lstm ($(head -1 out/train_intent_lstm.txt))"
   echo "- BIP run (oracle demonstrations, primitive, plots/primitive.png): out/runs/bip-r2h ($(head -1 out/train_bip.txt))"

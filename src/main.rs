@@ -13,6 +13,7 @@ mod episode_video;
 mod eval_cmd;
 mod infogail_cmd;
 mod intent_cmd;
+mod preflight;
 mod render_cmd;
 mod tables_cmd;
 mod train_cmd;

@@ -263,3 +263,48 @@ fn the_old_name_fbip_is_refused_with_the_new_one() {
         &[renamed],
     );
 }
+
+/// The observation-only EKF policy does what it was built for: from 24 oracle demonstrations
+/// it hands over far more often than the reactive controller, and touches the human less, on
+/// 20 seeds outside the demonstrations (docs/algorithms/bip.md's headline with 100 seeds and
+/// the default run).
+#[test]
+fn ebip_beats_the_reactive_controller_on_unseen_seeds() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = tmp.path().join("r2h");
+    ok(&hrigym(&[
+        "train",
+        "bip",
+        "--task",
+        "handover-r2h",
+        "--episodes",
+        "24",
+        "--out",
+        s(&run),
+    ]));
+    let out = ok(&hrigym(&[
+        "eval-controllers",
+        "--task",
+        "handover-r2h",
+        "--controller",
+        "reactive",
+        "--controller",
+        "ebip",
+        "--policy-run",
+        s(&run),
+        "--episodes",
+        "20",
+        "--seed",
+        "1000",
+        "--json",
+    ]));
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let (reactive, ebip) = (&v[0], &v[1]);
+    assert_eq!(ebip["controller"], "ebip");
+    let rate = |r: &serde_json::Value, k: &str| r[k].as_f64().unwrap();
+    assert!(
+        rate(ebip, "success_rate") >= rate(reactive, "success_rate") + 0.25,
+        "{out}"
+    );
+    assert!(rate(ebip, "contact") < rate(reactive, "contact"), "{out}");
+}

@@ -160,3 +160,37 @@ fn unbounded_work_and_wrapping_seeds_are_refused() {
         assert!(!out.exists(), "{args:?}: output left");
     }
 }
+
+/// Started in a working folder that has been deleted, every subcommand says so and exits 1
+/// (libtorch's oneMKL would abort while the libraries load: `src/preflight.rs`).
+#[test]
+fn a_deleted_working_folder_is_named_not_an_abort_in_onemkl() {
+    let tmp = tempfile::tempdir().unwrap();
+    let gone = tmp.path().join("gone");
+    std::fs::create_dir(&gone).unwrap();
+    for args in [
+        &["--version"][..],
+        &["tables"],
+        &["eval-controllers", "--task", "telemanip"],
+    ] {
+        let o = std::process::Command::new("sh")
+            .args([
+                "-c",
+                "cd \"$1\" && rmdir \"$1\" && shift && exec \"$@\"",
+                "sh",
+            ])
+            .arg(&gone)
+            .arg(env!("CARGO_BIN_EXE_hrigym"))
+            .args(args)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+        assert!(
+            err.contains("the working folder no longer exists"),
+            "{args:?}: {err}"
+        );
+        assert!(!err.contains("oneMKL"), "{err}");
+        std::fs::create_dir(&gone).unwrap();
+    }
+}
