@@ -116,7 +116,11 @@ fn main() -> std::process::ExitCode {
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            // Numbers short: serde prints a float's every digit (1e308 as 309 of them).
+            eprintln!(
+                "error: {}",
+                hrigym_sim::check::short_numbers(&format!("{e:#}"))
+            );
             std::process::ExitCode::FAILURE
         }
     }

@@ -98,6 +98,22 @@ fn inputs(dir: &Path) -> Vec<(&'static str, Vec<String>)> {
     ]
 }
 
+/// The longest run of consecutive ASCII digits in `text`, outside the lines a TOML parse error
+/// quotes from the file (`12 | hidden = ...`: the file's own text, which `toml` writes in full).
+fn longest_digit_run(text: &str) -> usize {
+    text.lines()
+        .filter(|l| {
+            !l.trim_start()
+                .trim_start_matches(|c: char| c.is_ascii_digit())
+                .starts_with(" |")
+                && !l.trim_start().starts_with('|')
+        })
+        .flat_map(|l| l.split(|c: char| !c.is_ascii_digit()))
+        .map(str::len)
+        .max()
+        .unwrap_or(0)
+}
+
 #[test]
 fn random_config_values_never_panic_or_leave_a_folder() {
     let tmp = tempfile::tempdir().unwrap();
@@ -139,6 +155,10 @@ fn random_config_values_never_panic_or_leave_a_folder() {
                     refused += 1;
                     if err.contains("panicked") || err.trim().is_empty() {
                         failures.push(format!("{what}: {}", err.trim()));
+                    }
+                    // Numbers are shown short (1e308, not 309 digits), but for the file's quoted text.
+                    if longest_digit_run(&err) > 24 {
+                        failures.push(format!("{what}: a number in full: {}", err.trim()));
                     }
                     if out.exists() {
                         failures.push(format!("{what}: refused but left {}", out.display()));

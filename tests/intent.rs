@@ -81,6 +81,13 @@ fn telemanip_data_trains_an_intent_run_that_drives_the_hand() {
         windows.iter().all(|w| w.as_u64().unwrap() > 0),
         "{windows:?}"
     );
+    // The printed table is the JSON's numbers: each test row at m = 1, 5, 10, 20 holds hold's
+    // and the network's test MSE at that m.
+    let test_of = |p: usize, k: usize| preds[p]["test"][k - 1].as_f64().unwrap();
+    for k in [1usize, 5, 10, 20] {
+        let row = format!("| {k} | {:.3e} | {:.3e} |", test_of(0, k), test_of(1, k));
+        assert!(table.contains(&row), "'{row}' not in {table}");
+    }
 
     let out = ok(&hrigym(&[
         "eval-controllers",

@@ -4,6 +4,7 @@
 use std::sync::Arc;
 
 use hrigym_sim::SimError;
+use hrigym_sim::check::short_numbers;
 use hrigym_sim::env::{EnvConfig, Step, TaskConfig};
 use hrigym_sim::handles::SceneHandles;
 use hrigym_sim::mujoco_rs::prelude::MjModel;
@@ -15,22 +16,25 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+/// The Python exception of a library error: bad input is a `ValueError`, the rest a
+/// `RuntimeError`; numbers in the message shown short ([`short_numbers`]).
 pub(crate) fn to_py(e: SimError) -> PyErr {
+    let msg = short_numbers(&e.to_string());
     match e {
         SimError::BadInput { .. }
         | SimError::UnknownCamera { .. }
         | SimError::UnknownKeyframe { .. }
-        | SimError::MissingName { .. } => PyValueError::new_err(e.to_string()),
-        other => PyRuntimeError::new_err(other.to_string()),
+        | SimError::MissingName { .. } => PyValueError::new_err(msg),
+        _ => PyRuntimeError::new_err(msg),
     }
 }
 
 pub(crate) fn parse_config(task: &str, json: &str) -> PyResult<(TaskConfig, EnvConfig)> {
-    let mut v: serde_json::Value =
-        serde_json::from_str(json).map_err(|e| PyValueError::new_err(format!("config: {e}")))?;
+    let mut v: serde_json::Value = serde_json::from_str(json)
+        .map_err(|e| PyValueError::new_err(short_numbers(&format!("config: {e}"))))?;
     let env_cfg = match v.as_object_mut().and_then(|o| o.remove("env")) {
         Some(e) => serde_path_to_error::deserialize(e)
-            .map_err(|e| PyValueError::new_err(format!("env config: {e}")))?,
+            .map_err(|e| PyValueError::new_err(short_numbers(&format!("env config: {e}"))))?,
         None => EnvConfig::default(),
     };
     let task = TaskConfig::from_json(task, v).map_err(to_py)?;

@@ -21,6 +21,50 @@ impl std::fmt::Display for Shown {
     }
 }
 
+/// Longest run of digits a message shows as it is; a longer number is rewritten by
+/// [`short_numbers`].
+const MAX_DIGITS: usize = 24;
+
+/// `text` with every decimal number of more than 24 digits (such as serde's "invalid type:
+/// floating point `1000...0`", which prints a float's every digit) rewritten in scientific
+/// notation, so a message never carries a 309-digit number. Other text is unchanged.
+pub fn short_numbers(text: &str) -> String {
+    let b = text.as_bytes();
+    let mut out = String::with_capacity(text.len());
+    let mut i = 0;
+    while i < b.len() {
+        if !b[i].is_ascii_digit() {
+            // Copy up to the next digit (char boundaries: digits are ASCII).
+            let next = b[i..]
+                .iter()
+                .position(u8::is_ascii_digit)
+                .map_or(b.len(), |k| i + k);
+            out.push_str(&text[i..next]);
+            i = next;
+            continue;
+        }
+        // A number: digits, optionally a point and more digits.
+        let mut end = i;
+        while end < b.len() && b[end].is_ascii_digit() {
+            end += 1;
+        }
+        if end + 1 < b.len() && b[end] == b'.' && b[end + 1].is_ascii_digit() {
+            end += 1;
+            while end < b.len() && b[end].is_ascii_digit() {
+                end += 1;
+            }
+        }
+        let number = &text[i..end];
+        let digits = number.bytes().filter(u8::is_ascii_digit).count();
+        match number.parse::<f64>() {
+            Ok(x) if digits > MAX_DIGITS => out.push_str(&format!("{x:e}")),
+            _ => out.push_str(number),
+        }
+        i = end;
+    }
+    out
+}
+
 /// `v` is finite.
 pub fn finite(what: &'static str, v: f64) -> SimResult<()> {
     if v.is_finite() {
@@ -88,6 +132,20 @@ pub fn quaternion(what: &'static str, q: &[f64; 4]) -> SimResult<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn long_numbers_are_shown_short_and_the_rest_is_kept() {
+        let long = format!("floating point `{}`, expected usize", 1e308);
+        assert!(long.len() > 300);
+        assert_eq!(
+            short_numbers(&long),
+            "floating point `1e308`, expected usize"
+        );
+        let tiny = format!("got -{}", 1e-300);
+        assert_eq!(short_numbers(&tiny), "got -1e-300");
+        let kept = "line 12, column 10: 0.5 and 9223372036854775807 (\u{e9}) 1.";
+        assert_eq!(short_numbers(kept), kept);
+    }
 
     #[test]
     fn nan_fails_every_check_and_messages_name_the_field() {
