@@ -128,7 +128,12 @@ fn train_ppo_makes_a_policy_that_the_commands_use() {
     } else {
         ["contact", "drop", "timeout", "diverged"]
             .into_iter()
-            .zip(["HumanContact", "Drop", "Timeout", "Diverged"])
+            .zip([
+                "failure: human contact",
+                "failure: drop",
+                "failure: timeout",
+                "failure: diverged",
+            ])
             .find(|(k, _)| one[0][*k].as_f64() == Some(1.0))
             .map(|(_, v)| v)
             .expect("one episode ends one way")
