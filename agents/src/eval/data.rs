@@ -25,6 +25,10 @@ pub struct Split {
     pub eval: Vec<Trial>,
     /// Candidate goals.
     pub goals: Vec<Vec<f64>>,
+    /// The reach trials are a 3-D pose detector's wrist (the dataset's `detections/`), not the
+    /// truth; false for walks (their positions are a person detector's at every level, which
+    /// the walking settings assume).
+    pub detections: bool,
 }
 
 fn by_participant(
@@ -170,7 +174,12 @@ pub fn load_walk(dir: &Path) -> Result<Split, DataError> {
         return Err(DataError::path(&manifest, "lists no paths"));
     }
     let (train, eval) = by_participant(all, dir)?;
-    Ok(Split { train, eval, goals })
+    Ok(Split {
+        train,
+        eval,
+        goals,
+        detections: false,
+    })
 }
 
 /// The eye tracker's columns of a gaze CSV: the timestamp and everything after the ground truth
@@ -231,6 +240,7 @@ pub fn read_gaze(file: &Path) -> Result<Vec<GazeObs>, DataError> {
 /// detector's wrist where the dataset has one (`detections/`, the `study` level).
 pub fn load_reach(dir: &Path) -> Result<Split, DataError> {
     let (_, rows) = manifest_rows(dir, &["file", "participant", "goal"])?;
+    let detected = dir.join("detections");
     let manifest = dir.join("manifest.csv");
     let mut all = Vec::new();
     for (line, r) in &rows {
@@ -248,7 +258,6 @@ pub fn load_reach(dir: &Path) -> Result<Split, DataError> {
         )?;
         // Where the dataset has a 3-D detector's wrist (`detections/`), the trial is what it
         // detected from movement onset on (the truth's first moving frame); else the truth.
-        let detected = dir.join("detections");
         let samples: Vec<(f64, Vec<f64>)> = if detected.is_dir() {
             let onset = rows
                 .iter()
@@ -313,7 +322,12 @@ pub fn load_reach(dir: &Path) -> Result<Split, DataError> {
         }
         g.iter_mut().for_each(|v| *v /= *c as f64);
     }
-    Ok(Split { train, eval, goals })
+    Ok(Split {
+        train,
+        eval,
+        goals,
+        detections: detected.is_dir(),
+    })
 }
 
 /// Splits `trials` (a training half) by participant: the last `k` participants are held out

@@ -31,9 +31,10 @@ pub struct PhaseAnnRunConfig {
     pub task: Benchmark,
     /// Training participants held out for validation (the last ones of the training half).
     pub validation_participants: usize,
-    /// The detector (`model.seed` is set from the run's seed). Its defaults are the task's:
-    /// with `task = "walk"` every field the config file leaves out takes `eval-predictors`'
-    /// walking setting (features over samples 10 apart, labels by displacement).
+    /// The detector (`model.seed` is set from the run's seed). Its defaults are the data's:
+    /// with `task = "walk"`, or reaches of a 3-D detector (a dataset with `detections/`), every
+    /// field the config file leaves out takes `eval-predictors`' setting for that data
+    /// ([`PhaseAnnConfig::for_data`]).
     pub model: PhaseAnnConfig,
 }
 
@@ -110,16 +111,23 @@ impl Learner for PhaseAnnLearner {
     }
 
     fn resolve(cfg: &mut Self::Config, seed: u64, given: &toml::Table) {
-        if cfg.task == Benchmark::Walk {
-            let walk = PhaseAnnConfig::for_benchmark(Benchmark::Walk, seed);
+        // Reaches of a 3-D detector (the dataset's `detections/`) take its settings, as
+        // `eval-predictors` does.
+        let detections = cfg.task == Benchmark::Reach
+            && cfg
+                .dataset
+                .as_ref()
+                .is_some_and(|d| d.join("detections").is_dir());
+        if cfg.task == Benchmark::Walk || detections {
+            let preset = PhaseAnnConfig::for_data(cfg.task, detections, seed);
             let model = given.get("model").and_then(|m| m.as_table());
             let unset = |field: &str| !model.is_some_and(|m| m.contains_key(field));
-            // The fields whose walking setting differs from the reach one.
+            // The fields whose setting differs from the truth-reach one.
             if unset("span") {
-                cfg.model.span = walk.span;
+                cfg.model.span = preset.span;
             }
             if unset("homing_by") {
-                cfg.model.homing_by = walk.homing_by;
+                cfg.model.homing_by = preset.homing_by;
             }
         }
         cfg.model.seed = seed as i64;
@@ -261,6 +269,27 @@ mod tests {
         };
         PhaseAnnLearner::resolve(&mut cfg, 2, &toml::Table::new());
         assert_eq!(cfg.model, PhaseAnnConfig::for_benchmark(Benchmark::Walk, 2));
+    }
+
+    #[test]
+    fn a_reach_dataset_of_the_3d_detector_takes_the_detector_settings() {
+        let tmp = tempfile::tempdir().unwrap();
+        let data = tmp.path().join("grasp");
+        std::fs::create_dir_all(data.join("detections")).unwrap();
+        let text = format!("dataset = {:?}\n[model]\nepochs = 40\n", data.to_str().unwrap());
+        let cfg = resolved(&text);
+        let detected = PhaseAnnConfig::for_data(Benchmark::Reach, true, 4);
+        assert_eq!(
+            (cfg.model.span, cfg.model.homing_by),
+            (detected.span, detected.homing_by)
+        );
+        assert_eq!((detected.span, detected.homing_by), (5, Progress::Displacement));
+        // A field the file sets wins; without detections/ the truth settings stay.
+        let cfg = resolved(&format!("{text}span = 2\n"));
+        assert_eq!((cfg.model.span, cfg.model.homing_by), (2, Progress::Displacement));
+        std::fs::remove_dir(data.join("detections")).unwrap();
+        let cfg = resolved(&text);
+        assert_eq!((cfg.model.span, cfg.model.homing_by), (1, Progress::Arc));
     }
 
     #[test]

@@ -462,14 +462,29 @@ impl PhaseAnnConfig {
     /// features over samples 10 apart (1.3 s) and homing labels by displacement
     /// (`reports/2026-12-01-walking-predictors.md`).
     pub fn for_benchmark(task: Benchmark, seed: u64) -> Self {
-        match task {
-            Benchmark::Walk => Self {
+        Self::for_data(task, false, seed)
+    }
+
+    /// [`Self::for_benchmark`] for data whose reaches are a 3-D pose detector's wrist
+    /// (`detections`): its 13 mm jitter and gross errors drown the paper's consecutive-sample
+    /// features at 30 Hz as a person detector's do on walks, so features over samples 5 apart
+    /// (167 ms) and labels by displacement (`reports/2026-12-24-phase-ann-detector.md`; chosen
+    /// on a study dataset of seed 111, no evaluation seed).
+    pub fn for_data(task: Benchmark, detections: bool, seed: u64) -> Self {
+        match (task, detections) {
+            (Benchmark::Walk, _) => Self {
                 seed: seed as i64,
                 homing_by: Progress::Displacement,
                 span: 10,
                 ..Default::default()
             },
-            Benchmark::Reach => Self {
+            (Benchmark::Reach, true) => Self {
+                seed: seed as i64,
+                homing_by: Progress::Displacement,
+                span: 5,
+                ..Default::default()
+            },
+            (Benchmark::Reach, false) => Self {
                 seed: seed as i64,
                 ..Default::default()
             },

@@ -43,7 +43,7 @@ fn build(input: &EvalInput, run: Option<&Path>) -> Result<Contribution, Error> {
             (model, note)
         }
         None => {
-            let cfg = PhaseAnnConfig::for_benchmark(input.benchmark, input.seed);
+            let cfg = PhaseAnnConfig::for_data(input.benchmark, input.split.detections, input.seed);
             (
                 PhaseAnn::train(dim, &input.split.train, cfg)?,
                 String::new(),
