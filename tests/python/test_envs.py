@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import warnings
 
 import gymnasium
@@ -139,11 +140,10 @@ def test_bad_input_raises_clear_exceptions():
         gymnasium.make(IDS[0], colour="red")
     with pytest.raises(ValueError, match="goal_jitter"):
         gymnasium.make(IDS[0], goal_jitter=5.0)
-    # A float where an integer belongs: named, and the number shown short (serde would print
-    # all 309 digits of 1e308).
+    # A float where an integer belongs: named, and the number shown short (never 309 digits).
     with pytest.raises(ValueError, match="participants") as bad:
         gymnasium.make(IDS[0], participants=1e308)
-    assert "1e308" in str(bad.value) and "0" * 30 not in str(bad.value), str(bad.value)
+    assert re.search(r"1e\+?308", str(bad.value)) and "0" * 30 not in str(bad.value), str(bad.value)
     with pytest.raises(ValueError, match="unknown task"):
         hrigym.HrigymEnv(task="juggling")
     # Step after the end of an episode without reset.
