@@ -13,7 +13,7 @@ use hrigym_agents::irl::medirl::{
 };
 use hrigym_agents::irl::model::GoalModel;
 use hrigym_agents::irl::predictor::{ForecastGoals, InferenceConfig, IrlPredictor};
-use hrigym_agents::irl::smeirl::{Smeirl, SmeirlConfig, SmeirlData};
+use hrigym_agents::irl::smeirl::{Smeirl, SmeirlConfig, SmeirlData, proposal_log_q, sample_paths};
 use hrigym_agents::irl::soft_vi::{
     SoftViConfig, log_policy, path_log_likelihood, soft_value_iteration,
 };
@@ -394,6 +394,48 @@ fn the_gaze_prior_follows_fixations_and_ignores_dropouts() {
     );
     // The floor keeps every goal possible.
     assert!(after.iter().all(|p| *p >= 0.05 / 3.0 - 1e-12));
+}
+
+#[test]
+fn the_demonstration_among_its_samples_has_the_proposal_s_probability_and_bounds_the_objective() {
+    hrigym_agents::init_torch(None);
+    let (model, _) = mirrored();
+    let demos = &model.demos;
+    let cfg = SmeirlConfig::default();
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    // The sampler's own log q of each path is what proposal_log_q computes for it.
+    let start = demos.paths[0][0][0];
+    for (path, lq) in sample_paths(demos, 0, start, 20, &cfg, &mut rng) {
+        let again = proposal_log_q(demos, 0, &path, &cfg).unwrap();
+        assert!((again - lq).abs() < 1e-9, "{again} vs {lq}");
+    }
+    // A stay is not a proposal move.
+    assert_eq!(proposal_log_q(demos, 0, &[start, start], &cfg), None);
+    // With each demonstration among its own samples, R(tau) - log Z <= ln(K + 1) + log q(tau)
+    // for any weights, so L is bounded above: large weights cannot raise it without limit.
+    let data = SmeirlData::new(demos, &cfg, &mut rng).unwrap();
+    let bound: f64 = demos
+        .paths
+        .iter()
+        .enumerate()
+        .flat_map(|(g, ps)| ps.iter().map(move |p| (g, p)))
+        .map(|(g, p)| proposal_log_q(demos, g, p, &cfg).unwrap())
+        .sum::<f64>()
+        / data.m as f64
+        + ((cfg.samples_per_demo + 1) as f64).ln();
+    let sm = Smeirl::new(data.width);
+    for scale in [1.0, 10.0, 1e3] {
+        tch::no_grad(|| {
+            sm.w.shallow_clone().copy_(&tch::Tensor::from_slice(
+                &[1.0f64, -1.0, 0.5, 1.0, 2.0].map(|v| v * scale),
+            ));
+        });
+        let objective = -sm.loss(&data, 0.0).double_value(&[]);
+        assert!(
+            objective <= bound + 1e-9,
+            "scale {scale}: L {objective} > {bound}"
+        );
+    }
 }
 
 #[test]

@@ -8,7 +8,8 @@
 //! ([`sample_paths`]: each move drawn with probability proportional to exp(-sharpness * (change
 //! of the distance to the goal) / cell), stay excluded, until the goal or `max_length_factor`
 //! times the longest demonstration; unfinished samples are dropped):
-//! Z_i ~ (1/K_i) sum_k exp(R(psi_ik) - log q(psi_ik)). The objective (maximised) is
+//! Z_i ~ (1/K_i) sum_k exp(R(psi_ik) - log q(psi_ik)), tau_i itself among the psi_ik by default
+//! ([`SmeirlConfig::demo_in_samples`], which bounds the objective above). The objective (maximised) is
 //! [target-pred]'s L(w) = (1/M) sum_i [R(tau_i) - log Z_i] - l2 |w|^2, computed with logsumexp;
 //! its gradient is the demonstrations' discounted features minus the importance-weighted
 //! (softmax over R - log q) sample features of each one's own samples. [`SmeirlData`] holds the
@@ -43,6 +44,10 @@ pub struct SmeirlConfig {
     /// Soft value iteration for inference (gamma < 1); its gamma also discounts the returns
     /// training compares.
     pub soft_vi: SoftViConfig,
+    /// Count each demonstration among its own samples (with its probability under the
+    /// proposal), as guided cost learning (Finn, Levine and Abbeel, 2016) does: the objective is then bounded above, so a
+    /// proposal that never wanders like the demonstrations cannot drive the weights to infinity.
+    pub demo_in_samples: bool,
 }
 
 impl Default for SmeirlConfig {
@@ -60,8 +65,44 @@ impl Default for SmeirlConfig {
                 gamma: 0.95,
                 ..Default::default()
             },
+            demo_in_samples: true,
         }
     }
+}
+
+/// The proposal's log probability of `path` toward goal `g` ([`sample_paths`]' moves), or
+/// `None` where a step is not a move the proposal makes (a stay or a jump).
+pub fn proposal_log_q(demos: &Demos, g: usize, path: &[usize], cfg: &SmeirlConfig) -> Option<f64> {
+    let grid = &demos.grid;
+    let goal = demos.goal_cells[g];
+    let target = grid.centre(goal);
+    let dist = |s: usize| {
+        let c = grid.centre(s);
+        (0..3)
+            .map(|k| (c[k] - target[k]).powi(2))
+            .sum::<f64>()
+            .sqrt()
+    };
+    let mut logq = 0.0;
+    for w in path.windows(2) {
+        let (s, to) = (w[0], w[1]);
+        if s == goal {
+            break;
+        }
+        let a = grid.action_between(s, to).filter(|&a| a != STAY)?;
+        let d0 = dist(s);
+        let score = |n: usize| -cfg.proposal_sharpness * (dist(n) - d0) / grid.resolution();
+        let scores: Vec<f64> = (0..ACTIONS.len())
+            .filter(|&b| b != STAY)
+            .filter_map(|b| grid.next(s, b))
+            .map(score)
+            .collect();
+        let m = scores.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let z: f64 = scores.iter().map(|v| (v - m).exp()).sum();
+        grid.next(s, a)?;
+        logq += score(to) - m - z.ln();
+    }
+    Some(logq)
 }
 
 /// sum_t gamma^t [f(s_t), 1] over a path's cells before the goal (the goal collects no
@@ -170,7 +211,7 @@ impl SmeirlData {
     pub fn new(demos: &Demos, cfg: &SmeirlConfig, rng: &mut impl Rng) -> Result<Self, IrlError> {
         let gamma = cfg.soft_vi.gamma;
         let w = demos.features.width() + 1;
-        let k = cfg.samples_per_demo;
+        let k = cfg.samples_per_demo + usize::from(cfg.demo_in_samples);
         let m = demos.count();
         let (mut d, mut sf) = (Vec::with_capacity(m * w), vec![0.0; m * k * w]);
         let (mut nlq, mut lk) = (vec![f64::NEG_INFINITY; m * k], Vec::with_capacity(m));
@@ -181,7 +222,7 @@ impl SmeirlData {
                 let start = path.first().copied().ok_or_else(|| {
                     IrlError::bad("demonstrations", format!("goal {g}, path {j} is empty"))
                 })?;
-                let samples = sample_paths(demos, g, start, k, cfg, rng);
+                let mut samples = sample_paths(demos, g, start, cfg.samples_per_demo, cfg, rng);
                 if samples.is_empty() {
                     return Err(IrlError::bad(
                         "smeirl.proposal_sharpness",
@@ -189,6 +230,15 @@ impl SmeirlData {
                             "no proposal sample from the start of goal {g}'s demonstration {j} reached the goal; raise the sharpness or max_length_factor"
                         ),
                     ));
+                }
+                if cfg.demo_in_samples {
+                    let lq = proposal_log_q(demos, g, path, cfg).ok_or_else(|| {
+                        IrlError::bad(
+                            "demonstrations",
+                            format!("goal {g}, path {j} has a step that is not one grid move"),
+                        )
+                    })?;
+                    samples.push((path.clone(), lq));
                 }
                 for (n, (p, lq)) in samples.iter().enumerate() {
                     let row = (i * k + n) * w;

@@ -276,17 +276,26 @@ mod tests {
         let tmp = tempfile::tempdir().unwrap();
         let data = tmp.path().join("grasp");
         std::fs::create_dir_all(data.join("detections")).unwrap();
-        let text = format!("dataset = {:?}\n[model]\nepochs = 40\n", data.to_str().unwrap());
+        let text = format!(
+            "dataset = {:?}\n[model]\nepochs = 40\n",
+            data.to_str().unwrap()
+        );
         let cfg = resolved(&text);
         let detected = PhaseAnnConfig::for_data(Benchmark::Reach, true, 4);
         assert_eq!(
             (cfg.model.span, cfg.model.homing_by),
             (detected.span, detected.homing_by)
         );
-        assert_eq!((detected.span, detected.homing_by), (5, Progress::Displacement));
+        assert_eq!(
+            (detected.span, detected.homing_by),
+            (5, Progress::Displacement)
+        );
         // A field the file sets wins; without detections/ the truth settings stay.
         let cfg = resolved(&format!("{text}span = 2\n"));
-        assert_eq!((cfg.model.span, cfg.model.homing_by), (2, Progress::Displacement));
+        assert_eq!(
+            (cfg.model.span, cfg.model.homing_by),
+            (2, Progress::Displacement)
+        );
         std::fs::remove_dir(data.join("detections")).unwrap();
         let cfg = resolved(&text);
         assert_eq!((cfg.model.span, cfg.model.homing_by), (1, Progress::Arc));
