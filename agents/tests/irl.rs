@@ -401,7 +401,10 @@ fn the_demonstration_among_its_samples_has_the_proposal_s_probability_and_bounds
     hrigym_agents::init_torch(None);
     let (model, _) = mirrored();
     let demos = &model.demos;
-    let cfg = SmeirlConfig::default();
+    let cfg = SmeirlConfig {
+        demo_in_samples: true,
+        ..Default::default()
+    };
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     // The sampler's own log q of each path is what proposal_log_q computes for it.
     let start = demos.paths[0][0][0];

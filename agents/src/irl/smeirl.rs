@@ -8,9 +8,9 @@
 //! ([`sample_paths`]: each move drawn with probability proportional to exp(-sharpness * (change
 //! of the distance to the goal) / cell), stay excluded, until the goal or `max_length_factor`
 //! times the longest demonstration; unfinished samples are dropped):
-//! Z_i ~ (1/K_i) sum_k exp(R(psi_ik) - log q(psi_ik)), tau_i itself among the psi_ik by default
-//! ([`SmeirlConfig::demo_in_samples`], which bounds the objective above). The objective (maximised) is
-//! [target-pred]'s L(w) = (1/M) sum_i [R(tau_i) - log Z_i] - l2 |w|^2, computed with logsumexp;
+//! Z_i ~ (1/K_i) sum_k exp(R(psi_ik) - log q(psi_ik)), with tau_i itself among the psi_ik where
+//! [`SmeirlConfig::demo_in_samples`] says so (which bounds the objective above). The objective
+//! (maximised) is [target-pred]'s L(w) = (1/M) sum_i [R(tau_i) - log Z_i] - l2 |w|^2, computed with logsumexp;
 //! its gradient is the demonstrations' discounted features minus the importance-weighted
 //! (softmax over R - log q) sample features of each one's own samples. [`SmeirlData`] holds the
 //! discounted feature sums of every demonstration and sample; [`Smeirl::loss`] is -L as a
@@ -45,8 +45,9 @@ pub struct SmeirlConfig {
     /// training compares.
     pub soft_vi: SoftViConfig,
     /// Count each demonstration among its own samples (with its probability under the
-    /// proposal), as guided cost learning (Finn, Levine and Abbeel, 2016) does: the objective is then bounded above, so a
-    /// proposal that never wanders like the demonstrations cannot drive the weights to infinity.
+    /// proposal), as guided cost learning (Finn, Levine and Abbeel, 2016) does: the objective
+    /// is then bounded above, so a proposal that never wanders like the demonstrations cannot
+    /// drive the weights to infinity (`reports/2026-12-24-smeirl-study.md`; off by default).
     pub demo_in_samples: bool,
 }
 
@@ -65,7 +66,7 @@ impl Default for SmeirlConfig {
                 gamma: 0.95,
                 ..Default::default()
             },
-            demo_in_samples: true,
+            demo_in_samples: false,
         }
     }
 }
