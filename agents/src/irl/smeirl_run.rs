@@ -163,8 +163,13 @@ impl IrlLearner for SmeirlLearner {
 
     fn variant(cfg: &Self::Config) -> String {
         format!(
-            "{}{}",
+            "{}{}{}",
             cfg.data.features.set.suffix(),
+            if cfg.smeirl.demo_in_samples {
+                "-demo-samples"
+            } else {
+                ""
+            },
             cfg.data.inference.forecast.suffix()
         )
     }
@@ -265,5 +270,18 @@ impl Learner for SmeirlLearner {
 
     fn artifacts(&self, dir: &Path) -> Result<(), Error> {
         crate::irl::maps::write_maps(&*self.model()?, &dir.join("plots"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_demonstration_sampling_option_is_named_in_the_method() {
+        let mut cfg = SmeirlRunConfig::default();
+        assert_eq!(SmeirlLearner::variant(&cfg), "");
+        cfg.smeirl.demo_in_samples = true;
+        assert_eq!(SmeirlLearner::variant(&cfg), "-demo-samples");
     }
 }
