@@ -460,6 +460,7 @@ fn handover(args: &BenchmarkArgs, level: Level, dir: &Path) -> anyhow::Result<Ta
                 task,
                 &config,
                 named,
+                None,
                 "handover_close",
                 HANDOVER_SEED,
                 &dir.join(&file),
@@ -485,12 +486,14 @@ fn handover(args: &BenchmarkArgs, level: Level, dir: &Path) -> anyhow::Result<Ta
     })
 }
 
-/// Renders `drivers` on `task` (settings TOML `config`) from `seed` side by side into `out`
-/// (320x240 tiles from `camera`, overlays on, 30 fps); returns the tiles' outcomes in one line.
+/// Renders `drivers` (tiles labelled `labels`, or by the drivers' own labels) on `task`
+/// (settings TOML `config`) from `seed` side by side into `out` (320x240 tiles from `camera`,
+/// overlays on, 30 fps); returns the tiles' outcomes in one line.
 fn video(
     task: &str,
     config: &str,
     drivers: Vec<Named>,
+    labels: Option<Vec<String>>,
     camera: &str,
     seed: u64,
     out: &Path,
@@ -499,6 +502,7 @@ fn video(
         task,
         config: hrigym_sim::env::TaskConfig::from_toml(task, config, "the benchmark's settings")?,
         drivers,
+        labels,
         policy_run: None,
         seed,
         options: hrigym_sim::render::RenderOptions {
@@ -635,12 +639,17 @@ fn telemanip(args: &BenchmarkArgs, level: Level, dir: &Path) -> anyhow::Result<T
         for kind in ["attention", "lstm"] {
             drivers.push(Named::Run(root.join("runs").join(kind), ActionMode::Mean));
         }
+        // Tiles named by the network, not by the run folder's full path.
+        let labels = ["naive", "oracle", "attention", "lstm"]
+            .map(String::from)
+            .to_vec();
         let config = format!("level = \"{}\"\n", level.name());
         let file = "telemanip/compare.mp4";
         let line = video(
             "telemanip",
             &config,
             drivers,
+            Some(labels),
             "dial_view",
             TELEMANIP_SEED,
             &dir.join(file),

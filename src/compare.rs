@@ -41,6 +41,8 @@ pub struct Comparison<'a> {
     pub config: TaskConfig,
     /// The drivers, one tile each, in order.
     pub drivers: Vec<Named>,
+    /// Each tile's label, in driver order (none: the drivers' own labels, [`Named::label`]).
+    pub labels: Option<Vec<String>>,
     /// The run folder that named policies which learn from one (bip, ebip) load it from.
     pub policy_run: Option<PathBuf>,
     /// Episode seed.
@@ -135,6 +137,16 @@ impl Tile {
     }
 }
 
+impl Comparison<'_> {
+    /// Tile `k`'s label.
+    fn label(&self, k: usize) -> String {
+        match &self.labels {
+            Some(l) => l[k].clone(),
+            None => self.drivers[k].label(),
+        }
+    }
+}
+
 /// The width and height of a comparison of `n` tiles of `options`' size.
 pub fn frame_size(n: usize, options: &RenderOptions) -> (u32, u32) {
     let (cols, rows) = grid(n);
@@ -175,6 +187,11 @@ pub fn record(
         (2..=MAX_TILES).contains(&n),
         "--compare needs 2 to {MAX_TILES} drivers (--controller and --policy), got {n}"
     );
+    anyhow::ensure!(
+        c.labels.as_ref().is_none_or(|l| l.len() == n),
+        "{} tile labels for {n} drivers",
+        c.labels.as_ref().map_or(0, Vec::len)
+    );
     // Every driver and the camera resolve before any thread starts.
     c.options.validate(model)?;
     let probe = Env::new(
@@ -184,9 +201,9 @@ pub fn record(
         c.config.clone(),
         EnvConfig::default(),
     )?;
-    for d in &c.drivers {
+    for (k, d) in c.drivers.iter().enumerate() {
         d.driver(&probe, c.policy_run.as_deref())
-            .with_context(|| d.label())?;
+            .with_context(|| c.label(k))?;
     }
     drop(probe);
     let look = Look {
@@ -194,7 +211,7 @@ pub fn record(
         ..c.look.clone()
     };
     let mut tiles: Vec<Tile> = Vec::with_capacity(n);
-    for d in &c.drivers {
+    for (k, d) in c.drivers.iter().enumerate() {
         let (tx, rx) = sync_channel(AHEAD);
         let job = TileJob {
             task: c.task.to_string(),
@@ -205,7 +222,7 @@ pub fn record(
             options: c.options.clone(),
             fps: c.fps,
             look: Look {
-                label: Some(d.label()),
+                label: Some(c.label(k)),
                 ..look.clone()
             },
         };
@@ -227,8 +244,8 @@ pub fn record(
     let mut frame = vec![0u8; w as usize * h as usize * 3];
     loop {
         let mut fresh = false;
-        for (t, d) in tiles.iter_mut().zip(&c.drivers) {
-            fresh |= t.next(&d.label())?;
+        for (k, t) in tiles.iter_mut().enumerate() {
+            fresh |= t.next(&c.label(k))?;
         }
         if !fresh {
             break;
@@ -250,12 +267,12 @@ pub fn record(
     }
     tiles
         .into_iter()
-        .zip(&c.drivers)
-        .map(|(t, d)| {
+        .enumerate()
+        .map(|(k, t)| {
             let end = t
                 .end
-                .with_context(|| format!("{}: no episode end", d.label()))?;
-            Ok((d.label(), end))
+                .with_context(|| format!("{}: no episode end", c.label(k)))?;
+            Ok((c.label(k), end))
         })
         .collect()
 }

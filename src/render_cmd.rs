@@ -237,6 +237,7 @@ fn render_compare(
         task,
         config: crate::controllers_cmd::task_config(task, args.config.as_deref())?,
         drivers: drivers(args),
+        labels: None,
         policy_run: args.policy_run.clone(),
         seed: args.seed,
         options: options.clone(),

@@ -231,6 +231,7 @@ fn the_telemanip_leaderboard_scores_what_eval_intent_scores_with_intervals_and_a
         s(&cfg),
         "--resamples",
         "200",
+        "--videos",
         "--out",
         s(&out),
     ]));
@@ -239,6 +240,24 @@ fn the_telemanip_leaderboard_scores_what_eval_intent_scores_with_intervals_and_a
         md.contains("LSTM / attention MSE ratio") && md.contains("m = 20"),
         "{md}"
     );
+    // The comparison video: naive, oracle and the two networks in a 2x2 grid, each tile named.
+    assert!(md.contains("](telemanip/compare.mp4)"), "{md}");
+    for tile in ["naive: ", "oracle: ", "attention: ", "lstm: "] {
+        assert!(md.contains(tile), "'{tile}' not in {md}");
+    }
+    let probe = std::process::Command::new("ffprobe")
+        .args([
+            "-v",
+            "error",
+            "-show_entries",
+            "stream=width,height",
+            "-of",
+            "csv=p=0",
+        ])
+        .arg(out.join("telemanip/compare.mp4"))
+        .output()
+        .unwrap();
+    assert_eq!(String::from_utf8_lossy(&probe.stdout).trim(), "640,480");
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("leaderboard.json")).unwrap())
             .unwrap();
