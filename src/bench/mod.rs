@@ -17,6 +17,7 @@ mod intent;
 mod irl;
 mod physics;
 mod predictors;
+mod stages;
 mod trpo;
 
 use std::path::PathBuf;
@@ -65,6 +66,9 @@ pub enum BenchKind {
     Env,
     /// MEDIRL: soft value iteration + forward pass against NumPy, training time, inference latency.
     Irl,
+    /// MuJoCo's stage timers per physics step, contacts, constraint rows and solver iterations,
+    /// per task under its oracle (`--repeats` episodes each).
+    Stages,
 }
 
 pub(crate) fn median(mut v: Vec<f64>) -> f64 {
@@ -105,6 +109,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         BenchKind::Human => human::bench_human(args),
         BenchKind::Predictors => predictors::bench_predictors(args),
         BenchKind::Env => env::bench_env(args),
+        BenchKind::Stages => stages::bench_stages(args),
         BenchKind::Bip => bip::bench_bip(args),
         BenchKind::Intent => intent::bench_intent(args),
         BenchKind::Trpo => trpo::bench_trpo(args),

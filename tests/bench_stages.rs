@@ -1,0 +1,45 @@
+//! End to end: `hrigym bench stages` reads MuJoCo's own stage timers (its timer callback
+//! installed), per task under its oracle, and the numbers are consistent with each other: the
+//! stages nest inside the step, collision inside position, and every constraint row count covers
+//! the contacts' rows.
+
+mod common;
+use common::{hrigym, ok};
+
+#[test]
+fn stage_timers_are_recorded_and_nest_for_every_task() {
+    let out = ok(&hrigym(&["bench", "stages", "--repeats", "1", "--json"]));
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    let tasks = v["tasks"].as_array().unwrap();
+    let names: Vec<&str> = tasks.iter().map(|t| t["task"].as_str().unwrap()).collect();
+    assert_eq!(names, ["handover-h2r", "handover-r2h", "telemanip"]);
+    for t in tasks {
+        let s = |k: &str| t["seconds_per_mj_step"][k].as_f64().unwrap();
+        let step = s("step");
+        assert!(step > 0.0 && step < 0.1, "{t}");
+        // Stages within the step, and the position stage's parts within it.
+        for k in ["forward", "position", "velocity", "constraint", "advance"] {
+            assert!(s(k) >= 0.0 && s(k) <= step * 1.001, "{k}: {t}");
+        }
+        assert!(
+            s("position") + s("velocity") + s("constraint") <= s("forward") * 1.01,
+            "{t}"
+        );
+        assert!(s("pos_collision") <= s("position") * 1.001, "{t}");
+        assert!(
+            s("col_broad") + s("col_narrow") <= s("pos_collision") * 1.01,
+            "{t}"
+        );
+        assert!(s("constraint") > 0.0 && s("pos_collision") > 0.0, "{t}");
+        assert_eq!(t["share_of_step"]["step"].as_f64(), Some(1.0));
+        // Every task holds something in the hand or on the table: contacts, and their rows.
+        let contacts = t["contacts_per_env_step"].as_f64().unwrap();
+        let rows = t["constraint_rows_per_env_step"].as_f64().unwrap();
+        assert!(contacts > 1.0 && rows >= contacts, "{t}");
+        assert!(
+            t["solver_iterations_per_env_step"].as_f64().unwrap() >= 1.0,
+            "{t}"
+        );
+        assert!(t["mj_steps"].as_f64().unwrap() > 100.0, "{t}");
+    }
+}
