@@ -2,8 +2,9 @@
 //! benchmark's videos).
 //!
 //! Contract: each driver runs its own env (the same task, config and seed) on a thread of its
-//! own with its own renderer (one EGL context per thread, made and freed on it), recorded by
-//! [`EpisodeRecorder`] with the driver's name as the tile's label. Frames come back over bounded
+//! own, recorded by [`EpisodeRecorder`] with the driver's name as the tile's label; every tile
+//! renders through one [`RenderThread`] (one GL context in the process: contexts made and freed
+//! on several threads at once crashed the EGL driver now and then). Frames come back over bounded
 //! channels and are tiled in driver order ([`grid`] layout, [`blit`]); a tile whose episode has
 //! ended keeps its final frame (with its outcome line) until the longest has ended, and the whole
 //! frame is then held `hold` frames. Each episode is the one `eval-controllers` runs on that seed
@@ -21,7 +22,8 @@ use hrigym_sim::env::{Env, EnvConfig, TaskConfig};
 use hrigym_sim::error::SimError;
 use hrigym_sim::handles::SceneHandles;
 use hrigym_sim::mujoco_rs::prelude::MjModel;
-use hrigym_sim::render::{RenderOptions, Renderer};
+use hrigym_sim::render::RenderOptions;
+use hrigym_sim::render_thread::RenderThread;
 use hrigym_sim::rollout::{EpisodeEnd, run_episode};
 use hrigym_sim::scene::load_model;
 use hrigym_sim::tiles::{MAX_TILES, blit, grid};
@@ -70,17 +72,18 @@ fn run_tile(
     model: Arc<MjModel>,
     handles: Arc<SceneHandles>,
     c: &TileJob,
+    renderer: Arc<RenderThread>,
     frames: SyncSender<Vec<u8>>,
 ) -> anyhow::Result<EpisodeEnd> {
     let mut env = Env::new(
-        model.clone(),
+        model,
         handles,
         &c.task,
         c.config.clone(),
         EnvConfig::default(),
     )?;
     let mut driver = c.named.driver(&env, c.policy_run.as_deref())?;
-    let mut renderer = Frames::Single(Renderer::new(&model, &c.options)?);
+    let mut renderer = Frames::Shared(renderer, Vec::new());
     let mut sink = ChannelSink(frames);
     let mut hook = EpisodeRecorder::new(
         &mut renderer,
@@ -99,7 +102,6 @@ struct TileJob {
     named: Named,
     policy_run: Option<PathBuf>,
     seed: u64,
-    options: RenderOptions,
     fps: u32,
     look: Look,
 }
@@ -210,6 +212,7 @@ pub fn record(
         hold: 0,
         ..c.look.clone()
     };
+    let shared = Arc::new(RenderThread::spawn(model.clone(), c.options.clone())?);
     let mut tiles: Vec<Tile> = Vec::with_capacity(n);
     for (k, d) in c.drivers.iter().enumerate() {
         let (tx, rx) = sync_channel(AHEAD);
@@ -219,17 +222,16 @@ pub fn record(
             named: d.clone(),
             policy_run: c.policy_run.clone(),
             seed: c.seed,
-            options: c.options.clone(),
             fps: c.fps,
             look: Look {
                 label: Some(c.label(k)),
                 ..look.clone()
             },
         };
-        let (m, h) = (model.clone(), handles.clone());
+        let (m, h, r) = (model.clone(), handles.clone(), shared.clone());
         let worker = std::thread::Builder::new()
             .name(format!("hrigym-compare-{}", tiles.len()))
-            .spawn(move || run_tile(m, h, &job, tx))
+            .spawn(move || run_tile(m, h, &job, r, tx))
             .context("cannot start a comparison thread")?;
         tiles.push(Tile {
             frames: rx,

@@ -12,19 +12,24 @@
 
 use hrigym_sim::SimResult;
 use hrigym_sim::env::{Env, Step};
+use std::sync::Arc;
+
 use hrigym_sim::mujoco_rs::prelude::{MjData, MjModel};
-use hrigym_sim::mujoco_rs::wrappers::mj_model::traits::ModelType;
 use hrigym_sim::overlay::Overlay;
 use hrigym_sim::render::{RenderOptions, Renderer};
+use hrigym_sim::render_thread::RenderThread;
 use hrigym_sim::rollout::{EpisodeHook, outcome_line};
 use hrigym_sim::tiles::TiledRenderer;
 
-/// One camera, or several tiled ([`TiledRenderer`]).
+/// One camera, several tiled ([`TiledRenderer`]), or one camera of a renderer shared with
+/// other threads ([`RenderThread`], the one GL context of a comparison's tiles).
 pub enum Frames {
     /// One camera.
     Single(Renderer),
     /// Several cameras in one frame.
     Tiled(TiledRenderer),
+    /// A shared render thread, and the last image it returned.
+    Shared(Arc<RenderThread>, Vec<u8>),
 }
 
 impl Frames {
@@ -38,23 +43,28 @@ impl Frames {
     }
 
     /// The frame of `data`, with `overlay` where given (tiles always carry their labels).
-    pub fn render<M: ModelType>(
+    pub fn render(
         &mut self,
-        data: &mut MjData<M>,
+        data: &mut MjData<Arc<MjModel>>,
         overlay: Option<&Overlay>,
     ) -> SimResult<&[u8]> {
         match (self, overlay) {
             (Self::Single(r), Some(o)) => r.render_overlay(data, o),
             (Self::Single(r), None) => r.render(data),
             (Self::Tiled(t), o) => t.render(data, o.unwrap_or(&Overlay::default())),
+            (Self::Shared(t, image), o) => {
+                *image = t.render(data, o.cloned())?;
+                Ok(image)
+            }
         }
     }
 
-    /// Frame width and height in pixels.
+    /// Frame width and height in pixels (a shared renderer's: unknown here, so 0 x 0).
     pub fn size(&self) -> (u32, u32) {
         match self {
             Self::Single(r) => (r.width(), r.height()),
             Self::Tiled(t) => (t.width(), t.height()),
+            Self::Shared(..) => (0, 0),
         }
     }
 }
