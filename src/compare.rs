@@ -3,8 +3,9 @@
 //!
 //! Contract: each driver runs its own env (the same task, config and seed) on a thread of its
 //! own, recorded by [`EpisodeRecorder`] with the driver's name as the tile's label; every tile
-//! renders through one [`RenderThread`] (one GL context in the process: contexts made and freed
-//! on several threads at once crashed the EGL driver now and then). Frames come back over bounded
+//! renders through one [`RenderThread`] (one GL context in the process; with one context per
+//! tile thread, a benchmark test once died without a message under CI's parallel load, and
+//! contexts made and freed on several threads at once are the likely cause, not reproduced). Frames come back over bounded
 //! channels and are tiled in driver order ([`grid`] layout, [`blit`]); a tile whose episode has
 //! ended keeps its final frame (with its outcome line) until the longest has ended, and the whole
 //! frame is then held `hold` frames. Each episode is the one `eval-controllers` runs on that seed
