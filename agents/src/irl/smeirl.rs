@@ -71,12 +71,17 @@ impl Default for SmeirlConfig {
     }
 }
 
-/// The proposal's log probability of `path` toward goal `g` ([`sample_paths`]' moves), or
-/// `None` where a step is not a move the proposal makes (a stay or a jump).
-pub fn proposal_log_q(demos: &Demos, g: usize, path: &[usize], cfg: &SmeirlConfig) -> Option<f64> {
+/// The proposal's moves from cell `s` toward goal `g`: each neighbour (stay excluded) with its
+/// unnormalised log weight, the largest weight `m` and the normaliser `z` of exp(weight - m).
+/// The one definition [`sample_paths`] draws from and [`proposal_log_q`] scores with.
+fn proposal_moves(
+    demos: &Demos,
+    g: usize,
+    s: usize,
+    cfg: &SmeirlConfig,
+) -> (Vec<(usize, f64)>, f64, f64) {
     let grid = &demos.grid;
-    let goal = demos.goal_cells[g];
-    let target = grid.centre(goal);
+    let target = grid.centre(demos.goal_cells[g]);
     let dist = |s: usize| {
         let c = grid.centre(s);
         (0..3)
@@ -84,24 +89,37 @@ pub fn proposal_log_q(demos: &Demos, g: usize, path: &[usize], cfg: &SmeirlConfi
             .sum::<f64>()
             .sqrt()
     };
+    let d0 = dist(s);
+    let mut moves: Vec<(usize, f64)> = Vec::with_capacity(26);
+    for a in 0..ACTIONS.len() {
+        if a == STAY {
+            continue;
+        }
+        if let Some(to) = grid.next(s, a) {
+            moves.push((
+                to,
+                -cfg.proposal_sharpness * (dist(to) - d0) / grid.resolution(),
+            ));
+        }
+    }
+    let m = moves.iter().map(|e| e.1).fold(f64::NEG_INFINITY, f64::max);
+    let z: f64 = moves.iter().map(|e| (e.1 - m).exp()).sum();
+    (moves, m, z)
+}
+
+/// The proposal's log probability of `path` toward goal `g` ([`sample_paths`]' moves), or
+/// `None` where a step is not a move the proposal makes (a stay or a jump).
+pub fn proposal_log_q(demos: &Demos, g: usize, path: &[usize], cfg: &SmeirlConfig) -> Option<f64> {
+    let goal = demos.goal_cells[g];
     let mut logq = 0.0;
     for w in path.windows(2) {
         let (s, to) = (w[0], w[1]);
         if s == goal {
             break;
         }
-        let a = grid.action_between(s, to).filter(|&a| a != STAY)?;
-        let d0 = dist(s);
-        let score = |n: usize| -cfg.proposal_sharpness * (dist(n) - d0) / grid.resolution();
-        let scores: Vec<f64> = (0..ACTIONS.len())
-            .filter(|&b| b != STAY)
-            .filter_map(|b| grid.next(s, b))
-            .map(score)
-            .collect();
-        let m = scores.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let z: f64 = scores.iter().map(|v| (v - m).exp()).sum();
-        grid.next(s, a)?;
-        logq += score(to) - m - z.ln();
+        let (moves, m, z) = proposal_moves(demos, g, s, cfg);
+        let (_, weight) = moves.iter().find(|(cell, _)| *cell == to)?;
+        logq += weight - m - z.ln();
     }
     Some(logq)
 }
@@ -134,16 +152,7 @@ pub fn sample_paths(
     cfg: &SmeirlConfig,
     rng: &mut impl Rng,
 ) -> Vec<(Vec<usize>, f64)> {
-    let grid = &demos.grid;
     let goal = demos.goal_cells[g];
-    let target = grid.centre(goal);
-    let dist = |s: usize| {
-        let c = grid.centre(s);
-        (0..3)
-            .map(|k| (c[k] - target[k]).powi(2))
-            .sum::<f64>()
-            .sqrt()
-    };
     let longest = demos.paths[g].iter().map(Vec::len).max().unwrap_or(1);
     let max_len = ((longest as f64) * cfg.max_length_factor).ceil() as usize;
     let mut out = Vec::with_capacity(count);
@@ -154,21 +163,7 @@ pub fn sample_paths(
         let mut path = vec![s];
         let mut logq = 0.0;
         while s != goal && path.len() <= max_len {
-            let d0 = dist(s);
-            let mut moves: Vec<(usize, f64)> = Vec::with_capacity(26);
-            for a in 0..ACTIONS.len() {
-                if a == STAY {
-                    continue;
-                }
-                if let Some(to) = grid.next(s, a) {
-                    moves.push((
-                        to,
-                        -cfg.proposal_sharpness * (dist(to) - d0) / grid.resolution(),
-                    ));
-                }
-            }
-            let m = moves.iter().map(|e| e.1).fold(f64::NEG_INFINITY, f64::max);
-            let z: f64 = moves.iter().map(|e| (e.1 - m).exp()).sum();
+            let (moves, m, z) = proposal_moves(demos, g, s, cfg);
             let mut u = rng.random::<f64>() * z;
             let mut pick = moves.len() - 1;
             for (i, e) in moves.iter().enumerate() {
