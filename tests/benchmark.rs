@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{fails, hrigym, ok, s};
+use common::{fails, hrigym, ok, probe_video, s};
 
 #[test]
 fn the_walk_leaderboard_ranks_the_line_ups_accuracies_with_intervals() {
@@ -245,19 +245,7 @@ fn the_telemanip_leaderboard_scores_what_eval_intent_scores_with_intervals_and_a
     for tile in ["naive: ", "oracle: ", "attention: ", "lstm: "] {
         assert!(md.contains(tile), "'{tile}' not in {md}");
     }
-    let probe = std::process::Command::new("ffprobe")
-        .args([
-            "-v",
-            "error",
-            "-show_entries",
-            "stream=width,height",
-            "-of",
-            "csv=p=0",
-        ])
-        .arg(out.join("telemanip/compare.mp4"))
-        .output()
-        .unwrap();
-    assert_eq!(String::from_utf8_lossy(&probe.stdout).trim(), "640,480");
+    assert_eq!(probe_video(&out.join("telemanip/compare.mp4")).2, "640x480");
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("leaderboard.json")).unwrap())
             .unwrap();
@@ -353,20 +341,8 @@ fn the_handover_leaderboard_links_a_comparison_video_whose_tiles_are_its_episode
             md.contains(&format!("]({file})")),
             "no link to {file}: {md}"
         );
-        let probe = std::process::Command::new("ffprobe")
-            .args([
-                "-v",
-                "error",
-                "-show_entries",
-                "stream=width,height",
-                "-of",
-                "csv=p=0",
-            ])
-            .arg(out.join(&file))
-            .output()
-            .unwrap();
-        let size = String::from_utf8_lossy(&probe.stdout).trim().to_string();
-        assert_eq!(size, format!("{},240", 320 * tiles), "{file}");
+        let size = probe_video(&out.join(&file)).2;
+        assert_eq!(size, format!("{}x240", 320 * tiles), "{file}");
         // With one episode a controller, each tile's outcome is its row's success (0 or 1).
         let line = notes
             .lines()

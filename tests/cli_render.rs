@@ -1,6 +1,9 @@
 //! End to end: `hrigym render` writes an H.264 MP4 that ffprobe decodes with the right frame
 //! count; bad input fails with a clear message and leaves nothing behind.
 
+mod common;
+use common::probe_video;
+
 use std::path::Path;
 use std::process::Command;
 
@@ -8,32 +11,6 @@ fn hrigym() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_hrigym"));
     c.current_dir(env!("CARGO_MANIFEST_DIR"));
     c
-}
-
-fn decoded_frames(path: &Path) -> (String, u64, String) {
-    let out = Command::new("ffprobe")
-        .args(["-v", "error", "-count_frames", "-select_streams", "v:0"])
-        .args([
-            "-show_entries",
-            "stream=codec_name,nb_read_frames,width,height",
-            "-of",
-            "csv=p=0",
-        ])
-        .arg(path)
-        .output()
-        .expect("ffprobe runs (scripts/setup.sh installs ffmpeg)");
-    assert!(
-        out.status.success(),
-        "ffprobe failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let text = String::from_utf8(out.stdout).unwrap();
-    let fields: Vec<&str> = text.trim().split(',').collect();
-    (
-        fields[0].to_string(),
-        fields[3].parse().unwrap(),
-        format!("{}x{}", fields[1], fields[2]),
-    )
 }
 
 #[test]
@@ -57,7 +34,7 @@ fn render_writes_a_decodable_h264_mp4() {
         .status()
         .unwrap();
     assert!(status.success());
-    let (codec, frames, size) = decoded_frames(&out);
+    let (codec, frames, size) = probe_video(&out);
     assert_eq!(codec, "h264");
     assert_eq!(frames, 20);
     assert_eq!(size, "320x240");
@@ -82,7 +59,7 @@ fn render_writes_a_decodable_h264_mp4() {
     assert!(err.contains("exists") && err.contains("--force"), "{err}");
     assert_eq!(std::fs::read_to_string(&precious).unwrap(), "mine");
     assert!(again(true).status.success());
-    assert_eq!(decoded_frames(&precious).1, 2);
+    assert_eq!(probe_video(&precious).1, 2);
 }
 
 fn fails_with(args: &[&str], needle: &str) {
@@ -190,8 +167,8 @@ fn a_policy_episode_with_overlays_renders_every_frame() {
     // The overlay changes the pictures, not the episode.
     let outcome = |l: &str| l.split("seed 2: ").nth(1).unwrap().to_string();
     assert_eq!(outcome(&lines[0]), outcome(&lines[1]), "{lines:?}");
-    let (_, n_plain, _) = decoded_frames(&plain);
-    let (_, n_drawn, size) = decoded_frames(&drawn);
+    let (_, n_plain, _) = probe_video(&plain);
+    let (_, n_drawn, size) = probe_video(&drawn);
     assert_eq!((n_plain, size.as_str()), (n_drawn, "160x120"));
     assert_ne!(
         std::fs::read(&plain).unwrap(),

@@ -3,28 +3,10 @@
 //! `--hold` seconds, and bad driver lists are refused before anything is written.
 
 mod common;
-use common::{fails, hrigym, ok, s};
+use common::{fails, hrigym, ok, probe_video, s};
 
 use std::path::Path;
 use std::process::Command;
-
-/// Frames and size of a video (ffprobe).
-fn probe(path: &Path) -> (u64, String) {
-    let out = Command::new("ffprobe")
-        .args(["-v", "error", "-count_frames", "-select_streams", "v:0"])
-        .args([
-            "-show_entries",
-            "stream=nb_read_frames,width,height",
-            "-of",
-            "csv=p=0",
-        ])
-        .arg(path)
-        .output()
-        .expect("ffprobe runs (scripts/setup.sh installs ffmpeg)");
-    let text = String::from_utf8(out.stdout).unwrap();
-    let f: Vec<&str> = text.trim().split(',').collect();
-    (f[2].parse().unwrap(), format!("{}x{}", f[0], f[1]))
-}
 
 /// The last frame of a video as RGB bytes.
 fn last_frame(path: &Path, w: usize, h: usize) -> Vec<u8> {
@@ -133,10 +115,10 @@ fn each_tile_is_its_driver_s_eval_controllers_episode() {
     // The seed tells the drivers apart (one succeeds, one touches the human).
     assert_ne!(tiles[0].1, tiles[1].1);
     // One tile per driver, side by side; the hold adds 1 s of frames.
-    let (n_held, size) = probe(&held);
+    let (_, n_held, size) = probe_video(&held);
     assert_eq!(size, "320x120");
     compare(&bare, "0");
-    let (n_bare, _) = probe(&bare);
+    let (_, n_bare, _) = probe_video(&bare);
     assert_eq!(n_held, n_bare + 10, "--hold 1 at 10 fps");
     // Each tile shows its own episode: the final frames differ between the tiles and neither is
     // blank.

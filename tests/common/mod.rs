@@ -3,6 +3,7 @@
 use std::process::{Command, Output};
 
 /// Runs the `hrigym` binary from the repository root.
+#[allow(dead_code)]
 pub fn hrigym(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_hrigym"))
         .current_dir(env!("CARGO_MANIFEST_DIR"))
@@ -75,4 +76,32 @@ pub fn fails(out: &Output, needles: &[&str]) {
 #[allow(dead_code)]
 pub fn s(p: &std::path::Path) -> &str {
     p.to_str().expect("a UTF-8 path")
+}
+
+/// Codec, decoded frame count and `WxH` size of a video's first stream (ffprobe).
+#[allow(dead_code)]
+pub fn probe_video(path: &std::path::Path) -> (String, u64, String) {
+    let out = Command::new("ffprobe")
+        .args(["-v", "error", "-count_frames", "-select_streams", "v:0"])
+        .args([
+            "-show_entries",
+            "stream=codec_name,nb_read_frames,width,height",
+            "-of",
+            "csv=p=0",
+        ])
+        .arg(path)
+        .output()
+        .expect("ffprobe runs (scripts/setup.sh installs ffmpeg)");
+    assert!(
+        out.status.success(),
+        "ffprobe failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    let fields: Vec<&str> = text.trim().split(',').collect();
+    (
+        fields[0].to_string(),
+        fields[3].parse().unwrap(),
+        format!("{}x{}", fields[1], fields[2]),
+    )
 }
