@@ -127,6 +127,34 @@ pub const ALGOS: &[Algo] = &[
         predictors: None,
     },
     Algo {
+        name: crate::imitation::BC,
+        summary: "behaviour cloning of the privileged oracle [dagger]: an observation-only MLP student fit to the teacher's actions on its own demonstrations",
+        product: Product::Policy,
+        policies: crate::imitation::policy::POLICIES_BC,
+        load_policy: Some(|dir, env| {
+            crate::imitation::policy::load(dir, env, crate::imitation::BC)
+        }),
+        dataset_is_name: false,
+        #[cfg(feature = "torch")]
+        train: train::<crate::imitation::learner::BcLearner>,
+        #[cfg(feature = "torch")]
+        predictors: None,
+    },
+    Algo {
+        name: crate::imitation::DAGGER,
+        summary: "DAgger [dagger]: the observation-only student acts (a decaying mixture with the privileged oracle), the oracle labels every visited state, the student retrains on the aggregate",
+        product: Product::Policy,
+        policies: crate::imitation::policy::POLICIES_DAGGER,
+        load_policy: Some(|dir, env| {
+            crate::imitation::policy::load(dir, env, crate::imitation::DAGGER)
+        }),
+        dataset_is_name: false,
+        #[cfg(feature = "torch")]
+        train: train::<crate::imitation::learner::DaggerLearner>,
+        #[cfg(feature = "torch")]
+        predictors: None,
+    },
+    Algo {
         name: crate::infogail::ALGO,
         summary: "InfoGAIL with TRPO [infogail-thesis] on the preprocessed grasp study: a generator of reaches per object size and a posterior that recovers the size; eval-infogail scores it",
         product: Product::Predictor,

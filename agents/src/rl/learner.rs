@@ -296,7 +296,8 @@ fn share(eps: &[&EpisodeStat], f: impl Fn(&EpisodeStat) -> bool) -> f64 {
     eps.iter().filter(|e| f(e)).count() as f64 / eps.len() as f64
 }
 
-fn episode_metrics(prefix: &str, eps: &[&EpisodeStat]) -> Metrics {
+/// The running episode metrics under `prefix` (`rollout/success_rate`, `.../contact`, ...).
+pub fn episode_metrics(prefix: &str, eps: &[&EpisodeStat]) -> Metrics {
     let n = eps.len().max(1) as f64;
     let fail = |f: Failure| move |e: &EpisodeStat| e.failure == Some(f);
     let mut m = vec![
@@ -325,6 +326,59 @@ fn episode_metrics(prefix: &str, eps: &[&EpisodeStat]) -> Metrics {
         m.push((format!("{prefix}/closest_handover_cm"), 100.0 * c));
     }
     m
+}
+
+/// The `eval/*` metrics of `episodes` episodes of `env` on seeds `seed..` driven by `net`'s
+/// deterministic action ([`mean_action`]): the episode metrics of the rollouts' running ones and
+/// `eval/time`, the mean execution time of the successes (0 without one).
+pub fn evaluate_mean_policy(
+    env: &mut Env,
+    net: &ActorCritic,
+    stats: &RunningMeanStd,
+    clip_obs: f64,
+    scale: &[f64],
+    seed: u64,
+    episodes: usize,
+) -> Result<Metrics, Error> {
+    let a = env.action_len();
+    let mut act = vec![0.0; a];
+    let mut eps = Vec::new();
+    let mut times = Vec::new();
+    for k in 0..episodes as u64 {
+        let mut obs = env.reset(Some(seed + k))?;
+        let (mut ret, mut len) = (0.0, 0usize);
+        loop {
+            mean_action(net, stats, clip_obs, scale, &obs, &mut act);
+            let s = env.step(&act)?;
+            ret += s.reward;
+            len += 1;
+            if s.terminated || s.truncated {
+                let m = s.info.metrics;
+                if let Some(t) = m.execution_time.filter(|_| m.success) {
+                    times.push(t);
+                }
+                eps.push(EpisodeStat {
+                    ret,
+                    len,
+                    success: m.success,
+                    failure: m.failure.or(s.info.failure),
+                    closest_handover: m.closest_handover,
+                });
+                break;
+            }
+            obs = s.obs;
+        }
+    }
+    let refs: Vec<&EpisodeStat> = eps.iter().collect();
+    let mut m = episode_metrics("eval", &refs);
+    m.retain(|(k, _)| k != "eval/episodes");
+    let t = if times.is_empty() {
+        0.0
+    } else {
+        times.iter().sum::<f64>() / times.len() as f64
+    };
+    m.push(("eval/time".into(), t));
+    Ok(m)
 }
 
 /// A fresh network for `obs` inputs and `act` outputs, weights from `seed`.
@@ -505,52 +559,15 @@ impl<U: UpdateRule> Learner for OnPolicyLearner<U> {
         Ok(m)
     }
     fn evaluate(&mut self) -> Result<Metrics, Error> {
-        let a = self.eval_env.action_len();
-        let mut act = vec![0.0; a];
-        let mut eps = Vec::new();
-        let mut times = Vec::new();
-        for k in 0..self.cfg.eval_episodes as u64 {
-            let mut obs = self.eval_env.reset(Some(self.cfg.eval_seed + k))?;
-            let (mut ret, mut len) = (0.0, 0usize);
-            loop {
-                mean_action(
-                    &self.net,
-                    &self.obs_stats,
-                    self.cfg.clip_obs,
-                    &self.cfg.action_scale,
-                    &obs,
-                    &mut act,
-                );
-                let s = self.eval_env.step(&act)?;
-                ret += s.reward;
-                len += 1;
-                if s.terminated || s.truncated {
-                    let m = s.info.metrics;
-                    if let Some(t) = m.execution_time.filter(|_| m.success) {
-                        times.push(t);
-                    }
-                    eps.push(EpisodeStat {
-                        ret,
-                        len,
-                        success: m.success,
-                        failure: m.failure.or(s.info.failure),
-                        closest_handover: m.closest_handover,
-                    });
-                    break;
-                }
-                obs = s.obs;
-            }
-        }
-        let refs: Vec<&EpisodeStat> = eps.iter().collect();
-        let mut m = episode_metrics("eval", &refs);
-        m.retain(|(k, _)| k != "eval/episodes");
-        let t = if times.is_empty() {
-            0.0
-        } else {
-            times.iter().sum::<f64>() / times.len() as f64
-        };
-        m.push(("eval/time".into(), t));
-        Ok(m)
+        evaluate_mean_policy(
+            &mut self.eval_env,
+            &self.net,
+            &self.obs_stats,
+            self.cfg.clip_obs,
+            &self.cfg.action_scale,
+            self.cfg.eval_seed,
+            self.cfg.eval_episodes,
+        )
     }
 
     fn tensors(&self) -> Vec<(String, Tensor)> {
