@@ -561,6 +561,7 @@ fn telemanip(args: &BenchmarkArgs, level: Level, dir: &Path) -> anyhow::Result<T
             episodes: None,
             model: Some(kind.into()),
             lookahead: None,
+            init: None,
             stop_after: None,
         };
         let stopped = crate::train_cmd::run(&train, std::sync::Arc::default())?;

@@ -54,6 +54,10 @@ pub struct TrainArgs {
     /// `--config assets/configs/intent_paper.toml`, one network of [glove-telemanip]'s protocol).
     #[arg(long)]
     pub lookahead: Option<usize>,
+    /// Run folder whose policy network starts this run (ppo, trpo: `learner.init`; a bc,
+    /// dagger, ppo or trpo run of the same task and hidden widths).
+    #[arg(long)]
+    pub init: Option<PathBuf>,
     /// Stop after this many iterations (checkpoint written), to be resumed later.
     #[arg(long)]
     pub stop_after: Option<usize>,
@@ -91,6 +95,9 @@ pub fn run(args: &TrainArgs, interrupt: Arc<AtomicBool>) -> anyhow::Result<bool>
     if args.lookahead.is_some() && args.algo != "intent" {
         anyhow::bail!("--lookahead is an intent setting; {} has none", args.algo);
     }
+    if args.init.is_some() && !["ppo", "trpo"].contains(&args.algo.as_str()) {
+        anyhow::bail!("--init is a ppo and trpo setting; {} has none", args.algo);
+    }
     let opts = TrainOptions {
         config: args.config.clone(),
         out: args.out.clone(),
@@ -105,6 +112,7 @@ pub fn run(args: &TrainArgs, interrupt: Arc<AtomicBool>) -> anyhow::Result<bool>
             variant,
             features: args.features.clone(),
             lookahead: args.lookahead,
+            init: args.init.clone(),
         },
         stop_after: args.stop_after,
         progress: true,

@@ -7,7 +7,8 @@
 //! env's teacher (a privileged scripted controller, one per env) writes its action from the
 //! world and the task's ground truth: that is the row's label. One uniform draw per step from
 //! the episode's own generator (seeded by the episode's seed) picks the executed action: the
-//! teacher's when it is below `beta`, else the student's (its mean, clipped to [-1, 1]). The
+//! teacher's when it is below `beta`, else the student's (its mean, clipped to [-1, 1]); the
+//! executed action is exactly the f32 the dataset records, so its rows replay. The
 //! student is asked only when `beta < 1`, for the raw observations of every env at once. What
 //! an episode does depends on its seed, `beta` and the student alone, whatever the thread count.
 
@@ -118,7 +119,10 @@ pub fn collect(
                     *o = f64::from(*m).clamp(-1.0, 1.0);
                 }
             } else {
-                act.copy_from_slice(&label);
+                // Rounded to the dataset's f32, so its executed column replays the episode exactly.
+                for (o, l) in act.iter_mut().zip(&label) {
+                    *o = f64::from(*l as f32);
+                }
             }
             out.rows.push(
                 &obs[i],

@@ -82,43 +82,62 @@ impl<S: Schedule> ImitationLearner<S> {
         &self.data
     }
 
-    /// `epochs` epochs over the dataset; returns the first and last epoch's mean loss.
+    /// `epochs` epochs over the dataset ([`fit`]); returns the first and last epoch's mean loss.
     fn fit(&mut self, iteration: usize) -> (f64, f64) {
         let (d, a) = (self.data.obs_len, self.data.act_len);
-        let n = self.data.len();
-        let x = Tensor::from_slice(&normalised(
-            &self.stats,
-            self.cfg.clip_obs,
-            &self.data.obs,
-            d,
-        ))
-        .view([n as i64, d as i64]);
-        let y = Tensor::from_slice(&self.data.labels).view([n as i64, a as i64]);
-        let params = self.net.policy_params();
+        let n = self.data.len() as i64;
+        let x = normalised(&self.stats, self.cfg.clip_obs, &self.data.obs, d);
+        let x = Tensor::from_slice(&x).view([n, d as i64]);
+        let y = Tensor::from_slice(&self.data.labels).view([n, a as i64]);
         let mut rng = ChaCha8Rng::seed_from_u64(self.cfg.seed);
         rng.set_stream(iteration as u64);
-        let mut order: Vec<i64> = (0..n as i64).collect();
-        let (mut first, mut last) = (f64::NAN, f64::NAN);
-        for epoch in 0..self.cfg.epochs {
-            order.shuffle(&mut rng);
-            let (mut sum, mut batches) = (0.0, 0usize);
-            for chunk in order.chunks(self.cfg.batch_size) {
-                let idx = Tensor::from_slice(chunk);
-                let xb = x.index_select(0, &idx);
-                let yb = y.index_select(0, &idx);
-                let loss = (self.net.mean(&xb) - yb).square().mean(Kind::Float);
-                self.opt.backward_step(&params, &loss);
-                sum += loss.double_value(&[]);
-                batches += 1;
-            }
-            let mean = sum / batches.max(1) as f64;
-            if epoch == 0 {
-                first = mean;
-            }
-            last = mean;
-        }
-        (first, last)
+        fit(
+            &self.net,
+            &mut self.opt,
+            &x,
+            &y,
+            self.cfg.epochs,
+            self.cfg.batch_size,
+            &mut rng,
+        )
     }
+}
+
+/// Trains `net`'s mean toward targets `y` (`[n, act]`) from inputs `x` (`[n, obs]`, already
+/// normalised): `epochs` passes in a fresh order from `rng` each, one Adam step per minibatch
+/// of `batch` rows on the mean squared error. Returns the first and the last epoch's mean loss
+/// (NaN without an epoch).
+pub fn fit(
+    net: &ActorCritic,
+    opt: &mut Adam,
+    x: &Tensor,
+    y: &Tensor,
+    epochs: usize,
+    batch: usize,
+    rng: &mut ChaCha8Rng,
+) -> (f64, f64) {
+    let params = net.policy_params();
+    let mut order: Vec<i64> = (0..x.size()[0]).collect();
+    let (mut first, mut last) = (f64::NAN, f64::NAN);
+    for epoch in 0..epochs {
+        order.shuffle(rng);
+        let (mut sum, mut batches) = (0.0, 0usize);
+        for chunk in order.chunks(batch.max(1)) {
+            let idx = Tensor::from_slice(chunk);
+            let xb = x.index_select(0, &idx);
+            let yb = y.index_select(0, &idx);
+            let loss = (net.mean(&xb) - yb).square().mean(Kind::Float);
+            opt.backward_step(&params, &loss);
+            sum += loss.double_value(&[]);
+            batches += 1;
+        }
+        let mean = sum / batches.max(1) as f64;
+        if epoch == 0 {
+            first = mean;
+        }
+        last = mean;
+    }
+    (first, last)
 }
 
 impl<S: Schedule> Learner for ImitationLearner<S> {

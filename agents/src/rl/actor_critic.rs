@@ -9,7 +9,10 @@
 //! from the caller's generator, never libtorch's, so rollouts are reproducible and need no
 //! libtorch generator state. Actions are Gaussian and unbounded; the env receives them clipped
 //! to [-1, 1] (SB3's behaviour for a Box action space without squashing), and the log-probability
-//! is that of the unclipped sample.
+//! is that of the unclipped sample. With an asymmetric critic ([`ActorCritic::asymmetric`]) the
+//! inputs are the observation followed by the task's privileged ground truth: the policy reads
+//! only the observation part, the value network everything (the critic is used in training
+//! only, so a deployed policy never needs what a robot cannot see).
 
 use rand::Rng;
 use rand_distr::StandardNormal;
@@ -56,18 +59,34 @@ pub struct ActorCritic {
     vf: nn::Sequential,
     log_std: Tensor,
     act: usize,
+    /// The policy reads the first this many inputs (an asymmetric critic reads them all).
+    actor_inputs: Option<i64>,
 }
 
 impl ActorCritic {
     /// Networks for `obs` inputs and `act` actions with `hidden` layer widths; weights from
     /// libtorch's generator (seed it first).
     pub fn new(obs: usize, act: usize, hidden: &[usize], log_std_init: f64) -> Self {
+        Self::asymmetric(obs, obs, act, hidden, log_std_init)
+    }
+
+    /// As [`Self::new`] with an asymmetric critic: inputs are `obs` values, of which the policy
+    /// reads only the first `actor_obs` (the robot's observation) and the value network all
+    /// (the observation and the privileged ground truth after it). `actor_obs == obs` is
+    /// [`Self::new`].
+    pub fn asymmetric(
+        obs: usize,
+        actor_obs: usize,
+        act: usize,
+        hidden: &[usize],
+        log_std_init: f64,
+    ) -> Self {
         let vs = nn::VarStore::new(tch::Device::Cpu);
-        let mut widths = vec![obs as i64];
-        widths.extend(hidden.iter().map(|h| *h as i64));
-        let mut pw = widths.clone();
+        let mut pw = vec![actor_obs.min(obs) as i64];
+        pw.extend(hidden.iter().map(|h| *h as i64));
         pw.push(act as i64);
-        let mut vw = widths;
+        let mut vw = vec![obs as i64];
+        vw.extend(hidden.iter().map(|h| *h as i64));
         vw.push(1);
         let root = vs.root();
         let pi = layers(&(&root / "pi"), &pw, 0.01);
@@ -79,7 +98,14 @@ impl ActorCritic {
             vf,
             log_std,
             act,
+            actor_inputs: (actor_obs < obs).then_some(actor_obs as i64),
         }
+    }
+
+    /// How many of the inputs the policy reads (all but the privileged tail with an
+    /// asymmetric critic).
+    pub fn actor_inputs(&self, obs: usize) -> usize {
+        self.actor_inputs.map_or(obs, |n| n as usize)
     }
 
     /// Every variable by name (`pi.l0.weight`, `log_std`, `vf.l1.bias`, ...), sorted by name.
@@ -114,7 +140,10 @@ impl ActorCritic {
 
     /// The policy's mean `[batch, act]`.
     pub fn mean(&self, obs: &Tensor) -> Tensor {
-        self.pi.forward(obs)
+        match self.actor_inputs {
+            Some(n) => self.pi.forward(&obs.narrow(-1, 0, n)),
+            None => self.pi.forward(obs),
+        }
     }
 
     /// The value `[batch]`.

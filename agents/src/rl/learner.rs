@@ -97,6 +97,17 @@ pub struct OnPolicyConfig<C> {
     /// perception limits from what control and exploration limit. Such a run's policy drives no
     /// robot: `eval-controllers` and the Python policies refuse it.
     pub privileged: bool,
+    /// Asymmetric actor-critic: the value network also sees the task's ground truth (the
+    /// privileged segments), the policy only the observation a robot has (Pinto et al. 2018,
+    /// [asym-ac]). The critic exists in training only, so the trained policy deploys on a
+    /// robot's observation; this is not `privileged` (which feeds the ground truth to the policy).
+    pub asymmetric_critic: bool,
+    /// A run folder (`bc`, `dagger`, `ppo` or `trpo`, the same task and `hidden`) whose policy
+    /// network and observation statistics start this run (`--init`); its value network,
+    /// log std and optimiser do not carry over (the value network starts fresh, the log std at
+    /// `log_std_init`). With `asymmetric_critic` the privileged inputs' statistics start at
+    /// mean 0, variance 1.
+    pub init: Option<std::path::PathBuf>,
     /// Evaluation episodes (deterministic actions).
     pub eval_episodes: usize,
     /// Seed of the first evaluation episode.
@@ -127,6 +138,8 @@ impl<C: Default> Default for OnPolicyConfig<C> {
             action_scale: Vec::new(),
             noise_correlation: Vec::new(),
             privileged: false,
+            asymmetric_critic: false,
+            init: None,
             eval_episodes: 20,
             eval_seed: 5000,
             update: C::default(),
@@ -157,9 +170,16 @@ impl<C> OnPolicyConfig<C> {
                 "set learner.privileged instead (an oracle diagnostic is labelled so)",
             ));
         }
+        if self.privileged && self.asymmetric_critic {
+            return Err(Error::bad(
+                "learner.asymmetric_critic",
+                "with learner.privileged the policy sees the ground truth already; set one of them",
+            ));
+        }
         let mut tcfg = task_config(task)?;
         tcfg.settings_mut().set_discount(self.gamma);
-        tcfg.settings_mut().set_privileged(self.privileged);
+        tcfg.settings_mut()
+            .set_privileged(self.privileged || self.asymmetric_critic);
         Ok(tcfg.with_overrides(task, &self.task_overrides, "learner.task_overrides")?)
     }
 
@@ -381,6 +401,108 @@ pub fn evaluate_mean_policy(
     Ok(m)
 }
 
+/// The observation's length without its privileged tail, or an error where a privileged
+/// segment is not at the end (the policy reads a prefix of the inputs).
+fn actor_len(env: &Env) -> Result<usize, Error> {
+    let layout = env.observation_layout();
+    let seen: usize = layout
+        .iter()
+        .take_while(|s| !s.privileged)
+        .map(|s| s.len)
+        .sum();
+    let tail_seen = layout
+        .iter()
+        .skip_while(|s| !s.privileged)
+        .find(|s| !s.privileged);
+    if let Some(s) = tail_seen {
+        return Err(Error::bad(
+            "learner.asymmetric_critic",
+            format!(
+                "the observed segment {} follows a privileged one (the policy reads a prefix)",
+                s.name
+            ),
+        ));
+    }
+    Ok(seen)
+}
+
+/// What `--init RUN` carries over: the policy network `net.pi.*` and the first `actor_obs`
+/// observation statistics of run `dir` (a `bc`, `dagger`, `ppo` or `trpo` run of `task`).
+fn init_from(
+    dir: &Path,
+    task: &str,
+    net: &ActorCritic,
+    stats: &mut RunningMeanStd,
+    actor_obs: usize,
+    act: usize,
+) -> Result<(), Error> {
+    #[derive(Default, serde::Deserialize)]
+    struct Part {
+        task: Option<String>,
+        #[serde(default)]
+        privileged: bool,
+    }
+    let algo = crate::algos::run_algo(dir)?;
+    let known = [
+        crate::imitation::BC,
+        crate::imitation::DAGGER,
+        crate::rl::PPO,
+        crate::rl::TRPO,
+    ];
+    if !known.contains(&algo.name) {
+        return Err(Error::path(
+            dir,
+            format!(
+                "learner.init: a '{}' run has no policy network to start from (bc, dagger, ppo or trpo)",
+                algo.name
+            ),
+        ));
+    }
+    let (file, ck) = crate::run::folder::read_run::<Part>(dir, algo.name)?;
+    if file.learner.task.as_deref() != Some(task) {
+        return Err(Error::path(
+            dir,
+            format!(
+                "learner.init: trained on {}, not {task}",
+                file.learner.task.as_deref().unwrap_or("no task")
+            ),
+        ));
+    }
+    if file.learner.privileged {
+        return Err(Error::path(
+            dir,
+            "learner.init: an oracle diagnostic (its policy saw ground truth)",
+        ));
+    }
+    let path = crate::run::train::checkpoint_path(dir);
+    for (n, mut t) in net.named() {
+        if !n.starts_with("pi.") {
+            continue;
+        }
+        let src = ck
+            .tensor(&format!("net.{n}"))
+            .ok_or_else(|| Error::path(&path, format!("learner.init: no net.{n}")))?;
+        if src.size() != t.size() {
+            return Err(Error::path(
+                &path,
+                format!(
+                    "learner.init: net.{n} has shape {:?}, this run's is {:?} (the same hidden widths, task and action length are needed; {act} actions here)",
+                    src.size(),
+                    t.size()
+                ),
+            ));
+        }
+        tch::no_grad(|| t.copy_(&src));
+    }
+    let mut init = RunningMeanStd::new(actor_obs);
+    init.from_json(&ck.state["obs_stats"])
+        .map_err(|e| Error::path(&path, format!("learner.init: obs_stats: {e}")))?;
+    stats.mean[..actor_obs].copy_from_slice(&init.mean);
+    stats.var[..actor_obs].copy_from_slice(&init.var);
+    stats.count = init.count;
+    Ok(())
+}
+
 /// A fresh network for `obs` inputs and `act` outputs, weights from `seed`.
 pub fn new_net<C>(cfg: &OnPolicyConfig<C>, obs: usize, act: usize, seed: u64) -> ActorCritic {
     tch::manual_seed(seed as i64);
@@ -456,6 +578,23 @@ impl<U: UpdateRule> Learner for OnPolicyLearner<U> {
                 _ => cfg.task = Some(t.clone()),
             }
         }
+        if let Some(init) = &cli.init {
+            let abs = std::fs::canonicalize(init)
+                .map_err(|e| Error::path(init, format!("--init: cannot open the run: {e}")))?;
+            match &cfg.init {
+                Some(f) if std::fs::canonicalize(f).ok().as_ref() != Some(&abs) => {
+                    return Err(Error::bad(
+                        "--init",
+                        format!(
+                            "{} contradicts learner.init = {} in the config file",
+                            init.display(),
+                            f.display()
+                        ),
+                    ));
+                }
+                _ => cfg.init = Some(abs),
+            }
+        }
         if cli.dataset.is_some() || cli.episodes.is_some() || cli.model.is_some() {
             return Err(Error::bad(
                 U::ALGO,
@@ -506,13 +645,23 @@ impl<U: UpdateRule> Learner for OnPolicyLearner<U> {
                 ));
             }
         }
-        let net = new_net(cfg, obs, act, seed);
+        let actor_obs = if cfg.asymmetric_critic {
+            actor_len(&eval_env)?
+        } else {
+            obs
+        };
+        tch::manual_seed(seed as i64);
+        let net = ActorCritic::asymmetric(obs, actor_obs, act, &cfg.hidden, cfg.log_std_init);
+        let mut obs_stats = RunningMeanStd::new(obs);
+        if let Some(init) = &cfg.init {
+            init_from(init, task, &net, &mut obs_stats, actor_obs, act)?;
+        }
         let mut collector = Collector::new(vec, seed, cfg.clip_obs)?;
         collector.action_scale = cfg.action_scale.clone();
         collector.noise_correlation = cfg.noise_correlation.iter().map(|r| *r as f32).collect();
         Ok(Self {
             collector,
-            obs_stats: RunningMeanStd::new(obs),
+            obs_stats,
             rewards: RewardScaler::new(cfg.n_envs, cfg.gamma, cfg.clip_reward),
             rule: U::new(&cfg.update, &net),
             cfg: cfg.clone(),

@@ -6,7 +6,9 @@
 //! observation and action lengths. Each step it normalises the observation with the run's
 //! frozen statistics and writes the Gaussian's mean, clipped to [-1, 1] (the deterministic
 //! action, as SB3's `predict(deterministic=True)`) and multiplied by the run's
-//! `action_scale` (none by default). [`load_sampled`] ([`ActionMode::Sample`]) instead draws
+//! `action_scale` (none by default). A run trained with an asymmetric critic deploys the same
+//! way: its policy network reads the observation alone, and of its statistics the policy keeps
+//! the observation's part. [`load_sampled`] ([`ActionMode::Sample`]) instead draws
 //! the action from the Gaussian, `mean + exp(log_std) * N(0, 1)` with the checkpoint's
 //! `net.log_std`, before the same clip (SB3's `predict(deterministic=False)`): the policy as
 //! its training rollouts ran it. The draws come from a ChaCha8 generator seeded with each
@@ -107,6 +109,8 @@ struct Learner {
     clip_obs: Option<f64>,
     #[serde(default)]
     privileged: bool,
+    #[serde(default)]
+    asymmetric_critic: bool,
     #[serde(default)]
     action_scale: Vec<f64>,
     #[serde(default)]
@@ -216,10 +220,18 @@ fn load_with(
         ));
     }
     let net = MlpMean::from_checkpoint(&ck, &path, "net.pi", obs, act)?;
-    let mut stats = RunningMeanStd::new(obs);
+    // An asymmetric critic's run normalised the observation and the privileged tail after it;
+    // the policy reads the observation's part.
+    let stored = match ck.state["obs_stats"]["mean"].as_array() {
+        Some(m) if file.learner.asymmetric_critic && m.len() > obs => m.len(),
+        _ => obs,
+    };
+    let mut stats = RunningMeanStd::new(stored);
     stats
         .from_json(&ck.state["obs_stats"])
         .map_err(|e| Error::path(&path, format!("obs_stats: {e}")))?;
+    stats.mean.truncate(obs);
+    stats.var.truncate(obs);
     let sampler = match mode {
         ActionMode::Mean => None,
         ActionMode::Sample => {

@@ -55,6 +55,8 @@ pub struct CliInputs {
     pub features: Option<String>,
     /// `--lookahead M` (intent: the network's output width).
     pub lookahead: Option<usize>,
+    /// `--init RUN` (ppo, trpo: the run whose policy starts this one).
+    pub init: Option<PathBuf>,
 }
 
 #[cfg(feature = "torch")]

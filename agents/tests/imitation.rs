@@ -1,0 +1,392 @@
+//! Behaviour cloning and DAgger: the fit recovers a linear teacher's matrix, DAgger's dataset
+//! grows by exactly the states its episodes visited with the teacher's actions on them as
+//! labels (checked by replaying each episode), and bc and dagger runs resume bit for bit and
+//! drive the env as policies.
+
+use std::path::Path;
+use std::sync::Mutex;
+
+use hrigym_agents::drivers::make_driver_with;
+use hrigym_agents::imitation::config::{BcSchedule, DaggerSchedule, ImitationConfig, Schedule};
+use hrigym_agents::imitation::learner::{BcLearner, DaggerLearner, fit};
+use hrigym_agents::nn::adam::{Adam, AdamConfig};
+use hrigym_agents::rl::actor_critic::ActorCritic;
+use hrigym_agents::rl::learner::{PpoLearner, PpoRunConfig, task_config};
+use hrigym_agents::run::Learner;
+use hrigym_agents::run::train::{RunConfig, RunFile, TrainOptions, train};
+use hrigym_sim::env::{Env, EnvConfig};
+use hrigym_sim::registry::make_controller;
+use hrigym_sim::rollout::{NoHook, run_episode};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
+use tch::Tensor;
+
+/// libtorch's global generator initialises weights: one seeded model at a time.
+static SEEDED: Mutex<()> = Mutex::new(());
+
+#[test]
+fn cloning_a_linear_teacher_recovers_its_matrix() {
+    let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
+    let (d, a, n) = (5usize, 3usize, 2000usize);
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let w: Vec<f32> = (0..a * d).map(|_| rng.random_range(-0.4..0.4)).collect();
+    let b: Vec<f32> = (0..a).map(|_| rng.random_range(-0.2..0.2)).collect();
+    let x: Vec<f32> = (0..n * d).map(|_| rng.sample(StandardNormal)).collect();
+    let mut y = vec![0f32; n * a];
+    for r in 0..n {
+        for i in 0..a {
+            y[r * a + i] = b[i] + (0..d).map(|j| w[i * d + j] * x[r * d + j]).sum::<f32>();
+        }
+    }
+    tch::manual_seed(0);
+    let net = ActorCritic::new(d, a, &[], 0.0);
+    let mut opt = Adam::new(
+        &net.policy_params(),
+        AdamConfig {
+            lr: 1e-2,
+            ..AdamConfig::default()
+        },
+    );
+    let xt = Tensor::from_slice(&x).view([n as i64, d as i64]);
+    let yt = Tensor::from_slice(&y).view([n as i64, a as i64]);
+    let (first, last) = fit(&net, &mut opt, &xt, &yt, 60, 64, &mut rng);
+    assert!(last < 1e-3 * first, "loss {first} -> {last}");
+    // The student's effective matrix and offset, read by probing: mean(e_j) - mean(0).
+    let probe = |v: &[f32]| {
+        hrigym_agents::rl::actor_critic::to_vec(&net.mean(&Tensor::from_slice(v).view([1, -1])))
+    };
+    let zero = probe(&vec![0.0; d]);
+    for i in 0..a {
+        assert!(
+            (zero[i] - b[i]).abs() < 5e-3,
+            "offset {i}: {} vs {}",
+            zero[i],
+            b[i]
+        );
+    }
+    for j in 0..d {
+        let mut e = vec![0.0; d];
+        e[j] = 1.0;
+        let col = probe(&e);
+        for i in 0..a {
+            let got = col[i] - zero[i];
+            assert!(
+                (got - w[i * d + j]).abs() < 5e-3,
+                "W[{i}][{j}]: {got} vs {}",
+                w[i * d + j]
+            );
+        }
+    }
+}
+
+fn small<S: Schedule>() -> ImitationConfig<S> {
+    ImitationConfig {
+        task: Some("handover-r2h".into()),
+        n_envs: 2,
+        threads: 2,
+        iterations: 3,
+        episodes: 3,
+        epochs: 2,
+        batch_size: 128,
+        hidden: vec![16],
+        eval_episodes: 1,
+        ..Default::default()
+    }
+}
+
+fn r2h_env() -> Env {
+    let model = std::sync::Arc::new(
+        hrigym_sim::scene::load_model(Path::new(hrigym_sim::DEFAULT_SCENE)).unwrap(),
+    );
+    let handles = std::sync::Arc::new(hrigym_sim::handles::SceneHandles::resolve(&model).unwrap());
+    Env::new(
+        model,
+        handles,
+        "handover-r2h",
+        task_config("handover-r2h").unwrap(),
+        EnvConfig::default(),
+    )
+    .unwrap()
+}
+
+#[test]
+fn daggers_dataset_is_every_visited_state_labelled_by_the_teacher() {
+    let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
+    let mut cfg: ImitationConfig<DaggerSchedule> = small();
+    cfg.schedule = DaggerSchedule {
+        beta: 0.5,
+        decay: 1.0,
+    };
+    let mut l = DaggerLearner::new(&cfg, 7).unwrap();
+    let mut before = 0;
+    for it in 1..=2 {
+        let m = l.train_step(it).unwrap();
+        let get = |k: &str| m.iter().find(|(n, _)| n == k).unwrap().1;
+        let visited = (get("rollout/episodes") * get("rollout/length")).round() as usize;
+        let data = l.dataset();
+        assert_eq!(get("rollout/episodes"), 3.0);
+        assert_eq!(data.len() - before, visited, "iteration {it}: rows added");
+        assert!(data.iteration[before..].iter().all(|i| *i == it as u32));
+        let by_student = data.by_student[before..].iter().filter(|s| **s).count();
+        if it == 1 {
+            assert_eq!(by_student, 0, "iteration 1 is the teacher's alone");
+        } else {
+            // beta 0.5: both act, about half the steps each.
+            let share = by_student as f64 / visited as f64;
+            assert!((0.3..0.7).contains(&share), "student share {share}");
+        }
+        before = data.len();
+    }
+    // Replaying each episode's executed actions from its seed visits the recorded states, and
+    // the teacher's action there is the label.
+    let data = l.dataset();
+    let mut env = r2h_env();
+    let mut teacher = make_controller("oracle", env.task()).unwrap();
+    let a = data.act_len;
+    let mut episodes: Vec<(u64, Vec<usize>)> = Vec::new();
+    for i in 0..data.len() {
+        match episodes
+            .iter_mut()
+            .find(|(s, _)| *s == data.episode_seed[i])
+        {
+            Some((_, rows)) => rows.push(i),
+            None => episodes.push((data.episode_seed[i], vec![i])),
+        }
+    }
+    assert_eq!(episodes.len(), 6, "3 episodes in each of 2 iterations");
+    let mut label = vec![0.0; a];
+    let mut seen = 0;
+    for (seed, rows) in &episodes {
+        let mut obs = env.reset(Some(*seed)).unwrap();
+        for (k, &i) in rows.iter().enumerate() {
+            assert_eq!(data.step[i] as usize, k, "seed {seed}: steps in order");
+            let o: Vec<f32> = obs.iter().map(|v| *v as f32).collect();
+            assert_eq!(o, data.obs_row(i), "row {i}: observation");
+            let p = env.task().privileged(env.world());
+            teacher.act(env.world(), &p, &mut label);
+            let l32: Vec<f32> = label.iter().map(|v| *v as f32).collect();
+            assert_eq!(l32, data.label_row(i), "row {i}: label");
+            if !data.by_student[i] {
+                assert_eq!(data.executed_row(i), data.label_row(i), "row {i}");
+            }
+            let act: Vec<f64> = data.executed_row(i).iter().map(|v| f64::from(*v)).collect();
+            let s = env.step(&act).unwrap();
+            // The episode ends exactly at its last recorded row.
+            assert_eq!(
+                s.terminated || s.truncated,
+                k + 1 == rows.len(),
+                "seed {seed}: step {k}"
+            );
+            obs = s.obs;
+            seen += 1;
+        }
+    }
+    assert_eq!(seen, data.len());
+}
+
+fn wrap<C>(algo: &str, learner: C) -> RunFile<C> {
+    RunFile {
+        algo: Some(algo.into()),
+        run: RunConfig {
+            seed: 4,
+            checkpoint_every: 1,
+            eval_every: 2,
+            torch_threads: 1,
+            ..Default::default()
+        },
+        learner,
+    }
+}
+
+fn opts<C: serde::Serialize>(dir: &Path, name: &str, file: &RunFile<C>) -> TrainOptions {
+    let cfg = dir.join(format!("{name}.toml"));
+    std::fs::write(&cfg, toml::to_string(file).unwrap()).unwrap();
+    TrainOptions {
+        config: Some(cfg),
+        out: Some(dir.join(name)),
+        ..Default::default()
+    }
+}
+
+/// A straight run and one stopped after an iteration and resumed give the same files, and the
+/// student drives an env through the policy registry.
+fn resumes_exactly_and_drives<L: Learner>(algo: &str, cfg: L::Config) {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = wrap(algo, cfg);
+    train::<L>(&opts(tmp.path(), "straight", &file)).unwrap();
+    let mut o = opts(tmp.path(), "resumed", &file);
+    o.stop_after = Some(1);
+    assert!(!train::<L>(&o).unwrap().finished());
+    let o = TrainOptions {
+        resume: Some(tmp.path().join("resumed")),
+        ..Default::default()
+    };
+    assert!(train::<L>(&o).unwrap().finished());
+    let read = |run: &str, f: &str| std::fs::read(tmp.path().join(run).join(f)).unwrap();
+    assert_eq!(
+        String::from_utf8(read("straight", "metrics.jsonl")).unwrap(),
+        String::from_utf8(read("resumed", "metrics.jsonl")).unwrap(),
+        "{algo}: metrics differ after a resume"
+    );
+    assert!(
+        read("straight", "checkpoint.safetensors") == read("resumed", "checkpoint.safetensors"),
+        "{algo}: the checkpoint differs after a resume"
+    );
+    let mut env = r2h_env();
+    let run = tmp.path().join("straight");
+    let mut driver = make_driver_with(algo, &env, Some(&run)).unwrap();
+    assert!(!driver.is_privileged());
+    let ep = run_episode(&mut env, &mut driver, 5000, &mut NoHook).unwrap();
+    assert!(ep.steps > 0);
+    // A missing run is refused with the command that makes one.
+    let e = make_driver_with(algo, &env, None).unwrap_err().to_string();
+    assert!(e.contains(&format!("{algo} --task handover-r2h")), "{e}");
+}
+
+#[test]
+fn a_bc_run_resumes_exactly_and_its_student_drives_the_env() {
+    let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
+    resumes_exactly_and_drives::<BcLearner>("bc", small::<BcSchedule>());
+}
+
+#[test]
+fn a_dagger_run_resumes_exactly_and_its_student_drives_the_env() {
+    let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
+    let mut cfg = small::<DaggerSchedule>();
+    cfg.iterations = 2;
+    resumes_exactly_and_drives::<DaggerLearner>("dagger", cfg);
+}
+
+#[test]
+fn a_teacher_that_the_task_does_not_have_is_refused_by_name() {
+    let mut cfg = small::<BcSchedule>();
+    cfg.teacher = "naive".into();
+    let e = BcLearner::new(&cfg, 0).unwrap_err().to_string();
+    assert!(e.contains("learner.teacher") && e.contains("oracle"), "{e}");
+    let mut cfg = small::<DaggerSchedule>();
+    cfg.schedule.beta = 1.5;
+    let e = DaggerLearner::new(&cfg, 0).unwrap_err().to_string();
+    assert!(e.contains("learner.schedule.beta"), "{e}");
+}
+
+#[test]
+fn the_asymmetric_critic_sees_the_ground_truth_and_the_policy_does_not() {
+    let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
+    tch::manual_seed(1);
+    let (obs, seen, act) = (121usize, 114usize, 7usize);
+    let net = ActorCritic::asymmetric(obs, seen, act, &[16], 0.0);
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let x: Vec<f32> = (0..obs).map(|_| rng.sample(StandardNormal)).collect();
+    let mut y = x.clone();
+    for v in &mut y[seen..] {
+        *v += 3.0;
+    }
+    let t = |v: &[f32]| Tensor::from_slice(v).view([1, -1]);
+    let to = hrigym_agents::rl::actor_critic::to_vec;
+    // Changing the privileged tail changes the value and leaves the action bit for bit.
+    assert_eq!(to(&net.mean(&t(&x))), to(&net.mean(&t(&y))));
+    assert_ne!(net.values(&x, 1), net.values(&y, 1));
+    // Changing the observation part changes the action.
+    let mut z = x.clone();
+    z[0] += 3.0;
+    assert_ne!(to(&net.mean(&t(&x))), to(&net.mean(&t(&z))));
+}
+
+fn ppo_small() -> PpoRunConfig {
+    let mut c = PpoRunConfig {
+        task: Some("handover-r2h".into()),
+        n_envs: 2,
+        threads: 2,
+        total_steps: 2 * 2 * 100,
+        n_steps: 100,
+        eval_episodes: 1,
+        hidden: vec![16],
+        ..Default::default()
+    };
+    c.update.batch_size = 100;
+    c.update.n_epochs = 1;
+    c
+}
+
+#[test]
+fn ppo_from_a_dagger_student_with_an_asymmetric_critic_starts_from_it_resumes_and_deploys() {
+    let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
+    let tmp = tempfile::tempdir().unwrap();
+    let mut student = small::<DaggerSchedule>();
+    student.iterations = 1;
+    train::<DaggerLearner>(&opts(tmp.path(), "student", &wrap("dagger", student))).unwrap();
+    let dir = tmp.path().join("student");
+    let mut cfg = ppo_small();
+    cfg.asymmetric_critic = true;
+    cfg.init = Some(dir.clone());
+    // The policy network and the observation's statistics are the student's.
+    let fresh = PpoLearner::new(&cfg, 9).unwrap();
+    let ck = hrigym_agents::run::checkpoint::Checkpoint::load(
+        &dir.join("checkpoint.safetensors"),
+        "dagger",
+    )
+    .unwrap();
+    let plain = r2h_env().observation_len();
+    for (name, t) in fresh.tensors() {
+        if name.starts_with("net.pi.") {
+            let src = ck.tensor(&name).unwrap();
+            assert!(t.equal(&src), "{name} is not the student's");
+            if name.ends_with("l0.weight") {
+                assert_eq!(
+                    t.size()[1],
+                    plain as i64,
+                    "the policy reads the observation only"
+                );
+            }
+        }
+        if name == "net.vf.l0.weight" {
+            assert_eq!(
+                t.size()[1],
+                plain as i64 + 7,
+                "the critic reads the ground truth too"
+            );
+        }
+    }
+    let mean = |v: &serde_json::Value| v["obs_stats"]["mean"].as_array().unwrap().clone();
+    let (s, p) = (mean(&fresh.state()), mean(&ck.state));
+    assert_eq!(
+        s[..plain],
+        p[..],
+        "the observation's statistics are the student's"
+    );
+    assert!(s[plain..].iter().all(|v| v.as_f64() == Some(0.0)));
+    // A run of it resumes exactly, and its policy drives a robot's (unprivileged) env.
+    let file = wrap("ppo", cfg);
+    train::<PpoLearner>(&opts(tmp.path(), "straight", &file)).unwrap();
+    let mut o = opts(tmp.path(), "resumed", &file);
+    o.stop_after = Some(1);
+    assert!(!train::<PpoLearner>(&o).unwrap().finished());
+    let o = TrainOptions {
+        resume: Some(tmp.path().join("resumed")),
+        ..Default::default()
+    };
+    assert!(train::<PpoLearner>(&o).unwrap().finished());
+    let read = |run: &str, f: &str| std::fs::read(tmp.path().join(run).join(f)).unwrap();
+    assert!(
+        read("straight", "checkpoint.safetensors") == read("resumed", "checkpoint.safetensors")
+    );
+    assert_eq!(
+        read("straight", "metrics.jsonl"),
+        read("resumed", "metrics.jsonl")
+    );
+    let mut env = r2h_env();
+    let run = tmp.path().join("straight");
+    let mut driver = make_driver_with("ppo", &env, Some(&run)).unwrap();
+    let ep = run_episode(&mut env, &mut driver, 5000, &mut NoHook).unwrap();
+    assert!(ep.steps > 0);
+    // Starting from a run of another task is refused, naming it.
+    let mut bad = ppo_small();
+    bad.task = Some("handover-h2r".into());
+    bad.init = Some(dir);
+    let e = PpoLearner::new(&bad, 0).unwrap_err().to_string();
+    assert!(
+        e.contains("learner.init") && e.contains("handover-r2h"),
+        "{e}"
+    );
+}
