@@ -8,10 +8,12 @@ use std::sync::Mutex;
 
 use hrigym_agents::drivers::make_driver_with;
 use hrigym_agents::imitation::config::{BcSchedule, DaggerSchedule, ImitationConfig, Schedule};
-use hrigym_agents::imitation::learner::{BcLearner, DaggerLearner, fit};
+use hrigym_agents::imitation::learner::{BcLearner, DaggerLearner, fit, inputs};
 use hrigym_agents::nn::adam::{Adam, AdamConfig};
 use hrigym_agents::rl::actor_critic::ActorCritic;
+use hrigym_agents::rl::frames::FrameStack;
 use hrigym_agents::rl::learner::{PpoLearner, PpoRunConfig, task_config};
+use hrigym_agents::rl::normalize::RunningMeanStd;
 use hrigym_agents::run::Learner;
 use hrigym_agents::run::train::{RunConfig, RunFile, TrainOptions, train};
 use hrigym_sim::env::{Env, EnvConfig};
@@ -155,6 +157,23 @@ fn daggers_dataset_is_every_visited_state_labelled_by_the_teacher() {
         }
     }
     assert_eq!(episodes.len(), 6, "3 episodes in each of 2 iterations");
+    // The training inputs with 3 frames are what a FrameStack fed each episode's rows gives,
+    // which is how the deployed student builds its input.
+    let mut stats = RunningMeanStd::new(data.obs_len);
+    let all: Vec<f64> = data.obs.iter().map(|v| f64::from(*v)).collect();
+    stats.update(&all);
+    let x = inputs(&stats, 10.0, data, 3);
+    let w = 3 * data.obs_len;
+    for (_, rows) in &episodes {
+        let mut f = FrameStack::new(3);
+        for &i in rows {
+            let o: Vec<f64> = data.obs_row(i).iter().map(|v| f64::from(*v)).collect();
+            f.push(&o);
+            let mut want = Vec::new();
+            f.input_into(&stats, 10.0, &mut want);
+            assert_eq!(&x[i * w..(i + 1) * w], &want[..], "row {i}: stacked input");
+        }
+    }
     let mut label = vec![0.0; a];
     let mut seen = 0;
     for (seed, rows) in &episodes {
@@ -256,6 +275,22 @@ fn a_dagger_run_resumes_exactly_and_its_student_drives_the_env() {
     let mut cfg = small::<DaggerSchedule>();
     cfg.iterations = 2;
     resumes_exactly_and_drives::<DaggerLearner>("dagger", cfg);
+}
+
+#[test]
+fn a_student_of_several_observations_resumes_drives_and_is_no_ppo_start() {
+    let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
+    let mut cfg = small::<DaggerSchedule>();
+    cfg.iterations = 2;
+    cfg.history = 3;
+    resumes_exactly_and_drives::<DaggerLearner>("dagger", cfg.clone());
+    let tmp = tempfile::tempdir().unwrap();
+    cfg.iterations = 1;
+    train::<DaggerLearner>(&opts(tmp.path(), "student", &wrap("dagger", cfg))).unwrap();
+    let mut ppo = ppo_small();
+    ppo.init = Some(tmp.path().join("student"));
+    let e = PpoLearner::new(&ppo, 0).unwrap_err().to_string();
+    assert!(e.contains("history = 3"), "{e}");
 }
 
 #[test]

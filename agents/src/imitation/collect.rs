@@ -9,7 +9,8 @@
 //! the episode's own generator (seeded by the episode's seed) picks the executed action: the
 //! teacher's when it is below `beta`, else the student's (its mean, clipped to [-1, 1]); the
 //! executed action is exactly the f32 the dataset records, so its rows replay. The
-//! student is asked only when `beta < 1`, for the raw observations of every env at once. What
+//! student is asked only when `beta < 1`, for every env at once, with each env's newest
+//! `history` observations of its episode ([`FrameStack`]). What
 //! an episode does depends on its seed, `beta` and the student alone, whatever the thread count.
 
 use hrigym_sim::task::controllers::Controller;
@@ -19,6 +20,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::dataset::{Dataset, Origin};
 use crate::error::Error;
+use crate::rl::frames::FrameStack;
 use crate::rl::rollout::EpisodeStat;
 
 /// What one collection produced.
@@ -60,15 +62,16 @@ impl Slot {
 }
 
 /// Runs the episodes of `seeds`; see the module docs. `teachers` holds one controller per env;
-/// `student` maps the raw observations of every env (one `Vec` each) to their unclipped mean
-/// actions, back to back.
+/// `student` maps every env's newest observations (a [`FrameStack`] of `history` frames each)
+/// to their unclipped mean actions, back to back.
 pub fn collect(
     vec: &mut VecEnv,
     teachers: &mut [Box<dyn Controller>],
     seeds: &[u64],
     beta: f64,
     iteration: u32,
-    student: &mut dyn FnMut(&[Vec<f64>]) -> Vec<f32>,
+    history: usize,
+    student: &mut dyn FnMut(&[FrameStack]) -> Vec<f32>,
 ) -> Result<Collection, Error> {
     let n = vec.len();
     if teachers.len() != n {
@@ -92,11 +95,19 @@ pub fn collect(
         .map(|s| s.as_ref().map_or(0, |s| s.seed))
         .collect();
     let mut obs = vec.reset_each(&first)?;
+    let mut stacks: Vec<FrameStack> = obs
+        .iter()
+        .map(|o| {
+            let mut f = FrameStack::new(history);
+            f.push(o);
+            f
+        })
+        .collect();
     let mut label = vec![0.0; a];
     let mut actions = vec![0.0; n * a];
     while slots.iter().any(Option::is_some) {
         let means = if beta < 1.0 {
-            student(&obs)
+            student(&stacks)
         } else {
             Vec::new()
         };
@@ -162,6 +173,10 @@ pub fn collect(
                     };
                 }
             }
+            if resetting[i] {
+                stacks[i].clear();
+            }
+            stacks[i].push(&s.obs);
             obs[i] = s.obs;
         }
     }

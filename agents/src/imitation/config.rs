@@ -4,7 +4,7 @@
 //! differs ([`BcSchedule`]: none, the teacher always acts; [`DaggerSchedule`]: the mixture
 //! weight). Every field is documented and defaulted; [`ImitationConfig::validate`] names the
 //! first field out of range. The fields a trained policy reads to deploy (`task`, `clip_obs`,
-//! `task_overrides`) have the names and meaning of a `ppo` run's, so [`crate::rl::policy`] loads
+//! `task_overrides`, `history`) have the names and meaning of a `ppo` run's, so [`crate::rl::policy`] loads
 //! the student and `ppo --init` starts from it.
 
 use hrigym_sim::env::TaskConfig;
@@ -112,6 +112,10 @@ pub struct ImitationConfig<S> {
     pub lr: f64,
     /// Hidden layer widths of the student (tanh), as a `ppo` run's `hidden`.
     pub hidden: Vec<usize>,
+    /// Observations the student's input holds: the newest and the `history - 1` before it in
+    /// the episode ([`crate::rl::frames`]; 1: the observation alone, a `ppo` run's input, which
+    /// `ppo --init` needs).
+    pub history: usize,
     /// Clip of normalised observations (as a `ppo` run's).
     pub clip_obs: f64,
     /// Fields of the task's settings that differ from its default (`[learner.task_overrides]`,
@@ -142,6 +146,7 @@ impl<S: Schedule> Default for ImitationConfig<S> {
             batch_size: 256,
             lr: 1e-3,
             hidden: vec![256, 256],
+            history: 1,
             clip_obs: 10.0,
             task_overrides: toml::Table::new(),
             eval_episodes: 20,
@@ -215,6 +220,7 @@ impl<S: Schedule> ImitationConfig<S> {
                             .all(|h| crate::error::width_ok(*h as i64)),
                     "at most 64 layers (none: a linear student), each width in 1..=4096",
                 ),
+                ("history", (1..=64).contains(&self.history), "in 1..=64"),
                 (
                     "clip_obs",
                     self.clip_obs.is_finite() && self.clip_obs > 0.0,

@@ -32,6 +32,7 @@ use super::dataset::Dataset;
 use crate::error::Error;
 use crate::nn::adam::{Adam, AdamConfig};
 use crate::rl::actor_critic::ActorCritic;
+use crate::rl::frames::{FrameStack, rows_back};
 use crate::rl::learner::{episode_metrics, evaluate_mean_policy, load_net};
 use crate::rl::normalize::RunningMeanStd;
 use crate::rl::rollout::{EpisodeStat, episode_seed};
@@ -64,14 +65,25 @@ pub type BcLearner = ImitationLearner<BcSchedule>;
 /// `hrigym train dagger`.
 pub type DaggerLearner = ImitationLearner<DaggerSchedule>;
 
-/// The student's normalised inputs of `rows` raw observations (`d` each).
-fn normalised(stats: &RunningMeanStd, clip: f64, rows: &[f32], d: usize) -> Vec<f32> {
-    let mut out = Vec::with_capacity(rows.len());
+/// The student's normalised inputs of every row of `data` with `history` frames each, built
+/// by the rule of [`crate::rl::frames`] from the rows before it in its episode.
+pub fn inputs(stats: &RunningMeanStd, clip: f64, data: &Dataset, history: usize) -> Vec<f32> {
+    let d = data.obs_len;
+    let episode: Vec<(u32, u64)> = data
+        .iteration
+        .iter()
+        .zip(&data.episode_seed)
+        .map(|(i, s)| (*i, *s))
+        .collect();
+    let back = rows_back(&episode, &data.step, history);
+    let mut out = Vec::with_capacity(data.len() * d * history);
     let mut x = Vec::with_capacity(d);
-    for r in rows.chunks_exact(d) {
-        x.clear();
-        x.extend(r.iter().map(|v| f64::from(*v)));
-        stats.normalize_into(&x, clip, &mut out);
+    for rows in back {
+        for j in rows {
+            x.clear();
+            x.extend(data.obs_row(j).iter().map(|v| f64::from(*v)));
+            stats.normalize_into(&x, clip, &mut out);
+        }
     }
     out
 }
@@ -84,9 +96,9 @@ impl<S: Schedule> ImitationLearner<S> {
 
     /// `epochs` epochs over the dataset ([`fit`]); returns the first and last epoch's mean loss.
     fn fit(&mut self, iteration: usize) -> (f64, f64) {
-        let (d, a) = (self.data.obs_len, self.data.act_len);
+        let (d, a) = (self.data.obs_len * self.cfg.history, self.data.act_len);
         let n = self.data.len() as i64;
-        let x = normalised(&self.stats, self.cfg.clip_obs, &self.data.obs, d);
+        let x = inputs(&self.stats, self.cfg.clip_obs, &self.data, self.cfg.history);
         let x = Tensor::from_slice(&x).view([n, d as i64]);
         let y = Tensor::from_slice(&self.data.labels).view([n, a as i64]);
         let mut rng = ChaCha8Rng::seed_from_u64(self.cfg.seed);
@@ -213,7 +225,7 @@ impl<S: Schedule> Learner for ImitationLearner<S> {
         let eval_env = Env::new(model, handles, task, tcfg, EnvConfig::default())?;
         let (obs, act) = (eval_env.observation_len(), eval_env.action_len());
         tch::manual_seed(seed as i64);
-        let net = ActorCritic::new(obs, act, &cfg.hidden, 0.0);
+        let net = ActorCritic::new(obs * cfg.history, act, &cfg.hidden, 0.0);
         let opt = Adam::new(
             &net.policy_params(),
             AdamConfig {
@@ -244,14 +256,14 @@ impl<S: Schedule> Learner for ImitationLearner<S> {
             .map(|k| episode_seed(self.cfg.seed, iteration, k))
             .collect();
         let (net, stats, clip) = (&self.net, &self.stats, self.cfg.clip_obs);
-        let d = self.data.obs_len;
-        let mut student = |obs: &[Vec<f64>]| {
-            let mut x = Vec::with_capacity(obs.len() * d);
-            for o in obs {
-                stats.normalize_into(o, clip, &mut x);
+        let (d, h) = (self.data.obs_len, self.cfg.history);
+        let mut student = |stacks: &[FrameStack]| {
+            let mut x = Vec::with_capacity(stacks.len() * d * h);
+            for f in stacks {
+                f.input_into(stats, clip, &mut x);
             }
             tch::no_grad(|| {
-                let t = Tensor::from_slice(&x).view([obs.len() as i64, -1]);
+                let t = Tensor::from_slice(&x).view([stacks.len() as i64, -1]);
                 crate::rl::actor_critic::to_vec(&net.mean(&t))
             })
         };
@@ -261,6 +273,7 @@ impl<S: Schedule> Learner for ImitationLearner<S> {
             &seeds,
             beta,
             iteration as u32,
+            h,
             &mut student,
         )?;
         self.env_steps += got.env_steps;
@@ -291,6 +304,7 @@ impl<S: Schedule> Learner for ImitationLearner<S> {
             &self.stats,
             self.cfg.clip_obs,
             &[],
+            self.cfg.history,
             self.cfg.eval_seed,
             self.cfg.eval_episodes,
         )

@@ -349,14 +349,17 @@ pub fn episode_metrics(prefix: &str, eps: &[&EpisodeStat]) -> Metrics {
 }
 
 /// The `eval/*` metrics of `episodes` episodes of `env` on seeds `seed..` driven by `net`'s
-/// deterministic action ([`mean_action`]): the episode metrics of the rollouts' running ones and
+/// deterministic action on the newest `history` observations ([`crate::rl::frames`]; 1: the
+/// observation alone, [`mean_action`]): the episode metrics of the rollouts' running ones and
 /// `eval/time`, the mean execution time of the successes (0 without one).
+#[allow(clippy::too_many_arguments)]
 pub fn evaluate_mean_policy(
     env: &mut Env,
     net: &ActorCritic,
     stats: &RunningMeanStd,
     clip_obs: f64,
     scale: &[f64],
+    history: usize,
     seed: u64,
     episodes: usize,
 ) -> Result<Metrics, Error> {
@@ -364,11 +367,17 @@ pub fn evaluate_mean_policy(
     let mut act = vec![0.0; a];
     let mut eps = Vec::new();
     let mut times = Vec::new();
+    let mut frames = crate::rl::frames::FrameStack::new(history);
+    let mut x = Vec::new();
     for k in 0..episodes as u64 {
         let mut obs = env.reset(Some(seed + k))?;
+        frames.clear();
         let (mut ret, mut len) = (0.0, 0usize);
         loop {
-            mean_action(net, stats, clip_obs, scale, &obs, &mut act);
+            frames.push(&obs);
+            x.clear();
+            frames.input_into(stats, clip_obs, &mut x);
+            crate::rl::mlp_policy::env_actions(&net.act_mean(&x), scale, &mut act);
             let s = env.step(&act)?;
             ret += s.reward;
             len += 1;
@@ -441,6 +450,7 @@ fn init_from(
         task: Option<String>,
         #[serde(default)]
         privileged: bool,
+        history: Option<usize>,
     }
     let algo = crate::algos::run_algo(dir)?;
     let known = [
@@ -472,6 +482,14 @@ fn init_from(
         return Err(Error::path(
             dir,
             "learner.init: an oracle diagnostic (its policy saw ground truth)",
+        ));
+    }
+    if let Some(h) = file.learner.history.filter(|h| *h != 1) {
+        return Err(Error::path(
+            dir,
+            format!(
+                "learner.init: its student reads the newest {h} observations (history = {h}), a ppo policy one: train the student with history = 1"
+            ),
         ));
     }
     let path = crate::run::train::checkpoint_path(dir);
@@ -714,6 +732,7 @@ impl<U: UpdateRule> Learner for OnPolicyLearner<U> {
             &self.obs_stats,
             self.cfg.clip_obs,
             &self.cfg.action_scale,
+            1,
             self.cfg.eval_seed,
             self.cfg.eval_episodes,
         )

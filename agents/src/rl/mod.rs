@@ -13,6 +13,7 @@
 
 #[cfg(feature = "torch")]
 pub mod actor_critic;
+pub mod frames;
 pub mod gae;
 #[cfg(feature = "torch")]
 pub mod learner;

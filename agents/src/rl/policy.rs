@@ -11,7 +11,8 @@
 //! the observation's part. [`load_sampled`] ([`ActionMode::Sample`]) instead draws
 //! the action from the Gaussian, `mean + exp(log_std) * N(0, 1)` with the checkpoint's
 //! `net.log_std`, before the same clip (SB3's `predict(deterministic=False)`): the policy as
-//! its training rollouts ran it. The draws come from a ChaCha8 generator seeded with each
+//! its training rollouts ran it. A student trained on the newest few observations (`history`
+//! above 1, bc and dagger) gets them by [`FrameStack`]'s rule, its frames forgotten at `reset`. The draws come from a ChaCha8 generator seeded with each
 //! episode's seed at `reset`, so an episode's actions depend on its seed alone. The network is
 //! evaluated by [`MlpMean`] from the checkpoint's tensors, without libtorch, so the Python
 //! extension's build loads the same runs.
@@ -27,6 +28,7 @@ use rand_distr::{Distribution, StandardNormal};
 
 use crate::error::Error;
 use crate::policies::entry::{PolicyBuilder, PolicyEntry, run_needed};
+use crate::rl::frames::FrameStack;
 use crate::rl::mlp_policy::MlpMean;
 use crate::rl::normalize::RunningMeanStd;
 use crate::run::folder::{checkpoint_path, read_run_raw};
@@ -75,6 +77,7 @@ pub struct RlPolicy {
     clip_obs: f64,
     scale: Vec<f64>,
     x: Vec<f32>,
+    frames: FrameStack,
     sampler: Option<Sampler>,
 }
 
@@ -84,6 +87,7 @@ impl Policy for RlPolicy {
     }
 
     fn reset(&mut self, seed: u64) {
+        self.frames.clear();
         if let Some(s) = &mut self.sampler {
             s.rng = ChaCha8Rng::seed_from_u64(seed);
         }
@@ -91,7 +95,9 @@ impl Policy for RlPolicy {
 
     fn act(&mut self, obs: &[f64], out: &mut [f64]) -> SimResult<()> {
         self.x.clear();
-        self.stats.normalize_into(obs, self.clip_obs, &mut self.x);
+        self.frames.push(obs);
+        self.frames
+            .input_into(&self.stats, self.clip_obs, &mut self.x);
         let mut a = self.net.mean(&self.x);
         if let Some(s) = &mut self.sampler {
             s.draw(&mut a);
@@ -111,6 +117,8 @@ struct Learner {
     privileged: bool,
     #[serde(default)]
     asymmetric_critic: bool,
+    /// Observations per input (bc and dagger students; 1 for ppo and trpo runs).
+    history: Option<usize>,
     #[serde(default)]
     action_scale: Vec<f64>,
     #[serde(default)]
@@ -219,7 +227,14 @@ fn load_with(
             ),
         ));
     }
-    let net = MlpMean::from_checkpoint(&ck, &path, "net.pi", obs, act)?;
+    let history = file.learner.history.unwrap_or(1);
+    if !(1..=64).contains(&history) {
+        return Err(Error::path(
+            &cfg,
+            format!("[learner] history = {history}: expected 1..=64"),
+        ));
+    }
+    let net = MlpMean::from_checkpoint(&ck, &path, "net.pi", obs * history, act)?;
     // An asymmetric critic's run normalised the observation and the privileged tail after it;
     // the policy reads the observation's part.
     let stored = match ck.state["obs_stats"]["mean"].as_array() {
@@ -261,7 +276,8 @@ fn load_with(
         stats,
         clip_obs,
         scale: file.learner.action_scale.clone(),
-        x: Vec::with_capacity(obs),
+        x: Vec::with_capacity(obs * history),
+        frames: FrameStack::new(history),
         sampler,
     }))
 }

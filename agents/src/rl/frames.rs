@@ -1,0 +1,126 @@
+//! A policy input of the last few observations: frame stacking for partially observed tasks.
+//!
+//! Contract: a [`FrameStack`] of `history` frames keeps the newest `history` observations of an
+//! episode; its input is those observations normalised one by one with the same statistics and
+//! laid back to back, newest first, and while an episode has fewer (its first steps) the oldest
+//! one it has stands in for the missing ones. `history = 1` is the observation alone. A robot's
+//! observation holds positions, not their rates; the frames before it give the student what a
+//! filter would estimate (the human hand's velocity), which the teacher reads from the ground
+//! truth. Training ([`crate::imitation`]) and deployment ([`crate::rl::policy`]) build the input
+//! with this one rule.
+
+use std::collections::VecDeque;
+
+use super::normalize::RunningMeanStd;
+
+/// The newest observations of an episode.
+#[derive(Debug, Clone, Default)]
+pub struct FrameStack {
+    history: usize,
+    frames: VecDeque<Vec<f64>>,
+}
+
+impl FrameStack {
+    /// Keeps `history` frames (at least 1).
+    pub fn new(history: usize) -> Self {
+        Self {
+            history: history.max(1),
+            frames: VecDeque::new(),
+        }
+    }
+
+    /// Frames per input.
+    pub fn history(&self) -> usize {
+        self.history
+    }
+
+    /// A new episode starts: forgets every frame.
+    pub fn clear(&mut self) {
+        self.frames.clear();
+    }
+
+    /// Takes in the episode's newest observation.
+    pub fn push(&mut self, obs: &[f64]) {
+        if self.frames.len() == self.history {
+            self.frames.pop_back();
+        }
+        self.frames.push_front(obs.to_vec());
+    }
+
+    /// Frame `k` back (0: the newest), the oldest held where the episode has fewer; none before
+    /// the first push.
+    pub fn frame(&self, k: usize) -> Option<&[f64]> {
+        let last = self.frames.len().checked_sub(1)?;
+        Some(&self.frames[k.min(last)])
+    }
+
+    /// Appends the input (every frame normalised with `stats` and clipped to `clip`, newest
+    /// first) to `out`; nothing before the first push.
+    pub fn input_into(&self, stats: &RunningMeanStd, clip: f64, out: &mut Vec<f32>) {
+        for k in 0..self.history {
+            if let Some(f) = self.frame(k) {
+                stats.normalize_into(f, clip, out);
+            }
+        }
+    }
+}
+
+/// For each row of a dataset whose rows carry (episode, step) and come in step order within an
+/// episode, the row `k` steps back in the same episode, or the episode's first row where it has
+/// fewer: `back[i][k]` for `k` in `0..history` (`back[i][0] == i`).
+pub fn rows_back(episode: &[(u32, u64)], step: &[u32], history: usize) -> Vec<Vec<usize>> {
+    let mut at: std::collections::HashMap<((u32, u64), u32), usize> = Default::default();
+    let mut out = Vec::with_capacity(step.len());
+    for (i, (e, s)) in episode.iter().zip(step).enumerate() {
+        at.insert((*e, *s), i);
+        let mut row = Vec::with_capacity(history);
+        let mut last = i;
+        for k in 0..history.max(1) as u32 {
+            if let Some(j) = s.checked_sub(k).and_then(|t| at.get(&(*e, t))) {
+                last = *j;
+            }
+            row.push(last);
+        }
+        out.push(row);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_input_is_newest_first_and_the_first_frame_fills_in() {
+        let stats = RunningMeanStd::new(1);
+        let mut f = FrameStack::new(3);
+        let mut x = Vec::new();
+        f.input_into(&stats, 10.0, &mut x);
+        assert!(x.is_empty());
+        f.push(&[1.0]);
+        f.input_into(&stats, 10.0, &mut x);
+        assert_eq!(x, [1.0, 1.0, 1.0]);
+        for v in [2.0, 3.0, 4.0] {
+            f.push(&[v]);
+        }
+        x.clear();
+        f.input_into(&stats, 10.0, &mut x);
+        assert_eq!(x, [4.0, 3.0, 2.0]);
+        f.clear();
+        f.push(&[7.0]);
+        x.clear();
+        f.input_into(&stats, 10.0, &mut x);
+        assert_eq!(x, [7.0, 7.0, 7.0]);
+    }
+
+    #[test]
+    fn rows_back_follow_each_episode_as_the_stack_would() {
+        // Two episodes interleaved: A at rows 0, 2, 3; B at rows 1, 4.
+        let ep = [(1, 10), (1, 11), (1, 10), (1, 10), (1, 11)];
+        let step = [0, 0, 1, 2, 1];
+        let back = rows_back(&ep, &step, 3);
+        assert_eq!(back[0], [0, 0, 0]);
+        assert_eq!(back[3], [3, 2, 0]);
+        assert_eq!(back[4], [4, 1, 1]);
+    }
+}
