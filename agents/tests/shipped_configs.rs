@@ -5,6 +5,7 @@
 //! therefore fails here, not only when a user runs a documented command. A file whose name matches
 //! no rule below fails too, so a new config cannot go unchecked.
 
+use hrigym_agents::imitation::config::{BcSchedule, DaggerSchedule, ImitationConfig};
 use std::path::{Path, PathBuf};
 
 use hrigym_agents::infogail::config::InfoGailConfig;
@@ -87,6 +88,12 @@ fn every_shipped_config_parses_as_what_its_command_reads() {
             run_file::<PpoRunConfig>(p, "ppo").and_then(|f| rl_task(f.learner.task.as_deref()))
         } else if name.starts_with("trpo_") {
             run_file::<TrpoRunConfig>(p, "trpo").and_then(|f| rl_task(f.learner.task.as_deref()))
+        } else if name.starts_with("bc_") {
+            run_file::<ImitationConfig<BcSchedule>>(p, "bc")
+                .and_then(|f| rl_task(f.learner.task.as_deref()))
+        } else if name.starts_with("dagger_") {
+            run_file::<ImitationConfig<DaggerSchedule>>(p, "dagger")
+                .and_then(|f| rl_task(f.learner.task.as_deref()))
         } else if name.starts_with("infogail_") {
             run_file::<InfoGailConfig>(p, "infogail").map(drop)
         } else if name.starts_with("intent_") {

@@ -1,0 +1,70 @@
+#!/usr/bin/env bash
+# Behaviour cloning and DAgger from the privileged oracle on the handover tasks, against the
+# hand-built policies, on two sets of unseen seeds: the table of docs/algorithms/dagger.md.
+#
+#   scripts/imitation_handover.sh [--out DIR] [--seeds "1 2 3"] [--tasks "handover-r2h handover-h2r"]
+#
+# Per task: a bip run (for ebip), then bc and dagger runs on each training seed
+# (assets/configs/{bc,dagger}_handover.toml; a finished run in DIR is reused), then 100 episodes
+# on seeds 1000-1099 and 7000-7099 of oracle, reactive, ebip and each run's best/ student
+# (chosen on the runs' own evaluation seeds 5000-5029). Prints, per task and seed set, each
+# method's success, time, contact, drop and palm jerk: median and range over the training seeds.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+OUT=out/imitation
+SEEDS="1 2 3"
+TASKS="handover-r2h handover-h2r"
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --out) OUT=$2; shift 2 ;;
+    --seeds) SEEDS=$2; shift 2 ;;
+    --tasks) TASKS=$2; shift 2 ;;
+    *) echo "unknown argument $1" >&2; exit 2 ;;
+  esac
+done
+cargo build --release -q
+BIN=target/release/hrigym
+mkdir -p "$OUT"
+finished() { [ -f "$1/checkpoint.safetensors" ] && grep -q '"iteration":16' "$1/metrics.jsonl" 2>/dev/null; }
+for task in $TASKS; do
+  [ -f "$OUT/bip-$task/checkpoint.safetensors" ] || "$BIN" train bip --task "$task" --out "$OUT/bip-$task" --force
+  policies=()
+  for s in $SEEDS; do
+    for algo in bc dagger; do
+      run="$OUT/$algo-$task-$s"
+      finished "$run" || "$BIN" train "$algo" --config "assets/configs/${algo}_handover.toml" \
+        --task "$task" --seed "$s" --out "$run" --force
+      policies+=(--policy "$run/best")
+    done
+  done
+  for first in 1000 7000; do
+    "$BIN" eval-controllers --task "$task" --controller oracle --controller reactive \
+      --controller ebip --policy-run "$OUT/bip-$task" "${policies[@]}" \
+      --episodes 100 --seed "$first" --json > "$OUT/eval-$task-$first.json"
+  done
+done
+python3 - "$OUT" $TASKS <<'PY'
+import json, re, statistics, sys
+out, tasks = sys.argv[1], sys.argv[2:]
+for task in tasks:
+    for first in (1000, 7000):
+        rows = json.load(open(f"{out}/eval-{task}-{first}.json"))
+        groups = {}
+        for r in rows:
+            name = r["controller"]
+            m = re.search(r"/(bc|dagger)-[^/]*-(\d+)/best$", name)
+            groups.setdefault(m.group(1) if m else name, []).append(r)
+        print(f"\n{task}, seeds {first}-{first + 99} (100 episodes; learners: median [range] of {len(groups.get('dagger', [1]))} training seeds)")
+        print("| method | success | time (s) | contact | drop | palm jerk (m^2/s^6) |")
+        print("|---|---|---|---|---|---|")
+        for name, rs in groups.items():
+            def cell(key, scale=1.0, fmt="{:.0f}"):
+                v = [r[key] * scale for r in rs if r[key] is not None]
+                if not v:
+                    return ""
+                if len(v) == 1:
+                    return fmt.format(v[0])
+                return f"{fmt.format(statistics.median(v))} [{fmt.format(min(v))}-{fmt.format(max(v))}]"
+            print(f"| {name} | {cell('success_rate', 100)} % | {cell('mean_execution_time', 1, '{:.2f}')} | "
+                  f"{cell('contact', 100)} % | {cell('drop', 100)} % | {cell('jerk')} |")
+PY
