@@ -5,7 +5,7 @@
 # and observation-only handover controllers and the telemanipulation controllers, train the attention
 # and LSTM intent predictors briefly on generated telemanipulation data and run their delay-compensating
 # policies, train InfoGAIL briefly on the preprocessed grasp study and score it by [infogail-thesis]'s
-# evaluation, train PPO briefly on handover-r2h and run its policy, render the scene, a
+# evaluation, train PPO and DAgger briefly on handover-r2h and run their policies, render the scene, a
 # reach-to-grasp, a handover, a telemanipulation episode and a handover with prediction overlays to MP4,
 # and write a short report. Everything goes to out/ (replaced on every run).
 set -euo pipefail
@@ -58,8 +58,9 @@ $BIN train infogail --data out/grasp_mdp --config assets/configs/infogail_demo.t
   --out out/runs/infogail-B-all > out/train_infogail.txt
 $BIN eval-infogail --run out/runs/infogail-B-all --out out/infogail_eval > /dev/null
 $BIN train ppo --config assets/configs/ppo_demo.toml --out out/runs/ppo-r2h > out/train_ppo.txt
-$BIN eval-controllers --task handover-r2h --controller reactive --policy out/runs/ppo-r2h --episodes 10 \
-  --seed 1000 > out/controllers_ppo.md
+$BIN train dagger --config assets/configs/dagger_demo.toml --out out/runs/dagger-r2h > out/train_dagger.txt
+$BIN eval-controllers --task handover-r2h --controller reactive --policy out/runs/ppo-r2h \
+  --policy out/runs/dagger-r2h --episodes 10 --seed 1000 > out/controllers_ppo.md
 $BIN eval-controllers --task telemanip --controller naive --controller oracle --policy out/runs/intent-attention \
   --policy out/runs/intent-lstm --episodes 20 --seed 1000 > out/controllers_intent.md
 $BIN render --task telemanip --policy out/runs/intent-attention --overlay --seed 1001 --camera dial_view \
@@ -95,6 +96,7 @@ $BIN render --task telemanip --policy out/runs/intent-attention --overlay --seed
   echo "- InfoGAIL run (dataset B, all features; 5-fold BC then 150 episodes of 2000 pairs; figures fig_*.png):"
   echo "  out/runs/infogail-B-all ($(head -1 out/train_infogail.txt)); evaluation out/infogail_eval/report.md"
   echo "- PPO run (8192 env steps on handover-r2h, a demonstration of the machinery, not a trained policy): out/runs/ppo-r2h ($(head -1 out/train_ppo.txt))"
+  echo "- DAgger run (3 iterations of 8 episodes: the privileged oracle labels what the observation-only student visits): out/runs/dagger-r2h ($(head -1 out/train_dagger.txt))"
   echo
   echo '```json'
   cat out/grasp_mdp/summary.json
@@ -129,7 +131,7 @@ $BIN render --task telemanip --policy out/runs/intent-attention --overlay --seed
   echo
   sed -n '/^Size recovery/,/^Posterior on expert/p' out/infogail_eval/report.md
   echo
-  echo "## PPO after 8192 env steps beside the reactive controller (10 episodes, seeds 1000-1009)"
+  echo "## PPO after 8192 env steps and DAgger after 3 iterations, beside the reactive controller (10 episodes, seeds 1000-1009)"
   echo
   cat out/controllers_ppo.md
 } > out/report.md

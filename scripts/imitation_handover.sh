@@ -2,9 +2,11 @@
 # Behaviour cloning and DAgger from the privileged oracle on the handover tasks, against the
 # hand-built policies, on two sets of unseen seeds: the table of docs/algorithms/dagger.md.
 #
-#   scripts/imitation_handover.sh [--out DIR] [--seeds "1 2 3"] [--tasks "handover-r2h handover-h2r"]
+#   scripts/imitation_handover.sh [--out DIR] [--seeds "1 2 3"] [--bc-seeds "1 2 3"]
+#                                 [--tasks "handover-r2h handover-h2r"]
 #
-# Per task: a bip run (for ebip), then bc and dagger runs on each training seed
+# Per task: a bip run (for ebip), then dagger runs on each training seed and bc runs on each of
+# --bc-seeds (default: the same)
 # (assets/configs/{bc,dagger}_handover.toml; a finished run in DIR is reused), then 100 episodes
 # on seeds 1000-1099 and 7000-7099 of oracle, reactive, ebip and each run's best/ student
 # (chosen on the runs' own evaluation seeds 5000-5029). Prints, per task and seed set, each
@@ -13,15 +15,18 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 OUT=out/imitation
 SEEDS="1 2 3"
+BC_SEEDS=
 TASKS="handover-r2h handover-h2r"
 while [ $# -gt 0 ]; do
   case "$1" in
     --out) OUT=$2; shift 2 ;;
     --seeds) SEEDS=$2; shift 2 ;;
+    --bc-seeds) BC_SEEDS=$2; shift 2 ;;
     --tasks) TASKS=$2; shift 2 ;;
     *) echo "unknown argument $1" >&2; exit 2 ;;
   esac
 done
+BC_SEEDS=${BC_SEEDS:-$SEEDS}
 cargo build --release -q
 BIN=target/release/hrigym
 mkdir -p "$OUT"
@@ -29,8 +34,10 @@ finished() { [ -f "$1/checkpoint.safetensors" ] && grep -q '"iteration":16' "$1/
 for task in $TASKS; do
   [ -f "$OUT/bip-$task/checkpoint.safetensors" ] || "$BIN" train bip --task "$task" --out "$OUT/bip-$task" --force
   policies=()
-  for s in $SEEDS; do
-    for algo in bc dagger; do
+  for algo in bc dagger; do
+    seeds=$SEEDS
+    [ "$algo" = bc ] && seeds=$BC_SEEDS
+    for s in $seeds; do
       run="$OUT/$algo-$task-$s"
       finished "$run" || "$BIN" train "$algo" --config "assets/configs/${algo}_handover.toml" \
         --task "$task" --seed "$s" --out "$run" --force
@@ -54,7 +61,8 @@ for task in tasks:
             name = r["controller"]
             m = re.search(r"/(bc|dagger)-[^/]*-(\d+)/best$", name)
             groups.setdefault(m.group(1) if m else name, []).append(r)
-        print(f"\n{task}, seeds {first}-{first + 99} (100 episodes; learners: median [range] of {len(groups.get('dagger', [1]))} training seeds)")
+        seeds = {k: len(v) for k, v in groups.items() if k in ("bc", "dagger")}
+        print(f"\n{task}, seeds {first}-{first + 99} (100 episodes; learners: median [range] over training seeds: {seeds})")
         print("| method | success | time (s) | contact | drop | palm jerk (m^2/s^6) |")
         print("|---|---|---|---|---|---|")
         for name, rs in groups.items():

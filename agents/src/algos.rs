@@ -128,7 +128,7 @@ pub const ALGOS: &[Algo] = &[
     },
     Algo {
         name: crate::imitation::BC,
-        summary: "behaviour cloning of the privileged oracle [dagger]: an observation-only MLP student fit to the teacher's actions on its own demonstrations",
+        summary: "behaviour cloning of the privileged oracle: an observation-only MLP student fit to the teacher's actions on its own demonstrations",
         product: Product::Policy,
         policies: crate::imitation::policy::POLICIES_BC,
         load_policy: Some(|dir, env| {
@@ -142,7 +142,7 @@ pub const ALGOS: &[Algo] = &[
     },
     Algo {
         name: crate::imitation::DAGGER,
-        summary: "DAgger [dagger]: the observation-only student acts (a decaying mixture with the privileged oracle), the oracle labels every visited state, the student retrains on the aggregate",
+        summary: "DAgger (Ross, Gordon and Bagnell 2011): the observation-only student acts (a decaying mixture with the privileged oracle), the oracle labels every visited state, the student retrains on the aggregate",
         product: Product::Policy,
         policies: crate::imitation::policy::POLICIES_DAGGER,
         load_policy: Some(|dir, env| {

@@ -17,6 +17,7 @@ from hrigym import policies, predictors
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 BINARY = ROOT / "target" / "debug" / "hrigym"
 TINY_PPO = "[run]\ncheckpoint_every = 1\neval_every = 0\n[learner]\nn_envs = 2\ntotal_steps = 400\neval_episodes = 1\nhidden = [16]\nn_steps = 200\n[learner.update]\nbatch_size = 100\nn_epochs = 1\n"
+TINY_DAGGER = "[run]\ncheckpoint_every = 1\neval_every = 0\n[learner]\nn_envs = 2\niterations = 2\nepisodes = 2\nepochs = 1\nhidden = [16]\nhistory = 3\neval_episodes = 1\n"
 
 
 def cli(*args: str) -> str:
@@ -31,7 +32,9 @@ def runs(tmp_path_factory) -> dict[str, pathlib.Path]:
     cli("train", "bip", "--task", "handover-r2h", "--episodes", "6", "--out", str(tmp / "bip"))
     (tmp / "tiny.toml").write_text(TINY_PPO)
     cli("train", "ppo", "--task", "handover-r2h", "--config", str(tmp / "tiny.toml"), "--out", str(tmp / "ppo"))
-    return {"bip": tmp / "bip", "ppo": tmp / "ppo"}
+    (tmp / "dagger.toml").write_text(TINY_DAGGER)
+    cli("train", "dagger", "--task", "handover-r2h", "--config", str(tmp / "dagger.toml"), "--out", str(tmp / "dagger"))
+    return {"bip": tmp / "bip", "ppo": tmp / "ppo", "dagger": tmp / "dagger"}
 
 
 def episodes(policy, env, seeds) -> list[dict]:
@@ -57,15 +60,15 @@ def intent_runs(tmp_path_factory) -> dict[str, pathlib.Path]:
     return {"predictive-lstm": tmp / "lstm", "predictive-attention": tmp / "attention"}
 
 
-@pytest.mark.parametrize("name", ["bip", "ebip", "kalman-ca", "ppo", "predictive-lstm", "predictive-attention"])
+@pytest.mark.parametrize("name", ["bip", "ebip", "kalman-ca", "ppo", "dagger", "predictive-lstm", "predictive-attention"])
 def test_a_learned_policy_from_python_scores_what_eval_controllers_scores(runs, intent_runs, name):
     task, env_id = ("telemanip", "hrigym/Telemanip-v0") if name.startswith("predictive") else ("handover-r2h", "hrigym/HandoverR2H-v0")
-    run = intent_runs[name] if name.startswith("predictive") else runs["ppo" if name == "ppo" else "bip"]
+    run = intent_runs[name] if name.startswith("predictive") else runs[name if name in ("ppo", "dagger") else "bip"]
     env = gymnasium.make(env_id)
     policy = policies.make(name, env, run=run)
     assert not policy.privileged and name in policies.names(task, privileged=False)
     infos = episodes(policy, env, [1000, 1001])
-    flag = ["--policy", str(run)] if name == "ppo" else ["--controller", name, "--policy-run", str(run)]
+    flag = ["--policy", str(run)] if name in ("ppo", "dagger") else ["--controller", name, "--policy-run", str(run)]
     (want,) = json.loads(cli("eval-controllers", "--task", task, *flag, "--episodes", "2", "--seed", "1000", "--json"))
     assert np.mean([i["success"] for i in infos]) == want["success_rate"]
     times = [i["execution_time"] for i in infos if i["execution_time"] is not None]

@@ -179,7 +179,8 @@ impl<S: Schedule> ImitationConfig<S> {
                 "the student sees the observation only; the teacher reads the ground truth itself",
             ));
         }
-        let tcfg = crate::rl::learner::task_config(task)?;
+        let mut tcfg = TaskConfig::default_for(task)?;
+        tcfg.settings_mut().set_privileged(false);
         Ok(tcfg.with_overrides(task, &self.task_overrides, "learner.task_overrides")?)
     }
 

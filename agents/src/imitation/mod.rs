@@ -10,14 +10,15 @@
 //! teacher's with probability `beta` and the student's otherwise (one draw per step). `bc` keeps
 //! `beta = 1` (the teacher acts throughout: plain behaviour cloning on a dataset that grows by
 //! `episodes` demonstrations an iteration); `dagger` runs the teacher alone in its first
-//! iteration and `beta * decay^(i - 2)` from iteration `i >= 2` (Ross et al. 2011's mixture,
-//! [dagger]). After each collection the observation statistics take in the new rows and the
+//! iteration and `beta * decay^(i - 2)` from iteration `i >= 2` (the mixture of Ross, Gordon and
+//! Bagnell 2011). After each collection the observation statistics take in the new rows and the
 //! student trains `epochs` epochs of minibatch Adam on the mean squared error between its mean
 //! action and the teacher's labels over the whole aggregated dataset ([`learner`]). The
 //! dataset, the weights, the optimiser moments and the statistics are the checkpoint, so a
 //! resume is exact; every draw (mixture coins, minibatch order) comes from generators seeded by
 //! the run's seed, the iteration and each episode's seed.
 
+#[cfg(feature = "torch")]
 pub mod collect;
 pub mod config;
 pub mod dataset;

@@ -98,8 +98,8 @@ pub struct OnPolicyConfig<C> {
     /// robot: `eval-controllers` and the Python policies refuse it.
     pub privileged: bool,
     /// Asymmetric actor-critic: the value network also sees the task's ground truth (the
-    /// privileged segments), the policy only the observation a robot has (Pinto et al. 2018,
-    /// [asym-ac]). The critic exists in training only, so the trained policy deploys on a
+    /// privileged segments), the policy only the observation a robot has (Pinto et al.
+    /// 2018, asymmetric actor-critic). The critic exists in training only, so the trained policy deploys on a
     /// robot's observation; this is not `privileged` (which feeds the ground truth to the policy).
     pub asymmetric_critic: bool,
     /// A run folder (`bc`, `dagger`, `ppo` or `trpo`, the same task and `hidden`) whose policy

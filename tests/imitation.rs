@@ -1,0 +1,117 @@
+//! `hrigym train bc|dagger` and `train ppo --init` from the command line: a dagger run's student
+//! drives `eval-controllers`, and misplaced or contradicting settings are refused by name with
+//! nothing written.
+
+mod common;
+
+use common::{fails, hrigym, ok, s};
+
+const TINY: &str = "[run]\ncheckpoint_every = 1\neval_every = 0\n[learner]\nn_envs = 2\niterations = 2\nepisodes = 2\nepochs = 1\nhidden = [16]\neval_episodes = 1\n";
+
+#[test]
+fn a_dagger_student_drives_eval_controllers_and_bad_settings_are_named() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = tmp.path().join("tiny.toml");
+    std::fs::write(&cfg, TINY).unwrap();
+    let run = tmp.path().join("dagger");
+    ok(&hrigym(&[
+        "train",
+        "dagger",
+        "--task",
+        "handover-r2h",
+        "--config",
+        s(&cfg),
+        "--out",
+        s(&run),
+    ]));
+    for f in ["config.toml", "metrics.jsonl", "checkpoint.safetensors"] {
+        assert!(run.join(f).is_file(), "{f}");
+    }
+    let saved = std::fs::read_to_string(run.join("config.toml")).unwrap();
+    assert!(saved.contains("[learner.schedule]") && saved.contains("teacher = \"oracle\""));
+    let json = ok(&hrigym(&[
+        "eval-controllers",
+        "--task",
+        "handover-r2h",
+        "--policy",
+        s(&run),
+        "--episodes",
+        "1",
+        "--seed",
+        "1000",
+        "--json",
+    ]));
+    let rows: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(rows[0]["episodes"], 1, "{json}");
+    // --init belongs to ppo and trpo; a missing run, and a run of another task, are named.
+    let other = tmp.path().join("o");
+    fails(
+        &hrigym(&[
+            "train",
+            "bc",
+            "--task",
+            "handover-r2h",
+            "--init",
+            s(&run),
+            "--out",
+            s(&other),
+        ]),
+        &["--init is a ppo and trpo setting; bc has none"],
+    );
+    fails(
+        &hrigym(&[
+            "train",
+            "ppo",
+            "--task",
+            "handover-r2h",
+            "--init",
+            "no/such/run",
+            "--out",
+            s(&other),
+        ]),
+        &["no/such/run", "--init: cannot open the run"],
+    );
+    fails(
+        &hrigym(&[
+            "train",
+            "ppo",
+            "--task",
+            "handover-h2r",
+            "--init",
+            s(&run),
+            "--out",
+            s(&other),
+        ]),
+        &["learner.init", "trained on handover-r2h, not handover-h2r"],
+    );
+    let bad = tmp.path().join("bad.toml");
+    std::fs::write(&bad, "[learner.schedule]\nbeta = 2.0\n").unwrap();
+    fails(
+        &hrigym(&[
+            "train",
+            "dagger",
+            "--task",
+            "handover-r2h",
+            "--config",
+            s(&bad),
+            "--out",
+            s(&other),
+        ]),
+        &["learner.schedule.beta", "expected in [0, 1]"],
+    );
+    // bc has no schedule to set.
+    fails(
+        &hrigym(&[
+            "train",
+            "bc",
+            "--task",
+            "handover-r2h",
+            "--config",
+            s(&bad),
+            "--out",
+            s(&other),
+        ]),
+        &["bad.toml", "line 2", "unknown field `beta`"],
+    );
+    assert!(!other.exists(), "a refused run leaves nothing");
+}
