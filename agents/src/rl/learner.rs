@@ -452,23 +452,22 @@ fn init_from(
         privileged: bool,
         history: Option<usize>,
     }
-    let algo = crate::algos::run_algo(dir)?;
+    let algo = crate::run::folder::run_algo_name(dir)?;
     let known = [
         crate::imitation::BC,
         crate::imitation::DAGGER,
         crate::rl::PPO,
         crate::rl::TRPO,
     ];
-    if !known.contains(&algo.name) {
+    if !known.contains(&algo.as_str()) {
         return Err(Error::path(
             dir,
             format!(
-                "learner.init: a '{}' run has no policy network to start from (bc, dagger, ppo or trpo)",
-                algo.name
+                "learner.init: a '{algo}' run has no policy network to start from (bc, dagger, ppo or trpo)"
             ),
         ));
     }
-    let (file, ck) = crate::run::folder::read_run::<Part>(dir, algo.name)?;
+    let (file, ck) = crate::run::folder::read_run::<Part>(dir, &algo)?;
     if file.learner.task.as_deref() != Some(task) {
         return Err(Error::path(
             dir,
