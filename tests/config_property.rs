@@ -89,6 +89,8 @@ fn inputs(dir: &Path) -> Vec<(&'static str, Vec<String>)> {
         ("intent", v(&["--data", s(&tele), "--model", "lstm"])),
         ("ppo", v(&["--task", "handover-r2h"])),
         ("trpo", v(&["--task", "handover-r2h"])),
+        ("bc", v(&["--task", "handover-r2h"])),
+        ("dagger", v(&["--task", "handover-h2r"])),
         (
             "infogail",
             v(&["--data", s(&mdp), "--dataset", "A", "--features", "all"]),
