@@ -17,7 +17,7 @@ use serde::de::DeserializeOwned;
 
 use crate::error::{SimError, SimResult};
 use crate::task::Task;
-use crate::task::controllers::{Controller, HandoverController, Kind, TeleController};
+use crate::task::controllers::{Controller, HandoverController, Kind, TeleController, TeleSource};
 use crate::task::handover::{Direction, Handover, HandoverConfig};
 use crate::task::telemanip::{Telemanip, TelemanipConfig};
 use crate::world::World;
@@ -206,12 +206,17 @@ const TELEMANIP_CONTROLLERS: &[ControllerSpec] = &[
     ControllerSpec {
         name: "naive",
         summary: "applies the retargeted glove commands as they arrive over the network",
-        build: |_| Ok(TeleController::build(true)),
+        build: |_| Ok(TeleController::build(TeleSource::Received)),
     },
     ControllerSpec {
         name: "oracle",
         summary: "applies them without the network (no delay, no loss): the bound a delay-compensating predictor chases",
-        build: |_| Ok(TeleController::build(false)),
+        build: |_| Ok(TeleController::build(TeleSource::Now)),
+    },
+    ControllerSpec {
+        name: "oracle-lead",
+        summary: "applies the operator's planned intent 0.15 s ahead (knows the future: a teacher that leads the servos' lag)",
+        build: |_| Ok(TeleController::build(TeleSource::Lead)),
     },
 ];
 

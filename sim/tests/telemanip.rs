@@ -235,6 +235,28 @@ fn the_oracle_tracks_better_and_earlier_than_the_naive_controller() {
 }
 
 #[test]
+fn the_lead_teacher_cancels_the_servos_lag() {
+    // Commanding the planned intent TEACHER_LEAD ahead, the dial follows it with almost no lag
+    // and a smaller error than the undelayed oracle's, which trails by the servos' ~0.15 s.
+    let cfg = TelemanipConfig::default();
+    let (mut oracle, mut lead) = (Vec::new(), Vec::new());
+    for seed in 0..4 {
+        oracle.push(tele(&episode(&cfg, "oracle", seed)));
+        lead.push(tele(&episode(&cfg, "oracle-lead", seed)));
+    }
+    let mean = |v: &[TeleMetrics], f: fn(&TeleMetrics) -> f64| {
+        v.iter().map(f).sum::<f64>() / v.len() as f64
+    };
+    let (mse_o, mse_l) = (mean(&oracle, |m| m.angle_mse), mean(&lead, |m| m.angle_mse));
+    let (lag_o, lag_l) = (mean(&oracle, |m| m.lag), mean(&lead, |m| m.lag));
+    assert!(mse_l < 0.7 * mse_o, "lead MSE {mse_l} vs oracle {mse_o}");
+    assert!(
+        lag_l < lag_o - 0.08,
+        "lead lag {lag_l} s vs oracle {lag_o} s"
+    );
+}
+
+#[test]
 fn with_an_ideal_network_naive_and_oracle_coincide() {
     let cfg = TelemanipConfig {
         network: NetworkConfig::ideal(100.0),

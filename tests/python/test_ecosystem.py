@@ -115,3 +115,54 @@ def test_a_minari_dataset_of_oracle_handovers_reads_back_and_a_clone_learns_from
     # Bad input is a clear error.
     bad = subprocess.run([sys.executable, "-m", "hrigym.minari", "--task", "nope", "--episodes", "1", "--data-path", str(tmp_path)], capture_output=True, text=True)
     assert bad.returncode == 2 and "unknown task" in bad.stderr
+
+
+def test_a_dagger_runs_aggregated_dataset_exports_to_minari_with_the_teachers_labels(tmp_path, monkeypatch):
+    import minari  # the .[minari] extra, which the test command installs
+    from safetensors.numpy import load_file
+
+    binary = ROOT / "target" / "debug" / "hrigym"
+    run = tmp_path / "dagger"
+    (tmp_path / "d.toml").write_text("[run]\neval_every = 0\n[learner]\nn_envs = 2\niterations = 2\nepisodes = 2\nepochs = 1\nhidden = [16]\n")
+    trained = subprocess.run([str(binary), "train", "dagger", "--task", "handover-r2h", "--config", str(tmp_path / "d.toml"), "--out", str(run)], capture_output=True, text=True)
+    assert trained.returncode == 0, trained.stderr
+    monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path))
+
+    def export(folder, dataset_id):
+        return subprocess.run(
+            [sys.executable, "-m", "hrigym.minari", "--from-run", str(folder), "--dataset-id", dataset_id, "--data-path", str(tmp_path)],
+            capture_output=True,
+            text=True,
+        )
+
+    out = export(run, "hrigym/dagger-test/dataset-v0")
+    assert out.returncode == 0, out.stderr
+    ds = minari.load_dataset("hrigym/dagger-test/dataset-v0")
+    t = load_file(str(run / "checkpoint.safetensors"))
+    eps = list(ds.iterate_episodes())
+    assert ds.total_episodes == 4 and ds.total_steps == len(t["data.obs"])
+    # Every recorded state, each once: its observation, the teacher's label, the executed action
+    # (the envs' rows interleave in the dataset: put them in episode order by their meta rows).
+    meta = t["data.meta"]
+    keys = [tuple(k) for k in meta[:, :2].tolist()]
+    rank = {k: j for j, k in enumerate(dict.fromkeys(keys))}
+    order = sorted(range(len(meta)), key=lambda i: (rank[keys[i]], meta[i, 2]))
+    obs = np.concatenate([ep.observations[:-1] for ep in eps]).astype(np.float32)
+    labels = np.concatenate([ep.infos["teacher_action"][:-1] for ep in eps]).astype(np.float32)
+    actions = np.concatenate([ep.actions for ep in eps]).astype(np.float32)
+    assert np.array_equal(obs, t["data.obs"][order])
+    assert np.array_equal(labels, t["data.labels"][order])
+    assert np.array_equal(actions, t["data.executed"][order])
+    assert all(np.isnan(ep.infos["teacher_action"][-1]).all() for ep in eps)
+    # Iteration 2's episodes are the student's (beta = 0 after iteration 1 by default).
+    by_student = np.concatenate([ep.infos["by_student"][:-1] for ep in eps])
+    assert by_student.any() and not by_student.all()
+    # An env that cannot be rebuilt as the run's is refused, naming the episode and step.
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "checkpoint.safetensors").write_bytes((run / "checkpoint.safetensors").read_bytes())
+    (other / "config.toml").write_text((run / "config.toml").read_text().replace("[learner.task_overrides]", "[learner.task_overrides]\ngoal_jitter = 0.2"))
+    bad = export(other, "hrigym/dagger-test/other-v0")
+    assert bad.returncode == 2 and "differs from the recorded one" in bad.stderr, bad.stderr
+    missing = export(tmp_path / "nope", "hrigym/dagger-test/nope-v0")
+    assert missing.returncode == 2 and "config.toml is missing" in missing.stderr, missing.stderr

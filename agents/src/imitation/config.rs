@@ -94,7 +94,7 @@ pub struct ImitationConfig<S> {
     /// Task (`--task`): handover-r2h, handover-h2r or telemanip.
     pub task: Option<String>,
     /// The privileged scripted controller that labels every state (one of the task's
-    /// controllers: `oracle` on every task).
+    /// controllers: `oracle` on every task; `oracle-lead` on telemanip, which leads the servos).
     pub teacher: String,
     /// Environments stepped together.
     pub n_envs: usize,

@@ -6,7 +6,8 @@
 //! releases; both take the cube from below, palm up, fingers toward the human. Telemanipulation:
 //! `naive` applies the retargeted glove commands as they arrive over the network; `oracle`
 //! applies them without the network (no delay, no loss), the bound a delay-compensating
-//! predictor chases.
+//! predictor chases; `oracle-lead` applies the operator's planned intent the servos' lag ahead
+//! (it reads the future: a teacher for students, not a bound on what a robot can do).
 
 use super::action::{PALM_UP, orientation_error};
 use super::{Privileged, Task};
@@ -143,22 +144,38 @@ impl Controller for HandoverController {
     }
 }
 
-/// A telemanipulation controller: retargeted glove commands, delayed or not.
+/// Which hand targets a telemanipulation controller applies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TeleSource {
+    /// `naive`: retargeted from the newest glove packet received (the network's delay and loss).
+    Received,
+    /// `oracle`: retargeted from the glove as it reads now (no network).
+    Now,
+    /// `oracle-lead`: retargeted from the operator's planned intent
+    /// [`super::telemanip::TEACHER_LEAD`] ahead (knows the future; a teacher for students).
+    Lead,
+}
+
+/// A telemanipulation controller: retargeted glove commands, delayed, undelayed or ahead.
 #[derive(Debug, Clone, Copy)]
 pub struct TeleController {
-    delayed: bool,
+    source: TeleSource,
 }
 
 impl TeleController {
-    /// `naive` (`delayed`: the commands as they arrive) or `oracle` (without the network).
-    pub fn build(delayed: bool) -> Box<dyn Controller> {
-        Box::new(Self { delayed })
+    /// The controller applying `source`'s targets.
+    pub fn build(source: TeleSource) -> Box<dyn Controller> {
+        Box::new(Self { source })
     }
 }
 
 impl Controller for TeleController {
     fn name(&self) -> &'static str {
-        if self.delayed { "naive" } else { "oracle" }
+        match self.source {
+            TeleSource::Received => "naive",
+            TeleSource::Now => "oracle",
+            TeleSource::Lead => "oracle-lead",
+        }
     }
 
     fn act(&mut self, world: &World, p: &Privileged, out: &mut [f64]) {
@@ -166,10 +183,10 @@ impl Controller for TeleController {
             out.fill(0.0);
             return;
         };
-        let q = if self.delayed {
-            view.targets_received
-        } else {
-            view.targets_now
+        let q = match self.source {
+            TeleSource::Received => view.targets_received,
+            TeleSource::Now => view.targets_now,
+            TeleSource::Lead => view.targets_lead,
         };
         super::action::normalise_hand_targets(world, &q, out);
     }

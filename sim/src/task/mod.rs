@@ -114,6 +114,9 @@ pub struct TeleMetrics {
 }
 
 /// Ground truth a scripted controller may use (the "oracle" view), by kind of task.
+// A view is built on the stack once per step and read at once; boxing the telemanipulation
+// variant's target arrays would add an allocation per step to save a copy of 400 bytes.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Privileged {
     /// The handover tasks' view.
@@ -155,6 +158,9 @@ pub struct TeleView {
     pub targets_now: [f64; 16],
     /// Hand joint targets (rad) retargeted from `estimate_received`.
     pub targets_received: [f64; 16],
+    /// Hand joint targets (rad) retargeted from the intent [`telemanip::TEACHER_LEAD`] ahead,
+    /// read from the operator's plan: knows the future, for teachers only.
+    pub targets_lead: [f64; 16],
 }
 
 /// A named run of observation elements.

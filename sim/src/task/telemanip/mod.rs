@@ -55,6 +55,11 @@ pub const MAX_AGE: f64 = 1.0;
 /// start is what the operator turned (under a turn; 500 rad would be 80 turns).
 pub const OBS_BOUND: f64 = 500.0;
 
+/// How far ahead of now the `oracle-lead` teacher reads the operator's plan (s): the hand servos'
+/// lag behind a target, the oracle's own lag measured on seeds 3000-3099 (the predictive
+/// policies' `servo_lag` default), so its commands arrive where the intent will be.
+pub const TEACHER_LEAD: f64 = 0.15;
+
 /// Settings of the telemanipulation task (TOML-loadable; each field documented and defaulted).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -452,6 +457,7 @@ impl Task for Telemanip {
             estimate_received: received,
             targets_now: self.retarget.targets(now),
             targets_received: self.retarget.targets(received),
+            targets_lead: self.retarget.targets(self.intent(t + TEACHER_LEAD)),
         })
     }
 
