@@ -562,6 +562,7 @@ fn telemanip(args: &BenchmarkArgs, level: Level, dir: &Path) -> anyhow::Result<T
             model: Some(kind.into()),
             lookahead: None,
             init: None,
+            teacher: None,
             stop_after: None,
         };
         let stopped = crate::train_cmd::run(&train, std::sync::Arc::default())?;

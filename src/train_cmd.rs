@@ -58,6 +58,10 @@ pub struct TrainArgs {
     /// dagger, ppo or trpo run of the same task and hidden widths).
     #[arg(long)]
     pub init: Option<PathBuf>,
+    /// The privileged controller that labels every state (bc, dagger: `learner.teacher`; one of
+    /// the task's controllers, default oracle).
+    #[arg(long)]
+    pub teacher: Option<String>,
     /// Stop after this many iterations (checkpoint written), to be resumed later.
     #[arg(long)]
     pub stop_after: Option<usize>,
@@ -98,6 +102,12 @@ pub fn run(args: &TrainArgs, interrupt: Arc<AtomicBool>) -> anyhow::Result<bool>
     if args.init.is_some() && !["ppo", "trpo"].contains(&args.algo.as_str()) {
         anyhow::bail!("--init is a ppo and trpo setting; {} has none", args.algo);
     }
+    if args.teacher.is_some() && !["bc", "dagger"].contains(&args.algo.as_str()) {
+        anyhow::bail!(
+            "--teacher is a bc and dagger setting; {} has none",
+            args.algo
+        );
+    }
     let opts = TrainOptions {
         config: args.config.clone(),
         out: args.out.clone(),
@@ -113,6 +123,7 @@ pub fn run(args: &TrainArgs, interrupt: Arc<AtomicBool>) -> anyhow::Result<bool>
             features: args.features.clone(),
             lookahead: args.lookahead,
             init: args.init.clone(),
+            teacher: args.teacher.clone(),
         },
         stop_after: args.stop_after,
         progress: true,

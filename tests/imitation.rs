@@ -1,6 +1,6 @@
 //! `hrigym train bc|dagger` and `train ppo --init` from the command line: a dagger run's student
-//! drives `eval-controllers`, and misplaced or contradicting settings are refused by name with
-//! nothing written.
+//! drives `eval-controllers`, `--teacher` picks the labelling controller, and misplaced or
+//! contradicting settings are refused by name with nothing written.
 
 mod common;
 
@@ -113,5 +113,69 @@ fn a_dagger_student_drives_eval_controllers_and_bad_settings_are_named() {
         ]),
         &["bad.toml", "line 2", "unknown field `beta`"],
     );
+    // --teacher names the labelling controller: one the task lacks is named with the valid ones,
+    // and it belongs to bc and dagger.
+    fails(
+        &hrigym(&[
+            "train",
+            "dagger",
+            "--task",
+            "handover-r2h",
+            "--teacher",
+            "oracle-lead",
+            "--config",
+            s(&cfg),
+            "--out",
+            s(&other),
+        ]),
+        &["learner.teacher", "oracle-lead", "oracle, reactive"],
+    );
+    fails(
+        &hrigym(&[
+            "train",
+            "ppo",
+            "--task",
+            "telemanip",
+            "--teacher",
+            "oracle-lead",
+            "--out",
+            s(&other),
+        ]),
+        &["--teacher is a bc and dagger setting; ppo has none"],
+    );
     assert!(!other.exists(), "a refused run leaves nothing");
+}
+
+#[test]
+fn a_telemanip_student_learns_from_the_lead_teacher_given_by_flag() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = tmp.path().join("tiny.toml");
+    // Enough epochs for the loss to move on two iterations of two episodes.
+    std::fs::write(&cfg, TINY.replace("epochs = 1", "epochs = 30")).unwrap();
+    let run = tmp.path().join("tele");
+    ok(&hrigym(&[
+        "train",
+        "bc",
+        "--task",
+        "telemanip",
+        "--teacher",
+        "oracle-lead",
+        "--config",
+        s(&cfg),
+        "--out",
+        s(&run),
+    ]));
+    let saved = std::fs::read_to_string(run.join("config.toml")).unwrap();
+    assert!(saved.contains("teacher = \"oracle-lead\""), "{saved}");
+    let metrics = std::fs::read_to_string(run.join("metrics.jsonl")).unwrap();
+    let row = |l: &str| serde_json::from_str::<serde_json::Value>(l).unwrap();
+    let (first, now) = (
+        row(metrics.lines().next().unwrap())["train/loss_first"]
+            .as_f64()
+            .unwrap(),
+        row(metrics.lines().last().unwrap())["train/loss"]
+            .as_f64()
+            .unwrap(),
+    );
+    assert!(now < first, "the student's loss falls: {first} -> {now}");
 }

@@ -173,6 +173,19 @@ impl<S: Schedule> Learner for ImitationLearner<S> {
         if let Some(e) = cli.episodes {
             cfg.episodes = e;
         }
+        if let Some(t) = &cli.teacher {
+            let default = ImitationConfig::<S>::default().teacher;
+            if cfg.teacher != default && &cfg.teacher != t {
+                return Err(Error::bad(
+                    "--teacher",
+                    format!(
+                        "{t} contradicts learner.teacher = {} in the config file",
+                        cfg.teacher
+                    ),
+                ));
+            }
+            cfg.teacher = t.clone();
+        }
         if cli.dataset.is_some() || cli.model.is_some() {
             return Err(Error::bad(
                 S::ALGO,

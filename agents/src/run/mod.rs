@@ -57,6 +57,8 @@ pub struct CliInputs {
     pub lookahead: Option<usize>,
     /// `--init RUN` (ppo, trpo: the run whose policy starts this one).
     pub init: Option<PathBuf>,
+    /// `--teacher NAME` (bc, dagger: the privileged controller that labels every state).
+    pub teacher: Option<String>,
 }
 
 #[cfg(feature = "torch")]
