@@ -3,11 +3,11 @@
 # hand-built policies, on two sets of unseen seeds: the table of docs/algorithms/dagger.md.
 #
 #   scripts/imitation_handover.sh [--out DIR] [--seeds "1 2 3"] [--bc-seeds "1 2 3"]
-#                                 [--tasks "handover-r2h handover-h2r"]
+#                                 [--tasks "handover-r2h handover-h2r"] [--config-dir DIR]
 #
 # Per task: a bip run (for ebip), then dagger runs on each training seed and bc runs on each of
 # --bc-seeds (default: the same)
-# (assets/configs/{bc,dagger}_handover.toml; a finished run in DIR is reused), then 100 episodes
+# (--config-dir's {bc,dagger}_handover.toml, default assets/configs; a finished run in DIR is reused), then 100 episodes
 # on seeds 1000-1099 and 7000-7099 of oracle, reactive, ebip and each run's best/ student
 # (chosen on the runs' own evaluation seeds 5000-5029). Prints, per task and seed set, each
 # method's success, time, contact, drop and palm jerk: median and range over the training seeds.
@@ -17,12 +17,14 @@ OUT=out/imitation
 SEEDS="1 2 3"
 BC_SEEDS=
 TASKS="handover-r2h handover-h2r"
+CONFIGS=assets/configs
 while [ $# -gt 0 ]; do
   case "$1" in
     --out) OUT=$2; shift 2 ;;
     --seeds) SEEDS=$2; shift 2 ;;
     --bc-seeds) BC_SEEDS=$2; shift 2 ;;
     --tasks) TASKS=$2; shift 2 ;;
+    --config-dir) CONFIGS=$2; shift 2 ;;
     *) echo "unknown argument $1" >&2; exit 2 ;;
   esac
 done
@@ -39,7 +41,7 @@ for task in $TASKS; do
     [ "$algo" = bc ] && seeds=$BC_SEEDS
     for s in $seeds; do
       run="$OUT/$algo-$task-$s"
-      finished "$run" || "$BIN" train "$algo" --config "assets/configs/${algo}_handover.toml" \
+      finished "$run" || "$BIN" train "$algo" --config "$CONFIGS/${algo}_handover.toml" \
         --task "$task" --seed "$s" --out "$run" --force
       policies+=(--policy "$run/best")
     done
