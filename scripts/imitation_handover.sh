@@ -52,29 +52,4 @@ for task in $TASKS; do
       --episodes 100 --seed "$first" --json > "$OUT/eval-$task-$first.json"
   done
 done
-python3 - "$OUT" $TASKS <<'PY'
-import json, re, statistics, sys
-out, tasks = sys.argv[1], sys.argv[2:]
-for task in tasks:
-    for first in (1000, 7000):
-        rows = json.load(open(f"{out}/eval-{task}-{first}.json"))
-        groups = {}
-        for r in rows:
-            name = r["controller"]
-            m = re.search(r"/(bc|dagger)-[^/]*-(\d+)/best$", name)
-            groups.setdefault(m.group(1) if m else name, []).append(r)
-        seeds = {k: len(v) for k, v in groups.items() if k in ("bc", "dagger")}
-        print(f"\n{task}, seeds {first}-{first + 99} (100 episodes; learners: median [range] over training seeds: {seeds})")
-        print("| method | success | time (s) | contact | drop | palm jerk (m^2/s^6) |")
-        print("|---|---|---|---|---|---|")
-        for name, rs in groups.items():
-            def cell(key, scale=1.0, fmt="{:.0f}"):
-                v = [r[key] * scale for r in rs if r[key] is not None]
-                if not v:
-                    return ""
-                if len(v) == 1:
-                    return fmt.format(v[0])
-                return f"{fmt.format(statistics.median(v))} [{fmt.format(min(v))}-{fmt.format(max(v))}]"
-            print(f"| {name} | {cell('success_rate', 100)} % | {cell('mean_execution_time', 1, '{:.2f}')} | "
-                  f"{cell('contact', 100)} % | {cell('drop', 100)} % | {cell('jerk')} |")
-PY
+python3 scripts/imitation_table.py handover "$OUT" $TASKS
