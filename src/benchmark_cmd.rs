@@ -80,6 +80,11 @@ pub struct BenchmarkArgs {
     /// Bootstrap resamples of each interval.
     #[arg(long, default_value_t = 2000)]
     pub resamples: usize,
+    /// A trained policy's run folder (ppo, trpo, bc, dagger; repeatable): the handover suite
+    /// runs it on the episodes of the task it trained on, beside the controllers, named by the
+    /// folder.
+    #[arg(long = "policy")]
+    pub policies: Vec<PathBuf>,
 }
 
 /// The fixed seed of a suite's evaluation data (no issue, preset or report tunes on these).
@@ -152,6 +157,10 @@ pub fn run(args: &BenchmarkArgs) -> anyhow::Result<()> {
         ],
         s => vec![s],
     };
+    if !args.policies.is_empty() && !suites.contains(&Suite::Handover) {
+        anyhow::bail!("--policy runs in the handover suite: give --suite handover or all");
+    }
+    policy_tasks(&args.policies, &HANDOVER_TASKS)?;
     // The suites write into the output folder itself, so the runs they train name their data
     // where it stays; a failed benchmark removes the folder.
     std::fs::create_dir_all(&args.out)
@@ -417,6 +426,31 @@ fn grasp(args: &BenchmarkArgs, level: Level, dir: &Path) -> anyhow::Result<Table
     })
 }
 
+/// The handover suite's tasks.
+const HANDOVER_TASKS: [&str; 2] = ["handover-h2r", "handover-r2h"];
+
+/// Each `--policy` run with the task it trained on, which must be one of `tasks`.
+fn policy_tasks(runs: &[PathBuf], tasks: &[&str]) -> anyhow::Result<Vec<(PathBuf, String)>> {
+    runs.iter()
+        .map(|run| {
+            let task = hrigym_agents::run::folder::run_task_name(run)
+                .map_err(|e| anyhow::anyhow!("--policy: {e}"))?;
+            match task {
+                Some(t) if tasks.contains(&t.as_str()) => Ok((run.clone(), t)),
+                Some(t) => anyhow::bail!(
+                    "--policy {}: trained on {t}; the handover suite runs policies of {}",
+                    run.display(),
+                    tasks.join(" and ")
+                ),
+                None => anyhow::bail!(
+                    "--policy {}: its config.toml names no learner.task",
+                    run.display()
+                ),
+            }
+        })
+        .collect()
+}
+
 fn handover(args: &BenchmarkArgs, level: Level, dir: &Path) -> anyhow::Result<Table> {
     let config = format!("level = \"{}\"\n", level.name());
     let mut rows = Vec::new();
@@ -424,12 +458,18 @@ fn handover(args: &BenchmarkArgs, level: Level, dir: &Path) -> anyhow::Result<Ta
         ("handover-h2r", vec!["oracle", "reactive", "kalman-ca"]),
         ("handover-r2h", vec!["oracle", "reactive"]),
     ];
+    let runs = policy_tasks(&args.policies, &HANDOVER_TASKS)?;
     for (task, drivers) in &tasks {
-        let names: Vec<String> = drivers.iter().map(|s| s.to_string()).collect();
+        let mut named: Vec<Named> = drivers.iter().map(|d| Named::Name(d.to_string())).collect();
+        named.extend(
+            runs.iter()
+                .filter(|(_, t)| t == task)
+                .map(|(p, _)| Named::Run(p.clone(), ActionMode::Mean)),
+        );
         for (name, ms) in crate::controllers_cmd::episode_metrics(
             task,
             &config,
-            &names,
+            &named,
             args.episodes,
             HANDOVER_SEED,
         )? {

@@ -407,18 +407,19 @@ fn tele_table(summaries: &[Summary]) -> String {
     t
 }
 
-/// Every episode's metrics of each named controller on `task` with the settings of TOML `config`,
-/// episodes seeded `seed..` (what `hrigym benchmark` scores).
+/// Every episode's metrics of each driver (a controller or policy name, or a run's policy) on
+/// `task` with the settings of TOML `config`, episodes seeded `seed..` (what `hrigym benchmark`
+/// scores), labelled as eval-controllers labels them.
 pub fn episode_metrics(
     task: &str,
     config: &str,
-    controllers: &[String],
+    drivers: &[Named],
     episodes: usize,
     seed: u64,
 ) -> anyhow::Result<Vec<(String, Vec<EpisodeMetrics>)>> {
     let args = ControllersArgs {
         task: task.to_string(),
-        controllers: controllers.to_vec(),
+        controllers: Vec::new(),
         policies: Vec::new(),
         sample: false,
         policy_run: None,
@@ -432,12 +433,11 @@ pub fn episode_metrics(
     let cfg = TaskConfig::from_toml(task, config, "the benchmark's settings")?;
     let model = Arc::new(load_model(&args.scene)?);
     let handles = Arc::new(SceneHandles::resolve(&model).context("not an hrigym scene")?);
-    controllers
+    drivers
         .iter()
-        .map(|c| {
-            let named = Named::Name(c.clone());
-            let (ms, _) = run_driver(&model, &handles, task, &cfg, &named, &args)?;
-            Ok((c.clone(), ms))
+        .map(|d| {
+            let (ms, _) = run_driver(&model, &handles, task, &cfg, d, &args)?;
+            Ok((d.label(), ms))
         })
         .collect()
 }

@@ -1,6 +1,6 @@
 //! `hrigym train bc|dagger` and `train ppo --init` from the command line: a dagger run's student
-//! drives `eval-controllers`, `--teacher` picks the labelling controller, and misplaced or
-//! contradicting settings are refused by name with nothing written.
+//! drives `eval-controllers` and the benchmark's handover suite, `--teacher` picks the labelling
+//! controller, and misplaced or contradicting settings are refused by name with nothing written.
 
 mod common;
 
@@ -43,6 +43,67 @@ fn a_dagger_student_drives_eval_controllers_and_bad_settings_are_named() {
     ]));
     let rows: serde_json::Value = serde_json::from_str(&json).unwrap();
     assert_eq!(rows[0]["episodes"], 1, "{json}");
+    // The benchmark's handover suite runs it beside the controllers, scoring what
+    // eval-controllers scores on the suite's level and seeds.
+    let board = tmp.path().join("board");
+    ok(&hrigym(&[
+        "benchmark",
+        "--suite",
+        "handover",
+        "--episodes",
+        "1",
+        "--resamples",
+        "100",
+        "--policy",
+        s(&run),
+        "--out",
+        s(&board),
+    ]));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(board.join("leaderboard.json")).unwrap())
+            .unwrap();
+    let method = format!("handover-r2h {}", run.display());
+    let row = json[0]["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["method"] == method.as_str())
+        .unwrap_or_else(|| panic!("no row {method}: {json}"));
+    let study = tmp.path().join("study.toml");
+    std::fs::write(&study, "level = \"study\"\n").unwrap();
+    let want = ok(&hrigym(&[
+        "eval-controllers",
+        "--task",
+        "handover-r2h",
+        "--config",
+        s(&study),
+        "--policy",
+        s(&run),
+        "--episodes",
+        "1",
+        "--seed",
+        "43000",
+        "--json",
+    ]));
+    let want: serde_json::Value = serde_json::from_str(&want).unwrap();
+    assert_eq!(
+        row["metrics"][0]["value"].as_f64(),
+        want[0]["success_rate"].as_f64(),
+        "{row} {want}"
+    );
+    fails(
+        &hrigym(&[
+            "benchmark",
+            "--suite",
+            "walk",
+            "--policy",
+            s(&run),
+            "--out",
+            s(&tmp.path().join("walk")),
+        ]),
+        &["--policy runs in the handover suite"],
+    );
+    assert!(!tmp.path().join("walk").exists());
     // --init belongs to ppo and trpo; a missing run, and a run of another task, are named.
     let other = tmp.path().join("o");
     fails(

@@ -146,14 +146,26 @@ pub fn write_atomic(path: &Path, text: &str) -> Result<(), Error> {
 /// The name of run folder `dir`'s algorithm (its `config.toml`'s `algo`), without checking that
 /// this build knows it.
 pub fn run_algo_name(dir: &Path) -> Result<String, Error> {
-    let file = dir.join("config.toml");
-    let text = std::fs::read_to_string(&file)
-        .map_err(|_| Error::path(dir, "is not a run folder (no config.toml)"))?;
-    let table: toml::Table =
-        toml::from_str(&text).map_err(|e| Error::path(&file, e.to_string()))?;
-    table
+    run_config(dir)?
         .get("algo")
         .and_then(|v| v.as_str())
         .map(str::to_string)
         .ok_or_else(|| Error::path(dir, "is not a run folder (its config.toml names no algo)"))
+}
+
+/// The task a run trained on (`learner.task` of its `config.toml`), where it names one.
+pub fn run_task_name(dir: &Path) -> Result<Option<String>, Error> {
+    Ok(run_config(dir)?
+        .get("learner")
+        .and_then(|l| l.get("task"))
+        .and_then(|v| v.as_str())
+        .map(str::to_string))
+}
+
+/// A run folder's `config.toml`, parsed.
+fn run_config(dir: &Path) -> Result<toml::Table, Error> {
+    let file = dir.join("config.toml");
+    let text = std::fs::read_to_string(&file)
+        .map_err(|_| Error::path(dir, "is not a run folder (no config.toml)"))?;
+    toml::from_str(&text).map_err(|e| Error::path(&file, e.to_string()))
 }
