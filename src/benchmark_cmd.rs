@@ -160,19 +160,25 @@ pub fn run(args: &BenchmarkArgs) -> anyhow::Result<()> {
     if !args.policies.is_empty() && !suites.contains(&Suite::Handover) {
         anyhow::bail!("--policy runs in the handover suite: give --suite handover or all");
     }
-    policy_tasks(&args.policies, &HANDOVER_TASKS)?;
+    let runs = policy_tasks(&args.policies, &HANDOVER_TASKS)?;
     // The suites write into the output folder itself, so the runs they train name their data
     // where it stays; a failed benchmark removes the folder.
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
-    let result = run_suites(args, level, &suites);
+    let result = run_suites(args, level, &suites, &runs);
     if result.is_err() {
         let _ = std::fs::remove_dir_all(&args.out);
     }
     result
 }
 
-fn run_suites(args: &BenchmarkArgs, level: Level, suites: &[Suite]) -> anyhow::Result<()> {
+/// `runs`: the `--policy` runs with their tasks ([`policy_tasks`]).
+fn run_suites(
+    args: &BenchmarkArgs,
+    level: Level,
+    suites: &[Suite],
+    runs: &[(PathBuf, String)],
+) -> anyhow::Result<()> {
     let dir = &args.out;
     let mut tables = Vec::new();
     for s in suites {
@@ -180,7 +186,7 @@ fn run_suites(args: &BenchmarkArgs, level: Level, suites: &[Suite]) -> anyhow::R
             Suite::Reach => predictors(args, level, Benchmark::Reach, dir)?,
             Suite::Walk => predictors(args, level, Benchmark::Walk, dir)?,
             Suite::Grasp => grasp(args, level, dir)?,
-            Suite::Handover => handover(args, level, dir)?,
+            Suite::Handover => handover(args, level, dir, runs)?,
             Suite::Telemanip => telemanip(args, level, dir)?,
             Suite::All => unreachable!("expanded above"),
         };
@@ -451,14 +457,18 @@ fn policy_tasks(runs: &[PathBuf], tasks: &[&str]) -> anyhow::Result<Vec<(PathBuf
         .collect()
 }
 
-fn handover(args: &BenchmarkArgs, level: Level, dir: &Path) -> anyhow::Result<Table> {
+fn handover(
+    args: &BenchmarkArgs,
+    level: Level,
+    dir: &Path,
+    runs: &[(PathBuf, String)],
+) -> anyhow::Result<Table> {
     let config = format!("level = \"{}\"\n", level.name());
     let mut rows = Vec::new();
     let tasks = [
         ("handover-h2r", vec!["oracle", "reactive", "kalman-ca"]),
         ("handover-r2h", vec!["oracle", "reactive"]),
     ];
-    let runs = policy_tasks(&args.policies, &HANDOVER_TASKS)?;
     for (task, drivers) in &tasks {
         let mut named: Vec<Named> = drivers.iter().map(|d| Named::Name(d.to_string())).collect();
         named.extend(

@@ -162,7 +162,7 @@ def export_run(run: str | os.PathLike, dataset_id: str, data_path: str | None = 
             _, _, terminated, truncated, _ = env.step(action.astype(np.float64))
             if (terminated or truncated) != (k == len(e["executed"]) - 1):
                 raise ValueError(f"--from-run: episode seed {e['seed']} ended at step {k + 1} of the {len(e['executed'])} recorded")
-    teacher = learner.get("teacher", "oracle")
+    teacher = learner["teacher"]  # the resolved config names it
     dataset = env.create_dataset(
         dataset_id=dataset_id,
         algorithm_name=f"hrigym {cfg['algo']} (teacher '{teacher}', privileged; its labels in infos['teacher_action'])",

@@ -208,17 +208,22 @@ fn retargeting_puts_the_fingertips_on_the_rim() {
     assert!(ab.windows(2).all(|w| w[1] < w[0]), "{ab:?}");
 }
 
+/// The telemanipulation metrics of `controller`'s episodes on seeds 0-3.
+fn four(cfg: &TelemanipConfig, controller: &str) -> Vec<TeleMetrics> {
+    (0..4)
+        .map(|seed| tele(&episode(cfg, controller, seed)))
+        .collect()
+}
+
+/// The mean of `f` over episodes.
+fn mean(v: &[TeleMetrics], f: fn(&TeleMetrics) -> f64) -> f64 {
+    v.iter().map(f).sum::<f64>() / v.len() as f64
+}
+
 #[test]
 fn the_oracle_tracks_better_and_earlier_than_the_naive_controller() {
     let cfg = TelemanipConfig::default();
-    let (mut naive, mut oracle) = (Vec::new(), Vec::new());
-    for seed in 0..4 {
-        naive.push(tele(&episode(&cfg, "naive", seed)));
-        oracle.push(tele(&episode(&cfg, "oracle", seed)));
-    }
-    let mean = |v: &[TeleMetrics], f: fn(&TeleMetrics) -> f64| {
-        v.iter().map(f).sum::<f64>() / v.len() as f64
-    };
+    let (naive, oracle) = (four(&cfg, "naive"), four(&cfg, "oracle"));
     let (mse_n, mse_o) = (
         mean(&naive, |m| m.angle_mse),
         mean(&oracle, |m| m.angle_mse),
@@ -239,14 +244,7 @@ fn the_lead_teacher_cancels_the_servos_lag() {
     // Commanding the planned intent TEACHER_LEAD ahead, the dial follows it with almost no lag
     // and a smaller error than the undelayed oracle's, which trails by the servos' ~0.15 s.
     let cfg = TelemanipConfig::default();
-    let (mut oracle, mut lead) = (Vec::new(), Vec::new());
-    for seed in 0..4 {
-        oracle.push(tele(&episode(&cfg, "oracle", seed)));
-        lead.push(tele(&episode(&cfg, "oracle-lead", seed)));
-    }
-    let mean = |v: &[TeleMetrics], f: fn(&TeleMetrics) -> f64| {
-        v.iter().map(f).sum::<f64>() / v.len() as f64
-    };
+    let (oracle, lead) = (four(&cfg, "oracle"), four(&cfg, "oracle-lead"));
     let (mse_o, mse_l) = (mean(&oracle, |m| m.angle_mse), mean(&lead, |m| m.angle_mse));
     let (lag_o, lag_l) = (mean(&oracle, |m| m.lag), mean(&lead, |m| m.lag));
     assert!(mse_l < 0.7 * mse_o, "lead MSE {mse_l} vs oracle {mse_o}");
