@@ -98,3 +98,44 @@ fn a_restored_state_continues_exactly() {
     let e = second.load_state(&|_| None).unwrap_err();
     assert!(e.contains("adam.step"), "{e}");
 }
+
+#[test]
+fn a_parameter_without_gradients_keeps_its_own_step_count_as_libtorch_does() {
+    // Two scalars: `a` learns for 50 steps while `b` gets no gradient, then `b`'s first step
+    // is a fresh Adam's first step (lr * sign(g), the bias correction of one step).
+    let a = Tensor::from(1.0f32).set_requires_grad(true);
+    let b = Tensor::from(1.0f32).set_requires_grad(true);
+    let params = [a.shallow_clone(), b.shallow_clone()];
+    let mut opt = Adam::new(
+        &params,
+        AdamConfig {
+            lr: 0.1,
+            ..Default::default()
+        },
+    );
+    for _ in 0..50 {
+        opt.backward_step(&params, &(&a * &a));
+    }
+    assert_eq!(
+        f64::try_from(&b).unwrap(),
+        1.0,
+        "b moved without a gradient"
+    );
+    opt.backward_step(&params, &(&b * 3.0));
+    let moved = 1.0 - f64::try_from(&b).unwrap();
+    assert!(
+        (moved - 0.1).abs() < 1e-6,
+        "b's first step was {moved}, not lr"
+    );
+    // The counts survive a checkpoint.
+    let saved = opt.state_tensors();
+    let mut back = Adam::new(&params, AdamConfig::default());
+    back.load_state(&|n| saved.iter().find(|(k, _)| k == n).map(|(_, t)| t.copy()))
+        .unwrap();
+    let counts = |o: &Adam| {
+        let t = o.state_tensors();
+        Vec::<i64>::try_from(&t.iter().find(|(k, _)| k == "adam.param_steps").unwrap().1).unwrap()
+    };
+    assert_eq!(counts(&back), [51, 1]);
+    assert_eq!(counts(&opt), counts(&back));
+}

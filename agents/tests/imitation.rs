@@ -277,8 +277,23 @@ fn a_dagger_run_resumes_exactly_and_its_student_drives_the_env() {
     resumes_exactly_and_drives::<DaggerLearner>("dagger", cfg);
 }
 
+/// The `eval/*` values of the last line of run `dir`'s metrics (the final evaluation).
+fn last_eval(dir: &Path) -> Vec<(String, f64)> {
+    let text = std::fs::read_to_string(dir.join("metrics.jsonl")).unwrap();
+    let last: serde_json::Value = serde_json::from_str(text.lines().last().unwrap()).unwrap();
+    let mut m: Vec<(String, f64)> = last
+        .as_object()
+        .unwrap()
+        .iter()
+        .filter(|(k, _)| k.starts_with("eval/"))
+        .map(|(k, v)| (k.clone(), v.as_f64().unwrap()))
+        .collect();
+    m.sort_by(|a, b| a.0.cmp(&b.0));
+    m
+}
+
 #[test]
-fn a_student_of_several_observations_resumes_drives_and_is_no_ppo_start() {
+fn a_student_of_several_observations_resumes_drives_and_starts_ppo_acting_as_it_did() {
     let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
     let mut cfg = small::<DaggerSchedule>();
     cfg.iterations = 2;
@@ -286,11 +301,109 @@ fn a_student_of_several_observations_resumes_drives_and_is_no_ppo_start() {
     resumes_exactly_and_drives::<DaggerLearner>("dagger", cfg.clone());
     let tmp = tempfile::tempdir().unwrap();
     cfg.iterations = 1;
+    cfg.eval_episodes = 2;
     train::<DaggerLearner>(&opts(tmp.path(), "student", &wrap("dagger", cfg))).unwrap();
+    let student = tmp.path().join("student");
     let mut ppo = ppo_small();
-    ppo.init = Some(tmp.path().join("student"));
+    ppo.init = Some(student.clone());
     let e = PpoLearner::new(&ppo, 0).unwrap_err().to_string();
-    assert!(e.contains("history = 3"), "{e}");
+    assert!(
+        e.contains("history = 3") && e.contains("learner.history"),
+        "{e}"
+    );
+    // With the student's history, and the privileged critic's input after the frames, the
+    // fine-tuning run's policy before any update is the student: its evaluation on the same
+    // seeds is the student's own final evaluation, value for value.
+    ppo.history = 3;
+    ppo.asymmetric_critic = true;
+    ppo.eval_episodes = 2;
+    let mut fresh = PpoLearner::new(&ppo, 9).unwrap();
+    let mut at_start = fresh.evaluate().unwrap();
+    at_start.sort_by(|a, b| a.0.cmp(&b.0));
+    let own = last_eval(&student);
+    assert!(own.iter().any(|(k, _)| k == "eval/return"), "{own:?}");
+    assert_eq!(at_start, own);
+    let seen = r2h_env().observation_len() as i64;
+    for (name, t) in fresh.tensors() {
+        if name == "net.pi.l0.weight" {
+            assert_eq!(t.size()[1], 3 * seen, "the policy reads 3 observations");
+        }
+        if name == "net.vf.l0.weight" {
+            assert_eq!(
+                t.size()[1],
+                3 * seen + 7,
+                "the critic, and the ground truth once"
+            );
+        }
+    }
+}
+
+#[test]
+fn ppo_with_frames_a_warm_up_and_a_teachers_term_resumes_exactly_and_deploys() {
+    let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
+    let tmp = tempfile::tempdir().unwrap();
+    let mut cfg = ppo_small();
+    cfg.total_steps = 3 * 2 * 100;
+    cfg.history = 2;
+    cfg.asymmetric_critic = true;
+    cfg.critic_warmup_steps = 200;
+    cfg.bc.weight = 1.0;
+    cfg.bc.decay_steps = 400;
+    let file = wrap("ppo", cfg.clone());
+    train::<PpoLearner>(&opts(tmp.path(), "straight", &file)).unwrap();
+    let mut o = opts(tmp.path(), "resumed", &file);
+    o.stop_after = Some(1);
+    assert!(!train::<PpoLearner>(&o).unwrap().finished());
+    let o = TrainOptions {
+        resume: Some(tmp.path().join("resumed")),
+        ..Default::default()
+    };
+    assert!(train::<PpoLearner>(&o).unwrap().finished());
+    let read = |run: &str, f: &str| std::fs::read(tmp.path().join(run).join(f)).unwrap();
+    assert!(
+        read("straight", "checkpoint.safetensors") == read("resumed", "checkpoint.safetensors")
+    );
+    let text = String::from_utf8(read("straight", "metrics.jsonl")).unwrap();
+    assert_eq!(
+        text,
+        String::from_utf8(read("resumed", "metrics.jsonl")).unwrap()
+    );
+    // The first rollout only warms the critic up; the teacher's weight falls 1 -> 0.5 -> 0.
+    let lines: Vec<serde_json::Value> = text
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let col = |k: &str| -> Vec<Option<f64>> { lines.iter().map(|l| l[k].as_f64()).collect() };
+    assert_eq!(
+        col("train/actor_trained"),
+        [Some(0.0), Some(1.0), Some(1.0)]
+    );
+    assert_eq!(col("train/bc_weight"), [None, Some(0.5), None]);
+    assert!(col("train/bc_loss")[1].is_some_and(|v| v.is_finite() && v > 0.0));
+    // The policy drives a robot's env with its two frames.
+    let mut env = r2h_env();
+    let run = tmp.path().join("straight");
+    let mut driver = make_driver_with("ppo", &env, Some(&run)).unwrap();
+    let ep = run_episode(&mut env, &mut driver, 5000, &mut NoHook).unwrap();
+    assert!(ep.steps > 0);
+    // A trpo run has no such term.
+    let mut t = hrigym_agents::rl::learner::TrpoRunConfig {
+        task: Some("handover-r2h".into()),
+        n_envs: 2,
+        ..Default::default()
+    };
+    t.bc.weight = 1.0;
+    let e = hrigym_agents::rl::learner::TrpoLearner::new(&t, 0)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("learner.bc.weight") && e.contains("trpo"), "{e}");
+    // A teacher the task does not have is named.
+    cfg.bc.teacher = "naive".into();
+    let e = PpoLearner::new(&cfg, 0).unwrap_err().to_string();
+    assert!(
+        e.contains("learner.bc.teacher") && e.contains("oracle"),
+        "{e}"
+    );
 }
 
 #[test]

@@ -9,8 +9,8 @@ use std::path::Path;
 use std::sync::Mutex;
 
 use hrigym_agents::drivers::make_driver_with;
-use hrigym_agents::rl::UpdateRule;
 use hrigym_agents::rl::actor_critic::{ActorCritic, gaussian_log_prob, to_vec};
+use hrigym_agents::rl::frames::FrameStack;
 use hrigym_agents::rl::learner::{
     PpoLearner, PpoRunConfig, TrpoLearner, TrpoRunConfig, load_policy_parts, mean_action,
     task_config,
@@ -19,6 +19,7 @@ use hrigym_agents::rl::normalize::{RewardScaler, RunningMeanStd};
 use hrigym_agents::rl::ppo::{Ppo, PpoConfig, clip_grad_norm};
 use hrigym_agents::rl::rollout::{Batch, End, EnvTrace, gae};
 use hrigym_agents::rl::trpo::{Trpo, TrpoConfig, conjugate_gradient, gaussian_kl};
+use hrigym_agents::rl::{UpdateContext, UpdateRule};
 use hrigym_agents::run::Learner;
 use hrigym_agents::run::best::Best;
 use hrigym_agents::run::train::{RunConfig, RunFile, TrainOptions, train};
@@ -129,6 +130,7 @@ fn signed_batch(net: &ActorCritic, rng: &mut ChaCha8Rng) -> Batch {
         values: Tensor::from_slice(&val),
         advantages: Tensor::from_slice(&adv),
         returns: Tensor::from_slice(&vec![1.0f32; n]),
+        teacher: None,
         n,
     }
 }
@@ -159,7 +161,7 @@ fn a_ppo_update_moves_the_policy_toward_positive_advantages() {
     };
     let mut ppo = Ppo::new(&cfg, &net);
     let (before, v_before) = (action0_mean(&net, &batch), value_error(&net, &batch));
-    let st = ppo.update(&cfg, &net, &batch, &mut rng, 0.0);
+    let st = ppo.update(&cfg, &net, &batch, &mut rng, &UpdateContext::default());
     let (after, v_after) = (action0_mean(&net, &batch), value_error(&net, &batch));
     assert!(
         after > before + 0.05,
@@ -178,9 +180,125 @@ fn a_ppo_update_moves_the_policy_toward_positive_advantages() {
         anneal_lr: true,
         ..cfg
     };
-    let st = ppo.update(&cfg, &net, &batch, &mut rng, 0.5);
+    let st = ppo.update(
+        &cfg,
+        &net,
+        &batch,
+        &mut rng,
+        &UpdateContext {
+            progress: 0.5,
+            ..Default::default()
+        },
+    );
     assert!(stat(&st, "train/gradient_steps") < 16.0, "{st:?}");
     assert!((stat(&st, "train/learning_rate") - 1.5e-3).abs() < 1e-12);
+}
+
+fn policy_snapshot(net: &ActorCritic) -> Vec<Tensor> {
+    net.policy_params().iter().map(Tensor::copy).collect()
+}
+
+fn same_tensors(a: &[Tensor], b: &[Tensor]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.equal(y))
+}
+
+#[test]
+fn a_critic_warm_up_moves_only_the_value_network_in_ppo_and_trpo() {
+    let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
+    let frozen = UpdateContext {
+        train_actor: false,
+        // A teacher's term is no exception: the policy stays frozen.
+        bc_weight: 5.0,
+        ..Default::default()
+    };
+    tch::manual_seed(0);
+    let net = ActorCritic::new(3, 2, &[16, 16], 0.0);
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let mut batch = signed_batch(&net, &mut rng);
+    batch.teacher = Some(Tensor::full([256, 2], 0.7, (Kind::Float, tch::Device::Cpu)));
+    let cfg = PpoConfig {
+        n_epochs: 4,
+        learning_rate: 3e-3,
+        ..Default::default()
+    };
+    let mut ppo = Ppo::new(&cfg, &net);
+    let (pi, v) = (policy_snapshot(&net), value_error(&net, &batch));
+    let st = ppo.update(&cfg, &net, &batch, &mut rng, &frozen);
+    assert!(
+        same_tensors(&pi, &policy_snapshot(&net)),
+        "the policy moved"
+    );
+    assert!(
+        value_error(&net, &batch) < v,
+        "the value network did not learn"
+    );
+    assert_eq!(stat(&st, "train/gradient_steps"), 16.0);
+    // Trained afterwards, the policy moves.
+    ppo.update(&cfg, &net, &batch, &mut rng, &UpdateContext::default());
+    assert!(!same_tensors(&pi, &policy_snapshot(&net)));
+
+    let cfg = TrpoConfig::default();
+    let mut trpo = Trpo::new(&cfg, &net);
+    let (pi, v) = (policy_snapshot(&net), value_error(&net, &batch));
+    let st = trpo.update(&cfg, &net, &batch, &mut rng, &frozen);
+    assert!(
+        same_tensors(&pi, &policy_snapshot(&net)),
+        "trpo's policy moved"
+    );
+    assert!(value_error(&net, &batch) < v);
+    assert_eq!(stat(&st, "train/step_accepted"), 0.0);
+}
+
+#[test]
+fn the_behaviour_cloning_term_pulls_the_mean_to_the_teacher_by_its_weight() {
+    let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
+    let cfg = PpoConfig {
+        n_epochs: 4,
+        learning_rate: 3e-3,
+        ..Default::default()
+    };
+    // The teacher says 0.7 on action 1, which the advantages do not involve.
+    let gap = |weight: f64| {
+        tch::manual_seed(0);
+        let net = ActorCritic::new(3, 2, &[16, 16], 0.0);
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let mut batch = signed_batch(&net, &mut rng);
+        batch.teacher = Some(Tensor::full([256, 2], 0.7, (Kind::Float, tch::Device::Cpu)));
+        let mut ppo = Ppo::new(&cfg, &net);
+        let ctx = UpdateContext {
+            bc_weight: weight,
+            ..Default::default()
+        };
+        let gap = |net: &ActorCritic| {
+            to_vec(
+                &(net.mean(&batch.obs).narrow(1, 1, 1) - 0.7)
+                    .abs()
+                    .mean(Kind::Float),
+            )[0]
+        };
+        let before = gap(&net);
+        let mut bc = Vec::new();
+        for _ in 0..3 {
+            let st = ppo.update(&cfg, &net, &batch, &mut rng, &ctx);
+            bc.push(
+                st.iter()
+                    .find(|(k, _)| k == "train/bc_loss")
+                    .map(|(_, v)| *v),
+            );
+        }
+        (before, gap(&net), bc)
+    };
+    let (before, plain, none) = gap(0.0);
+    let (_, pulled, bc) = gap(2.0);
+    assert!(none.iter().all(Option::is_none), "no term, no statistic");
+    assert!(before > 0.6, "{before}");
+    assert!(pulled < 0.5 * before, "weight 2: {before} -> {pulled}");
+    assert!(
+        pulled < 0.5 * plain,
+        "with {pulled} against {plain} without"
+    );
+    let bc: Vec<f64> = bc.into_iter().map(Option::unwrap).collect();
+    assert!(bc[2] < bc[0], "bc loss {bc:?}");
 }
 
 #[test]
@@ -211,7 +329,7 @@ fn a_trpo_step_stays_in_its_trust_region_and_improves_the_surrogate() {
     let cfg = TrpoConfig::default();
     let mut trpo = Trpo::new(&cfg, &net);
     let (before, v_before) = (action0_mean(&net, &batch), value_error(&net, &batch));
-    let st = trpo.update(&cfg, &net, &batch, &mut rng, 0.0);
+    let st = trpo.update(&cfg, &net, &batch, &mut rng, &UpdateContext::default());
     let (after, v_after) = (action0_mean(&net, &batch), value_error(&net, &batch));
     assert_eq!(stat(&st, "train/step_accepted"), 1.0, "{st:?}");
     let kl = stat(&st, "train/approx_kl");
@@ -232,7 +350,7 @@ fn a_trpo_step_stays_in_its_trust_region_and_improves_the_surrogate() {
         &small,
         &batch,
         &mut ChaCha8Rng::seed_from_u64(1),
-        0.0,
+        &UpdateContext::default(),
     );
     assert!(stat(&st2, "train/approx_kl") <= 1e-4);
     assert!(action0_mean(&small, &batch) - before < after - before);
@@ -326,7 +444,8 @@ fn collect_untrained(
     steps: usize,
 ) -> hrigym_agents::rl::rollout::Rollout {
     let (obs, act) = (vec.envs()[0].observation_len(), vec.envs()[0].action_len());
-    let mut c = hrigym_agents::rl::rollout::Collector::new(vec, 9, 10.0).unwrap();
+    let mut c =
+        hrigym_agents::rl::rollout::Collector::new(vec, 9, 10.0, &FrameStack::new(1)).unwrap();
     let net = ActorCritic::new(obs, act, &[16], 0.0);
     let mut stats = RunningMeanStd::new(obs);
     let mut rng = ChaCha8Rng::seed_from_u64(1);

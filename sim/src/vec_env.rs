@@ -153,6 +153,20 @@ impl VecEnv {
     /// episode's, which is how a learner restores its environments after a resume. An episode
     /// that ended before the last action is an error.
     pub fn replay(&mut self, i: usize, seed: u64, actions: &[f64]) -> SimResult<Vec<f64>> {
+        self.replay_visiting(i, seed, actions, &mut |_, _, _| {})
+    }
+
+    /// As [`VecEnv::replay`], showing `visit` every state on the way: `visit(env, obs, acted)`
+    /// after the reset and after each step, `acted` true where one of `actions` is applied next
+    /// (false only for the last state), so whatever a learner kept per step (the newest
+    /// observations, a stateful teacher's labels) is rebuilt with the env.
+    pub fn replay_visiting(
+        &mut self,
+        i: usize,
+        seed: u64,
+        actions: &[f64],
+        visit: &mut dyn FnMut(&Env, &[f64], bool),
+    ) -> SimResult<Vec<f64>> {
         let n = self.envs.len();
         let env = self.envs.get_mut(i).ok_or_else(|| {
             SimError::bad(
@@ -176,10 +190,12 @@ impl VecEnv {
                     format!("env {i}: the episode ended at step {k}, before its last action"),
                 ));
             }
+            visit(env, &obs, true);
             let s = env.step(act)?;
             done = s.terminated || s.truncated;
             obs = s.obs;
         }
+        visit(env, &obs, false);
         self.done[i] = done;
         self.next_seed[i] = None;
         Ok(obs)

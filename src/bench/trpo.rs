@@ -7,10 +7,10 @@
 
 use std::time::Instant;
 
-use hrigym_agents::rl::UpdateRule;
 use hrigym_agents::rl::actor_critic::{ActorCritic, gaussian_log_prob};
 use hrigym_agents::rl::rollout::Batch;
 use hrigym_agents::rl::trpo::{Trpo, TrpoConfig};
+use hrigym_agents::rl::{UpdateContext, UpdateRule};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use tch::{Kind, Tensor};
@@ -46,17 +46,18 @@ pub fn bench_trpo(args: &BenchArgs) -> anyhow::Result<()> {
         actions: a,
         log_probs: lp,
         values: v,
+        teacher: None,
         n,
     };
     let mut trpo = Trpo::new(&cfg, &net);
     let mut rng = ChaCha8Rng::seed_from_u64(0);
     // One warm-up update, then the timed ones.
-    trpo.update(&cfg, &net, &batch, &mut rng, 0.0);
+    trpo.update(&cfg, &net, &batch, &mut rng, &UpdateContext::default());
     let mut ms = Vec::new();
     let mut tries = Vec::new();
     for _ in 0..args.repeats {
         let t0 = Instant::now();
-        let m = trpo.update(&cfg, &net, &batch, &mut rng, 0.0);
+        let m = trpo.update(&cfg, &net, &batch, &mut rng, &UpdateContext::default());
         ms.push(t0.elapsed().as_secs_f64() * 1e3);
         tries.push(
             m.iter()

@@ -23,6 +23,32 @@ use crate::error::Error;
 use crate::rl::frames::FrameStack;
 use crate::rl::rollout::EpisodeStat;
 
+/// One privileged teacher, the task's controller `name`, per env of `vec` (task `task`); a
+/// name the task has no controller of is an error on `field` that lists the valid ones.
+pub fn teachers_for(
+    vec: &VecEnv,
+    task: &str,
+    name: &str,
+    field: &str,
+) -> Result<Vec<Box<dyn Controller>>, Error> {
+    let spec = hrigym_sim::registry::task_spec(task)?;
+    if !spec.has_controller(name) {
+        let names: Vec<&str> = spec.controllers.iter().map(|c| c.name).collect();
+        return Err(Error::bad(
+            field,
+            format!(
+                "'{name}' is not a controller of {task}; valid: {}",
+                names.join(", ")
+            ),
+        ));
+    }
+    Ok(vec
+        .envs()
+        .iter()
+        .map(|e| hrigym_sim::registry::make_controller(name, e.task()))
+        .collect::<Result<Vec<_>, _>>()?)
+}
+
 /// What one collection produced.
 #[derive(Debug, Clone, Default)]
 pub struct Collection {

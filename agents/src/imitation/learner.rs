@@ -17,7 +17,6 @@ use std::sync::Arc;
 
 use hrigym_sim::env::{Env, EnvConfig};
 use hrigym_sim::handles::SceneHandles;
-use hrigym_sim::registry::{make_controller, task_spec};
 use hrigym_sim::scene::load_model;
 use hrigym_sim::task::controllers::Controller;
 use hrigym_sim::vec_env::VecEnv;
@@ -26,7 +25,7 @@ use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 use tch::{Kind, Tensor};
 
-use super::collect::collect;
+use super::collect::{collect, teachers_for};
 use super::config::{BcSchedule, DaggerSchedule, ImitationConfig, Schedule};
 use super::dataset::Dataset;
 use crate::error::Error;
@@ -206,18 +205,6 @@ impl<S: Schedule> Learner for ImitationLearner<S> {
     fn new(cfg: &Self::Config, seed: u64) -> Result<Self, Error> {
         cfg.validate()?;
         let task = cfg.task_name()?;
-        let spec = task_spec(task)?;
-        if !spec.has_controller(&cfg.teacher) {
-            let names: Vec<&str> = spec.controllers.iter().map(|c| c.name).collect();
-            return Err(Error::bad(
-                "learner.teacher",
-                format!(
-                    "'{}' is not a controller of {task}; valid: {}",
-                    cfg.teacher,
-                    names.join(", ")
-                ),
-            ));
-        }
         let tcfg = cfg.env_task_config()?;
         let model = Arc::new(load_model(Path::new(hrigym_sim::DEFAULT_SCENE))?);
         let handles = Arc::new(SceneHandles::resolve(&model)?);
@@ -230,11 +217,7 @@ impl<S: Schedule> Learner for ImitationLearner<S> {
             cfg.n_envs,
             cfg.threads,
         )?;
-        let teachers = vec
-            .envs()
-            .iter()
-            .map(|e| make_controller(&cfg.teacher, e.task()))
-            .collect::<Result<Vec<_>, _>>()?;
+        let teachers = teachers_for(&vec, task, &cfg.teacher, "learner.teacher")?;
         let eval_env = Env::new(model, handles, task, tcfg, EnvConfig::default())?;
         let (obs, act) = (eval_env.observation_len(), eval_env.action_len());
         tch::manual_seed(seed as i64);
@@ -317,7 +300,7 @@ impl<S: Schedule> Learner for ImitationLearner<S> {
             &self.stats,
             self.cfg.clip_obs,
             &[],
-            self.cfg.history,
+            &FrameStack::new(self.cfg.history),
             self.cfg.eval_seed,
             self.cfg.eval_episodes,
         )

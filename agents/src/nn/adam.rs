@@ -5,7 +5,10 @@
 //! parameters to `tch::nn::Adam` (a test checks it over hundreds of steps). It is written here
 //! because tch's optimiser keeps its moments inside libtorch with no way to read or restore
 //! them, and an exact resume needs them: [`Adam::state_tensors`] and [`Adam::load_state`] move
-//! the step count and both moments in and out of a checkpoint.
+//! the step counts and both moments in and out of a checkpoint. As in libtorch, a parameter
+//! without a gradient is skipped and keeps its own step count (the bias correction counts the
+//! steps that parameter took), so a part of a model frozen for a while (a critic warm-up)
+//! starts as a fresh Adam would when it first learns.
 
 use tch::Tensor;
 
@@ -72,6 +75,8 @@ pub struct Adam {
     /// Settings.
     pub cfg: AdamConfig,
     step: i64,
+    /// Steps each parameter took (those with a gradient).
+    param_steps: Vec<i64>,
     exp_avg: Vec<Tensor>,
     exp_avg_sq: Vec<Tensor>,
 }
@@ -83,6 +88,7 @@ impl Adam {
         Self {
             cfg,
             step: 0,
+            param_steps: vec![0; params.len()],
             exp_avg: zeros(),
             exp_avg_sq: zeros(),
         }
@@ -109,18 +115,20 @@ impl Adam {
     pub fn step(&mut self, params: &[Tensor]) {
         self.step += 1;
         let c = &self.cfg;
-        let bias1 = 1.0 - c.beta1.powi(self.step as i32);
-        let bias2 = 1.0 - c.beta2.powi(self.step as i32);
         tch::no_grad(|| {
-            for ((p, m), v) in params
+            for (((p, m), v), t) in params
                 .iter()
                 .zip(self.exp_avg.iter_mut())
                 .zip(self.exp_avg_sq.iter_mut())
+                .zip(self.param_steps.iter_mut())
             {
                 let mut grad = p.grad();
                 if !grad.defined() {
                     continue;
                 }
+                *t += 1;
+                let bias1 = 1.0 - c.beta1.powi(*t as i32);
+                let bias2 = 1.0 - c.beta2.powi(*t as i32);
                 if c.weight_decay != 0.0 {
                     grad = &grad + p * c.weight_decay;
                 }
@@ -138,7 +146,13 @@ impl Adam {
 
     /// The state as named tensors (`adam.step`, `adam.m.<i>`, `adam.v.<i>`).
     pub fn state_tensors(&self) -> Vec<(String, Tensor)> {
-        let mut out = vec![("adam.step".to_string(), Tensor::from(self.step))];
+        let mut out = vec![
+            ("adam.step".to_string(), Tensor::from(self.step)),
+            (
+                "adam.param_steps".to_string(),
+                Tensor::from_slice(&self.param_steps),
+            ),
+        ];
         for (i, (m, v)) in self.exp_avg.iter().zip(&self.exp_avg_sq).enumerate() {
             out.push((format!("adam.m.{i}"), m.copy()));
             out.push((format!("adam.v.{i}"), v.copy()));
@@ -151,6 +165,22 @@ impl Adam {
     pub fn load_state(&mut self, get: &dyn Fn(&str) -> Option<Tensor>) -> Result<(), String> {
         let step = get("adam.step").ok_or("no adam.step")?;
         self.step = step.int64_value(&[]);
+        // Checkpoints from before per-parameter counts stepped every parameter each time.
+        self.param_steps = match get("adam.param_steps") {
+            Some(t) => {
+                let v = Vec::<i64>::try_from(&t.to_kind(tch::Kind::Int64).view([-1]))
+                    .map_err(|e| format!("adam.param_steps: {e}"))?;
+                if v.len() != self.param_steps.len() {
+                    return Err(format!(
+                        "adam.param_steps has {} values, expected {}",
+                        v.len(),
+                        self.param_steps.len()
+                    ));
+                }
+                v
+            }
+            None => vec![self.step; self.param_steps.len()],
+        };
         for (i, (m, v)) in self
             .exp_avg
             .iter_mut()

@@ -6,8 +6,12 @@
 //! one it has stands in for the missing ones. `history = 1` is the observation alone. A robot's
 //! observation holds positions, not their rates; the frames before it give the student what a
 //! filter would estimate (the human hand's velocity), which the teacher reads from the ground
-//! truth. Training ([`crate::imitation`]) and deployment ([`crate::rl::policy`]) build the input
-//! with this one rule.
+//! truth. Training ([`crate::imitation`], [`crate::rl::learner`]) and deployment
+//! ([`crate::rl::policy`]) build the input with this one rule. With a privileged tail
+//! ([`FrameStack::with_tail`]: an asymmetric critic's input) each frame contributes its first
+//! `seen` values (the robot's observation) and the newest frame's remaining values (the
+//! ground truth) come last, `[seen_t, seen_t-1, ..., priv_t]`: the policy reads the prefix,
+//! which is the input the same stack without a tail gives on a robot's observation.
 
 use std::collections::VecDeque;
 
@@ -17,6 +21,8 @@ use super::normalize::RunningMeanStd;
 #[derive(Debug, Clone, Default)]
 pub struct FrameStack {
     history: usize,
+    /// Values of each frame that every frame contributes (none: all of them).
+    seen: Option<usize>,
     frames: VecDeque<Vec<f64>>,
 }
 
@@ -25,8 +31,24 @@ impl FrameStack {
     pub fn new(history: usize) -> Self {
         Self {
             history: history.max(1),
+            seen: None,
             frames: VecDeque::new(),
         }
+    }
+
+    /// Keeps `history` frames of which the input holds the first `seen` values each, then the
+    /// newest frame's values after them (see the module docs).
+    pub fn with_tail(history: usize, seen: usize) -> Self {
+        Self {
+            seen: Some(seen),
+            ..Self::new(history)
+        }
+    }
+
+    /// The input's length for frames of `obs` values.
+    pub fn input_len(&self, obs: usize) -> usize {
+        let seen = self.seen.map_or(obs, |s| s.min(obs));
+        self.history * seen + (obs - seen)
     }
 
     /// Frames per input.
@@ -55,13 +77,19 @@ impl FrameStack {
     }
 
     /// Appends the input (every frame normalised with `stats` and clipped to `clip`, newest
-    /// first) to `out`; nothing before the first push.
+    /// first, then the newest frame's tail where there is one) to `out`; nothing before the
+    /// first push.
     pub fn input_into(&self, stats: &RunningMeanStd, clip: f64, out: &mut Vec<f32>) {
+        let Some(newest) = self.frame(0) else {
+            return;
+        };
+        let seen = self.seen.map_or(newest.len(), |s| s.min(newest.len()));
         for k in 0..self.history {
             if let Some(f) = self.frame(k) {
-                stats.normalize_into(f, clip, out);
+                stats.normalize_part_into(&f[..seen], 0, clip, out);
             }
         }
+        stats.normalize_part_into(&newest[seen..], seen, clip, out);
     }
 }
 
@@ -111,6 +139,25 @@ mod tests {
         x.clear();
         f.input_into(&stats, 10.0, &mut x);
         assert_eq!(x, [7.0, 7.0, 7.0]);
+    }
+
+    #[test]
+    fn a_tail_comes_once_after_the_frames_and_the_prefix_is_the_plain_input() {
+        let mut stats = RunningMeanStd::new(3);
+        stats.mean = vec![1.0, 0.0, 10.0];
+        let mut tail = FrameStack::with_tail(2, 2);
+        let mut plain = FrameStack::new(2);
+        for o in [[1.0, 2.0, 30.0], [3.0, 4.0, 50.0]] {
+            tail.push(&o);
+            plain.push(&o[..2]);
+        }
+        let (mut x, mut y) = (Vec::new(), Vec::new());
+        tail.input_into(&stats, 100.0, &mut x);
+        plain.input_into(&stats, 100.0, &mut y);
+        assert_eq!(x.len(), tail.input_len(3));
+        // Newest seen part, the one before, then the newest tail (normalised with its own mean).
+        assert_eq!(x, [2.0, 4.0, 0.0, 2.0, 40.0]);
+        assert_eq!(x[..4], y[..]);
     }
 
     #[test]

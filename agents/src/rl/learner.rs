@@ -18,7 +18,14 @@
 //! `train/explained_variance` and `train/std`, `time/env_steps`, and at evaluations `eval/*`.
 //! The env-steps rate goes to TensorBoard as `perf/env_steps_per_s`. The thread count does not
 //! change any number: each env depends only on its seed and actions, and libtorch runs on one
-//! thread.
+//! thread. The policy's input is the newest `history` observations of the episode
+//! ([`crate::rl::frames`]; with an asymmetric critic the robot's part of each, then the newest
+//! ground truth), so a `bc` or `dagger` student of the same `history` starts a run (`init`).
+//! For the first `critic_warmup_steps` env steps only the value network learns (a fresh
+//! critic's advantages would otherwise erode an `init` policy); with `bc.weight` above 0 (PPO
+//! only) a privileged teacher labels every rollout state and the update adds
+//! `w * mean (mu(s) - a_teacher)^2`, `w` falling linearly from `bc.weight` to 0 over
+//! `bc.decay_steps` env steps (`train/bc_loss`, `train/bc_weight`).
 
 use std::path::Path;
 use std::sync::Arc;
@@ -34,12 +41,13 @@ use rand_chacha::ChaCha8Rng;
 use tch::{Kind, Tensor};
 
 use crate::error::Error;
-use crate::rl::UpdateRule;
 use crate::rl::actor_critic::ActorCritic;
+use crate::rl::frames::FrameStack;
 use crate::rl::normalize::{RewardScaler, RunningMeanStd};
 use crate::rl::ppo::Ppo;
 use crate::rl::rollout::{Batch, Collector, EnvBook, EpisodeStat};
 use crate::rl::trpo::Trpo;
+use crate::rl::{UpdateContext, UpdateRule};
 use crate::run::{CliInputs, Learner, Metrics};
 
 /// Settings of an on-policy run (each field documented and defaulted); `update` is the rule's.
@@ -108,6 +116,15 @@ pub struct OnPolicyConfig<C> {
     /// `log_std_init`). With `asymmetric_critic` the privileged inputs' statistics start at
     /// mean 0, variance 1.
     pub init: Option<std::path::PathBuf>,
+    /// Observations the policy's input holds: the newest and the `history - 1` before it in
+    /// its episode ([`crate::rl::frames`]; 1: the observation alone, SB3's policy). Must equal
+    /// an `init` student's.
+    pub history: usize,
+    /// Env steps at the start of the run in which the policy is frozen and only the value
+    /// network learns (0: none): a critic warm-up before an `init` policy is fine-tuned.
+    pub critic_warmup_steps: usize,
+    /// The behaviour-cloning regulariser toward a privileged teacher (`[learner.bc]`, PPO only).
+    pub bc: BcRegulariser,
     /// Evaluation episodes (deterministic actions).
     pub eval_episodes: usize,
     /// Seed of the first evaluation episode.
@@ -140,11 +157,49 @@ impl<C: Default> Default for OnPolicyConfig<C> {
             privileged: false,
             asymmetric_critic: false,
             init: None,
+            history: 1,
+            critic_warmup_steps: 0,
+            bc: BcRegulariser::default(),
             eval_episodes: 20,
             eval_seed: 5000,
             update: C::default(),
             seed: 0,
         }
+    }
+}
+
+/// A behaviour-cloning term toward a privileged teacher in an on-policy update (Rajeswaran et
+/// al. 2018's demo-augmented policy gradient, with labels on the policy's own states as DAgger
+/// has them): it keeps a fine-tuned student near the teacher while its critic is still poor.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct BcRegulariser {
+    /// The term's weight at the start of the run (0: no term, no teacher).
+    pub weight: f64,
+    /// Env steps over which the weight falls linearly to 0 (0: it stays at `weight`).
+    pub decay_steps: usize,
+    /// The privileged controller that labels every visited state (one of the task's
+    /// controllers; `hrigym list`).
+    pub teacher: String,
+}
+
+impl Default for BcRegulariser {
+    fn default() -> Self {
+        Self {
+            weight: 0.0,
+            decay_steps: 0,
+            teacher: "oracle".into(),
+        }
+    }
+}
+
+impl BcRegulariser {
+    /// The weight after `env_steps` env steps.
+    pub fn weight_at(&self, env_steps: usize) -> f64 {
+        if self.decay_steps == 0 {
+            return self.weight;
+        }
+        self.weight * (1.0 - env_steps as f64 / self.decay_steps as f64).max(0.0)
     }
 }
 
@@ -189,7 +244,17 @@ impl<C> OnPolicyConfig<C> {
     }
 
     fn validate(&self) -> Result<(), Error> {
-        let checks: [(&str, bool, &str); 9] = [
+        let checks: [(&str, bool, &str); 11] = [
+            (
+                "learner.history",
+                (1..=64).contains(&self.history),
+                "in 1..=64",
+            ),
+            (
+                "learner.bc.weight",
+                self.bc.weight >= 0.0 && self.bc.weight.is_finite(),
+                "a finite number, at least 0",
+            ),
             (
                 "learner.noise_correlation",
                 self.noise_correlation
@@ -267,6 +332,8 @@ pub struct OnPolicyLearner<U: UpdateRule> {
     collector: Collector,
     eval_env: Env,
     env_steps: usize,
+    /// The policy's input rule (an empty stack the envs copy).
+    frames: FrameStack,
 }
 
 /// `hrigym train ppo`.
@@ -349,9 +416,9 @@ pub fn episode_metrics(prefix: &str, eps: &[&EpisodeStat]) -> Metrics {
 }
 
 /// The `eval/*` metrics of `episodes` episodes of `env` on seeds `seed..` driven by `net`'s
-/// deterministic action on the newest `history` observations ([`crate::rl::frames`]; 1: the
-/// observation alone, [`mean_action`]): the episode metrics of the rollouts' running ones and
-/// `eval/time`, the mean execution time of the successes (0 without one).
+/// deterministic action on the input a copy of `frames` builds ([`crate::rl::frames`]; one
+/// frame: the observation alone, [`mean_action`]): the episode metrics of the rollouts'
+/// running ones and `eval/time`, the mean execution time of the successes (0 without one).
 #[allow(clippy::too_many_arguments)]
 pub fn evaluate_mean_policy(
     env: &mut Env,
@@ -359,7 +426,7 @@ pub fn evaluate_mean_policy(
     stats: &RunningMeanStd,
     clip_obs: f64,
     scale: &[f64],
-    history: usize,
+    frames: &FrameStack,
     seed: u64,
     episodes: usize,
 ) -> Result<Metrics, Error> {
@@ -367,7 +434,7 @@ pub fn evaluate_mean_policy(
     let mut act = vec![0.0; a];
     let mut eps = Vec::new();
     let mut times = Vec::new();
-    let mut frames = crate::rl::frames::FrameStack::new(history);
+    let mut frames = frames.clone();
     let mut x = Vec::new();
     for k in 0..episodes as u64 {
         let mut obs = env.reset(Some(seed + k))?;
@@ -436,13 +503,14 @@ fn actor_len(env: &Env) -> Result<usize, Error> {
 }
 
 /// What `--init RUN` carries over: the policy network `net.pi.*` and the first `actor_obs`
-/// observation statistics of run `dir` (a `bc`, `dagger`, `ppo` or `trpo` run of `task`).
+/// observation statistics of run `dir` (a `bc`, `dagger`, `ppo` or `trpo` run of `task` whose
+/// input holds `history` observations).
 fn init_from(
     dir: &Path,
     task: &str,
     net: &ActorCritic,
     stats: &mut RunningMeanStd,
-    actor_obs: usize,
+    (actor_obs, history): (usize, usize),
     act: usize,
 ) -> Result<(), Error> {
     #[derive(Default, serde::Deserialize)]
@@ -483,11 +551,12 @@ fn init_from(
             "learner.init: an oracle diagnostic (its policy saw ground truth)",
         ));
     }
-    if let Some(h) = file.learner.history.filter(|h| *h != 1) {
+    let h = file.learner.history.unwrap_or(1);
+    if h != history {
         return Err(Error::path(
             dir,
             format!(
-                "learner.init: its student reads the newest {h} observations (history = {h}), a ppo policy one: train the student with history = 1"
+                "learner.init: its policy reads the newest {h} observations (history = {h}), this run's {history}: set learner.history = {h}"
             ),
         ));
     }
@@ -559,6 +628,12 @@ pub fn load_policy_parts<U: UpdateRule>(
                 "trained on {}, not {task}",
                 cfg.task.as_deref().unwrap_or("no task")
             ),
+        ));
+    }
+    if cfg.history != 1 || cfg.asymmetric_critic {
+        return Err(Error::path(
+            dir,
+            "its network reads several observations or has a privileged critic: load its policy with hrigym_agents::rl::policy::load",
         ));
     }
     let path = crate::run::train::checkpoint_path(dir);
@@ -662,21 +737,53 @@ impl<U: UpdateRule> Learner for OnPolicyLearner<U> {
                 ));
             }
         }
-        let actor_obs = if cfg.asymmetric_critic {
-            actor_len(&eval_env)?
+        let (actor_obs, frames) = if cfg.asymmetric_critic {
+            let seen = actor_len(&eval_env)?;
+            (seen, FrameStack::with_tail(cfg.history, seen))
         } else {
-            obs
+            (obs, FrameStack::new(cfg.history))
         };
+        if cfg.bc.weight > 0.0 && U::ALGO != crate::rl::PPO {
+            return Err(Error::bad(
+                "learner.bc.weight",
+                format!(
+                    "only ppo has a behaviour-cloning term, not {}: set it to 0",
+                    U::ALGO
+                ),
+            ));
+        }
         tch::manual_seed(seed as i64);
-        let net = ActorCritic::asymmetric(obs, actor_obs, act, &cfg.hidden, cfg.log_std_init);
+        let net = ActorCritic::asymmetric(
+            frames.input_len(obs),
+            cfg.history * actor_obs,
+            act,
+            &cfg.hidden,
+            cfg.log_std_init,
+        );
         let mut obs_stats = RunningMeanStd::new(obs);
         if let Some(init) = &cfg.init {
-            init_from(init, task, &net, &mut obs_stats, actor_obs, act)?;
+            init_from(
+                init,
+                task,
+                &net,
+                &mut obs_stats,
+                (actor_obs, cfg.history),
+                act,
+            )?;
         }
-        let mut collector = Collector::new(vec, seed, cfg.clip_obs)?;
+        let mut collector = Collector::new(vec, seed, cfg.clip_obs, &frames)?;
         collector.action_scale = cfg.action_scale.clone();
         collector.noise_correlation = cfg.noise_correlation.iter().map(|r| *r as f32).collect();
+        if cfg.bc.weight > 0.0 {
+            collector.teachers = crate::imitation::collect::teachers_for(
+                &collector.vec,
+                task,
+                &cfg.bc.teacher,
+                "learner.bc.teacher",
+            )?;
+        }
         Ok(Self {
+            frames,
             collector,
             obs_stats,
             rewards: RewardScaler::new(cfg.n_envs, cfg.gamma, cfg.clip_reward),
@@ -693,6 +800,7 @@ impl<U: UpdateRule> Learner for OnPolicyLearner<U> {
         let mut rng = ChaCha8Rng::seed_from_u64(self.cfg.seed);
         rng.set_stream(2 * iteration as u64);
         let rewards = self.cfg.norm_reward.then_some(&mut self.rewards);
+        let bc_weight = self.cfg.bc.weight_at(self.env_steps);
         let rollout = self.collector.collect(
             &self.net,
             &mut self.obs_stats,
@@ -706,10 +814,14 @@ impl<U: UpdateRule> Learner for OnPolicyLearner<U> {
             Batch::from_rollout(&rollout, self.cfg.gamma as f32, self.cfg.gae_lambda as f32);
         let mut rng = ChaCha8Rng::seed_from_u64(self.cfg.seed);
         rng.set_stream(2 * iteration as u64 + 1);
-        let progress = (iteration as f64 - 1.0) / total;
+        let ctx = UpdateContext {
+            progress: (iteration as f64 - 1.0) / total,
+            train_actor: self.env_steps > self.cfg.critic_warmup_steps,
+            bc_weight,
+        };
         let stats = self
             .rule
-            .update(&self.cfg.update, &self.net, &batch, &mut rng, progress);
+            .update(&self.cfg.update, &self.net, &batch, &mut rng, &ctx);
         let recent: Vec<&EpisodeStat> = self.collector.recent.iter().collect();
         let mut m = episode_metrics("rollout", &recent);
         m.extend(stats);
@@ -720,6 +832,10 @@ impl<U: UpdateRule> Learner for OnPolicyLearner<U> {
                 batch.explained_variance(),
             ),
             ("train/std".into(), std),
+            (
+                "train/actor_trained".into(),
+                f64::from(u8::from(ctx.train_actor)),
+            ),
             ("time/env_steps".into(), self.env_steps as f64),
         ]);
         Ok(m)
@@ -731,7 +847,7 @@ impl<U: UpdateRule> Learner for OnPolicyLearner<U> {
             &self.obs_stats,
             self.cfg.clip_obs,
             &self.cfg.action_scale,
-            1,
+            &self.frames,
             self.cfg.eval_seed,
             self.cfg.eval_episodes,
         )

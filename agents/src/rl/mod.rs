@@ -52,6 +52,29 @@ pub const PPO_SUMMARY: &str = "PPO (clipped surrogate, GAE, SB3's defaults) on a
 /// What `trpo` is, in one line.
 pub const TRPO_SUMMARY: &str = "TRPO (natural gradient by conjugate gradients in a KL trust region, sb3-contrib's defaults) on the same rollouts as ppo";
 
+/// What one update is asked to do besides its rule's own settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UpdateContext {
+    /// The share of the run done before this update (0 at the first), for schedules.
+    pub progress: f64,
+    /// Whether the policy learns; false during a critic warm-up, when only the value network
+    /// moves (the policy's parameters receive no gradient and no step).
+    pub train_actor: bool,
+    /// Weight of the behaviour-cloning term `mean (mu(s) - a_teacher)^2` on the batch's teacher
+    /// actions (0: none; a rule that has no such term refuses a weight above 0 before training).
+    pub bc_weight: f64,
+}
+
+impl Default for UpdateContext {
+    fn default() -> Self {
+        Self {
+            progress: 0.0,
+            train_actor: true,
+            bc_weight: 0.0,
+        }
+    }
+}
+
 /// An on-policy update on one rollout's transitions; its optimiser state checkpoints.
 #[cfg(feature = "torch")]
 pub trait UpdateRule: Sized + std::fmt::Debug {
@@ -71,15 +94,15 @@ pub trait UpdateRule: Sized + std::fmt::Debug {
     fn validate(cfg: &Self::Config) -> Result<(), Error>;
     /// Fresh optimiser state for `net`.
     fn new(cfg: &Self::Config, net: &ActorCritic) -> Self;
-    /// Updates `net` from `batch`; `progress` is the share of the run done before this update
-    /// (0 at the first), for schedules. Returns the update's statistics (`train/...`).
+    /// Updates `net` from `batch` as `ctx` says. Returns the update's statistics
+    /// (`train/...`).
     fn update(
         &mut self,
         cfg: &Self::Config,
         net: &ActorCritic,
         batch: &Batch,
         rng: &mut ChaCha8Rng,
-        progress: f64,
+        ctx: &UpdateContext,
     ) -> Metrics;
     /// The optimiser state as named tensors.
     fn tensors(&self) -> Vec<(String, Tensor)>;

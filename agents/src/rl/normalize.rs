@@ -75,6 +75,15 @@ impl RunningMeanStd {
         }
     }
 
+    /// `x`, components `offset..offset + x.len()` of a vector, normalised with those
+    /// components' statistics into `out` and clipped to `[-clip, clip]`.
+    pub fn normalize_part_into(&self, x: &[f64], offset: usize, clip: f64, out: &mut Vec<f32>) {
+        let (m, s) = (&self.mean[offset..], &self.var[offset..]);
+        for ((v, m), s) in x.iter().zip(m).zip(s) {
+            out.push(((v - m) / (s + EPS).sqrt()).clamp(-clip, clip) as f32);
+        }
+    }
+
     /// The state as JSON.
     pub fn to_json(&self) -> serde_json::Value {
         serde_json::json!({"mean": self.mean, "var": self.var, "count": self.count})

@@ -9,14 +9,19 @@
 //! to a global norm of at most `max_grad_norm`. With `target_kl` set, the update stops once a
 //! minibatch's approximate KL (`mean((r - 1) - log r)`, SB3's estimator) exceeds 1.5 x the
 //! target, before its step. `anneal_lr` decays the learning rate linearly to 0 over the run.
+//! The [`UpdateContext`] may add a behaviour-cloning term `bc_weight * mean (mu(s) -
+//! a_teacher)^2` on the batch's teacher actions (an optional regulariser toward a privileged
+//! teacher) or freeze the policy (a critic warm-up: the loss is the value term alone, so the
+//! policy's parameters get zero gradients and Adam, whose moments are then zero, leaves them
+//! exactly as they are).
 
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 use tch::{Kind, Tensor};
 
-use super::UpdateRule;
 use super::actor_critic::ActorCritic;
 use super::rollout::Batch;
+use super::{UpdateContext, UpdateRule};
 use crate::error::{Error, check_fields};
 use crate::nn::adam::{Adam, AdamConfig};
 use crate::run::Metrics;
@@ -160,16 +165,21 @@ impl UpdateRule for Ppo {
         net: &ActorCritic,
         batch: &Batch,
         rng: &mut ChaCha8Rng,
-        progress: f64,
+        ctx: &UpdateContext,
     ) -> Metrics {
         self.opt.cfg.lr = if cfg.anneal_lr {
-            cfg.learning_rate * (1.0 - progress)
+            cfg.learning_rate * (1.0 - ctx.progress)
         } else {
             cfg.learning_rate
         };
         let (mut pg_sum, mut v_sum, mut h_sum, mut clip_sum, mut count) =
             (0.0, 0.0, 0.0, 0.0, 0usize);
         let (mut kl_sum, mut kl_n, mut steps) = (0.0, 0usize, 0usize);
+        let mut bc_sum = 0.0;
+        let teacher = batch
+            .teacher
+            .as_ref()
+            .filter(|_| ctx.bc_weight > 0.0 && ctx.train_actor);
         let mut order: Vec<i64> = (0..batch.n as i64).collect();
         'epochs: for _ in 0..cfg.n_epochs {
             order.shuffle(rng);
@@ -198,7 +208,18 @@ impl UpdateRule for Ppo {
                 };
                 let vloss = (&ret - &v).square().mean(Kind::Float);
                 let h = entropy.mean(Kind::Float);
-                let loss = &pg + &vloss * cfg.vf_coef - &h * cfg.ent_coef;
+                let mut loss = if ctx.train_actor {
+                    &pg + &vloss * cfg.vf_coef - &h * cfg.ent_coef
+                } else {
+                    &vloss * cfg.vf_coef
+                };
+                if let Some(t) = teacher {
+                    let bc = (net.mean(&obs) - t.index_select(0, &idx))
+                        .square()
+                        .mean(Kind::Float);
+                    bc_sum += bc.double_value(&[]);
+                    loss += bc * ctx.bc_weight;
+                }
                 let (kl, clipped) = tch::no_grad(|| {
                     let kl = ((&ratio - 1.0) - &log_ratio)
                         .mean(Kind::Float)
@@ -218,7 +239,7 @@ impl UpdateRule for Ppo {
                 count += 1;
                 kl_sum += kl;
                 kl_n += 1;
-                if cfg.target_kl.is_some_and(|t| kl > 1.5 * t) {
+                if ctx.train_actor && cfg.target_kl.is_some_and(|t| kl > 1.5 * t) {
                     break 'epochs;
                 }
                 zero_grad(&self.params);
@@ -229,7 +250,7 @@ impl UpdateRule for Ppo {
             }
         }
         let c = count.max(1) as f64;
-        vec![
+        let mut m: Metrics = vec![
             ("train/policy_loss".into(), pg_sum / c),
             ("train/value_loss".into(), v_sum / c),
             ("train/entropy".into(), h_sum / c),
@@ -237,7 +258,12 @@ impl UpdateRule for Ppo {
             ("train/clip_fraction".into(), clip_sum / c),
             ("train/learning_rate".into(), self.opt.cfg.lr),
             ("train/gradient_steps".into(), steps as f64),
-        ]
+        ];
+        if teacher.is_some() {
+            m.push(("train/bc_loss".into(), bc_sum / c));
+            m.push(("train/bc_weight".into(), ctx.bc_weight));
+        }
+        m
     }
 
     fn tensors(&self) -> Vec<(String, Tensor)> {

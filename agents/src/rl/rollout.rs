@@ -1,14 +1,19 @@
 //! Rollouts on the native vector env, and generalised advantage estimation.
 //!
 //! Contract: a [`Collector`] owns a [`VecEnv`] and steps it `n_steps` times per
-//! [`Collector::collect`] with actions sampled from an [`ActorCritic`] on normalised observations
-//! (independent or step-to-step correlated noise, [`correlated_noise`]), clipped to [-1, 1] and
-//! scaled ([`env_actions`]) for the env. The vector env autoresets on the step after an episode
+//! [`Collector::collect`] with actions sampled from an [`ActorCritic`] on each env's input, the
+//! newest observations of its episode normalised ([`FrameStack`]: one observation by default,
+//! the robot's part of several and the ground truth once with an asymmetric critic), with
+//! independent or step-to-step correlated noise ([`correlated_noise`]), clipped to [-1, 1] and
+//! scaled ([`env_actions`]) for the env. With [`Collector::teachers`] given, each env's
+//! privileged teacher labels every recorded state (its action, [`EnvTrace::teacher`]), for a
+//! behaviour-cloning term in the update. The vector env autoresets on the step after an episode
 //! ends ("next step" mode): that step's action is ignored and its reward is not a transition, so it
 //! is left out of the rollout (one env step in each episode, counted in the env-step total). Every
 //! episode's seed comes from [`episode_seed`] (run seed, env index, episode count), set with
 //! [`VecEnv::set_autoreset_seed`], and the actions applied since each env's last reset are kept, so
-//! [`Collector::restore`] rebuilds the envs exactly after a resume ([`VecEnv::replay`]). Episode
+//! [`Collector::restore`] rebuilds the envs, their frames and their teachers exactly after a
+//! resume ([`VecEnv::replay_visiting`]: a teacher is shown the states it labelled, in order). Episode
 //! ends: a success or failure is terminal (no bootstrap); a time limit is a truncation,
 //! bootstrapped with the value of the final observation; a divergence is treated as terminal,
 //! because the final observation of a diverged simulation is not a state to bootstrap from; the
@@ -18,6 +23,7 @@
 use std::collections::VecDeque;
 
 use hrigym_sim::task::Failure;
+use hrigym_sim::task::controllers::Controller;
 use hrigym_sim::vec_env::VecEnv;
 use rand::{Rng, RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -25,6 +31,7 @@ use rand_distr::StandardNormal;
 use tch::Tensor;
 
 use super::actor_critic::ActorCritic;
+use super::frames::FrameStack;
 use super::mlp_policy::env_actions;
 use super::normalize::{RewardScaler, RunningMeanStd};
 use crate::error::Error;
@@ -51,8 +58,11 @@ pub enum End {
 /// One env's transitions, in order.
 #[derive(Debug, Clone, Default)]
 pub struct EnvTrace {
-    /// Normalised observations, `obs_len` each.
+    /// Normalised inputs (the [`FrameStack`]'s), the input's length each.
     pub obs: Vec<f32>,
+    /// The teacher's action at each recorded state, `action_len` each (empty without
+    /// teachers).
+    pub teacher: Vec<f32>,
     /// Unclipped actions, `action_len` each.
     pub actions: Vec<f32>,
     /// Log-probabilities of the actions when sampled.
@@ -120,6 +130,8 @@ pub struct Batch {
     pub advantages: Tensor,
     /// `[n]` (advantage + value).
     pub returns: Tensor,
+    /// `[n, act]` the teacher's actions at the states (none without teachers).
+    pub teacher: Option<Tensor>,
     /// Transitions.
     pub n: usize,
 }
@@ -129,9 +141,11 @@ impl Batch {
     pub fn from_rollout(r: &Rollout, gamma: f32, lambda: f32) -> Self {
         let (mut obs, mut act, mut lp, mut val, mut adv, mut ret) =
             (vec![], vec![], vec![], vec![], vec![], vec![]);
+        let mut teacher = vec![];
         for tr in &r.traces {
             let (a, rt) = gae(tr, gamma, lambda);
             obs.extend_from_slice(&tr.obs);
+            teacher.extend_from_slice(&tr.teacher);
             act.extend_from_slice(&tr.actions);
             lp.extend_from_slice(&tr.log_probs);
             val.extend_from_slice(&tr.values);
@@ -146,6 +160,8 @@ impl Batch {
             values: Tensor::from_slice(&val),
             advantages: Tensor::from_slice(&adv),
             returns: Tensor::from_slice(&ret),
+            teacher: (!teacher.is_empty() && n > 0)
+                .then(|| Tensor::from_slice(&teacher).view([n as i64, -1])),
             n,
         }
     }
@@ -186,14 +202,15 @@ pub struct EnvBook {
 }
 
 /// Steps a vector env for a learner; see the module docs.
-#[derive(Debug)]
 pub struct Collector {
     /// The environments.
     pub vec: VecEnv,
     /// Bookkeeping per env.
     pub books: Vec<EnvBook>,
-    /// The newest raw observation of each env.
-    pub obs: Vec<Vec<f64>>,
+    /// The newest raw observations of each env's episode.
+    pub frames: Vec<FrameStack>,
+    /// One privileged teacher per env that labels every recorded state (empty: none).
+    pub teachers: Vec<Box<dyn Controller>>,
     /// Seed of the run (episode seeds).
     pub seed: u64,
     /// Clip of normalised observations.
@@ -208,6 +225,17 @@ pub struct Collector {
     pub noise_correlation: Vec<f32>,
     /// Last finished episodes (at most 100), for the running metrics.
     pub recent: VecDeque<EpisodeStat>,
+}
+
+impl std::fmt::Debug for Collector {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let teachers: Vec<&str> = self.teachers.iter().map(|t| t.name()).collect();
+        f.debug_struct("Collector")
+            .field("envs", &self.vec.len())
+            .field("books", &self.books)
+            .field("teachers", &teachers)
+            .finish_non_exhaustive()
+    }
 }
 
 /// One step of AR(1) noise with standard normal marginals: element `i` of `state` becomes
@@ -227,11 +255,25 @@ pub fn correlated_noise(state: &mut Vec<f32>, z: &[f32], rho: &[f32]) {
 pub const RECENT: usize = 100;
 
 impl Collector {
-    /// Starts every env on its first episode.
-    pub fn new(mut vec: VecEnv, seed: u64, clip_obs: f64) -> Result<Self, Error> {
+    /// Starts every env on its first episode; each env's input is a copy of `frames` (empty).
+    pub fn new(
+        mut vec: VecEnv,
+        seed: u64,
+        clip_obs: f64,
+        frames: &FrameStack,
+    ) -> Result<Self, Error> {
         let n = vec.len();
         let seeds: Vec<u64> = (0..n).map(|i| episode_seed(seed, i, 0)).collect();
-        let obs = vec.reset_each(&seeds)?;
+        let frames = vec
+            .reset_each(&seeds)?
+            .iter()
+            .map(|o| {
+                let mut f = frames.clone();
+                f.clear();
+                f.push(o);
+                f
+            })
+            .collect();
         let books = seeds
             .iter()
             .map(|s| EnvBook {
@@ -243,7 +285,8 @@ impl Collector {
         let mut c = Self {
             vec,
             books,
-            obs,
+            frames,
+            teachers: Vec::new(),
             seed,
             clip_obs,
             action_scale: Vec::new(),
@@ -274,8 +317,20 @@ impl Collector {
                 ),
             ));
         }
+        let a = self.vec.envs()[0].action_len();
+        let mut label = vec![0.0; a];
         for (i, b) in books.iter().enumerate() {
-            self.obs[i] = self.vec.replay(i, b.seed, &b.actions)?;
+            let frames = &mut self.frames[i];
+            frames.clear();
+            let mut teacher = self.teachers.get_mut(i);
+            self.vec
+                .replay_visiting(i, b.seed, &b.actions, &mut |env, obs, acted| {
+                    frames.push(obs);
+                    if let (Some(t), true) = (teacher.as_mut(), acted) {
+                        let p = env.task().privileged(env.world());
+                        t.act(env.world(), &p, &mut label);
+                    }
+                })?;
         }
         self.books = books;
         self.arm_autoresets()
@@ -298,11 +353,33 @@ impl Collector {
         out
     }
 
-    /// Normalised observations of every env, back to back.
-    fn normalised(&self, stats: &RunningMeanStd) -> Vec<f32> {
-        let mut out = Vec::with_capacity(self.obs.len() * stats.mean.len());
-        for o in &self.obs {
-            stats.normalize_into(o, self.clip_obs, &mut out);
+    /// Every env's normalised input, back to back.
+    fn inputs(&self, stats: &RunningMeanStd) -> Vec<f32> {
+        let mut out = Vec::new();
+        for f in &self.frames {
+            f.input_into(stats, self.clip_obs, &mut out);
+        }
+        out
+    }
+
+    /// The teachers' actions at every env's current state, `a` each (zeros for the envs in
+    /// `skip` and without teachers: an autoreset step records nothing).
+    fn labels(&mut self, a: usize, skip: &[bool]) -> Vec<f32> {
+        if self.teachers.is_empty() {
+            return Vec::new();
+        }
+        let mut out = vec![0.0; skip.len() * a];
+        let mut label = vec![0.0; a];
+        for (i, t) in self.teachers.iter_mut().enumerate() {
+            if skip[i] {
+                continue;
+            }
+            let env = &self.vec.envs()[i];
+            let p = env.task().privileged(env.world());
+            t.act(env.world(), &p, &mut label);
+            for (o, l) in out[i * a..(i + 1) * a].iter_mut().zip(&label) {
+                *o = *l as f32;
+            }
         }
         out
     }
@@ -319,19 +396,26 @@ impl Collector {
         rng: &mut ChaCha8Rng,
     ) -> Result<Rollout, Error> {
         let n = self.vec.len();
-        let d = obs_stats.mean.len();
+        if !self.teachers.is_empty() && self.teachers.len() != n {
+            return Err(Error::bad(
+                "teachers",
+                format!("{} teachers for {n} envs", self.teachers.len()),
+            ));
+        }
+        let d = self.frames[0].input_len(obs_stats.mean.len());
         let a = net.action_len();
         let mut out = Rollout {
             traces: vec![EnvTrace::default(); n],
             ..Default::default()
         };
         for _ in 0..n_steps {
-            let x = self.normalised(obs_stats);
+            let x = self.inputs(obs_stats);
             let noise = self.noise(n, a, rng);
             let (act, lp, val) = net.sample_with(&x, n, &noise);
             let mut clipped = vec![0.0; act.len()];
             env_actions(&act, &self.action_scale, &mut clipped);
             let resetting: Vec<bool> = (0..n).map(|i| self.vec.needs_reset(i)).collect();
+            let labels = self.labels(a, &resetting);
             let steps = self.vec.step(&clipped)?;
             out.env_steps += n;
             let mut raw = vec![0.0; n];
@@ -349,6 +433,9 @@ impl Collector {
                 }
                 let tr = &mut out.traces[i];
                 tr.obs.extend_from_slice(&x[i * d..(i + 1) * d]);
+                if !labels.is_empty() {
+                    tr.teacher.extend_from_slice(&labels[i * a..(i + 1) * a]);
+                }
                 tr.actions.extend_from_slice(&act[i * a..(i + 1) * a]);
                 tr.log_probs.push(lp[i]);
                 tr.values.push(val[i]);
@@ -382,23 +469,27 @@ impl Collector {
                 None => raw,
             };
             for (i, s) in steps.into_iter().enumerate() {
+                if resetting[i] {
+                    self.frames[i].clear();
+                }
+                self.frames[i].push(&s.obs);
                 if !resetting[i] {
                     let tr = &mut out.traces[i];
                     tr.rewards.push(scaled[i] as f32);
                     if s.terminated || s.info.diverged.is_some() {
                         *tr.ends.last_mut().expect("pushed above") = End::Terminal;
                     } else if s.truncated {
+                        // The final observation's input: the episode's frames up to it.
                         let mut y = Vec::with_capacity(d);
-                        obs_stats.normalize_into(&s.obs, self.clip_obs, &mut y);
+                        self.frames[i].input_into(obs_stats, self.clip_obs, &mut y);
                         let v = net.values(&y, 1)[0];
                         *tr.ends.last_mut().expect("pushed above") = End::Cut(v);
                     }
                 }
-                self.obs[i] = s.obs;
             }
         }
         // The rollout's end cuts the running episodes.
-        let x = self.normalised(obs_stats);
+        let x = self.inputs(obs_stats);
         let v = net.values(&x, n);
         for (i, tr) in out.traces.iter_mut().enumerate() {
             if let Some(e) = tr.ends.last_mut()

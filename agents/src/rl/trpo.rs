@@ -18,12 +18,12 @@ use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 use tch::{Kind, Tensor};
 
-use super::UpdateRule;
 use super::actor_critic::ActorCritic;
 use super::ppo::zero_grad;
 use super::rollout::Batch;
 use super::trust_region::{TrustRegion, natural_step};
 pub use super::trust_region::{conjugate_gradient, gaussian_kl};
+use super::{UpdateContext, UpdateRule};
 use crate::error::{Error, check_fields};
 use crate::nn::adam::{Adam, AdamConfig};
 use crate::run::Metrics;
@@ -141,7 +141,7 @@ impl UpdateRule for Trpo {
         net: &ActorCritic,
         batch: &Batch,
         rng: &mut ChaCha8Rng,
-        _progress: f64,
+        ctx: &UpdateContext,
     ) -> Metrics {
         let adv = if cfg.normalize_advantage {
             Batch::normalised(&batch.advantages)
@@ -162,9 +162,14 @@ impl UpdateRule for Trpo {
             )
         };
 
-        let r = natural_step(&self.policy, &surrogate, &kl, &cfg.trust_region());
-        let (l0, accepted, kl_after, gain, coef) = (r.surrogate, r.accepted, r.kl, r.gain, r.coef);
-        let tries = r.tries;
+        // A critic warm-up leaves the policy as it is (no natural step).
+        let (l0, accepted, kl_after, gain, coef, tries) = if ctx.train_actor {
+            let r = natural_step(&self.policy, &surrogate, &kl, &cfg.trust_region());
+            (r.surrogate, r.accepted, r.kl, r.gain, r.coef, r.tries)
+        } else {
+            let l0 = tch::no_grad(|| surrogate().double_value(&[]));
+            (l0, false, 0.0, 0.0, 0.0, 0)
+        };
 
         // The value network, by minibatches.
         let mut order: Vec<i64> = (0..batch.n as i64).collect();
