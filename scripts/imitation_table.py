@@ -1,4 +1,5 @@
-"""Prints the tables of scripts/imitation_handover.sh and scripts/imitation_telemanip.sh from the
+"""Prints the tables of scripts/imitation_handover.sh, scripts/finetune_handover.sh and
+scripts/imitation_telemanip.sh from the
 eval-controllers JSON they wrote: each method's metrics, the students' as median [range] over
 their training seeds.
 
@@ -34,13 +35,15 @@ def grouped(path: str, name_of) -> dict[str, list[dict]]:
 
 def handover(out: str, tasks: list[str]) -> None:
     def name_of(name: str) -> str:
-        m = re.search(r"/(bc|dagger)-[^/]*-(\d+)/best$", name)
-        return m.group(1) if m else name
+        m = re.search(r"/(bc|dagger|ppo-ft)-[^/]*-(\d+)/best$", name)
+        if m:
+            return "ppo fine-tuned from dagger" if m.group(1) == "ppo-ft" else m.group(1)
+        return name
 
     for task in tasks:
         for first in (1000, 7000):
             groups = grouped(f"{out}/eval-{task}-{first}.json", name_of)
-            seeds = {k: len(v) for k, v in groups.items() if k in ("bc", "dagger")}
+            seeds = {k: len(v) for k, v in groups.items() if k in ("bc", "dagger", "ppo fine-tuned from dagger")}
             print(f"\n{task}, seeds {first}-{first + 99} (100 episodes; learners: median [range] over training seeds: {seeds})")
             print("| method | success | time (s) | contact | drop | palm jerk (m^2/s^6) |")
             print("|---|---|---|---|---|---|")
