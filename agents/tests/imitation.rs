@@ -324,6 +324,16 @@ fn a_student_of_several_observations_resumes_drives_and_starts_ppo_acting_as_it_
     assert!(own.iter().any(|(k, _)| k == "eval/return"), "{own:?}");
     assert_eq!(at_start, own);
     let seen = r2h_env().observation_len() as i64;
+    // Frozen for a whole run (a warm-up as long as the run, the student's statistics kept), it
+    // still acts as the student did; with the statistics learning from its rollouts, the same
+    // frozen weights act otherwise.
+    ppo.critic_warmup_steps = ppo.total_steps;
+    ppo.norm_obs = false;
+    train::<PpoLearner>(&opts(tmp.path(), "frozen", &wrap("ppo", ppo.clone()))).unwrap();
+    assert_eq!(last_eval(&tmp.path().join("frozen")), own);
+    ppo.norm_obs = true;
+    train::<PpoLearner>(&opts(tmp.path(), "drifting", &wrap("ppo", ppo.clone()))).unwrap();
+    assert_ne!(last_eval(&tmp.path().join("drifting")), own);
     for (name, t) in fresh.tensors() {
         if name == "net.pi.l0.weight" {
             assert_eq!(t.size()[1], 3 * seen, "the policy reads 3 observations");

@@ -73,7 +73,10 @@ pub struct OnPolicyConfig<C> {
     pub hidden: Vec<usize>,
     /// Initial log standard deviation of the actions (SB3: 0).
     pub log_std_init: f64,
-    /// Normalise observations by running statistics.
+    /// Update the observation statistics from the rollouts (SB3's `VecNormalize`); false keeps
+    /// them as they start, which normalises nothing for a fresh run and keeps an `init`
+    /// student's own for a fine-tuning run (moving them would change what its frozen policy
+    /// does, since the policy reads normalised inputs).
     pub norm_obs: bool,
     /// Scale rewards by the running std of the discounted return.
     pub norm_reward: bool,
