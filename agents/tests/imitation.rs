@@ -359,25 +359,8 @@ fn ppo_with_frames_a_warm_up_and_a_teachers_term_resumes_exactly_and_deploys() {
     cfg.critic_warmup_steps = 200;
     cfg.bc.weight = 1.0;
     cfg.bc.decay_steps = 400;
-    let file = wrap("ppo", cfg.clone());
-    train::<PpoLearner>(&opts(tmp.path(), "straight", &file)).unwrap();
-    let mut o = opts(tmp.path(), "resumed", &file);
-    o.stop_after = Some(1);
-    assert!(!train::<PpoLearner>(&o).unwrap().finished());
-    let o = TrainOptions {
-        resume: Some(tmp.path().join("resumed")),
-        ..Default::default()
-    };
-    assert!(train::<PpoLearner>(&o).unwrap().finished());
-    let read = |run: &str, f: &str| std::fs::read(tmp.path().join(run).join(f)).unwrap();
-    assert!(
-        read("straight", "checkpoint.safetensors") == read("resumed", "checkpoint.safetensors")
-    );
-    let text = String::from_utf8(read("straight", "metrics.jsonl")).unwrap();
-    assert_eq!(
-        text,
-        String::from_utf8(read("resumed", "metrics.jsonl")).unwrap()
-    );
+    ppo_resumes_exactly(tmp.path(), cfg.clone());
+    let text = std::fs::read_to_string(tmp.path().join("straight/metrics.jsonl")).unwrap();
     // The first rollout only warms the critic up; the teacher's weight falls 1 -> 0.5 -> 0.
     let lines: Vec<serde_json::Value> = text
         .lines()
@@ -451,6 +434,29 @@ fn the_asymmetric_critic_sees_the_ground_truth_and_the_policy_does_not() {
     assert_ne!(to(&net.mean(&t(&x))), to(&net.mean(&t(&z))));
 }
 
+/// Trains `cfg` as run "straight" in `dir`, and as run "resumed" stopped after one iteration and
+/// resumed; both give the same checkpoint and metrics, byte for byte.
+fn ppo_resumes_exactly(dir: &Path, cfg: PpoRunConfig) {
+    let file = wrap("ppo", cfg);
+    train::<PpoLearner>(&opts(dir, "straight", &file)).unwrap();
+    let mut o = opts(dir, "resumed", &file);
+    o.stop_after = Some(1);
+    assert!(!train::<PpoLearner>(&o).unwrap().finished());
+    let o = TrainOptions {
+        resume: Some(dir.join("resumed")),
+        ..Default::default()
+    };
+    assert!(train::<PpoLearner>(&o).unwrap().finished());
+    let read = |run: &str, f: &str| std::fs::read(dir.join(run).join(f)).unwrap();
+    assert!(
+        read("straight", "checkpoint.safetensors") == read("resumed", "checkpoint.safetensors")
+    );
+    assert_eq!(
+        read("straight", "metrics.jsonl"),
+        read("resumed", "metrics.jsonl")
+    );
+}
+
 fn ppo_small() -> PpoRunConfig {
     let mut c = PpoRunConfig {
         task: Some("handover-r2h".into()),
@@ -515,24 +521,7 @@ fn ppo_from_a_dagger_student_with_an_asymmetric_critic_starts_from_it_resumes_an
     );
     assert!(s[plain..].iter().all(|v| v.as_f64() == Some(0.0)));
     // A run of it resumes exactly, and its policy drives a robot's (unprivileged) env.
-    let file = wrap("ppo", cfg);
-    train::<PpoLearner>(&opts(tmp.path(), "straight", &file)).unwrap();
-    let mut o = opts(tmp.path(), "resumed", &file);
-    o.stop_after = Some(1);
-    assert!(!train::<PpoLearner>(&o).unwrap().finished());
-    let o = TrainOptions {
-        resume: Some(tmp.path().join("resumed")),
-        ..Default::default()
-    };
-    assert!(train::<PpoLearner>(&o).unwrap().finished());
-    let read = |run: &str, f: &str| std::fs::read(tmp.path().join(run).join(f)).unwrap();
-    assert!(
-        read("straight", "checkpoint.safetensors") == read("resumed", "checkpoint.safetensors")
-    );
-    assert_eq!(
-        read("straight", "metrics.jsonl"),
-        read("resumed", "metrics.jsonl")
-    );
+    ppo_resumes_exactly(tmp.path(), cfg);
     let mut env = r2h_env();
     let run = tmp.path().join("straight");
     let mut driver = make_driver_with("ppo", &env, Some(&run)).unwrap();
