@@ -171,9 +171,10 @@ impl<C: Default> Default for OnPolicyConfig<C> {
     }
 }
 
-/// A behaviour-cloning term toward a privileged teacher in an on-policy update (Rajeswaran et
-/// al. 2018's demo-augmented policy gradient, with labels on the policy's own states as DAgger
-/// has them): it keeps a fine-tuned student near the teacher while its critic is still poor.
+/// A behaviour-cloning term toward a privileged teacher in an on-policy update: the squared
+/// distance of the policy's mean to the teacher's action on the rollout's own states (DAgger's
+/// labels), so a fine-tuned student stays near its teacher while the critic is still poor. Not
+/// DAPG (Rajeswaran et al. 2018), whose term differs: see docs/algorithms/dagger.md.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct BcRegulariser {
@@ -746,7 +747,7 @@ impl<U: UpdateRule> Learner for OnPolicyLearner<U> {
         } else {
             (obs, FrameStack::new(cfg.history))
         };
-        if cfg.bc.weight > 0.0 && U::ALGO != crate::rl::PPO {
+        if cfg.bc.weight > 0.0 && !U::HAS_BC_TERM {
             return Err(Error::bad(
                 "learner.bc.weight",
                 format!(
@@ -804,6 +805,10 @@ impl<U: UpdateRule> Learner for OnPolicyLearner<U> {
         rng.set_stream(2 * iteration as u64);
         let rewards = self.cfg.norm_reward.then_some(&mut self.rewards);
         let bc_weight = self.cfg.bc.weight_at(self.env_steps);
+        if bc_weight == 0.0 {
+            // The weight never rises again: the teachers' labels would go unused.
+            self.collector.teachers.clear();
+        }
         let rollout = self.collector.collect(
             &self.net,
             &mut self.obs_stats,

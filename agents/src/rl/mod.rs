@@ -61,7 +61,7 @@ pub struct UpdateContext {
     /// moves (the policy's parameters receive no gradient and no step).
     pub train_actor: bool,
     /// Weight of the behaviour-cloning term `mean (mu(s) - a_teacher)^2` on the batch's teacher
-    /// actions (0: none; a rule that has no such term refuses a weight above 0 before training).
+    /// actions (0: none; above 0 only for a rule with [`UpdateRule::HAS_BC_TERM`]).
     pub bc_weight: f64,
 }
 
@@ -82,6 +82,9 @@ pub trait UpdateRule: Sized + std::fmt::Debug {
     const ALGO: &'static str;
     /// One line on what it does (`hrigym train --help` lists it).
     const SUMMARY: &'static str;
+    /// Whether the update adds [`UpdateContext::bc_weight`]'s term (a learner refuses a weight
+    /// above 0 for a rule without it).
+    const HAS_BC_TERM: bool;
     /// Settings (the `[learner.update]` section of a run's config).
     type Config: serde::Serialize
         + serde::de::DeserializeOwned

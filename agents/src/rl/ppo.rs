@@ -117,6 +117,7 @@ pub struct Ppo {
 impl UpdateRule for Ppo {
     const ALGO: &'static str = super::PPO;
     const SUMMARY: &'static str = super::PPO_SUMMARY;
+    const HAS_BC_TERM: bool = true;
     type Config = PpoConfig;
 
     fn validate(c: &PpoConfig) -> Result<(), Error> {

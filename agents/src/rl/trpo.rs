@@ -92,6 +92,9 @@ pub struct Trpo {
 impl UpdateRule for Trpo {
     const ALGO: &'static str = super::TRPO;
     const SUMMARY: &'static str = super::TRPO_SUMMARY;
+    // The natural step maximises the surrogate inside its trust region; a second objective has
+    // no place in it.
+    const HAS_BC_TERM: bool = false;
     type Config = TrpoConfig;
 
     fn validate(c: &TrpoConfig) -> Result<(), Error> {
