@@ -26,7 +26,7 @@ use hrigym_sim::mujoco_rs::prelude::MjModel;
 use hrigym_sim::render::RenderOptions;
 use hrigym_sim::render_thread::RenderThread;
 use hrigym_sim::rollout::{EpisodeEnd, run_episode};
-use hrigym_sim::scene::load_model;
+use hrigym_sim::scene::load_model_with;
 use hrigym_sim::tiles::{MAX_TILES, blit, grid};
 use hrigym_sim::video::VideoWriter;
 
@@ -164,7 +164,7 @@ pub fn write_video(
     out: &Path,
 ) -> anyhow::Result<Vec<(String, EpisodeEnd)>> {
     anyhow::ensure!(!out.exists(), "{} exists", out.display());
-    let mut model = load_model(scene)?;
+    let mut model = load_model_with(scene, c.config.settings().physics())?;
     c.options.apply_to_model(&mut model);
     let model = Arc::new(model);
     let handles = Arc::new(SceneHandles::resolve(&model).context("not an hrigym scene")?);

@@ -4,7 +4,8 @@
 //! Names resolve through the registries (`hrigym_agents::drivers::make_driver`: the task's
 //! scripted, privileged controllers and the observation-only policies), so a policy added in
 //! `agents` appears here without a match of its own. `--json` prints the summaries only;
-//! `--out DIR` also writes `report.md`, `summary.json` (summaries and breakdowns), the
+//! `--out DIR` also writes `report.md`, `summary.json` (summaries and breakdowns),
+//! `episodes.jsonl` (each episode's controller, seed and metrics), the
 //! `config.toml` used and, for policies that draw a predicted handover point, its error against
 //! the time to contact (`prediction_error.csv` and `.png`, successful episodes;
 //! `hrigym_agents::eval::handover_error`). `--sample` makes the `--policy` runs (ppo, trpo) act
@@ -22,7 +23,7 @@ use hrigym_sim::env::{Env, EnvConfig, TaskConfig};
 use hrigym_sim::handles::SceneHandles;
 use hrigym_sim::registry::task_spec;
 use hrigym_sim::rollout::{NoHook, run_episode};
-use hrigym_sim::scene::load_model;
+use hrigym_sim::scene::load_model_with;
 use hrigym_sim::summary::{Breakdown, Summary, breakdown, summarise};
 use hrigym_sim::task::EpisodeMetrics;
 use rayon::prelude::*;
@@ -66,7 +67,7 @@ pub struct ControllersArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
-    /// Also write report.md, summary.json and config.toml into this folder (must not exist or
+    /// Also write report.md, summary.json, episodes.jsonl and config.toml into this folder (must not exist or
     /// be empty).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -205,7 +206,7 @@ pub fn run(args: &ControllersArgs) -> anyhow::Result<()> {
     drivers.extend(args.policies.iter().map(|p| Named::Run(p.clone(), mode)));
     let names: Vec<String> = drivers.iter().map(Named::label).collect();
     let cfg = task_config(&args.task, args.config.as_deref())?;
-    let model = Arc::new(load_model(&args.scene)?);
+    let model = Arc::new(load_model_with(&args.scene, cfg.settings().physics())?);
     let handles = Arc::new(SceneHandles::resolve(&model).context("not an hrigym scene")?);
     // Resolve every name before running anything.
     let probe = Env::new(
@@ -221,8 +222,18 @@ pub fn run(args: &ControllersArgs) -> anyhow::Result<()> {
     let mut summaries = Vec::new();
     let mut breakdowns = Vec::new();
     let mut curves = Vec::new();
+    let mut episodes = String::new();
     for d in &drivers {
         let (ms, curve) = run_driver(&model, &handles, &args.task, &cfg, d, args)?;
+        for (k, m) in ms.iter().enumerate() {
+            let record = serde_json::json!({
+                "controller": d.label(),
+                "seed": args.seed + k as u64,
+                "metrics": m,
+            });
+            episodes.push_str(&record.to_string());
+            episodes.push('\n');
+        }
         curves.push(curve);
         summaries.push(summarise(&d.label(), &ms));
         breakdowns.push(breakdown(&d.label(), &ms));
@@ -249,6 +260,7 @@ pub fn run(args: &ControllersArgs) -> anyhow::Result<()> {
             summaries: &summaries,
             breakdowns: &breakdowns,
             curves: &curves,
+            episodes: &episodes,
         };
         write_outputs(out, args, &cfg, &names, &results, &table)?;
         if !args.json {
@@ -272,6 +284,8 @@ struct Results<'a> {
     summaries: &'a [Summary],
     breakdowns: &'a [Breakdown],
     curves: &'a [ErrorCurve],
+    /// One JSON line per episode: controller, seed and its metrics.
+    episodes: &'a str,
 }
 
 fn write_outputs(
@@ -347,6 +361,7 @@ fn write_outputs(
             for (name, text) in [
                 ("report.md", &md),
                 ("summary.json", &summary),
+                ("episodes.jsonl", &results.episodes.to_string()),
                 ("config.toml", &config),
             ] {
                 std::fs::write(tmp.join(name), text)
@@ -431,7 +446,7 @@ pub fn episode_metrics(
         out: None,
     };
     let cfg = TaskConfig::from_toml(task, config, "the benchmark's settings")?;
-    let model = Arc::new(load_model(&args.scene)?);
+    let model = Arc::new(load_model_with(&args.scene, cfg.settings().physics())?);
     let handles = Arc::new(SceneHandles::resolve(&model).context("not an hrigym scene")?);
     drivers
         .iter()

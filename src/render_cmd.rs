@@ -20,9 +20,10 @@ use hrigym_sim::human::state::{HandState, Motion, SampledMotion};
 
 use hrigym_agents::irl::overlay::IrlOverlay;
 use hrigym_sim::contact_sheet::ContactSheet;
+use hrigym_sim::physics::Physics;
 use hrigym_sim::render::RenderOptions;
 use hrigym_sim::rollout::run_episode;
-use hrigym_sim::scene::load_model;
+use hrigym_sim::scene::load_model_with;
 use hrigym_sim::showcase::Showcase;
 
 use crate::compare::{self, Comparison};
@@ -470,7 +471,13 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         shadows: args.shadows,
         reflections: args.reflections,
     };
-    let mut model = load_model(&args.scene)?;
+    let physics = match &args.task {
+        Some(task) => crate::controllers_cmd::task_config(task, args.config.as_deref())?
+            .settings()
+            .physics(),
+        None => Physics::Default,
+    };
+    let mut model = load_model_with(&args.scene, physics)?;
     options.apply_to_model(&mut model);
     let model = Arc::new(model);
     let handles = Arc::new(

@@ -1,7 +1,8 @@
 //! End to end: `hrigym bench stages` reads MuJoCo's own stage timers (its timer callback
 //! installed), per task under its oracle, and the numbers are consistent with each other: the
 //! stages nest inside the step, collision inside position, and every constraint row count covers
-//! the contacts' rows.
+//! the contacts' rows. `bench physics-levers` measures every lever on every task, and sleep and
+//! filtering take contacts out of the step.
 
 mod common;
 use common::{hrigym, ok};
@@ -42,4 +43,41 @@ fn stage_timers_are_recorded_and_nest_for_every_task() {
         );
         assert!(t["mj_steps"].as_f64().unwrap() > 100.0, "{t}");
     }
+}
+
+#[test]
+fn physics_levers_cover_every_task_and_variant_and_take_contacts_out() {
+    let out = ok(&hrigym(&[
+        "bench",
+        "physics-levers",
+        "--steps",
+        "1",
+        "--repeats",
+        "1",
+        "--json",
+    ]));
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    let rows = v["rows"].as_array().unwrap();
+    let get = |task: &str, variant: &str| {
+        rows.iter()
+            .find(|r| r["task"] == task && r["variant"] == variant)
+            .unwrap_or_else(|| panic!("no row {task} / {variant}: {v}"))
+    };
+    for task in ["handover-h2r", "handover-r2h", "telemanip"] {
+        let written = get(task, "as written (default)");
+        assert_eq!(written["speedup"].as_f64(), Some(1.0));
+        for variant in ["sleep", "sleep + filter (filtered)", "fast"] {
+            let r = get(task, variant);
+            assert!(
+                r["contacts_per_env_step"].as_f64().unwrap()
+                    < written["contacts_per_env_step"].as_f64().unwrap(),
+                "{task} {variant}: {r}"
+            );
+        }
+        for r in rows.iter().filter(|r| r["task"] == task) {
+            assert!(r["physics_s_per_sim_s"].as_f64().unwrap() > 0.0, "{r}");
+            assert_eq!(r["oracle_successes"].as_u64(), Some(1), "{r}");
+        }
+    }
+    assert_eq!(rows.len(), 3 * 8);
 }

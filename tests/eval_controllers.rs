@@ -153,6 +153,24 @@ fn chosen_drivers_a_task_config_and_the_report_folder() {
         "{md}"
     );
     assert!(md.contains("## kalman-ca by cube"), "{md}");
+    // One line per episode, in driver then seed order, agreeing with the summaries.
+    let lines: Vec<serde_json::Value> = std::fs::read_to_string(out.join("episodes.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), 12);
+    for (i, l) in lines.iter().enumerate() {
+        assert_eq!(l["controller"], s[i / 6]["controller"]);
+        assert_eq!(l["seed"], (i % 6) as u64);
+        assert_eq!(l["metrics"]["cube"], 2);
+    }
+    let oracle_successes = lines[6..]
+        .iter()
+        .filter(|l| l["metrics"]["success"] == true)
+        .count();
+    let rate = s[1]["success_rate"].as_f64().unwrap();
+    assert!((oracle_successes as f64 / 6.0 - rate).abs() < 1e-12);
     let toml = std::fs::read_to_string(out.join("config.toml")).unwrap();
     assert!(
         toml.contains("cubes = [2]") && toml.contains("frame_skip = 10"),

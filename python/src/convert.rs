@@ -9,8 +9,9 @@ use hrigym_sim::env::{EnvConfig, Step, TaskConfig};
 use hrigym_sim::handles::SceneHandles;
 use hrigym_sim::mujoco_rs::prelude::MjModel;
 use hrigym_sim::overlay::{GoalMarker, Overlay};
+use hrigym_sim::physics::Physics;
 use hrigym_sim::render::RenderOptions;
-use hrigym_sim::scene::load_model;
+use hrigym_sim::scene::load_model_with;
 use numpy::{IntoPyArray, PyArray2};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -43,9 +44,10 @@ pub(crate) fn parse_config(task: &str, json: &str) -> PyResult<(TaskConfig, EnvC
 
 pub(crate) fn load(
     scene: &str,
+    physics: Physics,
     render: Option<(u32, u32, &str)>,
 ) -> PyResult<(Arc<MjModel>, Arc<SceneHandles>, Option<RenderOptions>)> {
-    let mut model = load_model(scene).map_err(to_py)?;
+    let mut model = load_model_with(scene, physics).map_err(to_py)?;
     let opts = render.map(|(w, h, cam)| RenderOptions {
         width: w,
         height: h,

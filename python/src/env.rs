@@ -52,7 +52,11 @@ impl NativeEnv {
         camera: &str,
     ) -> PyResult<Self> {
         let (task_cfg, env_cfg) = parse_config(task, config_json)?;
-        let (model, handles, render_opts) = load(scene, render_size.map(|(w, h)| (w, h, camera)))?;
+        let (model, handles, render_opts) = load(
+            scene,
+            task_cfg.settings().physics(),
+            render_size.map(|(w, h)| (w, h, camera)),
+        )?;
         let env = Env::new(model, handles, task, task_cfg, env_cfg).map_err(to_py)?;
         Ok(Self {
             inner: Shared::new(Inner {

@@ -54,7 +54,7 @@ impl NativeVecEnv {
         threads: usize,
     ) -> PyResult<Self> {
         let (task_cfg, env_cfg) = parse_config(task, config_json)?;
-        let (model, handles, _) = load(scene, None)?;
+        let (model, handles, _) = load(scene, task_cfg.settings().physics(), None)?;
         let vec = VecEnv::new(model, handles, task, &task_cfg, &env_cfg, num_envs, threads)
             .map_err(to_py)?;
         Ok(Self {

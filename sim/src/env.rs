@@ -3,7 +3,9 @@
 //! Contract (Gymnasium semantics): [`Env::reset`] with a seed reseeds the episode generator
 //! (without one it continues the previous stream) and returns the first observation;
 //! [`Env::step`] validates the action, applies it, lets the task prepare the step, runs
-//! `frame_skip` physics steps (the task's substep before each), and returns the observation (a fresh vector, never an alias of internal
+//! the physics steps that `frame_skip` 2 ms steps span (the task's substep before each; fewer,
+//! longer ones under a physics preset with a step multiple, [`crate::physics`]), and returns the
+//! observation (a fresh vector, never an alias of internal
 //! state), reward, `terminated` (success or failure), `truncated` (time limit or divergence) and
 //! info with the metrics and the failure reason. Stepping before the first reset or after the end
 //! of an episode is an error. A diverging simulation ends the episode as truncated with the
@@ -17,6 +19,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::error::{SimError, SimResult};
 use crate::handles::SceneHandles;
+use crate::physics::PhysicsSettings;
 use crate::registry::{SCENE_TIMESTEP, task_spec};
 use crate::task::{EpisodeMetrics, Failure, Segment, Task};
 use crate::world::World;
@@ -94,6 +97,8 @@ pub struct Env {
     state: State,
     physics_seconds: f64,
     steps: usize,
+    /// Physics steps per env step: the frame skip over the physics' step multiple.
+    substeps: usize,
     /// A failure the env decided (timeout, divergence); the task's own come from its metrics.
     env_failure: Option<Failure>,
 }
@@ -106,8 +111,35 @@ enum State {
 }
 
 impl Env {
-    /// An environment of task `name` over a shared model.
+    /// An environment of task `name` over a shared model, which must have been loaded with the
+    /// task's physics preset ([`crate::scene::load_model_with`]; an error names both).
     pub fn new(
+        model: Arc<MjModel>,
+        handles: Arc<SceneHandles>,
+        name: &str,
+        task_cfg: impl Into<TaskConfig>,
+        cfg: EnvConfig,
+    ) -> SimResult<Self> {
+        let task_cfg: TaskConfig = task_cfg.into();
+        let physics = task_cfg.settings().physics();
+        let loaded = PhysicsSettings::of(&model);
+        if loaded != physics.settings() {
+            return Err(SimError::BadInput {
+                what: "physics",
+                message: format!(
+                    "the task asks for physics \"{}\" but the model was loaded with {loaded:?}; \
+                     load it with scene::load_model_with(path, Physics::{physics:?})",
+                    physics.name()
+                ),
+            });
+        }
+        Self::with_loaded_physics(model, handles, name, task_cfg, cfg)
+    }
+
+    /// An environment over a model loaded with any physics settings
+    /// ([`crate::scene::load_model_settings`]), whatever preset the task names: for benchmarks
+    /// that compare single levers.
+    pub fn with_loaded_physics(
         model: Arc<MjModel>,
         handles: Arc<SceneHandles>,
         name: &str,
@@ -126,9 +158,20 @@ impl Env {
                 message: format!("{}: expected a positive time", cfg.time_limit),
             });
         }
-        let world = World::with_handles(model, handles);
-        let dt = cfg.frame_skip as f64 * world.timestep();
         let task_cfg: TaskConfig = task_cfg.into();
+        let loaded = PhysicsSettings::of(&model);
+        let substeps = cfg.frame_skip / loaded.step_multiple;
+        if substeps == 0 || substeps * loaded.step_multiple != cfg.frame_skip {
+            return Err(SimError::BadInput {
+                what: "frame_skip",
+                message: format!(
+                    "{} is not a multiple of the physics' step multiple {}",
+                    cfg.frame_skip, loaded.step_multiple
+                ),
+            });
+        }
+        let world = World::with_handles(model, handles);
+        let dt = substeps as f64 * world.timestep();
         let task = task_spec(name)?.build(&world, task_cfg.clone(), dt)?;
         Ok(Self {
             world,
@@ -140,6 +183,7 @@ impl Env {
             state: State::NeedsReset,
             physics_seconds: 0.0,
             steps: 0,
+            substeps,
             env_failure: None,
         })
     }
@@ -151,7 +195,9 @@ impl Env {
         task_cfg: impl Into<TaskConfig>,
         cfg: EnvConfig,
     ) -> SimResult<Self> {
-        let model = Arc::new(crate::scene::load_model(scene)?);
+        let task_cfg: TaskConfig = task_cfg.into();
+        let physics = task_cfg.settings().physics();
+        let model = Arc::new(crate::scene::load_model_with(scene, physics)?);
         let handles = Arc::new(SceneHandles::resolve(&model)?);
         Self::new(model, handles, name, task_cfg, cfg)
     }
@@ -208,7 +254,13 @@ impl Env {
 
     /// Environment step length (s).
     pub fn dt(&self) -> f64 {
-        self.cfg.frame_skip as f64 * self.world.timestep()
+        self.substeps as f64 * self.world.timestep()
+    }
+
+    /// Physics steps per env step (the frame skip of 2 ms steps over the physics' step
+    /// multiple, [`crate::physics::PhysicsSettings::step_multiple`]).
+    pub fn substeps(&self) -> usize {
+        self.substeps
     }
 
     /// Starts an episode; see the module docs.
@@ -247,11 +299,7 @@ impl Env {
             .prepare(&mut self.world)
             .err()
             .map(|e| e.to_string());
-        let substeps = if diverged.is_some() {
-            0
-        } else {
-            self.cfg.frame_skip
-        };
+        let substeps = if diverged.is_some() { 0 } else { self.substeps };
         for _ in 0..substeps {
             if let Err(e) = self.task.substep(&mut self.world) {
                 diverged = Some(e.to_string());

@@ -18,6 +18,7 @@ pub mod human;
 pub mod math;
 pub mod overlay;
 pub mod partial;
+pub mod physics;
 pub mod policy;
 pub mod publish;
 pub mod registry;

@@ -16,6 +16,7 @@ use serde::Serialize;
 use serde::de::DeserializeOwned;
 
 use crate::error::{SimError, SimResult};
+use crate::physics::Physics;
 use crate::task::Task;
 use crate::task::controllers::{Controller, HandoverController, Kind, TeleController, TeleSource};
 use crate::task::handover::{Direction, Handover, HandoverConfig};
@@ -57,6 +58,9 @@ pub trait TaskSettings {
     /// potential-based takes it so the shaped task keeps the optimal policies of the unshaped
     /// one (Ng, Harada and Russell 1999); others ignore it.
     fn set_discount(&mut self, _gamma: f64) {}
+    /// How the task's scene is simulated: the model it runs on must be loaded with this
+    /// preset ([`crate::scene::load_model_with`]).
+    fn physics(&self) -> Physics;
     /// Fields a trained policy needs the same where it is deployed: they change what its
     /// actions mean (none by default).
     fn deployment_fields(&self) -> &'static [&'static str] {
@@ -74,6 +78,9 @@ impl TaskSettings for HandoverConfig {
     fn set_discount(&mut self, gamma: f64) {
         self.shaping_discount = gamma;
     }
+    fn physics(&self) -> Physics {
+        self.physics
+    }
     fn deployment_fields(&self) -> &'static [&'static str] {
         &["action_mode", "closure"]
     }
@@ -82,6 +89,9 @@ impl TaskSettings for HandoverConfig {
 impl TaskSettings for TelemanipConfig {
     fn set_privileged(&mut self, privileged: bool) {
         self.privileged = privileged;
+    }
+    fn physics(&self) -> Physics {
+        self.physics
     }
     fn privileged(&self) -> bool {
         self.privileged

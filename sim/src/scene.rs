@@ -13,6 +13,7 @@ use std::path::{Path, PathBuf};
 use mujoco_rs::prelude::*;
 
 use crate::error::{SimError, SimResult};
+use crate::physics::{Physics, PhysicsSettings};
 
 /// The custom-text name prefix that declares a mount.
 pub const MOUNT_PREFIX: &str = "hrigym:mount:";
@@ -96,8 +97,22 @@ fn mounts_in(path: &Path, spec: &MjSpec) -> SimResult<Vec<Mount>> {
         .collect()
 }
 
-/// Loads and compiles an MJCF file, performing its mounts.
+/// Loads and compiles an MJCF file, performing its mounts, with the scene's own physics.
 pub fn load_model(path: impl AsRef<Path>) -> SimResult<MjModel> {
+    load_model_with(path, Physics::Default)
+}
+
+/// Loads and compiles an MJCF file, performing its mounts, then applying a physics preset.
+pub fn load_model_with(path: impl AsRef<Path>, physics: Physics) -> SimResult<MjModel> {
+    load_model_settings(path, &physics.settings())
+}
+
+/// Loads and compiles an MJCF file, performing its mounts, then applying physics settings
+/// (benchmarks compare single levers this way; tasks name a [`Physics`] preset).
+pub fn load_model_settings(
+    path: impl AsRef<Path>,
+    physics: &PhysicsSettings,
+) -> SimResult<MjModel> {
     let path = path.as_ref();
     let mut spec = read_spec(path)?;
     let mounts = mounts_in(path, &spec)?;
@@ -119,5 +134,6 @@ pub fn load_model(path: impl AsRef<Path>) -> SimResult<MjModel> {
                 message: format!("attaching '{}' failed: {e}", mount.file.display()),
             })?;
     }
+    physics.apply(&mut spec);
     spec.compile().map_err(|e| load_error(path, e.to_string()))
 }

@@ -15,6 +15,7 @@ mod env;
 mod human;
 mod intent;
 mod irl;
+mod levers;
 mod physics;
 mod predictors;
 mod stages;
@@ -69,6 +70,10 @@ pub enum BenchKind {
     /// MuJoCo's stage timers per physics step, contacts, constraint rows and solver iterations,
     /// per task under its oracle (`--repeats` episodes each).
     Stages,
+    /// The physics levers (sleep, collision filtering, a 4 ms step, the `fast` preset): physics
+    /// time per simulated second under each, per task under its oracle (`--steps` episodes).
+    #[value(name = "physics-levers")]
+    PhysicsLevers,
 }
 
 pub(crate) fn median(mut v: Vec<f64>) -> f64 {
@@ -110,6 +115,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         BenchKind::Predictors => predictors::bench_predictors(args),
         BenchKind::Env => env::bench_env(args),
         BenchKind::Stages => stages::bench_stages(args),
+        BenchKind::PhysicsLevers => levers::bench_levers(args),
         BenchKind::Bip => bip::bench_bip(args),
         BenchKind::Intent => intent::bench_intent(args),
         BenchKind::Trpo => trpo::bench_trpo(args),

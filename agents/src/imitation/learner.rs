@@ -17,7 +17,7 @@ use std::sync::Arc;
 
 use hrigym_sim::env::{Env, EnvConfig};
 use hrigym_sim::handles::SceneHandles;
-use hrigym_sim::scene::load_model;
+use hrigym_sim::scene::load_model_with;
 use hrigym_sim::task::controllers::Controller;
 use hrigym_sim::vec_env::VecEnv;
 use rand::SeedableRng;
@@ -206,7 +206,10 @@ impl<S: Schedule> Learner for ImitationLearner<S> {
         cfg.validate()?;
         let task = cfg.task_name()?;
         let tcfg = cfg.env_task_config()?;
-        let model = Arc::new(load_model(Path::new(hrigym_sim::DEFAULT_SCENE))?);
+        let model = Arc::new(load_model_with(
+            Path::new(hrigym_sim::DEFAULT_SCENE),
+            tcfg.settings().physics(),
+        )?);
         let handles = Arc::new(SceneHandles::resolve(&model)?);
         let vec = VecEnv::new(
             model.clone(),

@@ -32,7 +32,7 @@ use std::sync::Arc;
 
 use hrigym_sim::env::{Env, EnvConfig, TaskConfig};
 use hrigym_sim::handles::SceneHandles;
-use hrigym_sim::scene::load_model;
+use hrigym_sim::scene::load_model_with;
 use hrigym_sim::summary::median;
 use hrigym_sim::task::Failure;
 use hrigym_sim::vec_env::VecEnv;
@@ -717,7 +717,10 @@ impl<U: UpdateRule> Learner for OnPolicyLearner<U> {
         U::validate(&cfg.update)?;
         let task = cfg.task_name()?;
         let tcfg = cfg.env_task_config()?;
-        let model = Arc::new(load_model(Path::new(hrigym_sim::DEFAULT_SCENE))?);
+        let model = Arc::new(load_model_with(
+            Path::new(hrigym_sim::DEFAULT_SCENE),
+            tcfg.settings().physics(),
+        )?);
         let handles = Arc::new(SceneHandles::resolve(&model)?);
         let vec = VecEnv::new(
             model.clone(),

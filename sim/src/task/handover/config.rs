@@ -9,6 +9,7 @@ use crate::human::layout::HandoverLayout;
 use crate::human::level::{Level, Leveled, study_population, study_reach};
 use crate::human::participant::Population;
 use crate::human::variation::ReachVariability;
+use crate::physics::Physics;
 use crate::task::action::ActionMode;
 use crate::task::handover::latch::ClosureMode;
 
@@ -60,6 +61,8 @@ pub struct HandoverConfig {
     /// learner's discount (PPO's and TRPO's default 0.99) and the shaped task has the optimal
     /// policies of the sparse one.
     pub shaping_discount: f64,
+    /// How the scene is simulated ([`Physics`]): `default` (the scene as written) or `fast`.
+    pub physics: Physics,
 }
 
 /// How a handover step is rewarded. Both dense variants are built on the handover's progress
@@ -107,6 +110,7 @@ impl Default for HandoverConfig {
             keypoint_noise: 2.0,
             reward: HandoverReward::default(),
             shaping_discount: 0.99,
+            physics: Physics::Default,
         }
     }
 }

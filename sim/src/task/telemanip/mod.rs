@@ -32,6 +32,7 @@ pub mod network;
 pub mod operator;
 pub mod stream;
 
+use crate::physics::Physics;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
@@ -95,6 +96,8 @@ pub struct TelemanipConfig {
     /// Largest random start angle of the dial either way (rad; the dial is round, so this only
     /// moves its mark).
     pub start_angle: f64,
+    /// How the scene is simulated ([`Physics`]): `default` (the scene as written) or `fast`.
+    pub physics: Physics,
 }
 
 impl Default for TelemanipConfig {
@@ -114,6 +117,7 @@ impl Default for TelemanipConfig {
             settle: 0.5,
             drop_time: 0.25,
             start_angle: std::f64::consts::PI,
+            physics: Physics::Default,
         }
     }
 }
