@@ -219,3 +219,27 @@ fn configs_name_a_preset_and_a_wrong_name_lists_them() {
         );
     }
 }
+
+#[test]
+fn kinematics_are_the_same_under_every_preset() {
+    // The presets change how the scene is simulated, never where its bodies are for a pose:
+    // forward kinematics (checked against the reference models in tests/fk_reference.rs) agree
+    // bit for bit.
+    let plain = Arc::new(load_model(scene()).unwrap());
+    let nq = plain.ffi().nq as usize;
+    let qpos: Vec<f64> = (0..nq).map(|i| 0.1 * ((i * 7919) % 13) as f64 - 0.6).collect();
+    let pose = |model: Arc<MjModel>| {
+        let mut d = MjData::new(model);
+        d.qpos_mut().copy_from_slice(&qpos);
+        d.forward();
+        d.xpos()
+            .iter()
+            .flat_map(|p| p.iter().map(|v| v.to_bits()))
+            .collect::<Vec<_>>()
+    };
+    let reference = pose(plain);
+    for p in [Physics::Filtered, Physics::Fast] {
+        let m = Arc::new(load_model_with(scene(), p).unwrap());
+        assert_eq!(pose(m), reference, "{}", p.name());
+    }
+}

@@ -156,6 +156,25 @@ def test_bad_input_raises_clear_exceptions():
         raw.step(np.zeros(7))
 
 
+def test_physics_preset_is_a_keyword_argument():
+    # The fast preset's episodes differ from the default's but keep its control period; a wrong
+    # name lists the presets.
+    runs = {}
+    for physics in ["default", "fast"]:
+        env = gymnasium.make(IDS[0], physics=physics)
+        obs, _ = env.reset(seed=2)
+        times = []
+        for _ in range(20):
+            obs, _, _, _, info = env.step(np.zeros(7))
+            times.append(info["time"])
+        runs[physics] = (obs, times)
+        env.close()
+    assert np.allclose(runs["default"][1], runs["fast"][1])
+    assert not np.array_equal(runs["default"][0], runs["fast"][0])
+    with pytest.raises(ValueError, match="filtered"):
+        gymnasium.make(IDS[0], physics="quick")
+
+
 def test_telemanip_nested_settings_are_keyword_arguments():
     env = gymnasium.make(IDS[2], network={"mean_delay": 0.0, "jitter": 0.0, "loss": 0.0}, privileged=True)
     obs, _ = env.reset(seed=1)
