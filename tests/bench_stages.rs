@@ -2,7 +2,7 @@
 //! installed), per task under its oracle, and the numbers are consistent with each other: the
 //! stages nest inside the step, collision inside position, and every constraint row count covers
 //! the contacts' rows. `bench physics-levers` measures every lever on every task, and sleep and
-//! filtering take contacts out of the step.
+//! filtering take contacts out of the step; `bench vec-sweep` measures and plots every point.
 
 mod common;
 use common::{hrigym, ok};
@@ -80,4 +80,50 @@ fn physics_levers_cover_every_task_and_variant_and_take_contacts_out() {
         }
     }
     assert_eq!(rows.len(), 3 * 8);
+}
+
+#[test]
+fn vec_sweep_measures_every_point_and_plots_them() {
+    let tmp = tempfile::tempdir().unwrap();
+    let png = tmp.path().join("sweep.png");
+    let out = ok(&hrigym(&[
+        "bench",
+        "vec-sweep",
+        "--steps",
+        "2",
+        "--repeats",
+        "1",
+        "--json",
+        "--plot",
+        png.to_str().unwrap(),
+    ]));
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    let curves = v["curves"].as_array().unwrap();
+    let keys: Vec<(String, u64)> = curves
+        .iter()
+        .map(|c| {
+            (
+                c["physics"].as_str().unwrap().to_string(),
+                c["threads"].as_u64().unwrap(),
+            )
+        })
+        .collect();
+    assert_eq!(
+        keys,
+        [
+            ("default".to_string(), 1),
+            ("default".to_string(), 2),
+            ("fast".to_string(), 1),
+            ("fast".to_string(), 2)
+        ]
+    );
+    for c in curves {
+        let rates = c["env_steps_per_s"].as_array().unwrap();
+        assert_eq!(rates.len(), 6, "{c}");
+        assert!(rates.iter().all(|r| r.as_f64().unwrap() > 0.0), "{c}");
+    }
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[1..4], b"PNG");
+    // Only the PNG is left in the folder: its temporary file was renamed.
+    assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 1);
 }

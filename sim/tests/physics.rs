@@ -227,7 +227,9 @@ fn kinematics_are_the_same_under_every_preset() {
     // bit for bit.
     let plain = Arc::new(load_model(scene()).unwrap());
     let nq = plain.ffi().nq as usize;
-    let qpos: Vec<f64> = (0..nq).map(|i| 0.1 * ((i * 7919) % 13) as f64 - 0.6).collect();
+    let qpos: Vec<f64> = (0..nq)
+        .map(|i| 0.1 * ((i * 7919) % 13) as f64 - 0.6)
+        .collect();
     let pose = |model: Arc<MjModel>| {
         let mut d = MjData::new(model);
         d.qpos_mut().copy_from_slice(&qpos);

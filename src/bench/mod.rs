@@ -19,6 +19,7 @@ mod levers;
 mod physics;
 mod predictors;
 mod stages;
+mod sweep;
 mod trpo;
 
 use std::path::PathBuf;
@@ -44,6 +45,9 @@ pub struct BenchArgs {
     /// Python interpreter with mujoco==3.17.0 (default: the project's .venv).
     #[arg(long)]
     pub python: Option<PathBuf>,
+    /// Also write the curves as a PNG here (vec-sweep).
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
 }
 
 /// Benchmarks.
@@ -74,6 +78,10 @@ pub enum BenchKind {
     /// time per simulated second under each, per task under its oracle (`--steps` episodes).
     #[value(name = "physics-levers")]
     PhysicsLevers,
+    /// The native vector env's env-steps/s against its size (1-32), threads (1, 2) and physics
+    /// preset (default, fast); `--plot PATH` writes a PNG.
+    #[value(name = "vec-sweep")]
+    VecSweep,
 }
 
 pub(crate) fn median(mut v: Vec<f64>) -> f64 {
@@ -116,6 +124,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         BenchKind::Env => env::bench_env(args),
         BenchKind::Stages => stages::bench_stages(args),
         BenchKind::PhysicsLevers => levers::bench_levers(args),
+        BenchKind::VecSweep => sweep::bench_vec_sweep(args),
         BenchKind::Bip => bip::bench_bip(args),
         BenchKind::Intent => intent::bench_intent(args),
         BenchKind::Trpo => trpo::bench_trpo(args),
