@@ -4,11 +4,12 @@
 //! [`PhysicsSettings`] (the scene as written; sleep; collision filtering; both; a 4 ms step;
 //! all three, the `fast` preset; and two solver settings no preset takes), runs the task's oracle over episodes of seeds 0..`--steps`
 //! (default 10) through the library's episode runner and measures the env's own physics time
-//! (the wall time of its `mj_step`s) per simulated second, and the contacts and constraint
-//! rows after each env step. A repeat runs every variant once, in turn, so drifts of a shared
+//! (the wall time of its `mj_step`s) per simulated second, and the contacts (also by pair of
+//! parts: robot hand, arm, human, cube, dial, table) and constraint rows after each env step. A repeat runs every variant once, in turn, so drifts of a shared
 //! machine fall on all of them; the speed-up of a variant is the median over `--repeats` of
 //! the scene-as-written's cost over the variant's, taken per repeat.
 
+use std::collections::BTreeMap;
 use std::sync::Arc;
 
 use hrigym_agents::drivers::make_driver_with;
@@ -70,20 +71,49 @@ fn variants() -> Vec<(&'static str, PhysicsSettings, Option<Tweak>)> {
     out
 }
 
-/// Contacts and constraint rows summed after each env step.
+/// The part of the scene a geom belongs to, by its body's name.
+fn part(model: &MjModel, geom: usize) -> &'static str {
+    let body = model.geom_bodyid()[geom] as usize;
+    let name = model.id_to_name(MjtObjBase::mjOBJ_BODY, body).unwrap_or("");
+    if name.starts_with("hand/") {
+        "robot hand"
+    } else if name.starts_with("arm/") {
+        "arm"
+    } else if name.starts_with("human") || name.starts_with("h_") {
+        "human"
+    } else if name.starts_with("cube") {
+        "cube"
+    } else if name == "dial" {
+        "dial"
+    } else {
+        "table, floor"
+    }
+}
+
+/// Contacts and constraint rows summed after each env step, and contacts by pair of parts.
 #[derive(Debug, Default)]
 struct Counts {
     env_steps: f64,
     contacts: f64,
     rows: f64,
+    pairs: BTreeMap<String, f64>,
 }
 
 impl EpisodeHook for Counts {
     fn on_step(&mut self, env: &mut Env, _s: &Step, _o: &Overlay) -> hrigym_sim::SimResult<()> {
-        let ffi = env.world().data().ffi();
+        let world = env.world();
+        let ffi = world.data().ffi();
         self.env_steps += 1.0;
         self.contacts += f64::from(ffi.ncon);
         self.rows += f64::from(ffi.nefc);
+        let model = world.model();
+        for (a, b) in world.contact_pairs() {
+            let (mut pa, mut pb) = (part(model, a), part(model, b));
+            if pa > pb {
+                std::mem::swap(&mut pa, &mut pb);
+            }
+            *self.pairs.entry(format!("{pa} - {pb}")).or_default() += 1.0;
+        }
         Ok(())
     }
 }
@@ -161,6 +191,9 @@ pub fn bench_levers(args: &BenchArgs) -> anyhow::Result<()> {
                 "contacts_per_env_step": last.counts.contacts / last.counts.env_steps,
                 "constraint_rows_per_env_step": last.counts.rows / last.counts.env_steps,
                 "oracle_successes": last.successes,
+                "contacts_by_pair_per_env_step": last.counts.pairs.iter()
+                    .map(|(k, n)| (k.clone(), serde_json::json!(n / last.counts.env_steps)))
+                    .collect::<serde_json::Map<_, _>>(),
             }));
         }
     }
@@ -191,6 +224,25 @@ pub fn bench_levers(args: &BenchArgs) -> anyhow::Result<()> {
             r["oracle_successes"].as_u64().unwrap_or(0),
             episodes,
         );
+    }
+    println!("  contacts per env step by pair of parts (as written -> filtered):");
+    for task in ["handover-h2r", "handover-r2h", "telemanip"] {
+        let of = |variant: &str| {
+            rows.iter()
+                .find(|r| r["task"] == task && r["variant"] == variant)
+                .map(|r| r["contacts_by_pair_per_env_step"].clone())
+                .unwrap_or_default()
+        };
+        let (a, b) = (of("as written (default)"), of("sleep + filter (filtered)"));
+        let mut line = format!("    {task}:");
+        for (k, v) in a.as_object().into_iter().flatten() {
+            let after = b[k].as_f64().unwrap_or(0.0);
+            line.push_str(&format!(
+                " {k} {:.1} -> {after:.1};",
+                v.as_f64().unwrap_or(0.0)
+            ));
+        }
+        println!("{line}");
     }
     Ok(())
 }
