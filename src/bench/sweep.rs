@@ -10,6 +10,7 @@ use std::path::Path;
 use std::sync::Arc;
 use std::time::Instant;
 
+use hrigym_agents::eval::plots::COLORS;
 use hrigym_sim::env::{EnvConfig, TaskConfig};
 use hrigym_sim::handles::SceneHandles;
 use hrigym_sim::physics::Physics;
@@ -160,14 +161,8 @@ fn plot(path: &Path, curves: &[Curve]) -> anyhow::Result<()> {
             .y_desc("env steps per second")
             .draw()
             .map_err(|e| fail(&e))?;
-        let colors = [
-            RGBColor(31, 119, 180),
-            RGBColor(255, 127, 14),
-            RGBColor(44, 160, 44),
-            RGBColor(214, 39, 40),
-        ];
         for (i, c) in curves.iter().enumerate() {
-            let color = colors[i % colors.len()];
+            let color = COLORS[i % COLORS.len()];
             let points: Vec<(f64, f64)> = ENVS
                 .iter()
                 .map(|&n| n as f64)

@@ -11,7 +11,7 @@ use super::MethodReport;
 use crate::grasp_data::DataError;
 
 /// The line colours of every plot (matplotlib's first six).
-pub(crate) const COLORS: [RGBColor; 6] = [
+pub const COLORS: [RGBColor; 6] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
