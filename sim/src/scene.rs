@@ -114,6 +114,12 @@ pub fn load_model_settings(
     physics: &PhysicsSettings,
 ) -> SimResult<MjModel> {
     let path = path.as_ref();
+    if physics.step_multiple == 0 {
+        return Err(SimError::BadInput {
+            what: "physics step_multiple",
+            message: "0: expected at least 1".into(),
+        });
+    }
     let mut spec = read_spec(path)?;
     let mounts = mounts_in(path, &spec)?;
     for mount in &mounts {

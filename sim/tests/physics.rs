@@ -121,6 +121,14 @@ fn the_default_preset_is_the_scene_as_written() {
         let m = load_model_with(scene(), p).unwrap();
         assert_eq!(PhysicsSettings::of(&m), p.settings(), "{}", p.name());
     }
+    let zero = PhysicsSettings {
+        step_multiple: 0,
+        ..PhysicsSettings::default()
+    };
+    let err = hrigym_sim::scene::load_model_settings(scene(), &zero)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("step_multiple"), "{err}");
 }
 
 #[test]
