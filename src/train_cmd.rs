@@ -166,6 +166,17 @@ pub fn run(args: &TrainArgs, interrupt: Arc<AtomicBool>) -> anyhow::Result<bool>
             hrigym_agents::run::best::best_dir(&out.dir).display()
         );
     }
+    if !out.perf.is_empty() {
+        let shares: Vec<String> = out
+            .perf
+            .iter()
+            .map(|(k, v)| {
+                let name = k.strip_prefix("perf/share_").unwrap_or(k);
+                format!("{name} {:.1} %", 100.0 * v)
+            })
+            .collect();
+        println!("wall time of rollouts and updates: {}", shares.join(", "));
+    }
     if !out.finished() {
         println!(
             "continue with: hrigym train {} --resume {}",

@@ -33,6 +33,27 @@ fn train_ppo_makes_a_policy_that_the_commands_use() {
     let run = tmp.path().join("ppo");
     let out = ok(&train("handover-r2h", &cfg, &run));
     assert!(out.contains("finished at iteration 2/2"), "{out}");
+    // Where the wall time went: every part named, the shares adding up to the whole.
+    let line = out
+        .lines()
+        .find_map(|l| l.strip_prefix("wall time of rollouts and updates: "))
+        .unwrap_or_else(|| panic!("no time shares: {out}"));
+    let shares: Vec<(String, f64)> = line
+        .split(", ")
+        .map(|p| {
+            let (name, pct) = p.rsplit_once(' ').unwrap().0.rsplit_once(' ').unwrap();
+            (name.to_string(), pct.parse::<f64>().unwrap())
+        })
+        .collect();
+    let names: Vec<&str> = shares.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(
+        names,
+        ["envs", "policy", "teachers", "bookkeeping", "update"],
+        "{line}"
+    );
+    let total: f64 = shares.iter().map(|(_, v)| v).sum();
+    assert!((total - 100.0).abs() < 0.6, "{line}");
+    assert!(shares[0].1 > 0.0 && shares[4].1 > 0.0, "{line}");
     for f in [
         "config.toml",
         "metrics.jsonl",

@@ -16,7 +16,10 @@
 //! draws nor the docs' evaluation seeds 1000-1099). Metrics: `rollout/*` over the last 100
 //! training episodes (return, length, success rate, failure shares), the rule's `train/*`,
 //! `train/explained_variance` and `train/std`, `time/env_steps`, and at evaluations `eval/*`.
-//! The env-steps rate goes to TensorBoard as `perf/env_steps_per_s`. The thread count does not
+//! The env-steps rate goes to TensorBoard as `perf/env_steps_per_s`, and where the wall time of
+//! rollouts and updates goes as `perf/share_*` (the vector env's steps, the networks, the
+//! teachers, the rollout's bookkeeping, the update; the envs' share is the training rate over
+//! the vector env's own rate in the same run). The thread count does not
 //! change any number: each env depends only on its seed and actions, and libtorch runs on one
 //! thread. The policy's input is the newest `history` observations of the episode
 //! ([`crate::rl::frames`]; with an asymmetric critic the robot's part of each, then the newest
@@ -29,6 +32,7 @@
 
 use std::path::Path;
 use std::sync::Arc;
+use std::time::Instant;
 
 use hrigym_sim::env::{Env, EnvConfig, TaskConfig};
 use hrigym_sim::handles::SceneHandles;
@@ -338,6 +342,8 @@ pub struct OnPolicyLearner<U: UpdateRule> {
     env_steps: usize,
     /// The policy's input rule (an empty stack the envs copy).
     frames: FrameStack,
+    /// Wall time of the updates (GAE, the batch and the rule's update) in this process (s).
+    update_s: f64,
 }
 
 /// `hrigym train ppo`.
@@ -799,6 +805,7 @@ impl<U: UpdateRule> Learner for OnPolicyLearner<U> {
             net,
             eval_env,
             env_steps: 0,
+            update_s: 0.0,
         })
     }
 
@@ -821,6 +828,7 @@ impl<U: UpdateRule> Learner for OnPolicyLearner<U> {
             &mut rng,
         )?;
         self.env_steps += rollout.env_steps;
+        let update_start = Instant::now();
         let batch =
             Batch::from_rollout(&rollout, self.cfg.gamma as f32, self.cfg.gae_lambda as f32);
         let mut rng = ChaCha8Rng::seed_from_u64(self.cfg.seed);
@@ -833,6 +841,7 @@ impl<U: UpdateRule> Learner for OnPolicyLearner<U> {
         let stats = self
             .rule
             .update(&self.cfg.update, &self.net, &batch, &mut rng, &ctx);
+        self.update_s += update_start.elapsed().as_secs_f64();
         let recent: Vec<&EpisodeStat> = self.collector.recent.iter().collect();
         let mut m = episode_metrics("rollout", &recent);
         m.extend(stats);
@@ -851,6 +860,22 @@ impl<U: UpdateRule> Learner for OnPolicyLearner<U> {
         ]);
         Ok(m)
     }
+    fn perf(&self) -> Metrics {
+        let t = self.collector.times;
+        let whole = t.total_s + self.update_s;
+        if whole <= 0.0 {
+            return Vec::new();
+        }
+        let bookkeeping = (t.total_s - t.policy_s - t.envs_s - t.teachers_s).max(0.0);
+        vec![
+            ("perf/share_envs".into(), t.envs_s / whole),
+            ("perf/share_policy".into(), t.policy_s / whole),
+            ("perf/share_teachers".into(), t.teachers_s / whole),
+            ("perf/share_bookkeeping".into(), bookkeeping / whole),
+            ("perf/share_update".into(), self.update_s / whole),
+        ]
+    }
+
     fn evaluate(&mut self) -> Result<Metrics, Error> {
         evaluate_mean_policy(
             &mut self.eval_env,

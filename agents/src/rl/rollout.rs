@@ -21,6 +21,7 @@
 //! [`gae`] computes advantages and returns per env from those markers.
 
 use std::collections::VecDeque;
+use std::time::Instant;
 
 use hrigym_sim::task::Failure;
 use hrigym_sim::task::controllers::Controller;
@@ -225,6 +226,21 @@ pub struct Collector {
     pub noise_correlation: Vec<f32>,
     /// Last finished episodes (at most 100), for the running metrics.
     pub recent: VecDeque<EpisodeStat>,
+    /// Wall time of the rollouts so far, by part (not state: a resumed run starts at zero).
+    pub times: CollectTimes,
+}
+
+/// Wall time of [`Collector::collect`] calls, by part (s, summed over calls).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct CollectTimes {
+    /// The policy and value network (sampling actions, values of cut episodes).
+    pub policy_s: f64,
+    /// The vector env's steps.
+    pub envs_s: f64,
+    /// The teachers' labels (privileged controllers, when a BC term is on).
+    pub teachers_s: f64,
+    /// The whole of the calls (the rest is bookkeeping: inputs, noise, traces, statistics).
+    pub total_s: f64,
 }
 
 impl std::fmt::Debug for Collector {
@@ -292,6 +308,7 @@ impl Collector {
             action_scale: Vec::new(),
             noise_correlation: Vec::new(),
             recent: VecDeque::new(),
+            times: CollectTimes::default(),
         };
         c.arm_autoresets()?;
         Ok(c)
@@ -404,6 +421,7 @@ impl Collector {
         }
         let d = self.frames[0].input_len(obs_stats.mean.len());
         let a = net.action_len();
+        let start = Instant::now();
         let mut out = Rollout {
             traces: vec![EnvTrace::default(); n],
             ..Default::default()
@@ -411,12 +429,18 @@ impl Collector {
         for _ in 0..n_steps {
             let x = self.inputs(obs_stats);
             let noise = self.noise(n, a, rng);
+            let t = Instant::now();
             let (act, lp, val) = net.sample_with(&x, n, &noise);
+            self.times.policy_s += t.elapsed().as_secs_f64();
             let mut clipped = vec![0.0; act.len()];
             env_actions(&act, &self.action_scale, &mut clipped);
             let resetting: Vec<bool> = (0..n).map(|i| self.vec.needs_reset(i)).collect();
+            let t = Instant::now();
             let labels = self.labels(a, &resetting);
+            self.times.teachers_s += t.elapsed().as_secs_f64();
+            let t = Instant::now();
             let steps = self.vec.step(&clipped)?;
+            self.times.envs_s += t.elapsed().as_secs_f64();
             out.env_steps += n;
             let mut raw = vec![0.0; n];
             let mut ended = vec![false; n];
@@ -482,7 +506,9 @@ impl Collector {
                         // The final observation's input: the episode's frames up to it.
                         let mut y = Vec::with_capacity(d);
                         self.frames[i].input_into(obs_stats, self.clip_obs, &mut y);
+                        let t = Instant::now();
                         let v = net.values(&y, 1)[0];
+                        self.times.policy_s += t.elapsed().as_secs_f64();
                         *tr.ends.last_mut().expect("pushed above") = End::Cut(v);
                     }
                 }
@@ -490,7 +516,9 @@ impl Collector {
         }
         // The rollout's end cuts the running episodes.
         let x = self.inputs(obs_stats);
+        let t = Instant::now();
         let v = net.values(&x, n);
+        self.times.policy_s += t.elapsed().as_secs_f64();
         for (i, tr) in out.traces.iter_mut().enumerate() {
             if let Some(e) = tr.ends.last_mut()
                 && *e == End::Continue
@@ -504,6 +532,7 @@ impl Collector {
             }
             self.recent.push_back(*e);
         }
+        self.times.total_s += start.elapsed().as_secs_f64();
         Ok(out)
     }
 }

@@ -89,6 +89,11 @@ pub trait Learner: Sized {
     fn train_step(&mut self, iteration: usize) -> Result<Metrics, Error>;
     /// Evaluation metrics (on held-out data of the training participants, never the test split).
     fn evaluate(&mut self) -> Result<Metrics, Error>;
+    /// Where the learner's wall time went so far (`perf/*` shares; none by default): written to
+    /// TensorBoard, never to `metrics.jsonl` (timings differ between runs, metrics do not).
+    fn perf(&self) -> Metrics {
+        Vec::new()
+    }
     /// Env steps one iteration takes (learners that step envs), for the `perf/env_steps_per_s`
     /// TensorBoard rate; none by default.
     fn steps_per_iteration(_cfg: &Self::Config) -> Option<usize> {

@@ -88,6 +88,9 @@ pub struct RunOutcome {
     pub converged: bool,
     /// The best evaluation so far (`RUN/best/`), for learners that keep one.
     pub best: Option<Best>,
+    /// Where this invocation's wall time went ([`Learner::perf`]; empty for learners that do
+    /// not say).
+    pub perf: Metrics,
 }
 
 impl RunOutcome {
@@ -379,6 +382,10 @@ pub fn train<L: Learner>(opts: &TrainOptions) -> Result<RunOutcome, Error> {
             tb.write_scalar(iteration as i64, k, *v as f32)
                 .map_err(|e| tb_err(&dir, e))?;
         }
+        for (k, v) in learner.perf() {
+            tb.write_scalar(iteration as i64, &k, v as f32)
+                .map_err(|e| tb_err(&dir, e))?;
+        }
         let rate = (iteration - start) as f64 / t0.elapsed().as_secs_f64().max(1e-9);
         tb.write_scalar(iteration as i64, "perf/iterations_per_s", rate as f32)
             .map_err(|e| tb_err(&dir, e))?;
@@ -424,5 +431,6 @@ pub fn train<L: Learner>(opts: &TrainOptions) -> Result<RunOutcome, Error> {
         last,
         converged: learner.converged(),
         best,
+        perf: learner.perf(),
     })
 }
