@@ -11,7 +11,9 @@
 
 use mujoco_rs::prelude::*;
 
-use crate::registry::SCENE_TIMESTEP;
+/// The physics step of the shipped scene (s); `assets/scene.xml` sets it and a test checks it.
+/// (Here, below the registry that re-exports it, so the presets import nothing of the tasks.)
+pub const SCENE_TIMESTEP: f64 = 0.002;
 
 /// A named physics preset of the shipped scene.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]

@@ -23,8 +23,7 @@ use crate::task::handover::{Direction, Handover, HandoverConfig};
 use crate::task::telemanip::{Telemanip, TelemanipConfig};
 use crate::world::World;
 
-/// The physics step of the shipped scene (s); `assets/scene.xml` sets it and a test checks it.
-pub const SCENE_TIMESTEP: f64 = 0.002;
+pub use crate::physics::SCENE_TIMESTEP;
 
 /// A task's settings: which config type depends on the task.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
