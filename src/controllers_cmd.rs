@@ -359,10 +359,10 @@ fn write_outputs(
         |p, m| anyhow::anyhow!("{}: {m}", p.display()),
         |tmp| {
             for (name, text) in [
-                ("report.md", &md),
-                ("summary.json", &summary),
-                ("episodes.jsonl", &results.episodes.to_string()),
-                ("config.toml", &config),
+                ("report.md", md.as_str()),
+                ("summary.json", summary.as_str()),
+                ("episodes.jsonl", results.episodes),
+                ("config.toml", config.as_str()),
             ] {
                 std::fs::write(tmp.join(name), text)
                     .with_context(|| format!("cannot write {}", tmp.join(name).display()))?;

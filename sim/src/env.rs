@@ -133,7 +133,7 @@ impl Env {
                 ),
             });
         }
-        Self::with_loaded_physics(model, handles, name, task_cfg, cfg)
+        Self::build(model, handles, name, task_cfg, cfg, loaded)
     }
 
     /// An environment over a model loaded with any physics settings
@@ -145,6 +145,19 @@ impl Env {
         name: &str,
         task_cfg: impl Into<TaskConfig>,
         cfg: EnvConfig,
+    ) -> SimResult<Self> {
+        let loaded = PhysicsSettings::of(&model);
+        Self::build(model, handles, name, task_cfg, cfg, loaded)
+    }
+
+    /// The env over a model whose physics settings are `loaded`.
+    fn build(
+        model: Arc<MjModel>,
+        handles: Arc<SceneHandles>,
+        name: &str,
+        task_cfg: impl Into<TaskConfig>,
+        cfg: EnvConfig,
+        loaded: PhysicsSettings,
     ) -> SimResult<Self> {
         if cfg.frame_skip == 0 {
             return Err(SimError::BadInput {
@@ -159,7 +172,6 @@ impl Env {
             });
         }
         let task_cfg: TaskConfig = task_cfg.into();
-        let loaded = PhysicsSettings::of(&model);
         let substeps = cfg.frame_skip / loaded.step_multiple;
         if substeps == 0 || substeps * loaded.step_multiple != cfg.frame_skip {
             return Err(SimError::BadInput {

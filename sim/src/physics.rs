@@ -86,41 +86,53 @@ impl Default for PhysicsSettings {
     }
 }
 
-/// Collision roles (contype bit of each; conaffinity from [`ROLES`]). A pair collides when
-/// either geom's type meets the other's affinity, so a pair is filtered only when both
-/// directions miss.
-const OBJECT: i32 = 1;
-const HUMAN: i32 = 2;
-const STATIC: i32 = 4;
-const ARM: i32 = 8;
-const HAND: i32 = 16;
-const ARM_BASE: i32 = 32;
+/// A geom's role under collision filtering. A pair collides when either geom's contype meets
+/// the other's conaffinity, so a pair is filtered only when both directions miss.
+#[derive(Debug, Clone, Copy)]
+enum Role {
+    Object,
+    Human,
+    Static,
+    Arm,
+    Hand,
+    ArmBase,
+}
 
-/// (contype, conaffinity) of each role under filtering.
-const ROLES: [(i32, i32); 6] = [
-    (OBJECT, OBJECT | HUMAN | STATIC | ARM | HAND | ARM_BASE),
-    (HUMAN, OBJECT | ARM | HAND | ARM_BASE),
-    (STATIC, OBJECT | ARM | HAND),
-    (ARM, OBJECT | HUMAN | STATIC),
-    (HAND, OBJECT | HUMAN | STATIC),
-    (ARM_BASE, OBJECT | HUMAN),
-];
+impl Role {
+    /// The role's contype bit.
+    const fn bit(self) -> i32 {
+        match self {
+            Role::Object => 1,
+            Role::Human => 2,
+            Role::Static => 4,
+            Role::Arm => 8,
+            Role::Hand => 16,
+            Role::ArmBase => 32,
+        }
+    }
 
-fn role(contype: i32) -> (i32, i32) {
-    ROLES
-        .iter()
-        .copied()
-        .find(|(t, _)| *t == contype)
-        .unwrap_or((contype, contype))
+    /// The roles it collides with, as a conaffinity.
+    const fn affinity(self) -> i32 {
+        use Role::*;
+        match self {
+            Object => {
+                Object.bit() | Human.bit() | Static.bit() | Arm.bit() | Hand.bit() | ArmBase.bit()
+            }
+            Human => Object.bit() | Arm.bit() | Hand.bit() | ArmBase.bit(),
+            Static => Object.bit() | Arm.bit() | Hand.bit(),
+            Arm | Hand => Object.bit() | Human.bit() | Static.bit(),
+            ArmBase => Object.bit() | Human.bit(),
+        }
+    }
 }
 
 /// The scene's bodies whose subtrees take a role, in order (a later one overrides an earlier
 /// one inside its subtree: the hand is mounted in the arm's last link).
-const ROLE_BODIES: [(&str, i32); 4] = [
-    ("robot_mount", ARM_BASE),
-    ("arm/link3", ARM),
-    ("hand/palm", HAND),
-    ("human_hand", HUMAN),
+const ROLE_BODIES: [(&str, Role); 4] = [
+    ("robot_mount", Role::ArmBase),
+    ("arm/link3", Role::Arm),
+    ("hand/palm", Role::Hand),
+    ("human_hand", Role::Human),
 ];
 
 impl PhysicsSettings {
@@ -143,17 +155,13 @@ impl PhysicsSettings {
         // Free objects (cubes, dial; 1/1 in the scene) and the static table, pedestal and floor
         // (4/1): the collidable geoms under no role body.
         for geom in spec.geom_iter_mut() {
-            let (t, a) = (geom.contype(), geom.conaffinity());
-            if t == 0 && a == 0 {
-                continue;
-            }
-            if t == 1 && a == 1 {
-                geom.set_contype(OBJECT);
-                geom.set_conaffinity(role(OBJECT).1);
-            } else if t == 4 && a == 1 {
-                geom.set_contype(STATIC);
-                geom.set_conaffinity(role(STATIC).1);
-            }
+            let role = match (geom.contype(), geom.conaffinity()) {
+                (1, 1) => Role::Object,
+                (4, 1) => Role::Static,
+                _ => continue,
+            };
+            geom.set_contype(role.bit());
+            geom.set_conaffinity(role.affinity());
         }
     }
 
@@ -162,25 +170,26 @@ impl PhysicsSettings {
     /// affinity.
     pub fn of(model: &MjModel) -> Self {
         let opt = model.opt();
-        let human = (0..model.ffi().ngeom as usize).find(|&g| model.geom_contype()[g] == HUMAN);
+        let human =
+            (0..model.ffi().ngeom as usize).find(|&g| model.geom_contype()[g] == Role::Human.bit());
         Self {
             sleep: opt.enableflags & MjtEnableBit::mjENBL_SLEEP as i32 != 0,
-            filter_collisions: human.is_some_and(|g| model.geom_conaffinity()[g] == role(HUMAN).1),
+            filter_collisions: human
+                .is_some_and(|g| model.geom_conaffinity()[g] == Role::Human.affinity()),
             step_multiple: (opt.timestep / SCENE_TIMESTEP).round().max(1.0) as usize,
         }
     }
 }
 
-fn set_role(spec: &mut MjSpec, body: &str, kind: i32) {
+fn set_role(spec: &mut MjSpec, body: &str, role: Role) {
     let Some(b) = spec.body_mut(body) else {
         return;
     };
-    let (t, a) = role(kind);
     for geom in b.geom_iter_mut(true) {
         if geom.contype() == 0 && geom.conaffinity() == 0 {
             continue;
         }
-        geom.set_contype(t);
-        geom.set_conaffinity(a);
+        geom.set_contype(role.bit());
+        geom.set_conaffinity(role.affinity());
     }
 }

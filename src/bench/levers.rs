@@ -13,6 +13,7 @@ use std::collections::BTreeMap;
 use std::sync::Arc;
 
 use hrigym_agents::drivers::make_driver_with;
+use hrigym_sim::World;
 use hrigym_sim::env::{Env, EnvConfig, Step, TaskConfig};
 use hrigym_sim::handles::SceneHandles;
 use hrigym_sim::mujoco_rs::prelude::*;
@@ -71,19 +72,24 @@ fn variants() -> Vec<(&'static str, PhysicsSettings, Option<Tweak>)> {
     out
 }
 
-/// The part of the scene a geom belongs to, by its body's name.
-fn part(model: &MjModel, geom: usize) -> &'static str {
-    let body = model.geom_bodyid()[geom] as usize;
-    let name = model.id_to_name(MjtObjBase::mjOBJ_BODY, body).unwrap_or("");
-    if name.starts_with("hand/") {
-        "robot hand"
-    } else if name.starts_with("arm/") {
-        "arm"
-    } else if name.starts_with("human") || name.starts_with("h_") {
+/// The part of the scene a geom belongs to: the scene's handles say robot, human, cube and dial
+/// (the robot split into the mounted hand, prefix `hand/`, and the arm).
+fn part(world: &World, geom: usize) -> &'static str {
+    let h = world.handles();
+    if h.is_robot[geom] {
+        let model = world.model();
+        let body = model.geom_bodyid()[geom] as usize;
+        let name = model.id_to_name(MjtObjBase::mjOBJ_BODY, body).unwrap_or("");
+        if name.starts_with("hand/") {
+            "robot hand"
+        } else {
+            "arm"
+        }
+    } else if h.is_human[geom] {
         "human"
-    } else if name.starts_with("cube") {
+    } else if h.cubes.iter().any(|c| c.geom == geom) {
         "cube"
-    } else if name == "dial" {
+    } else if h.dial.geom == geom {
         "dial"
     } else {
         "table, floor"
@@ -106,9 +112,8 @@ impl EpisodeHook for Counts {
         self.env_steps += 1.0;
         self.contacts += f64::from(ffi.ncon);
         self.rows += f64::from(ffi.nefc);
-        let model = world.model();
         for (a, b) in world.contact_pairs() {
-            let (mut pa, mut pb) = (part(model, a), part(model, b));
+            let (mut pa, mut pb) = (part(world, a), part(world, b));
             if pa > pb {
                 std::mem::swap(&mut pa, &mut pb);
             }
@@ -145,27 +150,33 @@ pub fn bench_levers(args: &BenchArgs) -> anyhow::Result<()> {
     let episodes = args.steps.unwrap_or(10) as u64;
     let variants = variants();
     let mut rows = Vec::new();
+    // One compiled model per variant, shared by the three tasks' envs.
+    let models = variants
+        .iter()
+        .map(|(_, s, tweak)| {
+            let mut model = load_model_settings(&args.scene, s)?;
+            if let Some(t) = tweak {
+                // SAFETY: a plain option field written before any data exists for the model.
+                t(&mut unsafe { model.ffi_mut() }.opt);
+            }
+            let model = Arc::new(model);
+            let handles = Arc::new(SceneHandles::resolve(&model)?);
+            Ok((model, handles))
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
     for task in ["handover-h2r", "handover-r2h", "telemanip"] {
-        let envs = variants
+        let mut envs = models
             .iter()
-            .map(|(_, s, tweak)| {
-                let mut model = load_model_settings(&args.scene, s)?;
-                if let Some(t) = tweak {
-                    // SAFETY: a plain option field written before any data exists for the model.
-                    t(&mut unsafe { model.ffi_mut() }.opt);
-                }
-                let model = Arc::new(model);
-                let handles = Arc::new(SceneHandles::resolve(&model)?);
+            .map(|(model, handles)| {
                 Ok(Env::with_loaded_physics(
-                    model,
-                    handles,
+                    model.clone(),
+                    handles.clone(),
                     task,
                     TaskConfig::default_for(task)?,
                     EnvConfig::default(),
                 )?)
             })
             .collect::<anyhow::Result<Vec<_>>>()?;
-        let mut envs = envs;
         let mut runs: Vec<Vec<Run>> = (0..variants.len()).map(|_| Vec::new()).collect();
         for _ in 0..args.repeats {
             for (v, env) in envs.iter_mut().enumerate() {

@@ -15,6 +15,7 @@ use hrigym_sim::env::{EnvConfig, TaskConfig};
 use hrigym_sim::handles::SceneHandles;
 use hrigym_sim::physics::Physics;
 use hrigym_sim::scene::load_model_with;
+use hrigym_sim::task::handover::HandoverConfig;
 use hrigym_sim::vec_env::VecEnv;
 use plotters::prelude::*;
 
@@ -38,10 +39,11 @@ pub fn bench_vec_sweep(args: &BenchArgs) -> anyhow::Result<()> {
     let mut samples: Vec<Vec<Vec<f64>>> = vec![vec![Vec::new(); ENVS.len()]; 4];
     let mut setups = Vec::new();
     for physics in PRESETS {
-        let mut cfg = TaskConfig::default_for(TASK)?;
-        let mut o = toml::Table::new();
-        o.insert("physics".into(), toml::Value::String(physics.name().into()));
-        cfg = cfg.with_overrides(TASK, &o, "bench vec-sweep")?;
+        let cfg: TaskConfig = HandoverConfig {
+            physics,
+            ..HandoverConfig::default()
+        }
+        .into();
         let model = Arc::new(load_model_with(&args.scene, physics)?);
         let handles = Arc::new(SceneHandles::resolve(&model)?);
         setups.push((physics, cfg, model, handles));
