@@ -5,7 +5,7 @@
 
 use std::fmt::Write as _;
 
-use hrigym_agents::algos::{ALGOS, Product};
+use hrigym_agents::algos::{ALGOS, FITTED, Product};
 use hrigym_agents::drivers::{BASELINES, policies};
 use hrigym_sim::registry::TASKS;
 
@@ -44,7 +44,7 @@ pub fn tables() -> String {
     let _ = writeln!(s);
     let _ = writeln!(
         s,
-        "| algorithm (`hrigym train`) | produces | what it learns |"
+        "| algorithm (`hrigym train`; fbip: fitted by `eval-predictors`) | produces | what it learns |"
     );
     let _ = writeln!(s, "|---|---|---|");
     for a in ALGOS {
@@ -56,6 +56,13 @@ pub fn tables() -> String {
             s,
             "| [`{}`](docs/algorithms/{}.md) | {product} | {} |",
             a.name, a.name, a.summary
+        );
+    }
+    for f in FITTED {
+        let _ = writeln!(
+            s,
+            "| [`{}`](docs/algorithms/{}.md) | predictor | {} |",
+            f.name, f.name, f.summary
         );
     }
     let _ = writeln!(s);

@@ -128,6 +128,10 @@ fn reach_and_walk_reports_are_complete_and_shaped_like_the_seed() {
     // BIP's primitive, learned from the training participants' reaches, names the goal of
     // most evaluation reaches by 90 % (three goals: chance is 1/3).
     assert!(acc("bip", 2) > 0.6, "bip at 90 %: {}", acc("bip", 2));
+    // FBIP's feature-based primitive and its variants, fitted here on the same half.
+    for m in ["fbip", "fbip-goals", "fbip-distance"] {
+        assert!(acc(m, 2) > 0.6, "{m} at 90 %: {}", acc(m, 2));
+    }
     // MEDIRL and SMEIRL, trained here on the training participants, likewise.
     for m in ["smeirl", "medirl", "medirl-gaze"] {
         assert!(acc(m, 2) > 0.6, "{m} at 90 %: {}", acc(m, 2));

@@ -192,6 +192,27 @@ pub const ALGOS: &[Algo] = &[
     },
 ];
 
+/// A predictor fitted in closed form inside `eval-predictors` on the training participants,
+/// with no training run.
+#[derive(Debug, Clone, Copy)]
+pub struct Fitted {
+    /// Name (its docs page is `docs/algorithms/NAME.md`).
+    pub name: &'static str,
+    /// One line on what it is.
+    pub summary: &'static str,
+    /// Its part in the line-up.
+    #[cfg(feature = "torch")]
+    pub predictors: PredictorSource,
+}
+
+/// Every fitted predictor.
+pub const FITTED: &[Fitted] = &[Fitted {
+    name: "fbip",
+    summary: "FBIP [target-pred]: feature-based Bayesian interaction primitives (Gaussian bases of time, an EKF over their weights conditioned on distance, velocity, acceleration and jerk), fitted by eval-predictors on the training participants (no training run); the fbip-goals and fbip-distance variants",
+    #[cfg(feature = "torch")]
+    predictors: crate::fbip::predictor::SOURCE,
+}];
+
 /// The names of [`ALGOS`], in table order.
 pub fn names() -> Vec<&'static str> {
     ALGOS.iter().map(|a| a.name).collect()
@@ -215,7 +236,7 @@ pub fn algo(name: &str) -> Result<&'static Algo, Error> {
 pub const RENAMED: &[(&str, &str, &str)] = &[(
     "fbip",
     "bip",
-    "the phase-based filters are `bip` and `ebip` (Campbell and Ben Amor's BIP); the feature-based FBIP of [target-pred] is not implemented",
+    "the phase-based filters are `bip` and `ebip` (Campbell and Ben Amor's BIP); `fbip` is now [target-pred]'s feature-based FBIP, a reach and walk predictor that eval-predictors fits on the training participants (no training run, no policy)",
 )];
 
 /// The refusal of a renamed algorithm, policy or predictor `name`, if it is one.

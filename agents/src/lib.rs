@@ -29,6 +29,7 @@ pub mod predict;
 
 // One folder per algorithm: its model, learner, policy or predictor, plots.
 pub mod bip;
+pub mod fbip;
 pub mod imitation;
 pub mod infogail;
 pub mod intent;

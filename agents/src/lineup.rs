@@ -5,7 +5,8 @@
 //! [`crate::eval::source::PredictorSource`] for the benchmark: loaded from the `--checkpoint`
 //! run of that algorithm where one is given, trained here on the split's training half
 //! otherwise. A checkpoint whose algorithm has no predictor, or none for this benchmark, is an
-//! error that names the run. The settings of everything that ran are the report's
+//! error that names the run. Last come the predictors fitted here with no run
+//! ([`crate::algos::FITTED`]). The settings of everything that ran are the report's
 //! `config.toml`; the notes say what each method is and what was loaded or trained here.
 
 use std::path::{Path, PathBuf};
@@ -164,6 +165,18 @@ pub fn lineup(
             }
             notes.push_str(&c.note);
         }
+    }
+    for fitted in crate::algos::FITTED
+        .iter()
+        .filter(|f| f.predictors.benchmarks.contains(&benchmark))
+    {
+        let c = (fitted.predictors.build)(&input, None)?;
+        predictors.extend(c.predictors);
+        if let Some((name, v)) = c.settings {
+            put(name, Ok(v))?;
+        }
+        notes.push_str(c.about);
+        notes.push_str(&c.note);
     }
     let config_toml = toml::to_string_pretty(&table)
         .map_err(|e| Error::bad("config", format!("settings not serialisable: {e}")))?;
