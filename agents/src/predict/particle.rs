@@ -612,6 +612,36 @@ mod tests {
     }
 
     #[test]
+    fn the_forecast_of_a_noiseless_constant_acceleration_walker_is_its_path() {
+        // The study's kinematic filter on a walker at constant acceleration, observed without
+        // noise: once the filter has the state, its constant-acceleration forecast is the path.
+        let path = |t: f64| [0.6 * t + 0.1 * t * t, 0.2 * t - 0.04 * t * t];
+        let cfg = ParticleConfig {
+            particles: 3000,
+            r: 0.002,
+            accel_noise: 0.2,
+            init_acceleration_sd: 0.5,
+            ..Default::default()
+        };
+        let mut pf = ParticleFilter::new(2, cfg);
+        let dt = 1.0 / 7.5;
+        for i in 0..45 {
+            pf.observe(i as f64 * dt, &path(i as f64 * dt)).unwrap();
+        }
+        let t = 44.0 * dt;
+        for h in [0.5, 1.0, 2.0] {
+            let f = pf.forecast(h).unwrap();
+            let truth = path(t + h);
+            let err = ((f[0] - truth[0]).powi(2) + (f[1] - truth[1]).powi(2)).sqrt();
+            // Error grows with h^2 times the acceleration estimate's error.
+            assert!(
+                err < 0.008 * (1.0 + h * h),
+                "h {h}: {f:?} vs {truth:?} ({err} m)"
+            );
+        }
+    }
+
+    #[test]
     fn the_ten_step_rule_votes_for_the_goal_ahead_of_a_constant_acceleration_walker() {
         // [target-pred]'s filter: the destination nearest the forecast 10 sample intervals
         // ahead. A noiseless walker at constant acceleration; goal A lies where it will be 10
