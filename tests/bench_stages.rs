@@ -2,7 +2,8 @@
 //! installed), per task under its oracle, and the numbers are consistent with each other: the
 //! stages nest inside the step, collision inside position, and every constraint row count covers
 //! the contacts' rows. `bench physics-levers` measures every lever on every task, and sleep and
-//! filtering take contacts out of the step; `bench vec-sweep` measures and plots every point.
+//! filtering take contacts out of the step; `bench vec-sweep` measures and plots every point;
+//! `bench ppo-update` times an update and its parts.
 
 mod common;
 use common::{hrigym, ok};
@@ -126,4 +127,34 @@ fn vec_sweep_measures_every_point_and_plots_them() {
     assert_eq!(&bytes[1..4], b"PNG");
     // Only the PNG is left in the folder: its temporary file was renamed.
     assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 1);
+}
+
+#[test]
+fn ppo_update_times_an_update_and_its_parts_on_the_tasks_sizes() {
+    let out = ok(&hrigym(&[
+        "bench",
+        "ppo-update",
+        "--steps",
+        "128",
+        "--repeats",
+        "1",
+        "--json",
+    ]));
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert_eq!(v["batch"], 128);
+    // handover-r2h's observation and action, and 10 epochs of 2 minibatches of 64.
+    assert!(
+        v["obs"].as_u64().unwrap() > 10 && v["act"].as_u64().unwrap() >= 3,
+        "{v}"
+    );
+    assert_eq!(v["minibatches"], 20);
+    for k in [
+        "update_ms_median",
+        "forward_backward_ms_median",
+        "clip_step_per_tensor_ms_median",
+        "clip_step_flat_ms_median",
+    ] {
+        let t = v[k].as_f64().unwrap();
+        assert!(t.is_finite() && t > 0.0, "{k}: {v}");
+    }
 }

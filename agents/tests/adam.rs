@@ -27,7 +27,7 @@ fn loss(net: &Mlp, x: &Tensor, y: &Tensor) -> Tensor {
 fn fresh() -> (nn::VarStore, Mlp) {
     tch::manual_seed(0);
     let vs = nn::VarStore::new(Device::Cpu);
-    let net = Mlp::new(&vs.root(), &[3, 16, 16, 1]);
+    let net = Mlp::new(&vs.root(), &[3, 7, 5, 1]);
     (vs, net)
 }
 
@@ -138,4 +138,66 @@ fn a_parameter_without_gradients_keeps_its_own_step_count_as_libtorch_does() {
     };
     assert_eq!(counts(&back), [51, 1]);
     assert_eq!(counts(&opt), counts(&back));
+}
+
+#[test]
+fn the_flat_clip_and_step_is_bit_identical_to_clipping_then_stepping_each_parameter() {
+    // The 3-7-5-1 network's parameters (21, 7, 35, 5, 5, 1 values) are padded in the buffer.
+    hrigym_agents::init_torch(None);
+    let _one_at_a_time = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
+    let (x, y) = data();
+    let cfg = AdamConfig {
+        lr: 1e-2,
+        eps: 1e-5,
+        ..Default::default()
+    };
+    let (vs, net) = fresh();
+    let p = vs.trainable_variables();
+    let mut each = Adam::new(&p, cfg.clone());
+    let (vs2, net2) = fresh();
+    let p2 = vs2.trainable_variables();
+    let mut flat = Adam::new_flat(&p2, cfg.clone());
+    for (a, b) in p.iter().zip(&p2) {
+        assert!(a.equal(b), "new_flat changed a parameter's value");
+    }
+    let (mut clipped, mut n) = (0, 0);
+    for step in 0..300 {
+        // Half the steps clip (a limit below the norm), half do not.
+        let max = if step % 2 == 0 { 1e-3 } else { 1e3 };
+        for (params, net) in [(&p, &net), (&p2, &net2)] {
+            for q in params.iter() {
+                let mut g = q.grad();
+                if g.defined() {
+                    let _ = g.detach_().zero_();
+                }
+            }
+            loss(net, &x, &y).backward();
+        }
+        let before = hrigym_agents::nn::adam::clip_grad_norm(&p, max);
+        each.step(&p);
+        let after = flat.clip_and_step(&p2, max);
+        assert_eq!(before.to_bits(), after.to_bits(), "step {step}: norms");
+        clipped += usize::from(before > max);
+        n += 1;
+    }
+    assert!(
+        clipped > 50 && clipped < n,
+        "{clipped} of {n} steps clipped"
+    );
+    for (a, b) in p.iter().zip(&p2) {
+        assert!(a.equal(b), "parameters differ by {}", (a - b).abs().max());
+    }
+    // The moments are views of the flat buffers, so a checkpoint of either is the same.
+    let (sa, sb) = (each.state_tensors(), flat.state_tensors());
+    for ((ka, ta), (kb, tb)) in sa.iter().zip(&sb) {
+        assert_eq!(ka, kb);
+        assert!(ta.equal(tb), "{ka} differs");
+    }
+    // Restored into a fresh flat optimiser, the state continues the same way.
+    let mut back = Adam::new_flat(&p2, cfg);
+    back.load_state(&|k| sb.iter().find(|(n, _)| n == k).map(|(_, t)| t.copy()))
+        .unwrap();
+    for ((_, ta), (_, tb)) in back.state_tensors().iter().zip(&sb) {
+        assert!(ta.equal(tb));
+    }
 }

@@ -17,6 +17,7 @@ mod intent;
 mod irl;
 mod levers;
 mod physics;
+mod ppo;
 mod predictors;
 mod stages;
 mod sweep;
@@ -67,6 +68,9 @@ pub enum BenchKind {
     Intent,
     /// One TRPO update (batch 2000, 64-64 networks, CG 10), for scripts/bench_trpo.py.
     Trpo,
+    /// One PPO update (a default rollout of handover-r2h's sizes) and where its time goes.
+    #[value(name = "ppo-update")]
+    PpoUpdate,
     /// Share of an env step spent in its own physics steps; VecEnv throughput at 1 and 2 threads.
     Env,
     /// MEDIRL: soft value iteration + forward pass against NumPy, training time, inference latency.
@@ -128,6 +132,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         BenchKind::Bip => bip::bench_bip(args),
         BenchKind::Intent => intent::bench_intent(args),
         BenchKind::Trpo => trpo::bench_trpo(args),
+        BenchKind::PpoUpdate => ppo::bench_ppo_update(args),
         BenchKind::Irl => irl::bench_irl(args),
         BenchKind::Physics => physics::bench_against_python(args, false),
         BenchKind::Render => physics::bench_against_python(args, true),

@@ -72,30 +72,7 @@ impl Default for PpoConfig {
     }
 }
 
-/// Scales the gradients of `params` to a global 2-norm of at most `max` (tch's optimiser has
-/// this, but ours is the checkpointable [`Adam`]); returns the norm before.
-pub fn clip_grad_norm(params: &[Tensor], max: f64) -> f64 {
-    tch::no_grad(|| {
-        let mut sq = 0.0;
-        for p in params {
-            let g = p.grad();
-            if g.defined() {
-                sq += g.square().sum(Kind::Double).double_value(&[]);
-            }
-        }
-        let norm = sq.sqrt();
-        let coef = max / (norm + 1e-6);
-        if coef < 1.0 {
-            for p in params {
-                let mut g = p.grad();
-                if g.defined() {
-                    let _ = g.g_mul_scalar_(coef);
-                }
-            }
-        }
-        norm
-    })
-}
+pub use crate::nn::adam::clip_grad_norm;
 
 /// Zeroes the gradients of `params`.
 pub fn zero_grad(params: &[Tensor]) {
@@ -149,7 +126,7 @@ impl UpdateRule for Ppo {
     fn new(cfg: &PpoConfig, net: &ActorCritic) -> Self {
         // Creation order (policy, value, log std): the gradient norm sums in this order.
         let params = net.vs.trainable_variables();
-        let opt = Adam::new(
+        let opt = Adam::new_flat(
             &params,
             AdamConfig {
                 lr: cfg.learning_rate,
@@ -173,26 +150,39 @@ impl UpdateRule for Ppo {
         } else {
             cfg.learning_rate
         };
-        let (mut pg_sum, mut v_sum, mut h_sum, mut clip_sum, mut count) =
-            (0.0, 0.0, 0.0, 0.0, 0usize);
-        let (mut kl_sum, mut kl_n, mut steps) = (0.0, 0usize, 0usize);
-        let mut bc_sum = 0.0;
+        // Every per-minibatch figure stays a tensor until the end (one read instead of five
+        // per minibatch), unless the KL must stop the update (`target_kl`).
+        let (mut pg_t, mut v_t, mut h_t, mut clip_t, mut bc_t) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let mut kl_t: Vec<Tensor> = Vec::new();
+        let mut steps = 0usize;
         let teacher = batch
             .teacher
             .as_ref()
             .filter(|_| ctx.bc_weight > 0.0 && ctx.train_actor);
+        // The four per-sample figures as rows of one matrix, so one gather per minibatch
+        // takes them all and each is a contiguous row (reductions over a strided view would sum
+        // in another order, and the update would no longer be the per-tensor one bit for bit).
+        let figures = Tensor::stack(
+            &[
+                &batch.log_probs,
+                &batch.values,
+                &batch.returns,
+                &batch.advantages,
+            ],
+            0,
+        );
         let mut order: Vec<i64> = (0..batch.n as i64).collect();
         'epochs: for _ in 0..cfg.n_epochs {
             order.shuffle(rng);
-            (kl_sum, kl_n) = (0.0, 0);
+            kl_t.clear();
             for chunk in order.chunks(cfg.batch_size) {
                 let idx = Tensor::from_slice(chunk);
                 let obs = batch.obs.index_select(0, &idx);
                 let act = batch.actions.index_select(0, &idx);
-                let old_lp = batch.log_probs.index_select(0, &idx);
-                let old_v = batch.values.index_select(0, &idx);
-                let ret = batch.returns.index_select(0, &idx);
-                let mut adv = batch.advantages.index_select(0, &idx);
+                let f = figures.index_select(1, &idx);
+                let (old_lp, old_v, ret) = (f.get(0), f.get(1), f.get(2));
+                let mut adv = f.get(3);
                 if cfg.normalize_advantage {
                     adv = Batch::normalised(&adv);
                 }
@@ -215,41 +205,53 @@ impl UpdateRule for Ppo {
                     &vloss * cfg.vf_coef
                 };
                 if let Some(t) = teacher {
-                    let bc = (net.mean(&obs) - t.index_select(0, &idx))
-                        .square()
-                        .mean(Kind::Float);
-                    bc_sum += bc.double_value(&[]);
+                    let t = t.index_select(0, &idx);
+                    let bc = (net.mean(&obs) - t).square().mean(Kind::Float);
+                    bc_t.push(bc.detach());
                     loss += bc * ctx.bc_weight;
                 }
                 let (kl, clipped) = tch::no_grad(|| {
-                    let kl = ((&ratio - 1.0) - &log_ratio)
-                        .mean(Kind::Float)
-                        .double_value(&[]);
+                    let kl = ((&ratio - 1.0) - &log_ratio).mean(Kind::Float);
                     let c = (&ratio - 1.0)
                         .abs()
                         .gt(cfg.clip_range)
                         .to_kind(Kind::Float)
-                        .mean(Kind::Float)
-                        .double_value(&[]);
+                        .mean(Kind::Float);
                     (kl, c)
                 });
-                pg_sum += pg.double_value(&[]);
-                v_sum += vloss.double_value(&[]);
-                h_sum += h.double_value(&[]);
-                clip_sum += clipped;
-                count += 1;
-                kl_sum += kl;
-                kl_n += 1;
-                if ctx.train_actor && cfg.target_kl.is_some_and(|t| kl > 1.5 * t) {
+                pg_t.push(pg.detach());
+                v_t.push(vloss.detach());
+                h_t.push(h.detach());
+                clip_t.push(clipped);
+                let stop = ctx.train_actor
+                    && cfg
+                        .target_kl
+                        .is_some_and(|t| kl.double_value(&[]) > 1.5 * t);
+                kl_t.push(kl);
+                if stop {
                     break 'epochs;
                 }
                 zero_grad(&self.params);
                 loss.backward();
-                clip_grad_norm(&self.params, cfg.max_grad_norm);
-                self.opt.step(&self.params);
+                self.opt.clip_and_step(&self.params, cfg.max_grad_norm);
                 steps += 1;
             }
         }
+        // Sums in f64 in minibatch order, as each figure would have been read one by one.
+        let sum = |v: &[Tensor]| -> f64 {
+            if v.is_empty() {
+                return 0.0;
+            }
+            Vec::<f32>::try_from(&Tensor::stack(v, 0))
+                .unwrap_or_default()
+                .iter()
+                .map(|x| f64::from(*x))
+                .sum()
+        };
+        let count = pg_t.len();
+        let (pg_sum, v_sum, h_sum, clip_sum, bc_sum) =
+            (sum(&pg_t), sum(&v_t), sum(&h_t), sum(&clip_t), sum(&bc_t));
+        let (kl_sum, kl_n) = (sum(&kl_t), kl_t.len());
         let c = count.max(1) as f64;
         let mut m: Metrics = vec![
             ("train/policy_loss".into(), pg_sum / c),
