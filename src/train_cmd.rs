@@ -166,16 +166,23 @@ pub fn run(args: &TrainArgs, interrupt: Arc<AtomicBool>) -> anyhow::Result<bool>
             hrigym_agents::run::best::best_dir(&out.dir).display()
         );
     }
-    if !out.perf.is_empty() {
-        let shares: Vec<String> = out
-            .perf
-            .iter()
-            .map(|(k, v)| {
-                let name = k.strip_prefix("perf/share_").unwrap_or(k);
-                format!("{name} {:.1} %", 100.0 * v)
-            })
-            .collect();
+    let shares: Vec<String> = out
+        .perf
+        .iter()
+        .filter_map(|(k, v)| {
+            k.strip_prefix("perf/share_")
+                .map(|name| format!("{name} {:.1} %", 100.0 * v))
+        })
+        .collect();
+    if !shares.is_empty() {
         println!("wall time of rollouts and updates: {}", shares.join(", "));
+    }
+    let rate = |key: &str| out.perf.iter().find(|(k, _)| k == key).map(|(_, v)| *v);
+    if let (Some(training), Some(envs)) = (rate("perf/rate_training"), rate("perf/rate_envs")) {
+        println!(
+            "env steps per second: {training:.0} training, {envs:.0} the vector env's own steps ({:.1} %)",
+            100.0 * training / envs
+        );
     }
     if !out.finished() {
         println!(

@@ -3,7 +3,7 @@
 //! stages nest inside the step, collision inside position, and every constraint row count covers
 //! the contacts' rows. `bench physics-levers` measures every lever on every task, and sleep and
 //! filtering take contacts out of the step; `bench vec-sweep` measures and plots every point;
-//! `bench ppo-update` times an update and its parts.
+//! `bench ppo-update` times an update and its parts; `bench ppo-sweep` trains at every point.
 
 mod common;
 use common::{hrigym, ok};
@@ -157,4 +157,35 @@ fn ppo_update_times_an_update_and_its_parts_on_the_tasks_sizes() {
         let t = v[k].as_f64().unwrap();
         assert!(t.is_finite() && t > 0.0, "{k}: {v}");
     }
+}
+
+#[test]
+fn ppo_sweep_trains_at_every_point_and_plots_both_rates() {
+    let tmp = tempfile::tempdir().unwrap();
+    let png = tmp.path().join("ppo.png");
+    let out = ok(&hrigym(&[
+        "bench",
+        "ppo-sweep",
+        "--steps",
+        "1",
+        "--repeats",
+        "1",
+        "--json",
+        "--plot",
+        png.to_str().unwrap(),
+    ]));
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    let curves = v["curves"].as_array().unwrap();
+    assert_eq!(curves.len(), 2);
+    for c in curves {
+        let training = c["training_steps_per_s"].as_array().unwrap();
+        let envs = c["env_steps_per_s"].as_array().unwrap();
+        assert_eq!((training.len(), envs.len()), (6, 6), "{c}");
+        for (t, e) in training.iter().zip(envs) {
+            let (t, e) = (t.as_f64().unwrap(), e.as_f64().unwrap());
+            // Training includes the envs' steps, so it is slower than they are alone.
+            assert!(t > 0.0 && t < e, "{c}");
+        }
+    }
+    assert_eq!(&std::fs::read(&png).unwrap()[1..4], b"PNG");
 }

@@ -54,6 +54,20 @@ fn train_ppo_makes_a_policy_that_the_commands_use() {
     let total: f64 = shares.iter().map(|(_, v)| v).sum();
     assert!((total - 100.0).abs() < 0.6, "{line}");
     assert!(shares[0].1 > 0.0 && shares[4].1 > 0.0, "{line}");
+    // The training rate against the vector env's own: their ratio is the envs' share.
+    let rates = out
+        .lines()
+        .find_map(|l| l.strip_prefix("env steps per second: "))
+        .unwrap_or_else(|| panic!("no rates: {out}"));
+    let nums: Vec<f64> = rates
+        .split(|c: char| !(c.is_ascii_digit() || c == '.'))
+        .filter_map(|w| w.parse().ok())
+        .collect();
+    assert!(nums[0] > 0.0 && nums[0] < nums[1], "{rates}");
+    assert!(
+        (nums[2] - shares[0].1).abs() < 0.11,
+        "{rates} against {line}"
+    );
     for f in [
         "config.toml",
         "metrics.jsonl",

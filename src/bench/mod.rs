@@ -18,6 +18,7 @@ mod irl;
 mod levers;
 mod physics;
 mod ppo;
+mod ppo_sweep;
 mod predictors;
 mod stages;
 mod sweep;
@@ -46,7 +47,7 @@ pub struct BenchArgs {
     /// Python interpreter with mujoco==3.17.0 (default: the project's .venv).
     #[arg(long)]
     pub python: Option<PathBuf>,
-    /// Also write the curves as a PNG here (vec-sweep).
+    /// Also write the curves as a PNG here (vec-sweep, ppo-sweep).
     #[arg(long)]
     pub plot: Option<PathBuf>,
 }
@@ -71,6 +72,10 @@ pub enum BenchKind {
     /// One PPO update (a default rollout of handover-r2h's sizes) and where its time goes.
     #[value(name = "ppo-update")]
     PpoUpdate,
+    /// PPO's training env-steps/s against its envs (1-32) and threads (1, 2), beside its vector
+    /// env's own in the same runs; `--plot PATH` writes a PNG.
+    #[value(name = "ppo-sweep")]
+    PpoSweep,
     /// Share of an env step spent in its own physics steps; VecEnv throughput at 1 and 2 threads.
     Env,
     /// MEDIRL: soft value iteration + forward pass against NumPy, training time, inference latency.
@@ -133,6 +138,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         BenchKind::Intent => intent::bench_intent(args),
         BenchKind::Trpo => trpo::bench_trpo(args),
         BenchKind::PpoUpdate => ppo::bench_ppo_update(args),
+        BenchKind::PpoSweep => ppo_sweep::bench_ppo_sweep(args),
         BenchKind::Irl => irl::bench_irl(args),
         BenchKind::Physics => physics::bench_against_python(args, false),
         BenchKind::Render => physics::bench_against_python(args, true),

@@ -21,7 +21,7 @@ use plotters::prelude::*;
 
 use super::{BenchArgs, median};
 
-const ENVS: [usize; 6] = [1, 2, 4, 8, 16, 32];
+pub(super) const ENVS: [usize; 6] = [1, 2, 4, 8, 16, 32];
 const THREADS: [usize; 2] = [1, 2];
 const PRESETS: [Physics; 2] = [Physics::Default, Physics::Fast];
 const TASK: &str = "handover-h2r";
@@ -88,7 +88,18 @@ pub fn bench_vec_sweep(args: &BenchArgs) -> anyhow::Result<()> {
         }
     }
     if let Some(path) = &args.plot {
-        plot(path, &curves)?;
+        let labelled: Vec<(String, Vec<f64>)> = curves
+            .iter()
+            .map(|c| {
+                let label = format!("{}, {} thread(s)", c.physics.name(), c.threads);
+                (label, c.rates.clone())
+            })
+            .collect();
+        plot_rates(
+            path,
+            &format!("native vector env, {TASK}: env-steps/s"),
+            &labelled,
+        )?;
     }
     if args.json {
         let rows: Vec<_> = curves
@@ -124,17 +135,23 @@ pub fn bench_vec_sweep(args: &BenchArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn plot(path: &Path, curves: &[Curve]) -> anyhow::Result<()> {
+/// Env-steps/s curves against [`ENVS`] (log-log) as the PNG `path`, titled `caption`; each
+/// curve a label and one rate per entry of [`ENVS`].
+pub(super) fn plot_rates(
+    path: &Path,
+    caption: &str,
+    curves: &[(String, Vec<f64>)],
+) -> anyhow::Result<()> {
     let fail =
         |e: &dyn std::fmt::Display| anyhow::anyhow!("{}: plotting failed: {e}", path.display());
     let max = curves
         .iter()
-        .flat_map(|c| c.rates.iter().copied())
+        .flat_map(|c| c.1.iter().copied())
         .fold(1.0, f64::max)
         * 1.5;
     let min = curves
         .iter()
-        .flat_map(|c| c.rates.iter().copied())
+        .flat_map(|c| c.1.iter().copied())
         .fold(f64::INFINITY, f64::min)
         / 1.5;
     // Written to a temporary file beside the target and renamed, so no half-written PNG stays.
@@ -148,10 +165,7 @@ fn plot(path: &Path, curves: &[Curve]) -> anyhow::Result<()> {
         let root = BitMapBackend::new(&tmp, (800, 500)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| fail(&e))?;
         let mut chart = ChartBuilder::on(&root)
-            .caption(
-                format!("native vector env, {TASK}: env-steps/s"),
-                ("sans-serif", 22),
-            )
+            .caption(caption, ("sans-serif", 22))
             .margin(15)
             .x_label_area_size(40)
             .y_label_area_size(60)
@@ -163,17 +177,14 @@ fn plot(path: &Path, curves: &[Curve]) -> anyhow::Result<()> {
             .y_desc("env steps per second")
             .draw()
             .map_err(|e| fail(&e))?;
-        for (i, c) in curves.iter().enumerate() {
+        for (i, (label, rates)) in curves.iter().enumerate() {
             let color = COLORS[i % COLORS.len()];
-            let points: Vec<(f64, f64)> = ENVS
-                .iter()
-                .map(|&n| n as f64)
-                .zip(c.rates.clone())
-                .collect();
+            let points: Vec<(f64, f64)> =
+                ENVS.iter().map(|&n| n as f64).zip(rates.clone()).collect();
             chart
                 .draw_series(LineSeries::new(points.clone(), color.stroke_width(2)))
                 .map_err(|e| fail(&e))?
-                .label(format!("{}, {} thread(s)", c.physics.name(), c.threads))
+                .label(label.clone())
                 .legend(move |(x, y)| {
                     PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
                 });

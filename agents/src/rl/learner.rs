@@ -873,6 +873,11 @@ impl<U: UpdateRule> Learner for OnPolicyLearner<U> {
             ("perf/share_teachers".into(), t.teachers_s / whole),
             ("perf/share_bookkeeping".into(), bookkeeping / whole),
             ("perf/share_update".into(), self.update_s / whole),
+            ("perf/rate_training".into(), t.env_steps as f64 / whole),
+            (
+                "perf/rate_envs".into(),
+                t.env_steps as f64 / t.envs_s.max(1e-12),
+            ),
         ]
     }
 

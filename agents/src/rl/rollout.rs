@@ -241,6 +241,8 @@ pub struct CollectTimes {
     pub teachers_s: f64,
     /// The whole of the calls (the rest is bookkeeping: inputs, noise, traces, statistics).
     pub total_s: f64,
+    /// Env steps taken.
+    pub env_steps: u64,
 }
 
 impl std::fmt::Debug for Collector {
@@ -441,6 +443,7 @@ impl Collector {
             let t = Instant::now();
             let steps = self.vec.step(&clipped)?;
             self.times.envs_s += t.elapsed().as_secs_f64();
+            self.times.env_steps += n as u64;
             out.env_steps += n;
             let mut raw = vec![0.0; n];
             let mut ended = vec![false; n];

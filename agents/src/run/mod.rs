@@ -89,8 +89,9 @@ pub trait Learner: Sized {
     fn train_step(&mut self, iteration: usize) -> Result<Metrics, Error>;
     /// Evaluation metrics (on held-out data of the training participants, never the test split).
     fn evaluate(&mut self) -> Result<Metrics, Error>;
-    /// Where the learner's wall time went so far (`perf/*` shares; none by default): written to
-    /// TensorBoard, never to `metrics.jsonl` (timings differ between runs, metrics do not).
+    /// Where the learner's wall time went so far (`perf/share_*` shares, `perf/rate_*` env
+    /// steps per second; none by default): written to TensorBoard, never to `metrics.jsonl`
+    /// (timings differ between runs, metrics do not).
     fn perf(&self) -> Metrics {
         Vec::new()
     }
