@@ -83,22 +83,27 @@ fn physics_levers_cover_every_task_and_variant_and_take_contacts_out() {
     assert_eq!(rows.len(), 3 * 8);
 }
 
-#[test]
-fn vec_sweep_measures_every_point_and_plots_them() {
-    let tmp = tempfile::tempdir().unwrap();
-    let png = tmp.path().join("sweep.png");
+/// `bench WHAT --steps STEPS --repeats 1 --json --plot PNG`'s JSON.
+fn sweep(what: &str, steps: &str, png: &std::path::Path) -> serde_json::Value {
     let out = ok(&hrigym(&[
         "bench",
-        "vec-sweep",
+        what,
         "--steps",
-        "2",
+        steps,
         "--repeats",
         "1",
         "--json",
         "--plot",
         png.to_str().unwrap(),
     ]));
-    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    serde_json::from_str(out.trim()).unwrap()
+}
+
+#[test]
+fn vec_sweep_measures_every_point_and_plots_them() {
+    let tmp = tempfile::tempdir().unwrap();
+    let png = tmp.path().join("sweep.png");
+    let v = sweep("vec-sweep", "2", &png);
     let curves = v["curves"].as_array().unwrap();
     let keys: Vec<(String, u64)> = curves
         .iter()
@@ -163,18 +168,7 @@ fn ppo_update_times_an_update_and_its_parts_on_the_tasks_sizes() {
 fn ppo_sweep_trains_at_every_point_and_plots_both_rates() {
     let tmp = tempfile::tempdir().unwrap();
     let png = tmp.path().join("ppo.png");
-    let out = ok(&hrigym(&[
-        "bench",
-        "ppo-sweep",
-        "--steps",
-        "1",
-        "--repeats",
-        "1",
-        "--json",
-        "--plot",
-        png.to_str().unwrap(),
-    ]));
-    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    let v = sweep("ppo-sweep", "1", &png);
     let curves = v["curves"].as_array().unwrap();
     assert_eq!(curves.len(), 2);
     for c in curves {
