@@ -201,3 +201,30 @@ fn the_flat_clip_and_step_is_bit_identical_to_clipping_then_stepping_each_parame
         assert!(ta.equal(tb));
     }
 }
+
+#[test]
+fn the_flat_step_without_clipping_is_bit_identical_to_stepping_each_parameter() {
+    hrigym_agents::init_torch(None);
+    let _one_at_a_time = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
+    let (x, y) = data();
+    let (vs, net) = fresh();
+    let p = vs.trainable_variables();
+    let mut each = Adam::new(&p, AdamConfig::default());
+    let (vs2, net2) = fresh();
+    let p2 = vs2.trainable_variables();
+    let mut flat = Adam::new_flat(&p2, AdamConfig::default());
+    for _ in 0..100 {
+        each.backward_step(&p, &loss(&net, &x, &y));
+        for q in &p2 {
+            let mut g = q.grad();
+            if g.defined() {
+                let _ = g.detach_().zero_();
+            }
+        }
+        loss(&net2, &x, &y).backward();
+        flat.step_flat(&p2);
+    }
+    for (a, b) in p.iter().zip(&p2) {
+        assert!(a.equal(b), "parameters differ by {}", (a - b).abs().max());
+    }
+}

@@ -11,12 +11,13 @@
 //! starts as a fresh Adam would when it first learns.
 //!
 //! [`Adam::new_flat`] also makes the parameters and both moments views of one contiguous
-//! buffer each ([`Flat`]); [`Adam::clip_and_step`] then clips and steps every parameter in a
-//! handful of tensor ops instead of ~10 per parameter, with the same ops element for element
-//! (bit-identical to [`clip_grad_norm`] then [`Adam::step`]: a test checks it), whenever every
-//! parameter has a gradient and all have taken the same number of steps (otherwise it takes the
-//! per-parameter path). The per-tensor dispatch was a quarter of a PPO update
-//! (`hrigym bench ppo-update`).
+//! buffer each ([`Flat`], every parameter padded to 64 bytes as its own allocation would be,
+//! since the matrix kernels' results can depend on alignment); [`Adam::clip_and_step`] (and
+//! [`Adam::step_flat`], without clipping) then steps every parameter in a handful of tensor ops
+//! instead of ~10 per parameter, with the same ops element for element (bit-identical to
+//! [`clip_grad_norm`] then [`Adam::step`]: tests check it), whenever every parameter has a
+//! gradient and all have taken the same number of steps (otherwise it takes the per-parameter
+//! path). The per-tensor dispatch was a quarter of a PPO update (`hrigym bench ppo-update`).
 
 use tch::Tensor;
 
@@ -220,12 +221,23 @@ impl Adam {
     /// [`clip_grad_norm`] of `params` to `max`, then [`Adam::step`]; in a handful of ops on the
     /// flat buffers where it can (see the module docs). Returns the norm before clipping.
     pub fn clip_and_step(&mut self, params: &[Tensor], max: f64) -> f64 {
+        self.flat_step(params, Some(max)).unwrap_or(f64::NAN)
+    }
+
+    /// [`Adam::step`] without clipping, on the flat buffers where it can (see the module docs).
+    pub fn step_flat(&mut self, params: &[Tensor]) {
+        self.flat_step(params, None);
+    }
+
+    /// One step on the flat buffers, clipped to `max` first where given (returning the norm
+    /// before), or the per-parameter path where the flat one does not apply.
+    fn flat_step(&mut self, params: &[Tensor], max: Option<f64>) -> Option<f64> {
         let grads: Vec<Tensor> = params.iter().map(Tensor::grad).collect();
         let same_steps = self.param_steps.iter().all(|t| *t == self.param_steps[0]);
         let Some(flat) = self.flat.as_ref().filter(|f| {
             same_steps && grads.iter().all(Tensor::defined) && f.sizes.len() == params.len()
         }) else {
-            let norm = clip_grad_norm(params, max);
+            let norm = max.map(|m| clip_grad_norm(params, m));
             self.step(params);
             return norm;
         };
@@ -238,24 +250,27 @@ impl Adam {
                 parts.push(pad.shallow_clone());
             }
             let mut g = Tensor::cat(&parts, 0);
-            // The norm as clip_grad_norm sums it: each parameter's squares, then in order.
-            let mut off = 0;
-            let sums: Vec<Tensor> = flat
-                .sizes
-                .iter()
-                .zip(&flat.pads)
-                .map(|(n, pad)| {
-                    let s = g.narrow(0, off, *n).square().sum(tch::Kind::Double);
-                    off += n + pad.numel() as i64;
-                    s
-                })
-                .collect();
-            let sq: Vec<f64> = Vec::try_from(&Tensor::stack(&sums, 0)).unwrap_or_default();
-            let norm = sq.iter().sum::<f64>().sqrt();
-            let coef = max / (norm + 1e-6);
-            if coef < 1.0 {
-                let _ = g.g_mul_scalar_(coef);
-            }
+            let norm = max.map(|max| {
+                // The norm as clip_grad_norm sums it: each parameter's squares, then in order.
+                let mut off = 0;
+                let sums: Vec<Tensor> = flat
+                    .sizes
+                    .iter()
+                    .zip(&flat.pads)
+                    .map(|(n, pad)| {
+                        let s = g.narrow(0, off, *n).square().sum(tch::Kind::Double);
+                        off += n + pad.numel() as i64;
+                        s
+                    })
+                    .collect();
+                let sq: Vec<f64> = Vec::try_from(&Tensor::stack(&sums, 0)).unwrap_or_default();
+                let norm = sq.iter().sum::<f64>().sqrt();
+                let coef = max / (norm + 1e-6);
+                if coef < 1.0 {
+                    let _ = g.g_mul_scalar_(coef);
+                }
+                norm
+            });
             for t in self.param_steps.iter_mut() {
                 *t += 1;
             }

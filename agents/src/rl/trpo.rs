@@ -123,7 +123,7 @@ impl UpdateRule for Trpo {
 
     fn new(cfg: &TrpoConfig, net: &ActorCritic) -> Self {
         let value = net.value_params();
-        let opt = Adam::new(
+        let opt = Adam::new_flat(
             &value,
             AdamConfig {
                 lr: cfg.learning_rate,
@@ -187,7 +187,7 @@ impl UpdateRule for Trpo {
                     .mean(Kind::Float);
                 zero_grad(&self.value);
                 loss.backward();
-                self.opt.step(&self.value);
+                self.opt.step_flat(&self.value);
                 v_sum += loss.double_value(&[]);
                 v_n += 1;
             }
