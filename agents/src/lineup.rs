@@ -134,48 +134,46 @@ pub fn lineup(
         split,
         seed,
     };
+    // Every run of an algorithm is scored (e.g. a method and its variants side by side); without
+    // one, the source trains its default here. The fitted predictors come last.
+    let mut calls: Vec<(&PredictorSource, Option<&Path>)> = Vec::new();
     for (algo, source) in sources().filter(|(_, s)| s.benchmarks.contains(&benchmark)) {
-        // Every run of the algorithm is scored (e.g. a method and its variants side by side);
-        // without one, the source trains its default here.
-        let mine: Vec<Option<&Path>> = runs
-            .iter()
-            .filter(|(n, _)| *n == algo.name)
-            .map(|(_, r)| Some(*r))
-            .collect();
-        let calls = if mine.is_empty() { vec![None] } else { mine };
-        for run in calls {
-            let c = (source.build)(&input, run)?;
-            for p in c.predictors {
-                if predictors.iter().any(|q| q.name() == p.name()) {
-                    return Err(Error::bad(
-                        "--checkpoint",
-                        format!(
-                            "two predictors are called {}: give runs of different variants (or one run)",
-                            p.name()
-                        ),
-                    ));
-                }
-                predictors.push(p);
-            }
-            if let Some((name, v)) = c.settings {
-                put(name, Ok(v))?;
-            }
-            if !notes.contains(c.about) {
-                notes.push_str(c.about);
-            }
-            notes.push_str(&c.note);
+        let before = calls.len();
+        calls.extend(
+            runs.iter()
+                .filter(|(n, _)| *n == algo.name)
+                .map(|(_, r)| (source, Some(*r))),
+        );
+        if calls.len() == before {
+            calls.push((source, None));
         }
     }
-    for fitted in crate::algos::FITTED
-        .iter()
-        .filter(|f| f.predictors.benchmarks.contains(&benchmark))
-    {
-        let c = (fitted.predictors.build)(&input, None)?;
-        predictors.extend(c.predictors);
+    calls.extend(
+        crate::algos::FITTED
+            .iter()
+            .filter(|f| f.predictors.benchmarks.contains(&benchmark))
+            .map(|f| (&f.predictors, None)),
+    );
+    for (source, run) in calls {
+        let c = (source.build)(&input, run)?;
+        for p in c.predictors {
+            if predictors.iter().any(|q| q.name() == p.name()) {
+                return Err(Error::bad(
+                    "--checkpoint",
+                    format!(
+                        "two predictors are called {}: give runs of different variants (or one run)",
+                        p.name()
+                    ),
+                ));
+            }
+            predictors.push(p);
+        }
         if let Some((name, v)) = c.settings {
             put(name, Ok(v))?;
         }
-        notes.push_str(c.about);
+        if !notes.contains(c.about) {
+            notes.push_str(c.about);
+        }
         notes.push_str(&c.note);
     }
     let config_toml = toml::to_string_pretty(&table)

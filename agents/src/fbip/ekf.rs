@@ -105,25 +105,12 @@ mod tests {
     use super::*;
     use crate::fbip::features::Feature;
     use crate::fbip::primitive::tests::toy_reaches;
-    use crate::fbip::primitive::{PrimitiveConfig, Prior};
+    use crate::fbip::primitive::{PrimitiveConfig, Prior, Reach};
 
-    fn observations(
-        d: &crate::fbip::primitive::Reach,
-        upto: usize,
-        f: &[Feature],
-    ) -> Vec<FeatureObs> {
-        let mut out = Vec::new();
-        for k in 0..upto {
-            for &feat in f {
-                if k >= feat.order() {
-                    let w: Vec<(f64, Vec<f64>)> = (0..=feat.order())
-                        .map(|m| (d.times[k - m], d.disp[k - m].clone()))
-                        .collect();
-                    out.push(FeatureObs::observe(feat, &w));
-                }
-            }
-        }
-        out
+    fn observations(d: &Reach, upto: usize, f: &[Feature]) -> Vec<FeatureObs> {
+        (0..upto)
+            .flat_map(|k| f.iter().filter_map(move |&feat| d.feature_at(k, feat)))
+            .collect()
     }
 
     #[test]

@@ -233,20 +233,20 @@ impl Predictor for FbipPredictor {
         crate::predict::check_obs(self.prim.dim, self.last_t, t, z)?;
         self.last_t = Some(t);
         self.last = Some(z.to_vec());
-        let first = self.first.get_or_insert_with(|| z.to_vec()).clone();
-        if self.onset.is_none() && distance(z, &first) > self.cfg.onset_distance {
+        let first = self.first.get_or_insert_with(|| z.to_vec());
+        if self.onset.is_none() && distance(z, first) > self.cfg.onset_distance {
             self.onset = Some(t);
         }
         let Some(t0) = self.onset else {
             return Ok(());
         };
-        let disp: Vec<f64> = z.iter().zip(&first).map(|(a, b)| a - b).collect();
+        let disp: Vec<f64> = z.iter().zip(first.iter()).map(|(a, b)| a - b).collect();
         self.history.push_front((t - t0, disp));
         self.history.truncate(4);
-        let window: Vec<(f64, Vec<f64>)> = self.history.iter().cloned().collect();
+        let window = self.history.make_contiguous();
         for &f in &self.prim.features {
             if window.len() > f.order() {
-                self.pending.push(FeatureObs::observe(f, &window));
+                self.pending.push(FeatureObs::observe(f, window));
             }
         }
         self.seen += 1;

@@ -30,6 +30,19 @@ pub struct Reach {
     pub goal: usize,
 }
 
+impl Reach {
+    /// The observation of `feature` at sample `k`, or `None` before the feature's history.
+    pub fn feature_at(&self, k: usize, feature: Feature) -> Option<FeatureObs> {
+        let order = feature.order();
+        (k >= order && k < self.times.len()).then(|| {
+            let window: Vec<(f64, Vec<f64>)> = (0..=order)
+                .map(|m| (self.times[k - m], self.disp[k - m].clone()))
+                .collect();
+            FeatureObs::observe(feature, &window)
+        })
+    }
+}
+
 /// The weights' prior.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -316,11 +329,7 @@ fn residual_noise(
         .map(|&f| {
             let (mut sq, mut n) = (0.0, 0usize);
             for (d, w) in demos.iter().zip(weights) {
-                for k in f.order()..d.times.len() {
-                    let window: Vec<(f64, Vec<f64>)> = (0..=f.order())
-                        .map(|m| (d.times[k - m], d.disp[k - m].clone()))
-                        .collect();
-                    let obs = FeatureObs::observe(f, &window);
+                for obs in (0..d.times.len()).filter_map(|k| d.feature_at(k, f)) {
                     let (h, _) = obs.model(basis, w.as_slice(), dim);
                     sq += obs
                         .y
