@@ -17,7 +17,7 @@
 //! instead of ~10 per parameter, with the same ops element for element (bit-identical to
 //! [`clip_grad_norm`] then [`Adam::step`]: tests check it), whenever every parameter has a
 //! gradient and all have taken the same number of steps (otherwise it takes the per-parameter
-//! path). The per-tensor dispatch was a quarter of a PPO update (`hrigym bench ppo-update`).
+//! path). The per-tensor path was about a third of a PPO update (`hrigym bench ppo-update`).
 
 use tch::Tensor;
 
