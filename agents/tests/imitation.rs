@@ -8,10 +8,10 @@ use std::sync::Mutex;
 
 use hrigym_agents::drivers::make_driver_with;
 use hrigym_agents::imitation::config::{BcSchedule, DaggerSchedule, ImitationConfig, Schedule};
-use hrigym_agents::imitation::learner::{BcLearner, DaggerLearner, fit, inputs};
+use hrigym_agents::imitation::learner::{BcLearner, DaggerLearner, fit, inputs, stats_rows};
 use hrigym_agents::nn::adam::{Adam, AdamConfig};
 use hrigym_agents::rl::actor_critic::ActorCritic;
-use hrigym_agents::rl::frames::FrameStack;
+use hrigym_agents::rl::frames::{Encoding, FrameStack};
 use hrigym_agents::rl::learner::{PpoLearner, PpoRunConfig, task_config};
 use hrigym_agents::rl::normalize::RunningMeanStd;
 use hrigym_agents::run::Learner;
@@ -162,18 +162,33 @@ fn daggers_dataset_is_every_visited_state_labelled_by_the_teacher() {
     let mut stats = RunningMeanStd::new(data.obs_len);
     let all: Vec<f64> = data.obs.iter().map(|v| f64::from(*v)).collect();
     stats.update(&all);
-    let x = inputs(&stats, 10.0, data, 3);
+    let x = inputs(&stats, 10.0, data, &FrameStack::new(3));
+    // As differences, with statistics of the whole input taken from the dataset's rows.
+    let diff = FrameStack::with_encoding(3, Encoding::Differences);
+    let mut dstats = RunningMeanStd::new(diff.stats_len(data.obs_len));
+    dstats.update(&stats_rows(data, &diff));
+    let xd = inputs(&dstats, 10.0, data, &diff);
     let w = 3 * data.obs_len;
+    let mut moving = 0;
     for (_, rows) in &episodes {
-        let mut f = FrameStack::new(3);
+        let (mut f, mut g) = (FrameStack::new(3), diff.clone());
         for &i in rows {
             let o: Vec<f64> = data.obs_row(i).iter().map(|v| f64::from(*v)).collect();
             f.push(&o);
-            let mut want = Vec::new();
+            g.push(&o);
+            let (mut want, mut want_d) = (Vec::new(), Vec::new());
             f.input_into(&stats, 10.0, &mut want);
+            g.input_into(&dstats, 10.0, &mut want_d);
             assert_eq!(&x[i * w..(i + 1) * w], &want[..], "row {i}: stacked input");
+            assert_eq!(&xd[i * w..(i + 1) * w], &want_d[..], "row {i}: differences");
+            // The motion part spans order one once normalised, not a hundredth.
+            moving += want_d[data.obs_len..]
+                .iter()
+                .filter(|v| v.abs() > 0.5)
+                .count();
         }
     }
+    assert!(moving > data.len(), "{moving} entries of motion over 0.5");
     let mut label = vec![0.0; a];
     let mut seen = 0;
     for (seed, rows) in &episodes {
@@ -275,6 +290,28 @@ fn a_dagger_run_resumes_exactly_and_its_student_drives_the_env() {
     let mut cfg = small::<DaggerSchedule>();
     cfg.iterations = 2;
     resumes_exactly_and_drives::<DaggerLearner>("dagger", cfg);
+}
+
+#[test]
+fn a_student_of_frame_differences_resumes_drives_and_is_refused_by_ppo_init_by_name() {
+    let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
+    let mut cfg = small::<DaggerSchedule>();
+    cfg.iterations = 2;
+    cfg.history = 3;
+    cfg.frames = Encoding::Differences;
+    resumes_exactly_and_drives::<DaggerLearner>("dagger", cfg.clone());
+    let tmp = tempfile::tempdir().unwrap();
+    cfg.iterations = 1;
+    cfg.eval_episodes = 2;
+    train::<DaggerLearner>(&opts(tmp.path(), "student", &wrap("dagger", cfg))).unwrap();
+    let mut ppo = ppo_small();
+    ppo.init = Some(tmp.path().join("student"));
+    ppo.history = 3;
+    let e = PpoLearner::new(&ppo, 0).unwrap_err().to_string();
+    assert!(
+        e.contains("learner.frames") && e.contains("differences"),
+        "{e}"
+    );
 }
 
 /// The `eval/*` values of the last line of run `dir`'s metrics (the final evaluation).

@@ -88,15 +88,15 @@ impl Slot {
 }
 
 /// Runs the episodes of `seeds`; see the module docs. `teachers` holds one controller per env;
-/// `student` maps every env's newest observations (a [`FrameStack`] of `history` frames each)
-/// to their unclipped mean actions, back to back.
+/// `student` maps every env's newest observations (a clone of `frames` each: its history and
+/// encoding) to their unclipped mean actions, back to back.
 pub fn collect(
     vec: &mut VecEnv,
     teachers: &mut [Box<dyn Controller>],
     seeds: &[u64],
     beta: f64,
     iteration: u32,
-    history: usize,
+    frames: &FrameStack,
     student: &mut dyn FnMut(&[FrameStack]) -> Vec<f32>,
 ) -> Result<Collection, Error> {
     let n = vec.len();
@@ -124,7 +124,8 @@ pub fn collect(
     let mut stacks: Vec<FrameStack> = obs
         .iter()
         .map(|o| {
-            let mut f = FrameStack::new(history);
+            let mut f = frames.clone();
+            f.clear();
             f.push(o);
             f
         })

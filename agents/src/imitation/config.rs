@@ -10,6 +10,7 @@
 use hrigym_sim::env::TaskConfig;
 
 use crate::error::Error;
+use crate::rl::frames::{Encoding, FrameStack};
 
 /// How much the teacher acts in iteration `i` of a run.
 pub trait Schedule:
@@ -116,6 +117,11 @@ pub struct ImitationConfig<S> {
     /// the episode ([`crate::rl::frames`]; 1: the observation alone, a `ppo` run's input, which
     /// `ppo --init` needs).
     pub history: usize,
+    /// How the `history` frames are laid out in the input ([`crate::rl::frames::Encoding`]):
+    /// `stack` (each frame as it is; what `ppo --init` reads) or `differences` (the newest
+    /// frame and its differences from the older ones, with statistics of their own: the
+    /// motion between frames is of order one in the input, not a hundredth).
+    pub frames: Encoding,
     /// Clip of normalised observations (as a `ppo` run's).
     pub clip_obs: f64,
     /// Fields of the task's settings that differ from its default (`[learner.task_overrides]`,
@@ -147,6 +153,7 @@ impl<S: Schedule> Default for ImitationConfig<S> {
             lr: 1e-3,
             hidden: vec![256, 256],
             history: 1,
+            frames: Encoding::Stack,
             clip_obs: 10.0,
             task_overrides: toml::Table::new(),
             eval_episodes: 20,
@@ -182,6 +189,11 @@ impl<S: Schedule> ImitationConfig<S> {
         let mut tcfg = TaskConfig::default_for(task)?;
         tcfg.settings_mut().set_privileged(false);
         Ok(tcfg.with_overrides(task, &self.task_overrides, "learner.task_overrides")?)
+    }
+
+    /// An empty frame stack of the student's input (its history and encoding).
+    pub fn frame_stack(&self) -> FrameStack {
+        FrameStack::with_encoding(self.history, self.frames)
     }
 
     /// Every field in its range, or an error naming the first that is not.

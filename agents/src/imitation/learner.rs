@@ -31,7 +31,7 @@ use super::dataset::Dataset;
 use crate::error::Error;
 use crate::nn::adam::{Adam, AdamConfig};
 use crate::rl::actor_critic::ActorCritic;
-use crate::rl::frames::{FrameStack, rows_back};
+use crate::rl::frames::{Encoding, FrameStack, differences_into, rows_back};
 use crate::rl::learner::{episode_metrics, evaluate_mean_policy, load_net};
 use crate::rl::normalize::RunningMeanStd;
 use crate::rl::rollout::{EpisodeStat, episode_seed};
@@ -64,27 +64,61 @@ pub type BcLearner = ImitationLearner<BcSchedule>;
 /// `hrigym train dagger`.
 pub type DaggerLearner = ImitationLearner<DaggerSchedule>;
 
-/// The student's normalised inputs of every row of `data` with `history` frames each, built
-/// by the rule of [`crate::rl::frames`] from the rows before it in its episode.
-pub fn inputs(stats: &RunningMeanStd, clip: f64, data: &Dataset, history: usize) -> Vec<f32> {
-    let d = data.obs_len;
+/// For each row of `data`, the rows of the `history` frames its input holds (newest first).
+fn frame_rows(data: &Dataset, history: usize) -> Vec<Vec<usize>> {
     let episode: Vec<(u32, u64)> = data
         .iteration
         .iter()
         .zip(&data.episode_seed)
         .map(|(i, s)| (*i, *s))
         .collect();
-    let back = rows_back(&episode, &data.step, history);
-    let mut out = Vec::with_capacity(data.len() * d * history);
-    let mut x = Vec::with_capacity(d);
-    for rows in back {
+    rows_back(&episode, &data.step, history)
+}
+
+/// Calls `each` with every row's input before normalisation under `frames`' encoding: the
+/// row's observations of its frames, newest first (stacked), or [`differences_into`]'s.
+fn for_each_raw(data: &Dataset, frames: &FrameStack, mut each: impl FnMut(&[f64])) {
+    let d = data.obs_len;
+    let h = frames.history();
+    let mut x = Vec::with_capacity(d * h);
+    let mut raw = Vec::with_capacity(d * h);
+    for rows in frame_rows(data, h) {
+        x.clear();
         for j in rows {
-            x.clear();
             x.extend(data.obs_row(j).iter().map(|v| f64::from(*v)));
-            stats.normalize_into(&x, clip, &mut out);
+        }
+        match frames.encoding() {
+            Encoding::Stack => each(&x),
+            Encoding::Differences => {
+                raw.clear();
+                differences_into(x.chunks_exact(d), &mut raw);
+                each(&raw);
+            }
         }
     }
+}
+
+/// The student's normalised inputs of every row of `data`, built by `frames`' rule
+/// ([`crate::rl::frames`]: its history and encoding) from the rows before it in its episode.
+pub fn inputs(stats: &RunningMeanStd, clip: f64, data: &Dataset, frames: &FrameStack) -> Vec<f32> {
+    let mut out = Vec::with_capacity(data.len() * frames.input_len(data.obs_len));
+    // Stacked frames are normalised one by one with the observation's statistics, which
+    // normalise_into does to consecutive chunks of the observation's length.
+    for_each_raw(data, frames, |x| stats.normalize_into(x, clip, &mut out));
     out
+}
+
+/// The rows that `frames`' statistics take in from fresh `data`: its observations (stacked
+/// frames) or every row's input before normalisation (differences).
+pub fn stats_rows(data: &Dataset, frames: &FrameStack) -> Vec<f64> {
+    match frames.encoding() {
+        Encoding::Stack => data.obs.iter().map(|v| f64::from(*v)).collect(),
+        Encoding::Differences => {
+            let mut out = Vec::with_capacity(data.len() * frames.input_len(data.obs_len));
+            for_each_raw(data, frames, |x| out.extend_from_slice(x));
+            out
+        }
+    }
 }
 
 impl<S: Schedule> ImitationLearner<S> {
@@ -95,9 +129,10 @@ impl<S: Schedule> ImitationLearner<S> {
 
     /// `epochs` epochs over the dataset ([`fit`]); returns the first and last epoch's mean loss.
     fn fit(&mut self, iteration: usize) -> (f64, f64) {
-        let (d, a) = (self.data.obs_len * self.cfg.history, self.data.act_len);
+        let frames = self.cfg.frame_stack();
+        let (d, a) = (frames.input_len(self.data.obs_len), self.data.act_len);
         let n = self.data.len() as i64;
-        let x = inputs(&self.stats, self.cfg.clip_obs, &self.data, self.cfg.history);
+        let x = inputs(&self.stats, self.cfg.clip_obs, &self.data, &frames);
         let x = Tensor::from_slice(&x).view([n, d as i64]);
         let y = Tensor::from_slice(&self.data.labels).view([n, a as i64]);
         let mut rng = ChaCha8Rng::seed_from_u64(self.cfg.seed);
@@ -224,7 +259,8 @@ impl<S: Schedule> Learner for ImitationLearner<S> {
         let eval_env = Env::new(model, handles, task, tcfg, EnvConfig::default())?;
         let (obs, act) = (eval_env.observation_len(), eval_env.action_len());
         tch::manual_seed(seed as i64);
-        let net = ActorCritic::new(obs * cfg.history, act, &cfg.hidden, 0.0);
+        let frames = cfg.frame_stack();
+        let net = ActorCritic::new(frames.input_len(obs), act, &cfg.hidden, 0.0);
         let opt = Adam::new(
             &net.policy_params(),
             AdamConfig {
@@ -236,7 +272,7 @@ impl<S: Schedule> Learner for ImitationLearner<S> {
             cfg: cfg.clone(),
             net,
             opt,
-            stats: RunningMeanStd::new(obs),
+            stats: RunningMeanStd::new(frames.stats_len(obs)),
             data: Dataset::new(obs, act),
             vec,
             teachers,
@@ -255,9 +291,10 @@ impl<S: Schedule> Learner for ImitationLearner<S> {
             .map(|k| episode_seed(self.cfg.seed, iteration, k))
             .collect();
         let (net, stats, clip) = (&self.net, &self.stats, self.cfg.clip_obs);
-        let (d, h) = (self.data.obs_len, self.cfg.history);
+        let frames = self.cfg.frame_stack();
+        let d = frames.input_len(self.data.obs_len);
         let mut student = |stacks: &[FrameStack]| {
-            let mut x = Vec::with_capacity(stacks.len() * d * h);
+            let mut x = Vec::with_capacity(stacks.len() * d);
             for f in stacks {
                 f.input_into(stats, clip, &mut x);
             }
@@ -272,12 +309,11 @@ impl<S: Schedule> Learner for ImitationLearner<S> {
             &seeds,
             beta,
             iteration as u32,
-            h,
+            &frames,
             &mut student,
         )?;
         self.env_steps += got.env_steps;
-        let fresh: Vec<f64> = got.rows.obs.iter().map(|v| f64::from(*v)).collect();
-        self.stats.update(&fresh);
+        self.stats.update(&stats_rows(&got.rows, &frames));
         self.data.append(&got.rows);
         let (first, last) = self.fit(iteration);
         let eps: Vec<&EpisodeStat> = got.episodes.iter().collect();
@@ -303,7 +339,7 @@ impl<S: Schedule> Learner for ImitationLearner<S> {
             &self.stats,
             self.cfg.clip_obs,
             &[],
-            &FrameStack::new(self.cfg.history),
+            &self.cfg.frame_stack(),
             self.cfg.eval_seed,
             self.cfg.eval_episodes,
         )

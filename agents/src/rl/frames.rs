@@ -12,10 +12,29 @@
 //! `seen` values (the robot's observation) and the newest frame's remaining values (the
 //! ground truth) come last, `[seen_t, seen_t-1, ..., priv_t]`: the policy reads the prefix,
 //! which is the input the same stack without a tail gives on a robot's observation.
+//!
+//! [`Encoding::Differences`] lays the same frames out as the newest observation and its
+//! differences from each older one, `[o_t, o_t - o_t-1, ..., o_t - o_t-h+1]`, normalised as one
+//! vector with statistics of that whole input ([`FrameStack::stats_len`]). Stacked frames share
+//! the observation's statistics, so a hand moving a few millimetres a step differs between
+//! frames by a hundredth of a standard deviation; as differences, with their own statistics,
+//! the motion is of order one in the input.
 
 use std::collections::VecDeque;
 
 use super::normalize::RunningMeanStd;
+
+/// How a [`FrameStack`] lays its frames out in the input (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Encoding {
+    /// Every frame normalised with the observation's statistics, newest first.
+    #[default]
+    Stack,
+    /// The newest frame, then its differences from each older frame, normalised with
+    /// statistics of that whole input.
+    Differences,
+}
 
 /// The newest observations of an episode.
 #[derive(Debug, Clone, Default)]
@@ -23,15 +42,34 @@ pub struct FrameStack {
     history: usize,
     /// Values of each frame that every frame contributes (none: all of them).
     seen: Option<usize>,
+    encoding: Encoding,
     frames: VecDeque<Vec<f64>>,
+}
+
+/// Appends the [`Encoding::Differences`] input of `frames` (newest first) before
+/// normalisation: the newest, then the newest minus each older one.
+pub fn differences_into<'a>(mut frames: impl Iterator<Item = &'a [f64]>, out: &mut Vec<f64>) {
+    let Some(newest) = frames.next() else {
+        return;
+    };
+    out.extend_from_slice(newest);
+    for f in frames {
+        out.extend(newest.iter().zip(f).map(|(a, b)| a - b));
+    }
 }
 
 impl FrameStack {
     /// Keeps `history` frames (at least 1).
     pub fn new(history: usize) -> Self {
+        Self::with_encoding(history, Encoding::Stack)
+    }
+
+    /// Keeps `history` frames (at least 1) laid out by `encoding`.
+    pub fn with_encoding(history: usize, encoding: Encoding) -> Self {
         Self {
             history: history.max(1),
             seen: None,
+            encoding,
             frames: VecDeque::new(),
         }
     }
@@ -54,6 +92,20 @@ impl FrameStack {
     /// Frames per input.
     pub fn history(&self) -> usize {
         self.history
+    }
+
+    /// How the frames are laid out.
+    pub fn encoding(&self) -> Encoding {
+        self.encoding
+    }
+
+    /// The length of the statistics that normalise the input for frames of `obs` values: the
+    /// observation's (stacked frames) or the whole input's (differences).
+    pub fn stats_len(&self, obs: usize) -> usize {
+        match self.encoding {
+            Encoding::Stack => obs,
+            Encoding::Differences => self.input_len(obs),
+        }
     }
 
     /// A new episode starts: forgets every frame.
@@ -83,6 +135,12 @@ impl FrameStack {
         let Some(newest) = self.frame(0) else {
             return;
         };
+        if self.encoding == Encoding::Differences {
+            let mut raw = Vec::with_capacity(self.history * newest.len());
+            self.raw_into(&mut raw);
+            stats.normalize_into(&raw, clip, out);
+            return;
+        }
         let seen = self.seen.map_or(newest.len(), |s| s.min(newest.len()));
         for k in 0..self.history {
             if let Some(f) = self.frame(k) {
@@ -90,6 +148,12 @@ impl FrameStack {
             }
         }
         stats.normalize_part_into(&newest[seen..], seen, clip, out);
+    }
+
+    /// Appends the [`Encoding::Differences`] input before normalisation (every frame's values;
+    /// nothing before the first push).
+    pub fn raw_into(&self, out: &mut Vec<f64>) {
+        differences_into((0..self.history).filter_map(|k| self.frame(k)), out);
     }
 }
 
@@ -158,6 +222,35 @@ mod tests {
         // Newest seen part, the one before, then the newest tail (normalised with its own mean).
         assert_eq!(x, [2.0, 4.0, 0.0, 2.0, 40.0]);
         assert_eq!(x[..4], y[..]);
+    }
+
+    #[test]
+    fn differences_are_the_newest_frame_then_its_motion_with_statistics_of_their_own() {
+        let mut f = FrameStack::with_encoding(3, Encoding::Differences);
+        assert_eq!(f.input_len(2), 6);
+        assert_eq!(f.stats_len(2), 6);
+        assert_eq!(FrameStack::new(3).stats_len(2), 2);
+        let mut stats = RunningMeanStd::new(6);
+        stats.mean = vec![10.0, 0.0, 0.0, 0.0, 1.0, 0.0];
+        let mut x = Vec::new();
+        f.input_into(&stats, 100.0, &mut x);
+        assert!(x.is_empty());
+        // One frame: it fills the older ones in, so the motion is zero.
+        f.push(&[12.0, 5.0]);
+        f.input_into(&stats, 100.0, &mut x);
+        assert_eq!(x, [2.0, 5.0, 0.0, 0.0, -1.0, 0.0]);
+        f.push(&[13.0, 4.0]);
+        f.push(&[15.0, 1.0]);
+        let mut raw = Vec::new();
+        f.raw_into(&mut raw);
+        assert_eq!(raw, [15.0, 1.0, 2.0, -3.0, 3.0, -4.0]);
+        x.clear();
+        f.input_into(&stats, 100.0, &mut x);
+        assert_eq!(x, [5.0, 1.0, 2.0, -3.0, 2.0, -4.0]);
+        // Each entry is clipped like a stacked input's.
+        x.clear();
+        f.input_into(&stats, 2.5, &mut x);
+        assert_eq!(x, [2.5, 1.0, 2.0, -2.5, 2.0, -2.5]);
     }
 
     #[test]

@@ -529,6 +529,8 @@ fn init_from(
         #[serde(default)]
         privileged: bool,
         history: Option<usize>,
+        #[serde(default)]
+        frames: crate::rl::frames::Encoding,
     }
     let algo = crate::run::folder::run_algo_name(dir)?;
     let known = [
@@ -559,6 +561,12 @@ fn init_from(
         return Err(Error::path(
             dir,
             "learner.init: an oracle diagnostic (its policy saw ground truth)",
+        ));
+    }
+    if file.learner.frames != crate::rl::frames::Encoding::Stack {
+        return Err(Error::path(
+            dir,
+            "learner.init: its student reads its frames as differences (learner.frames = \"differences\"); ppo and trpo read them stacked: start from a student with frames = \"stack\"",
         ));
     }
     let h = file.learner.history.unwrap_or(1);

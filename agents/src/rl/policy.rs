@@ -28,7 +28,7 @@ use rand_distr::{Distribution, StandardNormal};
 
 use crate::error::Error;
 use crate::policies::entry::{PolicyBuilder, PolicyEntry, run_needed};
-use crate::rl::frames::FrameStack;
+use crate::rl::frames::{Encoding, FrameStack};
 use crate::rl::mlp_policy::MlpMean;
 use crate::rl::normalize::RunningMeanStd;
 use crate::run::folder::{checkpoint_path, read_run_raw};
@@ -119,6 +119,9 @@ struct Learner {
     asymmetric_critic: bool,
     /// Observations per input (bc and dagger students; 1 for ppo and trpo runs).
     history: Option<usize>,
+    /// How a bc or dagger student lays its frames out (stacked where absent).
+    #[serde(default)]
+    frames: Encoding,
     #[serde(default)]
     action_scale: Vec<f64>,
     #[serde(default)]
@@ -234,19 +237,22 @@ fn load_with(
             format!("[learner] history = {history}: expected 1..=64"),
         ));
     }
-    let net = MlpMean::from_checkpoint(&ck, &path, "net.pi", obs * history, act)?;
+    let frames = FrameStack::with_encoding(history, file.learner.frames);
+    let input = frames.input_len(obs);
+    let net = MlpMean::from_checkpoint(&ck, &path, "net.pi", input, act)?;
     // An asymmetric critic's run normalised the observation and the privileged tail after it;
     // the policy reads the observation's part.
+    let own = frames.stats_len(obs);
     let stored = match ck.state["obs_stats"]["mean"].as_array() {
-        Some(m) if file.learner.asymmetric_critic && m.len() > obs => m.len(),
-        _ => obs,
+        Some(m) if file.learner.asymmetric_critic && m.len() > own => m.len(),
+        _ => own,
     };
     let mut stats = RunningMeanStd::new(stored);
     stats
         .from_json(&ck.state["obs_stats"])
         .map_err(|e| Error::path(&path, format!("obs_stats: {e}")))?;
-    stats.mean.truncate(obs);
-    stats.var.truncate(obs);
+    stats.mean.truncate(own);
+    stats.var.truncate(own);
     let sampler = match mode {
         ActionMode::Mean => None,
         ActionMode::Sample => {
@@ -276,8 +282,8 @@ fn load_with(
         stats,
         clip_obs,
         scale: file.learner.action_scale.clone(),
-        x: Vec::with_capacity(obs * history),
-        frames: FrameStack::new(history),
+        x: Vec::with_capacity(input),
+        frames,
         sampler,
     }))
 }
