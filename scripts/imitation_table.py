@@ -10,6 +10,7 @@ their training seeds.
 from __future__ import annotations
 
 import json
+import os
 import re
 import statistics
 import sys
@@ -41,10 +42,15 @@ def handover(out: str, tasks: list[str]) -> None:
         return name
 
     for task in tasks:
-        for first in (1000, 7000):
-            groups = grouped(f"{out}/eval-{task}-{first}.json", name_of)
+        # The study level's evaluation (imitation_handover.sh --study) where it was run.
+        sets = [(1000, ""), (7000, "")]
+        if os.path.exists(f"{out}/eval-{task}-study-1000.json"):
+            sets.append((1000, "study-"))
+        for first, level in sets:
+            groups = grouped(f"{out}/eval-{task}-{level}{first}.json", name_of)
             seeds = {k: len(v) for k, v in groups.items() if k in ("bc", "dagger", "ppo fine-tuned from dagger")}
-            print(f"\n{task}, seeds {first}-{first + 99} (100 episodes; learners: median [range] over training seeds: {seeds})")
+            at = ", human at the study level" if level else ""
+            print(f"\n{task}{at}, seeds {first}-{first + 99} (100 episodes; learners: median [range] over training seeds: {seeds})")
             print("| method | success | time (s) | contact | drop | palm jerk (m^2/s^6) |")
             print("|---|---|---|---|---|---|")
             for name, rs in groups.items():
