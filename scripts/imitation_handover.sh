@@ -41,6 +41,7 @@ finished() { [ -f "$1/checkpoint.safetensors" ] && grep -q '"iteration":16' "$1/
 for task in $TASKS; do
   [ -f "$OUT/bip-$task/checkpoint.safetensors" ] || "$BIN" train bip --task "$task" --out "$OUT/bip-$task" --force
   policies=()
+  runs=("$OUT/bip-$task")
   for algo in bc dagger; do
     seeds=$SEEDS
     [ "$algo" = bc ] && seeds=$BC_SEEDS
@@ -49,6 +50,7 @@ for task in $TASKS; do
       finished "$run" || "$BIN" train "$algo" --config "$CONFIGS/${algo}_handover.toml" \
         --task "$task" --seed "$s" --out "$run" --force
       policies+=(--policy "$run/best")
+      runs+=("$run")
     done
   done
   sets=("1000" "7000")
@@ -56,9 +58,8 @@ for task in $TASKS; do
   for set in "${sets[@]}"; do
     json="$OUT/eval-$task-$set.json"
     fresh=1
-    for run in "$OUT/bip-$task" "${policies[@]}"; do
-      [ "$run" = --policy ] && continue
-      [ "$json" -nt "${run%/best}/checkpoint.safetensors" ] || fresh=
+    for run in "${runs[@]}"; do
+      [ "$json" -nt "$run/checkpoint.safetensors" ] || fresh=
     done
     [ -n "$fresh" ] && continue
     level=()

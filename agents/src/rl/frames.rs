@@ -17,7 +17,7 @@
 //! differences from each older one, `[o_t, o_t - o_t-1, ..., o_t - o_t-h+1]`, normalised as one
 //! vector with statistics of that whole input ([`FrameStack::stats_len`]). Stacked frames share
 //! the observation's statistics, so a hand moving a few millimetres a step differs between
-//! frames by a hundredth of a standard deviation; as differences, with their own statistics,
+//! frames by a small fraction of a standard deviation; as differences, with their own statistics,
 //! the motion is of order one in the input.
 
 use std::collections::VecDeque;
