@@ -293,7 +293,7 @@ fn a_dagger_run_resumes_exactly_and_its_student_drives_the_env() {
 }
 
 #[test]
-fn a_student_of_frame_differences_resumes_drives_and_is_refused_by_ppo_init_by_name() {
+fn a_student_of_frame_differences_resumes_drives_and_starts_ppo_of_differences_acting_as_it_did() {
     let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
     let mut cfg = small::<DaggerSchedule>();
     cfg.iterations = 2;
@@ -304,14 +304,43 @@ fn a_student_of_frame_differences_resumes_drives_and_is_refused_by_ppo_init_by_n
     cfg.iterations = 1;
     cfg.eval_episodes = 2;
     train::<DaggerLearner>(&opts(tmp.path(), "student", &wrap("dagger", cfg))).unwrap();
+    let student = tmp.path().join("student");
     let mut ppo = ppo_small();
-    ppo.init = Some(tmp.path().join("student"));
+    ppo.init = Some(student.clone());
     ppo.history = 3;
+    // A stacked run is refused by name.
     let e = PpoLearner::new(&ppo, 0).unwrap_err().to_string();
     assert!(
-        e.contains("learner.frames") && e.contains("differences"),
+        e.contains("learner.frames = \"differences\"") && e.contains("as stack"),
         "{e}"
     );
+    // With the student's frames, and the privileged critic's input after them, the run's
+    // policy before any update is the student, value for value on the same seeds.
+    ppo.frames = Encoding::Differences;
+    ppo.asymmetric_critic = true;
+    ppo.eval_episodes = 2;
+    let mut fresh = PpoLearner::new(&ppo, 9).unwrap();
+    let mut at_start = fresh.evaluate().unwrap();
+    at_start.sort_by(|a, b| a.0.cmp(&b.0));
+    let own = last_eval(&student);
+    assert!(own.iter().any(|(k, _)| k == "eval/return"), "{own:?}");
+    assert_eq!(at_start, own);
+    // Frozen with the student's statistics it acts as the student did for a whole run; with
+    // its statistics learning from the rollouts' inputs of differences the same weights act
+    // otherwise; both resume exactly and deploy through the policy registry.
+    ppo.critic_warmup_steps = ppo.total_steps;
+    ppo.norm_obs = false;
+    train::<PpoLearner>(&opts(tmp.path(), "frozen", &wrap("ppo", ppo.clone()))).unwrap();
+    assert_eq!(last_eval(&tmp.path().join("frozen")), own);
+    ppo.norm_obs = true;
+    train::<PpoLearner>(&opts(tmp.path(), "drifting", &wrap("ppo", ppo.clone()))).unwrap();
+    assert_ne!(last_eval(&tmp.path().join("drifting")), own);
+    ppo.critic_warmup_steps = 0;
+    ppo_resumes_exactly(tmp.path(), ppo.clone());
+    let mut env = r2h_env();
+    let mut driver = make_driver_with("ppo", &env, Some(&tmp.path().join("straight"))).unwrap();
+    let ep = run_episode(&mut env, &mut driver, 5000, &mut NoHook).unwrap();
+    assert!(ep.steps > 0);
 }
 
 /// The `eval/*` values of the last line of run `dir`'s metrics (the final evaluation).

@@ -118,9 +118,9 @@ pub struct ImitationConfig<S> {
     /// `ppo --init` needs).
     pub history: usize,
     /// How the `history` frames are laid out in the input ([`crate::rl::frames::Encoding`]):
-    /// `stack` (each frame as it is; what `ppo --init` reads) or `differences` (the newest
-    /// frame and its differences from the older ones, with statistics of their own: the
-    /// motion between frames is of order one in the input, not a small fraction of it).
+    /// `stack` (each frame as it is) or `differences` (the newest frame and its differences
+    /// from the older ones, with statistics of their own: the motion between frames is of
+    /// order one in the input, not a small fraction of it); `ppo --init` needs a run of the same.
     pub frames: Encoding,
     /// Clip of normalised observations (as a `ppo` run's).
     pub clip_obs: f64,

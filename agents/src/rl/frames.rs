@@ -18,7 +18,9 @@
 //! vector with statistics of that whole input ([`FrameStack::stats_len`]). Stacked frames share
 //! the observation's statistics, so a hand moving a few millimetres a step differs between
 //! frames by a small fraction of a standard deviation; as differences, with their own statistics,
-//! the motion is of order one in the input.
+//! the motion is of order one in the input. With a privileged tail the differences are those of
+//! each frame's first `seen` values and the newest frame's tail follows them, so again the
+//! policy's prefix is the input the same stack without a tail gives.
 
 use std::collections::VecDeque;
 
@@ -77,9 +79,14 @@ impl FrameStack {
     /// Keeps `history` frames of which the input holds the first `seen` values each, then the
     /// newest frame's values after them (see the module docs).
     pub fn with_tail(history: usize, seen: usize) -> Self {
+        Self::with_tail_encoding(history, seen, Encoding::Stack)
+    }
+
+    /// [`FrameStack::with_tail`] with the seen values laid out by `encoding`.
+    pub fn with_tail_encoding(history: usize, seen: usize, encoding: Encoding) -> Self {
         Self {
             seen: Some(seen),
-            ..Self::new(history)
+            ..Self::with_encoding(history, encoding)
         }
     }
 
@@ -150,10 +157,18 @@ impl FrameStack {
         stats.normalize_part_into(&newest[seen..], seen, clip, out);
     }
 
-    /// Appends the [`Encoding::Differences`] input before normalisation (every frame's values;
-    /// nothing before the first push).
+    /// Appends the [`Encoding::Differences`] input before normalisation (the seen values'
+    /// differences, then the newest frame's tail; nothing before the first push).
     pub fn raw_into(&self, out: &mut Vec<f64>) {
-        differences_into((0..self.history).filter_map(|k| self.frame(k)), out);
+        let Some(newest) = self.frame(0) else {
+            return;
+        };
+        let seen = self.seen.map_or(newest.len(), |s| s.min(newest.len()));
+        differences_into(
+            (0..self.history).filter_map(|k| self.frame(k).map(|f| &f[..seen])),
+            out,
+        );
+        out.extend_from_slice(&newest[seen..]);
     }
 }
 
@@ -251,6 +266,27 @@ mod tests {
         x.clear();
         f.input_into(&stats, 2.5, &mut x);
         assert_eq!(x, [2.5, 1.0, 2.0, -2.5, 2.0, -2.5]);
+    }
+
+    #[test]
+    fn differences_with_a_tail_move_the_seen_values_and_keep_the_newest_tail() {
+        let mut tail = FrameStack::with_tail_encoding(2, 2, Encoding::Differences);
+        let mut plain = FrameStack::with_encoding(2, Encoding::Differences);
+        assert_eq!(tail.stats_len(3), 5);
+        let mut stats = RunningMeanStd::new(5);
+        stats.mean[4] = 10.0;
+        for o in [[1.0, 2.0, 30.0], [3.0, 5.0, 50.0]] {
+            tail.push(&o);
+            plain.push(&o[..2]);
+        }
+        let mut raw = Vec::new();
+        tail.raw_into(&mut raw);
+        assert_eq!(raw, [3.0, 5.0, 2.0, 3.0, 50.0]);
+        let (mut x, mut y) = (Vec::new(), Vec::new());
+        tail.input_into(&stats, 100.0, &mut x);
+        plain.input_into(&RunningMeanStd::new(4), 100.0, &mut y);
+        assert_eq!(x, [3.0, 5.0, 2.0, 3.0, 40.0]);
+        assert_eq!(x[..4], y[..]);
     }
 
     #[test]

@@ -23,7 +23,8 @@
 //! change any number: each env depends only on its seed and actions, and libtorch runs on one
 //! thread. The policy's input is the newest `history` observations of the episode
 //! ([`crate::rl::frames`]; with an asymmetric critic the robot's part of each, then the newest
-//! ground truth), so a `bc` or `dagger` student of the same `history` starts a run (`init`).
+//! ground truth), so a `bc` or `dagger` student of the same `history` and `frames` starts a run
+//! (`init`).
 //! For the first `critic_warmup_steps` env steps only the value network learns (a fresh
 //! critic's advantages would otherwise erode an `init` policy); with `bc.weight` above 0 (PPO
 //! only) a privileged teacher labels every rollout state and the update adds
@@ -127,6 +128,10 @@ pub struct OnPolicyConfig<C> {
     /// its episode ([`crate::rl::frames`]; 1: the observation alone, SB3's policy). Must equal
     /// an `init` student's.
     pub history: usize,
+    /// How the `history` frames are laid out in the input ([`crate::rl::frames::Encoding`]:
+    /// `stack` or `differences`, the newest frame and its motion with statistics of their own).
+    /// Must equal an `init` student's.
+    pub frames: crate::rl::frames::Encoding,
     /// Env steps at the start of the run in which the policy is frozen and only the value
     /// network learns (0: none): a critic warm-up before an `init` policy is fine-tuned.
     pub critic_warmup_steps: usize,
@@ -165,6 +170,7 @@ impl<C: Default> Default for OnPolicyConfig<C> {
             asymmetric_critic: false,
             init: None,
             history: 1,
+            frames: crate::rl::frames::Encoding::Stack,
             critic_warmup_steps: 0,
             bc: BcRegulariser::default(),
             eval_episodes: 20,
@@ -512,15 +518,15 @@ fn actor_len(env: &Env) -> Result<usize, Error> {
     Ok(seen)
 }
 
-/// What `--init RUN` carries over: the policy network `net.pi.*` and the first `actor_obs`
-/// observation statistics of run `dir` (a `bc`, `dagger`, `ppo` or `trpo` run of `task` whose
-/// input holds `history` observations).
+/// What `--init RUN` carries over: the policy network `net.pi.*` and the statistics of the
+/// policy's part of the input (the prefix of this run's) from run `dir` (a `bc`, `dagger`, `ppo`
+/// or `trpo` run of `task` whose input holds `history` observations laid out as `frames`).
 fn init_from(
     dir: &Path,
     task: &str,
     net: &ActorCritic,
     stats: &mut RunningMeanStd,
-    (actor_obs, history): (usize, usize),
+    (actor_obs, history, frames): (usize, usize, crate::rl::frames::Encoding),
     act: usize,
 ) -> Result<(), Error> {
     #[derive(Default, serde::Deserialize)]
@@ -563,10 +569,18 @@ fn init_from(
             "learner.init: an oracle diagnostic (its policy saw ground truth)",
         ));
     }
-    if file.learner.frames != crate::rl::frames::Encoding::Stack {
+    if file.learner.frames != frames {
+        let name = |e: crate::rl::frames::Encoding| match e {
+            crate::rl::frames::Encoding::Stack => "stack",
+            crate::rl::frames::Encoding::Differences => "differences",
+        };
         return Err(Error::path(
             dir,
-            "learner.init: its student reads its frames as differences (learner.frames = \"differences\"); ppo and trpo read them stacked: start from a student with frames = \"stack\"",
+            format!(
+                "learner.init: its policy reads its frames as {0} (learner.frames = \"{0}\"), this run's as {1}: set learner.frames = \"{0}\"",
+                name(file.learner.frames),
+                name(frames)
+            ),
         ));
     }
     let h = file.learner.history.unwrap_or(1);
@@ -598,11 +612,13 @@ fn init_from(
         }
         tch::no_grad(|| t.copy_(&src));
     }
-    let mut init = RunningMeanStd::new(actor_obs);
+    // The student's statistics normalise the policy's part of this run's input, its prefix.
+    let own = FrameStack::with_encoding(history, frames).stats_len(actor_obs);
+    let mut init = RunningMeanStd::new(own);
     init.from_json(&ck.state["obs_stats"])
         .map_err(|e| Error::path(&path, format!("learner.init: obs_stats: {e}")))?;
-    stats.mean[..actor_obs].copy_from_slice(&init.mean);
-    stats.var[..actor_obs].copy_from_slice(&init.var);
+    stats.mean[..own].copy_from_slice(&init.mean);
+    stats.var[..own].copy_from_slice(&init.var);
     stats.count = init.count;
     Ok(())
 }
@@ -760,9 +776,12 @@ impl<U: UpdateRule> Learner for OnPolicyLearner<U> {
         }
         let (actor_obs, frames) = if cfg.asymmetric_critic {
             let seen = actor_len(&eval_env)?;
-            (seen, FrameStack::with_tail(cfg.history, seen))
+            (
+                seen,
+                FrameStack::with_tail_encoding(cfg.history, seen, cfg.frames),
+            )
         } else {
-            (obs, FrameStack::new(cfg.history))
+            (obs, FrameStack::with_encoding(cfg.history, cfg.frames))
         };
         if cfg.bc.weight > 0.0 && !U::HAS_BC_TERM {
             return Err(Error::bad(
@@ -781,14 +800,14 @@ impl<U: UpdateRule> Learner for OnPolicyLearner<U> {
             &cfg.hidden,
             cfg.log_std_init,
         );
-        let mut obs_stats = RunningMeanStd::new(obs);
+        let mut obs_stats = RunningMeanStd::new(frames.stats_len(obs));
         if let Some(init) = &cfg.init {
             init_from(
                 init,
                 task,
                 &net,
                 &mut obs_stats,
-                (actor_obs, cfg.history),
+                (actor_obs, cfg.history, cfg.frames),
                 act,
             )?;
         }

@@ -18,6 +18,8 @@
 //! bootstrapped with the value of the final observation; a divergence is treated as terminal,
 //! because the final observation of a diverged simulation is not a state to bootstrap from; the
 //! rollout's end cuts the running episodes, bootstrapped with the value of the current observation.
+//! The input's statistics learn from the observations each step returns, or, where the frames are
+//! [`Encoding::Differences`], from the inputs those observations make.
 //! [`gae`] computes advantages and returns per env from those markers.
 
 use std::collections::VecDeque;
@@ -32,7 +34,7 @@ use rand_distr::StandardNormal;
 use tch::Tensor;
 
 use super::actor_critic::ActorCritic;
-use super::frames::FrameStack;
+use super::frames::{Encoding, FrameStack};
 use super::mlp_policy::env_actions;
 use super::normalize::{RewardScaler, RunningMeanStd};
 use crate::error::Error;
@@ -421,7 +423,8 @@ impl Collector {
                 format!("{} teachers for {n} envs", self.teachers.len()),
             ));
         }
-        let d = self.frames[0].input_len(obs_stats.mean.len());
+        let d = self.frames[0].input_len(self.vec.envs()[0].observation_len());
+        let encoding = self.frames[0].encoding();
         let a = net.action_len();
         let start = Instant::now();
         let mut out = Rollout {
@@ -486,15 +489,28 @@ impl Collector {
                     });
                 }
             }
-            // Statistics see the observations the step returned (SB3's VecNormalize order).
-            let fresh: Vec<f64> = steps.iter().flat_map(|s| s.obs.iter().copied()).collect();
-            if learn_stats {
+            // Statistics see the observations the step returned (SB3's VecNormalize order);
+            // inputs of differences, the inputs those observations make (below).
+            if learn_stats && encoding == Encoding::Stack {
+                let fresh: Vec<f64> = steps.iter().flat_map(|s| s.obs.iter().copied()).collect();
                 obs_stats.update(&fresh);
             }
             let scaled = match rewards.as_deref_mut() {
                 Some(r) => r.scale(&raw, &active, &ended),
                 None => raw,
             };
+            if learn_stats && encoding == Encoding::Differences {
+                let mut fresh = Vec::with_capacity(n * obs_stats.mean.len());
+                for ((f, s), reset) in self.frames.iter().zip(&steps).zip(&resetting) {
+                    let mut next = f.clone();
+                    if *reset {
+                        next.clear();
+                    }
+                    next.push(&s.obs);
+                    next.raw_into(&mut fresh);
+                }
+                obs_stats.update(&fresh);
+            }
             for (i, s) in steps.into_iter().enumerate() {
                 if resetting[i] {
                     self.frames[i].clear();
