@@ -152,24 +152,45 @@ fn main() {
             }
         }
     }
-    // One factor at a time around the preset (2000 particles: each setting takes minutes).
-    let particle_grid = [
-        (10.0, 0.003),
-        (40.0, 0.003),
-        (100.0, 0.003),
-        (40.0, 0.001),
-        (40.0, 0.01),
-    ];
-    for (accel_noise, r) in particle_grid.into_iter().filter(|_| wanted("particle")) {
+    // One factor at a time around the preset (2000 particles: each setting takes about 30 s).
+    // At `study` the measurement noise reaches the detector's and the gross-error mixture is
+    // tried at the detector's 10 % rate.
+    let particle_grid: &[(f64, f64, f64)] = if study {
+        &[
+            (40.0, 0.003, 0.0),
+            (40.0, 0.013, 0.0),
+            (40.0, 0.03, 0.0),
+            (40.0, 0.05, 0.0),
+            (40.0, 0.1, 0.0),
+            (10.0, 0.03, 0.0),
+            (2.5, 0.03, 0.0),
+            (40.0, 0.013, 0.1),
+            (40.0, 0.03, 0.1),
+        ]
+    } else {
+        &[
+            (10.0, 0.003, 0.0),
+            (40.0, 0.003, 0.0),
+            (100.0, 0.003, 0.0),
+            (40.0, 0.001, 0.0),
+            (40.0, 0.01, 0.0),
+        ]
+    };
+    for &(accel_noise, r, outliers) in particle_grid.iter().filter(|_| wanted("particle")) {
         let mut c = base.particle.clone();
         c.accel_noise = accel_noise;
         c.r = r;
+        c.outlier_probability = outliers;
         let acc = score(
             &|| Box::new(ParticleFilter::new(3, c.clone())),
             &sets,
             &eval,
         );
-        report("particle", format!("accel_noise {accel_noise}, r {r}"), acc);
+        report(
+            "particle",
+            format!("accel_noise {accel_noise}, r {r}, outlier_probability {outliers}"),
+            acc,
+        );
     }
     println!("\nbest of each (mean of the three accuracies):");
     for (name, mean, setting) in &best {
