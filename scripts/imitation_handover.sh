@@ -37,7 +37,12 @@ BC_SEEDS=${BC_SEEDS:-$SEEDS}
 cargo build --release -q
 BIN=target/release/hrigym
 mkdir -p "$OUT"
-finished() { [ -f "$1/checkpoint.safetensors" ] && grep -q '"iteration":16' "$1/metrics.jsonl" 2>/dev/null; }
+# A run is finished when its metrics reach the iterations its config asks for.
+finished() {
+  local n
+  n=$(sed -n 's/^iterations *= *\([0-9]*\).*/\1/p' "$2" | head -1)
+  [ -f "$1/checkpoint.safetensors" ] && grep -q "\"iteration\":${n:-16}[,}]" "$1/metrics.jsonl" 2>/dev/null
+}
 for task in $TASKS; do
   [ -f "$OUT/bip-$task/checkpoint.safetensors" ] || "$BIN" train bip --task "$task" --out "$OUT/bip-$task" --force
   policies=()
@@ -47,7 +52,7 @@ for task in $TASKS; do
     [ "$algo" = bc ] && seeds=$BC_SEEDS
     for s in $seeds; do
       run="$OUT/$algo-$task-$s"
-      finished "$run" || "$BIN" train "$algo" --config "$CONFIGS/${algo}_handover.toml" \
+      finished "$run" "$CONFIGS/${algo}_handover.toml" || "$BIN" train "$algo" --config "$CONFIGS/${algo}_handover.toml" \
         --task "$task" --seed "$s" --out "$run" --force
       policies+=(--policy "$run/best")
       runs+=("$run")
