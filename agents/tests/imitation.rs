@@ -52,7 +52,7 @@ fn cloning_a_linear_teacher_recovers_its_matrix() {
     );
     let xt = Tensor::from_slice(&x).view([n as i64, d as i64]);
     let yt = Tensor::from_slice(&y).view([n as i64, a as i64]);
-    let (first, last) = fit(&net, &mut opt, &xt, &yt, 60, 64, &mut rng);
+    let (first, last) = fit(&net, &mut opt, (&xt, &yt), None, (60, 64), &mut rng);
     assert!(last < 1e-3 * first, "loss {first} -> {last}");
     // The student's effective matrix and offset, read by probing: mean(e_j) - mean(0).
     let probe = |v: &[f32]| {
@@ -80,6 +80,65 @@ fn cloning_a_linear_teacher_recovers_its_matrix() {
             );
         }
     }
+}
+
+/// A student fitted to labels that jump between neighbouring rows of an episode: with the
+/// smoothness term its action changes less from each row to the next, by the amount the term's
+/// weight asks, and it still follows the labels' slow part.
+#[test]
+fn the_smoothness_term_damps_the_action_change_between_consecutive_rows() {
+    let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
+    let n = 400usize;
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    // Inputs: a slow phase and a fast noise channel; labels: the slow part plus the noise.
+    let mut x = Vec::with_capacity(2 * n);
+    let mut y = Vec::with_capacity(n);
+    for i in 0..n {
+        let slow = (i as f32 / n as f32 * 6.0).sin();
+        let fast: f32 = rng.sample(StandardNormal);
+        x.extend([slow, fast]);
+        y.push(slow + 0.5 * fast);
+    }
+    let xt = Tensor::from_slice(&x).view([n as i64, 2]);
+    let yt = Tensor::from_slice(&y).view([n as i64, 1]);
+    let prev = Tensor::from_slice(&(0..n as i64).map(|i| (i - 1).max(0)).collect::<Vec<_>>());
+    let run = |smooth: Option<(&Tensor, f64)>| {
+        tch::manual_seed(0);
+        let net = ActorCritic::new(2, 1, &[16], 0.0);
+        let mut opt = Adam::new(
+            &net.policy_params(),
+            AdamConfig {
+                lr: 1e-2,
+                ..AdamConfig::default()
+            },
+        );
+        let mut r = ChaCha8Rng::seed_from_u64(1);
+        fit(&net, &mut opt, (&xt, &yt), smooth, (80, 50), &mut r);
+        hrigym_agents::rl::actor_critic::to_vec(&net.mean(&xt))
+    };
+    let step_change = |mu: &[f32]| -> f64 {
+        mu.windows(2)
+            .map(|w| f64::from(w[1] - w[0]).powi(2))
+            .sum::<f64>()
+            / (n - 1) as f64
+    };
+    let slow_error = |mu: &[f32]| -> f64 {
+        (0..n)
+            .map(|i| f64::from(mu[i] - x[2 * i]).powi(2))
+            .sum::<f64>()
+            / n as f64
+    };
+    let plain = run(None);
+    let zero = run(Some((&prev, 0.0)));
+    assert_eq!(plain, zero, "a zero weight is the plain regression");
+    let smooth = run(Some((&prev, 4.0)));
+    let (c0, c1) = (step_change(&plain), step_change(&smooth));
+    assert!(c1 < 0.5 * c0, "step change {c0} -> {c1}");
+    assert!(
+        slow_error(&smooth) < 0.1,
+        "slow part lost: {}",
+        slow_error(&smooth)
+    );
 }
 
 fn small<S: Schedule>() -> ImitationConfig<S> {

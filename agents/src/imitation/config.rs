@@ -122,6 +122,11 @@ pub struct ImitationConfig<S> {
     /// from the older ones, with statistics of their own: the motion between frames is of
     /// order one in the input, not a small fraction of it); `ppo --init` needs a run of the same.
     pub frames: Encoding,
+    /// Weight `w` of a temporal smoothness term (CAPS's, Mysore et al. 2021) added to the
+    /// loss: `w * mean |mu(s_t) - mu(s_t-1)|^2` over each minibatch row and the row before it
+    /// in its episode (0: none, the plain regression). It damps the frame-to-frame action
+    /// noise a student passes on from noisy keypoints (its jerk).
+    pub smoothness: f64,
     /// Clip of normalised observations (as a `ppo` run's).
     pub clip_obs: f64,
     /// Fields of the task's settings that differ from its default (`[learner.task_overrides]`,
@@ -154,6 +159,7 @@ impl<S: Schedule> Default for ImitationConfig<S> {
             hidden: vec![256, 256],
             history: 1,
             frames: Encoding::Stack,
+            smoothness: 0.0,
             clip_obs: 10.0,
             task_overrides: toml::Table::new(),
             eval_episodes: 20,
@@ -234,6 +240,11 @@ impl<S: Schedule> ImitationConfig<S> {
                     "at most 64 layers (none: a linear student), each width in 1..=4096",
                 ),
                 ("history", (1..=64).contains(&self.history), "in 1..=64"),
+                (
+                    "smoothness",
+                    self.smoothness.is_finite() && self.smoothness >= 0.0,
+                    "a finite number at least 0",
+                ),
                 (
                     "clip_obs",
                     self.clip_obs.is_finite() && self.clip_obs > 0.0,

@@ -6,7 +6,8 @@
 //! statistics, appends their rows to the dataset and trains the student `epochs` epochs over
 //! the whole dataset (minibatch order from the run's seed, stream `i`). Metrics: `rollout/*` of
 //! the iteration's episodes (the mixture's, the student's alone once beta is 0), `train/beta`,
-//! `train/loss` (the last epoch's mean squared error per action element), `train/loss_first`
+//! `train/loss` (the last epoch's mean squared error per action element, plus the smoothness
+//! term with `smoothness` above 0), `train/loss_first`
 //! (the first epoch's), `data/rows`, `data/student_rows` (the dataset's states the student's
 //! action led to), `time/env_steps`, and at evaluations `eval/*` of the student alone on seeds
 //! `eval_seed..` ([`crate::rl::learner::evaluate_mean_policy`]). Teacher labels equal dataset
@@ -137,13 +138,19 @@ impl<S: Schedule> ImitationLearner<S> {
         let y = Tensor::from_slice(&self.data.labels).view([n, a as i64]);
         let mut rng = ChaCha8Rng::seed_from_u64(self.cfg.seed);
         rng.set_stream(iteration as u64);
+        let smooth = (self.cfg.smoothness > 0.0).then(|| {
+            let prev: Vec<i64> = frame_rows(&self.data, 2)
+                .iter()
+                .map(|r| r[1] as i64)
+                .collect();
+            (Tensor::from_slice(&prev), self.cfg.smoothness)
+        });
         fit(
             &self.net,
             &mut self.opt,
-            &x,
-            &y,
-            self.cfg.epochs,
-            self.cfg.batch_size,
+            (&x, &y),
+            smooth.as_ref().map(|(p, w)| (p, *w)),
+            (self.cfg.epochs, self.cfg.batch_size),
             &mut rng,
         )
     }
@@ -151,15 +158,16 @@ impl<S: Schedule> ImitationLearner<S> {
 
 /// Trains `net`'s mean toward targets `y` (`[n, act]`) from inputs `x` (`[n, obs]`, already
 /// normalised): `epochs` passes in a fresh order from `rng` each, one Adam step per minibatch
-/// of `batch` rows on the mean squared error. Returns the first and the last epoch's mean loss
-/// (NaN without an epoch).
+/// of `batch` rows on the mean squared error, plus with `smooth = (prev, w)` the smoothness
+/// term `w * mean |mu(x_i) - mu(x_prev[i])|^2` (`prev`: each row's row one step before, itself
+/// at an episode's start). Returns the first and the last epoch's mean loss, the whole
+/// objective (NaN without an epoch).
 pub fn fit(
     net: &ActorCritic,
     opt: &mut Adam,
-    x: &Tensor,
-    y: &Tensor,
-    epochs: usize,
-    batch: usize,
+    (x, y): (&Tensor, &Tensor),
+    smooth: Option<(&Tensor, f64)>,
+    (epochs, batch): (usize, usize),
     rng: &mut ChaCha8Rng,
 ) -> (f64, f64) {
     let params = net.policy_params();
@@ -172,7 +180,15 @@ pub fn fit(
             let idx = Tensor::from_slice(chunk);
             let xb = x.index_select(0, &idx);
             let yb = y.index_select(0, &idx);
-            let loss = (net.mean(&xb) - yb).square().mean(Kind::Float);
+            let mu = net.mean(&xb);
+            let fit = (&mu - yb).square().mean(Kind::Float);
+            let loss = match smooth {
+                Some((prev, w)) => {
+                    let xp = x.index_select(0, &prev.index_select(0, &idx));
+                    fit + (mu - net.mean(&xp)).square().mean(Kind::Float) * w
+                }
+                None => fit,
+            };
             opt.backward_step(&params, &loss);
             sum += loss.double_value(&[]);
             batches += 1;
