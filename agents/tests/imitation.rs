@@ -351,6 +351,31 @@ fn a_dagger_run_resumes_exactly_and_its_student_drives_the_env() {
     resumes_exactly_and_drives::<DaggerLearner>("dagger", cfg);
 }
 
+/// A ppo run of `ppo` (its `init` the run `student`) with the privileged critic: before any
+/// update its evaluation on the same seeds is the student's own final one, value for value;
+/// frozen for a whole run (a warm-up as long as the run, the student's statistics kept) it
+/// still acts as the student did; with the statistics learning from its rollouts the same
+/// frozen weights act otherwise. Returns the fresh learner; leaves `ppo` with `norm_obs` on and
+/// the warm-up as long as the run.
+fn starts_as_the_student(dir: &Path, student: &Path, ppo: &mut PpoRunConfig) -> PpoLearner {
+    ppo.asymmetric_critic = true;
+    ppo.eval_episodes = 2;
+    let mut fresh = PpoLearner::new(ppo, 9).unwrap();
+    let mut at_start = fresh.evaluate().unwrap();
+    at_start.sort_by(|a, b| a.0.cmp(&b.0));
+    let own = last_eval(student);
+    assert!(own.iter().any(|(k, _)| k == "eval/return"), "{own:?}");
+    assert_eq!(at_start, own);
+    ppo.critic_warmup_steps = ppo.total_steps;
+    ppo.norm_obs = false;
+    train::<PpoLearner>(&opts(dir, "frozen", &wrap("ppo", ppo.clone()))).unwrap();
+    assert_eq!(last_eval(&dir.join("frozen")), own);
+    ppo.norm_obs = true;
+    train::<PpoLearner>(&opts(dir, "drifting", &wrap("ppo", ppo.clone()))).unwrap();
+    assert_ne!(last_eval(&dir.join("drifting")), own);
+    fresh
+}
+
 #[test]
 fn a_student_of_frame_differences_resumes_drives_and_starts_ppo_of_differences_acting_as_it_did() {
     let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
@@ -374,26 +399,10 @@ fn a_student_of_frame_differences_resumes_drives_and_starts_ppo_of_differences_a
         "{e}"
     );
     // With the student's frames, and the privileged critic's input after them, the run's
-    // policy before any update is the student, value for value on the same seeds.
+    // policy starts as the student and stays so frozen; its statistics learn from the
+    // rollouts' inputs of differences. It resumes exactly and deploys.
     ppo.frames = Encoding::Differences;
-    ppo.asymmetric_critic = true;
-    ppo.eval_episodes = 2;
-    let mut fresh = PpoLearner::new(&ppo, 9).unwrap();
-    let mut at_start = fresh.evaluate().unwrap();
-    at_start.sort_by(|a, b| a.0.cmp(&b.0));
-    let own = last_eval(&student);
-    assert!(own.iter().any(|(k, _)| k == "eval/return"), "{own:?}");
-    assert_eq!(at_start, own);
-    // Frozen with the student's statistics it acts as the student did for a whole run; with
-    // its statistics learning from the rollouts' inputs of differences the same weights act
-    // otherwise; both resume exactly and deploy through the policy registry.
-    ppo.critic_warmup_steps = ppo.total_steps;
-    ppo.norm_obs = false;
-    train::<PpoLearner>(&opts(tmp.path(), "frozen", &wrap("ppo", ppo.clone()))).unwrap();
-    assert_eq!(last_eval(&tmp.path().join("frozen")), own);
-    ppo.norm_obs = true;
-    train::<PpoLearner>(&opts(tmp.path(), "drifting", &wrap("ppo", ppo.clone()))).unwrap();
-    assert_ne!(last_eval(&tmp.path().join("drifting")), own);
+    starts_as_the_student(tmp.path(), &student, &mut ppo);
     ppo.critic_warmup_steps = 0;
     ppo_resumes_exactly(tmp.path(), ppo.clone());
     let mut env = r2h_env();
@@ -437,28 +446,10 @@ fn a_student_of_several_observations_resumes_drives_and_starts_ppo_acting_as_it_
         "{e}"
     );
     // With the student's history, and the privileged critic's input after the frames, the
-    // fine-tuning run's policy before any update is the student: its evaluation on the same
-    // seeds is the student's own final evaluation, value for value.
+    // fine-tuning run's policy before any update is the student.
     ppo.history = 3;
-    ppo.asymmetric_critic = true;
-    ppo.eval_episodes = 2;
-    let mut fresh = PpoLearner::new(&ppo, 9).unwrap();
-    let mut at_start = fresh.evaluate().unwrap();
-    at_start.sort_by(|a, b| a.0.cmp(&b.0));
-    let own = last_eval(&student);
-    assert!(own.iter().any(|(k, _)| k == "eval/return"), "{own:?}");
-    assert_eq!(at_start, own);
+    let fresh = starts_as_the_student(tmp.path(), &student, &mut ppo);
     let seen = r2h_env().observation_len() as i64;
-    // Frozen for a whole run (a warm-up as long as the run, the student's statistics kept), it
-    // still acts as the student did; with the statistics learning from its rollouts, the same
-    // frozen weights act otherwise.
-    ppo.critic_warmup_steps = ppo.total_steps;
-    ppo.norm_obs = false;
-    train::<PpoLearner>(&opts(tmp.path(), "frozen", &wrap("ppo", ppo.clone()))).unwrap();
-    assert_eq!(last_eval(&tmp.path().join("frozen")), own);
-    ppo.norm_obs = true;
-    train::<PpoLearner>(&opts(tmp.path(), "drifting", &wrap("ppo", ppo.clone()))).unwrap();
-    assert_ne!(last_eval(&tmp.path().join("drifting")), own);
     for (name, t) in fresh.tensors() {
         if name == "net.pi.l0.weight" {
             assert_eq!(t.size()[1], 3 * seen, "the policy reads 3 observations");
