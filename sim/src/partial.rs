@@ -46,7 +46,13 @@ pub fn unregister(path: &Path) {
 
 fn remove(path: &Path) {
     if path.is_dir() {
-        let _ = std::fs::remove_dir_all(path);
+        // Other threads may still be writing into the folder (an interrupt does not stop
+        // them), and a file made during the walk fails the removal: try again a few times.
+        for _ in 0..20 {
+            if std::fs::remove_dir_all(path).is_ok() || !path.exists() {
+                break;
+            }
+        }
     } else {
         let _ = std::fs::remove_file(path);
     }

@@ -37,8 +37,12 @@ pub fn publish_dir<T, E>(
     crate::partial::sweep_stale(out);
     let tmp = crate::partial::partial_path(out, "");
     let _ = fs::remove_dir_all(&tmp);
-    fs::create_dir_all(&tmp).map_err(|e| err(&tmp, e.to_string()))?;
+    // Registered before it exists: an interrupt between the two must still find it.
     crate::partial::register(&tmp);
+    if let Err(e) = fs::create_dir_all(&tmp) {
+        crate::partial::unregister(&tmp);
+        return Err(err(&tmp, e.to_string()));
+    }
     let result = fill(&tmp).and_then(|value| {
         if out.exists() {
             fs::remove_dir(out).map_err(|e| err(out, e.to_string()))?;
