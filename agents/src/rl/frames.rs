@@ -38,6 +38,16 @@ pub enum Encoding {
     Differences,
 }
 
+impl Encoding {
+    /// The config's name of the encoding (`learner.frames`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Stack => "stack",
+            Self::Differences => "differences",
+        }
+    }
+}
+
 /// The newest observations of an episode.
 #[derive(Debug, Clone, Default)]
 pub struct FrameStack {
@@ -287,6 +297,13 @@ mod tests {
         plain.input_into(&RunningMeanStd::new(4), 100.0, &mut y);
         assert_eq!(x, [3.0, 5.0, 2.0, 3.0, 40.0]);
         assert_eq!(x[..4], y[..]);
+    }
+
+    #[test]
+    fn an_encoding_is_named_as_its_config_spells_it() {
+        for e in [Encoding::Stack, Encoding::Differences] {
+            assert_eq!(serde_json::to_value(e).unwrap(), e.name());
+        }
     }
 
     #[test]

@@ -570,16 +570,12 @@ fn init_from(
         ));
     }
     if file.learner.frames != frames {
-        let name = |e: crate::rl::frames::Encoding| match e {
-            crate::rl::frames::Encoding::Stack => "stack",
-            crate::rl::frames::Encoding::Differences => "differences",
-        };
         return Err(Error::path(
             dir,
             format!(
                 "learner.init: its policy reads its frames as {0} (learner.frames = \"{0}\"), this run's as {1}: set learner.frames = \"{0}\"",
-                name(file.learner.frames),
-                name(frames)
+                file.learner.frames.name(),
+                frames.name()
             ),
         ));
     }

@@ -499,23 +499,20 @@ impl Collector {
                 Some(r) => r.scale(&raw, &active, &ended),
                 None => raw,
             };
+            for ((f, s), reset) in self.frames.iter_mut().zip(&steps).zip(&resetting) {
+                if *reset {
+                    f.clear();
+                }
+                f.push(&s.obs);
+            }
             if learn_stats && encoding == Encoding::Differences {
                 let mut fresh = Vec::with_capacity(n * obs_stats.mean.len());
-                for ((f, s), reset) in self.frames.iter().zip(&steps).zip(&resetting) {
-                    let mut next = f.clone();
-                    if *reset {
-                        next.clear();
-                    }
-                    next.push(&s.obs);
-                    next.raw_into(&mut fresh);
+                for f in &self.frames {
+                    f.raw_into(&mut fresh);
                 }
                 obs_stats.update(&fresh);
             }
             for (i, s) in steps.into_iter().enumerate() {
-                if resetting[i] {
-                    self.frames[i].clear();
-                }
-                self.frames[i].push(&s.obs);
                 if !resetting[i] {
                     let tr = &mut out.traces[i];
                     tr.rewards.push(scaled[i] as f32);
