@@ -653,3 +653,135 @@ fn ppo_from_a_dagger_student_with_an_asymmetric_critic_starts_from_it_resumes_an
         "{e}"
     );
 }
+
+/// The row of `data` of episode `seed`'s step `step`.
+fn row_of(data: &hrigym_agents::imitation::dataset::Dataset, seed: u64, step: u32) -> usize {
+    (0..data.len())
+        .find(|&i| data.episode_seed[i] == seed && data.step[i] == step && data.iteration[i] == 2)
+        .unwrap_or_else(|| panic!("no row of seed {seed} step {step}"))
+}
+
+#[test]
+fn a_student_behind_an_action_filter_collects_and_deploys_through_it() {
+    let _g = SEEDED.lock().unwrap_or_else(|e| e.into_inner());
+    let alpha = 0.6;
+    let mut cfg = small::<DaggerSchedule>();
+    cfg.iterations = 2;
+    cfg.schedule = DaggerSchedule {
+        beta: 0.0,
+        decay: 0.0,
+    };
+    let plain_cfg = cfg.clone();
+    cfg.action_filter = alpha;
+    resumes_exactly_and_drives::<DaggerLearner>("dagger", cfg.clone());
+    // Collection: iteration 1 is the teacher's (the filter only keeps its actions), so both
+    // learners start iteration 2 with the same student. An episode's first action passes the
+    // filter, so its second state is the plain student's too; the second action is the
+    // filter's blend of the two, and from there the motion differs.
+    let mut plain = DaggerLearner::new(&plain_cfg, 7).unwrap();
+    let mut filtered = DaggerLearner::new(&cfg, 7).unwrap();
+    for it in 1..=2 {
+        plain.train_step(it).unwrap();
+        filtered.train_step(it).unwrap();
+    }
+    let (p, f) = (plain.dataset(), filtered.dataset());
+    let seeds: Vec<u64> = (0..f.len())
+        .filter(|&i| f.iteration[i] == 2 && f.step[i] == 0)
+        .map(|i| f.episode_seed[i])
+        .collect();
+    assert_eq!(seeds.len(), 3);
+    let mut moved = 0;
+    for s in seeds {
+        let (p0, p1, f0, f1) = (
+            row_of(p, s, 0),
+            row_of(p, s, 1),
+            row_of(f, s, 0),
+            row_of(f, s, 1),
+        );
+        assert!(f.by_student[f0] && f.by_student[f1]);
+        assert_eq!(
+            f.executed_row(f0),
+            p.executed_row(p0),
+            "seed {s}: the first action passes"
+        );
+        assert_eq!(f.obs_row(f1), p.obs_row(p1), "seed {s}: the second state");
+        let blend: Vec<f32> = p
+            .executed_row(p0)
+            .iter()
+            .zip(p.executed_row(p1))
+            .map(|(a0, a1)| (alpha * f64::from(*a0) + (1.0 - alpha) * f64::from(*a1)) as f32)
+            .collect();
+        assert_eq!(
+            f.executed_row(f1),
+            &blend[..],
+            "seed {s}: the second action"
+        );
+        let (p2, f2) = (row_of(p, s, 2), row_of(f, s, 2));
+        moved += usize::from(f.obs_row(f2) != p.obs_row(p2));
+    }
+    assert!(moved > 0, "the filter changed no episode's motion");
+    // Deployment: the run's student acts through the same filter, its memory forgotten at
+    // reset; the same student without it (its config edited) gives the unfiltered actions.
+    let tmp = tempfile::tempdir().unwrap();
+    train::<DaggerLearner>(&opts(tmp.path(), "run", &wrap("dagger", cfg))).unwrap();
+    let run = tmp.path().join("run");
+    let bare = tmp.path().join("bare");
+    std::fs::create_dir(&bare).unwrap();
+    for name in ["checkpoint.safetensors", "metrics.jsonl"] {
+        std::fs::copy(run.join(name), bare.join(name)).unwrap();
+    }
+    let text = std::fs::read_to_string(run.join("config.toml")).unwrap();
+    assert!(text.contains("action_filter = 0.6"), "{text}");
+    std::fs::write(
+        bare.join("config.toml"),
+        text.replace("action_filter = 0.6", "action_filter = 0.0"),
+    )
+    .unwrap();
+    let mut env = r2h_env();
+    let load = |dir: &Path, env: &Env| hrigym_agents::imitation::policy::load(dir, env, "dagger");
+    let (mut with, mut without) = (load(&run, &env).unwrap(), load(&bare, &env).unwrap());
+    let n = env.action_len();
+    for episode in 0..2u64 {
+        let mut obs = env.reset(Some(5000 + episode)).unwrap();
+        with.reset(5000 + episode);
+        without.reset(5000 + episode);
+        let mut prev: Vec<f64> = Vec::new();
+        for t in 0..20 {
+            let (mut a, mut raw) = (vec![0.0; n], vec![0.0; n]);
+            with.act(&obs, &mut a).unwrap();
+            without.act(&obs, &mut raw).unwrap();
+            let want: Vec<f64> = if t == 0 {
+                raw.clone()
+            } else {
+                prev.iter()
+                    .zip(&raw)
+                    .map(|(e, r)| f64::from((alpha * e + (1.0 - alpha) * r) as f32))
+                    .collect()
+            };
+            assert_eq!(a, want, "episode {episode} step {t}");
+            let s = env.step(&a).unwrap();
+            obs = s.obs;
+            prev = a;
+        }
+    }
+    // A filter weight out of range is refused by name, in a config and in a run folder.
+    let mut bad = small::<DaggerSchedule>();
+    bad.action_filter = 1.0;
+    let e = DaggerLearner::new(&bad, 0).unwrap_err().to_string();
+    assert!(e.contains("learner.action_filter"), "{e}");
+    std::fs::write(
+        bare.join("config.toml"),
+        text.replace("action_filter = 0.6", "action_filter = 1.5"),
+    )
+    .unwrap();
+    let e = match load(&bare, &env) {
+        Ok(_) => panic!("a filter weight of 1.5 was taken"),
+        Err(e) => e.to_string(),
+    };
+    assert!(e.contains("action_filter = 1.5"), "{e}");
+    // ppo has no filter: starting it from a filtered student is refused by name.
+    let mut ppo = ppo_small();
+    ppo.init = Some(run);
+    let e = PpoLearner::new(&ppo, 0).unwrap_err().to_string();
+    assert!(e.contains("learner.action_filter = 0.6"), "{e}");
+}

@@ -7,8 +7,10 @@
 //! env's teacher (a privileged scripted controller, one per env) writes its action from the
 //! world and the task's ground truth: that is the row's label. One uniform draw per step from
 //! the episode's own generator (seeded by the episode's seed) picks the executed action: the
-//! teacher's when it is below `beta`, else the student's (its mean, clipped to [-1, 1]); the
-//! executed action is exactly the f32 the dataset records, so its rows replay. The
+//! teacher's when it is below `beta`, else the student's (its mean, clipped to [-1, 1], through
+//! the student's [`ActionFilter`], whose previous action is the episode's last executed one,
+//! whoever took it); the executed action is exactly the f32 the dataset records, so its rows
+//! replay. The
 //! student is asked only when `beta < 1`, for every env at once, with each env's newest
 //! `history` observations of its episode ([`FrameStack`]). What
 //! an episode does depends on its seed, `beta` and the student alone, whatever the thread count.
@@ -20,6 +22,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::dataset::{Dataset, Origin};
 use crate::error::Error;
+use crate::rl::action_filter::ActionFilter;
 use crate::rl::frames::FrameStack;
 use crate::rl::rollout::EpisodeStat;
 
@@ -74,29 +77,32 @@ struct Slot {
     steps: u32,
     ret: f64,
     coins: ChaCha8Rng,
+    filter: ActionFilter,
 }
 
 impl Slot {
-    fn new(seed: u64) -> Self {
+    fn new(seed: u64, filter: f64) -> Self {
         Self {
             seed,
             steps: 0,
             ret: 0.0,
             coins: coins(seed),
+            filter: ActionFilter::new(filter),
         }
     }
 }
 
 /// Runs the episodes of `seeds`; see the module docs. `teachers` holds one controller per env;
 /// `student` maps every env's newest observations (a clone of `frames` each: its history and
-/// encoding) to their unclipped mean actions, back to back.
+/// encoding) to their unclipped mean actions, back to back; `filter` is the weight of its
+/// action filter (0: none).
 pub fn collect(
     vec: &mut VecEnv,
     teachers: &mut [Box<dyn Controller>],
     seeds: &[u64],
     beta: f64,
     iteration: u32,
-    frames: &FrameStack,
+    (frames, filter): (&FrameStack, f64),
     student: &mut dyn FnMut(&[FrameStack]) -> Vec<f32>,
 ) -> Result<Collection, Error> {
     let n = vec.len();
@@ -113,7 +119,7 @@ pub fn collect(
         ..Default::default()
     };
     let mut slots: Vec<Option<Slot>> = (0..n)
-        .map(|i| seeds.get(i).map(|s| Slot::new(*s)))
+        .map(|i| seeds.get(i).map(|s| Slot::new(*s, filter)))
         .collect();
     let mut next = n.min(seeds.len());
     let first: Vec<u64> = slots
@@ -156,11 +162,13 @@ pub fn collect(
                 for (o, m) in act.iter_mut().zip(&means[i * a..(i + 1) * a]) {
                     *o = f64::from(*m).clamp(-1.0, 1.0);
                 }
+                slot.filter.apply(act);
             } else {
                 // Rounded to the dataset's f32, so its executed column replays the episode exactly.
                 for (o, l) in act.iter_mut().zip(&label) {
                     *o = f64::from(*l as f32);
                 }
+                slot.filter.record(act);
             }
             out.rows.push(
                 &obs[i],
@@ -194,7 +202,7 @@ pub fn collect(
                         Some(seed) => {
                             vec.set_autoreset_seed(i, *seed)?;
                             next += 1;
-                            Some(Slot::new(*seed))
+                            Some(Slot::new(*seed, filter))
                         }
                         None => None,
                     };

@@ -127,6 +127,11 @@ pub struct ImitationConfig<S> {
     /// in its episode (0: none, the plain regression). It damps the frame-to-frame action
     /// noise a student passes on from noisy keypoints (its jerk).
     pub smoothness: f64,
+    /// Weight `alpha` of a low-pass filter on the student's executed actions,
+    /// `alpha * previous + (1 - alpha) * network` ([`crate::rl::action_filter`]), while it
+    /// collects, in its evaluations and where it is deployed (0: none). It damps the
+    /// step-to-step changes that make the palm jerky; the student learns behind it.
+    pub action_filter: f64,
     /// Clip of normalised observations (as a `ppo` run's).
     pub clip_obs: f64,
     /// Fields of the task's settings that differ from its default (`[learner.task_overrides]`,
@@ -160,6 +165,7 @@ impl<S: Schedule> Default for ImitationConfig<S> {
             history: 1,
             frames: Encoding::Stack,
             smoothness: 0.0,
+            action_filter: 0.0,
             clip_obs: 10.0,
             task_overrides: toml::Table::new(),
             eval_episodes: 20,
@@ -244,6 +250,11 @@ impl<S: Schedule> ImitationConfig<S> {
                     "smoothness",
                     self.smoothness.is_finite() && self.smoothness >= 0.0,
                     "a finite number at least 0",
+                ),
+                (
+                    "action_filter",
+                    crate::rl::action_filter::alpha_ok(self.action_filter),
+                    "in [0, 1) (0: no filter)",
                 ),
                 (
                     "clip_obs",

@@ -325,7 +325,7 @@ impl<S: Schedule> Learner for ImitationLearner<S> {
             &seeds,
             beta,
             iteration as u32,
-            &frames,
+            (&frames, self.cfg.action_filter),
             &mut student,
         )?;
         self.env_steps += got.env_steps;
@@ -354,7 +354,7 @@ impl<S: Schedule> Learner for ImitationLearner<S> {
             &self.net,
             &self.stats,
             self.cfg.clip_obs,
-            &[],
+            (&[], self.cfg.action_filter),
             &self.cfg.frame_stack(),
             self.cfg.eval_seed,
             self.cfg.eval_episodes,

@@ -433,21 +433,24 @@ pub fn episode_metrics(prefix: &str, eps: &[&EpisodeStat]) -> Metrics {
 
 /// The `eval/*` metrics of `episodes` episodes of `env` on seeds `seed..` driven by `net`'s
 /// deterministic action on the input a copy of `frames` builds ([`crate::rl::frames`]; one
-/// frame: the observation alone, [`mean_action`]): the episode metrics of the rollouts'
-/// running ones and `eval/time`, the mean execution time of the successes (0 without one).
+/// frame: the observation alone, [`mean_action`]), clipped, scaled by `scale` and passed
+/// through an [`crate::rl::action_filter::ActionFilter`] of weight `filter` (0: none): the
+/// episode metrics of the rollouts' running ones and `eval/time`, the mean execution time of
+/// the successes (0 without one).
 #[allow(clippy::too_many_arguments)]
 pub fn evaluate_mean_policy(
     env: &mut Env,
     net: &ActorCritic,
     stats: &RunningMeanStd,
     clip_obs: f64,
-    scale: &[f64],
+    (scale, filter): (&[f64], f64),
     frames: &FrameStack,
     seed: u64,
     episodes: usize,
 ) -> Result<Metrics, Error> {
     let a = env.action_len();
     let mut act = vec![0.0; a];
+    let mut filter = crate::rl::action_filter::ActionFilter::new(filter);
     let mut eps = Vec::new();
     let mut times = Vec::new();
     let mut frames = frames.clone();
@@ -455,12 +458,14 @@ pub fn evaluate_mean_policy(
     for k in 0..episodes as u64 {
         let mut obs = env.reset(Some(seed + k))?;
         frames.clear();
+        filter.reset();
         let (mut ret, mut len) = (0.0, 0usize);
         loop {
             frames.push(&obs);
             x.clear();
             frames.input_into(stats, clip_obs, &mut x);
             crate::rl::mlp_policy::env_actions(&net.act_mean(&x), scale, &mut act);
+            filter.apply(&mut act);
             let s = env.step(&act)?;
             ret += s.reward;
             len += 1;
@@ -537,6 +542,8 @@ fn init_from(
         history: Option<usize>,
         #[serde(default)]
         frames: crate::rl::frames::Encoding,
+        #[serde(default)]
+        action_filter: f64,
     }
     let algo = crate::run::folder::run_algo_name(dir)?;
     let known = [
@@ -567,6 +574,16 @@ fn init_from(
         return Err(Error::path(
             dir,
             "learner.init: an oracle diagnostic (its policy saw ground truth)",
+        ));
+    }
+    if file.learner.action_filter != 0.0 {
+        return Err(Error::path(
+            dir,
+            format!(
+                "learner.init: its student acts behind an action filter (learner.action_filter = {}), \
+                 which ppo and trpo do not have: start from a student trained with action_filter = 0",
+                file.learner.action_filter
+            ),
         ));
     }
     if file.learner.frames != frames {
@@ -910,7 +927,7 @@ impl<U: UpdateRule> Learner for OnPolicyLearner<U> {
             &self.net,
             &self.obs_stats,
             self.cfg.clip_obs,
-            &self.cfg.action_scale,
+            (&self.cfg.action_scale, 0.0),
             &self.frames,
             self.cfg.eval_seed,
             self.cfg.eval_episodes,

@@ -8,9 +8,10 @@
 //! random draw (action noise, minibatch order) comes from a generator the learner seeds from
 //! the run's seed and the iteration, so a run is reproducible bit for bit; libtorch's
 //! generator only initialises the weights. [`mlp_policy`] evaluates a trained policy's mean
-//! action without libtorch (the only part, with [`normalize`], built without the `torch`
-//! feature).
+//! action without libtorch (the only part, with [`normalize`], [`frames`] and
+//! [`action_filter`], a student's low-pass filter, built without the `torch` feature).
 
+pub mod action_filter;
 #[cfg(feature = "torch")]
 pub mod actor_critic;
 pub mod frames;

@@ -12,7 +12,9 @@
 //! the action from the Gaussian, `mean + exp(log_std) * N(0, 1)` with the checkpoint's
 //! `net.log_std`, before the same clip (SB3's `predict(deterministic=False)`): the policy as
 //! its training rollouts ran it. A student trained on the newest few observations (`history`
-//! above 1, bc and dagger) gets them by [`FrameStack`]'s rule, its frames forgotten at `reset`. The draws come from a ChaCha8 generator seeded with each
+//! above 1, bc and dagger) gets them by [`FrameStack`]'s rule, its frames forgotten at `reset`;
+//! one trained behind an action filter (`action_filter` above 0, bc and dagger) acts through
+//! the same [`ActionFilter`], after the clip, its previous action forgotten at `reset`. The draws come from a ChaCha8 generator seeded with each
 //! episode's seed at `reset`, so an episode's actions depend on its seed alone. The network is
 //! evaluated by [`MlpMean`] from the checkpoint's tensors, without libtorch, so the Python
 //! extension's build loads the same runs.
@@ -28,6 +30,7 @@ use rand_distr::{Distribution, StandardNormal};
 
 use crate::error::Error;
 use crate::policies::entry::{PolicyBuilder, PolicyEntry, run_needed};
+use crate::rl::action_filter::{ActionFilter, alpha_ok};
 use crate::rl::frames::{Encoding, FrameStack};
 use crate::rl::mlp_policy::MlpMean;
 use crate::rl::normalize::RunningMeanStd;
@@ -78,6 +81,7 @@ pub struct RlPolicy {
     scale: Vec<f64>,
     x: Vec<f32>,
     frames: FrameStack,
+    filter: ActionFilter,
     sampler: Option<Sampler>,
 }
 
@@ -88,6 +92,7 @@ impl Policy for RlPolicy {
 
     fn reset(&mut self, seed: u64) {
         self.frames.clear();
+        self.filter.reset();
         if let Some(s) = &mut self.sampler {
             s.rng = ChaCha8Rng::seed_from_u64(seed);
         }
@@ -103,6 +108,7 @@ impl Policy for RlPolicy {
             s.draw(&mut a);
         }
         crate::rl::mlp_policy::env_actions(&a, &self.scale, out);
+        self.filter.apply(out);
         Ok(())
     }
 }
@@ -122,6 +128,9 @@ struct Learner {
     /// How a bc or dagger student lays its frames out (stacked where absent).
     #[serde(default)]
     frames: Encoding,
+    /// The weight of a bc or dagger student's action filter (0 where absent: none).
+    #[serde(default)]
+    action_filter: f64,
     #[serde(default)]
     action_scale: Vec<f64>,
     #[serde(default)]
@@ -237,6 +246,13 @@ fn load_with(
             format!("[learner] history = {history}: expected 1..=64"),
         ));
     }
+    let alpha = file.learner.action_filter;
+    if !alpha_ok(alpha) {
+        return Err(Error::path(
+            &cfg,
+            format!("[learner] action_filter = {alpha}: expected a value in [0, 1)"),
+        ));
+    }
     let frames = FrameStack::with_encoding(history, file.learner.frames);
     let input = frames.input_len(obs);
     let net = MlpMean::from_checkpoint(&ck, &path, "net.pi", input, act)?;
@@ -284,6 +300,7 @@ fn load_with(
         scale: file.learner.action_scale.clone(),
         x: Vec::with_capacity(input),
         frames,
+        filter: ActionFilter::new(alpha),
         sampler,
     }))
 }
