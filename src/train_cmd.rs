@@ -177,6 +177,10 @@ pub fn run(args: &TrainArgs, interrupt: Arc<AtomicBool>) -> anyhow::Result<bool>
     if !shares.is_empty() {
         println!("wall time of rollouts and updates: {}", shares.join(", "));
     }
+    println!(
+        "wall time: {:.0} s for the {} iterations of this invocation",
+        out.wall_s, out.trained
+    );
     let rate = |key: &str| out.perf.iter().find(|(k, _)| k == key).map(|(_, v)| *v);
     if let (Some(training), Some(envs)) = (rate("perf/rate_training"), rate("perf/rate_envs")) {
         println!(

@@ -94,6 +94,13 @@ fn train_ppo_makes_a_policy_that_the_commands_use() {
     // eval_every = 0: the one evaluation, after the last iteration, is the best, and its
     // folder scores as the run does.
     assert!(out.contains("best evaluation: iteration 2,"), "{out}");
+    // The invocation's wall time, in seconds, for the iterations it trained.
+    let wall = out
+        .lines()
+        .find_map(|l| l.strip_prefix("wall time: "))
+        .and_then(|l| l.strip_suffix(" s for the 2 iterations of this invocation"))
+        .unwrap_or_else(|| panic!("no wall time line: {out}"));
+    assert!(wall.parse::<f64>().is_ok_and(|w| w >= 0.0), "{wall}");
     let score = |policy: &Path| -> serde_json::Value {
         let text = eval_of(policy, &["--episodes", "1", "--json"]);
         let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();

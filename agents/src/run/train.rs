@@ -91,6 +91,11 @@ pub struct RunOutcome {
     /// Where this invocation's wall time went ([`Learner::perf`]; empty for learners that do
     /// not say).
     pub perf: Metrics,
+    /// Iterations this invocation trained (a resume counts from its checkpoint).
+    pub trained: usize,
+    /// Wall time of this invocation's training loop, its evaluations and checkpoints included
+    /// (s; other jobs on the machine count in it).
+    pub wall_s: f64,
 }
 
 impl RunOutcome {
@@ -432,5 +437,7 @@ pub fn train<L: Learner>(opts: &TrainOptions) -> Result<RunOutcome, Error> {
         converged: learner.converged(),
         best,
         perf: learner.perf(),
+        trained: iteration - start,
+        wall_s: t0.elapsed().as_secs_f64(),
     })
 }
