@@ -93,8 +93,8 @@ pub struct RunOutcome {
     pub perf: Metrics,
     /// Iterations this invocation trained (a resume counts from its checkpoint).
     pub trained: usize,
-    /// Wall time of this invocation's training loop, its evaluations and checkpoints included
-    /// (s; other jobs on the machine count in it).
+    /// Wall time of this invocation from its first iteration to its plots and artifacts
+    /// written, evaluations and checkpoints included (s; other jobs on the machine count in it).
     pub wall_s: f64,
 }
 
